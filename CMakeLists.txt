@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(occamview VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(OCCAMVIEW_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OCCAMVIEW_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(OCCAMVIEW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+# Where scripts/setup unpacks data taken from Debian packages (Sweet Home 3D jar, CGAL meshes).
+set(OCCAMVIEW_DATA_DIR "${CMAKE_SOURCE_DIR}/.data" CACHE PATH "Directory of unpacked data packages")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(embree 3 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(assimp REQUIRED)
+find_package(PNG REQUIRED)
+find_package(OpenMP REQUIRED)
+# libzip's CMake package in Debian 12 references the missing zipcmp tool; use pkg-config.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+
+if(OCCAMVIEW_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Warnings are set per target through this function.
+function(occamview_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wold-style-cast -Wcast-align -Woverloaded-virtual
+                                           -Wno-missing-field-initializers)
+endfunction()
+
+add_subdirectory(src)
+add_subdirectory(apps/occamview)
+
+if(OCCAMVIEW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(OCCAMVIEW_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,35 @@
+# One library target per module; arrows point down ARCHITECTURE.md's module table.
+
+add_library(occamview_core
+  core/camera.cpp
+  core/pose.cpp
+  core/png_io.cpp)
+target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(occamview_core PUBLIC Eigen3::Eigen PRIVATE PNG::PNG)
+occamview_warnings(occamview_core)
+
+add_library(occamview_scene
+  scene/generic_mesh.cpp
+  scene/mesh.cpp
+  scene/obj_model.cpp
+  scene/ply_io.cpp
+  scene/polygon2d.cpp
+  scene/primitives.cpp
+  scene/dataset_loaders.cpp
+  scene/scene.cpp
+  scene/scene_io.cpp
+  scene/sh3d_home.cpp
+  scene/sh3d_importer.cpp
+  scene/sh3d_walls.cpp
+  scene/zip_archive.cpp)
+target_link_libraries(occamview_scene PUBLIC occamview_core
+  PRIVATE pugixml::pugixml nlohmann_json::nlohmann_json PkgConfig::LIBZIP assimp::assimp)
+target_compile_definitions(occamview_scene PRIVATE OCCAMVIEW_DATA_DIR="${OCCAMVIEW_DATA_DIR}")
+occamview_warnings(occamview_scene)
+
+add_library(occamview_sim
+  sim/raycaster.cpp
+  sim/preview.cpp
+  sim/simulator.cpp)
+target_link_libraries(occamview_sim PUBLIC occamview_scene PRIVATE embree OpenMP::OpenMP_CXX)
+occamview_warnings(occamview_sim)

@@ -1,0 +1,346 @@
+#include "occamview/scene/ply_io.h"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "occamview/core/error.h"
+
+namespace occamview {
+namespace {
+
+PlyType parseType(const std::string& s, const std::string& file) {
+  if (s == "char" || s == "int8") return PlyType::kInt8;
+  if (s == "uchar" || s == "uint8") return PlyType::kUint8;
+  if (s == "short" || s == "int16") return PlyType::kInt16;
+  if (s == "ushort" || s == "uint16") return PlyType::kUint16;
+  if (s == "int" || s == "int32") return PlyType::kInt32;
+  if (s == "uint" || s == "uint32") return PlyType::kUint32;
+  if (s == "float" || s == "float32") return PlyType::kFloat32;
+  if (s == "double" || s == "float64") return PlyType::kFloat64;
+  throw FormatError(file + ": unknown PLY property type '" + s + "'");
+}
+
+const char* typeName(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8: return "char";
+    case PlyType::kUint8: return "uchar";
+    case PlyType::kInt16: return "short";
+    case PlyType::kUint16: return "ushort";
+    case PlyType::kInt32: return "int";
+    case PlyType::kUint32: return "uint";
+    case PlyType::kFloat32: return "float";
+    case PlyType::kFloat64: return "double";
+  }
+  return "?";
+}
+
+template <typename T>
+T loadLe(const char* p, bool big_endian) {
+  T v;
+  char b[sizeof(T)];
+  std::memcpy(b, p, sizeof(T));
+  if (big_endian) {
+    for (std::size_t i = 0; i < sizeof(T) / 2; ++i) std::swap(b[i], b[sizeof(T) - 1 - i]);
+  }
+  std::memcpy(&v, b, sizeof(T));
+  return v;
+}
+
+double decode(PlyType t, const char* p, bool be) {
+  switch (t) {
+    case PlyType::kInt8: return static_cast<double>(static_cast<std::int8_t>(*p));
+    case PlyType::kUint8: return static_cast<double>(static_cast<std::uint8_t>(*p));
+    case PlyType::kInt16: return loadLe<std::int16_t>(p, be);
+    case PlyType::kUint16: return loadLe<std::uint16_t>(p, be);
+    case PlyType::kInt32: return loadLe<std::int32_t>(p, be);
+    case PlyType::kUint32: return loadLe<std::uint32_t>(p, be);
+    case PlyType::kFloat32: return loadLe<float>(p, be);
+    case PlyType::kFloat64: return loadLe<double>(p, be);
+  }
+  return 0.0;
+}
+
+template <typename T>
+void storeLe(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));
+  out.append(b, sizeof(T));
+}
+
+void encode(std::string& out, PlyType t, double v) {
+  switch (t) {
+    case PlyType::kInt8: storeLe(out, static_cast<std::int8_t>(std::lround(v))); break;
+    case PlyType::kUint8: storeLe(out, static_cast<std::uint8_t>(std::lround(v))); break;
+    case PlyType::kInt16: storeLe(out, static_cast<std::int16_t>(std::lround(v))); break;
+    case PlyType::kUint16: storeLe(out, static_cast<std::uint16_t>(std::lround(v))); break;
+    case PlyType::kInt32: storeLe(out, static_cast<std::int32_t>(std::llround(v))); break;
+    case PlyType::kUint32: storeLe(out, static_cast<std::uint32_t>(std::llround(v))); break;
+    case PlyType::kFloat32: storeLe(out, static_cast<float>(v)); break;
+    case PlyType::kFloat64: storeLe(out, v); break;
+  }
+}
+
+}  // namespace
+
+static_assert(std::endian::native == std::endian::little, "OccamView assumes a little-endian host");
+
+std::size_t plyTypeSize(PlyType t) {
+  switch (t) {
+    case PlyType::kInt8:
+    case PlyType::kUint8: return 1;
+    case PlyType::kInt16:
+    case PlyType::kUint16: return 2;
+    case PlyType::kInt32:
+    case PlyType::kUint32:
+    case PlyType::kFloat32: return 4;
+    case PlyType::kFloat64: return 8;
+  }
+  return 0;
+}
+
+const PlyProperty* PlyElement::find(const std::string& property) const {
+  for (const auto& p : properties) {
+    if (p.name == property) return &p;
+  }
+  return nullptr;
+}
+
+const PlyProperty& PlyElement::require(const std::string& property, const std::string& file) const {
+  const PlyProperty* p = find(property);
+  if (!p) throw FormatError(file + ": element '" + name + "' has no property '" + property + "'");
+  return *p;
+}
+
+const PlyElement* PlyData::find(const std::string& element) const {
+  for (const auto& e : elements) {
+    if (e.name == element) return &e;
+  }
+  return nullptr;
+}
+
+const PlyElement& PlyData::require(const std::string& element, const std::string& file) const {
+  const PlyElement* e = find(element);
+  if (!e) throw FormatError(file + ": no element '" + element + "'");
+  return *e;
+}
+
+PlyData readPly(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot open " + path);
+  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::size_t pos = 0;
+  auto nextLine = [&](std::string& line) {
+    if (pos >= content.size()) return false;
+    std::size_t e = content.find('\n', pos);
+    if (e == std::string::npos) e = content.size();
+    line = content.substr(pos, e - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = e + 1;
+    return true;
+  };
+  std::string line;
+  if (!nextLine(line) || line != "ply") throw FormatError(path + ": not a PLY file (no 'ply' magic)");
+  PlyData data;
+  enum { kAscii, kLe, kBe } format = kAscii;
+  bool have_format = false, end_header = false;
+  while (nextLine(line)) {
+    std::istringstream ls(line);
+    std::string kw;
+    ls >> kw;
+    if (kw.empty()) continue;
+    if (kw == "format") {
+      std::string f;
+      ls >> f;
+      if (f == "ascii") format = kAscii;
+      else if (f == "binary_little_endian") format = kLe;
+      else if (f == "binary_big_endian") format = kBe;
+      else throw FormatError(path + ": unknown PLY format '" + f + "'");
+      have_format = true;
+    } else if (kw == "comment" || kw == "obj_info") {
+      data.comments.push_back(line.size() > kw.size() + 1 ? line.substr(kw.size() + 1) : "");
+    } else if (kw == "element") {
+      PlyElement e;
+      long long n = -1;
+      ls >> e.name >> n;
+      if (e.name.empty() || n < 0) throw FormatError(path + ": bad element line '" + line + "'");
+      e.count = static_cast<std::size_t>(n);
+      data.elements.push_back(e);
+    } else if (kw == "property") {
+      if (data.elements.empty()) throw FormatError(path + ": property before any element");
+      PlyProperty p;
+      std::string t;
+      ls >> t;
+      if (t == "list") {
+        std::string ct, it;
+        ls >> ct >> it >> p.name;
+        p.is_list = true;
+        p.count_type = parseType(ct, path);
+        p.type = parseType(it, path);
+      } else {
+        p.type = parseType(t, path);
+        ls >> p.name;
+      }
+      if (p.name.empty()) throw FormatError(path + ": bad property line '" + line + "'");
+      data.elements.back().properties.push_back(p);
+    } else if (kw == "end_header") {
+      end_header = true;
+      break;
+    } else {
+      throw FormatError(path + ": unknown PLY header keyword '" + kw + "'");
+    }
+  }
+  if (!have_format || !end_header) throw FormatError(path + ": PLY header incomplete");
+
+  if (format == kAscii) {
+    std::istringstream body(content.substr(pos));
+    for (auto& e : data.elements) {
+      for (auto& p : e.properties) {
+        p.values.reserve(e.count);
+        if (p.is_list) p.list_offsets.assign(1, 0);
+      }
+      for (std::size_t r = 0; r < e.count; ++r) {
+        for (auto& p : e.properties) {
+          double v;
+          if (p.is_list) {
+            double n;
+            if (!(body >> n) || n < 0) {
+              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
+                                ": bad list count for '" + p.name + "'");
+            }
+            for (long k = 0; k < static_cast<long>(n); ++k) {
+              if (!(body >> v)) {
+                throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
+                                  ": truncated list '" + p.name + "'");
+              }
+              p.values.push_back(v);
+            }
+            p.list_offsets.push_back(static_cast<std::uint32_t>(p.values.size()));
+          } else {
+            if (!(body >> v)) {
+              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
+                                ": missing or malformed value for '" + p.name + "'");
+            }
+            p.values.push_back(v);
+          }
+        }
+      }
+    }
+    return data;
+  }
+
+  const bool be = format == kBe;
+  const char* buf = content.data();
+  const std::size_t end = content.size();
+  for (auto& e : data.elements) {
+    bool all_scalar = true;
+    std::size_t row_bytes = 0;
+    for (auto& p : e.properties) {
+      if (p.is_list) all_scalar = false;
+      row_bytes += plyTypeSize(p.type);
+      p.values.reserve(e.count);
+      if (p.is_list) p.list_offsets.assign(1, 0);
+    }
+    if (all_scalar && e.count * row_bytes > end - pos) {
+      throw FormatError(path + ": truncated: element '" + e.name + "' needs " +
+                        std::to_string(e.count * row_bytes) + " bytes, " +
+                        std::to_string(end - pos) + " left");
+    }
+    for (std::size_t r = 0; r < e.count; ++r) {
+      for (auto& p : e.properties) {
+        if (p.is_list) {
+          const std::size_t cs = plyTypeSize(p.count_type);
+          if (pos + cs > end) {
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
+                              std::to_string(r));
+          }
+          const double nd = decode(p.count_type, buf + pos, be);
+          pos += cs;
+          if (nd < 0) {
+            throw FormatError(path + ": negative list count in element '" + e.name + "' row " +
+                              std::to_string(r));
+          }
+          const auto n = static_cast<std::size_t>(nd);
+          const std::size_t is = plyTypeSize(p.type);
+          if (pos + n * is > end) {
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
+                              std::to_string(r));
+          }
+          for (std::size_t k = 0; k < n; ++k) {
+            p.values.push_back(decode(p.type, buf + pos, be));
+            pos += is;
+          }
+          p.list_offsets.push_back(static_cast<std::uint32_t>(p.values.size()));
+        } else {
+          const std::size_t s = plyTypeSize(p.type);
+          if (pos + s > end) {
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
+                              std::to_string(r));
+          }
+          p.values.push_back(decode(p.type, buf + pos, be));
+          pos += s;
+        }
+      }
+    }
+  }
+  return data;
+}
+
+void writePly(const std::string& path, const PlyData& data) {
+  std::string out = "ply\nformat binary_little_endian 1.0\n";
+  for (const auto& c : data.comments) out += "comment " + c + "\n";
+  for (const auto& e : data.elements) {
+    out += "element " + e.name + " " + std::to_string(e.count) + "\n";
+    for (const auto& p : e.properties) {
+      if (p.is_list) {
+        out += std::string("property list ") + typeName(p.count_type) + " " + typeName(p.type) +
+               " " + p.name + "\n";
+        if (p.list_offsets.size() != e.count + 1) {
+          throw ConfigError("writePly " + path + ": list '" + p.name + "' has " +
+                            std::to_string(p.list_offsets.size()) + " offsets for " +
+                            std::to_string(e.count) + " rows");
+        }
+      } else {
+        out += std::string("property ") + typeName(p.type) + " " + p.name + "\n";
+        if (p.values.size() != e.count) {
+          throw ConfigError("writePly " + path + ": property '" + p.name + "' has " +
+                            std::to_string(p.values.size()) + " values for " +
+                            std::to_string(e.count) + " rows");
+        }
+      }
+    }
+  }
+  out += "end_header\n";
+  for (const auto& e : data.elements) {
+    for (std::size_t r = 0; r < e.count; ++r) {
+      for (const auto& p : e.properties) {
+        if (p.is_list) {
+          const auto b = p.list_offsets[r], en = p.list_offsets[r + 1];
+          encode(out, p.count_type, en - b);
+          for (auto k = b; k < en; ++k) encode(out, p.type, p.values[k]);
+        } else {
+          encode(out, p.type, p.values[r]);
+        }
+      }
+    }
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw IoError("cannot open " + tmp + " for writing");
+    f.write(out.data(), static_cast<std::streamsize>(out.size()));
+    if (!f) {
+      f.close();
+      std::filesystem::remove(tmp);
+      throw IoError("writing " + path + " failed");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw IoError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+}  // namespace occamview

@@ -1,0 +1,86 @@
+#include "occamview/sim/simulator.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace occamview {
+
+Simulator::Simulator(const Scene& scene, SimulatorConfig config)
+    : scene_(scene), config_(std::move(config)),
+      raycaster_(std::make_unique<Raycaster>(scene.mesh)) {
+  config_.camera.validate("simulator camera");
+}
+
+Simulator::~Simulator() = default;
+
+Frame Simulator::render(const Pose& T_W_C) const { return render(T_W_C, config_.camera); }
+
+Frame Simulator::render(const Pose& T_W_C, const PinholeCamera& cam) const {
+  cam.validate("simulator camera");
+  Frame f;
+  f.camera = cam;
+  f.T_W_C = T_W_C;
+  f.rgb = ImageRgb8(cam.width, cam.height, 3);
+  f.depth = DepthImage(cam.width, cam.height, 1, 0.f);
+  f.instance = InstanceImage(cam.width, cam.height, 1, -1);
+  const Mat3f R = T_W_C.linear();
+  const Vec3f o = T_W_C.translation();
+  const Vec3f key = config_.key_light_dir_W.normalized();
+  const Mesh& mesh = scene_.mesh;
+  const bool vcol = !mesh.vertex_colors.empty();
+  // Packets of 8 rays: 4 columns x 2 rows.
+  const int tiles_x = (cam.width + 3) / 4, tiles_y = (cam.height + 1) / 2;
+  const int n_tiles = tiles_x * tiles_y;
+  const int threads = config_.num_threads > 0 ? config_.num_threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
+  for (int tile = 0; tile < n_tiles; ++tile) {
+    const int u0 = (tile % tiles_x) * 4, v0 = (tile / tiles_x) * 2;
+    Vec3f origins[8], dirs[8];
+    bool valid[8];
+    int us[8], vs[8];
+    for (int k = 0; k < 8; ++k) {
+      us[k] = u0 + (k & 3);
+      vs[k] = v0 + (k >> 2);
+      valid[k] = us[k] < cam.width && vs[k] < cam.height;
+      origins[k] = o;
+      dirs[k] = R * cam.rayDirection(static_cast<float>(us[k]), static_cast<float>(vs[k]));
+    }
+    RayHit hits[8];
+    raycaster_->intersect8(origins, dirs, valid, hits);
+    for (int k = 0; k < 8; ++k) {
+      if (!valid[k] || !hits[k].hit()) continue;
+      const RayHit& h = hits[k];
+      if (h.t > config_.max_depth_m) continue;
+      const int u = us[k], v = vs[k];
+      f.depth.at(u, v) = h.t;  // direction has unit camera-z, so t is z-depth
+      f.instance.at(u, v) = mesh.face_instance[h.triangle];
+      Vec3f albedo;
+      if (vcol) {
+        const auto& t = mesh.triangles[h.triangle];
+        const float w0 = 1.f - h.u - h.v;
+        albedo = Vec3f::Zero();
+        const float w[3] = {w0, h.u, h.v};
+        for (int j = 0; j < 3; ++j) {
+          const auto& c = mesh.vertex_colors[t[j]];
+          albedo += w[j] * Vec3f(c[0], c[1], c[2]);
+        }
+      } else {
+        const auto& c = mesh.face_colors[h.triangle];
+        albedo = Vec3f(c[0], c[1], c[2]);
+      }
+      const Vec3f view = -dirs[k].normalized();
+      const float head = std::abs(h.normal_W.dot(view));
+      const float keyl = std::abs(h.normal_W.dot(key));
+      const float shade = config_.ambient + config_.diffuse * (0.5f * head + 0.5f * keyl);
+      for (int c = 0; c < 3; ++c) {
+        f.rgb.at(u, v, c) =
+            static_cast<std::uint8_t>(std::clamp(albedo[c] * shade + 0.5f, 0.f, 255.f));
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace occamview
