@@ -1,1 +1,20 @@
+include(GoogleTest)
 
+add_library(occamview_test_utils INTERFACE)
+target_include_directories(occamview_test_utils INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(occamview_test_utils INTERFACE
+  OCCAMVIEW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+function(occamview_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE occamview_sim occamview_test_utils GTest::gtest_main
+                        nlohmann_json::nlohmann_json)
+  occamview_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+occamview_test(core_test core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
+occamview_test(scene_test scene/ply_io_test.cpp scene/scene_io_test.cpp scene/polygon2d_test.cpp
+               scene/obj_model_test.cpp scene/dataset_loaders_test.cpp scene/primitives_test.cpp)
+occamview_test(sh3d_test scene/sh3d_importer_test.cpp scene/sh3d_home_test.cpp)
+occamview_test(sim_test sim/raycaster_test.cpp sim/simulator_test.cpp)

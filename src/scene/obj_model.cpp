@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "occamview/core/error.h"
+#include "occamview/scene/polygon2d.h"
 
 namespace occamview {
 
@@ -42,6 +43,50 @@ std::uint32_t internName(std::vector<std::string>& names, const std::string& n) 
   names.push_back(n);
   return static_cast<std::uint32_t>(names.size() - 1);
 }
+// Triangulates one polygonal face. Triangles and convex faces fan; other polygons (SH3D models
+// have non-convex frame outlines, where a fan would fill the hole) are ear-clipped in the plane of
+// their Newell normal, keeping the face's winding.
+std::vector<std::array<std::uint32_t, 3>> triangulateFace(const std::vector<Vec3f>& v,
+                                                          const std::vector<long>& idx) {
+  std::vector<std::array<std::uint32_t, 3>> out;
+  const std::size_t n = idx.size();
+  if (n < 3) return out;
+  auto fan = [&]() {
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      out.push_back({static_cast<std::uint32_t>(idx[0]), static_cast<std::uint32_t>(idx[k]),
+                     static_cast<std::uint32_t>(idx[k + 1])});
+    }
+    return out;
+  };
+  if (n == 3) return fan();
+  Vec3d normal = Vec3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d a = v[idx[i]].cast<double>(), b = v[idx[(i + 1) % n]].cast<double>();
+    normal += Vec3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                    (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  if (normal.norm() < 1e-20) return fan();
+  normal.normalize();
+  const Vec3d ax = (std::abs(normal.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY()).cross(normal).normalized();
+  const Vec3d ay = normal.cross(ax);
+  poly2d::Polygon p;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3d q = v[idx[i]].cast<double>();
+    p.emplace_back(q.dot(ax), q.dot(ay));  // counter-clockwise when the face winds about normal
+  }
+  bool convex = true;
+  for (std::size_t i = 0; i < n && convex; ++i) {
+    const Vec2d &a = p[i], &b = p[(i + 1) % n], &c = p[(i + 2) % n];
+    convex = (b - a).x() * (c - b).y() - (b - a).y() * (c - b).x() >= -1e-12;
+  }
+  if (convex) return fan();
+  for (const auto& t : poly2d::triangulate(p)) {
+    out.push_back({static_cast<std::uint32_t>(idx[t[0]]), static_cast<std::uint32_t>(idx[t[1]]),
+                   static_cast<std::uint32_t>(idx[t[2]])});
+  }
+  return out;
+}
+
 }  // namespace
 
 ObjModel parseObj(const std::string& text, const std::string& what) {
@@ -101,10 +146,8 @@ ObjModel parseObj(const std::string& text, const std::string& what) {
         }
         idx.push_back(abs);
       }
-      for (std::size_t k = 1; k + 1 < idx.size(); ++k) {
-        m.triangles.push_back({static_cast<std::uint32_t>(idx[0]),
-                               static_cast<std::uint32_t>(idx[k]),
-                               static_cast<std::uint32_t>(idx[k + 1])});
+      for (const auto& t : triangulateFace(m.vertices, idx)) {
+        m.triangles.push_back(t);
         m.triangle_material.push_back(mat);
         m.triangle_group.push_back(grp);
       }

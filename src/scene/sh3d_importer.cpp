@@ -185,8 +185,10 @@ const Sh3dCatalogEntry* Sh3dLibrary::catalog(const std::string& id) const {
 
 bool Sh3dLibrary::pieceIsDoor(const sh3d::Piece& p) const {
   if (p.kind != sh3d::PieceKind::kDoorOrWindow) return false;
-  const std::string id = lower(idSuffix(p.catalog_id));
-  return id.find("door") != std::string::npos;
+  // A door by its catalogue id or by the name the author gave it ("Double door" drawn with a
+  // French window model stands between two rooms and must open).
+  return lower(idSuffix(p.catalog_id)).find("door") != std::string::npos ||
+         lower(p.name).find("door") != std::string::npos;
 }
 
 bool Sh3dLibrary::pieceStructural(const sh3d::Piece& p) const {

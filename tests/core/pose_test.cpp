@@ -1,0 +1,42 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "occamview/core/error.h"
+#include "occamview/core/pose.h"
+
+using namespace occamview;
+
+TEST(Pose, TumTextRoundTripOnRandomPoses) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> U(-5.f, 5.f);
+  for (int i = 0; i < 200; ++i) {
+    const Eigen::Quaternionf q = Eigen::Quaternionf::UnitRandom();
+    const Pose T = poseFromTranslationQuaternion(Vec3f(U(rng), U(rng), U(rng)), q);
+    const Pose R = parsePoseTum(formatPoseTum(T), "test");
+    EXPECT_LT((T.matrix() - R.matrix()).cwiseAbs().maxCoeff(), 1e-6f);
+  }
+}
+
+TEST(Pose, ParseRejectsBadText) {
+  EXPECT_THROW(parsePoseTum("1 2 3", "p"), ConfigError);
+  EXPECT_THROW(parsePoseTum("1 2 3 0 0 0 1 9", "p"), ConfigError);
+  EXPECT_THROW(parsePoseTum("1 2 3 0 0 0 2", "p"), ConfigError);  // not a unit quaternion
+  EXPECT_THROW(parsePoseTum("a b c d e f g", "p"), ConfigError);
+  try {
+    parsePoseTum("1 2", "--pose");
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("--pose"), std::string::npos);
+  }
+}
+
+TEST(Pose, LookAtGivesOpenCvAxes) {
+  const Pose T = lookAt(Vec3f(1, 2, 3), Vec3f(1, 0, 0));
+  // Camera z = forward, x = right (−y world when looking along +x), y = down.
+  EXPECT_TRUE(T.linear().col(2).isApprox(Vec3f(1, 0, 0)));
+  EXPECT_TRUE(T.linear().col(0).isApprox(Vec3f(0, -1, 0)));
+  EXPECT_TRUE(T.linear().col(1).isApprox(Vec3f(0, 0, -1)));
+  EXPECT_NEAR(T.linear().determinant(), 1.f, 1e-6f);
+  EXPECT_THROW(lookAt(Vec3f::Zero(), Vec3f::UnitZ()), ConfigError);
+}
