@@ -440,7 +440,9 @@ void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene,
                     planToWorld(poly[t[2]].x(), poly[t[2]].y(), elev), c, 0);
     }
     if (!lowest) {
-      const double bot = elev - lvl->floor_thickness;
+      // The slab bottom lies in the plane of the ceiling below; lift it by 1 mm so the lower
+      // room's ceiling colour shows from below instead of z-fighting with it.
+      const double bot = elev - lvl->floor_thickness + 0.1;
       for (const auto& t : tris) {  // slab bottom faces down: reversed order
         m.addTriangle(planToWorld(poly[t[0]].x(), poly[t[0]].y(), bot),
                       planToWorld(poly[t[2]].x(), poly[t[2]].y(), bot),

@@ -1,0 +1,89 @@
+// Simulator and import benchmarks on the Sweet Home 3D homes.
+//   build/bench/sim_bench                      (all)
+//   build/bench/sim_bench --benchmark_filter=Render
+// Render: one 170x300 RGB-D-instance frame of Studio from each stored camera in turn, at 1 and 2
+// OpenMP threads (ms per frame). Import: each example home, jar already open (ms per import).
+
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <iostream>
+
+#include "occamview/scene/sh3d_importer.h"
+#include "occamview/sim/simulator.h"
+
+using namespace occamview;
+
+namespace {
+
+Sh3dLibrary* library() {
+  static std::unique_ptr<Sh3dLibrary> lib = [] {
+    const std::string jar = Sh3dLibrary::defaultJarPath();
+    if (!std::filesystem::exists(jar)) {
+      std::cerr << "sim_bench: Sweet Home 3D jar absent at " << jar << " (run scripts/setup)\n";
+      std::exit(1);
+    }
+    return std::make_unique<Sh3dLibrary>(jar);
+  }();
+  return lib.get();
+}
+
+const Scene& studio() {
+  static const Scene s = library()->importHome("Studio");
+  return s;
+}
+
+void BM_RenderStudio(benchmark::State& state) {
+  SimulatorConfig cfg;
+  cfg.num_threads = static_cast<int>(state.range(0));
+  Simulator sim(studio(), cfg);
+  const auto& cams = studio().cameras;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    Frame f = sim.render(cams[k++ % cams.size()].T_W_C);
+    benchmark::DoNotOptimize(f.depth.data());
+  }
+  state.counters["rays/s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * cfg.camera.width * cfg.camera.height,
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderStudio)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+// Cold: open the jar, read the catalogue and material table, parse every model the home uses.
+void BM_ImportHomeCold(benchmark::State& state, const std::string& home) {
+  const std::string jar = library()->jarPath();
+  for (auto _ : state) {
+    Sh3dLibrary lib(jar);
+    Scene s = lib.importHome(home);
+    benchmark::DoNotOptimize(s.mesh.positions_W.data());
+  }
+}
+// Warm: models already parsed (a sweep that imports many rooms of one library).
+void BM_ImportHomeWarm(benchmark::State& state, const std::string& home) {
+  library()->importHome(home);
+  for (auto _ : state) {
+    Scene s = library()->importHome(home);
+    benchmark::DoNotOptimize(s.mesh.positions_W.data());
+  }
+}
+
+const int kRegistered = [] {
+  for (const char* h : {"Studio", "1BedroomApartmentWithRoundWall", "2BedroomApartment",
+                        "2BedroomApartmentWithBowWindow", "3BedroomApartment",
+                        "2BedroomHouseWithBasement", "3BedroomHouseWithAttic",
+                        "3BedroomHouseWithMezzanine", "4BedroomHouse"}) {
+    benchmark::RegisterBenchmark((std::string("BM_ImportHomeCold/") + h).c_str(), BM_ImportHomeCold,
+                                 std::string(h))
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(3);
+    benchmark::RegisterBenchmark((std::string("BM_ImportHomeWarm/") + h).c_str(), BM_ImportHomeWarm,
+                                 std::string(h))
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(5);
+  }
+  return 0;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
