@@ -24,6 +24,7 @@ find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(PNG REQUIRED)
 find_package(OpenMP REQUIRED)
+find_package(ZLIB REQUIRED)
 # libzip's CMake package in Debian 12 references the missing zipcmp tool; use pkg-config.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)

@@ -33,3 +33,11 @@ add_library(occamview_sim
   sim/simulator.cpp)
 target_link_libraries(occamview_sim PUBLIC occamview_scene PRIVATE embree OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_sim)
+
+add_library(occamview_occupancy
+  occupancy/distance_field.cpp
+  occupancy/integrator.cpp
+  occupancy/occupancy_grid.cpp
+  occupancy/ray_query.cpp)
+target_link_libraries(occamview_occupancy PUBLIC occamview_core PRIVATE ZLIB::ZLIB OpenMP::OpenMP_CXX)
+occamview_warnings(occamview_occupancy)

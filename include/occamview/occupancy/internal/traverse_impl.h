@@ -1,0 +1,68 @@
+#pragma once
+// Template body of traverseSegment (Amanatides & Woo, "A Fast Voxel Traversal Algorithm", 1987).
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace occamview {
+
+template <typename Visit>
+void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, Visit&& visit) {
+  const double s = grid.voxelSize();
+  const Vec3d lo = grid.origin_W();
+  const Vec3d hi = lo + grid.dims().cast<double>() * s;
+  const Vec3d d = b - a;
+  // Clip the segment to the grid box (slabs).
+  double t0 = 0.0, t1 = 1.0;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(d[k]) < 1e-300) {
+      if (a[k] < lo[k] || a[k] >= hi[k]) return;
+      continue;
+    }
+    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t0 > t1) return;
+  const Vec3d p0 = a + t0 * d;
+  int idx[3], step[3];
+  double t_max[3], t_delta[3];
+  const Vec3i dims = grid.dims();
+  for (int k = 0; k < 3; ++k) {
+    const double q = (p0[k] - lo[k]) / s;
+    idx[k] = std::clamp(static_cast<int>(std::floor(q)), 0, dims[k] - 1);
+    if (d[k] > 0) {
+      step[k] = 1;
+      t_delta[k] = s / d[k];
+      t_max[k] = (lo[k] + (idx[k] + 1) * s - a[k]) / d[k];
+    } else if (d[k] < 0) {
+      step[k] = -1;
+      t_delta[k] = -s / d[k];
+      t_max[k] = (lo[k] + idx[k] * s - a[k]) / d[k];
+    } else {
+      step[k] = 0;
+      t_delta[k] = std::numeric_limits<double>::infinity();
+      t_max[k] = std::numeric_limits<double>::infinity();
+    }
+  }
+  double t = t0;
+  while (true) {
+    if (!visit(VoxelIndex{idx[0], idx[1], idx[2]}, t)) return;
+    const double tm = std::min({t_max[0], t_max[1], t_max[2]});
+    if (tm > t1) return;
+    // Step every axis whose boundary is crossed at tm (edges and corners at once).
+    const double tie = 1e-12 * std::max(1.0, std::abs(tm));
+    for (int k = 0; k < 3; ++k) {
+      if (t_max[k] <= tm + tie) {
+        idx[k] += step[k];
+        t_max[k] += t_delta[k];
+        if (idx[k] < 0 || idx[k] >= dims[k]) return;
+      }
+    }
+    t = tm;
+  }
+}
+
+}  // namespace occamview

@@ -1,0 +1,32 @@
+#pragma once
+// Visibility queries on the occupancy grid (what the OccamView selector asks).
+//
+// Contract. The segment runs from `origin_W` (a camera centre) to the centre of `target`. The
+// voxels it passes through are those containing at least one point of the segment, in order (a
+// 3D DDA, Amanatides & Woo, in double precision; where the segment crosses an edge or a corner
+// exactly, the voxels that only touch it there are not visited). A voxel blocks when it is
+// OCCUPIED; FREE and UNKNOWN never block. The voxel containing origin_W and the target voxel
+// itself never block. Parts of the segment outside the grid pass freely (outside reads unknown).
+
+#include <optional>
+
+#include "occamview/occupancy/occupancy_grid.h"
+
+namespace occamview {
+
+/// The first blocking voxel on the way to `target`, or nullopt when `target` is visible.
+std::optional<VoxelIndex> firstOccupied(const OccupancyGrid& grid, const Vec3d& origin_W,
+                                        const VoxelIndex& target);
+inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const VoxelIndex& target) {
+  return !firstOccupied(grid, origin_W, target).has_value();
+}
+
+/// Calls visit(voxel, t_enter) for every voxel the segment a→b passes through inside the grid,
+/// in order (t in [0, 1] along the segment). visit returns false to stop. This is the DDA the
+/// queries and the ray-casting integrator share.
+template <typename Visit>
+void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, Visit&& visit);
+
+}  // namespace occamview
+
+#include "occamview/occupancy/internal/traverse_impl.h"

@@ -1,0 +1,197 @@
+#include "occamview/occupancy/integrator.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "occamview/core/error.h"
+#include "occamview/occupancy/ray_query.h"
+
+namespace occamview {
+
+namespace {
+
+void checkInputs(const DepthImage& depth, const PinholeCamera& camera) {
+  camera.validate("occupancy integrate");
+  if (depth.width() != camera.width || depth.height() != camera.height || depth.channels() != 1) {
+    throw ConfigError("occupancy integrate: depth image " + std::to_string(depth.width()) + "x" +
+                      std::to_string(depth.height()) + " does not match the camera " +
+                      std::to_string(camera.width) + "x" + std::to_string(camera.height));
+  }
+}
+
+enum class Label : std::uint8_t { kNone, kOccupied, kFreeCandidate, kShell };
+
+// The projective rule for one voxel at camera depth z seen through a pixel of depth d.
+Label classify(double d, double z, const OccupancyGridConfig& c) {
+  if (!(d > 0.0)) return Label::kNone;  // invalid depth creates no free space
+  const double diff = d - z;
+  if (std::abs(diff) < c.occupied_band_m) return Label::kOccupied;
+  if (diff > c.surface_dist_m) return Label::kFreeCandidate;
+  if (diff >= c.occupied_band_m) return Label::kShell;
+  return Label::kNone;  // behind the surface
+}
+
+// Applies the labels of one frame: occupied first (updating the distance field), then free
+// candidates split by their distance to occupied voxels, then the shell.
+void apply(OccupancyGrid& grid, const std::vector<std::size_t>& occ, const std::vector<std::size_t>& free_c,
+           const std::vector<std::size_t>& shell, IntegrationStats& st) {
+  std::vector<std::size_t> new_occ;
+  new_occ.reserve(occ.size());
+  for (auto i : occ) {
+    if (grid.stateLinear(i) == VoxelState::kUnknown) new_occ.push_back(i);
+  }
+  std::sort(new_occ.begin(), new_occ.end());
+  new_occ.erase(std::unique(new_occ.begin(), new_occ.end()), new_occ.end());
+  grid.markOccupied(new_occ);
+  st.new_occupied += new_occ.size();
+  for (auto i : free_c) {
+    if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
+    const bool near = grid.nearOccupied(i);
+    grid.set(grid.fromLinear(i), near ? VoxelState::kFreeNearSurface : VoxelState::kFree);
+    (near ? st.new_free_near_surface : st.new_free) += 1;
+  }
+  if (grid.config().shell == ShellRule::kResolve) {
+    for (auto i : shell) {
+      if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
+      grid.set(grid.fromLinear(i), VoxelState::kFreeNearSurface);
+      ++st.new_free_near_surface;
+    }
+  }
+}
+
+int threadsFor(const OccupancyGridConfig& c) {
+  return c.num_threads > 0 ? c.num_threads : omp_get_max_threads();
+}
+
+}  // namespace
+
+IntegrationStats integrateDepth(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& camera,
+                                const Pose& T_W_C) {
+  return grid.config().integrator == IntegratorType::kRaycast
+             ? integrateRaycast(grid, depth, camera, T_W_C)
+             : integrateProjective(grid, depth, camera, T_W_C);
+}
+
+IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& depth,
+                                     const PinholeCamera& cam, const Pose& T_W_C) {
+  checkInputs(depth, cam);
+  IntegrationStats st;
+  const OccupancyGridConfig& cfg = grid.config();
+  float d_max = 0.f;
+  for (float d : depth.values()) d_max = std::max(d_max, d);
+  if (!(d_max > 0.f)) return st;
+  // The frustum's box: the camera centre and the four image corners at the largest depth plus
+  // the band (no labelled voxel can lie beyond it).
+  const Eigen::Matrix3d R = T_W_C.linear().cast<double>();
+  const Vec3d t = T_W_C.translation().cast<double>();
+  const double reach = d_max + cfg.occupied_band_m + grid.voxelSize();
+  Vec3d lo = t, hi = t;
+  for (const auto& [u, v] : {std::pair{-0.5, -0.5}, {cam.width - 0.5, -0.5}, {-0.5, cam.height - 0.5},
+                             {cam.width - 0.5, cam.height - 0.5}}) {
+    const Vec3d p = t + R * (Vec3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0) * reach);
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec3i dims = grid.dims();
+  const VoxelIndex a = grid.voxelAt(lo), b = grid.voxelAt(hi);
+  const int x0 = std::max(0, a.x), y0 = std::max(0, a.y), z0 = std::max(0, a.z);
+  const int x1 = std::min(dims.x() - 1, b.x), y1 = std::min(dims.y() - 1, b.y), z1 = std::min(dims.z() - 1, b.z);
+  if (x0 > x1 || y0 > y1 || z0 > z1) return st;
+  const int nz = z1 - z0 + 1;
+  st.voxels_in_range = static_cast<std::size_t>(x1 - x0 + 1) * (y1 - y0 + 1) * nz;
+  // T_C_W applied to voxel centres, incrementally along x.
+  const Eigen::Matrix3d Rt = R.transpose();
+  const Vec3d step_x = Rt * Vec3d(grid.voxelSize(), 0, 0);
+  const double fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
+  const int W = cam.width, H = cam.height;
+  const float* D = depth.data();
+  std::vector<std::vector<std::size_t>> occ(nz), fr(nz), sh(nz);
+  std::vector<std::size_t> tested(nz, 0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(cfg))
+  for (int kz = 0; kz < nz; ++kz) {
+    const int z = z0 + kz;
+    for (int y = y0; y <= y1; ++y) {
+      Vec3d p_C = Rt * (grid.center({x0, y, z}) - t);
+      std::size_t li = grid.linear({x0, y, z});
+      for (int x = x0; x <= x1; ++x, ++li, p_C += step_x) {
+        if (grid.stateLinear(li) != VoxelState::kUnknown) continue;
+        ++tested[kz];
+        if (p_C.z() <= 0.0) continue;
+        const double inv = 1.0 / p_C.z();
+        const long pu = std::lround(fx * p_C.x() * inv + cx);
+        const long pv = std::lround(fy * p_C.y() * inv + cy);
+        if (pu < 0 || pv < 0 || pu >= W || pv >= H) continue;
+        switch (classify(D[pv * W + pu], p_C.z(), cfg)) {
+          case Label::kOccupied: occ[kz].push_back(li); break;
+          case Label::kFreeCandidate: fr[kz].push_back(li); break;
+          case Label::kShell: sh[kz].push_back(li); break;
+          case Label::kNone: break;
+        }
+      }
+    }
+  }
+  std::vector<std::size_t> all_occ, all_fr, all_sh;
+  for (int kz = 0; kz < nz; ++kz) {
+    all_occ.insert(all_occ.end(), occ[kz].begin(), occ[kz].end());
+    all_fr.insert(all_fr.end(), fr[kz].begin(), fr[kz].end());
+    all_sh.insert(all_sh.end(), sh[kz].begin(), sh[kz].end());
+    st.unknown_tested += tested[kz];
+  }
+  apply(grid, all_occ, all_fr, all_sh, st);
+  return st;
+}
+
+IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& cam,
+                                  const Pose& T_W_C) {
+  checkInputs(depth, cam);
+  IntegrationStats st;
+  const OccupancyGridConfig& cfg = grid.config();
+  const Eigen::Matrix3d R = T_W_C.linear().cast<double>();
+  const Vec3d t = T_W_C.translation().cast<double>();
+  const Eigen::Matrix3d Rt = R.transpose();
+  const int H = cam.height;
+  std::vector<std::vector<std::size_t>> occ(H), fr(H), sh(H);
+  std::vector<std::size_t> visited(H, 0), tested(H, 0);
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threadsFor(cfg))
+  for (int v = 0; v < H; ++v) {
+    for (int u = 0; u < cam.width; ++u) {
+      const double d = depth.at(u, v);
+      if (!(d > 0.0)) continue;
+      const Vec3d dir_C((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
+      const Vec3d end = t + R * (dir_C * d);
+      const VoxelIndex end_v = grid.voxelAt(end);
+      if (grid.inBounds(end_v)) occ[v].push_back(grid.linear(end_v));
+      traverseSegment(grid, t, end, [&](const VoxelIndex& vox, double) {
+        ++visited[v];
+        if (vox == end_v) return false;
+        const std::size_t li = grid.linear(vox);
+        if (grid.stateLinear(li) != VoxelState::kUnknown) return true;
+        ++tested[v];
+        const double z = (Rt * (grid.center(vox) - t)).z();
+        switch (classify(d, z, cfg)) {
+          case Label::kOccupied: occ[v].push_back(li); break;
+          case Label::kFreeCandidate: fr[v].push_back(li); break;
+          case Label::kShell: sh[v].push_back(li); break;
+          case Label::kNone: break;
+        }
+        return true;
+      });
+    }
+  }
+  std::vector<std::size_t> all_occ, all_fr, all_sh;
+  for (int v = 0; v < H; ++v) {
+    all_occ.insert(all_occ.end(), occ[v].begin(), occ[v].end());
+    all_fr.insert(all_fr.end(), fr[v].begin(), fr[v].end());
+    all_sh.insert(all_sh.end(), sh[v].begin(), sh[v].end());
+    st.voxels_in_range += visited[v];
+    st.unknown_tested += tested[v];
+  }
+  // Free candidates that another ray found occupied in the same frame stay occupied (apply()
+  // labels occupied voxels first and skips labelled ones).
+  apply(grid, all_occ, all_fr, all_sh, st);
+  return st;
+}
+
+}  // namespace occamview
