@@ -41,3 +41,11 @@ add_library(occamview_occupancy
   occupancy/ray_query.cpp)
 target_link_libraries(occamview_occupancy PUBLIC occamview_core PRIVATE ZLIB::ZLIB OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_occupancy)
+
+add_library(occamview_planning
+  planning/astar_planner.cpp
+  planning/collision_checker.cpp
+  planning/rrt_planner.cpp
+  planning/trajectory_smoother.cpp)
+target_link_libraries(occamview_planning PUBLIC occamview_occupancy)
+occamview_warnings(occamview_planning)

@@ -18,3 +18,7 @@ occamview_test(scene_test scene/ply_io_test.cpp scene/scene_io_test.cpp scene/po
                scene/obj_model_test.cpp scene/dataset_loaders_test.cpp scene/primitives_test.cpp)
 occamview_test(sh3d_test scene/sh3d_importer_test.cpp scene/sh3d_home_test.cpp)
 occamview_test(sim_test sim/raycaster_test.cpp sim/simulator_test.cpp)
+occamview_test(occupancy_test occupancy/occupancy_test.cpp occupancy/ray_query_test.cpp)
+target_link_libraries(occupancy_test PRIVATE occamview_occupancy)
+occamview_test(planning_test planning/planning_test.cpp)
+target_link_libraries(planning_test PRIVATE occamview_planning)

@@ -1,0 +1,122 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "occamview/occupancy/ray_query.h"
+
+using namespace occamview;
+
+namespace {
+
+// Exact reference: the segment's parameter interval inside a voxel box (slab test).
+bool segmentBox(const Vec3d& a, const Vec3d& b, const Vec3d& lo, const Vec3d& hi, double& t_in) {
+  double t0 = 0, t1 = 1;
+  const Vec3d d = b - a;
+  for (int k = 0; k < 3; ++k) {
+    if (d[k] == 0) {
+      if (a[k] < lo[k] || a[k] > hi[k]) return false;
+      continue;
+    }
+    double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  t_in = t0;
+  // A positive-length piece of the segment lies in the box; exact edge/corner crossings give a
+  // length of rounding noise (~1e-17), which is "touching", not passing through.
+  return t1 - t0 > 1e-10;
+}
+
+std::optional<VoxelIndex> reference(const OccupancyGrid& g, const Vec3d& o, const VoxelIndex& target) {
+  const VoxelIndex own = g.voxelAt(o);
+  const Vec3d b = g.center(target);
+  std::optional<VoxelIndex> best;
+  double best_t = 2;
+  for (std::size_t i = 0; i < g.numVoxels(); ++i) {
+    if (g.stateLinear(i) != VoxelState::kOccupied) continue;
+    const VoxelIndex v = g.fromLinear(i);
+    if (v == own || v == target) continue;
+    double t;
+    const Vec3d lo = g.corner(v);
+    if (segmentBox(o, b, lo, lo + Vec3d::Constant(g.voxelSize()), t) && t < best_t) {
+      best_t = t;
+      best = v;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST(RayQuery, AgreesWithExactSegmentBoxReferenceIncludingGrazingRays) {
+  Aabb b;
+  b.min = Vec3f(0, 0, 0);
+  b.max = Vec3f(0.8f, 0.7f, 0.6f);  // 16 x 14 x 12 voxels
+  OccupancyGrid g(b);
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> U(0, 1);
+  for (std::size_t i = 0; i < g.numVoxels(); ++i) {
+    const double r = U(rng);
+    g.set(g.fromLinear(i), r < 0.06 ? VoxelState::kOccupied : r < 0.5 ? VoxelState::kFree : VoxelState::kUnknown);
+  }
+  const Vec3i dims = g.dims();
+  std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1);
+  const double s = g.voxelSize();
+  int blocked = 0, visible = 0;
+  for (int k = 0; k < 6000; ++k) {
+    Vec3d o;
+    if (k % 3 == 0) {
+      // Grazing: start within 1e-7 m of a voxel corner, edge or face.
+      o = g.corner({X(rng), Y(rng), Z(rng)});
+      for (int a = 0; a < 3; ++a) {
+        const int mode = static_cast<int>(rng() % 3);
+        if (mode == 1) o[a] += 1e-7;
+        else if (mode == 2) o[a] += s / 2;
+      }
+    } else if (k % 3 == 1) {
+      o = Vec3d(U(rng) * 1.2 - 0.2, U(rng) * 1.1 - 0.2, U(rng) * 1.0 - 0.2);  // may start outside
+    } else {
+      o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s;
+    }
+    VoxelIndex t{X(rng), Y(rng), Z(rng)};
+    if (k % 5 == 0) {  // axis-aligned rays along voxel rows (the target centre lies on them)
+      const VoxelIndex ov = g.voxelAt(o);
+      if (g.inBounds(ov)) {
+        o = g.center(ov);
+        t = ov;
+        (k % 2 ? t.x : t.y) = X(rng) % (k % 2 ? dims.x() : dims.y());
+      }
+    }
+    const auto fast = firstOccupied(g, o, t);
+    const auto ref = reference(g, o, t);
+    ASSERT_EQ(fast.has_value(), ref.has_value()) << "ray " << k << " from " << o.transpose() << " to " << t.x << "," << t.y << "," << t.z << " ref " << (ref ? ref->x : -1) << "," << (ref ? ref->y : -1) << "," << (ref ? ref->z : -1) << " own " << g.voxelAt(o).x << "," << g.voxelAt(o).y << "," << g.voxelAt(o).z;
+    if (fast) {
+      ASSERT_EQ(*fast, *ref) << "ray " << k;
+      ++blocked;
+    } else {
+      ++visible;
+    }
+  }
+  EXPECT_GT(blocked, 500);
+  EXPECT_GT(visible, 500);
+}
+
+TEST(RayQuery, ContractEndpointsAndUnknown) {
+  Aabb b;
+  b.min = Vec3f(0, 0, 0);
+  b.max = Vec3f(1, 0.1f, 0.1f);  // one row of 20 voxels
+  OccupancyGrid g(b);
+  const Vec3d origin = g.center({0, 0, 0});
+  g.set({0, 0, 0}, VoxelState::kOccupied);   // the camera's own voxel never blocks
+  g.set({10, 0, 0}, VoxelState::kOccupied);  // the target itself never blocks
+  EXPECT_TRUE(isVisible(g, origin, {10, 0, 0}));
+  g.set({5, 1 - 1, 0}, VoxelState::kUnknown);  // unknown never blocks
+  EXPECT_TRUE(isVisible(g, origin, {9, 0, 0}));
+  g.set({4, 0, 0}, VoxelState::kOccupied);
+  EXPECT_FALSE(isVisible(g, origin, {9, 0, 0}));
+  EXPECT_EQ(*firstOccupied(g, origin, {19, 0, 0}), (VoxelIndex{4, 0, 0}));
+  EXPECT_TRUE(isVisible(g, origin, {3, 0, 0}));
+  // From outside the grid: the outside part passes, the inside blocks.
+  EXPECT_FALSE(isVisible(g, Vec3d(-1.0, 0.05, 0.05), {9, 0, 0}));
+}
