@@ -1,3 +1,16 @@
 add_executable(sim_bench sim_bench.cpp)
 target_link_libraries(sim_bench PRIVATE occamview_sim benchmark::benchmark)
 occamview_warnings(sim_bench)
+
+add_executable(occupancy_bench occupancy_bench.cpp)
+target_link_libraries(occupancy_bench PRIVATE occamview_sim occamview_planning benchmark::benchmark)
+occamview_warnings(occupancy_bench)
+# OctoMap is the reference in this benchmark only; nothing else links it.
+find_package(octomap QUIET)
+if(octomap_FOUND)
+  target_compile_definitions(occupancy_bench PRIVATE OCCAMVIEW_HAVE_OCTOMAP)
+  target_include_directories(occupancy_bench SYSTEM PRIVATE ${OCTOMAP_INCLUDE_DIRS})
+  target_link_libraries(occupancy_bench PRIVATE ${OCTOMAP_LIBRARIES})
+else()
+  message(STATUS "occupancy_bench: OctoMap not found, its comparison is left out")
+endif()

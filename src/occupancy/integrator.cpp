@@ -109,13 +109,39 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
   const float* D = depth.data();
   std::vector<std::vector<std::size_t>> occ(nz), fr(nz), sh(nz);
   std::vector<std::size_t> tested(nz, 0);
+  // Each x-row of voxel centres is a line p_C(x) = A + x·B in the camera frame; the frustum
+  // (0 < z ≤ reach, the four image edges at ±0.5 px) is an intersection of half-spaces that are
+  // linear in x, so the row's part inside it is one interval, found without projecting.
+  const double zmax = reach;
+  const double ul = -0.5, ur = W - 0.5, vt = -0.5, vb = H - 0.5;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(cfg))
   for (int kz = 0; kz < nz; ++kz) {
     const int z = z0 + kz;
     for (int y = y0; y <= y1; ++y) {
-      Vec3d p_C = Rt * (grid.center({x0, y, z}) - t);
-      std::size_t li = grid.linear({x0, y, z});
-      for (int x = x0; x <= x1; ++x, ++li, p_C += step_x) {
+      const Vec3d A = Rt * (grid.center({x0, y, z}) - t);
+      double lo_x = 0.0, hi_x = x1 - x0;
+      // Keeps x with a + b·x ≥ 0 (or > 0 when strict) inside [lo_x, hi_x].
+      auto clip = [&](double ca, double cb) {
+        if (std::abs(cb) < 1e-15) {
+          if (ca < 0) hi_x = -1;
+          return;
+        }
+        const double r = -ca / cb;
+        if (cb > 0) lo_x = std::max(lo_x, std::ceil(r - 1e-9));
+        else hi_x = std::min(hi_x, std::floor(r + 1e-9));
+      };
+      const Vec3d& B = step_x;
+      clip(A.z() - 1e-9, B.z());                                     // z > 0
+      clip(zmax - A.z(), -B.z());                                    // z ≤ reach
+      clip(fx * A.x() + (cx - ul) * A.z(), fx * B.x() + (cx - ul) * B.z());    // u ≥ −0.5
+      clip(-(fx * A.x() + (cx - ur) * A.z()), -(fx * B.x() + (cx - ur) * B.z()));  // u ≤ W − 0.5
+      clip(fy * A.y() + (cy - vt) * A.z(), fy * B.y() + (cy - vt) * B.z());    // v ≥ −0.5
+      clip(-(fy * A.y() + (cy - vb) * A.z()), -(fy * B.y() + (cy - vb) * B.z()));  // v ≤ H − 0.5
+      if (lo_x > hi_x) continue;
+      const int xa = x0 + static_cast<int>(lo_x), xb = x0 + static_cast<int>(hi_x);
+      Vec3d p_C = A + static_cast<double>(xa - x0) * B;
+      std::size_t li = grid.linear({xa, y, z});
+      for (int x = xa; x <= xb; ++x, ++li, p_C += step_x) {
         if (grid.stateLinear(li) != VoxelState::kUnknown) continue;
         ++tested[kz];
         if (p_C.z() <= 0.0) continue;

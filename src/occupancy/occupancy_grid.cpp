@@ -54,10 +54,12 @@ void OccupancyGrid::init(const Vec3d& origin_W, const Vec3i& dims) {
   states_.assign(static_cast<std::size_t>(n), static_cast<std::uint8_t>(VoxelState::kUnknown));
   const double r = config_.surface_dist_m / config_.voxel_size_m;
   surface_r_sq_vox_ = static_cast<int>(std::floor(r * r + 1e-9));
-  const int cap = static_cast<int>(std::ceil(r)) + 2;
-  dist_cap_sq_ = static_cast<std::uint16_t>(cap * cap);
+  dist_cap_sq_ = static_cast<std::uint16_t>(surface_r_sq_vox_ + 1);  // "farther than surface_dist"
   occ_dist_sq_.assign(states_.size(), dist_cap_sq_);
-  occ_site_.assign(states_.size(), std::numeric_limits<std::uint32_t>::max());
+  occ_site_.assign(states_.size(), {-1, -1, -1});
+  if (std::max({dims_.x(), dims_.y(), dims_.z()}) > 32767) {
+    throw ConfigError("occupancy: more than 32767 voxels along an axis");
+  }
 }
 
 void OccupancyGrid::copyFrom(const OccupancyGrid& o) {
@@ -117,36 +119,47 @@ VoxelCounts OccupancyGrid::counts() const {
 
 // Site propagation (brushfire): each voxel keeps its nearest occupied site; a wave from the new
 // sites relaxes 26-neighbours while the squared distance to the carried site improves and stays
-// under the cap. Sequential, so the result does not depend on the thread count.
+// within surface_dist (a voxel's parent on the wave is nearer the site than the voxel, so capping
+// at the radius loses nothing inside it). Sequential, so the result does not depend on the thread
+// count.
 void OccupancyGrid::markOccupied(const std::vector<std::size_t>& idx) {
-  std::deque<std::uint32_t> queue;
+  struct Item {
+    std::uint32_t li;
+    std::int16_t x, y, z;
+  };
+  std::vector<Item> queue;
+  queue.reserve(idx.size() * 8);
   for (auto i : idx) {
     states_[i] = static_cast<std::uint8_t>(VoxelState::kOccupied);
-    if (occ_dist_sq_[i] != 0 || occ_site_[i] != i) {
+    if (occ_dist_sq_[i] != 0) {
       occ_dist_sq_[i] = 0;
-      occ_site_[i] = static_cast<std::uint32_t>(i);
-      queue.push_back(static_cast<std::uint32_t>(i));
+      const VoxelIndex v = fromLinear(i);
+      occ_site_[i] = {static_cast<std::int16_t>(v.x), static_cast<std::int16_t>(v.y), static_cast<std::int16_t>(v.z)};
+      queue.push_back({static_cast<std::uint32_t>(i), static_cast<std::int16_t>(v.x),
+                       static_cast<std::int16_t>(v.y), static_cast<std::int16_t>(v.z)});
     }
   }
-  while (!queue.empty()) {
-    const std::uint32_t cur = queue.front();
-    queue.pop_front();
-    const std::uint32_t site = occ_site_[cur];
-    const VoxelIndex c = fromLinear(cur), s = fromLinear(site);
-    for (int dz = -1; dz <= 1; ++dz) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const VoxelIndex n{c.x + dx, c.y + dy, c.z + dz};
-          if ((dx | dy | dz) == 0 || !inBounds(n)) continue;
-          const int ex = n.x - s.x, ey = n.y - s.y, ez = n.z - s.z;
-          const int d = ex * ex + ey * ey + ez * ez;
-          if (d >= dist_cap_sq_) continue;
-          const std::size_t ni = linear(n);
-          if (d < occ_dist_sq_[ni]) {
-            occ_dist_sq_[ni] = static_cast<std::uint16_t>(d);
-            occ_site_[ni] = site;
-            queue.push_back(static_cast<std::uint32_t>(ni));
-          }
+  const long sx = 1, sy = dims_.x(), sz = static_cast<long>(dims_.x()) * dims_.y();
+  for (std::size_t head = 0; head < queue.size(); ++head) {
+    const Item cur = queue[head];
+    const auto site = occ_site_[cur.li];
+    const int x0 = std::max(0, cur.x - 1), x1 = std::min(dims_.x() - 1, cur.x + 1);
+    const int y0 = std::max(0, cur.y - 1), y1 = std::min(dims_.y() - 1, cur.y + 1);
+    const int z0 = std::max(0, cur.z - 1), z1 = std::min(dims_.z() - 1, cur.z + 1);
+    for (int z = z0; z <= z1; ++z) {
+      const int ez = z - site[2];
+      for (int y = y0; y <= y1; ++y) {
+        const int ey = y - site[1];
+        const int eyz = ey * ey + ez * ez;
+        long ni = z * sz + y * sy + x0 * sx;
+        for (int x = x0; x <= x1; ++x, ++ni) {
+          const int ex = x - site[0];
+          const int d = ex * ex + eyz;
+          if (d >= dist_cap_sq_ || d >= occ_dist_sq_[ni]) continue;
+          occ_dist_sq_[ni] = static_cast<std::uint16_t>(d);
+          occ_site_[ni] = site;
+          queue.push_back({static_cast<std::uint32_t>(ni), static_cast<std::int16_t>(x),
+                           static_cast<std::int16_t>(y), static_cast<std::int16_t>(z)});
         }
       }
     }

@@ -59,4 +59,30 @@ bool CollisionChecker::segmentFree(const Vec3d& a, const Vec3d& b) const {
   return true;
 }
 
+std::optional<Vec3d> CollisionChecker::nearestFree(const Vec3d& p, double max_radius_m) const {
+  const VoxelIndex c = grid_.voxelAt(p);
+  const int R = static_cast<int>(std::ceil(max_radius_m / grid_.voxelSize()));
+  for (int r = 0; r <= R; ++r) {
+    std::optional<Vec3d> best;
+    double best_d = 1e300;
+    // The shell of Chebyshev radius r, scanned in a fixed order; the Euclidean-nearest free
+    // centre of the first non-empty shell wins (ties: first in scan order).
+    for (int dz = -r; dz <= r; ++dz) {
+      for (int dy = -r; dy <= r; ++dy) {
+        for (int dx = -r; dx <= r; ++dx) {
+          if (std::max({std::abs(dx), std::abs(dy), std::abs(dz)}) != r) continue;
+          const Vec3d q = grid_.center({c.x + dx, c.y + dy, c.z + dz});
+          const double d = (q - p).squaredNorm();
+          if (d < best_d && pointFree(q)) {
+            best_d = d;
+            best = q;
+          }
+        }
+      }
+    }
+    if (best) return best;
+  }
+  return std::nullopt;
+}
+
 }  // namespace occamview

@@ -1,6 +1,7 @@
 #pragma once
 // Dense occupancy grid over the scene bounds (backbone.md §3).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -89,7 +90,8 @@ class OccupancyGrid {
   VoxelCounts counts() const;
 
   /// Squared distance, in voxel units, from a voxel centre to the nearest occupied voxel centre,
-  /// maintained by the integrators; saturates at cap (no occupied voxel within reach).
+  /// maintained by the integrators; saturates at cap = floor((surface_dist/voxel)²) + 1, which
+  /// means "farther than surface_dist".
   std::uint16_t occupiedDistSq(std::size_t linear_index) const { return occ_dist_sq_[linear_index]; }
   std::uint16_t occupiedDistSqCap() const { return dist_cap_sq_; }
 
@@ -117,7 +119,7 @@ class OccupancyGrid {
   Vec3d origin_W_ = Vec3d::Zero();
   std::vector<std::uint8_t> states_;
   std::vector<std::uint16_t> occ_dist_sq_;
-  std::vector<std::uint32_t> occ_site_;  // nearest occupied voxel (linear index) or UINT32_MAX
+  std::vector<std::array<std::int16_t, 3>> occ_site_;  // nearest occupied voxel, or −1s
   std::uint16_t dist_cap_sq_ = 0;
   int surface_r_sq_vox_ = 0;
 };

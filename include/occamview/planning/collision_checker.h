@@ -3,6 +3,8 @@
 // FREE-NEAR-SURFACE are traversable, the outside of the grid is unknown. A point is free when the
 // distance from it to the box of every obstacle voxel is at least clearance_m.
 
+#include <optional>
+
 #include "occamview/occupancy/occupancy_grid.h"
 
 namespace occamview {
@@ -26,6 +28,10 @@ class CollisionChecker {
   bool pointFree(const Vec3d& p_W) const { return clearance(p_W) >= config_.clearance_m; }
   /// Points every check_step_voxels along a→b (both ends included) are all free.
   bool segmentFree(const Vec3d& a_W, const Vec3d& b_W) const;
+  /// The collision-free voxel centre nearest to p (searching shells of voxels outwards up to
+  /// max_radius_m), or nullopt. Cameras sit at the edge of what they saw, so plans start and end
+  /// at such points.
+  std::optional<Vec3d> nearestFree(const Vec3d& p_W, double max_radius_m) const;
   const OccupancyGrid& grid() const { return grid_; }
   const CollisionConfig& config() const { return config_; }
 
