@@ -3,6 +3,7 @@
 add_library(occamview_core
   core/camera.cpp
   core/pose.cpp
+  core/trajectory_io.cpp
   core/png_io.cpp)
 target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(occamview_core PUBLIC Eigen3::Eigen PRIVATE PNG::PNG)

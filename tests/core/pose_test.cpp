@@ -40,3 +40,31 @@ TEST(Pose, LookAtGivesOpenCvAxes) {
   EXPECT_NEAR(T.linear().determinant(), 1.f, 1e-6f);
   EXPECT_THROW(lookAt(Vec3f::Zero(), Vec3f::UnitZ()), ConfigError);
 }
+
+#include <fstream>
+
+#include "occamview/core/trajectory_io.h"
+#include "test_utils.h"
+
+TEST(TrajectoryIo, RoundTripAndErrors) {
+  test::TempDir tmp;
+  std::vector<StampedPose> ps;
+  for (int i = 0; i < 5; ++i) {
+    ps.push_back({i * 0.5, poseFromTranslationQuaternion(Vec3f(i, 2.f * i, 1), Eigen::Quaternionf::UnitRandom())});
+  }
+  writeTumTrajectory(tmp.str("t.txt"), ps);
+  const auto r = readTumTrajectory(tmp.str("t.txt"));
+  ASSERT_EQ(r.size(), ps.size());
+  for (std::size_t i = 0; i < ps.size(); ++i) {
+    EXPECT_DOUBLE_EQ(r[i].t, ps[i].t);
+    EXPECT_LT((r[i].T_W_C.matrix() - ps[i].T_W_C.matrix()).cwiseAbs().maxCoeff(), 1e-6f);
+  }
+  std::ofstream(tmp.str("bad.txt")) << "# c\n0 1 2 3 0 0 0 1\n1 1 2\n";
+  try {
+    readTumTrajectory(tmp.str("bad.txt"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.txt:3"), std::string::npos);
+  }
+  EXPECT_THROW(readTumTrajectory(tmp.str("none.txt")), IoError);
+}
