@@ -5,12 +5,19 @@ target_include_directories(occamview_test_utils INTERFACE ${CMAKE_CURRENT_SOURCE
 target_compile_definitions(occamview_test_utils INTERFACE
   OCCAMVIEW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
+# occamview_test(name [INTEGRATION] sources...): INTEGRATION tests are labelled "integration" and
+# left out of the sanitizer pass (scripts/test runs it with -L unit).
 function(occamview_test name)
+  set(label unit)
+  if(ARGV1 STREQUAL "INTEGRATION")
+    set(label integration)
+    list(REMOVE_AT ARGN 0)
+  endif()
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE occamview_sim occamview_test_utils GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   occamview_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()
 
 occamview_test(core_test core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
@@ -22,3 +29,5 @@ occamview_test(occupancy_test occupancy/occupancy_test.cpp occupancy/ray_query_t
 target_link_libraries(occupancy_test PRIVATE occamview_occupancy)
 occamview_test(planning_test planning/planning_test.cpp)
 target_link_libraries(planning_test PRIVATE occamview_planning)
+occamview_test(planning_studio_test INTEGRATION planning/planning_studio_test.cpp)
+target_link_libraries(planning_studio_test PRIVATE occamview_planning)

@@ -1,7 +1,5 @@
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <filesystem>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -11,10 +9,11 @@
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/scene/primitives.h"
-#include "occamview/scene/sh3d_importer.h"
+#include "planning_test_utils.h"
 #include "occamview/sim/simulator.h"
 
 using namespace occamview;
+using occamview::test::expectClear;
 
 namespace {
 
@@ -66,35 +65,6 @@ OccupancyGrid observe(const Scene& s) {
     }
   }
   return g;
-}
-
-// Independent check of a path: points every 1 cm keep >= 5 cm from every OCC/UNK voxel box
-// (scanning a 0.15 m neighbourhood by brute force), except UNK near the start.
-void expectClear(const OccupancyGrid& g, const std::vector<Vec3d>& path) {
-  const double s = g.voxelSize();
-  for (std::size_t i = 1; i < path.size(); ++i) {
-    const Vec3d a = path[i - 1], b = path[i];
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.01)));
-    for (int k = 0; k <= n; ++k) {
-      const Vec3d p = a + (b - a) * (static_cast<double>(k) / n);
-      const VoxelIndex c = g.voxelAt(p);
-      for (int dz = -3; dz <= 3; ++dz)
-        for (int dy = -3; dy <= 3; ++dy)
-          for (int dx = -3; dx <= 3; ++dx) {
-            const VoxelIndex v{c.x + dx, c.y + dy, c.z + dz};
-            const VoxelState st = g.state(v);
-            if (st == VoxelState::kFree || st == VoxelState::kFreeNearSurface) continue;
-            const Vec3d lo = g.corner(v), hi = lo + Vec3d::Constant(s);
-            const double d = (lo - p).cwiseMax(p - hi).cwiseMax(Vec3d::Zero()).norm();
-            if (st == VoxelState::kUnknown) {
-              const double ds = (lo - path[0]).cwiseMax(path[0] - hi).cwiseMax(Vec3d::Zero()).norm();
-              if (ds <= 0.15) continue;  // the start's exemption
-            }
-            ASSERT_GE(d, 0.05 - 1e-9) << "path point " << p.transpose() << " near voxel state "
-                                      << static_cast<int>(st);
-          }
-    }
-  }
 }
 
 }  // namespace
@@ -181,89 +151,3 @@ TEST(TrajectorySmoother, LongPathsFaceTheDirectionOfTravel) {
   EXPECT_TRUE(poses[17].linear().col(2).isApprox(Vec3f(1, 0, 0), 1e-4f));
 }
 
-// Through a door of a real Sweet Home 3D home, once its rooms are observed.
-namespace {
-
-OccupancyGrid observeHome(const Scene& s) {
-  Simulator sim(s);
-  OccupancyGridConfig cfg;
-  cfg.margin_m = 0.1;
-  OccupancyGrid g(s.bounds_W, cfg);
-  for (const auto& room : s.rooms) {
-    Vec2f c = Vec2f::Zero();
-    for (const auto& p : room.polygon_W) c += p;
-    c /= static_cast<float>(room.polygon_W.size());
-    for (int yaw = 0; yaw < 12; ++yaw) {
-      for (float pitch : {-0.6f, -0.2f, 0.2f}) {
-        const float a = yaw * static_cast<float>(std::numbers::pi) / 6;
-        const Pose T = lookAt(Vec3f(c.x(), c.y(), room.floor_z_m + 1.5f), Vec3f(std::cos(a), std::sin(a), pitch));
-        const Frame f = sim.render(T);
-        integrateDepth(g, f.depth, f.camera, T);
-      }
-    }
-  }
-  return g;
-}
-
-Vec3d roomPoint(const Scene& s, const std::string& name) {
-  for (const auto& r : s.rooms) {
-    if (r.name != name) continue;
-    Vec2f c = Vec2f::Zero();
-    for (const auto& p : r.polygon_W) c += p;
-    c /= static_cast<float>(r.polygon_W.size());
-    return Vec3d(c.x(), c.y(), r.floor_z_m + 1.5);
-  }
-  ADD_FAILURE() << "no room " << name;
-  return Vec3d::Zero();
-}
-
-}  // namespace
-
-TEST(Planning, ThroughTheDoorsOfStudio) {
-  const std::string jar = Sh3dLibrary::defaultJarPath();
-  if (!std::filesystem::exists(jar)) GTEST_SKIP() << "Sweet Home 3D jar absent at " << jar;
-  Sh3dLibrary lib(jar);
-  for (const bool doors_closed : {false, true}) {
-    SCOPED_TRACE(doors_closed ? "doors closed" : "doors open");
-    Sh3dImportOptions opt;
-    opt.keep_door_models = doors_closed;
-    const Scene s = lib.importHome("Studio", opt);
-    const OccupancyGrid g = observeHome(s);
-    const CollisionChecker cc(g, CollisionConfig{}, Vec3d::Constant(1e9));
-    const auto a = cc.nearestFree(roomPoint(s, "Bathroom"), 1.0);
-    const auto b = cc.nearestFree(roomPoint(s, "Bedroom"), 1.0);
-    ASSERT_TRUE(a && b);
-    RrtConfig rc;
-    rc.seed = 1;
-    rc.max_iterations = doors_closed ? 1500 : 4000;
-    RrtPlanner rrt(g, rc);
-    const auto t0 = std::chrono::steady_clock::now();
-    const PlanResult r = rrt.plan(*a, *b);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    EXPECT_LT(secs, 60.0);  // bounded: it returns, whatever the answer
-    if (doors_closed) {
-      EXPECT_EQ(r.status, PlanStatus::kUnreachable);  // the bathroom is sealed by its door
-      continue;
-    }
-    ASSERT_TRUE(r.ok()) << toString(r.status);
-    expectClear(g, r.path_W);
-    // The path leaves the bathroom through its door: some point lies in a door's opening.
-    const sh3d::Home h = lib.loadHome("Studio");
-    bool through = false;
-    for (const auto& p : h.pieces) {
-      if (!lib.pieceIsDoor(p)) continue;
-      const Vec2d c(p.x / 100, -p.y / 100);
-      const Vec2d axis(std::cos(-p.angle), std::sin(-p.angle));  // the door's width axis in world xy
-      for (const auto& q : r.path_W) {
-        const Vec2d d = q.head<2>() - c;
-        const double along = std::abs(d.dot(axis)), across = std::abs(d.x() * axis.y() - d.y() * axis.x());
-        if (along < p.width / 200 && across < 0.2) through = true;
-      }
-    }
-    EXPECT_TRUE(through);
-    AstarPlanner astar(g);
-    const PlanResult ar = astar.plan(*a, *b);
-    ASSERT_TRUE(ar.ok()) << toString(ar.status);
-    expectClear(g, ar.path_W);
-  }
-}
