@@ -4,6 +4,7 @@ add_library(occamview_core
   core/camera.cpp
   core/pose.cpp
   core/trajectory_io.cpp
+  core/ply_io.cpp
   core/png_io.cpp)
 target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(occamview_core PUBLIC Eigen3::Eigen PRIVATE PNG::PNG)
@@ -13,7 +14,6 @@ add_library(occamview_scene
   scene/generic_mesh.cpp
   scene/mesh.cpp
   scene/obj_model.cpp
-  scene/ply_io.cpp
   scene/polygon2d.cpp
   scene/primitives.cpp
   scene/dataset_loaders.cpp

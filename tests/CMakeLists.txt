@@ -20,8 +20,8 @@ function(occamview_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
 endfunction()
 
-occamview_test(core_test core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
-occamview_test(scene_test scene/ply_io_test.cpp scene/scene_io_test.cpp scene/polygon2d_test.cpp
+occamview_test(core_test core/ply_io_test.cpp core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
+occamview_test(scene_test scene/scene_io_test.cpp scene/polygon2d_test.cpp
                scene/obj_model_test.cpp scene/dataset_loaders_test.cpp scene/primitives_test.cpp)
 occamview_test(sh3d_test scene/sh3d_importer_test.cpp scene/sh3d_home_test.cpp)
 occamview_test(sim_test sim/raycaster_test.cpp sim/simulator_test.cpp)

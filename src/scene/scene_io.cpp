@@ -7,7 +7,7 @@
 #include <random>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/ply_io.h"
+#include "occamview/core/ply_io.h"
 
 namespace occamview {
 namespace fs = std::filesystem;

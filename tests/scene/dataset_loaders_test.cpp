@@ -9,7 +9,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/scene/dataset_loaders.h"
-#include "occamview/scene/ply_io.h"
+#include "occamview/core/ply_io.h"
 #include "test_utils.h"
 
 using namespace occamview;

@@ -1,4 +1,4 @@
-#include "occamview/scene/ply_io.h"
+#include "occamview/core/ply_io.h"
 
 #include <bit>
 #include <cmath>

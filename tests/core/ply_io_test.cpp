@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/ply_io.h"
+#include "occamview/core/ply_io.h"
 #include "test_utils.h"
 
 using namespace occamview;
