@@ -1,0 +1,45 @@
+#pragma once
+// The SplaTAM mapping loss (backbone.md §2) and its gradient with respect to the rendered images:
+//   L = w_color · [(1 − λ) · L1(rgb) + λ · (1 − SSIM(rgb))] + w_depth · mean_{D>0} |D − D̂|
+// with w_color 0.5, λ 0.2, w_depth 1.0. L1 and SSIM cover the whole image (3 channels); SSIM uses
+// an 11x11 Gaussian window (σ 1.5, normalised), zero padding to the same size, C1 = 0.01²,
+// C2 = 0.03² (SplaTAM's calc_ssim). Templated for the double-precision gradient tests.
+
+#include <vector>
+
+namespace occamview {
+
+struct LossWeights {
+  double color = 0.5;
+  double ssim_lambda = 0.2;
+  double depth = 1.0;
+};
+
+template <typename T>
+struct LossResult {
+  T total = 0, l1_color = 0, ssim = 0, l1_depth = 0;
+  std::vector<T> d_color;  ///< [H, W, 3] dL/d rendered colour
+  std::vector<T> d_depth;  ///< [H, W]    dL/d rendered depth
+};
+
+/// Mean SSIM over H x W x 3 of two colour images in [0, 1] (row-major, channels last), and, when
+/// grad is given, d(mean SSIM)/d(x) (same layout).
+template <typename T>
+T ssim(const std::vector<T>& x, const std::vector<T>& y, int width, int height, std::vector<T>* grad = nullptr);
+
+/// The loss of one rendered frame against the ground truth. gt_depth 0 = invalid (masked).
+template <typename T>
+LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
+                          const std::vector<T>& gt_depth, int width, int height, const LossWeights& w = {});
+
+extern template float ssim<float>(const std::vector<float>&, const std::vector<float>&, int, int, std::vector<float>*);
+extern template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int,
+                                    std::vector<double>*);
+extern template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&,
+                                                     const std::vector<float>&, const std::vector<float>&, int, int,
+                                                     const LossWeights&);
+extern template LossResult<double> mappingLoss<double>(const std::vector<double>&, const std::vector<double>&,
+                                                       const std::vector<double>&, const std::vector<double>&, int,
+                                                       int, const LossWeights&);
+
+}  // namespace occamview

@@ -1,0 +1,112 @@
+#pragma once
+// CPU tile rasteriser for 3D Gaussians: EWA projection, 16x16 tiles, per-tile depth order,
+// front-to-back compositing with the SplaTAM constants (backbone.md §2), the analytic backward
+// pass, and a cheap coverage mode for scoring candidate views.
+//
+// Every kernel is a template on the scalar type: float for speed, double for the gradient tests.
+// Results are deterministic at any thread count: tiles are independent in the forward pass, and
+// the backward pass writes one gradient record per (tile, Gaussian) pair, reduced in tile order.
+
+#include <cstdint>
+#include <vector>
+
+#include "occamview/core/camera.h"
+#include "occamview/core/pose.h"
+
+namespace occamview {
+
+struct RasterConfig {
+  double near_m = 0.2;           ///< Gaussians with view z <= near are culled
+  double alpha_max = 0.99;       ///< α = min(alpha_max, o·G)
+  double alpha_min = 1.0 / 255;  ///< skip α below this
+  double t_min = 1e-4;           ///< stop compositing a pixel once T would fall below this
+  double sigma_extent = 3.0;     ///< footprint radius in standard deviations (tile assignment)
+  /// Added to the 2D covariance diagonal (px²): the EWA low-pass filter of the reference 3DGS
+  /// rasteriser SplaTAM uses, which keeps sub-pixel Gaussians from aliasing.
+  double dilation_px2 = 0.3;
+  int num_threads = 0;           ///< OpenMP threads; 0 = the OpenMP default
+};
+
+constexpr int kTileSize = 16;
+
+/// Read-only view of Gaussian parameters (shapes as in GaussianMap).
+template <typename T>
+struct GaussianParams {
+  const T* means = nullptr;           ///< [N, 3]
+  const T* log_scales = nullptr;      ///< [N, scale_dims]
+  int scale_dims = 1;                 ///< 1 (isotropic) or 3
+  const T* rotations = nullptr;       ///< [N, 4] (w, x, y, z), or nullptr when isotropic
+  const T* opacity_logits = nullptr;  ///< [N]
+  const T* rgb = nullptr;             ///< [N, 3]
+  std::size_t n = 0;
+};
+
+/// Per-Gaussian projection, kept for the backward pass.
+template <typename T>
+struct Projection {
+  std::vector<T> p_C;       ///< [N, 3] camera-frame centre
+  std::vector<T> mean2d;    ///< [N, 2] pixels
+  std::vector<T> cov2d;     ///< [N, 3] (A, B, C) incl. dilation
+  std::vector<T> conic;     ///< [N, 3] (a, b, c) = inverse of cov2d
+  std::vector<T> opacity;   ///< [N] sigmoid(logit)
+  std::vector<std::int32_t> tile_rect;  ///< [N, 4] x0, y0, x1, y1 (end exclusive); x0 == x1 when culled
+};
+
+template <typename T>
+struct RenderOutput {
+  int width = 0, height = 0;
+  std::vector<T> color;       ///< [H, W, 3]
+  std::vector<T> depth;       ///< [H, W] D̂ = Σ z α T (not normalised)
+  std::vector<T> silhouette;  ///< [H, W] S = Σ α T
+  std::vector<T> final_T;     ///< [H, W]
+  std::vector<std::uint32_t> n_contrib;  ///< [H, W] entries of the tile list up to the last contributor
+  Projection<T> proj;
+  std::vector<std::uint32_t> tile_offsets;  ///< [tiles + 1]
+  std::vector<std::uint32_t> tile_ids;      ///< Gaussian ids by tile, front to back
+  std::uint64_t pairs_evaluated = 0;        ///< Gaussian-pixel pairs whose power was computed
+};
+
+template <typename T>
+struct GaussianGrads {
+  std::vector<T> means, log_scales, rotations, opacity_logits, rgb;  ///< shapes as the params
+};
+
+template <typename T>
+class Rasterizer {
+ public:
+  explicit Rasterizer(RasterConfig config = {}) : config_(config) {}
+
+  /// Renders at T_W_C (camera-to-world, OpenCV axes) with `camera`.
+  RenderOutput<T> forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const;
+
+  /// Gradients of a loss with respect to every parameter, given dL/dcolor [H,W,3], dL/ddepth and
+  /// dL/dsilhouette [H,W] (either of the last two may be empty = zero). `fwd` must come from
+  /// forward() with the same inputs.
+  GaussianGrads<T> backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                            const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
+                            const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
+                            std::uint64_t* pairs_evaluated = nullptr) const;
+
+  /// Coverage only: covered[pixel] = 1 when any Gaussian contributes (α ≥ alpha_min) there; a
+  /// pixel stops at its first contributor. Projections of all poses share the world-to-camera
+  /// translation when the poses share a position.
+  std::vector<std::uint8_t> coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                     const Pose& T_W_C) const;
+
+  /// The slow, obvious reference: per pixel, every Gaussian whose tile rectangle holds the pixel,
+  /// in depth order, same constants. For tests.
+  RenderOutput<T> forwardReference(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                   const Pose& T_W_C) const;
+
+  const RasterConfig& config() const { return config_; }
+
+ private:
+  Projection<T> project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                        int tiles_x, int tiles_y) const;
+  RasterConfig config_;
+};
+
+extern template class Rasterizer<float>;
+extern template class Rasterizer<double>;
+
+}  // namespace occamview

@@ -1,0 +1,658 @@
+// The tile rasteriser (see rasterizer.h). Structure follows the reference 3DGS rasteriser
+// (diff-gaussian-rasterization): project, bin into tiles, sort by depth, composite front to back;
+// the backward pass walks each pixel's list from the back, recomputing T by division.
+
+#include "occamview/splat/rasterizer.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <type_traits>
+
+#include "occamview/core/error.h"
+
+namespace occamview {
+
+namespace {
+
+template <typename T>
+using M3 = Eigen::Matrix<T, 3, 3>;
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+
+int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
+
+template <typename T>
+T sigmoid(T x) {
+  return T(1) / (T(1) + std::exp(-x));
+}
+
+// Rotation matrix of the normalised quaternion q = (w, x, y, z).
+template <typename T>
+M3<T> quatToMat(const T* q) {
+  const T n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  const T w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
+  M3<T> R;
+  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+      2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+      2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
+  return R;
+}
+
+// World covariance Σ of Gaussian i.
+template <typename T>
+M3<T> worldCov(const GaussianParams<T>& g, std::size_t i) {
+  if (g.scale_dims == 1) {
+    const T s = std::exp(g.log_scales[i]);
+    return M3<T>::Identity() * (s * s);
+  }
+  const M3<T> R = quatToMat(g.rotations + 4 * i);
+  V3<T> s;
+  for (int k = 0; k < 3; ++k) s[k] = std::exp(g.log_scales[3 * i + k]);
+  const M3<T> M = R * s.asDiagonal();
+  return M * M.transpose();
+}
+
+struct CamT {
+  double fx, fy, cx, cy;
+  int W, H, tiles_x, tiles_y;
+};
+
+CamT camOf(const PinholeCamera& c) {
+  return {c.fx, c.fy, c.cx, c.cy, c.width, c.height, (c.width + kTileSize - 1) / kTileSize,
+          (c.height + kTileSize - 1) / kTileSize};
+}
+
+// Sorts Gaussians into tiles, front to back (ties by id: deterministic).
+template <typename T>
+void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int threads,
+              std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
+  offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto* r = &p.tile_rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty) {
+      for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * tiles_x + tx) + 1];
+    }
+  }
+  for (int t = 0; t < tiles; ++t) offsets[t + 1] += offsets[t];
+  ids.resize(offsets[tiles]);
+  std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto* r = &p.tile_rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty) {
+      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * tiles_x + tx]++] = static_cast<std::uint32_t>(i);
+    }
+  }
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (int t = 0; t < tiles; ++t) {
+    std::sort(ids.begin() + offsets[t], ids.begin() + offsets[t + 1], [&](std::uint32_t a, std::uint32_t b) {
+      const T za = p.p_C[3 * a + 2], zb = p.p_C[3 * b + 2];
+      return za < zb || (za == zb && a < b);
+    });
+  }
+}
+
+// exp(x) for x <= 0 by range reduction and a degree-6 polynomial; relative error ~2e-7 in float.
+// Written without branches or library calls so the 16-pixel loops vectorise.
+inline float expNeg(float x) {
+  x = std::max(x, -87.f);
+  const float t = x * 1.44269504f;  // x / ln 2
+  const float fi = std::floor(t);
+  const float f = t - fi;  // [0, 1)
+  float p = 1.535336188319500e-4f;
+  p = p * f + 1.339887440266574e-3f;
+  p = p * f + 9.618437357674640e-3f;
+  p = p * f + 5.550332471162809e-2f;
+  p = p * f + 2.402264791363012e-1f;
+  p = p * f + 6.931472028550421e-1f;
+  p = p * f + 1.0f;
+  const int e = static_cast<int>(fi) + 127;
+  float scale;
+  const std::int32_t bits = e << 23;
+  std::memcpy(&scale, &bits, sizeof(float));
+  return p * scale;
+}
+inline double expNeg(double x) { return std::exp(x); }
+
+// Per-tile data gathered in list order (structure of arrays for the pixel loops).
+template <typename T>
+struct TileList {
+  std::vector<T> mx, my, ca, cb, cc, op, r, gr, bl, z;
+  void gather(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* ids, std::size_t n) {
+    for (auto* v : {&mx, &my, &ca, &cb, &cc, &op, &r, &gr, &bl, &z}) v->resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t i = ids[k];
+      mx[k] = p.mean2d[2 * i];
+      my[k] = p.mean2d[2 * i + 1];
+      ca[k] = p.conic[3 * i];
+      cb[k] = p.conic[3 * i + 1];
+      cc[k] = p.conic[3 * i + 2];
+      op[k] = p.opacity[i];
+      r[k] = g.rgb[3 * i];
+      gr[k] = g.rgb[3 * i + 1];
+      bl[k] = g.rgb[3 * i + 2];
+      z[k] = p.p_C[3 * i + 2];
+    }
+  }
+};
+
+constexpr int kRow = kTileSize;  // pixels processed together: one tile row
+
+// Forward compositing of one tile row (up to 16 pixels at y = py, x = px0 .. px0 + n - 1).
+template <typename T>
+[[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
+                                                        int n, const RasterConfig& cfg, T* col, T* dep, T* sil,
+                                                        T* finT, std::uint32_t* ncon) {
+  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow];
+  alignas(64) std::int32_t done[kRow], last[kRow];
+  for (int k = 0; k < kRow; ++k) {
+    Tr[k] = 1;
+    C0[k] = C1[k] = C2[k] = D[k] = S[k] = 0;
+    X[k] = static_cast<T>(px0 + k);
+    done[k] = k >= n;
+    last[k] = 0;
+  }
+  const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
+  const T Y = static_cast<T>(py);
+  std::uint64_t pairs = 0;
+  for (std::size_t j = 0; j < count; ++j) {
+    int active = 0;
+    for (int k = 0; k < kRow; ++k) active += !done[k];
+    if (!active) break;
+    pairs += static_cast<std::uint64_t>(active);
+    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
+    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T dy = Y - my;
+#pragma omp simd
+    for (int k = 0; k < kRow; ++k) {
+      const T dx = X[k] - mx;
+      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
+      const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
+      const T test_T = Tr[k] * (T(1) - alpha);
+      const bool use = !done[k] && power <= T(0) && alpha >= amin;
+      const bool stop = use && test_T < tmin;
+      const bool add = use && !stop;
+      const T w = add ? alpha * Tr[k] : T(0);
+      C0[k] += cr * w;
+      C1[k] += cg * w;
+      C2[k] += cbl * w;
+      D[k] += zz * w;
+      S[k] += w;
+      Tr[k] = add ? test_T : Tr[k];
+      last[k] = add ? static_cast<std::int32_t>(j + 1) : last[k];
+      done[k] = done[k] | stop;
+    }
+  }
+  for (int k = 0; k < n; ++k) {
+    col[3 * k] = C0[k];
+    col[3 * k + 1] = C1[k];
+    col[3 * k + 2] = C2[k];
+    dep[k] = D[k];
+    sil[k] = S[k];
+    finT[k] = Tr[k];
+    ncon[k] = static_cast<std::uint32_t>(last[k]);
+  }
+  return pairs;
+}
+
+// Per-pair gradient record of the backward pass: mean2d (2), conic (3), opacity, rgb (3), z.
+constexpr int kRec = 10;
+
+// Backward of one tile row; accumulates per list entry into rec[j * kRec + ...].
+template <typename T>
+[[gnu::always_inline]] inline std::uint64_t backwardRow(const TileList<T>& L, int px0, int py, int n,
+                                                       const RasterConfig& cfg, const T* finT,
+                                                       const std::uint32_t* ncon, const T* dLc, const T* dLd,
+                                                       const T* dLs, T* rec) {
+  alignas(64) T Tr[kRow], A0[kRow], A1[kRow], A2[kRow], AD[kRow], AS[kRow], LA[kRow], L0[kRow], L1[kRow],
+      L2[kRow], LD[kRow], X[kRow], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow];
+  alignas(64) std::int32_t nc[kRow];
+  std::uint32_t maxn = 0;
+  for (int k = 0; k < kRow; ++k) {
+    const bool in = k < n;
+    Tr[k] = in ? finT[k] : T(1);
+    A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = LA[k] = L0[k] = L1[k] = L2[k] = LD[k] = 0;
+    X[k] = static_cast<T>(px0 + k);
+    nc[k] = in ? static_cast<std::int32_t>(ncon[k]) : 0;
+    G0[k] = in ? dLc[3 * k] : T(0);
+    G1[k] = in ? dLc[3 * k + 1] : T(0);
+    G2[k] = in ? dLc[3 * k + 2] : T(0);
+    GD[k] = in && dLd ? dLd[k] : T(0);
+    GS[k] = in && dLs ? dLs[k] : T(0);
+    maxn = std::max<std::uint32_t>(maxn, static_cast<std::uint32_t>(nc[k]));
+  }
+  const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
+  const T Y = static_cast<T>(py);
+  std::uint64_t pairs = 0;
+  for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
+    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
+    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T dy = Y - my;
+    T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0;
+    int active = 0;
+    for (int k = 0; k < kRow; ++k) active += j < nc[k];
+    pairs += static_cast<std::uint64_t>(active);
+#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z)
+    for (int k = 0; k < kRow; ++k) {
+      const T dx = X[k] - mx;
+      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
+      const T G = expNeg(std::min(power, T(0)));
+      const T raw = o * G;
+      const T alpha = std::min(amax, raw);
+      const bool use = j < nc[k] && power <= T(0) && alpha >= amin;
+      const T Tj = use ? Tr[k] / (T(1) - alpha) : Tr[k];
+      // Normalised colour / depth / silhouette of what lies behind entry j (3DGS recursion).
+      const T a0 = LA[k] * L0[k] + (T(1) - LA[k]) * A0[k];
+      const T a1 = LA[k] * L1[k] + (T(1) - LA[k]) * A1[k];
+      const T a2 = LA[k] * L2[k] + (T(1) - LA[k]) * A2[k];
+      const T ad = LA[k] * LD[k] + (T(1) - LA[k]) * AD[k];
+      const T as = LA[k] * T(1) + (T(1) - LA[k]) * AS[k];
+      T dL_dalpha = (cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] + (zz - ad) * GD[k] +
+                    (T(1) - as) * GS[k];
+      dL_dalpha *= Tj;
+      const T w = alpha * Tj;
+      const T unclamped = raw < amax ? T(1) : T(0);
+      const T dL_dG = o * dL_dalpha * unclamped;
+      const T dL_dpow = G * dL_dG;
+      const T m = use ? T(1) : T(0);
+      s_r += m * w * G0[k];
+      s_g += m * w * G1[k];
+      s_bl += m * w * G2[k];
+      s_z += m * w * GD[k];
+      s_o += m * G * dL_dalpha * unclamped;
+      s_mx += m * dL_dpow * (a * dx + b * dy);
+      s_my += m * dL_dpow * (b * dx + c * dy);
+      s_a += m * dL_dpow * T(-0.5) * dx * dx;
+      s_b += m * dL_dpow * (-dx * dy);
+      s_c += m * dL_dpow * T(-0.5) * dy * dy;
+      A0[k] = use ? a0 : A0[k];
+      A1[k] = use ? a1 : A1[k];
+      A2[k] = use ? a2 : A2[k];
+      AD[k] = use ? ad : AD[k];
+      AS[k] = use ? as : AS[k];
+      LA[k] = use ? alpha : LA[k];
+      L0[k] = use ? cr : L0[k];
+      L1[k] = use ? cg : L1[k];
+      L2[k] = use ? cbl : L2[k];
+      LD[k] = use ? zz : LD[k];
+      Tr[k] = Tj;
+    }
+    T* out = rec + j * kRec;
+    out[0] += s_mx;
+    out[1] += s_my;
+    out[2] += s_a;
+    out[3] += s_b;
+    out[4] += s_c;
+    out[5] += s_o;
+    out[6] += s_r;
+    out[7] += s_g;
+    out[8] += s_bl;
+    out[9] += s_z;
+  }
+  return pairs;
+}
+
+// The float versions are cloned for AVX-512 where the CPU has it (chosen at run time by the
+// loader); the baseline is the AVX2 + FMA the project is built for.
+__attribute__((target_clones("avx512f", "default"))) std::uint64_t compositeRowF(
+    const TileList<float>& L, std::size_t count, int px0, int py, int n, const RasterConfig& cfg, float* col,
+    float* dep, float* sil, float* finT, std::uint32_t* ncon) {
+  return compositeRow<float>(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
+}
+__attribute__((target_clones("avx512f", "default"))) std::uint64_t backwardRowF(
+    const TileList<float>& L, int px0, int py, int n, const RasterConfig& cfg, const float* finT,
+    const std::uint32_t* ncon, const float* dLc, const float* dLd, const float* dLs, float* rec) {
+  return backwardRow<float>(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
+}
+
+template <typename T>
+std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int n,
+                              const RasterConfig& cfg, T* col, T* dep, T* sil, T* finT, std::uint32_t* ncon) {
+  if constexpr (std::is_same_v<T, float>) return compositeRowF(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
+  else return compositeRow<T>(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
+}
+template <typename T>
+std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int n, const RasterConfig& cfg, const T* finT,
+                             const std::uint32_t* ncon, const T* dLc, const T* dLd, const T* dLs, T* rec) {
+  if constexpr (std::is_same_v<T, float>) return backwardRowF(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  else return backwardRow<T>(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
+}
+
+}  // namespace
+
+template <typename T>
+Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                                     int tiles_x, int tiles_y) const {
+  const CamT K = camOf(camera);
+  Projection<T> p;
+  const std::size_t n = g.n;
+  p.p_C.resize(3 * n);
+  p.mean2d.resize(2 * n);
+  p.cov2d.resize(3 * n);
+  p.conic.resize(3 * n);
+  p.opacity.resize(n);
+  p.tile_rect.assign(4 * n, 0);
+  const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
+  const M3<T> W = Rd.cast<T>();
+  const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
+  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+#pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
+  for (std::size_t i = 0; i < n; ++i) {
+    const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
+    const V3<T> pc = W * mu + t;
+    for (int k = 0; k < 3; ++k) p.p_C[3 * i + k] = pc[k];
+    p.opacity[i] = sigmoid(g.opacity_logits[i]);
+    if (!(pc.z() > static_cast<T>(config_.near_m))) continue;
+    const T iz = T(1) / pc.z();
+    Eigen::Matrix<T, 2, 3> J;
+    J << fx * iz, 0, -fx * pc.x() * iz * iz, 0, fy * iz, -fy * pc.y() * iz * iz;
+    const Eigen::Matrix<T, 2, 2> cov = J * (W * worldCov(g, i) * W.transpose()) * J.transpose();
+    const T A = cov(0, 0) + static_cast<T>(config_.dilation_px2), B = cov(0, 1),
+            C = cov(1, 1) + static_cast<T>(config_.dilation_px2);
+    const T det = A * C - B * B;
+    if (!(det > T(0))) continue;
+    p.cov2d[3 * i] = A;
+    p.cov2d[3 * i + 1] = B;
+    p.cov2d[3 * i + 2] = C;
+    p.conic[3 * i] = C / det;
+    p.conic[3 * i + 1] = -B / det;
+    p.conic[3 * i + 2] = A / det;
+    const T mx = fx * pc.x() * iz + static_cast<T>(K.cx), my = fy * pc.y() * iz + static_cast<T>(K.cy);
+    p.mean2d[2 * i] = mx;
+    p.mean2d[2 * i + 1] = my;
+    const T mid = T(0.5) * (A + C);
+    const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
+    const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(lmax)));
+    const double x0 = std::floor((static_cast<double>(mx) - r) / kTileSize), x1 = std::floor((static_cast<double>(mx) + r) / kTileSize) + 1;
+    const double y0 = std::floor((static_cast<double>(my) - r) / kTileSize), y1 = std::floor((static_cast<double>(my) + r) / kTileSize) + 1;
+    const int tx0 = static_cast<int>(std::clamp(x0, 0.0, static_cast<double>(tiles_x)));
+    const int tx1 = static_cast<int>(std::clamp(x1, 0.0, static_cast<double>(tiles_x)));
+    const int ty0 = static_cast<int>(std::clamp(y0, 0.0, static_cast<double>(tiles_y)));
+    const int ty1 = static_cast<int>(std::clamp(y1, 0.0, static_cast<double>(tiles_y)));
+    if (tx0 >= tx1 || ty0 >= ty1) continue;
+    std::int32_t* rect = &p.tile_rect[4 * i];
+    rect[0] = tx0;
+    rect[1] = ty0;
+    rect[2] = tx1;
+    rect[3] = ty1;
+  }
+  return p;
+}
+
+template <typename T>
+RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                       const Pose& T_W_C) const {
+  camera.validate("rasterizer camera");
+  const CamT K = camOf(camera);
+  RenderOutput<T> out;
+  out.width = K.W;
+  out.height = K.H;
+  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
+  out.color.assign(3 * np, 0);
+  out.depth.assign(np, 0);
+  out.silhouette.assign(np, 0);
+  out.final_T.assign(np, 1);
+  out.n_contrib.assign(np, 0);
+  out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  const int tiles = K.tiles_x * K.tiles_y;
+  const int threads = threadsFor(config_);
+  binTiles(out.proj, g.n, tiles, K.tiles_x, threads, out.tile_offsets, out.tile_ids);
+  std::uint64_t pairs = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : pairs)
+  {
+    TileList<T> L;
+    alignas(64) T col[3 * kRow], dep[kRow], sil[kRow], fin[kRow];
+    std::uint32_t nc[kRow];
+#pragma omp for schedule(dynamic, 1)
+    for (int tile = 0; tile < tiles; ++tile) {
+      const std::uint32_t b = out.tile_offsets[tile], e = out.tile_offsets[tile + 1];
+      L.gather(out.proj, g, out.tile_ids.data() + b, e - b);
+      const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
+      const int x0 = tx * kTileSize, n = std::min(kTileSize, K.W - x0);
+      for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
+        pairs += compositeRowAny<T>(L, e - b, x0, y, n, config_, col, dep, sil, fin, nc);
+        const std::size_t base = static_cast<std::size_t>(y) * K.W + x0;
+        for (int k = 0; k < n; ++k) {
+          for (int ch = 0; ch < 3; ++ch) out.color[3 * (base + k) + ch] = col[3 * k + ch];
+          out.depth[base + k] = dep[k];
+          out.silhouette[base + k] = sil[k];
+          out.final_T[base + k] = fin[k];
+          out.n_contrib[base + k] = nc[k];
+        }
+      }
+    }
+  }
+  out.pairs_evaluated = pairs;
+  return out;
+}
+
+template <typename T>
+GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                         const Pose& T_W_C, const RenderOutput<T>& fwd,
+                                         const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
+                                         const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated) const {
+  const CamT K = camOf(camera);
+  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
+  if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
+      (!dL_dsil.empty() && dL_dsil.size() != np) || fwd.width != K.W || fwd.height != K.H) {
+    throw ConfigError("rasterizer backward: gradient images do not match the render");
+  }
+  const int tiles = K.tiles_x * K.tiles_y;
+  const int threads = threadsFor(config_);
+  // One record per (tile, list entry), reduced afterwards in tile order: deterministic.
+  std::vector<T> rec(static_cast<std::size_t>(fwd.tile_ids.size()) * kRec, T(0));
+  std::uint64_t pairs = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : pairs)
+  {
+    TileList<T> L;
+    alignas(64) T gc[3 * kRow], gd[kRow], gs[kRow], fin[kRow];
+    std::uint32_t nc[kRow];
+#pragma omp for schedule(dynamic, 1)
+    for (int tile = 0; tile < tiles; ++tile) {
+      const std::uint32_t b = fwd.tile_offsets[tile], e = fwd.tile_offsets[tile + 1];
+      if (b == e) continue;
+      L.gather(fwd.proj, g, fwd.tile_ids.data() + b, e - b);
+      const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
+      const int x0 = tx * kTileSize, n = std::min(kTileSize, K.W - x0);
+      for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
+        const std::size_t base = static_cast<std::size_t>(y) * K.W + x0;
+        for (int k = 0; k < n; ++k) {
+          for (int ch = 0; ch < 3; ++ch) gc[3 * k + ch] = dL_dcolor[3 * (base + k) + ch];
+          gd[k] = dL_ddepth.empty() ? T(0) : dL_ddepth[base + k];
+          gs[k] = dL_dsil.empty() ? T(0) : dL_dsil[base + k];
+          fin[k] = fwd.final_T[base + k];
+          nc[k] = fwd.n_contrib[base + k];
+        }
+        pairs += backwardRowAny<T>(L, x0, y, n, config_, fin, nc, gc, gd, gs, rec.data() + std::size_t(b) * kRec);
+      }
+    }
+  }
+  if (pairs_evaluated) *pairs_evaluated = pairs;
+  // Reduce per Gaussian in tile order.
+  const std::size_t n = g.n;
+  std::vector<T> acc(n * kRec, T(0));
+  for (std::size_t k = 0; k < fwd.tile_ids.size(); ++k) {
+    T* a = &acc[fwd.tile_ids[k] * kRec];
+    const T* r = &rec[k * kRec];
+    for (int c = 0; c < kRec; ++c) a[c] += r[c];
+  }
+  GaussianGrads<T> gr;
+  gr.means.assign(3 * n, 0);
+  gr.log_scales.assign(static_cast<std::size_t>(g.scale_dims) * n, 0);
+  gr.rotations.assign(g.rotations ? 4 * n : 0, 0);
+  gr.opacity_logits.assign(n, 0);
+  gr.rgb.assign(3 * n, 0);
+  const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
+  const M3<T> W = Rd.cast<T>();
+  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+  const Projection<T>& p = fwd.proj;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::size_t i = 0; i < n; ++i) {
+    const T* a = &acc[i * kRec];
+    const T o = p.opacity[i];
+    gr.opacity_logits[i] = a[5] * o * (T(1) - o);
+    for (int c = 0; c < 3; ++c) gr.rgb[3 * i + c] = a[6 + c];
+    if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) continue;  // culled: no geometry gradient
+    const V3<T> pc(p.p_C[3 * i], p.p_C[3 * i + 1], p.p_C[3 * i + 2]);
+    const T iz = T(1) / pc.z(), iz2 = iz * iz;
+    // conic (a, b, c) → cov2d (A, B, C): dL/dΣ' = −M Gm M with Gm = [[ga, gb/2], [gb/2, gc]].
+    Eigen::Matrix<T, 2, 2> Mc, Gm;
+    Mc << p.conic[3 * i], p.conic[3 * i + 1], p.conic[3 * i + 1], p.conic[3 * i + 2];
+    Gm << a[2], a[3] / 2, a[3] / 2, a[4];
+    const Eigen::Matrix<T, 2, 2> Gs = -Mc * Gm * Mc;  // symmetric dL/dΣ'
+    Eigen::Matrix<T, 2, 3> J;
+    J << fx * iz, 0, -fx * pc.x() * iz2, 0, fy * iz, -fy * pc.y() * iz2;
+    const M3<T> Sig = worldCov(g, i);
+    const M3<T> V = W * Sig * W.transpose();
+    const M3<T> dL_dV = J.transpose() * Gs * J;
+    const Eigen::Matrix<T, 2, 3> dL_dJ = T(2) * Gs * J * V;
+    V3<T> dL_dpc = V3<T>::Zero();
+    // J's dependence on the camera-frame centre.
+    dL_dpc.x() += dL_dJ(0, 2) * (-fx * iz2);
+    dL_dpc.y() += dL_dJ(1, 2) * (-fy * iz2);
+    dL_dpc.z() += dL_dJ(0, 0) * (-fx * iz2) + dL_dJ(0, 2) * (T(2) * fx * pc.x() * iz2 * iz) +
+                  dL_dJ(1, 1) * (-fy * iz2) + dL_dJ(1, 2) * (T(2) * fy * pc.y() * iz2 * iz);
+    // mean2d and depth.
+    dL_dpc.x() += a[0] * fx * iz;
+    dL_dpc.y() += a[1] * fy * iz;
+    dL_dpc.z() += a[0] * (-fx * pc.x() * iz2) + a[1] * (-fy * pc.y() * iz2) + a[9];
+    const V3<T> dL_dmu = W.transpose() * dL_dpc;
+    for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = dL_dmu[c];
+    const M3<T> dL_dSig = W.transpose() * dL_dV * W;
+    if (g.scale_dims == 1) {
+      const T s = std::exp(g.log_scales[i]);
+      gr.log_scales[i] = T(2) * s * s * dL_dSig.trace();
+    } else {
+      const T* q = g.rotations + 4 * i;
+      const M3<T> R = quatToMat(q);
+      V3<T> s;
+      for (int k = 0; k < 3; ++k) s[k] = std::exp(g.log_scales[3 * i + k]);
+      const M3<T> M = R * s.asDiagonal();
+      const M3<T> dL_dM = T(2) * dL_dSig * M;  // Σ = M Mᵀ, dL/dΣ symmetric
+      for (int k = 0; k < 3; ++k) gr.log_scales[3 * i + k] = s[k] * dL_dM.col(k).dot(R.col(k));
+      const M3<T> dL_dR = dL_dM * s.asDiagonal();
+      // R(q̂) with q̂ = q / |q|: derivatives of the matrix entries by (w, x, y, z).
+      const T nq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+      const T w = q[0] / nq, x = q[1] / nq, y = q[2] / nq, z = q[3] / nq;
+      M3<T> dw, dx, dy, dz;
+      dw << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
+      dx << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
+      dy << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
+      dz << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
+      const Eigen::Matrix<T, 4, 1> gqh((dL_dR.cwiseProduct(dw)).sum(), (dL_dR.cwiseProduct(dx)).sum(),
+                                       (dL_dR.cwiseProduct(dy)).sum(), (dL_dR.cwiseProduct(dz)).sum());
+      const Eigen::Matrix<T, 4, 1> qh(w, x, y, z);
+      const Eigen::Matrix<T, 4, 1> gq = (gqh - qh * qh.dot(gqh)) / nq;  // through the normalisation
+      for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = gq[k];
+    }
+  }
+  return gr;
+}
+
+template <typename T>
+std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                                  const Pose& T_W_C) const {
+  camera.validate("rasterizer camera");
+  const CamT K = camOf(camera);
+  const Projection<T> p = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  const int tiles = K.tiles_x * K.tiles_y;
+  // Per tile: the Gaussians whose rectangle covers it (any order: the first contributor decides).
+  std::vector<std::uint32_t> offsets(static_cast<std::size_t>(tiles) + 1, 0), ids;
+  for (std::size_t i = 0; i < g.n; ++i) {
+    const auto* r = &p.tile_rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty)
+      for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
+  }
+  for (int t = 0; t < tiles; ++t) offsets[t + 1] += offsets[t];
+  ids.resize(offsets[tiles]);
+  std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (std::size_t i = 0; i < g.n; ++i) {
+    const auto* r = &p.tile_rect[4 * i];
+    for (int ty = r[1]; ty < r[3]; ++ty)
+      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(i);
+  }
+  std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
+  const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
+  for (int tile = 0; tile < tiles; ++tile) {
+    const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
+    for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
+      for (int x = tx * kTileSize; x < std::min(K.W, (tx + 1) * kTileSize); ++x) {
+        for (std::uint32_t k = offsets[tile]; k < offsets[tile + 1]; ++k) {
+          const std::uint32_t i = ids[k];
+          const T dx = static_cast<T>(x) - p.mean2d[2 * i], dy = static_cast<T>(y) - p.mean2d[2 * i + 1];
+          const T power = T(-0.5) * (p.conic[3 * i] * dx * dx + p.conic[3 * i + 2] * dy * dy) - p.conic[3 * i + 1] * dx * dy;
+          if (power > T(0)) continue;
+          if (std::min(amax, p.opacity[i] * expNeg(power)) >= amin) {
+            covered[static_cast<std::size_t>(y) * K.W + x] = 1;
+            break;
+          }
+        }
+      }
+    }
+  }
+  return covered;
+}
+
+template <typename T>
+RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                                const Pose& T_W_C) const {
+  const CamT K = camOf(camera);
+  RenderOutput<T> out;
+  out.width = K.W;
+  out.height = K.H;
+  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
+  out.color.assign(3 * np, 0);
+  out.depth.assign(np, 0);
+  out.silhouette.assign(np, 0);
+  out.final_T.assign(np, 1);
+  out.n_contrib.assign(np, 0);
+  out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  std::vector<std::uint32_t> order(g.n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const T za = out.proj.p_C[3 * a + 2], zb = out.proj.p_C[3 * b + 2];
+    return za < zb || (za == zb && a < b);
+  });
+  for (int y = 0; y < K.H; ++y) {
+    for (int x = 0; x < K.W; ++x) {
+      const int tx = x / kTileSize, ty = y / kTileSize;
+      double Tr = 1, C[3] = {0, 0, 0}, D = 0, S = 0;
+      std::uint32_t idx = 0, last = 0;
+      for (std::uint32_t i : order) {
+        const auto* r = &out.proj.tile_rect[4 * i];
+        if (!(tx >= r[0] && tx < r[2] && ty >= r[1] && ty < r[3])) continue;
+        ++idx;
+        const double dx = x - static_cast<double>(out.proj.mean2d[2 * i]);
+        const double dy = y - static_cast<double>(out.proj.mean2d[2 * i + 1]);
+        const double power = -0.5 * (out.proj.conic[3 * i] * dx * dx + out.proj.conic[3 * i + 2] * dy * dy) -
+                             out.proj.conic[3 * i + 1] * dx * dy;
+        if (power > 0) continue;
+        const double alpha = std::min(config_.alpha_max, out.proj.opacity[i] * std::exp(power));
+        if (alpha < config_.alpha_min) continue;
+        const double test_T = Tr * (1 - alpha);
+        if (test_T < config_.t_min) break;
+        for (int c = 0; c < 3; ++c) C[c] += g.rgb[3 * i + c] * alpha * Tr;
+        D += out.proj.p_C[3 * i + 2] * alpha * Tr;
+        S += alpha * Tr;
+        Tr = test_T;
+        last = idx;
+      }
+      const std::size_t pi = static_cast<std::size_t>(y) * K.W + x;
+      for (int c = 0; c < 3; ++c) out.color[3 * pi + c] = static_cast<T>(C[c]);
+      out.depth[pi] = static_cast<T>(D);
+      out.silhouette[pi] = static_cast<T>(S);
+      out.final_T[pi] = static_cast<T>(Tr);
+      out.n_contrib[pi] = last;
+    }
+  }
+  return out;
+}
+
+template class Rasterizer<float>;
+template class Rasterizer<double>;
+
+}  // namespace occamview

@@ -1,0 +1,245 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "occamview/splat/gaussian_map.h"
+#include "occamview/splat/loss.h"
+#include "occamview/splat/rasterizer.h"
+
+using namespace occamview;
+
+namespace {
+
+// A random map in front of a camera at the origin looking along +z.
+struct RandomMap {
+  std::vector<double> means, log_scales, rotations, opac, rgb;
+  std::size_t n;
+  int sd;
+  RandomMap(std::size_t count, bool aniso, unsigned seed, double spread = 1.0) : n(count), sd(aniso ? 3 : 1) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      means.insert(means.end(), {0.5 * spread * U(rng), 0.35 * spread * U(rng), 2.0 + 0.8 * U(rng)});
+      for (int k = 0; k < sd; ++k) log_scales.push_back(std::log(0.06 + 0.04 * U(rng)));
+      if (aniso) {
+        Eigen::Vector4d q(1 + 0.3 * U(rng), 0.4 * U(rng), 0.4 * U(rng), 0.4 * U(rng));
+        rotations.insert(rotations.end(), {q[0], q[1], q[2], q[3]});
+      }
+      opac.push_back(0.8 * U(rng) - 0.5);
+      rgb.insert(rgb.end(), {0.5 + 0.4 * U(rng), 0.5 + 0.4 * U(rng), 0.5 + 0.4 * U(rng)});
+    }
+  }
+  template <typename T>
+  GaussianParams<T> params(std::vector<std::vector<T>>& store) const {
+    store = {cast<T>(means), cast<T>(log_scales), cast<T>(rotations), cast<T>(opac), cast<T>(rgb)};
+    GaussianParams<T> g;
+    g.means = store[0].data();
+    g.log_scales = store[1].data();
+    g.scale_dims = sd;
+    g.rotations = sd == 3 ? store[2].data() : nullptr;
+    g.opacity_logits = store[3].data();
+    g.rgb = store[4].data();
+    g.n = n;
+    return g;
+  }
+  template <typename T>
+  static std::vector<T> cast(const std::vector<double>& v) {
+    return std::vector<T>(v.begin(), v.end());
+  }
+};
+
+PinholeCamera smallCamera() { return PinholeCamera::fromHfov(40, 32, 1.2); }
+
+}  // namespace
+
+TEST(Rasterizer, TiledEqualsPerPixelReference) {
+  for (bool aniso : {false, true}) {
+    const RandomMap m(300, aniso, 1);
+    const PinholeCamera cam = PinholeCamera::fromHfov(70, 45, 1.3);  // partial tiles on both axes
+    const Pose T = Pose::Identity();
+    {
+      std::vector<std::vector<double>> s;
+      const auto g = m.params<double>(s);
+      Rasterizer<double> r;
+      const auto a = r.forward(g, cam, T), b = r.forwardReference(g, cam, T);
+      for (std::size_t i = 0; i < a.color.size(); ++i) ASSERT_NEAR(a.color[i], b.color[i], 1e-12);
+      for (std::size_t i = 0; i < a.depth.size(); ++i) {
+        ASSERT_NEAR(a.depth[i], b.depth[i], 1e-12);
+        ASSERT_NEAR(a.silhouette[i], b.silhouette[i], 1e-12);
+        ASSERT_EQ(a.n_contrib[i], b.n_contrib[i]);
+      }
+    }
+    {
+      // Float kernels (SIMD, approximate exp) against the double reference.
+      std::vector<std::vector<float>> s;
+      std::vector<std::vector<double>> sd;
+      const auto g = m.params<float>(s);
+      const auto gd = m.params<double>(sd);
+      const auto a = Rasterizer<float>().forward(g, cam, T);
+      const auto b = Rasterizer<double>().forwardReference(gd, cam, T);
+      double worst = 0;
+      for (std::size_t i = 0; i < a.color.size(); ++i) worst = std::max(worst, std::abs(a.color[i] - b.color[i]));
+      for (std::size_t i = 0; i < a.depth.size(); ++i) {
+        worst = std::max(worst, std::abs(a.silhouette[i] - b.silhouette[i]));
+        worst = std::max(worst, std::abs(a.depth[i] - b.depth[i]) / 3.0);  // depth is ~3 m: relative
+      }
+      EXPECT_LT(worst, 1e-5);
+    }
+  }
+}
+
+TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
+  const RandomMap m(500, false, 2);
+  std::vector<std::vector<float>> s;
+  const auto g = m.params<float>(s);
+  RasterConfig c1, c2;
+  c1.num_threads = 1;
+  c2.num_threads = 2;
+  const PinholeCamera cam = PinholeCamera::activeGamerQuarter();
+  const auto a = Rasterizer<float>(c1).forward(g, cam, Pose::Identity());
+  const auto b = Rasterizer<float>(c2).forward(g, cam, Pose::Identity());
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.depth, b.depth);
+  std::vector<float> gc(a.color.size(), 0.01f), gd(a.depth.size(), -0.02f);
+  const auto ga = Rasterizer<float>(c1).backward(g, cam, Pose::Identity(), a, gc, gd, {});
+  const auto gb = Rasterizer<float>(c2).backward(g, cam, Pose::Identity(), b, gc, gd, {});
+  EXPECT_EQ(ga.means, gb.means);
+  EXPECT_EQ(ga.log_scales, gb.log_scales);
+  EXPECT_EQ(ga.opacity_logits, gb.opacity_logits);
+}
+
+// Finite differences in double. Thresholds are moved out of the way (alpha_min = t_min = 0 and a
+// footprint that covers the whole image) so the render is smooth in every parameter.
+TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
+  for (bool aniso : {false, true}) {
+    SCOPED_TRACE(aniso ? "anisotropic" : "isotropic");
+    RandomMap m(12, aniso, 3, 0.6);
+    RasterConfig cfg;
+    cfg.alpha_min = 0;
+    cfg.t_min = 0;
+    cfg.sigma_extent = 60;
+    Rasterizer<double> r(cfg);
+    const PinholeCamera cam = smallCamera();
+    const Pose T = lookAt(Vec3f(0.1f, -0.05f, 0.f), Vec3f(0.02f, 0.03f, 1.f));
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
+    std::vector<double> wc(3 * np), wd(np), ws(np);
+    for (auto& v : wc) v = U(rng);
+    for (auto& v : wd) v = U(rng);
+    for (auto& v : ws) v = U(rng);
+    auto loss = [&](RandomMap& mm) {
+      std::vector<std::vector<double>> s;
+      const auto out = r.forward(mm.params<double>(s), cam, T);
+      double L = 0;
+      for (std::size_t i = 0; i < 3 * np; ++i) L += wc[i] * out.color[i];
+      for (std::size_t i = 0; i < np; ++i) L += wd[i] * out.depth[i] + ws[i] * out.silhouette[i];
+      return L;
+    };
+    std::vector<std::vector<double>> s;
+    const auto g = m.params<double>(s);
+    const auto fwd = r.forward(g, cam, T);
+    const auto grads = r.backward(g, cam, T, fwd, wc, wd, ws);
+    auto check = [&](std::vector<double>& param, const std::vector<double>& analytic, const char* name) {
+      for (std::size_t k = 0; k < param.size(); ++k) {
+        const double keep = param[k], h = 1e-6;
+        param[k] = keep + h;
+        const double lp = loss(m);
+        param[k] = keep - h;
+        const double lm = loss(m);
+        param[k] = keep;
+        const double fd = (lp - lm) / (2 * h);
+        const double err = std::abs(fd - analytic[k]) / std::max({std::abs(fd), std::abs(analytic[k]), 1e-3});
+        EXPECT_LT(err, 1e-4) << name << "[" << k << "] fd " << fd << " analytic " << analytic[k];
+      }
+    };
+    check(m.means, grads.means, "means");
+    check(m.log_scales, grads.log_scales, "log_scales");
+    check(m.opac, grads.opacity_logits, "opacity_logits");
+    check(m.rgb, grads.rgb, "rgb");
+    if (aniso) check(m.rotations, grads.rotations, "rotations");
+  }
+}
+
+TEST(Rasterizer, WholeLossGradientMatchesFiniteDifferences) {
+  RandomMap m(10, false, 7, 0.6);
+  RasterConfig cfg;
+  cfg.alpha_min = 0;
+  cfg.t_min = 0;
+  cfg.sigma_extent = 60;
+  Rasterizer<double> r(cfg);
+  const PinholeCamera cam = smallCamera();
+  const Pose T = Pose::Identity();
+  const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::vector<double> gt_c(3 * np), gt_d(np);
+  for (auto& v : gt_c) v = U(rng);
+  for (std::size_t i = 0; i < np; ++i) gt_d[i] = i % 7 == 0 ? 0.0 : 0.5 + 3 * U(rng);  // some invalid
+  auto loss = [&](RandomMap& mm) {
+    std::vector<std::vector<double>> s;
+    const auto out = r.forward(mm.params<double>(s), cam, T);
+    return mappingLoss(out.color, out.depth, gt_c, gt_d, cam.width, cam.height).total;
+  };
+  std::vector<std::vector<double>> s;
+  const auto g = m.params<double>(s);
+  const auto fwd = r.forward(g, cam, T);
+  const auto L = mappingLoss(fwd.color, fwd.depth, gt_c, gt_d, cam.width, cam.height);
+  const auto grads = r.backward(g, cam, T, fwd, L.d_color, L.d_depth, {});
+  using Pair = std::pair<std::vector<double>*, const std::vector<double>*>;
+  for (const Pair& pr : {Pair{&m.means, &grads.means}, Pair{&m.log_scales, &grads.log_scales},
+                         Pair{&m.opac, &grads.opacity_logits}, Pair{&m.rgb, &grads.rgb}}) {
+    auto& param = *pr.first;
+    const auto& an = *pr.second;
+    for (std::size_t k = 0; k < param.size(); ++k) {
+      const double keep = param[k], h = 1e-6;
+      param[k] = keep + h;
+      const double lp = loss(m);
+      param[k] = keep - h;
+      const double lm = loss(m);
+      param[k] = keep;
+      const double fd = (lp - lm) / (2 * h);
+      EXPECT_LT(std::abs(fd - an[k]) / std::max({std::abs(fd), std::abs(an[k]), 1e-4}), 1e-4)
+          << k << " fd " << fd << " analytic " << an[k];
+    }
+  }
+}
+
+TEST(Loss, SsimGradientMatchesFiniteDifferencesAndIdentityIsOne) {
+  const int W = 17, H = 13;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> U(0, 1);
+  std::vector<double> x(3 * W * H), y(3 * W * H);
+  for (auto& v : x) v = U(rng);
+  for (auto& v : y) v = U(rng);
+  EXPECT_NEAR(ssim(y, y, W, H), 1.0, 1e-12);
+  std::vector<double> g;
+  ssim(x, y, W, H, &g);
+  for (std::size_t k = 0; k < x.size(); k += 7) {
+    const double keep = x[k];
+    x[k] = keep + 1e-6;
+    const double p = ssim(x, y, W, H);
+    x[k] = keep - 1e-6;
+    const double mm = ssim(x, y, W, H);
+    x[k] = keep;
+    EXPECT_NEAR((p - mm) / 2e-6, g[k], 1e-6 + 1e-4 * std::abs(g[k]));
+  }
+}
+
+TEST(Rasterizer, CoverageMarksExactlyThePixelsWithAContributor) {
+  const RandomMap m(200, false, 11);
+  std::vector<std::vector<float>> s;
+  const auto g = m.params<float>(s);
+  const PinholeCamera cam = PinholeCamera::fromHfov(75, 43, 1.57);
+  Rasterizer<float> r;
+  const auto cov = r.coverage(g, cam, Pose::Identity());
+  const auto full = r.forward(g, cam, Pose::Identity());
+  int covered = 0;
+  for (std::size_t i = 0; i < cov.size(); ++i) {
+    EXPECT_EQ(cov[i] != 0, full.n_contrib[i] > 0) << i;
+    covered += cov[i];
+  }
+  EXPECT_GT(covered, 100);
+  EXPECT_LT(covered, static_cast<int>(cov.size()));
+}
