@@ -29,6 +29,12 @@ find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 
+# The project's machines are x86-64 with AVX2 + FMA; every target is built for them. This must be
+# the same for all translation units: Eigen's fixed-size types (Pose = Isometry3f) change their
+# alignment with the instruction set, and mixing flags breaks the ABI between libraries.
+# AVX-512 is only used through run-time dispatch (target_clones) in the splatting kernels.
+add_compile_options(-mavx2 -mfma)
+
 if(OCCAMVIEW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -52,11 +52,10 @@ target_link_libraries(occamview_planning PUBLIC occamview_occupancy)
 occamview_warnings(occamview_planning)
 
 add_library(occamview_splat
+  splat/adam.cpp
   splat/gaussian_map.cpp
   splat/loss.cpp
+  splat/mapper.cpp
   splat/rasterizer.cpp)
 target_link_libraries(occamview_splat PUBLIC occamview_core PRIVATE OpenMP::OpenMP_CXX)
-# The project targets x86-64 with AVX2 (the brief's machines); AVX-512 clones of the hot loops
-# are chosen at run time (target_clones).
-target_compile_options(occamview_splat PRIVATE -mavx2 -mfma)
 occamview_warnings(occamview_splat)
