@@ -14,3 +14,7 @@ if(octomap_FOUND)
 else()
   message(STATUS "occupancy_bench: OctoMap not found, its comparison is left out")
 endif()
+
+add_executable(splat_bench splat_bench.cpp)
+target_link_libraries(splat_bench PRIVATE occamview_splat occamview_sim benchmark::benchmark)
+occamview_warnings(splat_bench)

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <bit>
 #include <cstring>
 #include <numeric>
 #include <type_traits>
@@ -109,11 +110,8 @@ inline float expNeg(float x) {
   p = p * f + 2.402264791363012e-1f;
   p = p * f + 6.931472028550421e-1f;
   p = p * f + 1.0f;
-  const int e = static_cast<int>(fi) + 127;
-  float scale;
-  const std::int32_t bits = e << 23;
-  std::memcpy(&scale, &bits, sizeof(float));
-  return p * scale;
+  const std::int32_t bits = (static_cast<std::int32_t>(fi) + 127) << 23;
+  return p * std::bit_cast<float>(bits);
 }
 inline double expNeg(double x) { return std::exp(x); }
 
@@ -139,54 +137,59 @@ struct TileList {
   }
 };
 
-constexpr int kRow = kTileSize;  // pixels processed together: one tile row
+// Pixels processed together: a whole tile. Each Gaussian of the list updates all 256 pixels, so
+// the compositing chain of one pixel (T depends on the previous T) overlaps with 15 other vectors
+// instead of stalling the pipeline.
+constexpr int kRow = kTileSize * kTileSize;
 
 // Forward compositing of one tile row (up to 16 pixels at y = py, x = px0 .. px0 + n - 1).
 template <typename T>
 [[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
-                                                        int n, const RasterConfig& cfg, T* col, T* dep, T* sil,
-                                                        T* finT, std::uint32_t* ncon) {
-  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow];
-  alignas(64) std::int32_t done[kRow], last[kRow];
+                                                        int nx, int ny, const RasterConfig& cfg, T* col, T* dep,
+                                                        T* sil, T* finT, std::uint32_t* ncon) {
+  // Masks are kept as 0/1 values of T and every update is a select, so the pixel loop has no
+  // control flow and vectorises (8 or 16 float lanes).
+  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow], Yp[kRow], live[kRow], last[kRow];
   for (int k = 0; k < kRow; ++k) {
     Tr[k] = 1;
     C0[k] = C1[k] = C2[k] = D[k] = S[k] = 0;
-    X[k] = static_cast<T>(px0 + k);
-    done[k] = k >= n;
+    X[k] = static_cast<T>(px0 + k % kTileSize);
+    Yp[k] = static_cast<T>(py + k / kTileSize);
+    live[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(0);
     last[k] = 0;
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
-  const T Y = static_cast<T>(py);
   std::uint64_t pairs = 0;
-  for (std::size_t j = 0; j < count; ++j) {
-    int active = 0;
-    for (int k = 0; k < kRow; ++k) active += !done[k];
-    if (!active) break;
+  T active = static_cast<T>(nx * ny);
+  for (std::size_t j = 0; j < count && active > T(0); ++j) {
     pairs += static_cast<std::uint64_t>(active);
+    T still = 0;
     const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T dy = Y - my;
-#pragma omp simd
+    const T jj = static_cast<T>(j + 1);
+#pragma omp simd reduction(+ : still)
     for (int k = 0; k < kRow; ++k) {
-      const T dx = X[k] - mx;
+      const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
       const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
       const T test_T = Tr[k] * (T(1) - alpha);
-      const bool use = !done[k] && power <= T(0) && alpha >= amin;
-      const bool stop = use && test_T < tmin;
-      const bool add = use && !stop;
-      const T w = add ? alpha * Tr[k] : T(0);
+      const T use = live[k] * (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
+      const T stop = use * (test_T < tmin ? T(1) : T(0));
+      const T add = use - stop;
+      const T w = add * alpha * Tr[k];
       C0[k] += cr * w;
       C1[k] += cg * w;
       C2[k] += cbl * w;
       D[k] += zz * w;
       S[k] += w;
-      Tr[k] = add ? test_T : Tr[k];
-      last[k] = add ? static_cast<std::int32_t>(j + 1) : last[k];
-      done[k] = done[k] | stop;
+      Tr[k] += add * (test_T - Tr[k]);
+      last[k] += add * (jj - last[k]);
+      live[k] -= stop;
+      still += live[k];
     }
+    active = still;
   }
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < kRow; ++k) {
     col[3 * k] = C0[k];
     col[3 * k + 1] = C1[k];
     col[3 * k + 2] = C2[k];
@@ -203,83 +206,82 @@ constexpr int kRec = 10;
 
 // Backward of one tile row; accumulates per list entry into rec[j * kRec + ...].
 template <typename T>
-[[gnu::always_inline]] inline std::uint64_t backwardRow(const TileList<T>& L, int px0, int py, int n,
+[[gnu::always_inline]] inline std::uint64_t backwardRow(const TileList<T>& L, int px0, int py, int nx, int ny,
                                                        const RasterConfig& cfg, const T* finT,
                                                        const std::uint32_t* ncon, const T* dLc, const T* dLd,
                                                        const T* dLs, T* rec) {
   alignas(64) T Tr[kRow], A0[kRow], A1[kRow], A2[kRow], AD[kRow], AS[kRow], LA[kRow], L0[kRow], L1[kRow],
-      L2[kRow], LD[kRow], X[kRow], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow];
-  alignas(64) std::int32_t nc[kRow];
+      L2[kRow], LD[kRow], X[kRow], Yp[kRow], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow], NC[kRow];
   std::uint32_t maxn = 0;
   for (int k = 0; k < kRow; ++k) {
-    const bool in = k < n;
+    const bool in = k % kTileSize < nx && k / kTileSize < ny;
     Tr[k] = in ? finT[k] : T(1);
     A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = LA[k] = L0[k] = L1[k] = L2[k] = LD[k] = 0;
-    X[k] = static_cast<T>(px0 + k);
-    nc[k] = in ? static_cast<std::int32_t>(ncon[k]) : 0;
+    X[k] = static_cast<T>(px0 + k % kTileSize);
+    Yp[k] = static_cast<T>(py + k / kTileSize);
+    NC[k] = in ? static_cast<T>(ncon[k]) : T(0);
     G0[k] = in ? dLc[3 * k] : T(0);
     G1[k] = in ? dLc[3 * k + 1] : T(0);
     G2[k] = in ? dLc[3 * k + 2] : T(0);
     GD[k] = in && dLd ? dLd[k] : T(0);
     GS[k] = in && dLs ? dLs[k] : T(0);
-    maxn = std::max<std::uint32_t>(maxn, static_cast<std::uint32_t>(nc[k]));
+    if (in) maxn = std::max(maxn, ncon[k]);
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
-  const T Y = static_cast<T>(py);
   std::uint64_t pairs = 0;
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
     const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T dy = Y - my;
+    const T jf = static_cast<T>(j);
     T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0;
-    int active = 0;
-    for (int k = 0; k < kRow; ++k) active += j < nc[k];
-    pairs += static_cast<std::uint64_t>(active);
-#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z)
+    T active = 0;
+    // Branch-free like the forward loop: `use` is a 0/1 mask and state updates are blends.
+#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z, active)
     for (int k = 0; k < kRow; ++k) {
-      const T dx = X[k] - mx;
+      active += jf < NC[k] ? T(1) : T(0);
+      const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
       const T G = expNeg(std::min(power, T(0)));
       const T raw = o * G;
       const T alpha = std::min(amax, raw);
-      const bool use = j < nc[k] && power <= T(0) && alpha >= amin;
-      const T Tj = use ? Tr[k] / (T(1) - alpha) : Tr[k];
+      const T use = (jf < NC[k] ? T(1) : T(0)) * (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
+      const T Tj = Tr[k] / (T(1) - use * alpha);
       // Normalised colour / depth / silhouette of what lies behind entry j (3DGS recursion).
       const T a0 = LA[k] * L0[k] + (T(1) - LA[k]) * A0[k];
       const T a1 = LA[k] * L1[k] + (T(1) - LA[k]) * A1[k];
       const T a2 = LA[k] * L2[k] + (T(1) - LA[k]) * A2[k];
       const T ad = LA[k] * LD[k] + (T(1) - LA[k]) * AD[k];
-      const T as = LA[k] * T(1) + (T(1) - LA[k]) * AS[k];
-      T dL_dalpha = (cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] + (zz - ad) * GD[k] +
-                    (T(1) - as) * GS[k];
-      dL_dalpha *= Tj;
-      const T w = alpha * Tj;
+      const T as = LA[k] + (T(1) - LA[k]) * AS[k];
+      const T dL_dalpha = use * Tj *
+                          ((cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] + (zz - ad) * GD[k] +
+                           (T(1) - as) * GS[k]);
+      const T w = use * alpha * Tj;
       const T unclamped = raw < amax ? T(1) : T(0);
       const T dL_dG = o * dL_dalpha * unclamped;
       const T dL_dpow = G * dL_dG;
-      const T m = use ? T(1) : T(0);
-      s_r += m * w * G0[k];
-      s_g += m * w * G1[k];
-      s_bl += m * w * G2[k];
-      s_z += m * w * GD[k];
-      s_o += m * G * dL_dalpha * unclamped;
-      s_mx += m * dL_dpow * (a * dx + b * dy);
-      s_my += m * dL_dpow * (b * dx + c * dy);
-      s_a += m * dL_dpow * T(-0.5) * dx * dx;
-      s_b += m * dL_dpow * (-dx * dy);
-      s_c += m * dL_dpow * T(-0.5) * dy * dy;
-      A0[k] = use ? a0 : A0[k];
-      A1[k] = use ? a1 : A1[k];
-      A2[k] = use ? a2 : A2[k];
-      AD[k] = use ? ad : AD[k];
-      AS[k] = use ? as : AS[k];
-      LA[k] = use ? alpha : LA[k];
-      L0[k] = use ? cr : L0[k];
-      L1[k] = use ? cg : L1[k];
-      L2[k] = use ? cbl : L2[k];
-      LD[k] = use ? zz : LD[k];
+      s_r += w * G0[k];
+      s_g += w * G1[k];
+      s_bl += w * G2[k];
+      s_z += w * GD[k];
+      s_o += G * dL_dalpha * unclamped;
+      s_mx += dL_dpow * (a * dx + b * dy);
+      s_my += dL_dpow * (b * dx + c * dy);
+      s_a += dL_dpow * T(-0.5) * dx * dx;
+      s_b += dL_dpow * (-dx * dy);
+      s_c += dL_dpow * T(-0.5) * dy * dy;
+      A0[k] += use * (a0 - A0[k]);
+      A1[k] += use * (a1 - A1[k]);
+      A2[k] += use * (a2 - A2[k]);
+      AD[k] += use * (ad - AD[k]);
+      AS[k] += use * (as - AS[k]);
+      LA[k] += use * (alpha - LA[k]);
+      L0[k] += use * (cr - L0[k]);
+      L1[k] += use * (cg - L1[k]);
+      L2[k] += use * (cbl - L2[k]);
+      LD[k] += use * (zz - LD[k]);
       Tr[k] = Tj;
     }
+    pairs += static_cast<std::uint64_t>(active);
     T* out = rec + j * kRec;
     out[0] += s_mx;
     out[1] += s_my;
@@ -298,27 +300,28 @@ template <typename T>
 // The float versions are cloned for AVX-512 where the CPU has it (chosen at run time by the
 // loader); the baseline is the AVX2 + FMA the project is built for.
 __attribute__((target_clones("avx512f", "default"))) std::uint64_t compositeRowF(
-    const TileList<float>& L, std::size_t count, int px0, int py, int n, const RasterConfig& cfg, float* col,
-    float* dep, float* sil, float* finT, std::uint32_t* ncon) {
-  return compositeRow<float>(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
+    const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny, const RasterConfig& cfg,
+    float* col, float* dep, float* sil, float* finT, std::uint32_t* ncon) {
+  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
 }
 __attribute__((target_clones("avx512f", "default"))) std::uint64_t backwardRowF(
-    const TileList<float>& L, int px0, int py, int n, const RasterConfig& cfg, const float* finT,
+    const TileList<float>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg, const float* finT,
     const std::uint32_t* ncon, const float* dLc, const float* dLd, const float* dLs, float* rec) {
-  return backwardRow<float>(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  return backwardRow<float>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
 template <typename T>
-std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int n,
+std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
                               const RasterConfig& cfg, T* col, T* dep, T* sil, T* finT, std::uint32_t* ncon) {
-  if constexpr (std::is_same_v<T, float>) return compositeRowF(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
-  else return compositeRow<T>(L, count, px0, py, n, cfg, col, dep, sil, finT, ncon);
+  if constexpr (std::is_same_v<T, float>) return compositeRowF(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+  else return compositeRow<T>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
 }
 template <typename T>
-std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int n, const RasterConfig& cfg, const T* finT,
-                             const std::uint32_t* ncon, const T* dLc, const T* dLd, const T* dLs, T* rec) {
-  if constexpr (std::is_same_v<T, float>) return backwardRowF(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
-  else return backwardRow<T>(L, px0, py, n, cfg, finT, ncon, dLc, dLd, dLs, rec);
+std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg,
+                             const T* finT, const std::uint32_t* ncon, const T* dLc, const T* dLd, const T* dLs,
+                             T* rec) {
+  if constexpr (std::is_same_v<T, float>) return backwardRowF(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  else return backwardRow<T>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
 }  // namespace
@@ -404,23 +407,26 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
     TileList<T> L;
-    alignas(64) T col[3 * kRow], dep[kRow], sil[kRow], fin[kRow];
-    std::uint32_t nc[kRow];
+    std::vector<T> buf(6 * kRow);
+    T *col = buf.data(), *dep = col + 3 * kRow, *sil = dep + kRow, *fin = sil + kRow;
+    std::vector<std::uint32_t> nc(kRow);
 #pragma omp for schedule(dynamic, 1)
     for (int tile = 0; tile < tiles; ++tile) {
       const std::uint32_t b = out.tile_offsets[tile], e = out.tile_offsets[tile + 1];
       L.gather(out.proj, g, out.tile_ids.data() + b, e - b);
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
-      const int x0 = tx * kTileSize, n = std::min(kTileSize, K.W - x0);
-      for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
-        pairs += compositeRowAny<T>(L, e - b, x0, y, n, config_, col, dep, sil, fin, nc);
-        const std::size_t base = static_cast<std::size_t>(y) * K.W + x0;
-        for (int k = 0; k < n; ++k) {
-          for (int ch = 0; ch < 3; ++ch) out.color[3 * (base + k) + ch] = col[3 * k + ch];
-          out.depth[base + k] = dep[k];
-          out.silhouette[base + k] = sil[k];
-          out.final_T[base + k] = fin[k];
-          out.n_contrib[base + k] = nc[k];
+      const int x0 = tx * kTileSize, y0 = ty * kTileSize;
+      const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
+      pairs += compositeRowAny<T>(L, e - b, x0, y0, nx, ny, config_, col, dep, sil, fin, nc.data());
+      for (int yy = 0; yy < ny; ++yy) {
+        for (int xx = 0; xx < nx; ++xx) {
+          const int k = yy * kTileSize + xx;
+          const std::size_t pi = static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx;
+          for (int ch = 0; ch < 3; ++ch) out.color[3 * pi + ch] = col[3 * k + ch];
+          out.depth[pi] = dep[k];
+          out.silhouette[pi] = sil[k];
+          out.final_T[pi] = fin[k];
+          out.n_contrib[pi] = nc[k];
         }
       }
     }
@@ -448,26 +454,30 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
     TileList<T> L;
-    alignas(64) T gc[3 * kRow], gd[kRow], gs[kRow], fin[kRow];
-    std::uint32_t nc[kRow];
+    std::vector<T> buf(6 * kRow, T(0));
+    T *gc = buf.data(), *gd = gc + 3 * kRow, *gs = gd + kRow, *fin = gs + kRow;
+    std::vector<std::uint32_t> nc(kRow, 0);
 #pragma omp for schedule(dynamic, 1)
     for (int tile = 0; tile < tiles; ++tile) {
       const std::uint32_t b = fwd.tile_offsets[tile], e = fwd.tile_offsets[tile + 1];
       if (b == e) continue;
       L.gather(fwd.proj, g, fwd.tile_ids.data() + b, e - b);
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
-      const int x0 = tx * kTileSize, n = std::min(kTileSize, K.W - x0);
-      for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
-        const std::size_t base = static_cast<std::size_t>(y) * K.W + x0;
-        for (int k = 0; k < n; ++k) {
-          for (int ch = 0; ch < 3; ++ch) gc[3 * k + ch] = dL_dcolor[3 * (base + k) + ch];
-          gd[k] = dL_ddepth.empty() ? T(0) : dL_ddepth[base + k];
-          gs[k] = dL_dsil.empty() ? T(0) : dL_dsil[base + k];
-          fin[k] = fwd.final_T[base + k];
-          nc[k] = fwd.n_contrib[base + k];
+      const int x0 = tx * kTileSize, y0 = ty * kTileSize;
+      const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
+      for (int yy = 0; yy < ny; ++yy) {
+        for (int xx = 0; xx < nx; ++xx) {
+          const int k = yy * kTileSize + xx;
+          const std::size_t pi = static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx;
+          for (int ch = 0; ch < 3; ++ch) gc[3 * k + ch] = dL_dcolor[3 * pi + ch];
+          gd[k] = dL_ddepth.empty() ? T(0) : dL_ddepth[pi];
+          gs[k] = dL_dsil.empty() ? T(0) : dL_dsil[pi];
+          fin[k] = fwd.final_T[pi];
+          nc[k] = fwd.n_contrib[pi];
         }
-        pairs += backwardRowAny<T>(L, x0, y, n, config_, fin, nc, gc, gd, gs, rec.data() + std::size_t(b) * kRec);
       }
+      pairs += backwardRowAny<T>(L, x0, y0, nx, ny, config_, fin, nc.data(), gc, gd, gs,
+                                 rec.data() + std::size_t(b) * kRec);
     }
   }
   if (pairs_evaluated) *pairs_evaluated = pairs;
