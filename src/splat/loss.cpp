@@ -23,29 +23,35 @@ std::array<double, kWin> gaussianWindow() {
 }
 
 // Same-size separable convolution with the symmetric window, zero padding; one channel read with
-// `stride` (3 for a channel of an RGB image), written densely.
+// `stride` (3 for a channel of an RGB image), written densely. Rows are copied into a zero-padded
+// buffer so both passes are plain multiply-adds over contiguous x (they vectorise).
 template <typename T>
 void blur(const T* in, T* out, int W, int H, int stride, std::vector<T>& tmp) {
-  static const std::array<double, kWin> w = gaussianWindow();
+  static const std::array<double, kWin> wd = gaussianWindow();
+  T w[kWin];
+  for (int k = 0; k < kWin; ++k) w[k] = static_cast<T>(wd[k]);
   tmp.assign(static_cast<std::size_t>(W) * H, T(0));
+  std::vector<T> pad(static_cast<std::size_t>(W) + 2 * kHalf, T(0));
   for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      T s = 0;
-      for (int k = -kHalf; k <= kHalf; ++k) {
-        const int xx = x + k;
-        if (xx >= 0 && xx < W) s += static_cast<T>(w[k + kHalf]) * in[(static_cast<std::size_t>(y) * W + xx) * stride];
-      }
-      tmp[static_cast<std::size_t>(y) * W + x] = s;
+    for (int x = 0; x < W; ++x) pad[x + kHalf] = in[(static_cast<std::size_t>(y) * W + x) * stride];
+    T* row = &tmp[static_cast<std::size_t>(y) * W];
+    for (int k = 0; k < kWin; ++k) {
+      const T wk = w[k];
+      const T* src = pad.data() + k;
+#pragma omp simd
+      for (int x = 0; x < W; ++x) row[x] += wk * src[x];
     }
   }
   for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) {
-      T s = 0;
-      for (int k = -kHalf; k <= kHalf; ++k) {
-        const int yy = y + k;
-        if (yy >= 0 && yy < H) s += static_cast<T>(w[k + kHalf]) * tmp[static_cast<std::size_t>(yy) * W + x];
-      }
-      out[static_cast<std::size_t>(y) * W + x] = s;
+    T* row = out + static_cast<std::size_t>(y) * W;
+    for (int x = 0; x < W; ++x) row[x] = T(0);
+    for (int k = -kHalf; k <= kHalf; ++k) {
+      const int yy = y + k;
+      if (yy < 0 || yy >= H) continue;
+      const T wk = w[k + kHalf];
+      const T* src = &tmp[static_cast<std::size_t>(yy) * W];
+#pragma omp simd
+      for (int x = 0; x < W; ++x) row[x] += wk * src[x];
     }
   }
 }
@@ -57,12 +63,15 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
   const std::size_t n = static_cast<std::size_t>(W) * H;
   if (x.size() != 3 * n || y.size() != 3 * n) throw ConfigError("ssim: images must be W x H x 3");
   const T C1 = T(0.01 * 0.01), C2 = T(0.03 * 0.03);
-  std::vector<T> mx(n), my(n), mxx(n), myy(n), mxy(n), xx(n), yy(n), xy(n), tmp;
-  std::vector<T> ga(n), gb(n), gc(n), ba(n), bb(n), bc(n);
   if (grad) grad->assign(3 * n, T(0));
-  T total = 0;
+  T totals[3] = {0, 0, 0};
   const T inv = T(1) / static_cast<T>(3 * n);
+  // Channels are independent; their totals are summed in channel order (deterministic).
+#pragma omp parallel for schedule(static, 1) num_threads(3)
   for (int ch = 0; ch < 3; ++ch) {
+    std::vector<T> mx(n), my(n), mxx(n), myy(n), mxy(n), xx(n), yy(n), xy(n), tmp;
+    std::vector<T> ga(n), gb(n), gc(n), ba(n), bb(n), bc(n);
+    T& total = totals[ch];
     for (std::size_t i = 0; i < n; ++i) {
       const T a = x[3 * i + ch], b = y[3 * i + ch];
       xx[i] = a * a;
@@ -97,7 +106,7 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
       }
     }
   }
-  return total * inv;
+  return (totals[0] + totals[1] + totals[2]) * inv;
 }
 
 template <typename T>

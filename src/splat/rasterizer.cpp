@@ -57,6 +57,26 @@ M3<T> worldCov(const GaussianParams<T>& g, std::size_t i) {
   return M * M.transpose();
 }
 
+// 2D covariance J (W Σ Wᵀ) Jᵀ of Gaussian i, J = [[j00, 0, j02], [0, j11, j12]]. Isotropic maps take
+// the shortcut W Σ Wᵀ = s² I (W is a rotation), so the 3x3 products vanish.
+template <typename T>
+void projectCov(const GaussianParams<T>& g, std::size_t i, const M3<T>& W, T j00, T j02, T j11, T j12, T& A, T& B,
+                T& C) {
+  if (g.scale_dims == 1) {
+    const T s = std::exp(g.log_scales[i]), s2 = s * s;
+    A = s2 * (j00 * j00 + j02 * j02);
+    B = s2 * (j02 * j12);
+    C = s2 * (j11 * j11 + j12 * j12);
+    return;
+  }
+  Eigen::Matrix<T, 2, 3> J;
+  J << j00, 0, j02, 0, j11, j12;
+  const Eigen::Matrix<T, 2, 2> cov = J * (W * worldCov(g, i) * W.transpose()) * J.transpose();
+  A = cov(0, 0);
+  B = cov(0, 1);
+  C = cov(1, 1);
+}
+
 struct CamT {
   double fx, fy, cx, cy;
   int W, H, tiles_x, tiles_y;
@@ -282,17 +302,17 @@ template <typename T>
       Tr[k] = Tj;
     }
     pairs += static_cast<std::uint64_t>(active);
-    T* out = rec + j * kRec;
-    out[0] += s_mx;
-    out[1] += s_my;
-    out[2] += s_a;
-    out[3] += s_b;
-    out[4] += s_c;
-    out[5] += s_o;
-    out[6] += s_r;
-    out[7] += s_g;
-    out[8] += s_bl;
-    out[9] += s_z;
+    T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
+    out[0] = s_mx;
+    out[1] = s_my;
+    out[2] = s_a;
+    out[3] = s_b;
+    out[4] = s_c;
+    out[5] = s_o;
+    out[6] = s_r;
+    out[7] = s_g;
+    out[8] = s_bl;
+    out[9] = s_z;
   }
   return pairs;
 }
@@ -324,6 +344,57 @@ std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int 
   else return backwardRow<T>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
+// A Gaussian reduced to what the coverage test needs.
+template <typename T>
+struct CoverGaussian {
+  T mx, my, a, b, c, o;
+  std::int32_t rect[4];
+};
+
+// open[k] = 1 for pixels of the tile no Gaussian of the list contributes to; stops when none is
+// left open.
+template <typename T>
+[[gnu::always_inline]] inline void coverTile(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count,
+                                             int x0, int y0, int nx, int ny, T amin, T amax, T* open) {
+  alignas(64) T X[kRow], Y[kRow];
+  T remaining = 0;
+  for (int k = 0; k < kRow; ++k) {
+    X[k] = static_cast<T>(x0 + k % kTileSize);
+    Y[k] = static_cast<T>(y0 + k / kTileSize);
+    open[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(0);
+    remaining += open[k];
+  }
+  for (std::size_t e = 0; e < count && remaining > T(0); ++e) {
+    const CoverGaussian<T>& v = vis[ids[e]];
+    const T mx = v.mx, my = v.my, a = v.a, b = v.b, c = v.c, o = v.o;
+    T left = 0;
+#pragma omp simd reduction(+ : left)
+    for (int k = 0; k < kRow; ++k) {
+      const T dx = X[k] - mx, dy = Y[k] - my;
+      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
+      const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
+      const T hit = (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
+      open[k] *= T(1) - hit;
+      left += open[k];
+    }
+    remaining = left;
+  }
+}
+
+__attribute__((target_clones("avx512f", "default"))) void coverTileF(const CoverGaussian<float>* vis,
+                                                                      const std::uint32_t* ids, std::size_t count,
+                                                                      int x0, int y0, int nx, int ny, float amin,
+                                                                      float amax, float* open) {
+  coverTile<float>(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
+}
+
+template <typename T>
+void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
+                  int ny, T amin, T amax, T* open) {
+  if constexpr (std::is_same_v<T, float>) coverTileF(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
+  else coverTile<T>(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
+}
+
 }  // namespace
 
 template <typename T>
@@ -350,11 +421,10 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     p.opacity[i] = sigmoid(g.opacity_logits[i]);
     if (!(pc.z() > static_cast<T>(config_.near_m))) continue;
     const T iz = T(1) / pc.z();
-    Eigen::Matrix<T, 2, 3> J;
-    J << fx * iz, 0, -fx * pc.x() * iz * iz, 0, fy * iz, -fy * pc.y() * iz * iz;
-    const Eigen::Matrix<T, 2, 2> cov = J * (W * worldCov(g, i) * W.transpose()) * J.transpose();
-    const T A = cov(0, 0) + static_cast<T>(config_.dilation_px2), B = cov(0, 1),
-            C = cov(1, 1) + static_cast<T>(config_.dilation_px2);
+    T A, B, C;
+    projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
+    A += static_cast<T>(config_.dilation_px2);
+    C += static_cast<T>(config_.dilation_px2);
     const T det = A * C - B * B;
     if (!(det > T(0))) continue;
     p.cov2d[3 * i] = A;
@@ -448,8 +518,11 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
   }
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
-  // One record per (tile, list entry), reduced afterwards in tile order: deterministic.
-  std::vector<T> rec(static_cast<std::size_t>(fwd.tile_ids.size()) * kRec, T(0));
+  // One record per (tile, list entry), reduced afterwards in tile order: deterministic. The
+  // buffer is reused between calls (no page faults); entries a tile never reaches are zeroed.
+  thread_local std::vector<T> rec_buffer;  // the caller's thread: OpenMP workers use the pointer
+  rec_buffer.resize(static_cast<std::size_t>(fwd.tile_ids.size()) * kRec);
+  T* const rec = rec_buffer.data();
   std::uint64_t pairs = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
@@ -462,6 +535,7 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
       const std::uint32_t b = fwd.tile_offsets[tile], e = fwd.tile_offsets[tile + 1];
       if (b == e) continue;
       L.gather(fwd.proj, g, fwd.tile_ids.data() + b, e - b);
+      std::fill(nc.begin(), nc.end(), 0u);
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
       const int x0 = tx * kTileSize, y0 = ty * kTileSize;
       const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
@@ -477,13 +551,18 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
         }
       }
       pairs += backwardRowAny<T>(L, x0, y0, nx, ny, config_, fin, nc.data(), gc, gd, gs,
-                                 rec.data() + std::size_t(b) * kRec);
+                                 rec + std::size_t(b) * kRec);
+      std::uint32_t reached = 0;
+      for (int k = 0; k < kRow; ++k) reached = std::max(reached, (k % kTileSize < nx && k / kTileSize < ny) ? nc[k] : 0u);
+      std::fill(rec + (std::size_t(b) + reached) * kRec, rec + std::size_t(e) * kRec, T(0));
     }
   }
   if (pairs_evaluated) *pairs_evaluated = pairs;
   // Reduce per Gaussian in tile order.
   const std::size_t n = g.n;
-  std::vector<T> acc(n * kRec, T(0));
+  thread_local std::vector<T> acc_buffer;
+  acc_buffer.assign(n * kRec, T(0));
+  T* const acc = acc_buffer.data();
   for (std::size_t k = 0; k < fwd.tile_ids.size(); ++k) {
     T* a = &acc[fwd.tile_ids[k] * kRec];
     const T* r = &rec[k * kRec];
@@ -562,46 +641,76 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
   return gr;
 }
 
+// Coverage: a compact projection (only Gaussians whose footprint reaches the image are kept),
+// tiles binned without sorting (order does not matter for "any contributor"), and the whole-tile
+// vector loop of the forward pass reduced to a covered mask that stops once every pixel is covered.
 template <typename T>
 std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
                                                   const Pose& T_W_C) const {
   camera.validate("rasterizer camera");
   const CamT K = camOf(camera);
-  const Projection<T> p = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
+  const M3<T> W = Rd.cast<T>();
+  const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
+  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy), cx = static_cast<T>(K.cx), cy = static_cast<T>(K.cy);
+  const T near = static_cast<T>(config_.near_m), dil = static_cast<T>(config_.dilation_px2);
+  const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
   const int tiles = K.tiles_x * K.tiles_y;
-  // Per tile: the Gaussians whose rectangle covers it (any order: the first contributor decides).
-  std::vector<std::uint32_t> offsets(static_cast<std::size_t>(tiles) + 1, 0), ids;
+  using Vis = CoverGaussian<T>;
+  std::vector<Vis> vis;
+  vis.reserve(g.n / 2);
   for (std::size_t i = 0; i < g.n; ++i) {
-    const auto* r = &p.tile_rect[4 * i];
-    for (int ty = r[1]; ty < r[3]; ++ty)
-      for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
+    const T* m = g.means + 3 * i;
+    const T pz = W(2, 0) * m[0] + W(2, 1) * m[1] + W(2, 2) * m[2] + t[2];
+    if (!(pz > near)) continue;
+    const V3<T> pc(W(0, 0) * m[0] + W(0, 1) * m[1] + W(0, 2) * m[2] + t[0],
+                   W(1, 0) * m[0] + W(1, 1) * m[1] + W(1, 2) * m[2] + t[1], pz);
+    const T iz = T(1) / pc.z();
+    const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
+    // Cheap reject: a bound on the footprint (3σ of the largest scale, stretched by the
+    // obliquity 1 + |x|/z + |y|/z) that misses the image.
+    T smax = 0;
+    for (int k = 0; k < g.scale_dims; ++k) smax = std::max(smax, std::exp(g.log_scales[g.scale_dims * i + k]));
+    const T bound = static_cast<T>(config_.sigma_extent) * (smax * std::max(fx, fy) * iz *
+                                                            (T(1) + (std::abs(pc.x()) + std::abs(pc.y())) * iz) + T(1));
+    if (mx + bound < T(-0.5) || my + bound < T(-0.5) || mx - bound > K.W || my - bound > K.H) continue;
+    T A, B, C;
+    projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
+    A += dil;
+    C += dil;
+    const T det = A * C - B * B;
+    if (!(det > T(0))) continue;
+    const T mid = T(0.5) * (A + C);
+    const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
+    Vis v{mx, my, C / det, -B / det, A / det, sigmoid(g.opacity_logits[i]), {0, 0, 0, 0}};
+    v.rect[0] = static_cast<int>(std::clamp(std::floor((mx - r) / kTileSize), 0.0, double(K.tiles_x)));
+    v.rect[2] = static_cast<int>(std::clamp(std::floor((mx + r) / kTileSize) + 1, 0.0, double(K.tiles_x)));
+    v.rect[1] = static_cast<int>(std::clamp(std::floor((my - r) / kTileSize), 0.0, double(K.tiles_y)));
+    v.rect[3] = static_cast<int>(std::clamp(std::floor((my + r) / kTileSize) + 1, 0.0, double(K.tiles_y)));
+    if (v.rect[0] < v.rect[2] && v.rect[1] < v.rect[3]) vis.push_back(v);
   }
-  for (int t = 0; t < tiles; ++t) offsets[t + 1] += offsets[t];
+  std::vector<std::uint32_t> offsets(static_cast<std::size_t>(tiles) + 1, 0), ids;
+  for (const Vis& v : vis)
+    for (int ty = v.rect[1]; ty < v.rect[3]; ++ty)
+      for (int tx = v.rect[0]; tx < v.rect[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
+  for (int tl = 0; tl < tiles; ++tl) offsets[tl + 1] += offsets[tl];
   ids.resize(offsets[tiles]);
   std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (std::size_t i = 0; i < g.n; ++i) {
-    const auto* r = &p.tile_rect[4 * i];
-    for (int ty = r[1]; ty < r[3]; ++ty)
-      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(i);
-  }
+  for (std::size_t k = 0; k < vis.size(); ++k)
+    for (int ty = vis[k].rect[1]; ty < vis[k].rect[3]; ++ty)
+      for (int tx = vis[k].rect[0]; tx < vis[k].rect[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(k);
   std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
-  const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
+  const std::vector<Vis>& vis_a = vis;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
   for (int tile = 0; tile < tiles; ++tile) {
-    const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
-    for (int y = ty * kTileSize; y < std::min(K.H, (ty + 1) * kTileSize); ++y) {
-      for (int x = tx * kTileSize; x < std::min(K.W, (tx + 1) * kTileSize); ++x) {
-        for (std::uint32_t k = offsets[tile]; k < offsets[tile + 1]; ++k) {
-          const std::uint32_t i = ids[k];
-          const T dx = static_cast<T>(x) - p.mean2d[2 * i], dy = static_cast<T>(y) - p.mean2d[2 * i + 1];
-          const T power = T(-0.5) * (p.conic[3 * i] * dx * dx + p.conic[3 * i + 2] * dy * dy) - p.conic[3 * i + 1] * dx * dy;
-          if (power > T(0)) continue;
-          if (std::min(amax, p.opacity[i] * expNeg(power)) >= amin) {
-            covered[static_cast<std::size_t>(y) * K.W + x] = 1;
-            break;
-          }
-        }
-      }
+    const int x0 = (tile % K.tiles_x) * kTileSize, y0 = (tile / K.tiles_x) * kTileSize;
+    const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
+    alignas(64) T open[kRow];
+    coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny, amin,
+                    amax, open);
+    for (int k = 0; k < kRow; ++k) {
+      const int xx = k % kTileSize, yy = k / kTileSize;
+      if (xx < nx && yy < ny) covered[static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx] = open[k] == T(0);
     }
   }
   return covered;
