@@ -7,6 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "occamview/core/memory.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -199,4 +201,11 @@ BENCHMARK(BM_AstarCrossHome)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

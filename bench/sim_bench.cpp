@@ -6,6 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "occamview/core/memory.h"
+
 #include <filesystem>
 #include <iostream>
 
@@ -86,4 +88,11 @@ const int kRegistered = [] {
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

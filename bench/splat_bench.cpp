@@ -7,6 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "occamview/core/memory.h"
+
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -151,4 +153,11 @@ BENCHMARK(BM_Coverage43x75)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -5,8 +5,10 @@
 
 #include "commands.h"
 #include "occamview/core/error.h"
+#include "occamview/core/memory.h"
 
 int main(int argc, char** argv) {
+  occamview::keepLargeAllocationsInHeap();
   CLI::App app{"OccamView: frame-budgeted active 3D Gaussian reconstruction with object-conditioned "
                "view selection"};
   app.require_subcommand(1);

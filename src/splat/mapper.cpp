@@ -4,12 +4,14 @@
 #include <cmath>
 
 #include "occamview/core/error.h"
+#include "occamview/core/memory.h"
 #include "occamview/splat/adam.h"
 
 namespace occamview {
 
 Mapper::Mapper(const PinholeCamera& camera, MapperConfig config)
     : camera_(camera), config_(config), rng_(config.seed * 0x9E3779B97F4A7C15ull + 17) {
+  keepLargeAllocationsInHeap();
   camera_.validate("mapper camera");
   if (config_.iterations < 0 || config_.densify_downscale < 1 || config_.window_pixels <= 0) {
     throw ConfigError("mapper: iterations >= 0, densify_downscale >= 1 and window_pixels > 0 are required");
