@@ -193,18 +193,18 @@ template <typename T>
       const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
       const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
       const T test_T = Tr[k] * (T(1) - alpha);
-      const T use = live[k] * (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
-      const T stop = use * (test_T < tmin ? T(1) : T(0));
-      const T add = use - stop;
-      const T w = add * alpha * Tr[k];
+      const bool use = (live[k] != T(0)) & (power <= T(0)) & (alpha >= amin);
+      const bool stop = use & (test_T < tmin);
+      const bool add = use & !stop;
+      const T w = add ? alpha * Tr[k] : T(0);
       C0[k] += cr * w;
       C1[k] += cg * w;
       C2[k] += cbl * w;
       D[k] += zz * w;
       S[k] += w;
-      Tr[k] += add * (test_T - Tr[k]);
-      last[k] += add * (jj - last[k]);
-      live[k] -= stop;
+      Tr[k] = add ? test_T : Tr[k];
+      last[k] = add ? jj : last[k];
+      live[k] = stop ? T(0) : live[k];
       still += live[k];
     }
     active = still;
@@ -264,18 +264,19 @@ template <typename T>
       const T G = expNeg(std::min(power, T(0)));
       const T raw = o * G;
       const T alpha = std::min(amax, raw);
-      const T use = (jf < NC[k] ? T(1) : T(0)) * (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
-      const T Tj = Tr[k] / (T(1) - use * alpha);
+      const bool use = (jf < NC[k]) & (power <= T(0)) & (alpha >= amin);
+      const T ua = use ? alpha : T(0);
+      const T Tj = Tr[k] / (T(1) - ua);
       // Normalised colour / depth / silhouette of what lies behind entry j (3DGS recursion).
       const T a0 = LA[k] * L0[k] + (T(1) - LA[k]) * A0[k];
       const T a1 = LA[k] * L1[k] + (T(1) - LA[k]) * A1[k];
       const T a2 = LA[k] * L2[k] + (T(1) - LA[k]) * A2[k];
       const T ad = LA[k] * LD[k] + (T(1) - LA[k]) * AD[k];
       const T as = LA[k] + (T(1) - LA[k]) * AS[k];
-      const T dL_dalpha = use * Tj *
-                          ((cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] + (zz - ad) * GD[k] +
-                           (T(1) - as) * GS[k]);
-      const T w = use * alpha * Tj;
+      const T dL_dalpha = use ? Tj * ((cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] +
+                                      (zz - ad) * GD[k] + (T(1) - as) * GS[k])
+                              : T(0);
+      const T w = ua * Tj;
       const T unclamped = raw < amax ? T(1) : T(0);
       const T dL_dG = o * dL_dalpha * unclamped;
       const T dL_dpow = G * dL_dG;
@@ -289,16 +290,16 @@ template <typename T>
       s_a += dL_dpow * T(-0.5) * dx * dx;
       s_b += dL_dpow * (-dx * dy);
       s_c += dL_dpow * T(-0.5) * dy * dy;
-      A0[k] += use * (a0 - A0[k]);
-      A1[k] += use * (a1 - A1[k]);
-      A2[k] += use * (a2 - A2[k]);
-      AD[k] += use * (ad - AD[k]);
-      AS[k] += use * (as - AS[k]);
-      LA[k] += use * (alpha - LA[k]);
-      L0[k] += use * (cr - L0[k]);
-      L1[k] += use * (cg - L1[k]);
-      L2[k] += use * (cbl - L2[k]);
-      LD[k] += use * (zz - LD[k]);
+      A0[k] = use ? a0 : A0[k];
+      A1[k] = use ? a1 : A1[k];
+      A2[k] = use ? a2 : A2[k];
+      AD[k] = use ? ad : AD[k];
+      AS[k] = use ? as : AS[k];
+      LA[k] = use ? alpha : LA[k];
+      L0[k] = use ? cr : L0[k];
+      L1[k] = use ? cg : L1[k];
+      L2[k] = use ? cbl : L2[k];
+      LD[k] = use ? zz : LD[k];
       Tr[k] = Tj;
     }
     pairs += static_cast<std::uint64_t>(active);
