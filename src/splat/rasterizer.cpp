@@ -118,7 +118,7 @@ void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int
 
 // exp(x) for x <= 0 by range reduction and a degree-6 polynomial; relative error ~2e-7 in float.
 // Written without branches or library calls so the 16-pixel loops vectorise.
-inline float expNeg(float x) {
+[[gnu::always_inline]] inline float expNeg(float x) {
   x = std::max(x, -87.f);
   const float t = x * 1.44269504f;  // x / ln 2
   const float fi = std::floor(t);
@@ -134,6 +134,9 @@ inline float expNeg(float x) {
   return p * std::bit_cast<float>(bits);
 }
 inline double expNeg(double x) { return std::exp(x); }
+// exp(x) for any x in [-87, 88] (same reduction; used by the vectorised frustum test).
+inline float expAny(float x) { return x <= 0.f ? expNeg(x) : 1.f / expNeg(-x); }
+inline double expAny(double x) { return std::exp(x); }
 
 // Per-tile data gathered in list order (structure of arrays for the pixel loops).
 template <typename T>
@@ -348,7 +351,8 @@ std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int 
 // A Gaussian reduced to what the coverage test needs.
 template <typename T>
 struct CoverGaussian {
-  T mx, my, a, b, c, o;
+  T mx, my, a, b, c;
+  T min_power;  ///< contributes where power ≥ ln(alpha_min / opacity): no exp in the test
   std::int32_t rect[4];
 };
 
@@ -356,7 +360,7 @@ struct CoverGaussian {
 // left open.
 template <typename T>
 [[gnu::always_inline]] inline void coverTile(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count,
-                                             int x0, int y0, int nx, int ny, T amin, T amax, T* open) {
+                                             int x0, int y0, int nx, int ny, T* open) {
   alignas(64) T X[kRow], Y[kRow];
   T remaining = 0;
   for (int k = 0; k < kRow; ++k) {
@@ -367,15 +371,15 @@ template <typename T>
   }
   for (std::size_t e = 0; e < count && remaining > T(0); ++e) {
     const CoverGaussian<T>& v = vis[ids[e]];
-    const T mx = v.mx, my = v.my, a = v.a, b = v.b, c = v.c, o = v.o;
+    const T mx = v.mx, my = v.my, a = v.a, b = v.b, c = v.c, pmin = v.min_power;
     T left = 0;
 #pragma omp simd reduction(+ : left)
     for (int k = 0; k < kRow; ++k) {
       const T dx = X[k] - mx, dy = Y[k] - my;
       const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
-      const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
-      const T hit = (power <= T(0) ? T(1) : T(0)) * (alpha >= amin ? T(1) : T(0));
-      open[k] *= T(1) - hit;
+      // min(amax, o·e^power) ≥ amin ⟺ power ≥ ln(amin / o), as amax ≥ amin.
+      const bool hit = (power <= T(0)) & (power >= pmin);
+      open[k] = hit ? T(0) : open[k];
       left += open[k];
     }
     remaining = left;
@@ -384,16 +388,15 @@ template <typename T>
 
 __attribute__((target_clones("avx512f", "default"))) void coverTileF(const CoverGaussian<float>* vis,
                                                                       const std::uint32_t* ids, std::size_t count,
-                                                                      int x0, int y0, int nx, int ny, float amin,
-                                                                      float amax, float* open) {
-  coverTile<float>(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
+                                                                      int x0, int y0, int nx, int ny, float* open) {
+  coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
 template <typename T>
 void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
-                  int ny, T amin, T amax, T* open) {
-  if constexpr (std::is_same_v<T, float>) coverTileF(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
-  else coverTile<T>(vis, ids, count, x0, y0, nx, ny, amin, amax, open);
+                  int ny, T* open) {
+  if constexpr (std::is_same_v<T, float>) coverTileF(vis, ids, count, x0, y0, nx, ny, open);
+  else coverTile<T>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
 }  // namespace
@@ -660,21 +663,38 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
   using Vis = CoverGaussian<T>;
   std::vector<Vis> vis;
   vis.reserve(g.n / 2);
+  // Pass 1 (vectorised): a conservative view-frustum test of the sphere of 3σ (largest scale)
+  // around each centre, so pass 2 projects only what can reach the image.
+  const T tx_half = static_cast<T>((K.W + 1) / (2.0 * K.fx)), ty_half = static_cast<T>((K.H + 1) / (2.0 * K.fy));
+  const T ext = static_cast<T>(config_.sigma_extent);
+  const T cx_off = static_cast<T>((K.cx - (K.W - 1) / 2.0) / K.fx), cy_off = static_cast<T>((K.cy - (K.H - 1) / 2.0) / K.fy);
+  const T nx_norm = std::sqrt(T(1) + tx_half * tx_half), ny_norm = std::sqrt(T(1) + ty_half * ty_half);
+  std::vector<std::uint8_t> maybe(g.n);
+  const T sdil = std::sqrt(dil), inv_f = T(1) / std::min(fx, fy);
+  const T* M = g.means;
+  const T* LS = g.log_scales;
+  const int sdim = g.scale_dims;
+  const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
+          w21 = W(2, 1), w22 = W(2, 2);
+#pragma omp simd
   for (std::size_t i = 0; i < g.n; ++i) {
-    const T* m = g.means + 3 * i;
-    const T pz = W(2, 0) * m[0] + W(2, 1) * m[1] + W(2, 2) * m[2] + t[2];
-    if (!(pz > near)) continue;
-    const V3<T> pc(W(0, 0) * m[0] + W(0, 1) * m[1] + W(0, 2) * m[2] + t[0],
-                   W(1, 0) * m[0] + W(1, 1) * m[1] + W(1, 2) * m[2] + t[1], pz);
+    const T m0 = M[3 * i], m1 = M[3 * i + 1], m2 = M[3 * i + 2];
+    const T pz = w20 * m0 + w21 * m1 + w22 * m2 + t[2];
+    const T px = w00 * m0 + w01 * m1 + w02 * m2 + t[0] + cx_off * pz;
+    const T py = w10 * m0 + w11 * m1 + w12 * m2 + t[1] + cy_off * pz;
+    const T ls = sdim == 1 ? LS[i] : std::max(LS[3 * i], std::max(LS[3 * i + 1], LS[3 * i + 2]));
+    // 3σ in metres plus the EWA dilation (sqrt(dilation) px at this depth), with 50 % slack for
+    // the linearised projection of off-axis Gaussians.
+    const T r = T(1.5) * ext * (expAny(ls) + sdil * pz * inv_f) + T(0.01);
+    const bool in = (pz > near) & (std::abs(px) - tx_half * pz <= r * nx_norm) & (std::abs(py) - ty_half * pz <= r * ny_norm);
+    maybe[i] = in ? 1 : 0;
+  }
+  for (std::size_t i = 0; i < g.n; ++i) {
+    if (!maybe[i]) continue;
+    const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
+    const V3<T> pc = W * mu + t;
     const T iz = T(1) / pc.z();
     const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
-    // Cheap reject: a bound on the footprint (3σ of the largest scale, stretched by the
-    // obliquity 1 + |x|/z + |y|/z) that misses the image.
-    T smax = 0;
-    for (int k = 0; k < g.scale_dims; ++k) smax = std::max(smax, std::exp(g.log_scales[g.scale_dims * i + k]));
-    const T bound = static_cast<T>(config_.sigma_extent) * (smax * std::max(fx, fy) * iz *
-                                                            (T(1) + (std::abs(pc.x()) + std::abs(pc.y())) * iz) + T(1));
-    if (mx + bound < T(-0.5) || my + bound < T(-0.5) || mx - bound > K.W || my - bound > K.H) continue;
     T A, B, C;
     projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
     A += dil;
@@ -683,7 +703,9 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
     if (!(det > T(0))) continue;
     const T mid = T(0.5) * (A + C);
     const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
-    Vis v{mx, my, C / det, -B / det, A / det, sigmoid(g.opacity_logits[i]), {0, 0, 0, 0}};
+    const T o = sigmoid(g.opacity_logits[i]);
+    if (!(std::min(amax, o) >= amin)) continue;  // can never reach alpha_min
+    Vis v{mx, my, C / det, -B / det, A / det, std::log(amin / o), {0, 0, 0, 0}};
     v.rect[0] = static_cast<int>(std::clamp(std::floor((mx - r) / kTileSize), 0.0, double(K.tiles_x)));
     v.rect[2] = static_cast<int>(std::clamp(std::floor((mx + r) / kTileSize) + 1, 0.0, double(K.tiles_x)));
     v.rect[1] = static_cast<int>(std::clamp(std::floor((my - r) / kTileSize), 0.0, double(K.tiles_y)));
@@ -707,8 +729,7 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
     const int x0 = (tile % K.tiles_x) * kTileSize, y0 = (tile / K.tiles_x) * kTileSize;
     const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
     alignas(64) T open[kRow];
-    coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny, amin,
-                    amax, open);
+    coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny, open);
     for (int k = 0; k < kRow; ++k) {
       const int xx = k % kTileSize, yy = k / kTileSize;
       if (xx < nx && yy < ny) covered[static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx] = open[k] == T(0);
