@@ -151,10 +151,33 @@ void BM_Coverage43x75(benchmark::State& state) {
 }
 BENCHMARK(BM_Coverage43x75)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A stage-1 candidate location: 15 view directions from one position (Fibonacci sphere), sharing
+// the per-Gaussian terms. Reports ms per view.
+void BM_Coverage43x75x15Views(benchmark::State& state) {
+  const Fixture& fx = fixture();
+  const Rasterizer<float> r(threads(1));
+  const PinholeCamera cam = PinholeCamera::fromHfov(75, 43, std::numbers::pi / 2);
+  std::vector<Pose> poses;
+  const Vec3f eye = fx.view.T_W_C.translation();
+  for (int k = 0; k < 15; ++k) {
+    const double z = 1 - (2 * k + 1) / 15.0, rad = std::sqrt(1 - z * z), phi = k * std::numbers::pi * (3 - std::sqrt(5.0));
+    const Vec3f dir(static_cast<float>(rad * std::cos(phi)), static_cast<float>(rad * std::sin(phi)), static_cast<float>(z));
+    poses.push_back(lookAt(eye, dir, std::abs(dir.z()) > 0.99f ? Vec3f::UnitX() : Vec3f::UnitZ()));
+  }
+  for (auto _ : state) {
+    const auto c = r.coverageViews(paramsOf(fx.map), cam, poses);
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.counters["ms_per_view"] = benchmark::Counter(15e-3 * static_cast<double>(state.iterations()),
+                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_Coverage43x75x15Views)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
   occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
+  benchmark::AddCustomContext("simd", occamview::toString(occamview::simdLevel()));
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 #include <bit>
 #include <cstring>
 #include <numeric>
@@ -16,6 +18,23 @@
 #include "occamview/core/error.h"
 
 namespace occamview {
+
+SimdLevel simdLevel() {
+  static const SimdLevel level = [] {
+    const bool has512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                        __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512bw");
+    const char* env = std::getenv("OCCAMVIEW_SIMD");
+    const std::string want = env ? env : "auto";
+    if (want == "avx2") return SimdLevel::kAvx2;
+    if (want != "auto" && want != "avx512") {
+      throw ConfigError("OCCAMVIEW_SIMD: '" + want + "' is not auto, avx2 or avx512");
+    }
+    return has512 ? SimdLevel::kAvx512 : SimdLevel::kAvx2;  // avx512 without the CPU falls back
+  }();
+  return level;
+}
+
+const char* toString(SimdLevel l) { return l == SimdLevel::kAvx512 ? "avx512" : "avx2"; }
 
 namespace {
 
@@ -321,30 +340,47 @@ template <typename T>
   return pairs;
 }
 
-// The float versions are cloned for AVX-512 where the CPU has it (chosen at run time by the
-// loader); the baseline is the AVX2 + FMA the project is built for.
-__attribute__((target_clones("avx512f", "default"))) std::uint64_t compositeRowF(
+// The float kernels exist twice: the baseline (AVX2 + FMA, what the project is built for) and an
+// AVX-512 build of the same template, chosen at run time (simdLevel()).
+#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
+std::uint64_t compositeRowF2(
     const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny, const RasterConfig& cfg,
     float* col, float* dep, float* sil, float* finT, std::uint32_t* ncon) {
   return compositeRow<float>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
 }
-__attribute__((target_clones("avx512f", "default"))) std::uint64_t backwardRowF(
+OCCAMVIEW_AVX512 std::uint64_t compositeRowF512(const TileList<float>& L, std::size_t count, int px0, int py, int nx,
+                                                int ny, const RasterConfig& cfg, float* col, float* dep, float* sil,
+                                                float* finT, std::uint32_t* ncon) {
+  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+}
+std::uint64_t backwardRowF2(
     const TileList<float>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg, const float* finT,
     const std::uint32_t* ncon, const float* dLc, const float* dLd, const float* dLs, float* rec) {
+  return backwardRow<float>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+}
+OCCAMVIEW_AVX512 std::uint64_t backwardRowF512(const TileList<float>& L, int px0, int py, int nx, int ny,
+                                               const RasterConfig& cfg, const float* finT, const std::uint32_t* ncon,
+                                               const float* dLc, const float* dLd, const float* dLs, float* rec) {
   return backwardRow<float>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
 template <typename T>
 std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
                               const RasterConfig& cfg, T* col, T* dep, T* sil, T* finT, std::uint32_t* ncon) {
-  if constexpr (std::is_same_v<T, float>) return compositeRowF(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+  if constexpr (std::is_same_v<T, float>) {
+    return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon)
+                                             : compositeRowF2(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+  }
   else return compositeRow<T>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
 }
 template <typename T>
 std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg,
                              const T* finT, const std::uint32_t* ncon, const T* dLc, const T* dLd, const T* dLs,
                              T* rec) {
-  if constexpr (std::is_same_v<T, float>) return backwardRowF(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  if constexpr (std::is_same_v<T, float>) {
+    return simdLevel() == SimdLevel::kAvx512 ? backwardRowF512(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec)
+                                             : backwardRowF2(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  }
   else return backwardRow<T>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
@@ -386,16 +422,22 @@ template <typename T>
   }
 }
 
-__attribute__((target_clones("avx512f", "default"))) void coverTileF(const CoverGaussian<float>* vis,
-                                                                      const std::uint32_t* ids, std::size_t count,
-                                                                      int x0, int y0, int nx, int ny, float* open) {
+void coverTileF2(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
+                 int ny, float* open) {
+  coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
+}
+OCCAMVIEW_AVX512 void coverTileF512(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count,
+                                    int x0, int y0, int nx, int ny, float* open) {
   coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
 template <typename T>
 void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
                   int ny, T* open) {
-  if constexpr (std::is_same_v<T, float>) coverTileF(vis, ids, count, x0, y0, nx, ny, open);
+  if constexpr (std::is_same_v<T, float>) {
+    if (simdLevel() == SimdLevel::kAvx512) coverTileF512(vis, ids, count, x0, y0, nx, ny, open);
+    else coverTileF2(vis, ids, count, x0, y0, nx, ny, open);
+  }
   else coverTile<T>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
@@ -651,91 +693,124 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
 template <typename T>
 std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
                                                   const Pose& T_W_C) const {
+  return std::move(coverageViews(g, camera, {T_W_C}).front());
+}
+
+template <typename T>
+std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const GaussianParams<T>& g,
+                                                                    const PinholeCamera& camera,
+                                                                    const std::vector<Pose>& poses) const {
   camera.validate("rasterizer camera");
+  std::vector<std::vector<std::uint8_t>> out;
+  if (poses.empty()) return out;
+  const Vec3f c0 = poses.front().translation();
+  for (const Pose& p : poses) {
+    if ((p.translation() - c0).norm() > 1e-6f) {
+      throw ConfigError("rasterizer coverageViews: the poses must share one position");
+    }
+  }
   const CamT K = camOf(camera);
-  const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
-  const M3<T> W = Rd.cast<T>();
-  const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy), cx = static_cast<T>(K.cx), cy = static_cast<T>(K.cy);
   const T near = static_cast<T>(config_.near_m), dil = static_cast<T>(config_.dilation_px2);
   const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
+  const T ext = static_cast<T>(config_.sigma_extent);
   const int tiles = K.tiles_x * K.tiles_y;
+  // Shared by every view from this position: offsets to the centre, the largest scale, and the
+  // power threshold ln(alpha_min / opacity) (−inf never: Gaussians that cannot reach alpha_min
+  // are dropped here).
+  const std::size_t n = g.n;
+  std::vector<T> d(3 * n), smax(n), pmin(n);
+  std::vector<std::uint8_t> usable(n);
+  const T c[3] = {static_cast<T>(c0.x()), static_cast<T>(c0.y()), static_cast<T>(c0.z())};
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) d[3 * i + k] = g.means[3 * i + k] - c[k];
+    T ls = g.log_scales[g.scale_dims * i];
+    for (int k = 1; k < g.scale_dims; ++k) ls = std::max(ls, g.log_scales[g.scale_dims * i + k]);
+    smax[i] = std::exp(ls);
+    const T o = sigmoid(g.opacity_logits[i]);
+    usable[i] = std::min(amax, o) >= amin;
+    pmin[i] = usable[i] ? std::log(amin / o) : T(0);
+  }
   using Vis = CoverGaussian<T>;
   std::vector<Vis> vis;
-  vis.reserve(g.n / 2);
-  // Pass 1 (vectorised): a conservative view-frustum test of the sphere of 3σ (largest scale)
-  // around each centre, so pass 2 projects only what can reach the image.
-  const T tx_half = static_cast<T>((K.W + 1) / (2.0 * K.fx)), ty_half = static_cast<T>((K.H + 1) / (2.0 * K.fy));
-  const T ext = static_cast<T>(config_.sigma_extent);
-  const T cx_off = static_cast<T>((K.cx - (K.W - 1) / 2.0) / K.fx), cy_off = static_cast<T>((K.cy - (K.H - 1) / 2.0) / K.fy);
-  const T nx_norm = std::sqrt(T(1) + tx_half * tx_half), ny_norm = std::sqrt(T(1) + ty_half * ty_half);
-  std::vector<std::uint8_t> maybe(g.n);
-  const T sdil = std::sqrt(dil), inv_f = T(1) / std::min(fx, fy);
-  const T* M = g.means;
-  const T* LS = g.log_scales;
-  const int sdim = g.scale_dims;
-  const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
-          w21 = W(2, 1), w22 = W(2, 2);
+  std::vector<std::uint8_t> maybe(n);
+  std::vector<std::uint32_t> offsets, ids, fill;
+  for (const Pose& pose : poses) {
+    const Eigen::Matrix3d Rd = pose.linear().cast<double>().transpose();
+    const M3<T> W = Rd.cast<T>();
+    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2),
+            w20 = W(2, 0), w21 = W(2, 1), w22 = W(2, 2);
+    // Pass 1 (vectorised): a footprint bound that can only over-estimate what pass 2 computes:
+    // λmax(J V Jᵀ) ≤ trace ≤ smax² (f/z)² (1 + (x² + y²)/z²), so the tile rectangle of the
+    // Gaussian lies inside mean ± 3·sqrt(that + dilation) (+1 px for the ceil).
+    const T* D = d.data();
+    const T fmax = std::max(fx, fy);
+    const T wmax = static_cast<T>(K.tiles_x * kTileSize), hmax = static_cast<T>(K.tiles_y * kTileSize);
 #pragma omp simd
-  for (std::size_t i = 0; i < g.n; ++i) {
-    const T m0 = M[3 * i], m1 = M[3 * i + 1], m2 = M[3 * i + 2];
-    const T pz = w20 * m0 + w21 * m1 + w22 * m2 + t[2];
-    const T px = w00 * m0 + w01 * m1 + w02 * m2 + t[0] + cx_off * pz;
-    const T py = w10 * m0 + w11 * m1 + w12 * m2 + t[1] + cy_off * pz;
-    const T ls = sdim == 1 ? LS[i] : std::max(LS[3 * i], std::max(LS[3 * i + 1], LS[3 * i + 2]));
-    // 3σ in metres plus the EWA dilation (sqrt(dilation) px at this depth), with 50 % slack for
-    // the linearised projection of off-axis Gaussians.
-    const T r = T(1.5) * ext * (expAny(ls) + sdil * pz * inv_f) + T(0.01);
-    const bool in = (pz > near) & (std::abs(px) - tx_half * pz <= r * nx_norm) & (std::abs(py) - ty_half * pz <= r * ny_norm);
-    maybe[i] = in ? 1 : 0;
-  }
-  for (std::size_t i = 0; i < g.n; ++i) {
-    if (!maybe[i]) continue;
-    const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
-    const V3<T> pc = W * mu + t;
-    const T iz = T(1) / pc.z();
-    const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
-    T A, B, C;
-    projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
-    A += dil;
-    C += dil;
-    const T det = A * C - B * B;
-    if (!(det > T(0))) continue;
-    const T mid = T(0.5) * (A + C);
-    const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
-    const T o = sigmoid(g.opacity_logits[i]);
-    if (!(std::min(amax, o) >= amin)) continue;  // can never reach alpha_min
-    Vis v{mx, my, C / det, -B / det, A / det, std::log(amin / o), {0, 0, 0, 0}};
-    v.rect[0] = static_cast<int>(std::clamp(std::floor((mx - r) / kTileSize), 0.0, double(K.tiles_x)));
-    v.rect[2] = static_cast<int>(std::clamp(std::floor((mx + r) / kTileSize) + 1, 0.0, double(K.tiles_x)));
-    v.rect[1] = static_cast<int>(std::clamp(std::floor((my - r) / kTileSize), 0.0, double(K.tiles_y)));
-    v.rect[3] = static_cast<int>(std::clamp(std::floor((my + r) / kTileSize) + 1, 0.0, double(K.tiles_y)));
-    if (v.rect[0] < v.rect[2] && v.rect[1] < v.rect[3]) vis.push_back(v);
-  }
-  std::vector<std::uint32_t> offsets(static_cast<std::size_t>(tiles) + 1, 0), ids;
-  for (const Vis& v : vis)
-    for (int ty = v.rect[1]; ty < v.rect[3]; ++ty)
-      for (int tx = v.rect[0]; tx < v.rect[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
-  for (int tl = 0; tl < tiles; ++tl) offsets[tl + 1] += offsets[tl];
-  ids.resize(offsets[tiles]);
-  std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (std::size_t k = 0; k < vis.size(); ++k)
-    for (int ty = vis[k].rect[1]; ty < vis[k].rect[3]; ++ty)
-      for (int tx = vis[k].rect[0]; tx < vis[k].rect[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(k);
-  std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
-  const std::vector<Vis>& vis_a = vis;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
-  for (int tile = 0; tile < tiles; ++tile) {
-    const int x0 = (tile % K.tiles_x) * kTileSize, y0 = (tile / K.tiles_x) * kTileSize;
-    const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
-    alignas(64) T open[kRow];
-    coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny, open);
-    for (int k = 0; k < kRow; ++k) {
-      const int xx = k % kTileSize, yy = k / kTileSize;
-      if (xx < nx && yy < ny) covered[static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx] = open[k] == T(0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const T m0 = D[3 * i], m1 = D[3 * i + 1], m2 = D[3 * i + 2];
+      const T pz = w20 * m0 + w21 * m1 + w22 * m2;
+      const T px = w00 * m0 + w01 * m1 + w02 * m2;
+      const T py = w10 * m0 + w11 * m1 + w12 * m2;
+      const T iz = T(1) / std::max(pz, near);
+      const T u = fx * px * iz + cx, v = fy * py * iz + cy;
+      const T sf = smax[i] * fmax * iz;
+      const T r = ext * std::sqrt(sf * sf * (T(1) + (px * px + py * py) * iz * iz) + dil) + T(1);
+      const bool in = (pz > near) & (u + r >= T(0)) & (u - r < wmax) & (v + r >= T(0)) & (v - r < hmax) &
+                      (usable[i] != 0);
+      maybe[i] = in ? 1 : 0;
     }
+    // Pass 2: the EWA footprint of what may be visible.
+    vis.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!maybe[i]) continue;
+      const V3<T> pc = W * V3<T>(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+      const T iz = T(1) / pc.z();
+      const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
+      T A, B, C;
+      projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
+      A += dil;
+      C += dil;
+      const T det = A * C - B * B;
+      if (!(det > T(0))) continue;
+      const T mid = T(0.5) * (A + C);
+      const double r = std::ceil(config_.sigma_extent *
+                                 std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
+      Vis v{mx, my, C / det, -B / det, A / det, pmin[i], {0, 0, 0, 0}};
+      v.rect[0] = static_cast<int>(std::clamp(std::floor((mx - r) / kTileSize), 0.0, double(K.tiles_x)));
+      v.rect[2] = static_cast<int>(std::clamp(std::floor((mx + r) / kTileSize) + 1, 0.0, double(K.tiles_x)));
+      v.rect[1] = static_cast<int>(std::clamp(std::floor((my - r) / kTileSize), 0.0, double(K.tiles_y)));
+      v.rect[3] = static_cast<int>(std::clamp(std::floor((my + r) / kTileSize) + 1, 0.0, double(K.tiles_y)));
+      if (v.rect[0] < v.rect[2] && v.rect[1] < v.rect[3]) vis.push_back(v);
+    }
+    // Bin (order within a tile does not matter for "any contributor").
+    offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
+    for (const Vis& v : vis)
+      for (int ty = v.rect[1]; ty < v.rect[3]; ++ty)
+        for (int tx = v.rect[0]; tx < v.rect[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
+    for (int tl = 0; tl < tiles; ++tl) offsets[tl + 1] += offsets[tl];
+    ids.resize(offsets[tiles]);
+    fill.assign(offsets.begin(), offsets.end() - 1);
+    for (std::size_t k = 0; k < vis.size(); ++k)
+      for (int ty = vis[k].rect[1]; ty < vis[k].rect[3]; ++ty)
+        for (int tx = vis[k].rect[0]; tx < vis[k].rect[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(k);
+    std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
+    const std::vector<Vis>& vis_a = vis;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
+    for (int tile = 0; tile < tiles; ++tile) {
+      const int x0 = (tile % K.tiles_x) * kTileSize, y0 = (tile / K.tiles_x) * kTileSize;
+      const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
+      alignas(64) T open[kRow];
+      coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny,
+                      open);
+      for (int k = 0; k < kRow; ++k) {
+        const int xx = k % kTileSize, yy = k / kTileSize;
+        if (xx < nx && yy < ny) covered[static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx] = open[k] == T(0);
+      }
+    }
+    out.push_back(std::move(covered));
   }
-  return covered;
+  return out;
 }
 
 template <typename T>

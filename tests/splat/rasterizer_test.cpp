@@ -242,4 +242,17 @@ TEST(Rasterizer, CoverageMarksExactlyThePixelsWithAContributor) {
   }
   EXPECT_GT(covered, 100);
   EXPECT_LT(covered, static_cast<int>(cov.size()));
+  // Several views from one position give what one view at a time gives.
+  std::vector<Pose> poses;
+  for (const Vec3f& d : {Vec3f(0, 0, 1), Vec3f(0.3f, 0.1f, 1), Vec3f(-0.4f, 0.2f, 1), Vec3f(1, 0, 0.2f)}) {
+    poses.push_back(lookAt(Vec3f(0.05f, 0.02f, 0.1f), d, Vec3f(0, -1, 0)));
+  }
+  const auto many = r.coverageViews(g, cam, poses);
+  ASSERT_EQ(many.size(), poses.size());
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const auto single = r.forward(g, cam, poses[k]);
+    for (std::size_t i = 0; i < single.n_contrib.size(); ++i) ASSERT_EQ(many[k][i] != 0, single.n_contrib[i] > 0);
+  }
+  poses.back().translation().x() += 0.5f;
+  EXPECT_ANY_THROW(r.coverageViews(g, cam, poses));
 }

@@ -29,6 +29,14 @@ struct RasterConfig {
 
 constexpr int kTileSize = 16;
 
+/// The instruction set of the float pixel kernels: AVX2 + FMA (the baseline every target is built
+/// for) or AVX-512, chosen once at run time from the CPU; OCCAMVIEW_SIMD=avx2 forces the baseline
+/// (to compare), OCCAMVIEW_SIMD=avx512 asks for AVX-512 where the CPU has it. The double
+/// kernels are plain code.
+enum class SimdLevel { kAvx2, kAvx512 };
+SimdLevel simdLevel();
+const char* toString(SimdLevel level);
+
 /// Read-only view of Gaussian parameters (shapes as in GaussianMap).
 template <typename T>
 struct GaussianParams {
@@ -88,10 +96,14 @@ class Rasterizer {
                             std::uint64_t* pairs_evaluated = nullptr) const;
 
   /// Coverage only: covered[pixel] = 1 when any Gaussian contributes (α ≥ alpha_min) there; a
-  /// pixel stops at its first contributor. Projections of all poses share the world-to-camera
-  /// translation when the poses share a position.
+  /// pixel stops at its first contributor. Equals forward()'s n_contrib > 0.
   std::vector<std::uint8_t> coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
                                      const Pose& T_W_C) const;
+  /// Coverage of several views from one position (a candidate's view directions): the
+  /// per-Gaussian terms that do not depend on the rotation (offset to the centre, scale, opacity
+  /// threshold) are computed once. Throws ConfigError when the positions differ.
+  std::vector<std::vector<std::uint8_t>> coverageViews(const GaussianParams<T>& g, const PinholeCamera& camera,
+                                                       const std::vector<Pose>& poses) const;
 
   /// The slow, obvious reference: per pixel, every Gaussian whose tile rectangle holds the pixel,
   /// in depth order, same constants. For tests.
