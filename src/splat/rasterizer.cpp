@@ -191,13 +191,14 @@ template <typename T>
                                                         T* sil, T* finT, std::uint32_t* ncon) {
   // Masks are kept as 0/1 values of T and every update is a select, so the pixel loop has no
   // control flow and vectorises (8 or 16 float lanes).
-  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow], Yp[kRow], live[kRow], last[kRow];
+  // A pixel that has stopped keeps its transmittance with the sign flipped (Tr < 0), which saves
+  // a separate "done" mask; lanes outside the image start stopped.
+  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow], Yp[kRow], last[kRow];
   for (int k = 0; k < kRow; ++k) {
-    Tr[k] = 1;
+    Tr[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(-1);
     C0[k] = C1[k] = C2[k] = D[k] = S[k] = 0;
     X[k] = static_cast<T>(px0 + k % kTileSize);
     Yp[k] = static_cast<T>(py + k / kTileSize);
-    live[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(0);
     last[k] = 0;
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
@@ -214,20 +215,21 @@ template <typename T>
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
       const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
-      const T test_T = Tr[k] * (T(1) - alpha);
-      const bool use = (live[k] != T(0)) & (power <= T(0)) & (alpha >= amin);
+      const T tr = Tr[k];
+      const T test_T = tr * (T(1) - alpha);
+      const bool use = (tr > T(0)) & (power <= T(0)) & (alpha >= amin);
       const bool stop = use & (test_T < tmin);
       const bool add = use & !stop;
-      const T w = add ? alpha * Tr[k] : T(0);
+      const T w = add ? alpha * tr : T(0);
       C0[k] += cr * w;
       C1[k] += cg * w;
       C2[k] += cbl * w;
       D[k] += zz * w;
       S[k] += w;
-      Tr[k] = add ? test_T : Tr[k];
+      const T nt = add ? test_T : (stop ? -tr : tr);
+      Tr[k] = nt;
       last[k] = add ? jj : last[k];
-      live[k] = stop ? T(0) : live[k];
-      still += live[k];
+      still += nt > T(0) ? T(1) : T(0);
     }
     active = still;
   }
@@ -237,7 +239,7 @@ template <typename T>
     col[3 * k + 2] = C2[k];
     dep[k] = D[k];
     sil[k] = S[k];
-    finT[k] = Tr[k];
+    finT[k] = std::abs(Tr[k]);
     ncon[k] = static_cast<std::uint32_t>(last[k]);
   }
   return pairs;
