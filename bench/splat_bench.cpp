@@ -151,6 +151,19 @@ void BM_Coverage43x75(benchmark::State& state) {
 }
 BENCHMARK(BM_Coverage43x75)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// One view against a map whose coverage terms were prepared once (how candidate scoring uses it).
+void BM_Coverage43x75Prepared(benchmark::State& state) {
+  const Fixture& fx = fixture();
+  const Rasterizer<float> r(threads(1));
+  const PinholeCamera cam = PinholeCamera::fromHfov(75, 43, std::numbers::pi / 2);
+  const auto cache = r.prepareCoverage(paramsOf(fx.map));
+  for (auto _ : state) {
+    const auto c = r.coverageViews(paramsOf(fx.map), cam, {fx.view.T_W_C}, &cache);
+    benchmark::DoNotOptimize(c.data());
+  }
+}
+BENCHMARK(BM_Coverage43x75Prepared)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // A stage-1 candidate location: 15 view directions from one position (Fibonacci sphere), sharing
 // the per-Gaussian terms. Reports ms per view.
 void BM_Coverage43x75x15Views(benchmark::State& state) {
@@ -164,8 +177,9 @@ void BM_Coverage43x75x15Views(benchmark::State& state) {
     const Vec3f dir(static_cast<float>(rad * std::cos(phi)), static_cast<float>(rad * std::sin(phi)), static_cast<float>(z));
     poses.push_back(lookAt(eye, dir, std::abs(dir.z()) > 0.99f ? Vec3f::UnitX() : Vec3f::UnitZ()));
   }
+  const auto cache = r.prepareCoverage(paramsOf(fx.map));  // once per planning step
   for (auto _ : state) {
-    const auto c = r.coverageViews(paramsOf(fx.map), cam, poses);
+    const auto c = r.coverageViews(paramsOf(fx.map), cam, poses, &cache);
     benchmark::DoNotOptimize(c.data());
   }
   state.counters["ms_per_view"] = benchmark::Counter(15e-3 * static_cast<double>(state.iterations()),

@@ -695,13 +695,32 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
 template <typename T>
 std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
                                                   const Pose& T_W_C) const {
-  return std::move(coverageViews(g, camera, {T_W_C}).front());
+  return std::move(coverageViews(g, camera, {T_W_C}, nullptr).front());
+}
+
+template <typename T>
+CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) const {
+  const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
+  CoverageCache<T> c;
+  c.smax.resize(g.n);
+  c.min_power.resize(g.n);
+  c.usable.resize(g.n);
+  for (std::size_t i = 0; i < g.n; ++i) {
+    T ls = g.log_scales[g.scale_dims * i];
+    for (int k = 1; k < g.scale_dims; ++k) ls = std::max(ls, g.log_scales[g.scale_dims * i + k]);
+    c.smax[i] = std::exp(ls);
+    const T o = sigmoid(g.opacity_logits[i]);
+    c.usable[i] = std::min(amax, o) >= amin;
+    c.min_power[i] = c.usable[i] ? std::log(amin / o) : T(0);
+  }
+  return c;
 }
 
 template <typename T>
 std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const GaussianParams<T>& g,
                                                                     const PinholeCamera& camera,
-                                                                    const std::vector<Pose>& poses) const {
+                                                                    const std::vector<Pose>& poses,
+                                                                    const CoverageCache<T>* cache) const {
   camera.validate("rasterizer camera");
   std::vector<std::vector<std::uint8_t>> out;
   if (poses.empty()) return out;
@@ -714,24 +733,27 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   const CamT K = camOf(camera);
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy), cx = static_cast<T>(K.cx), cy = static_cast<T>(K.cy);
   const T near = static_cast<T>(config_.near_m), dil = static_cast<T>(config_.dilation_px2);
-  const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
   const T ext = static_cast<T>(config_.sigma_extent);
   const int tiles = K.tiles_x * K.tiles_y;
-  // Shared by every view from this position: offsets to the centre, the largest scale, and the
-  // power threshold ln(alpha_min / opacity) (−inf never: Gaussians that cannot reach alpha_min
-  // are dropped here).
+  // Shared by every view from this position: offsets to the centre; and by every view of this
+  // map: the largest scale and the power threshold (from `cache` when given).
   const std::size_t n = g.n;
-  std::vector<T> d(3 * n), smax(n), pmin(n);
-  std::vector<std::uint8_t> usable(n);
+  CoverageCache<T> local;
+  if (!cache) {
+    local = prepareCoverage(g);
+    cache = &local;
+  }
+  if (cache->smax.size() != n) throw ConfigError("rasterizer coverageViews: the coverage cache is for another map");
+  const T* smax = cache->smax.data();
+  const T* pmin = cache->min_power.data();
+  const std::uint8_t* usable = cache->usable.data();
+  std::vector<T> d(3 * n);
   const T c[3] = {static_cast<T>(c0.x()), static_cast<T>(c0.y()), static_cast<T>(c0.z())};
+#pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) d[3 * i + k] = g.means[3 * i + k] - c[k];
-    T ls = g.log_scales[g.scale_dims * i];
-    for (int k = 1; k < g.scale_dims; ++k) ls = std::max(ls, g.log_scales[g.scale_dims * i + k]);
-    smax[i] = std::exp(ls);
-    const T o = sigmoid(g.opacity_logits[i]);
-    usable[i] = std::min(amax, o) >= amin;
-    pmin[i] = usable[i] ? std::log(amin / o) : T(0);
+    d[3 * i] = g.means[3 * i] - c[0];
+    d[3 * i + 1] = g.means[3 * i + 1] - c[1];
+    d[3 * i + 2] = g.means[3 * i + 2] - c[2];
   }
   using Vis = CoverGaussian<T>;
   std::vector<Vis> vis;

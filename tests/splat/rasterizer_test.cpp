@@ -247,7 +247,8 @@ TEST(Rasterizer, CoverageMarksExactlyThePixelsWithAContributor) {
   for (const Vec3f& d : {Vec3f(0, 0, 1), Vec3f(0.3f, 0.1f, 1), Vec3f(-0.4f, 0.2f, 1), Vec3f(1, 0, 0.2f)}) {
     poses.push_back(lookAt(Vec3f(0.05f, 0.02f, 0.1f), d, Vec3f(0, -1, 0)));
   }
-  const auto many = r.coverageViews(g, cam, poses);
+  const auto cache = r.prepareCoverage(g);
+  const auto many = r.coverageViews(g, cam, poses, &cache);
   ASSERT_EQ(many.size(), poses.size());
   for (std::size_t k = 0; k < poses.size(); ++k) {
     const auto single = r.forward(g, cam, poses[k]);

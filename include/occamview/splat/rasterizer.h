@@ -79,6 +79,15 @@ struct GaussianGrads {
   std::vector<T> means, log_scales, rotations, opacity_logits, rgb;  ///< shapes as the params
 };
 
+/// The per-Gaussian terms of the coverage test that depend on the map only (largest scale, the
+/// power threshold ln(alpha_min / opacity), whether it can ever reach alpha_min). Compute once per
+/// map state and reuse for every candidate view scored against it.
+template <typename T>
+struct CoverageCache {
+  std::vector<T> smax, min_power;
+  std::vector<std::uint8_t> usable;
+};
+
 template <typename T>
 class Rasterizer {
  public:
@@ -103,7 +112,10 @@ class Rasterizer {
   /// per-Gaussian terms that do not depend on the rotation (offset to the centre, scale, opacity
   /// threshold) are computed once. Throws ConfigError when the positions differ.
   std::vector<std::vector<std::uint8_t>> coverageViews(const GaussianParams<T>& g, const PinholeCamera& camera,
-                                                       const std::vector<Pose>& poses) const;
+                                                       const std::vector<Pose>& poses,
+                                                       const CoverageCache<T>* cache = nullptr) const;
+  /// The map-only terms of coverage; pass the result to coverageViews while the map is unchanged.
+  CoverageCache<T> prepareCoverage(const GaussianParams<T>& g) const;
 
   /// The slow, obvious reference: per pixel, every Gaussian whose tile rectangle holds the pixel,
   /// in depth order, same constants. For tests.
