@@ -59,6 +59,7 @@ struct SceneOptions {
   std::string prop_name, at_text = "0 0 0", prop_class;
   float prop_size = 0.3f, prop_yaw_deg = 0.f;
   double ppm = 50.0;
+  double max_height_m = 1e9;
 };
 
 int listSh3d(const SceneOptions& o) {
@@ -141,6 +142,7 @@ int preview(const SceneOptions& o) {
   Raycaster rc(s.mesh);
   PreviewConfig pc;
   pc.pixels_per_m = o.ppm;
+  pc.max_height_m = o.max_height_m;
   writePng8(o.out_file, renderTopDownPreview(s, rc, pc));
   std::cout << "wrote " << o.out_file << "\n";
   return 0;
@@ -245,6 +247,8 @@ void registerSceneCommands(CLI::App& app, Action& action) {
   pv->add_option("dir", o->scene_dir, "Scene directory")->required();
   pv->add_option("-o,--output", o->out_file, "PNG to write")->required();
   pv->add_option("--pixels-per-m", o->ppm, "Resolution")->capture_default_str();
+  pv->add_option("--max-height-m", o->max_height_m,
+                 "Show only what lies below this height (a lower floor of a multi-level house)");
   pv->callback([&action, o] { action = [o] { return preview(*o); }; });
 }
 
