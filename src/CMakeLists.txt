@@ -2,6 +2,7 @@
 
 add_library(occamview_core
   core/camera.cpp
+  core/file_io.cpp
   core/memory.cpp
   core/pose.cpp
   core/trajectory_io.cpp

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 
 namespace occamview {
 namespace {
@@ -327,20 +328,7 @@ void writePly(const std::string& path, const PlyData& data) {
       }
     }
   }
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError("cannot open " + tmp + " for writing");
-    f.write(out.data(), static_cast<std::streamsize>(out.size()));
-    if (!f) {
-      f.close();
-      std::filesystem::remove(tmp);
-      throw IoError("writing " + path + " failed");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw IoError("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  writeFileAtomically(path, out);
 }
 
 }  // namespace occamview

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 
 namespace occamview {
 
@@ -33,19 +34,10 @@ std::vector<StampedPose> readTumTrajectory(const std::string& path) {
 }
 
 void writeTumTrajectory(const std::string& path, const std::vector<StampedPose>& poses) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::trunc);
-    if (!f) throw IoError("cannot open " + tmp + " for writing");
-    f << "# timestamp tx ty tz qx qy qz qw\n";
-    for (const auto& p : poses) f << std::setprecision(12) << p.t << ' ' << formatPoseTum(p.T_W_C) << '\n';
-    if (!f) {
-      f.close();
-      std::filesystem::remove(tmp);
-      throw IoError("writing " + path + " failed");
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  std::ostringstream f;
+  f << "# timestamp tx ty tz qx qy qz qw\n";
+  for (const auto& p : poses) f << std::setprecision(12) << p.t << ' ' << formatPoseTum(p.T_W_C) << '\n';
+  writeFileAtomically(path, f.str());
 }
 
 }  // namespace occamview

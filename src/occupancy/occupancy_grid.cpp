@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 
 namespace occamview {
 
@@ -205,18 +206,7 @@ void OccupancyGrid::save(const std::string& path) const {
   comp.resize(clen);
   put(out, static_cast<std::uint64_t>(clen));
   out += comp;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw IoError("cannot open " + tmp + " for writing");
-    f.write(out.data(), static_cast<std::streamsize>(out.size()));
-    if (!f) {
-      f.close();
-      std::filesystem::remove(tmp);
-      throw IoError("writing " + path + " failed");
-    }
-  }
-  std::filesystem::rename(tmp, path);
+  writeFileAtomically(path, out);
 }
 
 OccupancyGrid OccupancyGrid::load(const std::string& path) {

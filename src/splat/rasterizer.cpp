@@ -96,6 +96,18 @@ void projectCov(const GaussianParams<T>& g, std::size_t i, const M3<T>& W, T j00
   C = cov(1, 1);
 }
 
+// Tiles touched by a footprint of radius r pixels around (mx, my): [x0, x1) x [y0, y1), clamped
+// to the image's tiles; false when empty.
+template <typename T>
+bool tileRect(T mx, T my, double r, int tiles_x, int tiles_y, std::int32_t* rect) {
+  const double x = static_cast<double>(mx), y = static_cast<double>(my);
+  rect[0] = static_cast<int>(std::clamp(std::floor((x - r) / kTileSize), 0.0, static_cast<double>(tiles_x)));
+  rect[2] = static_cast<int>(std::clamp(std::floor((x + r) / kTileSize) + 1, 0.0, static_cast<double>(tiles_x)));
+  rect[1] = static_cast<int>(std::clamp(std::floor((y - r) / kTileSize), 0.0, static_cast<double>(tiles_y)));
+  rect[3] = static_cast<int>(std::clamp(std::floor((y + r) / kTileSize) + 1, 0.0, static_cast<double>(tiles_y)));
+  return rect[0] < rect[2] && rect[1] < rect[3];
+}
+
 struct CamT {
   double fx, fy, cx, cy;
   int W, H, tiles_x, tiles_y;
@@ -487,18 +499,9 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     const T mid = T(0.5) * (A + C);
     const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
     const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(lmax)));
-    const double x0 = std::floor((static_cast<double>(mx) - r) / kTileSize), x1 = std::floor((static_cast<double>(mx) + r) / kTileSize) + 1;
-    const double y0 = std::floor((static_cast<double>(my) - r) / kTileSize), y1 = std::floor((static_cast<double>(my) + r) / kTileSize) + 1;
-    const int tx0 = static_cast<int>(std::clamp(x0, 0.0, static_cast<double>(tiles_x)));
-    const int tx1 = static_cast<int>(std::clamp(x1, 0.0, static_cast<double>(tiles_x)));
-    const int ty0 = static_cast<int>(std::clamp(y0, 0.0, static_cast<double>(tiles_y)));
-    const int ty1 = static_cast<int>(std::clamp(y1, 0.0, static_cast<double>(tiles_y)));
-    if (tx0 >= tx1 || ty0 >= ty1) continue;
-    std::int32_t* rect = &p.tile_rect[4 * i];
-    rect[0] = tx0;
-    rect[1] = ty0;
-    rect[2] = tx1;
-    rect[3] = ty1;
+    std::int32_t rect[4];
+    if (!tileRect(mx, my, r, tiles_x, tiles_y, rect)) continue;
+    std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
   }
   return p;
 }
@@ -801,11 +804,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       const double r = std::ceil(config_.sigma_extent *
                                  std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
       Vis v{mx, my, C / det, -B / det, A / det, pmin[i], {0, 0, 0, 0}};
-      v.rect[0] = static_cast<int>(std::clamp(std::floor((mx - r) / kTileSize), 0.0, double(K.tiles_x)));
-      v.rect[2] = static_cast<int>(std::clamp(std::floor((mx + r) / kTileSize) + 1, 0.0, double(K.tiles_x)));
-      v.rect[1] = static_cast<int>(std::clamp(std::floor((my - r) / kTileSize), 0.0, double(K.tiles_y)));
-      v.rect[3] = static_cast<int>(std::clamp(std::floor((my + r) / kTileSize) + 1, 0.0, double(K.tiles_y)));
-      if (v.rect[0] < v.rect[2] && v.rect[1] < v.rect[3]) vis.push_back(v);
+      if (tileRect(mx, my, r, K.tiles_x, K.tiles_y, v.rect)) vis.push_back(v);
     }
     // Bin (order within a tile does not matter for "any contributor").
     offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);

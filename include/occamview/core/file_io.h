@@ -1,0 +1,12 @@
+#pragma once
+
+#include <string>
+#include <string_view>
+
+namespace occamview {
+
+/// Writes `bytes` to `path` through a temporary file (path + ".tmp") renamed into place, so a
+/// failed or interrupted write never leaves a half-written file. Throws IoError naming the path.
+void writeFileAtomically(const std::string& path, std::string_view bytes);
+
+}  // namespace occamview
