@@ -118,13 +118,14 @@ CamT camOf(const PinholeCamera& c) {
           (c.height + kTileSize - 1) / kTileSize};
 }
 
-// Sorts Gaussians into tiles, front to back (ties by id: deterministic).
-template <typename T>
-void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int threads,
-              std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
+// Counting sort of items into the tiles their rectangle ([x0, x1) x [y0, y1) in tile units, as
+// `rectOf(i)` returns it) covers: offsets [tiles + 1], ids in item order within each tile.
+template <typename RectOf>
+void binByRect(std::size_t n, RectOf rectOf, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
+               std::vector<std::uint32_t>& ids) {
   offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto* r = &p.tile_rect[4 * i];
+    const std::int32_t* r = rectOf(i);
     for (int ty = r[1]; ty < r[3]; ++ty) {
       for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * tiles_x + tx) + 1];
     }
@@ -133,19 +134,48 @@ void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int
   ids.resize(offsets[tiles]);
   std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto* r = &p.tile_rect[4 * i];
+    const std::int32_t* r = rectOf(i);
     for (int ty = r[1]; ty < r[3]; ++ty) {
       for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * tiles_x + tx]++] = static_cast<std::uint32_t>(i);
     }
   }
+}
+
+// Front to back by view depth, ties by index (deterministic).
+template <typename T>
+auto depthOrder(const Projection<T>& p) {
+  return [&p](std::uint32_t a, std::uint32_t b) {
+    const T za = p.p_C[3 * a + 2], zb = p.p_C[3 * b + 2];
+    return za < zb || (za == zb && a < b);
+  };
+}
+
+// Sorts Gaussians into tiles, front to back.
+template <typename T>
+void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int threads,
+              std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
+  binByRect(n, [&p](std::size_t i) { return &p.tile_rect[4 * i]; }, tiles, tiles_x, offsets, ids);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (int t = 0; t < tiles; ++t) {
-    std::sort(ids.begin() + offsets[t], ids.begin() + offsets[t + 1], [&](std::uint32_t a, std::uint32_t b) {
-      const T za = p.p_C[3 * a + 2], zb = p.p_C[3 * b + 2];
-      return za < zb || (za == zb && a < b);
-    });
+    std::sort(ids.begin() + offsets[t], ids.begin() + offsets[t + 1], depthOrder(p));
   }
 }
+
+// An empty render of the camera's size: T = 1, nothing accumulated.
+template <typename T>
+void initRender(RenderOutput<T>& out, int width, int height) {
+  out.width = width;
+  out.height = height;
+  const std::size_t np = static_cast<std::size_t>(width) * height;
+  out.color.assign(3 * np, 0);
+  out.depth.assign(np, 0);
+  out.silhouette.assign(np, 0);
+  out.final_T.assign(np, 1);
+  out.n_contrib.assign(np, 0);
+}
+
+// Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.
+inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTileSize < ny; }
 
 // exp(x) for x <= 0 by range reduction and a degree-6 polynomial; relative error ~2e-7 in float.
 // Written without branches or library calls so the 16-pixel loops vectorise.
@@ -207,7 +237,7 @@ template <typename T>
   // a separate "done" mask; lanes outside the image start stopped.
   alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow], Yp[kRow], last[kRow];
   for (int k = 0; k < kRow; ++k) {
-    Tr[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(-1);
+    Tr[k] = inTile(k, nx, ny) ? T(1) : T(-1);
     C0[k] = C1[k] = C2[k] = D[k] = S[k] = 0;
     X[k] = static_cast<T>(px0 + k % kTileSize);
     Yp[k] = static_cast<T>(py + k / kTileSize);
@@ -270,7 +300,7 @@ template <typename T>
       L2[kRow], LD[kRow], X[kRow], Yp[kRow], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow], NC[kRow];
   std::uint32_t maxn = 0;
   for (int k = 0; k < kRow; ++k) {
-    const bool in = k % kTileSize < nx && k / kTileSize < ny;
+    const bool in = inTile(k, nx, ny);
     Tr[k] = in ? finT[k] : T(1);
     A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = LA[k] = L0[k] = L1[k] = L2[k] = LD[k] = 0;
     X[k] = static_cast<T>(px0 + k % kTileSize);
@@ -416,7 +446,7 @@ template <typename T>
   for (int k = 0; k < kRow; ++k) {
     X[k] = static_cast<T>(x0 + k % kTileSize);
     Y[k] = static_cast<T>(y0 + k / kTileSize);
-    open[k] = (k % kTileSize < nx && k / kTileSize < ny) ? T(1) : T(0);
+    open[k] = inTile(k, nx, ny) ? T(1) : T(0);
     remaining += open[k];
   }
   for (std::size_t e = 0; e < count && remaining > T(0); ++e) {
@@ -512,14 +542,7 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
   camera.validate("rasterizer camera");
   const CamT K = camOf(camera);
   RenderOutput<T> out;
-  out.width = K.W;
-  out.height = K.H;
-  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
-  out.color.assign(3 * np, 0);
-  out.depth.assign(np, 0);
-  out.silhouette.assign(np, 0);
-  out.final_T.assign(np, 1);
-  out.n_contrib.assign(np, 0);
+  initRender(out, K.W, K.H);
   out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
@@ -604,7 +627,7 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
       pairs += backwardRowAny<T>(L, x0, y0, nx, ny, config_, fin, nc.data(), gc, gd, gs,
                                  rec + std::size_t(b) * kRec);
       std::uint32_t reached = 0;
-      for (int k = 0; k < kRow; ++k) reached = std::max(reached, (k % kTileSize < nx && k / kTileSize < ny) ? nc[k] : 0u);
+      for (int k = 0; k < kRow; ++k) reached = std::max(reached, inTile(k, nx, ny) ? nc[k] : 0u);
       std::fill(rec + (std::size_t(b) + reached) * kRec, rec + std::size_t(e) * kRec, T(0));
     }
   }
@@ -761,7 +784,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   using Vis = CoverGaussian<T>;
   std::vector<Vis> vis;
   std::vector<std::uint8_t> maybe(n);
-  std::vector<std::uint32_t> offsets, ids, fill;
+  std::vector<std::uint32_t> offsets, ids;
   for (const Pose& pose : poses) {
     const Eigen::Matrix3d Rd = pose.linear().cast<double>().transpose();
     const M3<T> W = Rd.cast<T>();
@@ -807,16 +830,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       if (tileRect(mx, my, r, K.tiles_x, K.tiles_y, v.rect)) vis.push_back(v);
     }
     // Bin (order within a tile does not matter for "any contributor").
-    offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
-    for (const Vis& v : vis)
-      for (int ty = v.rect[1]; ty < v.rect[3]; ++ty)
-        for (int tx = v.rect[0]; tx < v.rect[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * K.tiles_x + tx) + 1];
-    for (int tl = 0; tl < tiles; ++tl) offsets[tl + 1] += offsets[tl];
-    ids.resize(offsets[tiles]);
-    fill.assign(offsets.begin(), offsets.end() - 1);
-    for (std::size_t k = 0; k < vis.size(); ++k)
-      for (int ty = vis[k].rect[1]; ty < vis[k].rect[3]; ++ty)
-        for (int tx = vis[k].rect[0]; tx < vis[k].rect[2]; ++tx) ids[fill[ty * K.tiles_x + tx]++] = static_cast<std::uint32_t>(k);
+    binByRect(vis.size(), [&vis](std::size_t k) { return vis[k].rect; }, tiles, K.tiles_x, offsets, ids);
     std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
     const std::vector<Vis>& vis_a = vis;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
@@ -841,21 +855,11 @@ RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, cons
                                                 const Pose& T_W_C) const {
   const CamT K = camOf(camera);
   RenderOutput<T> out;
-  out.width = K.W;
-  out.height = K.H;
-  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
-  out.color.assign(3 * np, 0);
-  out.depth.assign(np, 0);
-  out.silhouette.assign(np, 0);
-  out.final_T.assign(np, 1);
-  out.n_contrib.assign(np, 0);
+  initRender(out, K.W, K.H);
   out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
   std::vector<std::uint32_t> order(g.n);
   std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    const T za = out.proj.p_C[3 * a + 2], zb = out.proj.p_C[3 * b + 2];
-    return za < zb || (za == zb && a < b);
-  });
+  std::sort(order.begin(), order.end(), depthOrder(out.proj));
   for (int y = 0; y < K.H; ++y) {
     for (int x = 0; x < K.W; ++x) {
       const int tx = x / kTileSize, ty = y / kTileSize;
