@@ -48,6 +48,7 @@ occamview_warnings(occamview_occupancy)
 add_library(occamview_planning
   planning/astar_planner.cpp
   planning/collision_checker.cpp
+  planning/path_planner.cpp
   planning/rrt_planner.cpp
   planning/trajectory_smoother.cpp)
 target_link_libraries(occamview_planning PUBLIC occamview_occupancy)

@@ -16,12 +16,8 @@ AstarPlanner::AstarPlanner(const OccupancyGrid& grid, AstarConfig config) : grid
 PlanResult AstarPlanner::plan(const Vec3d& start, const Vec3d& goal) {
   PlanResult r;
   const CollisionChecker cc(grid_, config_.collision, start);
-  if (!cc.pointFree(start)) {
-    r.status = PlanStatus::kStartBlocked;
-    return r;
-  }
-  if (!cc.pointFree(goal)) {
-    r.status = PlanStatus::kGoalBlocked;
+  if (const PlanStatus e = endpointStatus(cc, start, goal); e != PlanStatus::kSuccess) {
+    r.status = e;
     return r;
   }
   const VoxelIndex sv = grid_.voxelAt(start), gv = grid_.voxelAt(goal);

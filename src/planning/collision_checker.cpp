@@ -85,4 +85,10 @@ std::optional<Vec3d> CollisionChecker::nearestFree(const Vec3d& p, double max_ra
   return std::nullopt;
 }
 
+PlanStatus endpointStatus(const CollisionChecker& cc, const Vec3d& start, const Vec3d& goal) {
+  if (!cc.pointFree(start)) return PlanStatus::kStartBlocked;
+  if (!cc.pointFree(goal)) return PlanStatus::kGoalBlocked;
+  return PlanStatus::kSuccess;
+}
+
 }  // namespace occamview

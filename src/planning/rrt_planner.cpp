@@ -7,22 +7,6 @@
 
 namespace occamview {
 
-const char* toString(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::kSuccess: return "success";
-    case PlanStatus::kUnreachable: return "unreachable";
-    case PlanStatus::kStartBlocked: return "start_blocked";
-    case PlanStatus::kGoalBlocked: return "goal_blocked";
-  }
-  return "?";
-}
-
-double PlanResult::length_m() const {
-  double l = 0;
-  for (std::size_t i = 1; i < path_W.size(); ++i) l += (path_W[i] - path_W[i - 1]).norm();
-  return l;
-}
-
 RrtPlanner::RrtPlanner(const OccupancyGrid& grid, RrtConfig config) : grid_(grid), config_(config) {
   if (!(config_.node_step_voxels > 0) || !(config_.max_extension_voxels >= config_.node_step_voxels)) {
     throw ConfigError("rrt: need 0 < node_step_voxels <= max_extension_voxels");
@@ -33,13 +17,8 @@ RrtPlanner::RrtPlanner(const OccupancyGrid& grid, RrtConfig config) : grid_(grid
 PlanResult RrtPlanner::plan(const Vec3d& start, const Vec3d& goal) {
   PlanResult r;
   const CollisionChecker cc(grid_, config_.collision, start);
-  // The start may touch UNK (exempt) but never OCC.
-  if (!cc.pointFree(start)) {
-    r.status = PlanStatus::kStartBlocked;
-    return r;
-  }
-  if (!cc.pointFree(goal)) {
-    r.status = PlanStatus::kGoalBlocked;
+  if (const PlanStatus e = endpointStatus(cc, start, goal); e != PlanStatus::kSuccess) {
+    r.status = e;
     return r;
   }
   const double s = grid_.voxelSize();

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "occamview/occupancy/occupancy_grid.h"
+#include "occamview/planning/path_planner.h"
 
 namespace occamview {
 
@@ -42,5 +43,9 @@ class CollisionChecker {
   CollisionConfig config_;
   Vec3d start_W_;
 };
+
+/// What every planner checks first: kStartBlocked when the start (UNK-exempt, never OCC-exempt)
+/// is not free, kGoalBlocked when the goal is not, else kSuccess.
+PlanStatus endpointStatus(const CollisionChecker& checker, const Vec3d& start_W, const Vec3d& goal_W);
 
 }  // namespace occamview
