@@ -1,8 +1,12 @@
-add_executable(sim_bench sim_bench.cpp)
+# bench_main.cpp is the main() of every benchmark program.
+add_library(occamview_bench_main OBJECT bench_main.cpp)
+target_link_libraries(occamview_bench_main PRIVATE occamview_core benchmark::benchmark)
+
+add_executable(sim_bench sim_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
 target_link_libraries(sim_bench PRIVATE occamview_sim benchmark::benchmark)
 occamview_warnings(sim_bench)
 
-add_executable(occupancy_bench occupancy_bench.cpp)
+add_executable(occupancy_bench occupancy_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
 target_link_libraries(occupancy_bench PRIVATE occamview_sim occamview_planning benchmark::benchmark)
 occamview_warnings(occupancy_bench)
 # OctoMap is the reference in this benchmark only; nothing else links it.
@@ -15,6 +19,6 @@ else()
   message(STATUS "occupancy_bench: OctoMap not found, its comparison is left out")
 endif()
 
-add_executable(splat_bench splat_bench.cpp)
+add_executable(splat_bench splat_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
 target_link_libraries(splat_bench PRIVATE occamview_splat occamview_sim benchmark::benchmark)
 occamview_warnings(splat_bench)

@@ -7,8 +7,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include "occamview/core/memory.h"
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -200,12 +198,3 @@ BENCHMARK(BM_RrtCrossHome)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_AstarCrossHome)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

@@ -6,8 +6,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include "occamview/core/memory.h"
-
 #include <filesystem>
 #include <iostream>
 
@@ -87,12 +85,3 @@ const int kRegistered = [] {
 }();
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}

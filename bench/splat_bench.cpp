@@ -7,8 +7,6 @@
 
 #include <benchmark/benchmark.h>
 
-#include "occamview/core/memory.h"
-
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -189,12 +187,8 @@ BENCHMARK(BM_Coverage43x75x15Views)->Unit(benchmark::kMillisecond)->UseRealTime(
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  occamview::keepLargeAllocationsInHeap();  // as the CLI and the Mapper do
+// The kernel build the run used, in the benchmark's context block.
+const int kSimdContext = [] {
   benchmark::AddCustomContext("simd", occamview::toString(occamview::simdLevel()));
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
   return 0;
-}
+}();
