@@ -51,6 +51,35 @@ struct RandomMap {
 
 PinholeCamera smallCamera() { return PinholeCamera::fromHfov(40, 32, 1.2); }
 
+// For finite differences: thresholds moved out of the way (alpha_min = t_min = 0, a footprint
+// covering the whole image) so the render is smooth in every parameter.
+RasterConfig smoothConfig() {
+  RasterConfig cfg;
+  cfg.alpha_min = 0;
+  cfg.t_min = 0;
+  cfg.sigma_extent = 60;
+  return cfg;
+}
+
+// Central differences (h = 1e-6) of `loss` in every entry of `param` against `analytic`: relative
+// error < 1e-4, relative to max(|fd|, |analytic|, floor).
+template <typename Loss>
+void expectMatchesCentralDifferences(std::vector<double>& param, const std::vector<double>& analytic, Loss loss,
+                                     const char* name, double floor) {
+  ASSERT_EQ(param.size(), analytic.size()) << name;
+  for (std::size_t k = 0; k < param.size(); ++k) {
+    const double keep = param[k], h = 1e-6;
+    param[k] = keep + h;
+    const double lp = loss();
+    param[k] = keep - h;
+    const double lm = loss();
+    param[k] = keep;
+    const double fd = (lp - lm) / (2 * h);
+    const double err = std::abs(fd - analytic[k]) / std::max({std::abs(fd), std::abs(analytic[k]), floor});
+    EXPECT_LT(err, 1e-4) << name << "[" << k << "] fd " << fd << " analytic " << analytic[k];
+  }
+}
+
 }  // namespace
 
 TEST(Rasterizer, TiledEqualsPerPixelReference) {
@@ -109,16 +138,12 @@ TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
   EXPECT_EQ(ga.opacity_logits, gb.opacity_logits);
 }
 
-// Finite differences in double. Thresholds are moved out of the way (alpha_min = t_min = 0 and a
-// footprint that covers the whole image) so the render is smooth in every parameter.
+// Finite differences in double (see smoothConfig).
 TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
   for (bool aniso : {false, true}) {
     SCOPED_TRACE(aniso ? "anisotropic" : "isotropic");
     RandomMap m(12, aniso, 3, 0.6);
-    RasterConfig cfg;
-    cfg.alpha_min = 0;
-    cfg.t_min = 0;
-    cfg.sigma_extent = 60;
+    const RasterConfig cfg = smoothConfig();
     Rasterizer<double> r(cfg);
     const PinholeCamera cam = smallCamera();
     const Pose T = lookAt(Vec3f(0.1f, -0.05f, 0.f), Vec3f(0.02f, 0.03f, 1.f));
@@ -129,9 +154,9 @@ TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
     for (auto& v : wc) v = U(rng);
     for (auto& v : wd) v = U(rng);
     for (auto& v : ws) v = U(rng);
-    auto loss = [&](RandomMap& mm) {
+    auto loss = [&]() {
       std::vector<std::vector<double>> s;
-      const auto out = r.forward(mm.params<double>(s), cam, T);
+      const auto out = r.forward(m.params<double>(s), cam, T);
       double L = 0;
       for (std::size_t i = 0; i < 3 * np; ++i) L += wc[i] * out.color[i];
       for (std::size_t i = 0; i < np; ++i) L += wd[i] * out.depth[i] + ws[i] * out.silhouette[i];
@@ -141,34 +166,17 @@ TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
     const auto g = m.params<double>(s);
     const auto fwd = r.forward(g, cam, T);
     const auto grads = r.backward(g, cam, T, fwd, wc, wd, ws);
-    auto check = [&](std::vector<double>& param, const std::vector<double>& analytic, const char* name) {
-      for (std::size_t k = 0; k < param.size(); ++k) {
-        const double keep = param[k], h = 1e-6;
-        param[k] = keep + h;
-        const double lp = loss(m);
-        param[k] = keep - h;
-        const double lm = loss(m);
-        param[k] = keep;
-        const double fd = (lp - lm) / (2 * h);
-        const double err = std::abs(fd - analytic[k]) / std::max({std::abs(fd), std::abs(analytic[k]), 1e-3});
-        EXPECT_LT(err, 1e-4) << name << "[" << k << "] fd " << fd << " analytic " << analytic[k];
-      }
-    };
-    check(m.means, grads.means, "means");
-    check(m.log_scales, grads.log_scales, "log_scales");
-    check(m.opac, grads.opacity_logits, "opacity_logits");
-    check(m.rgb, grads.rgb, "rgb");
-    if (aniso) check(m.rotations, grads.rotations, "rotations");
+    expectMatchesCentralDifferences(m.means, grads.means, loss, "means", 1e-3);
+    expectMatchesCentralDifferences(m.log_scales, grads.log_scales, loss, "log_scales", 1e-3);
+    expectMatchesCentralDifferences(m.opac, grads.opacity_logits, loss, "opacity_logits", 1e-3);
+    expectMatchesCentralDifferences(m.rgb, grads.rgb, loss, "rgb", 1e-3);
+    if (aniso) expectMatchesCentralDifferences(m.rotations, grads.rotations, loss, "rotations", 1e-3);
   }
 }
 
 TEST(Rasterizer, WholeLossGradientMatchesFiniteDifferences) {
   RandomMap m(10, false, 7, 0.6);
-  RasterConfig cfg;
-  cfg.alpha_min = 0;
-  cfg.t_min = 0;
-  cfg.sigma_extent = 60;
-  Rasterizer<double> r(cfg);
+  Rasterizer<double> r(smoothConfig());
   const PinholeCamera cam = smallCamera();
   const Pose T = Pose::Identity();
   const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
@@ -177,9 +185,9 @@ TEST(Rasterizer, WholeLossGradientMatchesFiniteDifferences) {
   std::vector<double> gt_c(3 * np), gt_d(np);
   for (auto& v : gt_c) v = U(rng);
   for (std::size_t i = 0; i < np; ++i) gt_d[i] = i % 7 == 0 ? 0.0 : 0.5 + 3 * U(rng);  // some invalid
-  auto loss = [&](RandomMap& mm) {
+  auto loss = [&]() {
     std::vector<std::vector<double>> s;
-    const auto out = r.forward(mm.params<double>(s), cam, T);
+    const auto out = r.forward(m.params<double>(s), cam, T);
     return mappingLoss(out.color, out.depth, gt_c, gt_d, cam.width, cam.height).total;
   };
   std::vector<std::vector<double>> s;
@@ -187,23 +195,10 @@ TEST(Rasterizer, WholeLossGradientMatchesFiniteDifferences) {
   const auto fwd = r.forward(g, cam, T);
   const auto L = mappingLoss(fwd.color, fwd.depth, gt_c, gt_d, cam.width, cam.height);
   const auto grads = r.backward(g, cam, T, fwd, L.d_color, L.d_depth, {});
-  using Pair = std::pair<std::vector<double>*, const std::vector<double>*>;
-  for (const Pair& pr : {Pair{&m.means, &grads.means}, Pair{&m.log_scales, &grads.log_scales},
-                         Pair{&m.opac, &grads.opacity_logits}, Pair{&m.rgb, &grads.rgb}}) {
-    auto& param = *pr.first;
-    const auto& an = *pr.second;
-    for (std::size_t k = 0; k < param.size(); ++k) {
-      const double keep = param[k], h = 1e-6;
-      param[k] = keep + h;
-      const double lp = loss(m);
-      param[k] = keep - h;
-      const double lm = loss(m);
-      param[k] = keep;
-      const double fd = (lp - lm) / (2 * h);
-      EXPECT_LT(std::abs(fd - an[k]) / std::max({std::abs(fd), std::abs(an[k]), 1e-4}), 1e-4)
-          << k << " fd " << fd << " analytic " << an[k];
-    }
-  }
+  expectMatchesCentralDifferences(m.means, grads.means, loss, "means", 1e-4);
+  expectMatchesCentralDifferences(m.log_scales, grads.log_scales, loss, "log_scales", 1e-4);
+  expectMatchesCentralDifferences(m.opac, grads.opacity_logits, loss, "opacity_logits", 1e-4);
+  expectMatchesCentralDifferences(m.rgb, grads.rgb, loss, "rgb", 1e-4);
 }
 
 TEST(Loss, SsimGradientMatchesFiniteDifferencesAndIdentityIsOne) {
