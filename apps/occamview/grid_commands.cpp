@@ -43,29 +43,6 @@ OccupancyGridConfig gridConfig(const GridOptions& o) {
   return c;
 }
 
-// The default observation when no trajectory is given: a sweep (12 yaws x 3 pitches) at 1.5 m
-// above the floor at each room's vertex centroid, or at the start pose without rooms.
-std::vector<Pose> sweepPoses(const Scene& s) {
-  std::vector<Vec3f> eyes;
-  for (const auto& r : s.rooms) {
-    Vec2f c = Vec2f::Zero();
-    for (const auto& p : r.polygon_W) c += p;
-    c /= static_cast<float>(std::max<std::size_t>(1, r.polygon_W.size()));
-    eyes.emplace_back(c.x(), c.y(), r.floor_z_m + 1.5f);
-  }
-  if (eyes.empty()) eyes.push_back(s.start_T_W_C.translation());
-  std::vector<Pose> out;
-  for (const auto& e : eyes) {
-    for (int k = 0; k < 12; ++k) {
-      for (float pitch : {-0.6f, -0.2f, 0.2f}) {
-        const float a = static_cast<float>(k * std::numbers::pi / 6);
-        out.push_back(lookAt(e, Vec3f(std::cos(a), std::sin(a), pitch)));
-      }
-    }
-  }
-  return out;
-}
-
 int gridBuild(const GridOptions& o) {
   const Scene s = readSceneDir(o.scene_dir);
   SimulatorConfig sc;
@@ -76,7 +53,7 @@ int gridBuild(const GridOptions& o) {
   if (!o.poses_file.empty()) {
     for (const auto& p : readTumTrajectory(o.poses_file)) poses.push_back(p.T_W_C);
   } else {
-    poses = sweepPoses(s);
+    poses = roomSweepPoses(s);  // the default observation when no trajectory is given
   }
   double ms = 0;
   for (const Pose& T : poses) {

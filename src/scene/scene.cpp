@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <numbers>
 
 #include "occamview/core/error.h"
 
@@ -29,6 +30,12 @@ bool RoomInfo::containsXy(const Vec2f& p) const {
     }
   }
   return inside;
+}
+
+Vec2f RoomInfo::vertexCentroid() const {
+  Vec2f c = Vec2f::Zero();
+  for (const auto& p : polygon_W) c += p;
+  return polygon_W.empty() ? c : Vec2f(c / static_cast<float>(polygon_W.size()));
 }
 
 void Scene::recomputeObjectBoxes() {
@@ -124,6 +131,25 @@ Pose defaultStartPose(const Scene& scene) {
     eye = Vec3f(c.x(), c.y(), scene.bounds_W.min.z() + 1.5f);
   }
   return lookAt(eye, Vec3f::UnitX());
+}
+
+std::vector<Pose> roomSweepPoses(const Scene& scene) {
+  std::vector<Vec3f> eyes;
+  for (const auto& r : scene.rooms) {
+    const Vec2f c = r.vertexCentroid();
+    eyes.emplace_back(c.x(), c.y(), r.floor_z_m + 1.5f);
+  }
+  if (eyes.empty()) eyes.push_back(scene.start_T_W_C.translation());
+  std::vector<Pose> out;
+  for (const auto& e : eyes) {
+    for (int k = 0; k < 12; ++k) {
+      for (float pitch : {-0.6f, -0.2f, 0.2f}) {
+        const float a = static_cast<float>(k * std::numbers::pi / 6);
+        out.push_back(lookAt(e, Vec3f(std::cos(a), std::sin(a), pitch)));
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace occamview

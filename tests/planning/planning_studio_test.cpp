@@ -25,18 +25,9 @@ OccupancyGrid observeHome(const Scene& s) {
   OccupancyGridConfig cfg;
   cfg.margin_m = 0.1;
   OccupancyGrid g(s.bounds_W, cfg);
-  for (const auto& room : s.rooms) {
-    Vec2f c = Vec2f::Zero();
-    for (const auto& p : room.polygon_W) c += p;
-    c /= static_cast<float>(room.polygon_W.size());
-    for (int yaw = 0; yaw < 12; ++yaw) {
-      for (float pitch : {-0.6f, -0.2f, 0.2f}) {
-        const float a = yaw * static_cast<float>(std::numbers::pi) / 6;
-        const Pose T = lookAt(Vec3f(c.x(), c.y(), room.floor_z_m + 1.5f), Vec3f(std::cos(a), std::sin(a), pitch));
-        const Frame f = sim.render(T);
-        integrateDepth(g, f.depth, f.camera, T);
-      }
-    }
+  for (const Pose& T : roomSweepPoses(s)) {
+    const Frame f = sim.render(T);
+    integrateDepth(g, f.depth, f.camera, T);
   }
   return g;
 }
@@ -44,9 +35,7 @@ OccupancyGrid observeHome(const Scene& s) {
 Vec3d roomPoint(const Scene& s, const std::string& name) {
   for (const auto& r : s.rooms) {
     if (r.name != name) continue;
-    Vec2f c = Vec2f::Zero();
-    for (const auto& p : r.polygon_W) c += p;
-    c /= static_cast<float>(r.polygon_W.size());
+    const Vec2f c = r.vertexCentroid();
     return Vec3d(c.x(), c.y(), r.floor_z_m + 1.5);
   }
   ADD_FAILURE() << "no room " << name;

@@ -37,6 +37,8 @@ struct RoomInfo {
   float ceiling_z_m = 2.5f;
   double area_m2() const;
   bool containsXy(const Vec2f& p) const;
+  /// Mean of the polygon's vertices (zero for an empty polygon).
+  Vec2f vertexCentroid() const;
 };
 
 struct Scene {
@@ -69,5 +71,10 @@ bool isStructuralClass(const std::string& class_name);
 /// The start pose rule: centre of the largest room at 1.5 m above its floor, looking along +x;
 /// the bounds' centre at 1.5 m above bounds.min.z when there are no rooms.
 Pose defaultStartPose(const Scene& scene);
+
+/// A view sweep for observing a scene without planning: at 1.5 m above the floor of each room's
+/// vertex centroid (the start pose's position when there are no rooms), 12 headings 30° apart at
+/// pitches of −0.6, −0.2 and +0.2 (the forward vector's z before normalisation). 36 poses a room.
+std::vector<Pose> roomSweepPoses(const Scene& scene);
 
 }  // namespace occamview
