@@ -33,30 +33,49 @@ Label classify(double d, double z, const OccupancyGridConfig& c) {
   return Label::kNone;  // behind the surface
 }
 
-// Applies the labels of one frame: occupied first (updating the distance field), then free
-// candidates split by their distance to occupied voxels, then the shell.
-void apply(OccupancyGrid& grid, const std::vector<std::size_t>& occ, const std::vector<std::size_t>& free_c,
-           const std::vector<std::size_t>& shell, IntegrationStats& st) {
+// The labels one parallel chunk (a z-slab or an image row) found, in its own deterministic order.
+struct LabelLists {
+  std::vector<std::size_t> occupied, free_candidates, shell;
+  void add(Label label, std::size_t li) {
+    switch (label) {
+      case Label::kOccupied: occupied.push_back(li); break;
+      case Label::kFreeCandidate: free_candidates.push_back(li); break;
+      case Label::kShell: shell.push_back(li); break;
+      case Label::kNone: break;
+    }
+  }
+};
+
+// Applies the labels of one frame, chunks in order: occupied first (updating the distance field),
+// then free candidates split by their distance to occupied voxels, then the shell. A free
+// candidate that another chunk found occupied in the same frame stays occupied (labelled voxels
+// are skipped).
+void apply(OccupancyGrid& grid, const std::vector<LabelLists>& chunks, IntegrationStats& st) {
   std::vector<std::size_t> new_occ;
-  new_occ.reserve(occ.size());
-  for (auto i : occ) {
-    if (grid.stateLinear(i) == VoxelState::kUnknown) new_occ.push_back(i);
+  for (const auto& c : chunks) {
+    for (auto i : c.occupied) {
+      if (grid.stateLinear(i) == VoxelState::kUnknown) new_occ.push_back(i);
+    }
   }
   std::sort(new_occ.begin(), new_occ.end());
   new_occ.erase(std::unique(new_occ.begin(), new_occ.end()), new_occ.end());
   grid.markOccupied(new_occ);
   st.new_occupied += new_occ.size();
-  for (auto i : free_c) {
-    if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
-    const bool near = grid.nearOccupied(i);
-    grid.set(grid.fromLinear(i), near ? VoxelState::kFreeNearSurface : VoxelState::kFree);
-    (near ? st.new_free_near_surface : st.new_free) += 1;
+  for (const auto& c : chunks) {
+    for (auto i : c.free_candidates) {
+      if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
+      const bool near = grid.nearOccupied(i);
+      grid.set(grid.fromLinear(i), near ? VoxelState::kFreeNearSurface : VoxelState::kFree);
+      (near ? st.new_free_near_surface : st.new_free) += 1;
+    }
   }
   if (grid.config().shell == ShellRule::kResolve) {
-    for (auto i : shell) {
-      if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
-      grid.set(grid.fromLinear(i), VoxelState::kFreeNearSurface);
-      ++st.new_free_near_surface;
+    for (const auto& c : chunks) {
+      for (auto i : c.shell) {
+        if (grid.stateLinear(i) != VoxelState::kUnknown) continue;
+        grid.set(grid.fromLinear(i), VoxelState::kFreeNearSurface);
+        ++st.new_free_near_surface;
+      }
     }
   }
 }
@@ -107,7 +126,7 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
   const double fx = cam.fx, fy = cam.fy, cx = cam.cx, cy = cam.cy;
   const int W = cam.width, H = cam.height;
   const float* D = depth.data();
-  std::vector<std::vector<std::size_t>> occ(nz), fr(nz), sh(nz);
+  std::vector<LabelLists> lists(nz);
   std::vector<std::size_t> tested(nz, 0);
   // Each x-row of voxel centres is a line p_C(x) = A + x·B in the camera frame; the frustum
   // (0 < z ≤ reach, the four image edges at ±0.5 px) is an intersection of half-spaces that are
@@ -149,23 +168,12 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
         const long pu = std::lround(fx * p_C.x() * inv + cx);
         const long pv = std::lround(fy * p_C.y() * inv + cy);
         if (pu < 0 || pv < 0 || pu >= W || pv >= H) continue;
-        switch (classify(D[pv * W + pu], p_C.z(), cfg)) {
-          case Label::kOccupied: occ[kz].push_back(li); break;
-          case Label::kFreeCandidate: fr[kz].push_back(li); break;
-          case Label::kShell: sh[kz].push_back(li); break;
-          case Label::kNone: break;
-        }
+        lists[kz].add(classify(D[pv * W + pu], p_C.z(), cfg), li);
       }
     }
   }
-  std::vector<std::size_t> all_occ, all_fr, all_sh;
-  for (int kz = 0; kz < nz; ++kz) {
-    all_occ.insert(all_occ.end(), occ[kz].begin(), occ[kz].end());
-    all_fr.insert(all_fr.end(), fr[kz].begin(), fr[kz].end());
-    all_sh.insert(all_sh.end(), sh[kz].begin(), sh[kz].end());
-    st.unknown_tested += tested[kz];
-  }
-  apply(grid, all_occ, all_fr, all_sh, st);
+  for (int kz = 0; kz < nz; ++kz) st.unknown_tested += tested[kz];
+  apply(grid, lists, st);
   return st;
 }
 
@@ -178,7 +186,7 @@ IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, 
   const Vec3d t = T_W_C.translation().cast<double>();
   const Eigen::Matrix3d Rt = R.transpose();
   const int H = cam.height;
-  std::vector<std::vector<std::size_t>> occ(H), fr(H), sh(H);
+  std::vector<LabelLists> lists(H);
   std::vector<std::size_t> visited(H, 0), tested(H, 0);
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threadsFor(cfg))
   for (int v = 0; v < H; ++v) {
@@ -188,7 +196,7 @@ IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, 
       const Vec3d dir_C((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
       const Vec3d end = t + R * (dir_C * d);
       const VoxelIndex end_v = grid.voxelAt(end);
-      if (grid.inBounds(end_v)) occ[v].push_back(grid.linear(end_v));
+      if (grid.inBounds(end_v)) lists[v].add(Label::kOccupied, grid.linear(end_v));
       traverseSegment(grid, t, end, [&](const VoxelIndex& vox, double) {
         ++visited[v];
         if (vox == end_v) return false;
@@ -196,27 +204,16 @@ IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, 
         if (grid.stateLinear(li) != VoxelState::kUnknown) return true;
         ++tested[v];
         const double z = (Rt * (grid.center(vox) - t)).z();
-        switch (classify(d, z, cfg)) {
-          case Label::kOccupied: occ[v].push_back(li); break;
-          case Label::kFreeCandidate: fr[v].push_back(li); break;
-          case Label::kShell: sh[v].push_back(li); break;
-          case Label::kNone: break;
-        }
+        lists[v].add(classify(d, z, cfg), li);
         return true;
       });
     }
   }
-  std::vector<std::size_t> all_occ, all_fr, all_sh;
   for (int v = 0; v < H; ++v) {
-    all_occ.insert(all_occ.end(), occ[v].begin(), occ[v].end());
-    all_fr.insert(all_fr.end(), fr[v].begin(), fr[v].end());
-    all_sh.insert(all_sh.end(), sh[v].begin(), sh[v].end());
     st.voxels_in_range += visited[v];
     st.unknown_tested += tested[v];
   }
-  // Free candidates that another ray found occupied in the same frame stay occupied (apply()
-  // labels occupied voxels first and skips labelled ones).
-  apply(grid, all_occ, all_fr, all_sh, st);
+  apply(grid, lists, st);
   return st;
 }
 
