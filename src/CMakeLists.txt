@@ -65,3 +65,37 @@ target_link_libraries(occamview_splat PUBLIC occamview_core PRIVATE OpenMP::Open
 # nothing here relies on floating-point exceptions or errno.
 target_compile_options(occamview_splat PRIVATE -fno-trapping-math -fno-math-errno)
 occamview_warnings(occamview_splat)
+
+add_library(occamview_nbv
+  nbv/candidate_pool.cpp
+  nbv/info_gain.cpp)
+target_link_libraries(occamview_nbv PUBLIC occamview_occupancy occamview_splat PRIVATE OpenMP::OpenMP_CXX)
+occamview_warnings(occamview_nbv)
+
+add_library(occamview_selection
+  selection/view_selector.cpp)
+target_link_libraries(occamview_selection PUBLIC occamview_occupancy)
+occamview_warnings(occamview_selection)
+
+find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+add_library(occamview_eval
+  eval/evaluator.cpp)
+target_include_directories(occamview_eval SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
+target_link_libraries(occamview_eval PUBLIC occamview_scene occamview_splat PRIVATE occamview_sim OpenMP::OpenMP_CXX)
+occamview_warnings(occamview_eval)
+
+# The git revision recorded in every run's config.json, refreshed at each build.
+set(OCCAMVIEW_REVISION_CPP ${CMAKE_BINARY_DIR}/generated/git_revision.cpp)
+add_custom_target(occamview_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${OCCAMVIEW_REVISION_CPP}
+          -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${OCCAMVIEW_REVISION_CPP})
+find_package(yaml-cpp REQUIRED)
+add_library(occamview_episode
+  episode/episode.cpp
+  episode/episode_config.cpp
+  ${OCCAMVIEW_REVISION_CPP})
+add_dependencies(occamview_episode occamview_git_revision)
+target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection occamview_eval occamview_planning
+  occamview_sim PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+occamview_warnings(occamview_episode)

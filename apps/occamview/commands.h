@@ -14,5 +14,6 @@ void registerSceneCommands(CLI::App& app, Action& action);
 void registerRenderCommand(CLI::App& app, Action& action);
 void registerGridCommands(CLI::App& app, Action& action);
 void registerPlanCommand(CLI::App& app, Action& action);
+void registerRunCommands(CLI::App& app, Action& action);
 
 }  // namespace occamview::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   occamview::cli::registerRenderCommand(app, action);
   occamview::cli::registerGridCommands(app, action);
   occamview::cli::registerPlanCommand(app, action);
+  occamview::cli::registerRunCommands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

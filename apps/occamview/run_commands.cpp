@@ -1,0 +1,203 @@
+// occamview run … (one episode) and occamview eval … (score any 3DGS map against a scene).
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
+#include "occamview/episode/episode.h"
+#include "occamview/scene/scene_io.h"
+#include "occamview/sim/simulator.h"
+
+namespace occamview::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void onSigint(int) {
+  g_stop = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+struct RunOptions {
+  std::string scene_dir, out_dir, config_file, method, budgets_text;
+  std::vector<std::string> sets;
+  std::int64_t seed = -1;
+  int threads = -1;
+  bool print_config = false, quiet = false;
+};
+
+// "a.b.c=value" → "a: {b: {c: value}}"
+std::string setToYaml(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: '" + kv + "' is not key=value");
+  std::string key = kv.substr(0, eq), yaml;
+  const std::string value = kv.substr(eq + 1);
+  int depth = 0;
+  for (std::size_t pos; (pos = key.find('.')) != std::string::npos; ++depth) {
+    yaml += key.substr(0, pos) + ": {";
+    key = key.substr(pos + 1);
+  }
+  yaml += key + ": " + value + std::string(static_cast<std::size_t>(depth), '}');
+  return yaml;
+}
+
+EpisodeConfig buildConfig(const RunOptions& o) {
+  EpisodeConfig c;
+  if (!o.config_file.empty()) c = loadEpisodeConfig(o.config_file, c);
+  if (!o.method.empty()) c.method = o.method;
+  if (!o.budgets_text.empty()) {
+    c.budgets.clear();
+    std::stringstream ss(o.budgets_text);
+    for (std::string item; std::getline(ss, item, ',');) {
+      try {
+        std::size_t used = 0;
+        c.budgets.push_back(std::stoi(item, &used));
+        if (used != item.size()) throw std::invalid_argument(item);
+      } catch (const std::exception&) {
+        throw ConfigError("--budgets: '" + item + "' is not an integer");
+      }
+    }
+  }
+  if (o.seed >= 0) c.seed = static_cast<std::uint64_t>(o.seed);
+  if (o.threads >= 0) c.num_threads = o.threads;
+  for (const auto& s : o.sets) c = parseEpisodeConfig(setToYaml(s), "--set " + s, c);
+  c.validate();
+  return c;
+}
+
+std::string fmt(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << v;
+  return s.str();
+}
+
+void printTable(const EpisodeResult& r) {
+  std::cout << "\n| budget | Comp. obs (cm) | C.R. obs (%) | Acc. obs (cm) | Comp. all (cm) | C.R. all (%) | "
+               "Obj. Comp. obs (cm) | PSNR (dB) | depth L1 (cm) | path (m) | Gaussians |\n"
+            << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& b : r.budgets) {
+    const auto& m = b.metrics;
+    std::cout << "| f" << b.budget << " | " << fmt(m.observable.completion_cm) << " | "
+              << fmt(m.observable.completion_ratio_pct) << " | " << fmt(m.observable.accuracy_cm) << " | "
+              << fmt(m.all.completion_cm) << " | " << fmt(m.all.completion_ratio_pct) << " | "
+              << fmt(m.objects_observable.completion_cm) << " | " << fmt(m.psnr_db) << " | " << fmt(m.depth_l1_cm)
+              << " | " << fmt(b.travelled_m) << " | " << m.gaussians << " |\n";
+  }
+}
+
+int runEpisode(const RunOptions& o) {
+  EpisodeConfig cfg = buildConfig(o);
+  if (o.print_config) {
+    std::cout << episodeConfigYaml(cfg);
+    return 0;
+  }
+  if (o.scene_dir.empty()) throw ConfigError("--scene is required");
+  if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
+  const Scene scene = readSceneDir(o.scene_dir);
+  Episode episode(scene, cfg, o.out_dir, o.scene_dir);
+  const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
+  int last_logged_budget = 0;
+  auto progress = [&](const EpisodeProgress& p) {
+    const double eta = p.frame > 0 ? p.elapsed_s / p.frame * (p.max_frames - p.frame) : 0;
+    if (tty) {
+      const int width = 30, filled = p.max_frames ? width * p.frame / p.max_frames : 0;
+      std::fprintf(stderr, "\r[%s%s] %d/%d frames | f%d done | stage %d, pool %zu | %zu Gaussians | %.0f s, ETA %.0f s ",
+                   std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), p.frame, p.max_frames,
+                   p.last_budget, p.stage, p.pool, p.gaussians, p.elapsed_s, eta);
+      std::fflush(stderr);
+    } else if (!o.quiet && p.last_budget != last_logged_budget) {
+      last_logged_budget = p.last_budget;
+      std::fprintf(stderr, "run: f%d evaluated (%d/%d frames, %zu Gaussians, %.1f s, ETA %.0f s)\n", p.last_budget,
+                   p.frame, p.max_frames, p.gaussians, p.elapsed_s, eta);
+    }
+  };
+  g_stop = false;
+  std::signal(SIGINT, onSigint);
+  const EpisodeResult r = episode.run(&g_stop, progress);
+  std::signal(SIGINT, SIG_DFL);
+  if (tty) std::fprintf(stderr, "\n");
+  printTable(r);
+  const auto& t = r.times;
+  std::cout << "\ntime " << fmt(t.total(), 1) << " s: render " << fmt(t.render, 1) << ", occupancy " << fmt(t.occupancy, 1)
+            << ", mapping " << fmt(t.mapping, 1) << ", IG " << fmt(t.info_gain, 1) << ", planning " << fmt(t.planning, 1)
+            << ", evaluation " << fmt(t.evaluation, 1) << ", setup " << fmt(t.setup, 1) << ", output " << fmt(t.output, 1)
+            << "\nresults in " << o.out_dir << " (metrics.json, trajectory.txt, planning.jsonl, map_fB.ply, ...)\n";
+  if (r.interrupted) {
+    std::cerr << "run: interrupted after " << r.frames << " frames; the files of completed budgets are intact\n";
+    return 130;
+  }
+  return 0;
+}
+
+struct EvalOptions {
+  std::string scene_dir, map_file, config_file, out_file, labels_file;
+  int threads = 0;
+};
+
+int evalMap(const EvalOptions& o) {
+  EpisodeConfig cfg;
+  if (!o.config_file.empty()) cfg = loadEpisodeConfig(o.config_file, cfg);
+  cfg.eval.num_threads = o.threads;
+  const Scene scene = readSceneDir(o.scene_dir);
+  const GaussianMap map = loadGaussianPly(o.map_file);
+  SimulatorConfig sc;
+  sc.camera = cfg.camera();
+  const Simulator sim(scene, sc);
+  const Evaluator ev(scene, sim, cfg.eval);
+  CoverageLabels labels;
+  const EvalMetrics m = ev.evaluate(map, o.labels_file.empty() ? nullptr : &labels);
+  nlohmann::json j;
+  j["scene"] = scene.name;
+  j["map"] = o.map_file;
+  for (const auto& [k, v] : metricsTable(m)) j[k] = v;
+  nlohmann::json cls = nlohmann::json::object();
+  for (const auto& [name, pm] : m.objects_by_class) cls[name] = {{"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
+  j["object_observable_by_class"] = cls;
+  const std::string text = j.dump(2) + "\n";
+  if (!o.out_file.empty()) writeFileAtomically(o.out_file, text);
+  if (!o.labels_file.empty()) writeCoverageLabels(o.labels_file, ev, labels);
+  std::cout << text;
+  return 0;
+}
+
+}  // namespace
+
+void registerRunCommands(CLI::App& app, Action& action) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* r = app.add_subcommand("run", "Run one frame-budgeted episode and evaluate it at each budget");
+  r->add_option("--scene", o->scene_dir, "Scene directory (occamview scene import …)");
+  r->add_option("--method", o->method, "View selector (geometric)");
+  r->add_option("--budgets", o->budgets_text, "Comma-separated frame budgets (default 40,80,120,160,200)");
+  r->add_option("--seed", o->seed, "Episode seed (default 0)");
+  r->add_option("--threads", o->threads, "OpenMP threads (0 = default)");
+  r->add_option("--config", o->config_file, "YAML config (occamview run --print-config shows every field)");
+  r->add_option("--set", o->sets, "Override one setting, e.g. --set mapper.iterations=10 (repeatable)");
+  r->add_option("-o,--output", o->out_dir, "Run directory to write");
+  r->add_flag("--print-config", o->print_config, "Print the resolved config as commented YAML and exit");
+  r->add_flag("-q,--quiet", o->quiet, "No progress output");
+  r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
+
+  auto e = std::make_shared<EvalOptions>();
+  CLI::App* ev = app.add_subcommand("eval", "Score a 3DGS map (any Inria-layout PLY) against a scene's ground truth");
+  ev->add_option("--scene", e->scene_dir, "Scene directory")->required();
+  ev->add_option("--map", e->map_file, "3DGS PLY")->required();
+  ev->add_option("--config", e->config_file, "YAML config (its eval and camera settings are used)");
+  ev->add_option("--threads", e->threads, "OpenMP threads (0 = default)");
+  ev->add_option("-o,--output", e->out_file, "metrics JSON to write");
+  ev->add_option("--labels", e->labels_file, "PLY of per-GT-point coverage labels to write");
+  ev->callback([&action, e] { action = [e] { return evalMap(*e); }; });
+}
+
+}  // namespace occamview::cli

@@ -1,0 +1,77 @@
+#pragma once
+// One frame-budgeted episode (ARCHITECTURE.md §Data flow): every pose the agent occupies yields one
+// RGB-D frame; the occupancy grid and the 3DGS map update on the backbone schedule; when the pose
+// queue is empty the candidate pool is scored by IG_geo, the selector picks a target, RRT plans to
+// it and the smoother turns the path into poses. At each budget B the map is evaluated; the frame
+// counter is the only clock, so the result at B is what a run stopped at B gives.
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "occamview/episode/episode_config.h"
+#include "occamview/scene/scene.h"
+#include "occamview/selection/view_selector.h"
+
+namespace occamview {
+
+/// Wall time per phase, seconds.
+struct PhaseTimes {
+  double render = 0, occupancy = 0, mapping = 0, info_gain = 0, planning = 0, evaluation = 0, output = 0, setup = 0;
+  double total() const { return render + occupancy + mapping + info_gain + planning + evaluation + output + setup; }
+};
+
+struct BudgetResult {
+  int budget = 0;
+  int frames = 0;            ///< trajectory length at the snapshot (= budget)
+  double travelled_m = 0, turned_deg = 0;
+  int planning_steps = 0;
+  EvalMetrics metrics;
+};
+
+struct EpisodeProgress {
+  int frame = 0, max_frames = 0;   ///< frames taken so far / the largest budget
+  int last_budget = 0;             ///< largest budget evaluated so far (0: none)
+  double elapsed_s = 0;
+  std::size_t pool = 0, gaussians = 0;
+  int stage = 0;
+};
+
+struct EpisodeResult {
+  std::vector<BudgetResult> budgets;  ///< in increasing budget order, completed ones only
+  PhaseTimes times;
+  bool interrupted = false;
+  int frames = 0;
+};
+
+/// Builds the view selector a config's `method` names.
+std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config);
+
+class Episode {
+ public:
+  /// `out_dir` receives the run files (created if needed; empty = write nothing). The scene must
+  /// outlive the episode; `scene_dir` is recorded in config.json to rerun it.
+  Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir = {});
+  ~Episode();
+
+  /// Runs to the largest budget. `stop` (may be null) is polled once per frame: when it becomes
+  /// true the run ends after the current frame; what completed budgets wrote stays intact.
+  /// `progress` (may be empty) is called after every frame.
+  EpisodeResult run(const std::atomic<bool>* stop = nullptr,
+                    const std::function<void(const EpisodeProgress&)>& progress = {});
+
+ private:
+  struct State;
+  std::unique_ptr<State> s_;
+};
+
+/// The scene's floors for floor-relative candidate heights: the distinct floor heights of its rooms
+/// (the bounds' z-min when it has none).
+std::vector<double> floorLevels(const Scene& scene);
+
+/// The project's git revision the binary was built from ("unknown" outside a checkout).
+const char* gitRevision();
+
+}  // namespace occamview

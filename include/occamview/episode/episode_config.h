@@ -1,0 +1,61 @@
+#pragma once
+// Everything one episode needs besides the scene: method, budgets, seed, and the configs of every
+// module. Read from YAML (every field optional, each with the documented default below), written
+// back whole as JSON into the run directory so the run can be repeated.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "occamview/eval/evaluator.h"
+#include "occamview/nbv/candidate_pool.h"
+#include "occamview/nbv/info_gain.h"
+#include "occamview/occupancy/occupancy_grid.h"
+#include "occamview/planning/rrt_planner.h"
+#include "occamview/planning/trajectory_smoother.h"
+#include "occamview/splat/mapper.h"
+
+namespace occamview {
+
+struct EpisodeConfig {
+  std::string method = "geometric";              ///< view selector: geometric
+  std::vector<int> budgets = {40, 80, 120, 160, 200};  ///< frames; the run goes to the largest
+  std::uint64_t seed = 0;                        ///< drives every random choice of the run
+  int num_threads = 0;                           ///< OpenMP threads for every module; 0 = default
+  // Sensor (backbone.md §1 deviation: the ActiveGAMER field of view at a quarter resolution).
+  int width = 300, height = 170;
+  double hfov_deg = 90.0;
+  // Schedules (backbone.md §2).
+  int mapping_every = 5;          ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
+  int keyframe_every = 5;         ///< keyframe every this many frames (never a planning frame but frame 0)
+  int post_refine_iterations = 60;  ///< per frame once the last stage's pool is empty (ActiveGAMER)
+  // Outputs.
+  bool save_maps = true;          ///< map_fB.ply per budget
+  bool save_labels = true;        ///< coverage_fB.ply per budget (GT points, covered / missing)
+  OccupancyGridConfig grid;
+  MapperConfig mapper;
+  CandidatePoolConfig candidates;
+  bool floor_levels_from_scene = true;  ///< fill candidates.floor_levels_z_m from the scene's rooms
+  InfoGainConfig info_gain;
+  RrtConfig rrt;
+  SmootherConfig smoother;
+  EvalConfig eval;
+
+  int maxBudget() const;
+  PinholeCamera camera() const;
+  /// Throws ConfigError naming the field and value.
+  void validate() const;
+};
+
+/// Reads a YAML config; fields not in the file keep their defaults. Unknown keys and values of the
+/// wrong type are errors naming the file, the key and the value.
+EpisodeConfig loadEpisodeConfig(const std::string& path, EpisodeConfig base = {});
+/// Applies YAML text on top of `base` (`what` names the source in errors).
+EpisodeConfig parseEpisodeConfig(const std::string& yaml_text, const std::string& what, EpisodeConfig base = {});
+/// The whole config as JSON text (every field, dotted sections as objects).
+std::string episodeConfigJson(const EpisodeConfig& c);
+/// The whole config as commented YAML: every field with its value and its meaning (the reference
+/// of `occamview run --print-config` and the README).
+std::string episodeConfigYaml(const EpisodeConfig& c);
+
+}  // namespace occamview

@@ -1,0 +1,132 @@
+#pragma once
+// Reconstruction evaluation (ARCHITECTURE.md §Evaluation, backbone.md §7): GT points sampled
+// evenly over the mesh area, the observable subset, Accuracy / Completion / Completion Ratio /
+// Object Completion over all and over observable GT, rendering quality at held-out views.
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "occamview/core/frame.h"
+#include "occamview/scene/scene.h"
+#include "occamview/splat/gaussian_map.h"
+
+namespace occamview {
+
+struct EvalConfig {
+  int gt_points = 200000;                ///< GT samples over the mesh area
+  std::uint64_t gt_seed = 0;             ///< fixed per scene (not the episode seed): every run scores against the same GT
+  double completion_threshold_m = 0.05;  ///< Completion Ratio @5 cm
+  double thin_voxel_m = 0.01;            ///< reconstruction points: Gaussian centres, one per 1 cm voxel
+  // Observable GT (see observableMask).
+  double observable_voxel_m = 0.10;      ///< voxels of the GT free-space flood fill
+  double observable_range_m = 10.0;      ///< a viewpoint sees at most this far
+  double viewpoint_spacing_m = 0.30;     ///< lattice of the dense viewpoint set (reachable voxel centres)
+  int viewpoint_tests = 256;             ///< nearest lattice viewpoints tried per GT point after the normal test
+  // Rendering quality.
+  int render_views = 10;                 ///< held-out views (0: no rendering metrics)
+  std::uint64_t render_seed = 0;
+  int num_threads = 0;                   ///< OpenMP threads; 0 = default. Results do not depend on it.
+  void validate() const;
+};
+
+/// Points sampled uniformly over the mesh area: triangle by area (seeded), then uniform barycentric.
+struct SurfaceSamples {
+  std::vector<Vec3f> points;
+  std::vector<Vec3f> normals;           ///< unit geometric normal of the source triangle
+  std::vector<std::int32_t> instance;   ///< instance id of the source triangle
+};
+SurfaceSamples sampleSurface(const Mesh& mesh, int n, std::uint64_t seed);
+
+/// GT free space reachable from `start_W`: voxels of `voxel_m` over `bounds_W` connected to the
+/// start's voxel through faces whose centre-to-centre segment hits no triangle.
+struct ReachableSpace {
+  Vec3d origin_W = Vec3d::Zero();
+  Vec3i dims = Vec3i::Zero();
+  double voxel_m = 0.1;
+  std::vector<std::uint8_t> reachable;  ///< [z][y][x]
+  std::size_t count = 0;
+  Vec3d center(int x, int y, int z) const {
+    return origin_W + Vec3d(x + 0.5, y + 0.5, z + 0.5) * voxel_m;
+  }
+  bool at(const Vec3d& p_W) const;  ///< reachable voxel containing p (false outside)
+};
+class Raycaster;
+ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const Vec3d& start_W, double voxel_m,
+                              int num_threads = 0);
+
+/// Observable GT: a point is observable when, from at least one point of the reachable GT free space
+/// within `observable_range_m`, the segment to it hits nothing else. Tested first from the reachable
+/// voxels on its normal line on either side (0.05, 0.15, 0.25 m away), then from the
+/// `viewpoint_tests` nearest viewpoints of a lattice of reachable voxel centres
+/// (`viewpoint_spacing_m`). Points behind walls, inside slabs or furniture, or facing closed voids
+/// are not observable.
+std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableSpace& space,
+                                         const SurfaceSamples& gt, const EvalConfig& config);
+
+struct PointMetrics {
+  std::size_t gt_points = 0;
+  double accuracy_cm = 0;          ///< mean NN distance reconstruction → GT subset
+  double completion_cm = 0;        ///< mean NN distance GT subset → reconstruction
+  double completion_ratio_pct = 0; ///< share of the GT subset within the threshold
+};
+
+/// Metrics of `recon` against `gt` (distances by nanoflann). Accuracy/Completion are NaN when either
+/// set is empty (C.R. then 0). For tests and `occamview eval`.
+PointMetrics pointMetrics(const std::vector<Vec3f>& recon, const std::vector<Vec3f>& gt, double threshold_m,
+                          std::vector<float>* gt_to_recon_m = nullptr);
+
+struct EvalMetrics {
+  std::size_t recon_points = 0, gaussians = 0;
+  PointMetrics all, observable;
+  PointMetrics objects_all, objects_observable;   ///< Object Completion = completion_cm of these
+  std::map<std::string, PointMetrics> objects_by_class;  ///< observable object points per class
+  double psnr_db = 0, ssim = 0, depth_l1_cm = 0;  ///< at the held-out views (0 when none)
+  int render_views = 0;
+};
+
+/// Per GT point: distance to the reconstruction (m), and covered = within the threshold.
+struct CoverageLabels {
+  std::vector<float> distance_m;
+  std::vector<std::uint8_t> covered;
+};
+
+class Simulator;
+
+class Evaluator {
+ public:
+  /// Samples the GT, computes the observable subset from the scene's start pose and renders the
+  /// held-out views with `sim` (whose scene must be `scene`). Both kept for every evaluate().
+  Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config = {});
+  ~Evaluator();
+  EvalMetrics evaluate(const GaussianMap& map, CoverageLabels* labels = nullptr) const;
+  /// Same, for a bare point set (no rendering metrics).
+  EvalMetrics evaluatePoints(const std::vector<Vec3f>& recon, CoverageLabels* labels = nullptr) const;
+
+  const SurfaceSamples& gt() const { return gt_; }
+  const std::vector<std::uint8_t>& observable() const { return observable_; }
+  const std::vector<std::uint8_t>& isObject() const { return is_object_; }
+  const ReachableSpace& reachable() const { return space_; }
+  const std::vector<Frame>& heldOutViews() const { return views_; }
+  const EvalConfig& config() const { return config_; }
+
+ private:
+  const Scene& scene_;
+  EvalConfig config_;
+  SurfaceSamples gt_;
+  ReachableSpace space_;
+  std::vector<std::uint8_t> observable_, is_object_;
+  std::vector<Frame> views_;
+  std::vector<Vec3f> obs_points_;
+};
+
+/// Writes per-point coverage labels as a binary PLY (x, y, z, instance, observable, covered,
+/// distance_m) for figures.
+void writeCoverageLabels(const std::string& path, const Evaluator& ev, const CoverageLabels& labels);
+
+/// Flat JSON-ready name → value list of the metrics (NaN = not defined).
+std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m);
+
+}  // namespace occamview

@@ -1,0 +1,417 @@
+#include "occamview/episode/episode.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <set>
+
+#include <nlohmann/json.hpp>
+#include <omp.h>
+
+#include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
+#include "occamview/core/ply_io.h"
+#include "occamview/core/png_io.h"
+#include "occamview/core/trajectory_io.h"
+#include "occamview/occupancy/integrator.h"
+#include "occamview/planning/rrt_planner.h"
+#include "occamview/planning/trajectory_smoother.h"
+#include "occamview/sim/simulator.h"
+
+namespace occamview {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// The config with the episode's seed and thread count pushed into every module.
+EpisodeConfig resolved(const Scene& scene, EpisodeConfig c) {
+  c.validate();
+  c.mapper.seed = c.seed;
+  c.rrt.seed = c.seed;
+  c.mapper.raster.num_threads = c.num_threads;
+  c.info_gain.raster = c.mapper.raster;
+  c.info_gain.num_threads = c.num_threads;
+  c.grid.num_threads = c.num_threads;
+  c.eval.num_threads = c.num_threads;
+  if (c.floor_levels_from_scene) c.candidates.floor_levels_z_m = floorLevels(scene);
+  c.candidates.validate();
+  return c;
+}
+
+nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
+  nlohmann::json j;
+  if (accuracy) j["accuracy_cm"] = p.accuracy_cm;
+  j["completion_cm"] = p.completion_cm;
+  j["completion_ratio_pct"] = p.completion_ratio_pct;
+  j["gt_points"] = p.gt_points;
+  return j;
+}
+
+}  // namespace
+
+std::vector<double> floorLevels(const Scene& scene) {
+  std::set<double> levels;
+  for (const auto& r : scene.rooms) levels.insert(std::round(r.floor_z_m * 1000.0) / 1000.0);
+  if (levels.empty()) levels.insert(scene.bounds_W.min.z());
+  return {levels.begin(), levels.end()};
+}
+
+std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config) {
+  if (config.method == "geometric") return std::make_unique<GeometricSelector>();
+  throw ConfigError("method: '" + config.method + "' is not a known selector (geometric)");
+}
+
+struct Episode::State {
+  State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir)
+      : scene(sc),
+        cfg(resolved(sc, std::move(c))),
+        out_dir(std::move(out)),
+        scene_dir(std::move(sdir)),
+        camera(cfg.camera()),
+        sim(sc, SimulatorConfig{camera, 0.35f, 0.65f, {0.3f, 0.2f, 1.0f}, 1e9f, cfg.num_threads}),
+        grid(sc.bounds_W, cfg.grid),
+        mapper(camera, cfg.mapper),
+        pool(cfg.candidates),
+        ig(camera, cfg.info_gain),
+        rrt(grid, cfg.rrt),
+        selector(makeSelector(cfg)) {}
+
+  const Scene& scene;
+  EpisodeConfig cfg;
+  std::string out_dir, scene_dir;
+  PinholeCamera camera;
+  Simulator sim;
+  OccupancyGrid grid;
+  Mapper mapper;
+  CandidatePool pool;
+  InfoGain ig;
+  RrtPlanner rrt;
+  std::unique_ptr<ViewSelector> selector;
+  std::unique_ptr<Evaluator> evaluator;
+
+  Pose current = Pose::Identity();
+  std::deque<Pose> queue;
+  std::vector<Pose> trajectory;
+  bool dry = false;
+  int planning_steps = 0;
+  double travelled_m = 0, turned_deg = 0;
+  std::vector<std::string> planning_log;
+  std::vector<std::pair<Vec3f, Vec3f>> targets;  // chosen candidates: position, view direction
+  PhaseTimes times;
+  EpisodeResult result;
+
+  std::string path(const std::string& name) const { return (std::filesystem::path(out_dir) / name).string(); }
+  bool writing() const { return !out_dir.empty(); }
+
+  void planStep(int t);
+  void snapshot(int budget);
+  void writeTrajectory() const;
+  void writeMetrics(bool complete) const;
+  void writeFinal() const;
+};
+
+void Episode::State::planStep(int t) {
+  nlohmann::json log;
+  log["frame"] = t;
+  std::size_t added = pool.update(grid);
+  std::vector<std::uint64_t> keys;
+  std::vector<double> igs;
+  std::vector<Vec3d> positions;
+  int unreachable = 0;
+  std::string status = "dry";
+  // Score the pool, prune it, move through the stages until a target is planned or none is left.
+  while (true) {
+    const auto t_ig = Clock::now();
+    std::vector<Pose> poses;
+    for (const auto& [k, c] : pool.candidates()) poses.push_back(c.T_W_C);
+    const std::vector<int> un = ig.uncoveredPixels(mapper.map(), poses);
+    std::size_t i = 0;
+    for (auto& [k, c] : pool.candidates()) c.ig = un[i++];
+    pool.prune(ig.pixels());
+    times.info_gain += since(t_ig);
+    if (pool.empty()) {
+      if (pool.advanceStage()) {
+        added += pool.update(grid);
+        continue;
+      }
+      break;
+    }
+    keys.clear();
+    igs.clear();
+    positions.clear();
+    for (const auto& [k, c] : pool.candidates()) {
+      keys.push_back(k);
+      igs.push_back(c.ig);
+      positions.push_back(c.T_W_C.translation().cast<double>());
+    }
+    const auto t_plan = Clock::now();
+    const Vec3d here = current.translation().cast<double>();
+    bool planned = false, start_blocked = false;
+    while (!keys.empty()) {
+      const std::vector<double> geo = geometricGain(igs, positions, here);
+      std::vector<Candidate> cands(keys.size());
+      for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j]};
+      const SelectionContext ctx{grid, camera, nullptr, current, t};
+      const Selection sel = selector->select(ctx, cands);
+      const std::uint64_t key = keys[sel.index];
+      const PoolCandidate target = pool.candidates().at(key);
+      const PlanResult r = rrt.plan(here, target.T_W_C.translation().cast<double>());
+      if (r.status == PlanStatus::kStartBlocked) {
+        start_blocked = true;
+        break;
+      }
+      pool.erase(key);
+      if (!r.ok()) {
+        ++unreachable;
+        keys.erase(keys.begin() + static_cast<long>(sel.index));
+        igs.erase(igs.begin() + static_cast<long>(sel.index));
+        positions.erase(positions.begin() + static_cast<long>(sel.index));
+        continue;
+      }
+      const auto path = smoothTrajectory(r.path_W, Eigen::Quaterniond(current.linear().cast<double>()),
+                                         Eigen::Quaterniond(target.T_W_C.linear().cast<double>()), cfg.smoother);
+      queue.assign(path.begin(), path.end());
+      // The log: the pool as scored, the top of IG_geo, the choice.
+      std::vector<std::size_t> order(cands.size());
+      for (std::size_t j = 0; j < order.size(); ++j) order[j] = j;
+      const std::size_t top = std::min<std::size_t>(5, order.size());
+      std::partial_sort(order.begin(), order.begin() + static_cast<long>(top), order.end(), [&](std::size_t a, std::size_t b) {
+        return cands[a].geo_gain > cands[b].geo_gain || (cands[a].geo_gain == cands[b].geo_gain && a < b);
+      });
+      nlohmann::json topj = nlohmann::json::array();
+      for (std::size_t j = 0; j < top; ++j) topj.push_back({{"key", keys[order[j]]}, {"ig_geo", cands[order[j]].geo_gain}, {"ig", igs[order[j]]}});
+      const Vec3f p = target.T_W_C.translation();
+      const Vec3f dir = target.T_W_C.linear().col(2);
+      log["chosen"] = {{"key", key}, {"voxel", {target.voxel.x, target.voxel.y, target.voxel.z}}, {"view", target.view},
+                       {"stage", target.stage}, {"position", {p.x(), p.y(), p.z()}}, {"direction", {dir.x(), dir.y(), dir.z()}},
+                       {"ig", target.ig}, {"ig_geo", cands[sel.index].geo_gain}, {"reason", toString(sel.reason)}};
+      log["top_ig_geo"] = topj;
+      log["path_length_m"] = r.length_m();
+      log["path_frames"] = path.size();
+      log["rrt_iterations"] = r.iterations;
+      targets.emplace_back(p, dir);
+      status = "planned";
+      planned = true;
+      break;
+    }
+    times.planning += since(t_plan);
+    if (planned) break;
+    if (start_blocked) {
+      status = "start_blocked";
+      break;
+    }
+    // Every candidate was unreachable: the pool is empty now; the next pass moves on a stage.
+  }
+  ++planning_steps;
+  log["status"] = status;
+  log["stage"] = pool.stage();
+  log["pool_added"] = added;
+  log["pool_size"] = pool.size() + (status == "planned" ? 1 : 0);  // as scored, the chosen one included
+  log["unreachable_dropped"] = unreachable;
+  if (status != "planned") {
+    // backbone.md §4: the pool ran dry before the budget: stay and refine on stored keyframes.
+    dry = status == "dry";
+    const auto t_ref = Clock::now();
+    if (dry && cfg.post_refine_iterations > 0 && !mapper.keyframes().empty()) mapper.refine(cfg.post_refine_iterations);
+    times.mapping += since(t_ref);
+    log["post_refine_iterations"] = dry ? cfg.post_refine_iterations : 0;
+  }
+  planning_log.push_back(log.dump());
+}
+
+void Episode::State::writeTrajectory() const {
+  std::vector<StampedPose> out;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) out.push_back({static_cast<double>(i), trajectory[i]});
+  writeTumTrajectory(path("trajectory.txt"), out);
+  std::string lines;
+  for (const auto& l : planning_log) lines += l + "\n";
+  writeFileAtomically(path("planning.jsonl"), lines);
+}
+
+void Episode::State::writeMetrics(bool complete) const {
+  nlohmann::json j;
+  j["scene"] = scene.name;
+  j["method"] = cfg.method;
+  j["seed"] = cfg.seed;
+  j["complete"] = complete;
+  j["budgets"] = nlohmann::json::array();
+  for (const auto& b : result.budgets) {
+    nlohmann::json e;
+    e["budget"] = b.budget;
+    e["frames"] = b.frames;
+    e["travelled_m"] = b.travelled_m;
+    e["turned_deg"] = b.turned_deg;
+    e["planning_steps"] = b.planning_steps;
+    e["gaussians"] = b.metrics.gaussians;
+    e["recon_points"] = b.metrics.recon_points;
+    e["observable"] = pointJson(b.metrics.observable, true);
+    e["all"] = pointJson(b.metrics.all, true);
+    e["object_observable"] = pointJson(b.metrics.objects_observable, false);
+    e["object_all"] = pointJson(b.metrics.objects_all, false);
+    nlohmann::json cls = nlohmann::json::object();
+    for (const auto& [name, m] : b.metrics.objects_by_class) cls[name] = pointJson(m, false);
+    e["object_observable_by_class"] = cls;
+    e["render"] = {{"views", b.metrics.render_views}, {"psnr_db", b.metrics.psnr_db}, {"ssim", b.metrics.ssim},
+                   {"depth_l1_cm", b.metrics.depth_l1_cm}};
+    j["budgets"].push_back(e);
+  }
+  writeFileAtomically(path("metrics.json"), j.dump(2) + "\n");
+  nlohmann::json tj;
+  tj["render_s"] = times.render;
+  tj["occupancy_s"] = times.occupancy;
+  tj["mapping_s"] = times.mapping;
+  tj["info_gain_s"] = times.info_gain;
+  tj["planning_s"] = times.planning;
+  tj["evaluation_s"] = times.evaluation;
+  tj["output_s"] = times.output;
+  tj["setup_s"] = times.setup;
+  tj["total_s"] = times.total();
+  tj["threads"] = cfg.num_threads > 0 ? cfg.num_threads : omp_get_max_threads();
+  writeFileAtomically(path("timings.json"), tj.dump(2) + "\n");
+}
+
+void Episode::State::snapshot(int budget) {
+  const auto t0 = Clock::now();
+  BudgetResult b;
+  b.budget = budget;
+  b.frames = static_cast<int>(trajectory.size());
+  b.travelled_m = travelled_m;
+  b.turned_deg = turned_deg;
+  b.planning_steps = planning_steps;
+  CoverageLabels labels;
+  b.metrics = evaluator->evaluate(mapper.map(), cfg.save_labels ? &labels : nullptr);
+  times.evaluation += since(t0);
+  result.budgets.push_back(b);
+  if (!writing()) return;
+  const auto t1 = Clock::now();
+  const std::string tag = "_f" + std::to_string(budget);
+  if (cfg.save_maps) saveGaussianPly(mapper.map(), path("map" + tag + ".ply"));
+  if (cfg.save_labels) writeCoverageLabels(path("coverage" + tag + ".ply"), *evaluator, labels);
+  writeTrajectory();
+  times.output += since(t1);
+  writeMetrics(false);
+}
+
+void Episode::State::writeFinal() const {
+  // Occupancy at the end: a slice at the start height and a top-down summary.
+  writePng8(path("occupancy_slice.png"), grid.sliceImage(scene.start_T_W_C.translation().z()));
+  writePng8(path("occupancy_top.png"), grid.topDownImage());
+  auto cloud = [](const std::vector<std::pair<Vec3f, Vec3f>>& pts, const std::vector<double>& extra,
+                  const char* extra_name) {
+    PlyData ply;
+    PlyElement v;
+    v.name = "vertex";
+    v.count = pts.size();
+    for (const char* n : {"x", "y", "z", "nx", "ny", "nz"}) v.properties.push_back(PlyProperty{n, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
+    v.properties.push_back(PlyProperty{extra_name, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(a)].values.push_back(pts[i].first[a]);
+      for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(3 + a)].values.push_back(pts[i].second[a]);
+      v.properties[6].values.push_back(extra[i]);
+    }
+    ply.elements.push_back(std::move(v));
+    return ply;
+  };
+  std::vector<std::pair<Vec3f, Vec3f>> tp;
+  std::vector<double> ti;
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    tp.emplace_back(trajectory[i].translation(), trajectory[i].linear().col(2));
+    ti.push_back(static_cast<double>(i));
+  }
+  writePly(path("trajectory.ply"), cloud(tp, ti, "frame"));
+  std::vector<std::pair<Vec3f, Vec3f>> cp;
+  std::vector<double> ci;
+  for (const auto& [k, c] : pool.candidates()) {
+    cp.emplace_back(c.T_W_C.translation(), c.T_W_C.linear().col(2));
+    ci.push_back(c.ig);
+  }
+  writePly(path("candidates.ply"), cloud(cp, ci, "ig"));
+  std::vector<double> order;
+  for (std::size_t i = 0; i < targets.size(); ++i) order.push_back(static_cast<double>(i));
+  writePly(path("targets.ply"), cloud(targets, order, "step"));
+}
+
+Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir)
+    : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir))) {}
+
+Episode::~Episode() = default;
+
+EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
+  State& s = *s_;
+  const auto t_start = Clock::now();
+  if (s.writing()) {
+    std::filesystem::create_directories(s.out_dir);
+    nlohmann::json j;
+    j["config"] = nlohmann::json::parse(episodeConfigJson(s.cfg));
+    j["git_revision"] = gitRevision();
+    j["scene"] = {{"name", s.scene.name}, {"source", s.scene.source}, {"licence", s.scene.licence}, {"dir", s.scene_dir}};
+    j["start_pose_tum"] = formatPoseTum(s.scene.start_T_W_C);
+    writeFileAtomically(s.path("config.json"), j.dump(2) + "\n");
+  }
+  s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
+  s.times.setup += since(t_start);
+
+  std::vector<int> budgets = s.cfg.budgets;
+  std::sort(budgets.begin(), budgets.end());
+  const int max_frames = budgets.back();
+  s.current = s.scene.start_T_W_C;
+  EpisodeProgress prog;
+  prog.max_frames = max_frames;
+  for (int t = 0; t < max_frames; ++t) {
+    if (stop && stop->load()) {
+      s.result.interrupted = true;
+      break;
+    }
+    const bool planning = s.queue.empty();
+    if (!planning) {
+      const Pose next = s.queue.front();
+      s.queue.pop_front();
+      s.travelled_m += (next.translation() - s.current.translation()).cast<double>().norm();
+      const Eigen::AngleAxisd aa(Eigen::Matrix3d(s.current.linear().cast<double>().transpose() * next.linear().cast<double>()));
+      s.turned_deg += std::abs(aa.angle()) * 180.0 / 3.14159265358979323846;
+      s.current = next;
+    }
+    auto t0 = Clock::now();
+    const Frame f = s.sim.render(s.current);
+    s.times.render += since(t0);
+    s.trajectory.push_back(s.current);
+    if (t == 0 || (t + 1) % s.cfg.mapping_every == 0 || planning) {
+      t0 = Clock::now();
+      integrateDepth(s.grid, f.depth, f.camera, f.T_W_C);
+      s.times.occupancy += since(t0);
+      t0 = Clock::now();
+      s.mapper.update(f, t);
+      s.times.mapping += since(t0);
+    }
+    if (t % s.cfg.keyframe_every == 0 && (t == 0 || !planning)) s.mapper.addKeyframe(f, t);
+    if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
+      s.snapshot(t + 1);
+      prog.last_budget = t + 1;
+    }
+    if (planning && t + 1 < max_frames) s.planStep(t);
+    s.result.frames = t + 1;
+    if (progress) {
+      prog.frame = t + 1;
+      prog.elapsed_s = since(t_start);
+      prog.pool = s.pool.size();
+      prog.gaussians = s.mapper.map().size();
+      prog.stage = s.pool.stage();
+      progress(prog);
+    }
+  }
+  if (s.writing()) {
+    const auto t1 = Clock::now();
+    s.writeTrajectory();
+    s.writeFinal();
+    s.times.output += since(t1);
+    s.writeMetrics(!s.result.interrupted);
+  }
+  s.result.times = s.times;
+  return s.result;
+}
+
+}  // namespace occamview

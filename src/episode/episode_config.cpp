@@ -1,0 +1,374 @@
+#include "occamview/episode/episode_config.h"
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "occamview/core/error.h"
+
+namespace occamview {
+
+namespace {
+
+template <typename E>
+struct EnumField {
+  E& value;
+  std::vector<std::pair<std::string, E>> names;
+  std::string name() const {
+    for (const auto& [n, e] : names)
+      if (e == value) return n;
+    return "?";
+  }
+};
+
+// Every field of the config, once: the YAML reader, the JSON writer and the commented YAML
+// reference all walk this list, so none of them can forget a field.
+template <typename V>
+void visitFields(EpisodeConfig& c, V&& v) {
+  v("method", c.method, "view selector: geometric (ActiveGAMER's argmax IG_geo)");
+  v("budgets", c.budgets, "frame budgets evaluated; one run goes to the largest");
+  v("seed", c.seed, "seed of every random choice (keyframe window, RRT samples)");
+  v("num_threads", c.num_threads, "OpenMP threads of every module; 0 = OpenMP default. Results do not depend on it");
+  v("width", c.width, "sensor width, px (backbone.md §1 CPU deviation: 300 = a quarter of ActiveGAMER's 1200)");
+  v("height", c.height, "sensor height, px (170; ActiveGAMER 680)");
+  v("hfov_deg", c.hfov_deg, "horizontal field of view, degrees (ActiveGAMER 90)");
+  v("mapping_every", c.mapping_every, "map and grid update at frame 0, when (t+1) % this == 0, and at planning frames");
+  v("keyframe_every", c.keyframe_every, "a keyframe every this many frames (frame 0 included, planning frames never)");
+  v("post_refine_iterations", c.post_refine_iterations,
+    "mapping iterations on stored keyframes per frame once the last stage's pool is empty (ActiveGAMER: 60)");
+  v("save_maps", c.save_maps, "write map_fB.ply (Inria 3DGS PLY) at each budget");
+  v("save_labels", c.save_labels, "write coverage_fB.ply (GT points covered / missing) at each budget");
+  v("grid.voxel_size_m", c.grid.voxel_size_m, "occupancy voxel edge");
+  v("grid.margin_m", c.grid.margin_m, "grid margin around the scene bounds");
+  v("grid.surface_dist_m", c.grid.surface_dist_m, "free when d − z > this (0.5 rooms, 0.3 large homes)");
+  v("grid.occupied_band_m", c.grid.occupied_band_m, "occupied when |d − z| < this");
+  v("grid.shell", EnumField<ShellRule>{c.grid.shell, {{"activegamer", ShellRule::kActiveGamer}, {"resolve", ShellRule::kResolve}}},
+    "the layer in front of surfaces: activegamer (stays unknown) | resolve (free-near-surface)");
+  v("grid.integrator", EnumField<IntegratorType>{c.grid.integrator, {{"projective", IntegratorType::kProjective}, {"raycast", IntegratorType::kRaycast}}},
+    "projective (ActiveGAMER's voxel projection) | raycast (3D DDA, same labels)");
+  v("mapper.iterations", c.mapper.iterations, "optimisation iterations per mapping call");
+  v("mapper.window_pixels", c.mapper.window_pixels, "valid-depth pixels sampled for the keyframe overlap test");
+  v("mapper.window_random_keyframes", c.mapper.window_random_keyframes, "overlapping keyframes kept at random (+ last + current)");
+  v("mapper.overlap_border_px", c.mapper.overlap_border_px, "border of a keyframe ignored in the overlap test");
+  v("mapper.densify_downscale", c.mapper.densify_downscale, "densification image = every n-th pixel (2: half resolution)");
+  v("mapper.densify_silhouette", c.mapper.densify_silhouette, "add Gaussians where S < this");
+  v("mapper.densify_depth_factor", c.mapper.densify_depth_factor, "… or where D̂ > D and |D − D̂| > factor · median");
+  v("mapper.initial_opacity", c.mapper.initial_opacity, "opacity of new Gaussians");
+  v("mapper.prune_opacity", c.mapper.prune_opacity, "prune opacity below this");
+  v("mapper.prune_scale_factor", c.mapper.prune_scale_factor, "prune scale above this · scene radius");
+  v("mapper.lr_means", c.mapper.lr_means, "Adam learning rate, means");
+  v("mapper.lr_rgb", c.mapper.lr_rgb, "Adam learning rate, colours");
+  v("mapper.lr_opacity", c.mapper.lr_opacity, "Adam learning rate, opacity logits");
+  v("mapper.lr_log_scale", c.mapper.lr_log_scale, "Adam learning rate, log-scales");
+  v("mapper.loss.color", c.mapper.loss.color, "weight of the colour term");
+  v("mapper.loss.ssim_lambda", c.mapper.loss.ssim_lambda, "share of (1 − SSIM) in the colour term");
+  v("mapper.loss.depth", c.mapper.loss.depth, "weight of the masked L1 depth term");
+  v("mapper.raster.near_m", c.mapper.raster.near_m, "Gaussians with view z ≤ this are culled");
+  v("mapper.raster.alpha_max", c.mapper.raster.alpha_max, "α = min(alpha_max, o·G)");
+  v("mapper.raster.alpha_min", c.mapper.raster.alpha_min, "skip α below this");
+  v("mapper.raster.t_min", c.mapper.raster.t_min, "stop compositing when T falls below this");
+  v("mapper.raster.sigma_extent", c.mapper.raster.sigma_extent, "footprint radius in standard deviations");
+  v("mapper.raster.dilation_px2", c.mapper.raster.dilation_px2, "EWA low-pass added to the 2D covariance, px²");
+  v("candidates.stages", c.candidates.stages,
+    "coarse-to-fine lattice stages: lattice_m, heights_m above each floor, views per location");
+  v("candidates.floor_levels_z_m", c.candidates.floor_levels_z_m, "floor heights of the levels (used when floor_levels_from_scene is false)");
+  v("candidates.prune_fraction", c.candidates.prune_fraction, "drop candidates with IG below this share of the IG render's pixels");
+  v("floor_levels_from_scene", c.floor_levels_from_scene, "take the floor levels from the scene's rooms (bounds' z-min without rooms)");
+  v("info_gain.downscale", c.info_gain.downscale, "IG render = sensor / this in each axis (4: 43×75)");
+  v("rrt.node_step_voxels", c.rrt.node_step_voxels, "RRT nodes every this many voxels along an extension");
+  v("rrt.max_extension_voxels", c.rrt.max_extension_voxels, "one extension goes at most this far");
+  v("rrt.max_iterations", c.rrt.max_iterations, "then the target is unreachable and leaves the pool");
+  v("rrt.clearance_m", c.rrt.collision.clearance_m, "minimum distance to any OCC/UNK voxel box");
+  v("rrt.check_step_voxels", c.rrt.collision.check_step_voxels, "segment collision sampling step");
+  v("rrt.start_unknown_exempt_m", c.rrt.collision.start_unknown_exempt_m, "UNK within this of the start does not block");
+  v("smoother.max_step_m", c.smoother.max_step_m, "≤ this translation per frame");
+  v("smoother.max_rotation_deg", c.smoother.max_rotation_deg, "≤ this rotation per frame");
+  v("smoother.long_path_positions", c.smoother.long_path_positions, "longer paths turn to travel, follow, turn to goal");
+  v("smoother.turn_steps", c.smoother.turn_steps, "frames of each of those turns");
+  v("eval.gt_points", c.eval.gt_points, "GT points sampled evenly over the mesh area");
+  v("eval.gt_seed", c.eval.gt_seed, "seed of the GT sampling and nothing else (same GT for every run)");
+  v("eval.completion_threshold_m", c.eval.completion_threshold_m, "Completion Ratio threshold");
+  v("eval.thin_voxel_m", c.eval.thin_voxel_m, "reconstruction points: Gaussian centres, one per voxel of this");
+  v("eval.observable_voxel_m", c.eval.observable_voxel_m, "voxel of the GT free-space flood fill");
+  v("eval.observable_range_m", c.eval.observable_range_m, "a viewpoint sees at most this far");
+  v("eval.viewpoint_spacing_m", c.eval.viewpoint_spacing_m, "lattice of the dense viewpoint set");
+  v("eval.viewpoint_tests", c.eval.viewpoint_tests, "nearest lattice viewpoints tried per GT point");
+  v("eval.render_views", c.eval.render_views, "held-out views for PSNR / SSIM / depth L1");
+  v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
+}
+
+std::vector<std::string> splitPath(const std::string& key) {
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+  return parts;
+}
+
+std::string numberText(double v) {
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  if (s.find_first_of(".e") == std::string::npos && s.find("inf") == std::string::npos) s += ".0";
+  return s;
+}
+
+// --- YAML reading ---
+struct YamlReader {
+  const YAML::Node& root;
+  const std::string& what;
+  std::set<std::string>& known;
+
+  // const lookups only: operator= on a yaml-cpp node rewrites the node it refers to, so walk with reset().
+  std::optional<YAML::Node> find(const std::string& key) const {
+    YAML::Node n;
+    n.reset(root);
+    for (const auto& p : splitPath(key)) {
+      if (!n.IsMap()) return std::nullopt;
+      const YAML::Node& cn = n;
+      const YAML::Node next = cn[p];
+      if (!next.IsDefined()) return std::nullopt;
+      n.reset(next);
+    }
+    return n;
+  }
+  [[noreturn]] void bad(const std::string& key, const YAML::Node& n, const char* expected) const {
+    std::string text;
+    try {
+      YAML::Emitter e;
+      e << YAML::Flow << n;
+      text = e.c_str();
+    } catch (...) {
+      text = "?";
+    }
+    throw ConfigError(what + ": " + key + ": '" + text + "' is not " + expected);
+  }
+  template <typename T>
+  T scalar(const std::string& key, const YAML::Node& n, const char* expected) const {
+    if (!n.IsScalar()) bad(key, n, expected);
+    try {
+      return n.as<T>();
+    } catch (const YAML::Exception&) {
+      bad(key, n, expected);
+    }
+  }
+  void operator()(const std::string& key, int& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<int>(key, *n, "an integer"); }
+  void operator()(const std::string& key, double& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<double>(key, *n, "a number"); }
+  void operator()(const std::string& key, std::uint64_t& f, const char*) {
+    known.insert(key);
+    if (auto n = find(key)) f = scalar<std::uint64_t>(key, *n, "a non-negative integer");
+  }
+  void operator()(const std::string& key, bool& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<bool>(key, *n, "true or false"); }
+  void operator()(const std::string& key, std::string& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<std::string>(key, *n, "a string"); }
+  template <typename T>
+  void list(const std::string& key, std::vector<T>& f, const char* expected) {
+    known.insert(key);
+    const auto found = find(key);
+    if (!found) return;
+    const YAML::Node& n = *found;
+    if (!n.IsSequence()) bad(key, n, expected);
+    std::vector<T> out;
+    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(scalar<T>(key + "[" + std::to_string(i) + "]", n[i], expected));
+    f = out;
+  }
+  void operator()(const std::string& key, std::vector<int>& f, const char*) { list(key, f, "a list of integers"); }
+  void operator()(const std::string& key, std::vector<double>& f, const char*) { list(key, f, "a list of numbers"); }
+  template <typename E>
+  void operator()(const std::string& key, EnumField<E> f, const char*) {
+    known.insert(key);
+    const auto n = find(key);
+    if (!n) return;
+    const auto s = scalar<std::string>(key, *n, "a string");
+    std::string choices;
+    for (const auto& [name, e] : f.names) {
+      if (name == s) { f.value = e; return; }
+      choices += (choices.empty() ? "" : " | ") + name;
+    }
+    throw ConfigError(what + ": " + key + ": '" + s + "' is not one of " + choices);
+  }
+  void operator()(const std::string& key, std::vector<CandidateStage>& f, const char*) {
+    known.insert(key);
+    const auto found = find(key);
+    if (!found) return;
+    const YAML::Node& n = *found;
+    if (!n.IsSequence()) bad(key, n, "a list of stages");
+    std::vector<CandidateStage> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string at = key + "[" + std::to_string(i) + "]";
+      const YAML::Node s = n[i];
+      if (!s.IsMap()) bad(at, s, "a map {lattice_m, heights_m, views}");
+      CandidateStage st;
+      for (const auto& kv : s) {
+        const auto k = kv.first.as<std::string>();
+        if (k == "lattice_m") st.lattice_m = scalar<double>(at + ".lattice_m", kv.second, "a number");
+        else if (k == "views") st.views = scalar<int>(at + ".views", kv.second, "an integer");
+        else if (k == "heights_m") {
+          if (!kv.second.IsSequence()) bad(at + ".heights_m", kv.second, "a list of numbers");
+          st.heights_m.clear();
+          for (std::size_t j = 0; j < kv.second.size(); ++j)
+            st.heights_m.push_back(scalar<double>(at + ".heights_m", kv.second[j], "a number"));
+        } else {
+          throw ConfigError(what + ": " + at + "." + k + ": unknown key (lattice_m, heights_m, views)");
+        }
+      }
+      out.push_back(st);
+    }
+    f = out;
+  }
+};
+
+void collectLeaves(const YAML::Node& n, const std::string& prefix, std::vector<std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) {
+      const auto k = kv.first.as<std::string>();
+      collectLeaves(kv.second, prefix.empty() ? k : prefix + "." + k, out);
+    }
+  } else {
+    out.push_back(prefix);
+  }
+}
+
+// --- JSON writing ---
+struct JsonWriter {
+  nlohmann::json& j;
+  nlohmann::json::json_pointer ptr(const std::string& key) const {
+    std::string p;
+    for (const auto& part : splitPath(key)) p += "/" + part;
+    return nlohmann::json::json_pointer(p);
+  }
+  template <typename T>
+  void operator()(const std::string& key, T& f, const char*) { j[ptr(key)] = f; }
+  template <typename E>
+  void operator()(const std::string& key, EnumField<E> f, const char*) { j[ptr(key)] = f.name(); }
+  void operator()(const std::string& key, std::vector<CandidateStage>& f, const char*) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& s : f) a.push_back({{"lattice_m", s.lattice_m}, {"heights_m", s.heights_m}, {"views", s.views}});
+    j[ptr(key)] = a;
+  }
+};
+
+// --- commented YAML writing ---
+struct YamlWriter {
+  std::ostringstream& out;
+  std::vector<std::string> open;  // sections currently open
+  void header(const std::vector<std::string>& parts) {
+    std::size_t common = 0;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
+    open.resize(common);
+    for (std::size_t i = common; i + 1 < parts.size(); ++i) {
+      out << std::string(2 * i, ' ') << parts[i] << ":\n";
+      open.push_back(parts[i]);
+    }
+  }
+  void line(const std::string& key, const std::string& value, const char* doc) {
+    const auto parts = splitPath(key);
+    header(parts);
+    out << std::string(2 * (parts.size() - 1), ' ') << parts.back() << ": " << value << "  # " << doc << "\n";
+  }
+  void operator()(const std::string& key, int& f, const char* doc) { line(key, std::to_string(f), doc); }
+  void operator()(const std::string& key, std::uint64_t& f, const char* doc) { line(key, std::to_string(f), doc); }
+  void operator()(const std::string& key, double& f, const char* doc) { line(key, numberText(f), doc); }
+  void operator()(const std::string& key, bool& f, const char* doc) { line(key, f ? "true" : "false", doc); }
+  void operator()(const std::string& key, std::string& f, const char* doc) { line(key, f, doc); }
+  template <typename T>
+  void operator()(const std::string& key, std::vector<T>& f, const char* doc) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if constexpr (std::is_same_v<T, double>) s += (i ? ", " : "") + numberText(f[i]);
+      else s += (i ? ", " : "") + std::to_string(f[i]);
+    }
+    line(key, s + "]", doc);
+  }
+  template <typename E>
+  void operator()(const std::string& key, EnumField<E> f, const char* doc) { line(key, f.name(), doc); }
+  void operator()(const std::string& key, std::vector<CandidateStage>& f, const char* doc) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      s += (i ? ", " : "");
+      s += "{lattice_m: " + numberText(f[i].lattice_m) + ", heights_m: [";
+      for (std::size_t k = 0; k < f[i].heights_m.size(); ++k) s += (k ? ", " : "") + numberText(f[i].heights_m[k]);
+      s += "], views: " + std::to_string(f[i].views) + "}";
+    }
+    line(key, s + "]", doc);
+  }
+};
+
+}  // namespace
+
+int EpisodeConfig::maxBudget() const { return budgets.empty() ? 0 : *std::max_element(budgets.begin(), budgets.end()); }
+
+PinholeCamera EpisodeConfig::camera() const {
+  return PinholeCamera::fromHfov(width, height, hfov_deg * 3.14159265358979323846 / 180.0);
+}
+
+void EpisodeConfig::validate() const {
+  if (method != "geometric") throw ConfigError("method: '" + method + "' is not a known selector (geometric)");
+  if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
+  for (int b : budgets)
+    if (b < 1) throw ConfigError("budgets: " + std::to_string(b) + " is not >= 1");
+  std::vector<int> sorted = budgets;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) throw ConfigError("budgets: a budget is repeated");
+  if (width < 8 || height < 8) throw ConfigError("width/height: " + std::to_string(width) + "x" + std::to_string(height) + " is too small");
+  if (!(hfov_deg > 1 && hfov_deg < 179)) throw ConfigError("hfov_deg: " + std::to_string(hfov_deg) + " is not in (1, 179)");
+  if (mapping_every < 1) throw ConfigError("mapping_every: " + std::to_string(mapping_every) + " is not >= 1");
+  if (keyframe_every < 1) throw ConfigError("keyframe_every: " + std::to_string(keyframe_every) + " is not >= 1");
+  if (post_refine_iterations < 0) throw ConfigError("post_refine_iterations: " + std::to_string(post_refine_iterations) + " is < 0");
+  if (num_threads < 0) throw ConfigError("num_threads: " + std::to_string(num_threads) + " is < 0");
+  if (info_gain.downscale < 1) throw ConfigError("info_gain.downscale: " + std::to_string(info_gain.downscale) + " is not >= 1");
+  if (rrt.max_iterations < 1) throw ConfigError("rrt.max_iterations: " + std::to_string(rrt.max_iterations) + " is not >= 1");
+  grid.validate();
+  candidates.validate();
+  eval.validate();
+}
+
+EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& what, EpisodeConfig base) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw FormatError(what + ": not valid YAML: " + e.what());
+  }
+  if (root.IsNull()) return base;
+  if (!root.IsMap()) throw FormatError(what + ": the top level is not a map of settings");
+  std::set<std::string> known;
+  YamlReader reader{root, what, known};
+  visitFields(base, reader);
+  std::vector<std::string> leaves;
+  collectLeaves(root, "", leaves);
+  for (const auto& k : leaves) {
+    if (!known.count(k)) throw ConfigError(what + ": " + k + ": unknown setting (occamview run --print-config lists them)");
+  }
+  return base;
+}
+
+EpisodeConfig loadEpisodeConfig(const std::string& path, EpisodeConfig base) {
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot read config file " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parseEpisodeConfig(ss.str(), path, std::move(base));
+}
+
+std::string episodeConfigJson(const EpisodeConfig& c) {
+  EpisodeConfig copy = c;
+  nlohmann::json j = nlohmann::json::object();
+  visitFields(copy, JsonWriter{j});
+  return j.dump(2);
+}
+
+std::string episodeConfigYaml(const EpisodeConfig& c) {
+  EpisodeConfig copy = c;
+  std::ostringstream out;
+  out << "# OccamView episode config: every setting with its default and meaning.\n";
+  YamlWriter w{out, {}};
+  visitFields(copy, w);
+  return out.str();
+}
+
+}  // namespace occamview

@@ -1,0 +1,442 @@
+#include "occamview/eval/evaluator.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <numbers>
+#include <random>
+
+#include <nanoflann.hpp>
+#include <omp.h>
+
+#include "occamview/core/error.h"
+#include "occamview/core/ply_io.h"
+#include "occamview/sim/raycaster.h"
+#include "occamview/sim/simulator.h"
+#include "occamview/splat/loss.h"
+#include "occamview/splat/rasterizer.h"
+
+namespace occamview {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+struct CloudAdaptor {
+  const std::vector<Vec3f>* pts;
+  std::size_t kdtree_get_point_count() const { return pts->size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
+  template <class B>
+  bool kdtree_get_bbox(B&) const { return false; }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
+                                                   std::uint32_t>;
+
+struct Index {
+  explicit Index(const std::vector<Vec3f>& p) : adaptor{&p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
+  CloudAdaptor adaptor;
+  KdTree tree;
+};
+
+// NN distance from every query point to `target` (NaN each when target is empty), in parallel,
+// each written to its own slot: the result does not depend on the thread count.
+std::vector<float> nnDistances(const std::vector<Vec3f>& query, const std::vector<Vec3f>& target, int threads) {
+  std::vector<float> d(query.size(), std::numeric_limits<float>::quiet_NaN());
+  if (target.empty() || query.empty()) return d;
+  const Index index(target);
+  const long n = static_cast<long>(query.size());
+#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
+  for (long i = 0; i < n; ++i) {
+    std::uint32_t idx = 0;
+    float d2 = 0;
+    index.tree.knnSearch(query[static_cast<std::size_t>(i)].data(), 1, &idx, &d2);
+    d[static_cast<std::size_t>(i)] = std::sqrt(d2);
+  }
+  return d;
+}
+
+double meanOf(const std::vector<float>& v, const std::vector<std::uint8_t>* mask = nullptr) {
+  double s = 0;
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (mask && !(*mask)[i]) continue;
+    s += v[i];
+    ++n;
+  }
+  return n ? s / static_cast<double>(n) : kNaN;
+}
+
+PointMetrics subsetMetrics(const std::vector<float>& gt_to_recon, const std::vector<std::uint8_t>* mask,
+                           double threshold_m, double accuracy_cm) {
+  PointMetrics m;
+  std::size_t covered = 0;
+  for (std::size_t i = 0; i < gt_to_recon.size(); ++i) {
+    if (mask && !(*mask)[i]) continue;
+    ++m.gt_points;
+    if (gt_to_recon[i] < threshold_m) ++covered;  // NaN (no reconstruction) is never covered
+  }
+  m.completion_cm = 100.0 * meanOf(gt_to_recon, mask);
+  m.completion_ratio_pct = m.gt_points ? 100.0 * static_cast<double>(covered) / static_cast<double>(m.gt_points) : kNaN;
+  m.accuracy_cm = accuracy_cm;
+  return m;
+}
+
+}  // namespace
+
+void EvalConfig::validate() const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0)) throw ConfigError(std::string("eval.") + name + ": " + std::to_string(v) + " is not > 0");
+  };
+  if (gt_points < 1) throw ConfigError("eval.gt_points: " + std::to_string(gt_points) + " is not >= 1");
+  positive(completion_threshold_m, "completion_threshold_m");
+  positive(thin_voxel_m, "thin_voxel_m");
+  positive(observable_voxel_m, "observable_voxel_m");
+  positive(observable_range_m, "observable_range_m");
+  positive(viewpoint_spacing_m, "viewpoint_spacing_m");
+  if (viewpoint_tests < 0) throw ConfigError("eval.viewpoint_tests: " + std::to_string(viewpoint_tests) + " is < 0");
+  if (render_views < 0) throw ConfigError("eval.render_views: " + std::to_string(render_views) + " is < 0");
+}
+
+SurfaceSamples sampleSurface(const Mesh& mesh, int n, std::uint64_t seed) {
+  SurfaceSamples s;
+  const std::size_t nt = mesh.numTriangles();
+  std::vector<double> cum(nt);
+  double total = 0;
+  for (std::size_t t = 0; t < nt; ++t) {
+    const auto& tri = mesh.triangles[t];
+    const Vec3d a = mesh.positions_W[tri[0]].cast<double>(), b = mesh.positions_W[tri[1]].cast<double>(),
+                c = mesh.positions_W[tri[2]].cast<double>();
+    total += 0.5 * (b - a).cross(c - a).norm();
+    cum[t] = total;
+  }
+  if (!(total > 0)) throw ConfigError("sampleSurface: the mesh has no area");
+  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 1);
+  s.points.reserve(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const double r = uniform01(rng) * total;
+    const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), r) - cum.begin()), nt - 1);
+    const double sq = std::sqrt(uniform01(rng)), u2 = uniform01(rng);
+    const double wa = 1.0 - sq, wb = sq * (1.0 - u2), wc = sq * u2;
+    const auto& tri = mesh.triangles[t];
+    const Vec3d a = mesh.positions_W[tri[0]].cast<double>(), b = mesh.positions_W[tri[1]].cast<double>(),
+                c = mesh.positions_W[tri[2]].cast<double>();
+    s.points.push_back((wa * a + wb * b + wc * c).cast<float>());
+    s.normals.push_back((b - a).cross(c - a).normalized().cast<float>());
+    s.instance.push_back(mesh.face_instance[t]);
+  }
+  return s;
+}
+
+bool ReachableSpace::at(const Vec3d& p) const {
+  const Vec3d q = (p - origin_W) / voxel_m;
+  const int x = static_cast<int>(std::floor(q.x())), y = static_cast<int>(std::floor(q.y())),
+            z = static_cast<int>(std::floor(q.z()));
+  if (x < 0 || y < 0 || z < 0 || x >= dims.x() || y >= dims.y() || z >= dims.z()) return false;
+  return reachable[(static_cast<std::size_t>(z) * dims.y() + y) * dims.x() + x] != 0;
+}
+
+ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const Vec3d& start_W, double voxel_m,
+                              int num_threads) {
+  ReachableSpace s;
+  s.voxel_m = voxel_m;
+  s.origin_W = bounds_W.min.cast<double>();
+  const Vec3d ext = (bounds_W.max - bounds_W.min).cast<double>();
+  for (int a = 0; a < 3; ++a) s.dims[a] = std::max(1, static_cast<int>(std::ceil(ext[a] / voxel_m - 1e-9)));
+  const std::size_t nx = static_cast<std::size_t>(s.dims.x()), ny = static_cast<std::size_t>(s.dims.y()),
+                    nz = static_cast<std::size_t>(s.dims.z());
+  const std::size_t n = nx * ny * nz;
+  // open[i] bit a: the face towards +axis a is passable (the segment between centres hits nothing).
+  std::vector<std::uint8_t> open(n, 0);
+  const long ln = static_cast<long>(n);
+#pragma omp parallel for schedule(static) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads())
+  for (long li = 0; li < ln; ++li) {
+    const std::size_t i = static_cast<std::size_t>(li);
+    const int x = static_cast<int>(i % nx), y = static_cast<int>((i / nx) % ny), z = static_cast<int>(i / (nx * ny));
+    const Vec3f c = s.center(x, y, z).cast<float>();
+    const int coord[3] = {x, y, z};
+    std::uint8_t bits = 0;
+    for (int a = 0; a < 3; ++a) {
+      if (coord[a] + 1 >= s.dims[a]) continue;
+      Vec3f d = Vec3f::Zero();
+      d[a] = static_cast<float>(voxel_m);
+      if (!rays.occluded(c, d, 0.f, 1.f)) bits |= static_cast<std::uint8_t>(1u << a);
+    }
+    open[i] = bits;
+  }
+  const Vec3d q = (start_W - s.origin_W) / voxel_m;
+  const Vec3i sv(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
+                 static_cast<int>(std::floor(q.z())));
+  if ((sv.array() < 0).any() || (sv.array() >= s.dims.array()).any()) {
+    throw ConfigError("evaluation: the start position lies outside the scene bounds");
+  }
+  s.reachable.assign(n, 0);
+  std::deque<std::size_t> queue;
+  const std::size_t start = (static_cast<std::size_t>(sv.z()) * ny + sv.y()) * nx + sv.x();
+  s.reachable[start] = 1;
+  queue.push_back(start);
+  const std::size_t stride[3] = {1, nx, nx * ny};
+  while (!queue.empty()) {
+    const std::size_t i = queue.front();
+    queue.pop_front();
+    ++s.count;
+    const int coord[3] = {static_cast<int>(i % nx), static_cast<int>((i / nx) % ny), static_cast<int>(i / (nx * ny))};
+    for (int a = 0; a < 3; ++a) {
+      if ((open[i] >> a) & 1u) {  // +a
+        const std::size_t j = i + stride[a];
+        if (!s.reachable[j]) { s.reachable[j] = 1; queue.push_back(j); }
+      }
+      if (coord[a] > 0) {  // −a: the neighbour's +a face
+        const std::size_t j = i - stride[a];
+        if (((open[j] >> a) & 1u) && !s.reachable[j]) { s.reachable[j] = 1; queue.push_back(j); }
+      }
+    }
+  }
+  return s;
+}
+
+std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableSpace& space, const SurfaceSamples& gt,
+                                         const EvalConfig& config) {
+  std::vector<Vec3f> viewpoints;
+  const int k = std::max(1, static_cast<int>(std::lround(config.viewpoint_spacing_m / space.voxel_m)));
+  for (int pass = 0; pass < 2 && viewpoints.empty(); ++pass) {
+    const int step = pass == 0 ? k : 1;  // a space smaller than the lattice uses every voxel
+    for (int z = 0; z < space.dims.z(); ++z)
+      for (int y = 0; y < space.dims.y(); ++y)
+        for (int x = 0; x < space.dims.x(); ++x) {
+          if (x % step || y % step || z % step) continue;
+          if (space.reachable[(static_cast<std::size_t>(z) * space.dims.y() + y) * space.dims.x() + x]) {
+            viewpoints.push_back(space.center(x, y, z).cast<float>());
+          }
+        }
+  }
+  std::vector<std::uint8_t> obs(gt.points.size(), 0);
+  if (viewpoints.empty()) return obs;
+  const Index index(viewpoints);
+  const std::size_t kn = std::min<std::size_t>(static_cast<std::size_t>(config.viewpoint_tests), viewpoints.size());
+  const float range = static_cast<float>(config.observable_range_m);
+  auto sees = [&](const Vec3f& from, const Vec3f& p) {
+    const Vec3f d = p - from;
+    const float len = d.norm();
+    if (len > range) return false;
+    if (len < 1e-4f) return true;
+    return !rays.occluded(from, d, 0.f, 1.f - 0.002f / len);  // stop 2 mm short of the surface itself
+  };
+  const long n = static_cast<long>(gt.points.size());
+  const int threads = config.num_threads > 0 ? config.num_threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads)
+  {
+    std::vector<std::uint32_t> idx(kn);
+    std::vector<float> d2(kn);
+#pragma omp for schedule(dynamic, 256)
+    for (long li = 0; li < n; ++li) {
+      const std::size_t i = static_cast<std::size_t>(li);
+      const Vec3f p = gt.points[i], nrm = gt.normals[i];
+      bool seen = false;
+      for (int side = -1; side <= 1 && !seen; side += 2) {
+        for (double off : {0.05, 0.15, 0.25}) {
+          const Vec3d q = (p + static_cast<float>(side * off) * nrm).cast<double>();
+          if (!space.at(q)) continue;
+          const Vec3d qq = (q - space.origin_W) / space.voxel_m;
+          const Vec3f c = space.center(static_cast<int>(std::floor(qq.x())), static_cast<int>(std::floor(qq.y())),
+                                       static_cast<int>(std::floor(qq.z()))).cast<float>();
+          if (sees(c, p)) { seen = true; break; }
+        }
+      }
+      if (!seen && kn > 0) {
+        const std::size_t found = index.tree.knnSearch(p.data(), kn, idx.data(), d2.data());
+        for (std::size_t j = 0; j < found && !seen; ++j) {
+          if (std::sqrt(d2[j]) > range) break;
+          seen = sees(viewpoints[idx[j]], p);
+        }
+      }
+      obs[i] = seen ? 1 : 0;
+    }
+  }
+  return obs;
+}
+
+PointMetrics pointMetrics(const std::vector<Vec3f>& recon, const std::vector<Vec3f>& gt, double threshold_m,
+                          std::vector<float>* gt_to_recon_m) {
+  std::vector<float> g2r = nnDistances(gt, recon, 0);
+  const std::vector<float> r2g = nnDistances(recon, gt, 0);
+  PointMetrics m = subsetMetrics(g2r, nullptr, threshold_m, 100.0 * meanOf(r2g));
+  if (gt_to_recon_m) *gt_to_recon_m = std::move(g2r);
+  return m;
+}
+
+Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config) : scene_(scene), config_(config) {
+  config_.validate();
+  if (&sim.scene() != &scene) throw ConfigError("Evaluator: the simulator renders another scene");
+  gt_ = sampleSurface(scene.mesh, config_.gt_points, config_.gt_seed);
+  const Vec3d start = scene.start_T_W_C.translation().cast<double>();
+  space_ = reachableSpace(sim.raycaster(), scene.bounds_W, start, config_.observable_voxel_m, config_.num_threads);
+  observable_ = observableMask(sim.raycaster(), space_, gt_, config_);
+  is_object_.resize(gt_.points.size());
+  for (std::size_t i = 0; i < gt_.points.size(); ++i) {
+    const auto id = static_cast<std::size_t>(gt_.instance[i]);
+    is_object_[i] = id < scene.objects.size() && !scene.objects[id].structural;
+  }
+  for (std::size_t i = 0; i < gt_.points.size(); ++i)
+    if (observable_[i]) obs_points_.push_back(gt_.points[i]);
+
+  // Held-out views: reachable voxels whose 26 neighbours are reachable too (≥ one voxel of
+  // clearance), drawn with the render seed; random heading, forward z in [−0.4, 0.2].
+  std::vector<Vec3f> sites;
+  const Vec3i d = space_.dims;
+  auto reach = [&](int x, int y, int z) {
+    return x >= 0 && y >= 0 && z >= 0 && x < d.x() && y < d.y() && z < d.z() &&
+           space_.reachable[(static_cast<std::size_t>(z) * d.y() + y) * d.x() + x];
+  };
+  for (int z = 0; z < d.z(); ++z)
+    for (int y = 0; y < d.y(); ++y)
+      for (int x = 0; x < d.x(); ++x) {
+        bool ok = true;
+        for (int dz = -1; dz <= 1 && ok; ++dz)
+          for (int dy = -1; dy <= 1 && ok; ++dy)
+            for (int dx = -1; dx <= 1 && ok; ++dx) ok = reach(x + dx, y + dy, z + dz);
+        if (ok) sites.push_back(space_.center(x, y, z).cast<float>());
+      }
+  if (!sites.empty()) {
+    std::mt19937_64 rng(config_.render_seed * 0x9E3779B97F4A7C15ull + 7);
+    for (int v = 0; v < config_.render_views; ++v) {
+      const Vec3f c = sites[static_cast<std::size_t>(rng() % sites.size())];
+      const double yaw = 2 * std::numbers::pi * uniform01(rng);
+      const double fz = -0.4 + 0.6 * uniform01(rng);
+      const Vec3f fwd(static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)), static_cast<float>(fz));
+      views_.push_back(sim.render(lookAt(c, fwd.normalized())));
+    }
+  }
+}
+
+Evaluator::~Evaluator() = default;
+
+EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageLabels* labels) const {
+  EvalMetrics m;
+  m.recon_points = recon.size();
+  const std::vector<float> g2r = nnDistances(gt_.points, recon, config_.num_threads);
+  const std::vector<float> r2g = nnDistances(recon, gt_.points, config_.num_threads);
+  const std::vector<float> r2obs = nnDistances(recon, obs_points_, config_.num_threads);
+  const double thr = config_.completion_threshold_m;
+  m.all = subsetMetrics(g2r, nullptr, thr, 100.0 * meanOf(r2g));
+  m.observable = subsetMetrics(g2r, &observable_, thr, 100.0 * meanOf(r2obs));
+  m.objects_all = subsetMetrics(g2r, &is_object_, thr, kNaN);
+  std::vector<std::uint8_t> obs_obj(g2r.size());
+  for (std::size_t i = 0; i < obs_obj.size(); ++i) obs_obj[i] = observable_[i] && is_object_[i];
+  m.objects_observable = subsetMetrics(g2r, &obs_obj, thr, kNaN);
+  std::map<std::string, std::vector<std::uint8_t>> by_class;
+  for (std::size_t i = 0; i < obs_obj.size(); ++i) {
+    if (!obs_obj[i]) continue;
+    auto& mask = by_class[scene_.objects[static_cast<std::size_t>(gt_.instance[i])].class_name];
+    if (mask.empty()) mask.assign(obs_obj.size(), 0);
+    mask[i] = 1;
+  }
+  for (const auto& [cls, mask] : by_class) m.objects_by_class[cls] = subsetMetrics(g2r, &mask, thr, kNaN);
+  if (labels) {
+    labels->distance_m = g2r;
+    labels->covered.resize(g2r.size());
+    for (std::size_t i = 0; i < g2r.size(); ++i) labels->covered[i] = g2r[i] < thr;
+  }
+  return m;
+}
+
+EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) const {
+  EvalMetrics m = evaluatePoints(thinnedCenters(map, config_.thin_voxel_m), labels);
+  m.gaussians = map.size();
+  if (views_.empty() || map.size() == 0) return m;
+  RasterConfig rc;
+  rc.num_threads = config_.num_threads;
+  const Rasterizer<float> raster(rc);
+  GaussianParams<float> g;
+  g.means = map.means.data();
+  g.log_scales = map.log_scales.data();
+  g.scale_dims = map.scaleDims();
+  g.rotations = map.anisotropic() ? map.rotations.data() : nullptr;
+  g.opacity_logits = map.opacity_logits.data();
+  g.rgb = map.rgb.data();
+  g.n = map.size();
+  double psnr = 0, ssim_sum = 0, dl1 = 0;
+  for (const Frame& f : views_) {
+    const auto r = raster.forward(g, f.camera, f.T_W_C);
+    std::vector<float> gt(f.rgb.size()), pred(r.color.size());
+    double se = 0;
+    for (std::size_t i = 0; i < gt.size(); ++i) {
+      gt[i] = f.rgb.data()[i] / 255.f;
+      pred[i] = std::clamp(r.color[i], 0.f, 1.f);
+      se += static_cast<double>(pred[i] - gt[i]) * (pred[i] - gt[i]);
+    }
+    const double mse = std::max(se / static_cast<double>(gt.size()), 1e-12);
+    psnr += -10.0 * std::log10(mse);
+    ssim_sum += ssim<float>(pred, gt, f.camera.width, f.camera.height);
+    double s = 0;
+    std::size_t nv = 0;
+    const auto& depth = f.depth.values();
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      if (depth[i] > 0) {
+        s += std::abs(depth[i] - r.depth[i]);
+        ++nv;
+      }
+    }
+    dl1 += nv ? 100.0 * s / static_cast<double>(nv) : 0.0;
+  }
+  const double nvw = static_cast<double>(views_.size());
+  m.psnr_db = psnr / nvw;
+  m.ssim = ssim_sum / nvw;
+  m.depth_l1_cm = dl1 / nvw;
+  m.render_views = static_cast<int>(views_.size());
+  return m;
+}
+
+void writeCoverageLabels(const std::string& path, const Evaluator& ev, const CoverageLabels& labels) {
+  const auto& gt = ev.gt();
+  if (labels.covered.size() != gt.points.size()) throw ConfigError("writeCoverageLabels: labels are for another GT");
+  PlyData ply;
+  PlyElement v;
+  v.name = "vertex";
+  v.count = gt.points.size();
+  auto prop = [&](const char* name, PlyType t) -> PlyProperty& {
+    v.properties.push_back(PlyProperty{name, t, false, PlyType::kUint8, {}, {}});
+    v.properties.back().values.reserve(v.count);
+    return v.properties.back();
+  };
+  for (const char* axis : {"x", "y", "z"}) prop(axis, PlyType::kFloat32);
+  prop("instance", PlyType::kInt32);
+  prop("observable", PlyType::kUint8);
+  prop("covered", PlyType::kUint8);
+  prop("distance_m", PlyType::kFloat32);
+  for (std::size_t i = 0; i < v.count; ++i) {
+    for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(a)].values.push_back(gt.points[i][a]);
+    v.properties[3].values.push_back(gt.instance[i]);
+    v.properties[4].values.push_back(ev.observable()[i]);
+    v.properties[5].values.push_back(labels.covered[i]);
+    const float d = labels.distance_m[i];
+    v.properties[6].values.push_back(std::isfinite(d) ? d : -1.0);
+  }
+  ply.elements.push_back(std::move(v));
+  ply.comments.push_back("OccamView coverage labels: covered = GT point within the completion threshold");
+  writePly(path, ply);
+}
+
+std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m) {
+  std::vector<std::pair<std::string, double>> t;
+  auto put = [&](const std::string& prefix, const PointMetrics& p, bool acc) {
+    if (acc) t.emplace_back(prefix + "accuracy_cm", p.accuracy_cm);
+    t.emplace_back(prefix + "completion_cm", p.completion_cm);
+    t.emplace_back(prefix + "completion_ratio_pct", p.completion_ratio_pct);
+    t.emplace_back(prefix + "gt_points", static_cast<double>(p.gt_points));
+  };
+  put("observable_", m.observable, true);
+  put("all_", m.all, true);
+  put("object_observable_", m.objects_observable, false);
+  put("object_all_", m.objects_all, false);
+  t.emplace_back("psnr_db", m.psnr_db);
+  t.emplace_back("ssim", m.ssim);
+  t.emplace_back("depth_l1_cm", m.depth_l1_cm);
+  t.emplace_back("recon_points", static_cast<double>(m.recon_points));
+  t.emplace_back("gaussians", static_cast<double>(m.gaussians));
+  return t;
+}
+
+}  // namespace occamview
