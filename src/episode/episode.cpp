@@ -97,6 +97,7 @@ struct Episode::State {
   std::deque<Pose> queue;
   std::vector<Pose> trajectory;
   bool dry = false;
+  int look_arounds = 0;  // look-around turns since the last planned path
   int planning_steps = 0;
   double travelled_m = 0, turned_deg = 0;
   std::vector<std::string> planning_log;
@@ -207,12 +208,29 @@ void Episode::State::planStep(int t) {
     // Every candidate was unreachable: the pool is empty now; the next pass moves on a stage.
   }
   ++planning_steps;
-  log["status"] = status;
   log["stage"] = pool.stage();
   log["pool_added"] = added;
   log["pool_size"] = pool.size() + (status == "planned" ? 1 : 0);  // as scored, the chosen one included
   log["unreachable_dropped"] = unreachable;
-  if (status != "planned") {
+  if (status == "planned") look_arounds = 0;
+  if (status == "dry" && look_arounds < cfg.look_around_turns) {
+    // Deviation (reliability): an empty pool right after arriving somewhere (typically frame 0,
+    // which may see no lattice voxel in free space) is not the end of exploration. Turn in place by
+    // look_around_deg about the world z axis, one max_rotation step a frame, then plan again; only
+    // when look_around_turns such turns in a row found nothing is the pool really dry.
+    ++look_arounds;
+    const int steps = std::max(1, static_cast<int>(std::ceil(cfg.look_around_deg / cfg.smoother.max_rotation_deg - 1e-9)));
+    const double step_rad = cfg.look_around_deg / steps * 3.14159265358979323846 / 180.0;
+    for (int k = 1; k <= steps; ++k) {
+      Pose p = current;
+      p.linear() = (Eigen::AngleAxisf(static_cast<float>(k * step_rad), Vec3f::UnitZ()) * current.linear()).eval();
+      queue.push_back(p);
+    }
+    status = "look_around";
+    log["look_around_frames"] = steps;
+  }
+  log["status"] = status;
+  if (status != "planned" && status != "look_around") {
     // backbone.md §4: the pool ran dry before the budget: stay and refine on stored keyframes.
     dry = status == "dry";
     const auto t_ref = Clock::now();

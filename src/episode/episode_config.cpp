@@ -42,6 +42,9 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("keyframe_every", c.keyframe_every, "a keyframe every this many frames (frame 0 included, planning frames never)");
   v("post_refine_iterations", c.post_refine_iterations,
     "mapping iterations on stored keyframes per frame once the last stage's pool is empty (ActiveGAMER: 60)");
+  v("look_around_turns", c.look_around_turns,
+    "deviation: when the pool is empty, turn in place up to this many times before it counts as dry");
+  v("look_around_deg", c.look_around_deg, "angle of one look-around turn (about world z, max_rotation per frame)");
   v("save_maps", c.save_maps, "write map_fB.ply (Inria 3DGS PLY) at each budget");
   v("save_labels", c.save_labels, "write coverage_fB.ply (GT points covered / missing) at each budget");
   v("grid.voxel_size_m", c.grid.voxel_size_m, "occupancy voxel edge");
@@ -319,6 +322,8 @@ void EpisodeConfig::validate() const {
   if (mapping_every < 1) throw ConfigError("mapping_every: " + std::to_string(mapping_every) + " is not >= 1");
   if (keyframe_every < 1) throw ConfigError("keyframe_every: " + std::to_string(keyframe_every) + " is not >= 1");
   if (post_refine_iterations < 0) throw ConfigError("post_refine_iterations: " + std::to_string(post_refine_iterations) + " is < 0");
+  if (look_around_turns < 0) throw ConfigError("look_around_turns: " + std::to_string(look_around_turns) + " is < 0");
+  if (!(look_around_deg > 0 && look_around_deg <= 360)) throw ConfigError("look_around_deg: " + std::to_string(look_around_deg) + " is not in (0, 360]");
   if (num_threads < 0) throw ConfigError("num_threads: " + std::to_string(num_threads) + " is < 0");
   if (info_gain.downscale < 1) throw ConfigError("info_gain.downscale: " + std::to_string(info_gain.downscale) + " is not >= 1");
   if (rrt.max_iterations < 1) throw ConfigError("rrt.max_iterations: " + std::to_string(rrt.max_iterations) + " is not >= 1");

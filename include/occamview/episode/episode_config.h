@@ -29,6 +29,10 @@ struct EpisodeConfig {
   int mapping_every = 5;          ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
   int keyframe_every = 5;         ///< keyframe every this many frames (never a planning frame but frame 0)
   int post_refine_iterations = 60;  ///< per frame once the last stage's pool is empty (ActiveGAMER)
+  /// Deviation (reliability): before the pool counts as dry, turn in place by look_around_deg up to
+  /// look_around_turns times in a row (frame 0 may see no free lattice voxel at all).
+  int look_around_turns = 4;
+  double look_around_deg = 90.0;
   // Outputs.
   bool save_maps = true;          ///< map_fB.ply per budget
   bool save_labels = true;        ///< coverage_fB.ply per budget (GT points, covered / missing)
