@@ -35,3 +35,7 @@ occamview_test(splat_test splat/rasterizer_test.cpp splat/gaussian_map_test.cpp 
 target_link_libraries(splat_test PRIVATE occamview_splat)
 occamview_test(mapper_test INTEGRATION splat/mapper_test.cpp)
 target_link_libraries(mapper_test PRIVATE occamview_splat)
+occamview_test(nbv_test nbv/nbv_test.cpp)
+target_link_libraries(nbv_test PRIVATE occamview_nbv occamview_selection)
+occamview_test(eval_test eval/eval_test.cpp)
+target_link_libraries(eval_test PRIVATE occamview_eval)
