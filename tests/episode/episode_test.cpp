@@ -1,0 +1,126 @@
+// The episode on the analytic box room: determinism across runs and thread counts, the budget
+// protocol, and the run directory.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "occamview/core/trajectory_io.h"
+#include "occamview/episode/episode.h"
+#include "occamview/scene/primitives.h"
+#include "test_utils.h"
+
+namespace occamview {
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+EpisodeConfig smallConfig(std::uint64_t seed, int threads, std::vector<int> budgets) {
+  EpisodeConfig c;
+  c.seed = seed;
+  c.num_threads = threads;
+  c.budgets = std::move(budgets);
+  c.eval.gt_points = 20000;
+  c.eval.render_views = 2;
+  return c;
+}
+
+struct RunFiles {
+  std::string trajectory, metrics;
+  nlohmann::json json;
+  EpisodeResult result;
+};
+
+RunFiles runBox(const test::TempDir& dir, const std::string& name, const EpisodeConfig& cfg) {
+  static const Scene scene = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
+  Episode e(scene, cfg, dir.str(name));
+  RunFiles r;
+  r.result = e.run();
+  r.trajectory = slurp(dir.str(name + "/trajectory.txt"));
+  r.metrics = slurp(dir.str(name + "/metrics.json"));
+  r.json = nlohmann::json::parse(r.metrics);
+  return r;
+}
+
+TEST(Episode, SameSeedSameRunAtOneAndTwoThreadsOtherSeedsDiffer) {
+  test::TempDir dir;
+  const RunFiles a = runBox(dir, "a", smallConfig(0, 1, {15, 30}));
+  const RunFiles b = runBox(dir, "b", smallConfig(0, 2, {15, 30}));
+  const RunFiles c = runBox(dir, "c", smallConfig(0, 2, {15, 30}));
+  const RunFiles d = runBox(dir, "d", smallConfig(500, 2, {15, 30}));
+  EXPECT_EQ(a.trajectory, b.trajectory);
+  EXPECT_EQ(a.metrics, b.metrics);
+  EXPECT_EQ(b.trajectory, c.trajectory);
+  EXPECT_EQ(b.metrics, c.metrics);
+  EXPECT_EQ(slurp(dir.str("a/planning.jsonl")), slurp(dir.str("b/planning.jsonl")));
+  EXPECT_TRUE(a.trajectory != d.trajectory || a.metrics != d.metrics);
+  // It explored: the agent moved and the completion grew.
+  const auto& bj = a.json["budgets"];
+  ASSERT_EQ(bj.size(), 2u);
+  EXPECT_GT(bj[1]["travelled_m"].get<double>(), 0.5);
+  EXPECT_GE(bj[1]["observable"]["completion_ratio_pct"].get<double>(), bj[0]["observable"]["completion_ratio_pct"].get<double>());
+  EXPECT_TRUE(a.json["complete"].get<bool>());
+}
+
+TEST(Episode, BudgetProtocol) {
+  test::TempDir dir;
+  const RunFiles full = runBox(dir, "full", smallConfig(3, 0, {12, 30}));
+  const RunFiles stopped = runBox(dir, "stopped", smallConfig(3, 0, {12}));
+  const auto& fb = full.json["budgets"];
+  ASSERT_EQ(fb.size(), 2u);
+  EXPECT_EQ(fb[0]["frames"], 12);
+  EXPECT_EQ(fb[1]["frames"], 30);
+  EXPECT_EQ(readTumTrajectory(dir.str("full/trajectory.txt")).size(), 30u);
+  EXPECT_EQ(readTumTrajectory(dir.str("stopped/trajectory.txt")).size(), 12u);
+  // The run stopped at B = 12 is the f12 snapshot of the longer run: same frames, same metrics.
+  ASSERT_EQ(stopped.json["budgets"].size(), 1u);
+  EXPECT_EQ(stopped.json["budgets"][0].dump(), fb[0].dump());
+  EXPECT_EQ(full.trajectory.substr(0, stopped.trajectory.size()), stopped.trajectory);
+  // The per-budget files exist and every pose moved at most 0.1 m and 10° from the previous.
+  for (const char* f : {"config.json", "map_f12.ply", "map_f30.ply", "coverage_f12.ply", "planning.jsonl",
+                        "occupancy_slice.png", "trajectory.ply", "candidates.ply", "timings.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir.str(std::string("full/") + f))) << f;
+  }
+  const auto traj = readTumTrajectory(dir.str("full/trajectory.txt"));
+  for (std::size_t i = 1; i < traj.size(); ++i) {
+    const Pose& p = traj[i - 1].T_W_C;
+    const Pose& q = traj[i].T_W_C;
+    EXPECT_LE((q.translation() - p.translation()).norm(), 0.1001f) << i;
+    const Eigen::AngleAxisf aa(Eigen::Matrix3f(p.linear().transpose() * q.linear()));
+    EXPECT_LE(std::abs(aa.angle()), 10.01f * 3.14159265f / 180.f) << i;
+  }
+  const auto cfg = nlohmann::json::parse(slurp(dir.str("full/config.json")));
+  EXPECT_EQ(cfg["config"]["seed"], 3);
+  EXPECT_TRUE(cfg.contains("git_revision"));
+}
+
+TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {
+  test::TempDir dir;
+  static const Scene scene = makeBoxRoom();
+  Episode e(scene, smallConfig(0, 0, {5, 30}), dir.str("r"));
+  std::atomic<bool> stop{false};
+  const EpisodeResult r = e.run(&stop, [&](const EpisodeProgress& p) {
+    if (p.frame == 8) stop = true;
+  });
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.frames, 8);
+  ASSERT_EQ(r.budgets.size(), 1u);
+  const auto m = nlohmann::json::parse(slurp(dir.str("r/metrics.json")));
+  EXPECT_FALSE(m["complete"].get<bool>());
+  ASSERT_EQ(m["budgets"].size(), 1u);
+  EXPECT_EQ(m["budgets"][0]["budget"], 5);
+  EXPECT_TRUE(std::filesystem::exists(dir.str("r/map_f5.ply")));
+  EXPECT_FALSE(std::filesystem::exists(dir.str("r/map_f30.ply")));
+}
+
+}  // namespace
+}  // namespace occamview
