@@ -22,3 +22,8 @@ endif()
 add_executable(splat_bench splat_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
 target_link_libraries(splat_bench PRIVATE occamview_splat occamview_sim benchmark::benchmark)
 occamview_warnings(splat_bench)
+
+# Not a Google Benchmark: whole episodes take seconds each; it prints its own table.
+add_executable(episode_bench episode_bench.cpp)
+target_link_libraries(episode_bench PRIVATE occamview_episode)
+occamview_warnings(episode_bench)

@@ -1,0 +1,88 @@
+// episode_bench: wall time per phase of whole geometric f200 episodes (evaluation at the five
+// budgets included) on a single room and on the Studio home. Prints a table; median over
+// --repetitions runs. Usage: episode_bench [--threads N] [--repetitions R] [--scene home[/room]]...
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "occamview/core/memory.h"
+#include "occamview/episode/episode.h"
+#include "occamview/scene/sh3d_importer.h"
+
+using namespace occamview;
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  keepLargeAllocationsInHeap();
+  int threads = 2, reps = 1;
+  std::vector<std::string> scenes;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--repetitions" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: episode_bench [--threads N] [--repetitions R] [--scene home[/room]]...\n");
+      return 2;
+    }
+  }
+  if (scenes.empty()) scenes = {"2BedroomApartment/Living room", "Studio"};
+  const std::string jar = Sh3dLibrary::defaultJarPath();
+  if (!std::filesystem::exists(jar)) {
+    std::fprintf(stderr, "episode_bench: Sweet Home 3D jar absent at %s (run scripts/setup)\n", jar.c_str());
+    return 1;
+  }
+  const Sh3dLibrary lib(jar);
+  std::printf("geometric f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", threads, reps);
+  std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& spec : scenes) {
+    const auto slash = spec.find('/');
+    Sh3dImportOptions opt;
+    const std::string home = spec.substr(0, slash);
+    if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
+    const Scene scene = lib.importHome(home, opt);
+    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out;
+    double cr = 0;
+    for (int r = 0; r < reps; ++r) {
+      EpisodeConfig cfg;
+      cfg.num_threads = threads;
+      const auto dir = std::filesystem::temp_directory_path() / ("occamview-episode-bench-" + std::to_string(r));
+      Episode e(scene, cfg, dir.string());
+      const auto t0 = std::chrono::steady_clock::now();
+      const EpisodeResult res = e.run();
+      tot.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::filesystem::remove_all(dir);
+      const PhaseTimes& t = res.times;
+      setup.push_back(t.setup);
+      render.push_back(t.render);
+      occ.push_back(t.occupancy);
+      map.push_back(t.mapping);
+      ig.push_back(t.info_gain);
+      plan.push_back(t.planning);
+      ev.push_back(t.evaluation);
+      out.push_back(t.output);
+      cr = res.budgets.back().metrics.observable.completion_ratio_pct;
+    }
+    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f |\n", spec.c_str(),
+                median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
+                median(ev), median(out), cr);
+    std::fflush(stdout);
+  }
+  return 0;
+}
