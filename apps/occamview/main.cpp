@@ -6,11 +6,13 @@
 #include "commands.h"
 #include "occamview/core/error.h"
 #include "occamview/core/memory.h"
+#include "occamview/episode/episode.h"
 
 int main(int argc, char** argv) {
   occamview::keepLargeAllocationsInHeap();
   CLI::App app{"OccamView: frame-budgeted active 3D Gaussian reconstruction with object-conditioned "
                "view selection"};
+  app.set_version_flag("--version", occamview::gitRevision());
   app.require_subcommand(1);
   occamview::cli::Action action;
   occamview::cli::registerSceneCommands(app, action);

@@ -3,8 +3,11 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <algorithm>
 #include <csignal>
+#include <filesystem>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <sstream>
@@ -14,6 +17,8 @@
 #include "commands.h"
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
+#include "occamview/core/png_io.h"
+#include "occamview/nbv/info_gain.h"
 #include "occamview/episode/episode.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/sim/simulator.h"
@@ -82,18 +87,40 @@ std::string fmt(double v, int prec = 2) {
   return s.str();
 }
 
-void printTable(const EpisodeResult& r) {
-  std::cout << "\n| budget | Comp. obs (cm) | C.R. obs (%) | Acc. obs (cm) | Comp. all (cm) | C.R. all (%) | "
+// The metrics table of a run directory's metrics.json (what `run` prints and `summary` shows).
+void printTable(const nlohmann::json& m) {
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+  std::cout << "\n" << m.value("scene", "?") << ", " << m.value("method", "?") << ", seed " << m.value("seed", 0)
+            << (m.value("complete", false) ? "" : " (incomplete run)") << "\n"
+            << "| budget | Comp. obs (cm) | C.R. obs (%) | Acc. obs (cm) | Comp. all (cm) | C.R. all (%) | "
                "Obj. Comp. obs (cm) | PSNR (dB) | depth L1 (cm) | path (m) | Gaussians |\n"
             << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& b : r.budgets) {
-    const auto& m = b.metrics;
-    std::cout << "| f" << b.budget << " | " << fmt(m.observable.completion_cm) << " | "
-              << fmt(m.observable.completion_ratio_pct) << " | " << fmt(m.observable.accuracy_cm) << " | "
-              << fmt(m.all.completion_cm) << " | " << fmt(m.all.completion_ratio_pct) << " | "
-              << fmt(m.objects_observable.completion_cm) << " | " << fmt(m.psnr_db) << " | " << fmt(m.depth_l1_cm)
-              << " | " << fmt(b.travelled_m) << " | " << m.gaussians << " |\n";
+  for (const auto& b : m["budgets"]) {
+    const auto& o = b["observable"];
+    const auto& a = b["all"];
+    std::cout << "| f" << b["budget"].get<int>() << " | " << fmt(num(o["completion_cm"])) << " | "
+              << fmt(num(o["completion_ratio_pct"])) << " | " << fmt(num(o["accuracy_cm"])) << " | "
+              << fmt(num(a["completion_cm"])) << " | " << fmt(num(a["completion_ratio_pct"])) << " | "
+              << fmt(num(b["object_observable"]["completion_cm"])) << " | " << fmt(num(b["render"]["psnr_db"])) << " | "
+              << fmt(num(b["render"]["depth_l1_cm"])) << " | " << fmt(num(b["travelled_m"])) << " | "
+              << b["gaussians"].get<std::size_t>() << " |\n";
   }
+}
+
+nlohmann::json readJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot read " + path);
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(path + ": not valid JSON: " + e.what());
+  }
+}
+
+int summary(const std::string& run_dir) {
+  printTable(readJsonFile((std::filesystem::path(run_dir) / "metrics.json").string()));
+  std::cout << "results in " << run_dir << "\n";
+  return 0;
 }
 
 int runEpisode(const RunOptions& o) {
@@ -128,7 +155,7 @@ int runEpisode(const RunOptions& o) {
   const EpisodeResult r = episode.run(&g_stop, progress);
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
-  printTable(r);
+  printTable(readJsonFile((std::filesystem::path(o.out_dir) / "metrics.json").string()));
   const auto& t = r.times;
   std::cout << "\ntime " << fmt(t.total(), 1) << " s: render " << fmt(t.render, 1) << ", occupancy " << fmt(t.occupancy, 1)
             << ", mapping " << fmt(t.mapping, 1) << ", IG " << fmt(t.info_gain, 1) << ", planning " << fmt(t.planning, 1)
@@ -142,7 +169,7 @@ int runEpisode(const RunOptions& o) {
 }
 
 struct EvalOptions {
-  std::string scene_dir, map_file, config_file, out_file, labels_file;
+  std::string scene_dir, map_file, config_file, out_file, labels_file, render_dir;
   int threads = 0;
 };
 
@@ -168,6 +195,37 @@ int evalMap(const EvalOptions& o) {
   const std::string text = j.dump(2) + "\n";
   if (!o.out_file.empty()) writeFileAtomically(o.out_file, text);
   if (!o.labels_file.empty()) writeCoverageLabels(o.labels_file, ev, labels);
+  if (!o.render_dir.empty()) {
+    // Each held-out view as one PNG: simulator | map colour | map depth (both depths 0..5 m grey).
+    std::filesystem::create_directories(o.render_dir);
+    RasterConfig rc;
+    rc.num_threads = o.threads;
+    const Rasterizer<float> raster(rc);
+    const auto& views = ev.heldOutViews();
+    for (std::size_t v = 0; v < views.size(); ++v) {
+      const Frame& f = views[v];
+      const auto r = raster.forward(gaussianParams(map), f.camera, f.T_W_C);
+      const int w = f.camera.width, h = f.camera.height;
+      ImageRgb8 img(3 * w, 2 * h, 3);
+      auto grey = [](float d) { return static_cast<std::uint8_t>(std::clamp(d / 5.f, 0.f, 1.f) * 255.f); };
+      for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+          const std::size_t i = static_cast<std::size_t>(y) * w + x;
+          for (int c = 0; c < 3; ++c) {
+            img.at(x, y, c) = f.rgb.at(x, y, c);
+            img.at(x + w, y, c) = static_cast<std::uint8_t>(std::clamp(r.color[3 * i + c], 0.f, 1.f) * 255.f + 0.5f);
+            img.at(x, y + h, c) = grey(f.depth.at(x, y));
+            img.at(x + w, y + h, c) = grey(r.depth[i]);
+            img.at(x + 2 * w, y, c) = static_cast<std::uint8_t>(std::clamp(r.silhouette[i], 0.f, 1.f) * 255.f);
+            img.at(x + 2 * w, y + h, c) = grey(std::abs(f.depth.at(x, y) - r.depth[i]) * 10.f);
+          }
+        }
+      }
+      writePng8((std::filesystem::path(o.render_dir) / ("view_" + std::to_string(v) + ".png")).string(), img);
+    }
+    std::cerr << "eval: wrote " << views.size() << " held-out views to " << o.render_dir
+              << " (top: simulator, map colour, silhouette; bottom: depths, |error|·10)\n";
+  }
   std::cout << text;
   return 0;
 }
@@ -189,6 +247,11 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
 
+  auto run_dir = std::make_shared<std::string>();
+  CLI::App* su = app.add_subcommand("summary", "Print the metrics table of a run directory");
+  su->add_option("run", *run_dir, "Run directory (occamview run -o …)")->required();
+  su->callback([&action, run_dir] { action = [run_dir] { return summary(*run_dir); }; });
+
   auto e = std::make_shared<EvalOptions>();
   CLI::App* ev = app.add_subcommand("eval", "Score a 3DGS map (any Inria-layout PLY) against a scene's ground truth");
   ev->add_option("--scene", e->scene_dir, "Scene directory")->required();
@@ -197,6 +260,7 @@ void registerRunCommands(CLI::App& app, Action& action) {
   ev->add_option("--threads", e->threads, "OpenMP threads (0 = default)");
   ev->add_option("-o,--output", e->out_file, "metrics JSON to write");
   ev->add_option("--labels", e->labels_file, "PLY of per-GT-point coverage labels to write");
+  ev->add_option("--render-dir", e->render_dir, "Write the held-out views (simulator vs map) as PNGs here");
   ev->callback([&action, e] { action = [e] { return evalMap(*e); }; });
 }
 
