@@ -72,9 +72,16 @@ add_library(occamview_nbv
 target_link_libraries(occamview_nbv PUBLIC occamview_occupancy occamview_splat PRIVATE OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_nbv)
 
+add_library(occamview_objects
+  objects/detector.cpp
+  objects/object_memory.cpp)
+target_link_libraries(occamview_objects PUBLIC occamview_occupancy)
+occamview_warnings(occamview_objects)
+
 add_library(occamview_selection
+  selection/occamview_selector.cpp
   selection/view_selector.cpp)
-target_link_libraries(occamview_selection PUBLIC occamview_occupancy)
+target_link_libraries(occamview_selection PUBLIC occamview_occupancy occamview_objects PRIVATE OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_selection)
 
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)

@@ -41,6 +41,7 @@ struct Selection {
   SelectionReason reason = SelectionReason::kGeometric;
   /// Named scores of the chosen candidate for the planning log (e.g. {"geo", 0.12}).
   std::vector<std::pair<std::string, double>> scores;
+  std::string note;  ///< e.g. the fallback reason
 };
 
 class ViewSelector {

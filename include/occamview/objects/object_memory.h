@@ -1,0 +1,83 @@
+#pragma once
+// The online object memory (paper eq. 4–5) and the hidden-region proxies (eq. 6–8).
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "occamview/core/frame.h"
+#include "occamview/objects/detector.h"
+#include "occamview/occupancy/occupancy_grid.h"
+
+namespace occamview {
+
+struct ObjectMemoryConfig {
+  /// A detection needs this many valid depth pixels in its box (else it is dropped).
+  int min_valid_pixels = 20;
+  /// Depth clustering: the in-box depths, sorted, split where consecutive depths differ by more than
+  /// this; the object is the nearest cluster holding at least min_cluster_share of the points (a
+  /// box drawn around an object's silhouette has the object in front of what shows behind it).
+  double cluster_gap_m = 0.10;
+  double min_cluster_share = 0.2;
+  /// δ_merge: same label and centroids closer than this merge. 0.5 m: farther than the centroid
+  /// jitter of one object seen from different sides (≈ its half size), closer than two chairs.
+  double merge_distance_m = 0.5;
+};
+
+struct ObjectEntry {
+  Vec3d centroid_W = Vec3d::Zero();  ///< x_j: per-axis median of the object's cluster (merged: point-weighted)
+  Vec3d extent_min_W = Vec3d::Zero(), extent_max_W = Vec3d::Zero();  ///< 10th–90th percentile box (merged: union)
+  std::string label;                 ///< ℓ_j
+  double weight = 0;                 ///< w_j = the maximum score seen
+  std::size_t points = 0;            ///< cluster points merged so far
+  int observations = 0;
+  Vec3d extent() const { return extent_max_W - extent_min_W; }  ///< r_j
+};
+
+/// What one detection became (for tests and logs).
+struct DetectionPoints {
+  std::vector<Vec3d> cluster_W;  ///< the object's cluster, world frame
+  std::size_t valid = 0;         ///< valid depth pixels in the box
+};
+
+class ObjectMemory {
+ public:
+  explicit ObjectMemory(ObjectMemoryConfig config = {});
+  /// Back-projects each detection's valid in-box depth pixels with the frame's pose (eq. 4), keeps
+  /// the object's depth cluster, takes its robust centroid (eq. 5) and extent, and merges.
+  /// Returns how many detections were used.
+  int update(const std::vector<Detection>& detections, const Frame& frame);
+  /// The object cluster of one detection (empty when it has too few valid pixels).
+  DetectionPoints clusterOf(const Detection& d, const Frame& frame) const;
+  const std::vector<ObjectEntry>& objects() const { return objects_; }
+  bool empty() const { return objects_.empty(); }
+  const ObjectMemoryConfig& config() const { return config_; }
+
+ private:
+  ObjectMemoryConfig config_;
+  std::vector<ObjectEntry> objects_;
+};
+
+struct ProxyConfig {
+  /// h_j = clamp(r_j / 2 + padding, h_min, h_max) per axis. padding 0.3 m reaches past the back of
+  /// an object seen from one side (its observed extent is its front); h_min 0.2 m keeps a thin or
+  /// far object (few pixels) from a degenerate neighbourhood; h_max 1.5 m keeps a bed or a wall
+  /// unit from claiming half a room.
+  double padding_m = 0.3;
+  double h_min_m = 0.2;
+  double h_max_m = 1.5;
+};
+
+/// The UNK voxels of one object's neighbourhood (eq. 6–7) with their outward directions (eq. 8).
+struct ObjectProxy {
+  int object = 0;   ///< index into ObjectMemory::objects()
+  double weight = 0;
+  std::vector<VoxelIndex> voxels;
+  std::vector<Vec3d> centers_W;
+  std::vector<Vec3d> normals_W;  ///< (v − x_j)/|v − x_j|; zero for the voxel containing x_j (it earns no credit)
+};
+
+std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const OccupancyGrid& grid,
+                                        const ProxyConfig& config = {});
+
+}  // namespace occamview

@@ -1,0 +1,64 @@
+#pragma once
+// The OccamView selector (paper §Method): occlusion-aware proxy coverage AC (eq. 9), normalised
+// scores combined as S = IG^_geo + λ·AC^ (eq. 10), restricted to the geo-floor
+// C_floor = {c : IG^_geo(c) ≥ τ·max IG^_geo} (eq. 11–13, guarantee eq. 14), with the fallback to
+// the geometric choice (eq. 15).
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "occamview/objects/object_memory.h"
+#include "occamview/selection/view_selector.h"
+
+namespace occamview {
+
+enum class ScoreNormalisation {
+  kMax,     ///< x / max over the candidate set (the paper's "fraction of the current maximum"); default
+  kMinMax,  ///< (x − min) / (max − min)
+};
+
+struct OccamViewConfig {
+  double lambda = 0.5;   ///< λ of eq. 10
+  double tau = 0.85;     ///< τ of eq. 12
+  /// τ_conf: objects with w_j below this are not used (eq. 9's A_t). 0.3: with the oracle's score
+  /// an object must fill ≈ 0.7 % of the view (or more when truncated) to count.
+  double tau_conf = 0.3;
+  ScoreNormalisation normalisation = ScoreNormalisation::kMax;
+  double near_m = 0.2;   ///< frustum depth range of eq. 9 (the sensor's)
+  double far_m = 10.0;
+  bool occlusion = true;  ///< false: vis ≡ 1 (ablation no-occlusion)
+  bool outward = true;    ///< false: outward test ≡ 1 (ablation no-outward)
+  ProxyConfig proxy;
+  void validate() const;
+};
+
+/// AC(c) of eq. 9 for every candidate. Visibility and the outward test depend only on the camera
+/// centre and are computed once per distinct position; parallel over positions, deterministic.
+/// AC = Σ_j w_j · (count of U_j's voxels passing the three indicators), summed in object order.
+std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                  const OccamViewConfig& config, int num_threads = 0);
+/// The same by brute force, candidate by candidate and voxel by voxel (the test reference).
+std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                           const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                           const OccamViewConfig& config);
+
+/// Normalised to [0, 1] over the set as `mode` says (all zero when the set is constant at 0).
+std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode);
+
+class OccamViewSelector : public ViewSelector {
+ public:
+  explicit OccamViewSelector(OccamViewConfig config = {}, int num_threads = 0);
+  /// scores: geo, ac, ac_hat, s, floor_size, geo_choice, objects, objects_used, proxy_voxels;
+  /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
+  Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
+  std::string name() const override { return "occamview"; }
+  const OccamViewConfig& config() const { return config_; }
+
+ private:
+  OccamViewConfig config_;
+  int num_threads_ = 0;
+};
+
+}  // namespace occamview

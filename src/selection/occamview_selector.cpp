@@ -1,0 +1,166 @@
+#include "occamview/selection/occamview_selector.h"
+
+#include <algorithm>
+#include <map>
+
+#include "occamview/core/error.h"
+#include "occamview/occupancy/ray_query.h"
+
+namespace occamview {
+
+void OccamViewConfig::validate() const {
+  if (!(tau >= 0 && tau <= 1)) throw ConfigError("occamview.tau: " + std::to_string(tau) + " is not in [0, 1]");
+  if (!(lambda >= 0)) throw ConfigError("occamview.lambda: " + std::to_string(lambda) + " is not >= 0");
+  if (!(near_m > 0 && far_m > near_m)) throw ConfigError("occamview.near_m/far_m: need 0 < near < far");
+  if (!(proxy.h_min_m > 0 && proxy.h_max_m >= proxy.h_min_m && proxy.padding_m >= 0)) {
+    throw ConfigError("occamview.proxy: need padding_m >= 0 and 0 < h_min_m <= h_max_m");
+  }
+}
+
+namespace {
+
+// Indicators of eq. 9 that depend on the camera centre only.
+bool passesCentreTests(const OccupancyGrid& grid, const Vec3d& o, const ObjectProxy& p, std::size_t k,
+                       const OccamViewConfig& cfg) {
+  if (p.normals_W[k].isZero()) return false;  // the voxel holding the centroid never earns credit
+  // ⟨(o − v)/|o − v|, n_v⟩ > 0 ⇔ (o − v)·n_v > 0.
+  if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) return false;
+  return !cfg.occlusion || isVisible(grid, o, p.voxels[k]);
+}
+
+bool inFrustum(const Pose& T_C_W, const PinholeCamera& cam, const Vec3d& v, const OccamViewConfig& cfg) {
+  const Vec3f p = T_C_W * v.cast<float>();
+  if (!(p.z() >= cfg.near_m && p.z() <= cfg.far_m)) return false;
+  const Vec2f uv = cam.project(p);
+  return uv.x() >= -0.5f && uv.x() < cam.width - 0.5f && uv.y() >= -0.5f && uv.y() < cam.height - 0.5f;
+}
+
+}  // namespace
+
+std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                           const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                           const OccamViewConfig& cfg) {
+  std::vector<double> ac(candidates.size(), 0.0);
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Pose T_C_W = candidates[c].T_W_C.inverse();
+    const Vec3d o = candidates[c].T_W_C.translation().cast<double>();
+    double sum = 0;
+    for (const auto& p : proxies) {
+      if (p.weight < cfg.tau_conf) continue;
+      long count = 0;
+      for (std::size_t k = 0; k < p.voxels.size(); ++k) {
+        if (inFrustum(T_C_W, camera, p.centers_W[k], cfg) && passesCentreTests(grid, o, p, k, cfg)) ++count;
+      }
+      sum += p.weight * static_cast<double>(count);
+    }
+    ac[c] = sum;
+  }
+  return ac;
+}
+
+std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                  const OccamViewConfig& cfg, int num_threads) {
+  std::vector<double> ac(candidates.size(), 0.0);
+  // Distinct camera centres, each with the candidates at it.
+  std::map<std::array<float, 3>, std::vector<std::size_t>> at;
+  for (std::size_t c = 0; c < candidates.size(); ++c) {
+    const Vec3f t = candidates[c].T_W_C.translation();
+    at[{t.x(), t.y(), t.z()}].push_back(c);
+  }
+  std::vector<const std::vector<std::size_t>*> groups;
+  for (const auto& [k, v] : at) groups.push_back(&v);
+  const long ng = static_cast<long>(groups.size());
+  const int threads = num_threads > 0 ? num_threads : 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
+  for (long g = 0; g < ng; ++g) {
+    const auto& members = *groups[static_cast<std::size_t>(g)];
+    const Vec3d o = candidates[members.front()].T_W_C.translation().cast<double>();
+    // Voxels passing the centre tests, per object (in object order), once for this position.
+    std::vector<std::vector<std::size_t>> pass(proxies.size());
+    for (std::size_t j = 0; j < proxies.size(); ++j) {
+      const auto& p = proxies[j];
+      if (p.weight < cfg.tau_conf) continue;
+      for (std::size_t k = 0; k < p.voxels.size(); ++k)
+        if (passesCentreTests(grid, o, p, k, cfg)) pass[j].push_back(k);
+    }
+    for (std::size_t c : members) {
+      const Pose T_C_W = candidates[c].T_W_C.inverse();
+      double sum = 0;
+      for (std::size_t j = 0; j < proxies.size(); ++j) {
+        if (proxies[j].weight < cfg.tau_conf) continue;
+        long count = 0;
+        for (std::size_t k : pass[j]) count += inFrustum(T_C_W, camera, proxies[j].centers_W[k], cfg);
+        sum += proxies[j].weight * static_cast<double>(count);
+      }
+      ac[c] = sum;
+    }
+  }
+  return ac;
+}
+
+std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode) {
+  std::vector<double> out(x.size(), 0.0);
+  if (x.empty()) return out;
+  const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (mode == ScoreNormalisation::kMax) out[i] = *mx > 0 ? x[i] / *mx : 0.0;
+    else out[i] = *mx > *mn ? (x[i] - *mn) / (*mx - *mn) : 0.0;
+  }
+  return out;
+}
+
+OccamViewSelector::OccamViewSelector(OccamViewConfig config, int num_threads) : config_(config), num_threads_(num_threads) {
+  config_.validate();
+}
+
+Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const Candidate> candidates) {
+  Selection s;
+  const std::size_t geo_choice = argmaxGeoGain(candidates);
+  auto fallback = [&](const char* why, double objects, double used, double voxels) {
+    s.index = geo_choice;
+    s.reason = SelectionReason::kFallback;
+    s.note = why;
+    s.scores = {{"geo", candidates[geo_choice].geo_gain}, {"geo_choice", static_cast<double>(geo_choice)},
+                {"objects", objects}, {"objects_used", used}, {"proxy_voxels", voxels}};
+    return s;
+  };
+  if (!ctx.objects || ctx.objects->empty()) return fallback("memory_empty", 0, 0, 0);
+  const auto proxies = extractProxies(*ctx.objects, ctx.grid, config_.proxy);
+  double voxels = 0, used = 0;
+  for (const auto& p : proxies) {
+    if (p.weight < config_.tau_conf) continue;
+    ++used;
+    voxels += static_cast<double>(p.voxels.size());
+  }
+  const double n_objects = static_cast<double>(ctx.objects->objects().size());
+  if (voxels == 0) return fallback("no_proxy_voxels", n_objects, used, voxels);
+  const std::vector<double> ac = proxyCoverage(proxies, ctx.grid, ctx.camera, candidates, config_, num_threads_);
+  if (std::all_of(ac.begin(), ac.end(), [](double v) { return v == 0; })) {
+    return fallback("zero_coverage", n_objects, used, voxels);
+  }
+  std::vector<double> geo(candidates.size());
+  for (std::size_t i = 0; i < geo.size(); ++i) geo[i] = candidates[i].geo_gain;
+  const std::vector<double> geo_hat = normaliseScores(geo, config_.normalisation);
+  const std::vector<double> ac_hat = normaliseScores(ac, config_.normalisation);
+  const double g_star = *std::max_element(geo_hat.begin(), geo_hat.end());  // eq. 11
+  std::size_t best = geo_choice, floor_size = 0;
+  double best_s = -1;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!(geo_hat[i] >= config_.tau * g_star)) continue;  // eq. 12
+    ++floor_size;
+    const double score = geo_hat[i] + config_.lambda * ac_hat[i];  // eq. 10
+    if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
+      best_s = score;
+      best = i;
+    }
+  }
+  s.index = best;
+  s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
+  s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", ac_hat[best]}, {"s", best_s},
+              {"floor_size", static_cast<double>(floor_size)}, {"geo_choice", static_cast<double>(geo_choice)},
+              {"geo_choice_ac", ac[geo_choice]}, {"objects", n_objects}, {"objects_used", used}, {"proxy_voxels", voxels}};
+  return s;
+}
+
+}  // namespace occamview

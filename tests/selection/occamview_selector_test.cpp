@@ -1,0 +1,234 @@
+// The OccamView selector: each factor of eq. 9 on hand-built grids, the fast AC against the brute
+// force, the geo-floor guarantee (eq. 14) and the three fallbacks (eq. 15).
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "occamview/selection/occamview_selector.h"
+
+namespace occamview {
+namespace {
+
+// 4 m cube of free space, 5 cm voxels.
+OccupancyGrid freeGrid() {
+  OccupancyGrid g(Aabb{Vec3f::Zero(), Vec3f(4.f, 4.f, 4.f)}, OccupancyGridConfig{});
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int x = 0; x < g.dims().x(); ++x) g.set({x, y, z}, VoxelState::kFree);
+  return g;
+}
+
+// One object at x with one proxy voxel at v (set UNK in the grid).
+ObjectProxy oneVoxel(OccupancyGrid& g, const Vec3d& centroid, const VoxelIndex& v, double w = 1.0) {
+  g.set(v, VoxelState::kUnknown);
+  ObjectProxy p;
+  p.weight = w;
+  p.voxels = {v};
+  p.centers_W = {g.center(v)};
+  p.normals_W = {(g.center(v) - centroid).normalized()};
+  return p;
+}
+
+Candidate looking(const Vec3f& from, const Vec3f& at, double geo = 1.0) {
+  return Candidate{lookAt(from, (at - from).normalized()), geo};
+}
+
+TEST(ProxyCoverage, EachFactorOfEquationNine) {
+  OccupancyGrid g = freeGrid();
+  const PinholeCamera cam;
+  OccamViewConfig cfg;
+  cfg.tau_conf = 0;
+  // Object centroid at (2, 2, 2); its proxy voxel on the +x side.
+  const VoxelIndex v = g.voxelAt(Vec3d(2.3, 2.0, 2.0));
+  const Vec3d x(2.0, 2.0, 2.0);
+  const std::vector<ObjectProxy> prox = {oneVoxel(g, x, v, 0.8)};
+  const Vec3f vc = g.center(v).cast<float>();
+  std::vector<Candidate> c = {
+      looking(Vec3f(3.5f, 2.0f, 2.0f), vc),   // 0: outward side, facing it: credit
+      looking(Vec3f(0.5f, 2.0f, 2.0f), vc),   // 1: inward side (behind the centroid): none
+      looking(Vec3f(3.5f, 2.0f, 2.0f), Vec3f(3.5f, 3.5f, 2.0f)),  // 2: outward but looking away: none
+      looking(Vec3f(2.45f, 2.0f, 2.0f), vc),  // 3: closer than near (0.2 m)? |0.15|: none
+  };
+  auto ac = proxyCoverageReference(prox, g, cam, c, cfg);
+  EXPECT_DOUBLE_EQ(ac[0], 0.8);
+  EXPECT_DOUBLE_EQ(ac[1], 0.0);
+  EXPECT_DOUBLE_EQ(ac[2], 0.0);
+  EXPECT_DOUBLE_EQ(ac[3], 0.0);
+  // UNK between camera and voxel does not block.
+  for (int x2 = g.voxelAt(Vec3d(2.6, 2, 2)).x; x2 < g.voxelAt(Vec3d(3.2, 2, 2)).x; ++x2) g.set({x2, v.y, v.z}, VoxelState::kUnknown);
+  EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, cfg)[0], 0.8);
+  // An OCC wall between them does.
+  g.set({g.voxelAt(Vec3d(3.0, 2, 2)).x, v.y, v.z}, VoxelState::kOccupied);
+  EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, cfg)[0], 0.0);
+  // … unless occlusion is switched off (ablation); the outward test likewise.
+  OccamViewConfig no_occ = cfg;
+  no_occ.occlusion = false;
+  EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, no_occ)[0], 0.8);
+  OccamViewConfig no_out = no_occ;
+  no_out.outward = false;
+  EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, no_out)[1], 0.8);
+  // Objects under τ_conf count for nothing.
+  OccamViewConfig strict = no_occ;
+  strict.tau_conf = 0.9;
+  EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, strict)[0], 0.0);
+}
+
+TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0.2, 1.8);
+  for (int trial = 0; trial < 5; ++trial) {
+    OccupancyGrid g(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
+    for (int z = 0; z < g.dims().z(); ++z)
+      for (int y = 0; y < g.dims().y(); ++y)
+        for (int x = 0; x < g.dims().x(); ++x) {
+          const auto r = rng() % 1000;
+          g.set({x, y, z}, r < 700 ? VoxelState::kFree : r < 995 ? VoxelState::kUnknown : VoxelState::kOccupied);
+        }
+    std::vector<ObjectProxy> prox;  // hand-made: random voxels around random centroids
+    for (int j = 0; j < 3; ++j) {
+      ObjectProxy p;
+      p.object = j;
+      p.weight = 0.2 + 0.3 * j;
+      const Vec3d x(u(rng), u(rng), u(rng));
+      for (int k = 0; k < 60; ++k) {
+        const VoxelIndex v = g.voxelAt(Vec3d(x + Vec3d(u(rng) - 1, u(rng) - 1, u(rng) - 1) * 0.5));
+        if (!g.inBounds(v) || g.tri(v) != TriState::kUnk) continue;
+        p.voxels.push_back(v);
+        p.centers_W.push_back(g.center(v));
+        p.normals_W.push_back((g.center(v) - x).normalized());
+      }
+      prox.push_back(p);
+    }
+    std::vector<Candidate> c;
+    for (int i = 0; i < 6; ++i) {
+      const Vec3f o(static_cast<float>(u(rng)), static_cast<float>(u(rng)), static_cast<float>(u(rng)));
+      for (int k = 0; k < 5; ++k) {
+        const Vec3f d(static_cast<float>(u(rng) - 1), static_cast<float>(u(rng) - 1), static_cast<float>(u(rng) - 1));
+        c.push_back(Candidate{lookAt(o, d.normalized()), 1.0});
+      }
+    }
+    OccamViewConfig cfg;
+    const PinholeCamera cam;
+    const auto ref = proxyCoverageReference(prox, g, cam, c, cfg);
+    EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 1), ref);
+    EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 2), ref);
+    EXPECT_TRUE(std::any_of(ref.begin(), ref.end(), [](double v) { return v > 0; })) << trial;
+  }
+}
+
+TEST(Normalise, MaxAndMinMax) {
+  EXPECT_EQ(normaliseScores({1, 2, 4}, ScoreNormalisation::kMax), (std::vector<double>{0.25, 0.5, 1.0}));
+  EXPECT_EQ(normaliseScores({1, 2, 5}, ScoreNormalisation::kMinMax), (std::vector<double>{0.0, 0.25, 1.0}));
+  EXPECT_EQ(normaliseScores({0, 0}, ScoreNormalisation::kMax), (std::vector<double>{0.0, 0.0}));
+}
+
+struct SelectFixture : ::testing::Test {
+  OccupancyGrid g = freeGrid();
+  PinholeCamera cam;
+};
+
+TEST_F(SelectFixture, FallbacksReturnTheGeometricChoice) {
+  std::vector<Candidate> c = {looking({1, 1, 2}, {2, 2, 2}, 0.3), looking({3, 3, 2}, {2, 2, 2}, 0.5),
+                              looking({3, 1, 2}, {2, 2, 2}, 0.5)};
+  OccamViewSelector sel;
+  // 1: no memory.
+  Selection s = sel.select(SelectionContext{g, cam, nullptr, Pose::Identity(), 0}, c);
+  EXPECT_EQ(s.index, 1u);
+  EXPECT_EQ(s.reason, SelectionReason::kFallback);
+  EXPECT_EQ(s.note, "memory_empty");
+  // 2: an object but no UNK voxel around it.
+  ObjectMemory mem;
+  Frame f;
+  f.camera = cam;
+  f.depth = DepthImage(cam.width, cam.height, 1, 2.0f);
+  f.instance = InstanceImage(cam.width, cam.height, 1, -1);
+  f.T_W_C = lookAt(Vec3f(0.2f, 2.f, 2.f), Vec3f(1, 0, 0));
+  mem.update({Detection{130, 70, 170, 100, "chair", 0.9f}}, f);
+  ASSERT_EQ(mem.objects().size(), 1u);
+  s = sel.select(SelectionContext{g, cam, &mem, Pose::Identity(), 0}, c);
+  EXPECT_EQ(s.note, "no_proxy_voxels");
+  EXPECT_EQ(s.index, 1u);
+  // 3: proxy voxels that no candidate sees (all behind OCC).
+  const Vec3d x = mem.objects()[0].centroid_W;
+  g.set(g.voxelAt(Vec3d(x + Vec3d(0, 0, 0.2))), VoxelState::kUnknown);
+  for (int i = 0; i < g.dims().x(); ++i)
+    for (int j = 0; j < g.dims().y(); ++j) g.set({i, j, g.voxelAt(Vec3d(0, 0, x.z() + 0.3)).z}, VoxelState::kOccupied);
+  for (int i = 0; i < g.dims().x(); ++i)
+    for (int j = 0; j < g.dims().y(); ++j) g.set({i, j, g.voxelAt(Vec3d(0, 0, x.z() + 0.1)).z}, VoxelState::kOccupied);
+  s = sel.select(SelectionContext{g, cam, &mem, Pose::Identity(), 0}, c);
+  EXPECT_EQ(s.note, "zero_coverage");
+  EXPECT_EQ(s.index, 1u);
+}
+
+TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    OccamViewConfig cfg;
+    cfg.tau = u(rng);
+    cfg.lambda = trial % 4 == 0 ? 0.0 : 5 * u(rng);
+    const int n = 2 + static_cast<int>(rng() % 20);
+    std::vector<double> geo(static_cast<std::size_t>(n)), ac(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      geo[static_cast<std::size_t>(i)] = std::floor(u(rng) * 8) / 8;  // ties happen
+      ac[static_cast<std::size_t>(i)] = std::floor(u(rng) * 4);
+    }
+    // Same rule as the selector, through its public pieces.
+    const auto gh = normaliseScores(geo, cfg.normalisation), ah = normaliseScores(ac, cfg.normalisation);
+    const double gstar = *std::max_element(gh.begin(), gh.end());
+    std::size_t best = 0;
+    double bs = -1;
+    for (std::size_t i = 0; i < gh.size(); ++i)
+      if (gh[i] >= cfg.tau * gstar && gh[i] + cfg.lambda * ah[i] > bs) { bs = gh[i] + cfg.lambda * ah[i]; best = i; }
+    EXPECT_GE(gh[best], cfg.tau * gstar);  // eq. 14
+    if (cfg.lambda == 0) {
+      std::vector<Candidate> c(static_cast<std::size_t>(n));
+      for (int i = 0; i < n; ++i) c[static_cast<std::size_t>(i)].geo_gain = geo[static_cast<std::size_t>(i)];
+      EXPECT_EQ(best, argmaxGeoGain(c));
+    }
+  }
+}
+
+TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
+  // A chair-sized object at (2, 2, 0.5) seen from −x: its far (+x) side is UNK.
+  const Vec3d x(2, 2, 0.5);
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int xx = 0; xx < g.dims().x(); ++xx) {
+        const Vec3d c = g.center({xx, y, z});
+        if ((c - x).cwiseAbs().maxCoeff() < 0.25) g.set({xx, y, z}, c.x() < x.x() - 0.2 ? VoxelState::kOccupied : VoxelState::kUnknown);
+        else if (c.x() > x.x() && (c - x).cwiseAbs().maxCoeff() < 0.6) g.set({xx, y, z}, VoxelState::kUnknown);
+      }
+  ObjectMemory mem;
+  Frame f;
+  f.camera = cam;
+  f.depth = DepthImage(cam.width, cam.height, 1, 0.f);
+  f.instance = InstanceImage(cam.width, cam.height, 1, -1);
+  f.T_W_C = lookAt(Vec3f(0.5f, 2.f, 0.5f), Vec3f(1, 0, 0));
+  for (int v = 60; v < 110; ++v)
+    for (int uu = 125; uu < 175; ++uu) f.depth.at(uu, v) = 1.28f;  // the chair's front at x = 1.78
+  mem.update({Detection{120, 55, 180, 115, "chair", 0.9f}}, f);
+  ASSERT_EQ(mem.objects().size(), 1u);
+  // Four candidates at equal geometric gain around the chair, all looking at it.
+  const Vec3f xc = x.cast<float>();
+  std::vector<Candidate> c = {looking({0.8f, 2.f, 1.2f}, xc), looking({2.f, 0.8f, 1.2f}, xc),
+                              looking({3.2f, 2.f, 1.2f}, xc), looking({2.f, 3.2f, 1.2f}, xc)};
+  OccamViewSelector sel;
+  const Selection s = sel.select(SelectionContext{g, cam, &mem, Pose::Identity(), 0}, c);
+  EXPECT_EQ(s.index, 2u) << "the view of the chair's back wins";
+  EXPECT_EQ(s.reason, SelectionReason::kObjectCoverage);
+  const auto prox = extractProxies(mem, g);
+  const auto ac = proxyCoverageReference(prox, g, cam, c, sel.config());
+  EXPECT_LT(ac[0], ac[2]) << "the front view sees only the unknown top";
+  EXPECT_GT(ac[2], ac[1]);
+  // The chair against a wall (OCC at x = 2.4): no candidate behind the wall gets credit.
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y) g.set({g.voxelAt(Vec3d(2.42, 0, 0)).x, y, z}, VoxelState::kOccupied);
+  const auto ac_wall = proxyCoverageReference(extractProxies(mem, g), g, cam, c, sel.config());
+  EXPECT_EQ(ac_wall[2], 0.0);
+  EXPECT_EQ(proxyCoverage(extractProxies(mem, g), g, cam, c, sel.config()), ac_wall);
+}
+
+}  // namespace
+}  // namespace occamview
