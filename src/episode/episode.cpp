@@ -19,6 +19,7 @@
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/sim/simulator.h"
+#include "occamview/selection/occamview_selector.h"
 
 namespace occamview {
 
@@ -62,7 +63,8 @@ std::vector<double> floorLevels(const Scene& scene) {
 
 std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config) {
   if (config.method == "geometric") return std::make_unique<GeometricSelector>();
-  throw ConfigError("method: '" + config.method + "' is not a known selector (geometric)");
+  if (config.method == "occamview") return std::make_unique<OccamViewSelector>(config.occamview, config.num_threads);
+  throw ConfigError("method: '" + config.method + "' is not a known selector (geometric | occamview)");
 }
 
 struct Episode::State {
@@ -78,7 +80,18 @@ struct Episode::State {
         pool(cfg.candidates),
         ig(camera, cfg.info_gain),
         rrt(grid, cfg.rrt),
-        selector(makeSelector(cfg)) {}
+        selector(makeSelector(cfg)),
+        memory(cfg.memory) {
+    if (cfg.method != "geometric") {
+      std::vector<std::string> classes;
+      std::vector<std::uint8_t> structural;
+      for (const auto& o : sc.objects) {
+        classes.push_back(o.class_name);
+        structural.push_back(o.structural ? 1 : 0);
+      }
+      detector = std::make_unique<OracleDetector>(classes, structural, cfg.detector);
+    }
+  }
 
   const Scene& scene;
   EpisodeConfig cfg;
@@ -92,6 +105,10 @@ struct Episode::State {
   RrtPlanner rrt;
   std::unique_ptr<ViewSelector> selector;
   std::unique_ptr<Evaluator> evaluator;
+  ObjectMemory memory;
+  std::unique_ptr<Detector> detector;  // null for the geometric baseline
+  int frames_since_detection = 0;
+  int detections_run = 0;
 
   Pose current = Pose::Identity();
   std::deque<Pose> queue;
@@ -108,16 +125,31 @@ struct Episode::State {
   std::string path(const std::string& name) const { return (std::filesystem::path(out_dir) / name).string(); }
   bool writing() const { return !out_dir.empty(); }
 
-  void planStep(int t);
+  void planStep(int t, const Frame& latest);
   void snapshot(int budget);
   void writeTrajectory() const;
   void writeMetrics(bool complete) const;
   void writeFinal() const;
 };
 
-void Episode::State::planStep(int t) {
+void Episode::State::planStep(int t, const Frame& latest) {
   nlohmann::json log;
   log["frame"] = t;
+  if (detector) {
+    // eq. 3: detect on the latest frame once K frames arrived since the last update; otherwise
+    // the memory is carried over.
+    const auto t_det = Clock::now();
+    if (frames_since_detection >= cfg.detection_every) {
+      const auto dets = detector->detect(latest);
+      const int used = memory.update(dets, latest);
+      frames_since_detection = 0;
+      ++detections_run;
+      log["detection"] = {{"detections", dets.size()}, {"used", used}};
+    }
+    log["objects"] = memory.objects().size();
+    times.selection += since(t_det);
+    times.planning += since(t_det);
+  }
   std::size_t added = pool.update(grid);
   std::vector<std::uint64_t> keys;
   std::vector<double> igs;
@@ -156,8 +188,10 @@ void Episode::State::planStep(int t) {
       const std::vector<double> geo = geometricGain(igs, positions, here);
       std::vector<Candidate> cands(keys.size());
       for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j]};
-      const SelectionContext ctx{grid, camera, nullptr, current, t};
+      const SelectionContext ctx{grid, camera, detector ? &memory : nullptr, current, t};
+      const auto t_sel = Clock::now();
       const Selection sel = selector->select(ctx, cands);
+      times.selection += since(t_sel);
       const std::uint64_t key = keys[sel.index];
       const PoolCandidate target = pool.candidates().at(key);
       const PlanResult r = rrt.plan(here, target.T_W_C.translation().cast<double>());
@@ -190,6 +224,11 @@ void Episode::State::planStep(int t) {
       log["chosen"] = {{"key", key}, {"voxel", {target.voxel.x, target.voxel.y, target.voxel.z}}, {"view", target.view},
                        {"stage", target.stage}, {"position", {p.x(), p.y(), p.z()}}, {"direction", {dir.x(), dir.y(), dir.z()}},
                        {"ig", target.ig}, {"ig_geo", cands[sel.index].geo_gain}, {"reason", toString(sel.reason)}};
+      nlohmann::json sc = nlohmann::json::object();
+      for (const auto& [name, value] : sel.scores) sc[name] = value;
+      log["selection"] = sc;
+      if (!sel.note.empty()) log["fallback"] = sel.note;
+      log["changed_choice"] = sel.index != argmaxGeoGain(cands);
       log["top_ig_geo"] = topj;
       log["path_length_m"] = r.length_m();
       log["path_frames"] = path.size();
@@ -284,6 +323,7 @@ void Episode::State::writeMetrics(bool complete) const {
   tj["mapping_s"] = times.mapping;
   tj["info_gain_s"] = times.info_gain;
   tj["planning_s"] = times.planning;
+  tj["selection_s"] = times.selection;
   tj["evaluation_s"] = times.evaluation;
   tj["output_s"] = times.output;
   tj["setup_s"] = times.setup;
@@ -410,7 +450,8 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       s.snapshot(t + 1);
       prog.last_budget = t + 1;
     }
-    if (planning && t + 1 < max_frames) s.planStep(t);
+    ++s.frames_since_detection;
+    if (planning && t + 1 < max_frames) s.planStep(t, f);
     s.result.frames = t + 1;
     if (progress) {
       prog.frame = t + 1;

@@ -31,7 +31,7 @@ struct EnumField {
 // reference all walk this list, so none of them can forget a field.
 template <typename V>
 void visitFields(EpisodeConfig& c, V&& v) {
-  v("method", c.method, "view selector: geometric (ActiveGAMER's argmax IG_geo)");
+  v("method", c.method, "view selector: geometric (ActiveGAMER's argmax IG_geo) | occamview");
   v("budgets", c.budgets, "frame budgets evaluated; one run goes to the largest");
   v("seed", c.seed, "seed of every random choice (keyframe window, RRT samples)");
   v("num_threads", c.num_threads, "OpenMP threads of every module; 0 = OpenMP default. Results do not depend on it");
@@ -104,6 +104,27 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("eval.viewpoint_tests", c.eval.viewpoint_tests, "nearest lattice viewpoints tried per GT point");
   v("eval.render_views", c.eval.render_views, "held-out views for PSNR / SSIM / depth L1");
   v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
+  v("detection_every", c.detection_every, "K (eq. 3): detect at a planning step when this many frames arrived since the last detection");
+  v("detector.min_area_px", c.detector.min_area_px, "oracle: an instance needs this many visible pixels");
+  v("detector.area_scale_px", c.detector.area_scale_px, "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
+  v("detector.truncation_penalty", c.detector.truncation_penalty, "oracle: score loss of a box touching all four image borders");
+  v("detector.score_threshold", c.detector.score_threshold, "η_det (eq. 3): detections below this are dropped");
+  v("memory.min_valid_pixels", c.memory.min_valid_pixels, "a detection needs this many valid depth pixels in its box");
+  v("memory.cluster_gap_m", c.memory.cluster_gap_m, "in-box depths split into clusters at gaps larger than this");
+  v("memory.min_cluster_share", c.memory.min_cluster_share, "the object is the nearest cluster with at least this share of the points");
+  v("memory.merge_distance_m", c.memory.merge_distance_m, "δ_merge: same label and centroids closer than this merge");
+  v("occamview.lambda", c.occamview.lambda, "λ (eq. 10): weight of the normalised proxy coverage");
+  v("occamview.tau", c.occamview.tau, "τ (eq. 12): geo-floor, share of the best normalised IG_geo");
+  v("occamview.tau_conf", c.occamview.tau_conf, "τ_conf (eq. 9): objects with a lower weight are not used");
+  v("occamview.normalisation", EnumField<ScoreNormalisation>{c.occamview.normalisation, {{"max", ScoreNormalisation::kMax}, {"minmax", ScoreNormalisation::kMinMax}}},
+    "normalisation of IG_geo and AC over the candidates: max (x / max) | minmax");
+  v("occamview.near_m", c.occamview.near_m, "frustum near plane of eq. 9");
+  v("occamview.far_m", c.occamview.far_m, "frustum far plane of eq. 9");
+  v("occamview.occlusion", c.occamview.occlusion, "false: vis ≡ 1 (ablation no-occlusion)");
+  v("occamview.outward", c.occamview.outward, "false: outward test ≡ 1 (ablation no-outward)");
+  v("occamview.proxy.padding_m", c.occamview.proxy.padding_m, "h_j = clamp(r_j / 2 + padding, h_min, h_max)");
+  v("occamview.proxy.h_min_m", c.occamview.proxy.h_min_m, "lower bound of the proxy half-extent");
+  v("occamview.proxy.h_max_m", c.occamview.proxy.h_max_m, "upper bound of the proxy half-extent");
 }
 
 std::vector<std::string> splitPath(const std::string& key) {
@@ -310,7 +331,11 @@ PinholeCamera EpisodeConfig::camera() const {
 }
 
 void EpisodeConfig::validate() const {
-  if (method != "geometric") throw ConfigError("method: '" + method + "' is not a known selector (geometric)");
+  if (method != "geometric" && method != "occamview") {
+    throw ConfigError("method: '" + method + "' is not a known selector (geometric | occamview)");
+  }
+  if (detection_every < 1) throw ConfigError("detection_every: " + std::to_string(detection_every) + " is not >= 1");
+  occamview.validate();
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
   for (int b : budgets)
     if (b < 1) throw ConfigError("budgets: " + std::to_string(b) + " is not >= 1");

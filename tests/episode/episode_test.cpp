@@ -103,6 +103,26 @@ TEST(Episode, BudgetProtocol) {
   EXPECT_TRUE(cfg.contains("git_revision"));
 }
 
+TEST(Episode, OccamViewWithLambdaZeroOrTauOneIsTheGeometricRun) {
+  test::TempDir dir;
+  const RunFiles geo = runBox(dir, "geo", smallConfig(0, 0, {30}));
+  EpisodeConfig lam0 = smallConfig(0, 0, {30});
+  lam0.method = "occamview";
+  lam0.occamview.lambda = 0;
+  const RunFiles a = runBox(dir, "lam0", lam0);
+  EXPECT_EQ(a.trajectory, geo.trajectory);
+  EXPECT_EQ(a.json["budgets"].dump(), geo.json["budgets"].dump());
+  EpisodeConfig tau1 = smallConfig(0, 0, {30});
+  tau1.method = "occamview";
+  tau1.occamview.tau = 1.0;
+  const RunFiles b = runBox(dir, "tau1", tau1);
+  EXPECT_EQ(b.trajectory, geo.trajectory);
+  // The OccamView run detected the box and logged its selection.
+  const std::string log = slurp(dir.str("lam0/planning.jsonl"));
+  EXPECT_NE(log.find("\"selection\""), std::string::npos);
+  EXPECT_NE(log.find("\"detection\""), std::string::npos);
+}
+
 TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {
   test::TempDir dir;
   static const Scene scene = makeBoxRoom();

@@ -20,6 +20,7 @@ namespace occamview {
 /// Wall time per phase, seconds.
 struct PhaseTimes {
   double render = 0, occupancy = 0, mapping = 0, info_gain = 0, planning = 0, evaluation = 0, output = 0, setup = 0;
+  double selection = 0;  ///< part of planning: detection, memory, proxies, AC, selection
   double total() const { return render + occupancy + mapping + info_gain + planning + evaluation + output + setup; }
 };
 

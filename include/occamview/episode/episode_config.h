@@ -10,6 +10,9 @@
 #include "occamview/eval/evaluator.h"
 #include "occamview/nbv/candidate_pool.h"
 #include "occamview/nbv/info_gain.h"
+#include "occamview/objects/detector.h"
+#include "occamview/objects/object_memory.h"
+#include "occamview/selection/occamview_selector.h"
 #include "occamview/occupancy/occupancy_grid.h"
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
@@ -18,7 +21,7 @@
 namespace occamview {
 
 struct EpisodeConfig {
-  std::string method = "geometric";              ///< view selector: geometric
+  std::string method = "geometric";              ///< view selector: geometric | occamview
   std::vector<int> budgets = {40, 80, 120, 160, 200};  ///< frames; the run goes to the largest
   std::uint64_t seed = 0;                        ///< drives every random choice of the run
   int num_threads = 0;                           ///< OpenMP threads for every module; 0 = default
@@ -44,6 +47,11 @@ struct EpisodeConfig {
   RrtConfig rrt;
   SmootherConfig smoother;
   EvalConfig eval;
+  // OccamView (paper eq. 3–15); used when method = occamview.
+  int detection_every = 10;       ///< K of eq. 3: detect at a planning step once this many frames arrived since the last update
+  OracleDetectorConfig detector;
+  ObjectMemoryConfig memory;
+  OccamViewConfig occamview;
 
   int maxBudget() const;
   PinholeCamera camera() const;
