@@ -74,9 +74,23 @@ occamview_warnings(occamview_nbv)
 
 add_library(occamview_objects
   objects/detector.cpp
-  objects/object_memory.cpp)
-target_link_libraries(occamview_objects PUBLIC occamview_occupancy)
+  objects/external_detector.cpp
+  objects/object_memory.cpp
+  objects/onnx_detector.cpp)
+target_link_libraries(occamview_objects PUBLIC occamview_occupancy PRIVATE nlohmann_json::nlohmann_json)
 occamview_warnings(occamview_objects)
+# OpenCV DNN for the YOLOX detector (Debian libopencv-dnn-dev; no CMake package without libopencv-dev).
+find_path(OPENCV_DNN_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4)
+find_library(OPENCV_DNN_LIB opencv_dnn)
+find_library(OPENCV_IMGPROC_LIB opencv_imgproc)
+find_library(OPENCV_CORE_LIB opencv_core)
+if(OPENCV_DNN_INCLUDE_DIR AND OPENCV_DNN_LIB AND OPENCV_IMGPROC_LIB AND OPENCV_CORE_LIB)
+  target_include_directories(occamview_objects SYSTEM PRIVATE ${OPENCV_DNN_INCLUDE_DIR})
+  target_link_libraries(occamview_objects PRIVATE ${OPENCV_DNN_LIB} ${OPENCV_IMGPROC_LIB} ${OPENCV_CORE_LIB})
+  target_compile_definitions(occamview_objects PRIVATE OCCAMVIEW_HAVE_OPENCV_DNN)
+else()
+  message(STATUS "OpenCV DNN not found: the yolox detector is left out")
+endif()
 
 add_library(occamview_selection
   selection/occamview_selector.cpp

@@ -140,7 +140,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
     // the memory is carried over.
     const auto t_det = Clock::now();
     if (frames_since_detection >= cfg.detection_every) {
-      const auto dets = detector->detect(latest);
+      const auto dets = detector->detect(latest, t);
       const int used = memory.update(dets, latest);
       frames_since_detection = 0;
       ++detections_run;

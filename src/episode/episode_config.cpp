@@ -105,13 +105,27 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("eval.render_views", c.eval.render_views, "held-out views for PSNR / SSIM / depth L1");
   v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
   v("detection_every", c.detection_every, "K (eq. 3): detect at a planning step when this many frames arrived since the last detection");
+  v("detect_along_path", c.detect_along_path, "also detect every K frames along a path (the paper detects at planning steps only)");
+  v("detector.type", c.detector_type, "oracle (instance image) | yolox (ONNX, COCO) | external (JSON lines over a subprocess)");
+  v("detector.noise", c.detector_noise, "oracle noise: none | realistic (preset) | custom (the fields below)");
+  v("detector.model", c.detector_model, "yolox: path of yolox_nano.onnx");
+  v("detector.command", c.detector_command, "external: command started with /bin/sh -c, JSON lines on stdin/stdout");
+  v("detector.timeout_s", c.detector_timeout_s, "external: a reply slower than this is logged and counts as no detections");
+  v("detector.queries", c.queries, "vocabulary Q: query words (empty: every non-structural class the detector knows)");
+  v("detector.miss_probability", c.detector.miss_probability, "custom noise: a true box is missed with this probability");
+  v("detector.box_jitter", c.detector.box_jitter, "custom noise: box edges move by N(0, this · box size)");
+  v("detector.score_noise", c.detector.score_noise, "custom noise: score += N(0, this)");
+  v("detector.label_confusion", c.detector.label_confusion, "custom noise: the label becomes another object class with this probability");
+  v("detector.false_positives", c.detector.false_positives, "custom noise: mean spurious boxes per frame");
+  v("occamview.proxy_variant", c.proxy_variant, "proxy localisation: detected | random-center | gt-box (ablation-proxy)");
   v("detector.min_area_px", c.detector.min_area_px, "oracle: an instance needs this many visible pixels");
   v("detector.area_scale_px", c.detector.area_scale_px, "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
   v("detector.truncation_penalty", c.detector.truncation_penalty, "oracle: score loss of a box touching all four image borders");
   v("detector.score_threshold", c.detector.score_threshold, "η_det (eq. 3): detections below this are dropped");
   v("memory.min_valid_pixels", c.memory.min_valid_pixels, "a detection needs this many valid depth pixels in its box");
-  v("memory.cluster_gap_m", c.memory.cluster_gap_m, "in-box depths split into clusters at gaps larger than this");
-  v("memory.min_cluster_share", c.memory.min_cluster_share, "the object is the nearest cluster with at least this share of the points");
+  v("memory.center_fraction", c.memory.center_fraction, "the object depth d_c = median depth of this central share of the box");
+  v("memory.depth_band_min_m", c.memory.depth_band_min_m, "kept: |depth − d_c| ≤ half the box's metric size, at least this");
+  v("memory.depth_band_max_m", c.memory.depth_band_max_m, "… and at most this");
   v("memory.merge_distance_m", c.memory.merge_distance_m, "δ_merge: same label and centroids closer than this merge");
   v("occamview.lambda", c.occamview.lambda, "λ (eq. 10): weight of the normalised proxy coverage");
   v("occamview.tau", c.occamview.tau, "τ (eq. 12): geo-floor, share of the best normalised IG_geo");
@@ -132,6 +146,15 @@ std::vector<std::string> splitPath(const std::string& key) {
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
   return parts;
+}
+
+std::string quoted(const std::string& s) {  // a YAML double-quoted scalar
+  std::string q = "\"";
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') q += '\\';
+    q += ch;
+  }
+  return q + "\"";
 }
 
 std::string numberText(double v) {
@@ -202,6 +225,7 @@ struct YamlReader {
   }
   void operator()(const std::string& key, std::vector<int>& f, const char*) { list(key, f, "a list of integers"); }
   void operator()(const std::string& key, std::vector<double>& f, const char*) { list(key, f, "a list of numbers"); }
+  void operator()(const std::string& key, std::vector<std::string>& f, const char*) { list(key, f, "a list of strings"); }
   template <typename E>
   void operator()(const std::string& key, EnumField<E> f, const char*) {
     known.insert(key);
@@ -298,12 +322,13 @@ struct YamlWriter {
   void operator()(const std::string& key, std::uint64_t& f, const char* doc) { line(key, std::to_string(f), doc); }
   void operator()(const std::string& key, double& f, const char* doc) { line(key, numberText(f), doc); }
   void operator()(const std::string& key, bool& f, const char* doc) { line(key, f ? "true" : "false", doc); }
-  void operator()(const std::string& key, std::string& f, const char* doc) { line(key, f, doc); }
+  void operator()(const std::string& key, std::string& f, const char* doc) { line(key, quoted(f), doc); }
   template <typename T>
   void operator()(const std::string& key, std::vector<T>& f, const char* doc) {
     std::string s = "[";
     for (std::size_t i = 0; i < f.size(); ++i) {
       if constexpr (std::is_same_v<T, double>) s += (i ? ", " : "") + numberText(f[i]);
+      else if constexpr (std::is_same_v<T, std::string>) s += (i ? ", " : "") + quoted(f[i]);
       else s += (i ? ", " : "") + std::to_string(f[i]);
     }
     line(key, s + "]", doc);
@@ -336,6 +361,19 @@ void EpisodeConfig::validate() const {
   }
   if (detection_every < 1) throw ConfigError("detection_every: " + std::to_string(detection_every) + " is not >= 1");
   occamview.validate();
+  auto oneOf = [](const std::string& v, const std::vector<std::string>& ok, const char* key) {
+    if (std::find(ok.begin(), ok.end(), v) != ok.end()) return;
+    std::string all;
+    for (const auto& o : ok) all += (all.empty() ? "" : " | ") + o;
+    throw ConfigError(std::string(key) + ": '" + v + "' is not one of " + all);
+  };
+  oneOf(detector_type, {"oracle", "yolox", "external"}, "detector.type");
+  oneOf(detector_noise, {"none", "realistic", "custom"}, "detector.noise");
+  oneOf(proxy_variant, {"detected", "random-center", "gt-box"}, "occamview.proxy_variant");
+  if (detector_type == "external" && method != "geometric" && detector_command.empty()) {
+    throw ConfigError("detector.command: required for detector.type external");
+  }
+  if (!(detector_timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(detector_timeout_s) + " is not > 0");
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
   for (int b : budgets)
     if (b < 1) throw ConfigError("budgets: " + std::to_string(b) + " is not >= 1");

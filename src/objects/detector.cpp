@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 #include "occamview/core/error.h"
 
@@ -14,7 +15,17 @@ OracleDetector::OracleDetector(std::vector<std::string> classes, std::vector<std
   if (!(config_.area_scale_px > 0)) throw ConfigError("detector.area_scale_px: must be > 0");
 }
 
-std::vector<Detection> OracleDetector::detect(const Frame& f) {
+OracleDetectorConfig OracleDetectorConfig::realistic() {
+  OracleDetectorConfig c;
+  c.miss_probability = 0.15;
+  c.box_jitter = 0.10;
+  c.score_noise = 0.10;
+  c.label_confusion = 0.05;
+  c.false_positives = 0.3;
+  return c;
+}
+
+std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
   const int w = f.instance.width(), h = f.instance.height();
   struct Box {
     int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
@@ -42,9 +53,55 @@ std::vector<Detection> OracleDetector::detect(const Frame& f) {
                          (1.0 - config_.truncation_penalty * sides / 4.0);
     if (score < config_.score_threshold) continue;
     out.push_back({static_cast<float>(b.x0), static_cast<float>(b.y0), static_cast<float>(b.x1 + 1),
-                   static_cast<float>(b.y1 + 1), classes_[id], static_cast<float>(score)});
+                   static_cast<float>(b.y1 + 1), classes_[id], static_cast<float>(score), static_cast<std::int32_t>(id)});
   }
-  return out;
+  const bool noisy = config_.miss_probability > 0 || config_.box_jitter > 0 || config_.score_noise > 0 ||
+                     config_.label_confusion > 0 || config_.false_positives > 0;
+  if (!noisy) return out;
+  std::mt19937_64 rng((config_.seed * 0x9E3779B97F4A7C15ull) ^ (static_cast<std::uint64_t>(frame_index) * 0xBF58476D1CE4E5B9ull + 3));
+  auto uni = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  auto gauss = [&] {  // Box–Muller: the same numbers on every standard library
+    const double u1 = std::max(uni(), 1e-300), u2 = uni();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+  };
+  std::vector<std::string> object_classes;
+  for (std::size_t i = 0; i < classes_.size(); ++i)
+    if (!structural_[i] && std::find(object_classes.begin(), object_classes.end(), classes_[i]) == object_classes.end())
+      object_classes.push_back(classes_[i]);
+  std::vector<Detection> noisy_out;
+  for (Detection d : out) {
+    const double miss = uni(), jx0 = gauss(), jy0 = gauss(), jx1 = gauss(), jy1 = gauss(), sn = gauss(), conf = uni(),
+                 pick = uni();
+    if (miss < config_.miss_probability) continue;
+    const float bw = d.x1 - d.x0, bh = d.y1 - d.y0;
+    d.x0 = std::clamp(d.x0 + static_cast<float>(jx0 * config_.box_jitter) * bw, 0.f, static_cast<float>(w - 1));
+    d.y0 = std::clamp(d.y0 + static_cast<float>(jy0 * config_.box_jitter) * bh, 0.f, static_cast<float>(h - 1));
+    d.x1 = std::clamp(d.x1 + static_cast<float>(jx1 * config_.box_jitter) * bw, d.x0 + 1, static_cast<float>(w));
+    d.y1 = std::clamp(d.y1 + static_cast<float>(jy1 * config_.box_jitter) * bh, d.y0 + 1, static_cast<float>(h));
+    d.score = static_cast<float>(std::clamp(d.score + sn * config_.score_noise, 0.0, 1.0));
+    if (conf < config_.label_confusion && object_classes.size() > 1) {
+      d.label = object_classes[std::min(object_classes.size() - 1, static_cast<std::size_t>(pick * object_classes.size()))];
+    }
+    if (d.score >= config_.score_threshold) noisy_out.push_back(d);
+  }
+  // Poisson number of false positives (Knuth), each a random box with a random object label.
+  if (config_.false_positives > 0 && !object_classes.empty()) {
+    const double limit = std::exp(-config_.false_positives);
+    int n = 0;
+    for (double prod = uni(); prod > limit; prod *= uni()) ++n;
+    for (int i = 0; i < n; ++i) {
+      Detection d;
+      const double cx = uni() * w, cy = uni() * h, bw = (0.05 + 0.25 * uni()) * w, bh = (0.05 + 0.25 * uni()) * h;
+      d.x0 = static_cast<float>(std::max(0.0, cx - bw / 2));
+      d.y0 = static_cast<float>(std::max(0.0, cy - bh / 2));
+      d.x1 = static_cast<float>(std::min<double>(w, cx + bw / 2));
+      d.y1 = static_cast<float>(std::min<double>(h, cy + bh / 2));
+      d.label = object_classes[std::min(object_classes.size() - 1, static_cast<std::size_t>(uni() * object_classes.size()))];
+      d.score = static_cast<float>(0.2 + 0.4 * uni());
+      if (d.score >= config_.score_threshold) noisy_out.push_back(d);
+    }
+  }
+  return noisy_out;
 }
 
 }  // namespace occamview

@@ -34,20 +34,23 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
       if (f.depth.at(x, y) > 0) px.push_back({f.depth.at(x, y), x, y});
   out.valid = px.size();
   if (static_cast<int>(px.size()) < config_.min_valid_pixels) return out;
-  std::stable_sort(px.begin(), px.end(), [](const Px& a, const Px& b) { return a.depth < b.depth; });
-  // Clusters of the sorted depths split at gaps; the nearest one with enough points is the object.
-  std::size_t begin = 0, chosen_begin = 0, chosen_end = px.size();
-  const std::size_t need = static_cast<std::size_t>(std::ceil(config_.min_cluster_share * static_cast<double>(px.size())));
-  for (std::size_t i = 1; i <= px.size(); ++i) {
-    if (i == px.size() || px[i].depth - px[i - 1].depth > config_.cluster_gap_m) {
-      if (i - begin >= need) {
-        chosen_begin = begin;
-        chosen_end = i;
-        break;
-      }
-      begin = i;
-    }
+  // d_c: median valid depth of the central part of the box (all of it when the centre has none).
+  const double bw = d.x1 - d.x0, bh = d.y1 - d.y0, m = (1.0 - config_.center_fraction) / 2;
+  std::vector<float> central;
+  for (const Px& p : px) {
+    if (p.x >= d.x0 + m * bw && p.x < d.x1 - m * bw && p.y >= d.y0 + m * bh && p.y < d.y1 - m * bh) central.push_back(p.depth);
   }
+  if (central.empty())
+    for (const Px& p : px) central.push_back(p.depth);
+  std::nth_element(central.begin(), central.begin() + static_cast<long>(central.size() / 2), central.end());
+  const double dc = central[central.size() / 2];
+  const double half = 0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc;
+  const double band = std::clamp(half, config_.depth_band_min_m, config_.depth_band_max_m);
+  std::vector<Px> kept;
+  for (const Px& p : px)
+    if (std::abs(p.depth - dc) <= band) kept.push_back(p);
+  px.swap(kept);
+  const std::size_t chosen_begin = 0, chosen_end = px.size();
   for (std::size_t i = chosen_begin; i < chosen_end; ++i) {
     const Vec3f p_C = f.camera.unproject(Vec2f(static_cast<float>(px[i].x), static_cast<float>(px[i].y)), px[i].depth);
     out.cluster_W.push_back((f.T_W_C * p_C).cast<double>());
@@ -65,6 +68,7 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
     e.weight = d.score;
     e.points = pts.cluster_W.size();
     e.observations = 1;
+    if (d.instance >= 0) e.instances.push_back(d.instance);
     for (int a = 0; a < 3; ++a) {
       std::vector<double> c;
       c.reserve(pts.cluster_W.size());
@@ -96,6 +100,9 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
     best->weight = std::max(best->weight, e.weight);
     best->points += e.points;
     best->observations += 1;
+    for (auto id : e.instances)
+      if (std::find(best->instances.begin(), best->instances.end(), id) == best->instances.end()) best->instances.push_back(id);
+    std::sort(best->instances.begin(), best->instances.end());
   }
   return used;
 }

@@ -76,25 +76,32 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
   for (long g = 0; g < ng; ++g) {
     const auto& members = *groups[static_cast<std::size_t>(g)];
     const Vec3d o = candidates[members.front()].T_W_C.translation().cast<double>();
-    // Voxels passing the centre tests, per object (in object order), once for this position.
-    std::vector<std::vector<std::size_t>> pass(proxies.size());
+    // Per voxel: the cheap tests first (the centroid's voxel, the outward side, the frustum of each
+    // view at this position), the ray query only for voxels that some view would still credit.
+    std::vector<Pose> T_C_W(members.size());
+    for (std::size_t m = 0; m < members.size(); ++m) T_C_W[m] = candidates[members[m]].T_W_C.inverse();
+    std::vector<long> counts(members.size());
+    std::vector<double> sums(members.size(), 0.0);
+    std::vector<std::uint8_t> in_view(members.size());
     for (std::size_t j = 0; j < proxies.size(); ++j) {
       const auto& p = proxies[j];
       if (p.weight < cfg.tau_conf) continue;
-      for (std::size_t k = 0; k < p.voxels.size(); ++k)
-        if (passesCentreTests(grid, o, p, k, cfg)) pass[j].push_back(k);
-    }
-    for (std::size_t c : members) {
-      const Pose T_C_W = candidates[c].T_W_C.inverse();
-      double sum = 0;
-      for (std::size_t j = 0; j < proxies.size(); ++j) {
-        if (proxies[j].weight < cfg.tau_conf) continue;
-        long count = 0;
-        for (std::size_t k : pass[j]) count += inFrustum(T_C_W, camera, proxies[j].centers_W[k], cfg);
-        sum += proxies[j].weight * static_cast<double>(count);
+      std::fill(counts.begin(), counts.end(), 0L);
+      for (std::size_t k = 0; k < p.voxels.size(); ++k) {
+        if (p.normals_W[k].isZero()) continue;
+        if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) continue;
+        bool any = false;
+        for (std::size_t m = 0; m < members.size(); ++m) {
+          in_view[m] = inFrustum(T_C_W[m], camera, p.centers_W[k], cfg);
+          any |= in_view[m] != 0;
+        }
+        if (!any) continue;
+        if (cfg.occlusion && !isVisible(grid, o, p.voxels[k])) continue;
+        for (std::size_t m = 0; m < members.size(); ++m) counts[m] += in_view[m];
       }
-      ac[c] = sum;
+      for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
     }
+    for (std::size_t m = 0; m < members.size(); ++m) ac[members[m]] = sums[m];
   }
   return ac;
 }

@@ -49,6 +49,14 @@ struct EpisodeConfig {
   EvalConfig eval;
   // OccamView (paper eq. 3–15); used when method = occamview.
   int detection_every = 10;       ///< K of eq. 3: detect at a planning step once this many frames arrived since the last update
+  bool detect_along_path = false; ///< option: also detect every K frames along a path (the paper: planning steps only)
+  std::string detector_type = "oracle";   ///< oracle | yolox | external
+  std::string detector_noise = "none";    ///< oracle noise: none | realistic | custom (the detector.* noise fields)
+  std::string detector_model = "../shared/models/yolox_nano.onnx";  ///< yolox: the ONNX file
+  std::string detector_command;           ///< external: the command (run by /bin/sh -c)
+  double detector_timeout_s = 10.0;       ///< external: a reply slower than this counts as no detections
+  std::vector<std::string> queries;       ///< the vocabulary Q (empty: every non-structural class the detector knows)
+  std::string proxy_variant = "detected"; ///< detected | random-center | gt-box (ablation-proxy)
   OracleDetectorConfig detector;
   ObjectMemoryConfig memory;
   OccamViewConfig occamview;

@@ -14,13 +14,14 @@ struct Detection {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  ///< box in pixels, [x0, x1) × [y0, y1)
   std::string label;
   float score = 0;
+  std::int32_t instance = -1;  ///< the scene instance behind it (oracle only; −1 unknown or false positive)
 };
 
 class Detector {
  public:
   virtual ~Detector() = default;
   /// Detections on one frame with score ≥ the detector's threshold (η_det).
-  virtual std::vector<Detection> detect(const Frame& frame) = 0;
+  virtual std::vector<Detection> detect(const Frame& frame, int frame_index) = 0;
   virtual std::string name() const = 0;
 };
 
@@ -34,6 +35,18 @@ struct OracleDetectorConfig {
   double area_scale_px = 1020;
   double truncation_penalty = 0.5;
   double score_threshold = 0.0;  ///< η_det
+  // Noise model (off by default; `realistic` preset below). Draws come from a stream seeded by the
+  // episode seed and the frame index, in a fixed order: same seed, same detections.
+  double miss_probability = 0.0;     ///< a true detection is dropped with this probability
+  double box_jitter = 0.0;           ///< each box edge moves by N(0, jitter · box size)
+  double score_noise = 0.0;          ///< score += N(0, this), clamped to [0, 1]
+  double label_confusion = 0.0;      ///< the label becomes another object class with this probability
+  double false_positives = 0.0;      ///< mean number of spurious boxes per frame (Poisson)
+  std::uint64_t seed = 0;
+  /// The documented `realistic` preset, standing in for an open-vocabulary detector: misses 15 %,
+  /// jitters box edges by 10 % of the box size, score noise σ 0.1, confuses 5 % of labels, adds
+  /// 0.3 false positives per frame (random box, random object label, score U(0.2, 0.6)).
+  static OracleDetectorConfig realistic();
 };
 
 /// Boxes from the instance image: one per visible non-structural instance (the box of its
@@ -43,7 +56,7 @@ class OracleDetector : public Detector {
   /// `classes[id]` and `structural[id]` describe instance id.
   OracleDetector(std::vector<std::string> classes, std::vector<std::uint8_t> structural,
                  OracleDetectorConfig config = {});
-  std::vector<Detection> detect(const Frame& frame) override;
+  std::vector<Detection> detect(const Frame& frame, int frame_index) override;
   std::string name() const override { return "oracle"; }
 
  private:

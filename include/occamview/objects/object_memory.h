@@ -14,11 +14,14 @@ namespace occamview {
 struct ObjectMemoryConfig {
   /// A detection needs this many valid depth pixels in its box (else it is dropped).
   int min_valid_pixels = 20;
-  /// Depth clustering: the in-box depths, sorted, split where consecutive depths differ by more than
-  /// this; the object is the nearest cluster holding at least min_cluster_share of the points (a
-  /// box drawn around an object's silhouette has the object in front of what shows behind it).
-  double cluster_gap_m = 0.10;
-  double min_cluster_share = 0.2;
+  /// The object's points (eq. 4's P_b restricted to the object): a detector centres its box on the
+  /// object, so the median depth d_c of the box's central part (the middle `center_fraction` of
+  /// its width and height) is the object's; an object is about as deep as it is wide, so the points
+  /// kept are those with |depth − d_c| ≤ Δ, Δ = half the box's larger metric side at d_c, clamped
+  /// to [depth_band_min_m, depth_band_max_m]. The wall behind a chair falls outside the band.
+  double center_fraction = 1.0 / 3.0;
+  double depth_band_min_m = 0.15;
+  double depth_band_max_m = 1.0;
   /// δ_merge: same label and centroids closer than this merge. 0.5 m: farther than the centroid
   /// jitter of one object seen from different sides (≈ its half size), closer than two chairs.
   double merge_distance_m = 0.5;
@@ -31,6 +34,7 @@ struct ObjectEntry {
   double weight = 0;                 ///< w_j = the maximum score seen
   std::size_t points = 0;            ///< cluster points merged so far
   int observations = 0;
+  std::vector<std::int32_t> instances;  ///< scene instances behind its detections (oracle), sorted, unique
   Vec3d extent() const { return extent_max_W - extent_min_W; }  ///< r_j
 };
 
@@ -51,6 +55,8 @@ class ObjectMemory {
   DetectionPoints clusterOf(const Detection& d, const Frame& frame) const;
   const std::vector<ObjectEntry>& objects() const { return objects_; }
   bool empty() const { return objects_.empty(); }
+  /// Replaces the entries (for the ablation memories built from ground truth or random centres).
+  void setObjects(std::vector<ObjectEntry> objects) { objects_ = std::move(objects); }
   const ObjectMemoryConfig& config() const { return config_; }
 
  private:
