@@ -22,6 +22,7 @@
 #include "occamview/episode/episode.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/sim/simulator.h"
+#include "occamview/selection/occamview_selector.h"
 
 namespace occamview::cli {
 
@@ -34,7 +35,7 @@ extern "C" void onSigint(int) {
 }
 
 struct RunOptions {
-  std::string scene_dir, out_dir, config_file, method, budgets_text;
+  std::string scene_dir, out_dir, config_file, method, budgets_text, dump_dir;
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = -1;
@@ -75,6 +76,7 @@ EpisodeConfig buildConfig(const RunOptions& o) {
   }
   if (o.seed >= 0) c.seed = static_cast<std::uint64_t>(o.seed);
   if (o.threads >= 0) c.num_threads = o.threads;
+  if (!o.dump_dir.empty()) c.dump_planning_dir = o.dump_dir;
   for (const auto& s : o.sets) c = parseEpisodeConfig(setToYaml(s), "--set " + s, c);
   c.validate();
   return c;
@@ -230,6 +232,59 @@ int evalMap(const EvalOptions& o) {
   return 0;
 }
 
+// Recomputes an OccamView selection from a --dump-planning file alone and compares.
+int selectFromDump(const std::string& file) {
+  const nlohmann::json j = readJsonFile(file);
+  try {
+    const EpisodeConfig cfg = parseEpisodeConfig(nlohmann::json{{"occamview", j.at("config")}}.dump(), file + " config");
+    const auto& g = j.at("grid");
+    OccupancyGridConfig gc;
+    gc.voxel_size_m = g.at("voxel_size").get<double>();
+    OccupancyGrid grid(Vec3d(g.at("origin")[0].get<double>(), g.at("origin")[1].get<double>(), g.at("origin")[2].get<double>()),
+                       Vec3i(g.at("dims")[0].get<int>(), g.at("dims")[1].get<int>(), g.at("dims")[2].get<int>()), gc);
+    std::size_t i = 0;
+    for (const auto& run : g.at("states_rle")) {
+      const auto state = static_cast<VoxelState>(run[0].get<int>());
+      const auto n = run[1].get<std::size_t>();
+      if (i + n > grid.numVoxels()) throw FormatError(file + ": grid.states_rle: more voxels than dims");
+      for (std::size_t k = 0; k < n; ++k, ++i) grid.set(grid.fromLinear(i), state);
+    }
+    if (i != grid.numVoxels()) throw FormatError(file + ": grid.states_rle: " + std::to_string(i) + " voxels, dims say " + std::to_string(grid.numVoxels()));
+    const auto& c = j.at("camera");
+    PinholeCamera cam{c.at("width").get<int>(), c.at("height").get<int>(), c.at("fx").get<float>(), c.at("fy").get<float>(),
+                      c.at("cx").get<float>(), c.at("cy").get<float>()};
+    std::vector<ObjectEntry> entries;
+    for (const auto& o : j.at("objects")) {
+      ObjectEntry e;
+      e.label = o.at("label").get<std::string>();
+      e.weight = o.at("weight").get<double>();
+      for (int a = 0; a < 3; ++a) {
+        e.centroid_W[a] = o.at("centroid")[static_cast<std::size_t>(a)].get<double>();
+        e.extent_min_W[a] = o.at("extent_min")[static_cast<std::size_t>(a)].get<double>();
+        e.extent_max_W[a] = o.at("extent_max")[static_cast<std::size_t>(a)].get<double>();
+      }
+      entries.push_back(e);
+    }
+    ObjectMemory mem;
+    mem.setObjects(entries);
+    std::vector<Candidate> cands;
+    for (const auto& cj : j.at("candidates")) cands.push_back({parsePoseTum(cj.at("pose_tum").get<std::string>(), file), cj.at("ig_geo").get<double>()});
+    OccamViewSelector sel(cfg.occamview);
+    const Selection r = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), j.at("frame").get<int>()}, cands);
+    const auto chosen = j.at("chosen").get<std::size_t>();
+    double max_diff = 0;
+    const auto dumped_ac = j.at("ac").get<std::vector<double>>();
+    if (dumped_ac.size() == r.candidate_ac.size())
+      for (std::size_t k = 0; k < dumped_ac.size(); ++k) max_diff = std::max(max_diff, std::abs(dumped_ac[k] - r.candidate_ac[k]));
+    std::cout << file << ": " << cands.size() << " candidates, " << entries.size() << " objects; recomputed choice " << r.index
+              << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note) << "), dumped " << chosen
+              << "; |C_floor| " << r.floor_set.size() << "; max |ΔAC| " << max_diff << "\n";
+    return r.index == chosen && max_diff == 0 && dumped_ac.size() == r.candidate_ac.size() ? 0 : 3;
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(file + ": not a planning dump: " + e.what());
+  }
+}
+
 }  // namespace
 
 void registerRunCommands(CLI::App& app, Action& action) {
@@ -243,9 +298,15 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_option("--config", o->config_file, "YAML config (occamview run --print-config shows every field)");
   r->add_option("--set", o->sets, "Override one setting, e.g. --set mapper.iterations=10 (repeatable)");
   r->add_option("-o,--output", o->out_dir, "Run directory to write");
+  r->add_option("--dump-planning", o->dump_dir, "Write everything each selection used, one JSON per planning step");
   r->add_flag("--print-config", o->print_config, "Print the resolved config as commented YAML and exit");
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
+
+  auto dump_file = std::make_shared<std::string>();
+  CLI::App* sd = app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");
+  sd->add_option("--dump", *dump_file, "step_*.json written by run --dump-planning")->required();
+  sd->callback([&action, dump_file] { action = [dump_file] { return selectFromDump(*dump_file); }; });
 
   auto run_dir = std::make_shared<std::string>();
   CLI::App* su = app.add_subcommand("summary", "Print the metrics table of a run directory");

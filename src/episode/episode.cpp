@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <random>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +21,8 @@
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/selection/occamview_selector.h"
+#include "occamview/objects/external_detector.h"
+#include "occamview/objects/onnx_detector.h"
 
 namespace occamview {
 
@@ -81,16 +84,93 @@ struct Episode::State {
         ig(camera, cfg.info_gain),
         rrt(grid, cfg.rrt),
         selector(makeSelector(cfg)),
-        memory(cfg.memory) {
-    if (cfg.method != "geometric") {
-      std::vector<std::string> classes;
-      std::vector<std::uint8_t> structural;
-      for (const auto& o : sc.objects) {
-        classes.push_back(o.class_name);
-        structural.push_back(o.structural ? 1 : 0);
-      }
-      detector = std::make_unique<OracleDetector>(classes, structural, cfg.detector);
+        memory(cfg.memory),
+        ablation_memory(cfg.memory),
+        random_rng(cfg.seed * 0x9E3779B97F4A7C15ull + 0xC0FFEE) {
+    if (cfg.method != "geometric") detector = makeDetector();
+  }
+
+  std::unique_ptr<Detector> makeDetector() const {
+    if (cfg.detector_type == "yolox") {
+      OnnxDetectorConfig oc;
+      oc.model_path = cfg.detector_model;
+      oc.score_threshold = cfg.detector.score_threshold;
+      oc.queries = cfg.queries;
+      return std::make_unique<OnnxDetector>(oc);
     }
+    if (cfg.detector_type == "external") {
+      ExternalDetectorConfig ec;
+      ec.command = cfg.detector_command;
+      ec.timeout_s = cfg.detector_timeout_s;
+      ec.queries = cfg.queries;
+      ec.score_threshold = cfg.detector.score_threshold;
+      ec.image_dir = out_dir.empty() ? std::string{} : path("detector_frames");
+      return std::make_unique<ExternalDetector>(ec);
+    }
+    std::vector<std::string> classes;
+    std::vector<std::uint8_t> structural;
+    for (const auto& o : scene.objects) {
+      classes.push_back(o.class_name);
+      // Not in the vocabulary Q (when one is given): never detected, like structure.
+      const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
+      structural.push_back(o.structural || !queried ? 1 : 0);
+    }
+    OracleDetectorConfig dc = cfg.detector;
+    if (cfg.detector_noise == "none") {
+      dc.miss_probability = dc.box_jitter = dc.score_noise = dc.label_confusion = dc.false_positives = 0;
+    } else if (cfg.detector_noise == "realistic") {
+      const OracleDetectorConfig r = OracleDetectorConfig::realistic();
+      dc.miss_probability = r.miss_probability;
+      dc.box_jitter = r.box_jitter;
+      dc.score_noise = r.score_noise;
+      dc.label_confusion = r.label_confusion;
+      dc.false_positives = r.false_positives;
+    }
+    dc.seed = cfg.seed;
+    return std::make_unique<OracleDetector>(classes, structural, dc);
+  }
+
+  /// The memory the selector reads: the detected one, or an ablation built from it.
+  const ObjectMemory& selectionMemory() {
+    if (cfg.proxy_variant == "detected") return memory;
+    std::vector<ObjectEntry> entries;
+    if (cfg.proxy_variant == "gt-box") {
+      // Ground-truth boxes of the instances behind the detections so far.
+      for (const auto& o : memory.objects()) {
+        Aabb box;
+        bool any = false;
+        for (auto id : o.instances) {
+          if (id < 0 || static_cast<std::size_t>(id) >= scene.objects.size()) continue;
+          const Aabb& b = scene.objects[static_cast<std::size_t>(id)].aabb_W;
+          if (!any) box = b; else { box.min = box.min.cwiseMin(b.min); box.max = box.max.cwiseMax(b.max); }
+          any = true;
+        }
+        if (!any) continue;  // a false positive has no ground truth
+        ObjectEntry e = o;
+        e.extent_min_W = box.min.cast<double>();
+        e.extent_max_W = box.max.cast<double>();
+        e.centroid_W = 0.5 * (e.extent_min_W + e.extent_max_W);
+        entries.push_back(e);
+      }
+    } else {  // random-center: same boxes, each centre drawn once among the observed OCC voxels
+      while (random_centres.size() < memory.objects().size()) {
+        std::vector<std::size_t> occ;
+        for (std::size_t i = 0; i < grid.numVoxels(); ++i)
+          if (grid.stateLinear(i) == VoxelState::kOccupied) occ.push_back(i);
+        if (occ.empty()) break;
+        random_centres.push_back(grid.center(grid.fromLinear(occ[random_rng() % occ.size()])));
+      }
+      for (std::size_t j = 0; j < memory.objects().size() && j < random_centres.size(); ++j) {
+        ObjectEntry e = memory.objects()[j];
+        const Vec3d shift = random_centres[j] - e.centroid_W;
+        e.centroid_W += shift;
+        e.extent_min_W += shift;
+        e.extent_max_W += shift;
+        entries.push_back(e);
+      }
+    }
+    ablation_memory.setObjects(std::move(entries));
+    return ablation_memory;
   }
 
   const Scene& scene;
@@ -105,8 +185,12 @@ struct Episode::State {
   RrtPlanner rrt;
   std::unique_ptr<ViewSelector> selector;
   std::unique_ptr<Evaluator> evaluator;
-  ObjectMemory memory;
+  ObjectMemory memory, ablation_memory;
   std::unique_ptr<Detector> detector;  // null for the geometric baseline
+  std::vector<Vec3d> random_centres;   // random-center ablation: one per memory object
+  std::mt19937_64 random_rng{0};
+  std::vector<std::string> path_detections;
+  mutable std::size_t dump_counter = 0;  // detect_along_path updates, logged at the next planning step
   int frames_since_detection = 0;
   int detections_run = 0;
 
@@ -126,6 +210,21 @@ struct Episode::State {
   bool writing() const { return !out_dir.empty(); }
 
   void planStep(int t, const Frame& latest);
+  nlohmann::json detectOn(const Frame& f, int t) {
+    const auto dets = detector->detect(f, t);
+    const int used = memory.update(dets, f);
+    frames_since_detection = 0;
+    ++detections_run;
+    nlohmann::json j = {{"frame", t}, {"detections", dets.size()}, {"used", used}};
+    if (auto* ext = dynamic_cast<ExternalDetector*>(detector.get())) {
+      const auto errs = ext->takeErrors();
+      if (!errs.empty()) j["errors"] = errs;
+    }
+    return j;
+  }
+  void dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
+                    const Selection& sel, const ObjectMemory* mem) const;
+  void writeObjects() const;
   void snapshot(int budget);
   void writeTrajectory() const;
   void writeMetrics(bool complete) const;
@@ -139,12 +238,12 @@ void Episode::State::planStep(int t, const Frame& latest) {
     // eq. 3: detect on the latest frame once K frames arrived since the last update; otherwise
     // the memory is carried over.
     const auto t_det = Clock::now();
-    if (frames_since_detection >= cfg.detection_every) {
-      const auto dets = detector->detect(latest, t);
-      const int used = memory.update(dets, latest);
-      frames_since_detection = 0;
-      ++detections_run;
-      log["detection"] = {{"detections", dets.size()}, {"used", used}};
+    if (frames_since_detection >= cfg.detection_every) log["detection"] = detectOn(latest, t);
+    if (!path_detections.empty()) {
+      nlohmann::json a = nlohmann::json::array();
+      for (const auto& d : path_detections) a.push_back(nlohmann::json::parse(d));
+      log["path_detections"] = a;
+      path_detections.clear();
     }
     log["objects"] = memory.objects().size();
     times.selection += since(t_det);
@@ -188,10 +287,12 @@ void Episode::State::planStep(int t, const Frame& latest) {
       const std::vector<double> geo = geometricGain(igs, positions, here);
       std::vector<Candidate> cands(keys.size());
       for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j]};
-      const SelectionContext ctx{grid, camera, detector ? &memory : nullptr, current, t};
+      const ObjectMemory* mem = detector ? &selectionMemory() : nullptr;
+      const SelectionContext ctx{grid, camera, mem, current, t};
       const auto t_sel = Clock::now();
       const Selection sel = selector->select(ctx, cands);
       times.selection += since(t_sel);
+      if (!cfg.dump_planning_dir.empty()) dumpPlanning(t, cands, keys, sel, mem);
       const std::uint64_t key = keys[sel.index];
       const PoolCandidate target = pool.candidates().at(key);
       const PlanResult r = rrt.plan(here, target.T_W_C.translation().cast<double>());
@@ -218,7 +319,11 @@ void Episode::State::planStep(int t, const Frame& latest) {
         return cands[a].geo_gain > cands[b].geo_gain || (cands[a].geo_gain == cands[b].geo_gain && a < b);
       });
       nlohmann::json topj = nlohmann::json::array();
-      for (std::size_t j = 0; j < top; ++j) topj.push_back({{"key", keys[order[j]]}, {"ig_geo", cands[order[j]].geo_gain}, {"ig", igs[order[j]]}});
+      for (std::size_t j = 0; j < top; ++j) {
+        nlohmann::json e = {{"key", keys[order[j]]}, {"ig_geo", cands[order[j]].geo_gain}, {"ig", igs[order[j]]}};
+        if (!sel.candidate_ac.empty()) e["ac"] = sel.candidate_ac[order[j]];
+        topj.push_back(e);
+      }
       const Vec3f p = target.T_W_C.translation();
       const Vec3f dir = target.T_W_C.linear().col(2);
       log["chosen"] = {{"key", key}, {"voxel", {target.voxel.x, target.voxel.y, target.voxel.z}}, {"view", target.view},
@@ -229,6 +334,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
       log["selection"] = sc;
       if (!sel.note.empty()) log["fallback"] = sel.note;
       log["changed_choice"] = sel.index != argmaxGeoGain(cands);
+      log["geometric_choice_key"] = keys[argmaxGeoGain(cands)];
       log["top_ig_geo"] = topj;
       log["path_length_m"] = r.length_m();
       log["path_frames"] = path.size();
@@ -391,6 +497,131 @@ void Episode::State::writeFinal() const {
   std::vector<double> order;
   for (std::size_t i = 0; i < targets.size(); ++i) order.push_back(static_cast<double>(i));
   writePly(path("targets.ply"), cloud(targets, order, "step"));
+  if (detector) writeObjects();
+}
+
+nlohmann::json memoryJson(const ObjectMemory& m) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& o : m.objects()) {
+    a.push_back({{"label", o.label}, {"weight", o.weight}, {"centroid", {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z()}},
+                 {"extent_min", {o.extent_min_W.x(), o.extent_min_W.y(), o.extent_min_W.z()}},
+                 {"extent_max", {o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z()}},
+                 {"points", o.points}, {"observations", o.observations}, {"instances", o.instances}});
+  }
+  return a;
+}
+
+void Episode::State::writeObjects() const {
+  const ObjectMemory& sel_mem = cfg.proxy_variant == "detected" ? memory : ablation_memory;
+  nlohmann::json j;
+  j["detections_run"] = detections_run;
+  j["objects"] = memoryJson(memory);
+  if (&sel_mem != &memory) j["selection_objects"] = memoryJson(sel_mem);
+  j["proxy_variant"] = cfg.proxy_variant;
+  writeFileAtomically(path("objects.json"), j.dump(2) + "\n");
+  // Proxies (final grid) as points and the object boxes as edges, for 3D viewers.
+  const auto proxies = extractProxies(sel_mem, grid, cfg.occamview.proxy);
+  PlyData ply;
+  PlyElement v;
+  v.name = "vertex";
+  for (const char* n : {"x", "y", "z"}) v.properties.push_back(PlyProperty{n, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
+  v.properties.push_back(PlyProperty{"object", PlyType::kInt32, false, PlyType::kUint8, {}, {}});
+  v.properties.push_back(PlyProperty{"kind", PlyType::kUint8, false, PlyType::kUint8, {}, {}});  // 0 proxy voxel, 1 box corner
+  auto addPoint = [&](const Vec3d& p, int object, int kind) {
+    for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(a)].values.push_back(p[a]);
+    v.properties[3].values.push_back(object);
+    v.properties[4].values.push_back(kind);
+    ++v.count;
+  };
+  for (const auto& p : proxies)
+    for (const auto& c : p.centers_W) addPoint(c, p.object, 0);
+  PlyElement e;
+  e.name = "edge";
+  e.properties.push_back(PlyProperty{"vertex1", PlyType::kInt32, false, PlyType::kUint8, {}, {}});
+  e.properties.push_back(PlyProperty{"vertex2", PlyType::kInt32, false, PlyType::kUint8, {}, {}});
+  for (std::size_t j = 0; j < sel_mem.objects().size(); ++j) {
+    const auto& o = sel_mem.objects()[j];
+    const std::size_t base = v.count;
+    for (int k = 0; k < 8; ++k) {
+      addPoint(Vec3d(k & 1 ? o.extent_max_W.x() : o.extent_min_W.x(), k & 2 ? o.extent_max_W.y() : o.extent_min_W.y(),
+                     k & 4 ? o.extent_max_W.z() : o.extent_min_W.z()),
+               static_cast<int>(j), 1);
+    }
+    for (int a = 0; a < 8; ++a)
+      for (int b = a + 1; b < 8; ++b) {
+        const int diff = a ^ b;
+        if (diff != 1 && diff != 2 && diff != 4) continue;
+        e.properties[0].values.push_back(static_cast<double>(base + static_cast<std::size_t>(a)));
+        e.properties[1].values.push_back(static_cast<double>(base + static_cast<std::size_t>(b)));
+        ++e.count;
+      }
+  }
+  ply.elements.push_back(std::move(v));
+  ply.elements.push_back(std::move(e));
+  writePly(path("proxies.ply"), ply);
+  // Figure: the occupancy slice at the start height, proxy voxels (any height) magenta, centroids yellow.
+  const int ppv = 4;
+  ImageRgb8 img = grid.sliceImage(scene.start_T_W_C.translation().z(), ppv);
+  auto paint = [&](const Vec3d& p, std::array<std::uint8_t, 3> rgb, int r) {
+    const VoxelIndex vi = grid.voxelAt(p);
+    const int px = vi.x * ppv + ppv / 2, py = (grid.dims().y() - 1 - vi.y) * ppv + ppv / 2;
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) {
+        const int x = px + dx, y = py + dy;
+        if (x < 0 || y < 0 || x >= img.width() || y >= img.height()) continue;
+        for (int c = 0; c < 3; ++c) img.at(x, y, c) = rgb[static_cast<std::size_t>(c)];
+      }
+  };
+  for (const auto& p : proxies)
+    for (const auto& c : p.centers_W) paint(c, {220, 0, 220}, 1);
+  for (const auto& o : sel_mem.objects()) paint(o.centroid_W, {255, 230, 0}, 3);
+  writePng8(path("occupancy_proxies.png"), img);
+}
+
+void Episode::State::dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
+                                  const Selection& sel, const ObjectMemory* mem) const {
+  nlohmann::json j;
+  j["schema"] = "occamview-planning-dump/1";
+  j["frame"] = t;
+  j["camera"] = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}};
+  j["method"] = cfg.method;
+  j["config"] = nlohmann::json::parse(episodeConfigJson(cfg))["occamview"];
+  nlohmann::json cj = nlohmann::json::array();
+  for (std::size_t i = 0; i < cands.size(); ++i) cj.push_back({{"key", keys[i]}, {"pose_tum", formatPoseTum(cands[i].T_W_C)}, {"ig_geo", cands[i].geo_gain}});
+  j["candidates"] = cj;
+  j["objects"] = mem ? memoryJson(*mem) : nlohmann::json::array();
+  nlohmann::json pj = nlohmann::json::array();
+  if (mem) {
+    for (const auto& p : extractProxies(*mem, grid, cfg.occamview.proxy)) {
+      std::vector<std::size_t> lin;
+      for (const auto& v : p.voxels) lin.push_back(grid.linear(v));
+      pj.push_back({{"object", p.object}, {"weight", p.weight}, {"voxels", lin}});
+    }
+  }
+  j["proxies"] = pj;
+  // Grid states run-length encoded over the linear order (x fastest, then y, then z).
+  nlohmann::json rle = nlohmann::json::array();
+  const auto& raw = grid.raw();
+  for (std::size_t i = 0; i < raw.size();) {
+    std::size_t k = i;
+    while (k < raw.size() && raw[k] == raw[i]) ++k;
+    rle.push_back({raw[i], k - i});
+    i = k;
+  }
+  j["grid"] = {{"dims", {grid.dims().x(), grid.dims().y(), grid.dims().z()}},
+               {"origin", {grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z()}},
+               {"voxel_size", grid.voxelSize()}, {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
+               {"states_rle", rle}};
+  j["ac"] = sel.candidate_ac;
+  j["floor"] = sel.floor_set;
+  j["chosen"] = sel.index;
+  j["geometric_choice"] = argmaxGeoGain(cands);
+  j["reason"] = toString(sel.reason);
+  j["fallback"] = sel.note;
+  std::filesystem::create_directories(cfg.dump_planning_dir);
+  char name[64];
+  std::snprintf(name, sizeof name, "step_f%04d_%02zu.json", t, dump_counter++);
+  writeFileAtomically((std::filesystem::path(cfg.dump_planning_dir) / name).string(), j.dump() + "\n");
 }
 
 Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir)
@@ -451,6 +682,12 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       prog.last_budget = t + 1;
     }
     ++s.frames_since_detection;
+    if (s.detector && s.cfg.detect_along_path && !planning && s.frames_since_detection >= s.cfg.detection_every) {
+      const auto t_det = Clock::now();
+      s.path_detections.push_back(s.detectOn(f, t).dump());
+      s.times.planning += since(t_det);
+      s.times.selection += since(t_det);
+    }
     if (planning && t + 1 < max_frames) s.planStep(t, f);
     s.result.frames = t + 1;
     if (progress) {

@@ -117,6 +117,7 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("detector.score_noise", c.detector.score_noise, "custom noise: score += N(0, this)");
   v("detector.label_confusion", c.detector.label_confusion, "custom noise: the label becomes another object class with this probability");
   v("detector.false_positives", c.detector.false_positives, "custom noise: mean spurious boxes per frame");
+  v("dump_planning_dir", c.dump_planning_dir, "non-empty: write everything each selection used, one JSON per planning step (README: schema)");
   v("occamview.proxy_variant", c.proxy_variant, "proxy localisation: detected | random-center | gt-box (ablation-proxy)");
   v("detector.min_area_px", c.detector.min_area_px, "oracle: an instance needs this many visible pixels");
   v("detector.area_scale_px", c.detector.area_scale_px, "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
@@ -148,7 +149,7 @@ std::vector<std::string> splitPath(const std::string& key) {
   return parts;
 }
 
-std::string quoted(const std::string& s) {  // a YAML double-quoted scalar
+std::string yamlQuoted(const std::string& s) {  // a YAML double-quoted scalar
   std::string q = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') q += '\\';
@@ -322,13 +323,13 @@ struct YamlWriter {
   void operator()(const std::string& key, std::uint64_t& f, const char* doc) { line(key, std::to_string(f), doc); }
   void operator()(const std::string& key, double& f, const char* doc) { line(key, numberText(f), doc); }
   void operator()(const std::string& key, bool& f, const char* doc) { line(key, f ? "true" : "false", doc); }
-  void operator()(const std::string& key, std::string& f, const char* doc) { line(key, quoted(f), doc); }
+  void operator()(const std::string& key, std::string& f, const char* doc) { line(key, yamlQuoted(f), doc); }
   template <typename T>
   void operator()(const std::string& key, std::vector<T>& f, const char* doc) {
     std::string s = "[";
     for (std::size_t i = 0; i < f.size(); ++i) {
       if constexpr (std::is_same_v<T, double>) s += (i ? ", " : "") + numberText(f[i]);
-      else if constexpr (std::is_same_v<T, std::string>) s += (i ? ", " : "") + quoted(f[i]);
+      else if constexpr (std::is_same_v<T, std::string>) s += (i ? ", " : "") + yamlQuoted(f[i]);
       else s += (i ? ", " : "") + std::to_string(f[i]);
     }
     line(key, s + "]", doc);

@@ -144,7 +144,9 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   if (voxels == 0) return fallback("no_proxy_voxels", n_objects, used, voxels);
   const std::vector<double> ac = proxyCoverage(proxies, ctx.grid, ctx.camera, candidates, config_, num_threads_);
   if (std::all_of(ac.begin(), ac.end(), [](double v) { return v == 0; })) {
-    return fallback("zero_coverage", n_objects, used, voxels);
+    fallback("zero_coverage", n_objects, used, voxels);
+    s.candidate_ac = ac;
+    return s;
   }
   std::vector<double> geo(candidates.size());
   for (std::size_t i = 0; i < geo.size(); ++i) geo[i] = candidates[i].geo_gain;
@@ -156,12 +158,14 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (!(geo_hat[i] >= config_.tau * g_star)) continue;  // eq. 12
     ++floor_size;
+    s.floor_set.push_back(i);
     const double score = geo_hat[i] + config_.lambda * ac_hat[i];  // eq. 10
     if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
       best_s = score;
       best = i;
     }
   }
+  s.candidate_ac = ac;
   s.index = best;
   s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
   s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", ac_hat[best]}, {"s", best_s},

@@ -57,6 +57,7 @@ struct EpisodeConfig {
   double detector_timeout_s = 10.0;       ///< external: a reply slower than this counts as no detections
   std::vector<std::string> queries;       ///< the vocabulary Q (empty: every non-structural class the detector knows)
   std::string proxy_variant = "detected"; ///< detected | random-center | gt-box (ablation-proxy)
+  std::string dump_planning_dir;          ///< non-empty: one self-contained JSON per planning step here
   OracleDetectorConfig detector;
   ObjectMemoryConfig memory;
   OccamViewConfig occamview;

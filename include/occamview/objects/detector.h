@@ -34,7 +34,9 @@ struct OracleDetectorConfig {
   /// 2 % of the view scores 0.63, 6 % scores 0.95.
   double area_scale_px = 1020;
   double truncation_penalty = 0.5;
-  double score_threshold = 0.0;  ///< η_det
+  /// η_det (eq. 3), for every detector type: 0.25 drops the oracle's boxes under ≈ 300 visible
+  /// pixels and YOLOX's low-confidence tail (its demo uses 0.25–0.35).
+  double score_threshold = 0.25;
   // Noise model (off by default; `realistic` preset below). Draws come from a stream seeded by the
   // episode seed and the frame index, in a fixed order: same seed, same detections.
   double miss_probability = 0.0;     ///< a true detection is dropped with this probability

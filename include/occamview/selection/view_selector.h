@@ -42,6 +42,8 @@ struct Selection {
   /// Named scores of the chosen candidate for the planning log (e.g. {"geo", 0.12}).
   std::vector<std::pair<std::string, double>> scores;
   std::string note;  ///< e.g. the fallback reason
+  std::vector<double> candidate_ac;   ///< OccamView: AC per candidate (empty when not computed)
+  std::vector<std::size_t> floor_set; ///< OccamView: indices of C_floor (empty on fallback)
 };
 
 class ViewSelector {
