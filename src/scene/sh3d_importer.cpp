@@ -523,7 +523,10 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
   if (!options.room.empty()) {
     std::string want = options.room;
     int k = 1;
-    if (const auto h = want.rfind('#'); h != std::string::npos && h + 1 < want.size() &&
+    // An exact room name wins ("Bedroom #2" is a name in some homes); otherwise "Name#k" is the
+    // k-th room called Name.
+    const bool exact = std::any_of(home.rooms.begin(), home.rooms.end(), [&](const Room& r) { return r.name == want; });
+    if (const auto h = want.rfind('#'); !exact && h != std::string::npos && h + 1 < want.size() &&
                                         std::all_of(want.begin() + static_cast<long>(h) + 1, want.end(), ::isdigit)) {
       k = std::stoi(want.substr(h + 1));
       want = want.substr(0, h);
@@ -542,7 +545,7 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
     cut_poly = poly2d::cleaned(cut_poly, 1e-6);
     scene.name += "_" + want;
     for (auto& ch : scene.name) {
-      if (ch == ' ') ch = '_';
+      if (ch == ' ' || ch == '#') ch = '_';
     }
     if (k > 1) scene.name += std::to_string(k);
   }

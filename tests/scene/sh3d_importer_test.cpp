@@ -203,6 +203,19 @@ TEST_F(Sh3dTest, CutRoomIsClosedAndHoldsOnlyItsFurniture) {
   EXPECT_GE(furniture, 3);
 }
 
+TEST_F(Sh3dTest, RoomNamesWithAHashAreExactNames) {
+  // 3BedroomApartment names its rooms "Bedroom #1" … "Bedroom #3": an exact name wins over the
+  // "Name#k" form.
+  Sh3dImportOptions opt;
+  opt.room = "Bedroom #2";
+  const Scene s = lib_->importHome("3BedroomApartment", opt);
+  ASSERT_EQ(s.rooms.size(), 1u);
+  EXPECT_EQ(s.rooms[0].name, "Bedroom #2");
+  EXPECT_EQ(s.name, "3BedroomApartment_Bedroom__2");
+  opt.room = "Bedroom #2#2";  // there is one room of that name
+  EXPECT_THROW(lib_->importHome("3BedroomApartment", opt), NotFoundError);
+}
+
 TEST_F(Sh3dTest, RoundWallIsCurved) {
   const sh3d::Home h = lib_->loadHome("1BedroomApartmentWithRoundWall");
   int round = 0;
