@@ -119,8 +119,20 @@ nlohmann::json readJsonFile(const std::string& path) {
   }
 }
 
-int summary(const std::string& run_dir) {
-  printTable(readJsonFile((std::filesystem::path(run_dir) / "metrics.json").string()));
+int summary(const std::string& run_dir, bool csv) {
+  const auto m = readJsonFile((std::filesystem::path(run_dir) / "metrics.json").string());
+  if (csv) {
+    // One line per budget, for scripts: run,budget,cr_obs,comp_obs,acc_obs,objcomp_obs,cr_all,comp_all,travelled_m
+    auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+    for (const auto& b : m["budgets"]) {
+      std::cout << run_dir << "," << b["budget"].get<int>() << "," << num(b["observable"]["completion_ratio_pct"]) << ","
+                << num(b["observable"]["completion_cm"]) << "," << num(b["observable"]["accuracy_cm"]) << ","
+                << num(b["object_observable"]["completion_cm"]) << "," << num(b["all"]["completion_ratio_pct"]) << ","
+                << num(b["all"]["completion_cm"]) << "," << num(b["travelled_m"]) << "\n";
+    }
+    return 0;
+  }
+  printTable(m);
   std::cout << "results in " << run_dir << "\n";
   return 0;
 }
@@ -232,6 +244,46 @@ int evalMap(const EvalOptions& o) {
   return 0;
 }
 
+// Two runs side by side per budget (the demo's geometric vs occamview), and how often the second
+// changed the geometric choice.
+int compareRuns(const std::string& a_dir, const std::string& b_dir) {
+  const auto a = readJsonFile((std::filesystem::path(a_dir) / "metrics.json").string());
+  const auto b = readJsonFile((std::filesystem::path(b_dir) / "metrics.json").string());
+  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+  const std::string an = a.value("method", "A"), bn = b.value("method", "B");
+  std::cout << "\n" << a.value("scene", "?") << ", seed " << a.value("seed", 0) << ": " << an << " vs " << bn << "\n"
+            << "| budget | C.R. obs " << an << " | C.R. obs " << bn << " | Δ | Comp. obs " << an << " | Comp. obs " << bn
+            << " | Δ | Obj. Comp. " << an << " | Obj. Comp. " << bn << " |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const auto& ba : a["budgets"]) {
+    for (const auto& bb : b["budgets"]) {
+      if (bb["budget"] != ba["budget"]) continue;
+      const double ca = num(ba["observable"]["completion_ratio_pct"]), cb = num(bb["observable"]["completion_ratio_pct"]);
+      const double pa = num(ba["observable"]["completion_cm"]), pb = num(bb["observable"]["completion_cm"]);
+      std::cout << "| f" << ba["budget"].get<int>() << " | " << fmt(ca) << " | " << fmt(cb) << " | " << fmt(cb - ca) << " | "
+                << fmt(pa) << " | " << fmt(pb) << " | " << fmt(pb - pa) << " | " << fmt(num(ba["object_observable"]["completion_cm"]))
+                << " | " << fmt(num(bb["object_observable"]["completion_cm"])) << " |\n";
+    }
+  }
+  std::ifstream log((std::filesystem::path(b_dir) / "planning.jsonl").string());
+  int steps = 0, changed = 0, fallbacks = 0;
+  double floor_sum = 0;
+  int floor_n = 0;
+  for (std::string line; std::getline(log, line);) {
+    const auto j = nlohmann::json::parse(line, nullptr, false);
+    if (j.is_discarded() || !j.contains("changed_choice")) continue;
+    ++steps;
+    changed += j["changed_choice"].get<bool>();
+    fallbacks += j.contains("fallback");
+    if (j.contains("selection") && j["selection"].contains("floor_size")) {
+      floor_sum += j["selection"]["floor_size"].get<double>();
+      ++floor_n;
+    }
+  }
+  std::cout << bn << " changed the geometric choice at " << changed << " of " << steps << " planning steps (fell back at "
+            << fallbacks << "; mean |C_floor| " << (floor_n ? fmt(floor_sum / floor_n, 1) : std::string("-")) << ")\n";
+  return 0;
+}
+
 // Recomputes an OccamView selection from a --dump-planning file alone and compares.
 int selectFromDump(const std::string& file) {
   const nlohmann::json j = readJsonFile(file);
@@ -303,15 +355,22 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
 
+  auto pair = std::make_shared<std::vector<std::string>>();
+  CLI::App* cp = app.add_subcommand("compare", "Two run directories side by side per budget");
+  cp->add_option("runs", *pair, "RUN_A RUN_B")->required()->expected(2);
+  cp->callback([&action, pair] { action = [pair] { return compareRuns((*pair)[0], (*pair)[1]); }; });
+
   auto dump_file = std::make_shared<std::string>();
   CLI::App* sd = app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");
   sd->add_option("--dump", *dump_file, "step_*.json written by run --dump-planning")->required();
   sd->callback([&action, dump_file] { action = [dump_file] { return selectFromDump(*dump_file); }; });
 
   auto run_dir = std::make_shared<std::string>();
+  auto csv = std::make_shared<bool>(false);
   CLI::App* su = app.add_subcommand("summary", "Print the metrics table of a run directory");
   su->add_option("run", *run_dir, "Run directory (occamview run -o …)")->required();
-  su->callback([&action, run_dir] { action = [run_dir] { return summary(*run_dir); }; });
+  su->add_flag("--csv", *csv, "One CSV line per budget: run,budget,cr_obs,comp_obs,acc_obs,objcomp_obs,cr_all,comp_all,travelled_m");
+  su->callback([&action, run_dir, csv] { action = [run_dir, csv] { return summary(*run_dir, *csv); }; });
 
   auto e = std::make_shared<EvalOptions>();
   CLI::App* ev = app.add_subcommand("eval", "Score a 3DGS map (any Inria-layout PLY) against a scene's ground truth");

@@ -40,8 +40,15 @@ struct RunFiles {
   EpisodeResult result;
 };
 
+Scene boxScene() {
+  Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
+  // Start in a corner looking across the room at the cube.
+  s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+  return s;
+}
+
 RunFiles runBox(const test::TempDir& dir, const std::string& name, const EpisodeConfig& cfg) {
-  static const Scene scene = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
+  static const Scene scene = boxScene();
   Episode e(scene, cfg, dir.str(name));
   RunFiles r;
   r.result = e.run();
@@ -121,6 +128,59 @@ TEST(Episode, OccamViewWithLambdaZeroOrTauOneIsTheGeometricRun) {
   const std::string log = slurp(dir.str("lam0/planning.jsonl"));
   EXPECT_NE(log.find("\"selection\""), std::string::npos);
   EXPECT_NE(log.find("\"detection\""), std::string::npos);
+}
+
+TEST(Episode, ProxyVariantsAndTheExternalDetector) {
+  test::TempDir dir;
+  EpisodeConfig gt = smallConfig(0, 0, {30});
+  gt.method = "occamview";
+  gt.detect_along_path = true;  // every frame, so the cube is surely seen
+  gt.detection_every = 1;
+  gt.proxy_variant = "gt-box";
+  gt.dump_planning_dir = dir.str("dumps");
+  runBox(dir, "gt", gt);
+  const auto objs = nlohmann::json::parse(slurp(dir.str("gt/objects.json")));
+  ASSERT_GE(objs["objects"].size(), 1u) << "the box was detected\n" << slurp(dir.str("gt/planning.jsonl"));
+  ASSERT_EQ(objs["selection_objects"].size(), 1u);
+  // gt-box: the cube's true box [3, 3.6] × [1.5, 2.1] × [0, 0.6].
+  const auto c = objs["selection_objects"][0]["centroid"];
+  EXPECT_NEAR(c[0].get<double>(), 3.3, 1e-5);
+  EXPECT_NEAR(c[1].get<double>(), 1.8, 1e-5);
+  EXPECT_NEAR(c[2].get<double>(), 0.3, 1e-5);
+  EXPECT_TRUE(std::filesystem::exists(dir.str("gt/proxies.ply")));
+  EXPECT_TRUE(std::filesystem::exists(dir.str("gt/occupancy_proxies.png")));
+  EXPECT_FALSE(std::filesystem::is_empty(dir.str("dumps")));
+
+  EpisodeConfig rc = gt;
+  rc.proxy_variant = "random-center";
+  rc.dump_planning_dir.clear();
+  runBox(dir, "rc", rc);
+  const auto robjs = nlohmann::json::parse(slurp(dir.str("rc/objects.json")));
+  ASSERT_EQ(robjs["selection_objects"].size(), robjs["objects"].size());
+  // Same box sizes, other centres.
+  const auto& a = robjs["objects"][0];
+  const auto& b = robjs["selection_objects"][0];
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(a["extent_max"][k].get<double>() - a["extent_min"][k].get<double>(),
+                b["extent_max"][k].get<double>() - b["extent_min"][k].get<double>(), 1e-9);
+  }
+  EXPECT_NE(a["centroid"].dump(), b["centroid"].dump());
+
+  // An external detector that answers every request with one box in the image centre; a second
+  // one that crashes: the episode goes on and logs it.
+  EpisodeConfig ext = smallConfig(0, 0, {25});
+  ext.method = "occamview";
+  ext.detect_along_path = true;
+  ext.detection_every = 1;
+  ext.detector_type = "external";
+  ext.detector_command =
+      "while read -r l; do echo '{\"detections\": [{\"box\": [120, 60, 180, 110], \"label\": \"thing\", \"score\": 0.9}]}'; done";
+  runBox(dir, "ext", ext);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir.str("ext/objects.json")))["objects"][0]["label"], "thing");
+  ext.detector_command = "exit 1";
+  const RunFiles crashed = runBox(dir, "ext_crash", ext);
+  EXPECT_TRUE(crashed.json["complete"].get<bool>());
+  EXPECT_NE(slurp(dir.str("ext_crash/planning.jsonl")).find("errors"), std::string::npos);
 }
 
 TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {
