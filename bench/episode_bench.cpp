@@ -30,14 +30,16 @@ double median(std::vector<double> v) {
 int main(int argc, char** argv) {
   keepLargeAllocationsInHeap();
   int threads = 2, reps = 1;
+  std::string method = "geometric";
   std::vector<std::string> scenes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (a == "--repetitions" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
+    else if (a == "--method" && i + 1 < argc) method = argv[++i];
     else {
-      std::fprintf(stderr, "usage: episode_bench [--threads N] [--repetitions R] [--scene home[/room]]...\n");
+      std::fprintf(stderr, "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--scene home[/room]]...\n");
       return 2;
     }
   }
@@ -48,20 +50,23 @@ int main(int argc, char** argv) {
     return 1;
   }
   const Sh3dLibrary lib(jar);
-  std::printf("geometric f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", threads, reps);
-  std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
+  std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
+              " steps | selection ms/step | backbone step ms (IG + path) | + planning-frame mapping ms |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& spec : scenes) {
     const auto slash = spec.find('/');
     Sh3dImportOptions opt;
     const std::string home = spec.substr(0, slash);
     if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
     const Scene scene = lib.importHome(home, opt);
-    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out;
+    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, backbone, with_map;
+    int steps = 0;
     double cr = 0;
     for (int r = 0; r < reps; ++r) {
       EpisodeConfig cfg;
       cfg.num_threads = threads;
+      cfg.method = method;
       const auto dir = std::filesystem::temp_directory_path() / ("occamview-episode-bench-" + std::to_string(r));
       Episode e(scene, cfg, dir.string());
       const auto t0 = std::chrono::steady_clock::now();
@@ -77,11 +82,15 @@ int main(int argc, char** argv) {
       plan.push_back(t.planning);
       ev.push_back(t.evaluation);
       out.push_back(t.output);
+      steps = std::max(1, t.planning_steps);
+      sel.push_back(1e3 * t.selection / steps);
+      backbone.push_back(1e3 * (t.info_gain + t.planning - t.selection) / steps);
+      with_map.push_back(1e3 * (t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
       cr = res.budgets.back().metrics.observable.completion_ratio_pct;
     }
-    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f |\n", spec.c_str(),
-                median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
-                median(ev), median(out), cr);
+    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.1f | %.1f | %.1f |\n",
+                spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
+                median(ev), median(out), cr, steps, median(sel), median(backbone), median(with_map));
     std::fflush(stdout);
   }
   return 0;

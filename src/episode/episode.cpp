@@ -675,6 +675,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       t0 = Clock::now();
       s.mapper.update(f, t);
       s.times.mapping += since(t0);
+      if (planning) s.times.planning_frame_mapping += since(t0);
     }
     if (t % s.cfg.keyframe_every == 0 && (t == 0 || !planning)) s.mapper.addKeyframe(f, t);
     if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
@@ -706,6 +707,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     s.times.output += since(t1);
     s.writeMetrics(!s.result.interrupted);
   }
+  s.times.planning_steps = s.planning_steps;
   s.result.times = s.times;
   return s.result;
 }

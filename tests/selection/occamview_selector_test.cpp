@@ -162,32 +162,52 @@ TEST_F(SelectFixture, FallbacksReturnTheGeometricChoice) {
 }
 
 TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
+  // Random memories, grids and candidates through the real selector: the choice always satisfies
+  // eq. 14, and with λ = 0 it is the geometric argmax.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0, 1);
-  for (int trial = 0; trial < 200; ++trial) {
+  OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
+  int object_choices = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    for (int z = 0; z < grid.dims().z(); ++z)
+      for (int y = 0; y < grid.dims().y(); ++y)
+        for (int x = 0; x < grid.dims().x(); ++x)
+          grid.set({x, y, z}, u(rng) < 0.5 ? VoxelState::kFree : u(rng) < 0.99 ? VoxelState::kUnknown : VoxelState::kOccupied);
+    std::vector<ObjectEntry> objs(1 + rng() % 3);
+    for (auto& o : objs) {
+      o.centroid_W = Vec3d(0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng));
+      o.extent_min_W = o.centroid_W - Vec3d::Constant(0.1);
+      o.extent_max_W = o.centroid_W + Vec3d::Constant(0.1);
+      o.label = "thing";
+      o.weight = 0.5 + 0.5 * u(rng);
+    }
+    ObjectMemory mem;
+    mem.setObjects(objs);
+    const int n = 2 + static_cast<int>(rng() % 12);
+    std::vector<Candidate> c;
+    for (int i = 0; i < n; ++i) {
+      const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)));
+      c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * 8) / 8 + 0.01));  // ties happen
+    }
     OccamViewConfig cfg;
     cfg.tau = u(rng);
-    cfg.lambda = trial % 4 == 0 ? 0.0 : 5 * u(rng);
-    const int n = 2 + static_cast<int>(rng() % 20);
-    std::vector<double> geo(static_cast<std::size_t>(n)), ac(static_cast<std::size_t>(n));
-    for (int i = 0; i < n; ++i) {
-      geo[static_cast<std::size_t>(i)] = std::floor(u(rng) * 8) / 8;  // ties happen
-      ac[static_cast<std::size_t>(i)] = std::floor(u(rng) * 4);
-    }
-    // Same rule as the selector, through its public pieces.
-    const auto gh = normaliseScores(geo, cfg.normalisation), ah = normaliseScores(ac, cfg.normalisation);
+    cfg.lambda = trial % 3 == 0 ? 0.0 : 5 * u(rng);
+    cfg.normalisation = trial % 2 ? ScoreNormalisation::kMax : ScoreNormalisation::kMinMax;
+    OccamViewSelector sel(cfg);
+    const Selection s = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
+    std::vector<double> geo;
+    for (const auto& cc : c) geo.push_back(cc.geo_gain);
+    const auto gh = normaliseScores(geo, cfg.normalisation);
     const double gstar = *std::max_element(gh.begin(), gh.end());
-    std::size_t best = 0;
-    double bs = -1;
-    for (std::size_t i = 0; i < gh.size(); ++i)
-      if (gh[i] >= cfg.tau * gstar && gh[i] + cfg.lambda * ah[i] > bs) { bs = gh[i] + cfg.lambda * ah[i]; best = i; }
-    EXPECT_GE(gh[best], cfg.tau * gstar);  // eq. 14
-    if (cfg.lambda == 0) {
-      std::vector<Candidate> c(static_cast<std::size_t>(n));
-      for (int i = 0; i < n; ++i) c[static_cast<std::size_t>(i)].geo_gain = geo[static_cast<std::size_t>(i)];
-      EXPECT_EQ(best, argmaxGeoGain(c));
+    EXPECT_GE(gh[s.index], cfg.tau * gstar) << trial;  // eq. 14
+    if (cfg.lambda == 0) EXPECT_EQ(s.index, argmaxGeoGain(c)) << trial;
+    object_choices += s.reason == SelectionReason::kObjectCoverage;
+    if (s.reason != SelectionReason::kFallback) {
+      for (std::size_t i : s.floor_set) EXPECT_GE(gh[i], cfg.tau * gstar);
+      EXPECT_EQ(std::count(s.floor_set.begin(), s.floor_set.end(), s.index), 1);
     }
   }
+  EXPECT_GT(object_choices, 0) << "the test never exercised a re-ranked choice";
 }
 
 TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
