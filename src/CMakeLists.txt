@@ -120,3 +120,9 @@ add_dependencies(occamview_episode occamview_git_revision)
 target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection occamview_eval occamview_planning
   occamview_sim PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_episode)
+
+add_library(occamview_experiment
+  experiment/protocol.cpp
+  experiment/sweep.cpp)
+target_link_libraries(occamview_experiment PUBLIC occamview_episode PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+occamview_warnings(occamview_experiment)

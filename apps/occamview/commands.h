@@ -15,5 +15,6 @@ void registerRenderCommand(CLI::App& app, Action& action);
 void registerGridCommands(CLI::App& app, Action& action);
 void registerPlanCommand(CLI::App& app, Action& action);
 void registerRunCommands(CLI::App& app, Action& action);
+void registerExperimentCommands(CLI::App& app, Action& action);
 
 }  // namespace occamview::cli

@@ -1,0 +1,97 @@
+// occamview sweep … (a protocol's grid, resumable, sharded).
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include "commands.h"
+#include "occamview/core/error.h"
+#include "occamview/experiment/sweep.h"
+
+namespace occamview::cli {
+
+namespace {
+
+std::atomic<bool> g_sweep_stop{false};
+extern "C" void onSweepSigint(int) {
+  g_sweep_stop = true;
+  std::signal(SIGINT, SIG_DFL);
+}
+
+struct SweepOptionsCli {
+  std::string protocol, out_dir, shard = "0/1";
+  int threads = 0;
+  bool dry_run = false, quiet = false;
+};
+
+int sweep(const SweepOptionsCli& o) {
+  const Protocol p = loadProtocol(o.protocol);
+  SweepOptions so;
+  const auto slash = o.shard.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(o.shard);
+    so.shard_index = std::stoi(o.shard.substr(0, slash));
+    so.shard_count = std::stoi(o.shard.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw ConfigError("--shard: '" + o.shard + "' is not i/n");
+  }
+  so.threads = o.threads;
+  const auto grid = expandGrid(p);
+  if (o.dry_run) {
+    std::size_t mine = 0;
+    for (const auto& e : grid) {
+      if (static_cast<int>(e.index % static_cast<std::size_t>(so.shard_count)) != so.shard_index) continue;
+      ++mine;
+      const EpisodeConfig c = episodeConfig(p, e);
+      std::cout << e.relativeDir(p) << "  method=" << c.method << " detector=" << c.detector_type << "/" << c.detector_noise
+                << " shell=" << (c.grid.shell == ShellRule::kResolve ? "resolve" : "activegamer")
+                << " surface_dist=" << c.grid.surface_dist_m << " camera=" << c.width << "x" << c.height << "\n";
+    }
+    std::cout << p.name << ": " << grid.size() << " episodes (" << p.scenes.size() << " scenes × " << p.methods.size()
+              << " methods × " << p.seeds.size() << " seeds), " << mine << " in shard " << o.shard << "; every config validated\n";
+    return 0;
+  }
+  if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
+  const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
+  so.progress = [&](const SweepProgress& pr) {
+    if (o.quiet) return;
+    const std::size_t finished = pr.done + pr.skipped;
+    if (tty) std::fprintf(stderr, "\r\033[K");
+    std::fprintf(stderr, "sweep: %s\n", pr.last.c_str());
+    if (tty) {
+      const int width = 30, filled = pr.shard_total ? static_cast<int>(width * finished / pr.shard_total) : 0;
+      std::fprintf(stderr, "[%s%s] %zu/%zu episodes | %.0f s, ETA %.0f s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), finished, pr.shard_total, pr.elapsed_s, pr.eta_s);
+      std::fflush(stderr);
+    }
+  };
+  g_sweep_stop = false;
+  std::signal(SIGINT, onSweepSigint);
+  so.stop = &g_sweep_stop;
+  const SweepSummary s = runSweep(p, o.out_dir, so);
+  std::signal(SIGINT, SIG_DFL);
+  if (tty) std::fprintf(stderr, "\n");
+  std::cout << p.name << " shard " << o.shard << ": " << s.shard << " of " << s.grid << " episodes; " << s.skipped
+            << " already finished, " << s.ran << " run in " << static_cast<long>(s.wall_s) << " s"
+            << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "") << "; results in " << o.out_dir << "\n";
+  return s.interrupted ? 130 : 0;
+}
+
+}  // namespace
+
+void registerExperimentCommands(CLI::App& app, Action& action) {
+  auto o = std::make_shared<SweepOptionsCli>();
+  CLI::App* s = app.add_subcommand("sweep", "Run every episode of a protocol (resumable; --shard i/n splits the grid)");
+  s->add_option("protocol", o->protocol, "protocols/<name>.yaml")->required();
+  s->add_option("-o,--output", o->out_dir, "Results directory");
+  s->add_option("--shard", o->shard, "Run the episodes with index % n == i")->capture_default_str();
+  s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)");
+  s->add_flag("--dry-run", o->dry_run, "List the episodes and validate every config, run nothing");
+  s->add_flag("-q,--quiet", o->quiet, "No progress output");
+  s->callback([&action, o] { action = [o] { return sweep(*o); }; });
+}
+
+}  // namespace occamview::cli

@@ -1,0 +1,26 @@
+# The geo-floor threshold tau at f160 on the rooms set.
+name: ablation-tau-rooms
+scenes:
+  - {name: round_living, home: 1BedroomApartmentWithRoundWall, room: "Living room"}
+  - {name: 2br_bedroom1, home: 2BedroomApartment, room: "Bedroom #1"}
+  - {name: bow_living, home: 2BedroomApartmentWithBowWindow, room: "Living room"}
+  - {name: 3br_kitchen, home: 3BedroomApartment, room: "Kitchen"}
+  - {name: basement_living, home: 2BedroomHouseWithBasement, room: "Living room"}
+  - {name: attic_bedroom1, home: 3BedroomHouseWithAttic, room: "Bedroom #1"}
+  - {name: mezzanine_office, home: 3BedroomHouseWithMezzanine, room: "Office"}
+  - {name: 4br_kitchen, home: 4BedroomHouse, room: "Kitchen"}
+budgets: [160]
+seeds: [0, 500, 1000, 1500, 1999]
+config:
+  grid: {surface_dist_m: 0.5}
+methods:
+  - name: geometric
+    config: {method: geometric}
+  - name: tau0.0
+    config: {method: occamview, detector: {noise: realistic}, occamview: {tau: 0.0}}
+  - name: tau0.70
+    config: {method: occamview, detector: {noise: realistic}, occamview: {tau: 0.70}}
+  - name: tau0.85
+    config: {method: occamview, detector: {noise: realistic}, occamview: {tau: 0.85}}
+  - name: tau0.95
+    config: {method: occamview, detector: {noise: realistic}, occamview: {tau: 0.95}}

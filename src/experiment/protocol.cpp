@@ -1,0 +1,121 @@
+#include "occamview/experiment/protocol.h"
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "occamview/core/error.h"
+
+namespace occamview {
+
+namespace {
+
+std::string dumpYaml(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << n;
+  return e.c_str();
+}
+
+}  // namespace
+
+std::string EpisodeSpec::relativeDir(const Protocol& p) const {
+  return "episodes/" + p.scenes[scene].name + "/" + p.methods[method].name + "/s" + std::to_string(seed);
+}
+
+Protocol loadProtocol(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw IoError("cannot read protocol " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  YAML::Node root;
+  try {
+    root = YAML::Load(ss.str());
+  } catch (const YAML::Exception& e) {
+    throw FormatError(path + ": not valid YAML: " + e.what());
+  }
+  if (!root.IsMap()) throw FormatError(path + ": the top level is not a map");
+  Protocol p;
+  p.path = path;
+  const std::set<std::string> known = {"name", "description", "scenes", "budgets", "seeds", "config", "methods"};
+  for (const auto& kv : root) {
+    const auto k = kv.first.as<std::string>();
+    if (!known.count(k)) throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
+  }
+  auto need = [&](const char* key) {
+    const YAML::Node& cr = root;
+    const YAML::Node n = cr[key];
+    if (!n.IsDefined()) throw ConfigError(path + ": " + key + ": required");
+    return n;
+  };
+  try {
+    p.name = need("name").as<std::string>();
+    for (const auto& s : need("scenes")) {
+      ProtocolScene sc;
+      for (const auto& kv : s) {
+        const auto k = kv.first.as<std::string>();
+        if (k == "name") sc.name = kv.second.as<std::string>();
+        else if (k == "home") sc.home = kv.second.as<std::string>();
+        else if (k == "room") sc.room = kv.second.as<std::string>();
+        else if (k == "dir") sc.dir = kv.second.as<std::string>();
+        else throw ConfigError(path + ": scenes: " + k + ": unknown key (name, home, room, dir)");
+      }
+      if (sc.name.empty()) throw ConfigError(path + ": scenes: every scene needs a name");
+      if (sc.home.empty() == sc.dir.empty()) throw ConfigError(path + ": scenes: " + sc.name + ": give exactly one of home, dir");
+      p.scenes.push_back(sc);
+    }
+    for (const auto& b : need("budgets")) p.budgets.push_back(b.as<int>());
+    for (const auto& s : need("seeds")) p.seeds.push_back(s.as<std::uint64_t>());
+    const YAML::Node& cr = root;
+    if (cr["config"].IsDefined()) p.config_yaml = dumpYaml(cr["config"]);
+    for (const auto& m : need("methods")) {
+      ProtocolMethod pm;
+      if (!m.IsMap() || !m["name"].IsDefined()) throw ConfigError(path + ": methods: every method needs a name");
+      for (const auto& kv : m) {
+        const auto k = kv.first.as<std::string>();
+        if (k == "name") pm.name = kv.second.as<std::string>();
+        else if (k == "config") pm.config_yaml = dumpYaml(kv.second);
+        else throw ConfigError(path + ": methods: " + k + ": unknown key (name, config)");
+      }
+      p.methods.push_back(pm);
+    }
+  } catch (const YAML::Exception& e) {
+    throw FormatError(path + ": " + e.what());
+  }
+  std::set<std::string> names;
+  for (const auto& s : p.scenes)
+    if (!names.insert("s/" + s.name).second) throw ConfigError(path + ": scenes: '" + s.name + "' twice");
+  for (const auto& m : p.methods)
+    if (!names.insert("m/" + m.name).second) throw ConfigError(path + ": methods: '" + m.name + "' twice");
+  if (p.scenes.empty() || p.methods.empty() || p.seeds.empty() || p.budgets.empty()) {
+    throw ConfigError(path + ": scenes, methods, seeds and budgets must not be empty");
+  }
+  // Every episode config must parse and validate now, not hours into a sweep.
+  for (const auto& e : expandGrid(p)) {
+    if (e.seed != p.seeds.front()) continue;
+    (void)episodeConfig(p, e);
+  }
+  return p;
+}
+
+std::vector<EpisodeSpec> expandGrid(const Protocol& p) {
+  std::vector<EpisodeSpec> g;
+  for (std::size_t s = 0; s < p.scenes.size(); ++s)
+    for (std::size_t m = 0; m < p.methods.size(); ++m)
+      for (std::uint64_t seed : p.seeds) g.push_back({g.size(), s, m, seed});
+  return g;
+}
+
+EpisodeConfig episodeConfig(const Protocol& p, const EpisodeSpec& e) {
+  EpisodeConfig c;
+  if (!p.config_yaml.empty()) c = parseEpisodeConfig(p.config_yaml, p.path + " config", c);
+  const auto& m = p.methods[e.method];
+  if (!m.config_yaml.empty()) c = parseEpisodeConfig(m.config_yaml, p.path + " methods." + m.name + ".config", c);
+  c.budgets = p.budgets;
+  c.seed = e.seed;
+  c.validate();
+  return c;
+}
+
+}  // namespace occamview
