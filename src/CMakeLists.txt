@@ -121,8 +121,11 @@ target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection
   occamview_sim PRIVATE yaml-cpp nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_episode)
 
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)
 add_library(occamview_experiment
   experiment/protocol.cpp
+  experiment/report.cpp
+  experiment/statistics.cpp
   experiment/sweep.cpp)
-target_link_libraries(occamview_experiment PUBLIC occamview_episode PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(occamview_experiment PUBLIC occamview_episode PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 occamview_warnings(occamview_experiment)

@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "occamview/core/error.h"
+#include "occamview/experiment/report.h"
 #include "occamview/experiment/sweep.h"
 
 namespace occamview::cli {
@@ -80,6 +81,18 @@ int sweep(const SweepOptionsCli& o) {
   return s.interrupted ? 130 : 0;
 }
 
+struct ReportOptionsCli {
+  std::vector<std::string> dirs;
+  std::string out_dir = "report";
+};
+
+int report(const ReportOptionsCli& o) {
+  const ReportSummary s = writeReport(o.dirs, o.out_dir);
+  std::cout << "report of " << s.episodes << " episodes: " << s.tables.size() << " tables, " << s.figures.size() << " figures; "
+            << o.out_dir << "/index.html\n";
+  return 0;
+}
+
 }  // namespace
 
 void registerExperimentCommands(CLI::App& app, Action& action) {
@@ -92,6 +105,12 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   s->add_flag("--dry-run", o->dry_run, "List the episodes and validate every config, run nothing");
   s->add_flag("-q,--quiet", o->quiet, "No progress output");
   s->callback([&action, o] { action = [o] { return sweep(*o); }; });
+
+  auto r = std::make_shared<ReportOptionsCli>();
+  CLI::App* rc = app.add_subcommand("report", "Tables (md, csv, tex), statistics, figures and index.html from sweep results");
+  rc->add_option("results", r->dirs, "Results directories written by occamview sweep")->required();
+  rc->add_option("-o,--output", r->out_dir, "Report directory")->capture_default_str();
+  rc->callback([&action, r] { action = [r] { return report(*r); }; });
 }
 
 }  // namespace occamview::cli

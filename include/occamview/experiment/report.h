@@ -1,0 +1,30 @@
+#pragma once
+// `occamview report`: the paper's tables from our runs (Markdown, CSV, LaTeX booktabs), the
+// statistics the paper does not give, figures (PNG and SVG through Cairo) and report/index.html.
+
+#include <string>
+#include <vector>
+
+namespace occamview {
+
+struct Table {
+  std::string id, title;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::string markdown() const;
+  std::string csv() const;
+  std::string latex() const;
+  std::string html() const;
+};
+
+struct ReportSummary {
+  std::vector<Table> tables;
+  std::vector<std::string> figures;  ///< paths relative to the report directory
+  std::size_t episodes = 0;
+};
+
+/// Reads every finished episode of the results directories (each written by `occamview sweep`)
+/// and writes tables/<id>.{md,csv,tex}, figures/*.{png,svg} and index.html into out_dir.
+ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir);
+
+}  // namespace occamview
