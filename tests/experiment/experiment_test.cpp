@@ -1,0 +1,161 @@
+// Statistics against hand-computed values; protocols; the sweep's resume and shards; the report's
+// numbers against the episode files.
+
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "occamview/core/error.h"
+#include "occamview/experiment/protocol.h"
+#include "occamview/experiment/report.h"
+#include "occamview/experiment/statistics.h"
+#include "occamview/experiment/sweep.h"
+#include "occamview/scene/primitives.h"
+#include "occamview/scene/scene_io.h"
+#include "test_utils.h"
+
+namespace occamview {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// A tiny protocol over the analytic box room (a scene directory): 2 methods × 2 seeds, f12.
+struct SweepFixture : ::testing::Test {
+  test::TempDir dir;
+  std::string proto;
+  void SetUp() override {
+    Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
+    s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+    writeSceneDir(s, dir.str("box"));
+    proto = dir.str("tiny.yaml");
+    std::ofstream(proto) << "name: tiny\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
+                         << "budgets: [6, 12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_points: 5000, render_views: 1}\n"
+                            "  save_maps: false\n  save_labels: true\n"
+                            "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+                            "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
+  }
+};
+
+TEST_F(SweepFixture, ShardsEqualOneProcessAndAKilledSweepResumesToTheSameResults) {
+  const Protocol p = loadProtocol(proto);
+  ASSERT_EQ(expandGrid(p).size(), 4u);
+  // One process.
+  const SweepSummary one = runSweep(p, dir.str("one"), {});
+  EXPECT_EQ(one.ran, 4u);
+  // Two shards into one directory.
+  SweepOptions s0, s1;
+  s0.shard_count = s1.shard_count = 2;
+  s1.shard_index = 1;
+  EXPECT_EQ(runSweep(p, dir.str("sharded"), s0).ran, 2u);
+  EXPECT_EQ(runSweep(p, dir.str("sharded"), s1).ran, 2u);
+  // Interrupted: stop during the second episode; a partial directory stays, nothing else.
+  std::atomic<bool> stop{false};
+  SweepOptions si;
+  si.stop = &stop;
+  si.progress = [&](const SweepProgress& pr) {
+    if (pr.done == 1) stop = true;
+  };
+  const SweepSummary cut = runSweep(p, dir.str("resumed"), si);
+  EXPECT_TRUE(cut.interrupted);
+  EXPECT_EQ(cut.ran, 1u);
+  const SweepSummary rest = runSweep(p, dir.str("resumed"), {});
+  EXPECT_EQ(rest.skipped, 1u);
+  EXPECT_EQ(rest.ran, 3u);
+  EXPECT_EQ(runSweep(p, dir.str("resumed"), {}).ran, 0u);  // nothing left to do
+  for (const auto& e : expandGrid(p)) {
+    const std::string rel = e.relativeDir(p);
+    const std::string m1 = slurp(fs::path(dir.str("one")) / rel / "metrics.json");
+    ASSERT_FALSE(m1.empty()) << rel;
+    EXPECT_EQ(slurp(fs::path(dir.str("sharded")) / rel / "metrics.json"), m1) << rel;
+    EXPECT_EQ(slurp(fs::path(dir.str("resumed")) / rel / "metrics.json"), m1) << rel;
+    EXPECT_EQ(slurp(fs::path(dir.str("resumed")) / rel / "trajectory.txt"), slurp(fs::path(dir.str("one")) / rel / "trajectory.txt"));
+    EXPECT_FALSE(fs::exists(fs::path(dir.str("resumed")) / (rel + ".partial")));
+  }
+}
+
+TEST_F(SweepFixture, KillNineInTheMiddleLosesOnlyTheRunningEpisode) {
+  const Protocol p = loadProtocol(proto);
+  runSweep(p, dir.str("one"), {});
+  // The CLI in its own process, killed with SIGKILL once its first episode is complete.
+  const std::string out = dir.str("killed");
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(OCCAMVIEW_CLI, "occamview", "sweep", proto.c_str(), "-o", out.c_str(), "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto first = fs::path(out) / expandGrid(p)[0].relativeDir(p);
+  bool saw = false;
+  for (int i = 0; i < 2400 && !saw; ++i) {  // ≤ 120 s
+    saw = episodeComplete(first.string());
+    if (!saw) usleep(50000);
+  }
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(saw) << "the first episode never finished";
+  EXPECT_TRUE(WIFSIGNALED(status));
+  const SweepSummary rest = runSweep(p, out, {});
+  EXPECT_GE(rest.skipped, 1u);
+  EXPECT_EQ(rest.skipped + rest.ran, 4u);
+  for (const auto& e : expandGrid(p)) {
+    const std::string rel = e.relativeDir(p);
+    EXPECT_EQ(slurp(fs::path(out) / rel / "metrics.json"), slurp(fs::path(dir.str("one")) / rel / "metrics.json")) << rel;
+    EXPECT_FALSE(fs::exists(fs::path(out) / (rel + ".partial")));
+  }
+}
+
+TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
+  const Protocol p = loadProtocol(proto);
+  runSweep(p, dir.str("res"), {});
+  const ReportSummary r = writeReport({dir.str("res")}, dir.str("report"));
+  EXPECT_EQ(r.episodes, 4u);
+  ASSERT_FALSE(r.tables.empty());
+  for (const auto& t : r.tables) {
+    for (const auto& row : t.rows) {
+      ASSERT_EQ(row.size(), t.header.size()) << t.id;
+      for (const auto& cell : row) {
+        EXPECT_FALSE(cell.empty()) << t.id;
+        EXPECT_NE(cell, "n/a") << t.id;
+      }
+    }
+    for (const char* ext : {".md", ".csv", ".tex"}) EXPECT_TRUE(fs::exists(dir.str("report/tables/" + t.id + ext)));
+  }
+  for (const auto& f : r.figures) EXPECT_GT(fs::file_size(dir.str("report/" + f)), 1000u) << f;
+  EXPECT_TRUE(fs::exists(dir.str("report/figures/tiny_cr.svg")));
+  EXPECT_TRUE(fs::exists(dir.str("report/index.html")));
+  // The geometric C.R. at f12 in the main table is the mean of the two seeds' metrics.json values.
+  double sum = 0;
+  for (const char* s : {"s0", "s500"}) {
+    const auto m = nlohmann::json::parse(slurp(fs::path(dir.str("res")) / "episodes/box/geometric" / s / "metrics.json"));
+    sum += m["budgets"][1]["observable"]["completion_ratio_pct"].get<double>();
+  }
+  const Table* main = nullptr;
+  for (const auto& t : r.tables)
+    if (t.id == "main_tiny") main = &t;
+  ASSERT_NE(main, nullptr);
+  const std::string cell = main->rows[1][2];  // f12, C.R. geometric: "mean ± ci"
+  std::ostringstream expect;
+  expect.setf(std::ios::fixed);
+  expect.precision(2);
+  expect << sum / 2;
+  EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
+}
+
+}  // namespace
+}  // namespace occamview

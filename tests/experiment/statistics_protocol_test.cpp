@@ -1,0 +1,92 @@
+// Statistics against hand-computed values; protocols; the sweep's resume and shards; the report's
+// numbers against the episode files.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "occamview/core/error.h"
+#include "occamview/experiment/protocol.h"
+#include "occamview/experiment/report.h"
+#include "occamview/experiment/statistics.h"
+#include "occamview/experiment/sweep.h"
+#include "occamview/scene/primitives.h"
+#include "occamview/scene/scene_io.h"
+#include "test_utils.h"
+
+namespace occamview {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Statistics, WilcoxonExactByHand) {
+  // All five differences positive: only the all-positive and all-negative patterns are as extreme.
+  EXPECT_NEAR(wilcoxonSignedRankP({1, 2, 3, 4, 5}), 2.0 / 32.0, 1e-12);
+  // Ranks 1..4 with the smallest negative: W− = 1; patterns with min(W+, W−) ≤ 1: 4 of 16.
+  EXPECT_NEAR(wilcoxonSignedRankP({-0.1, 0.2, 0.3, 0.4}), 4.0 / 16.0, 1e-12);
+  // Symmetric: p = 1; zeros are dropped; nothing left: 1.
+  EXPECT_NEAR(wilcoxonSignedRankP({-1, 1}), 1.0, 1e-12);
+  EXPECT_NEAR(wilcoxonSignedRankP({0, 0, 1, 2, 3, 4, 5}), 2.0 / 32.0, 1e-12);
+  EXPECT_EQ(wilcoxonSignedRankP({0, 0}), 1.0);
+  // The normal approximation above 20 agrees with the exact value's order of magnitude.
+  std::vector<double> many;
+  for (int i = 1; i <= 25; ++i) many.push_back(i % 5 == 0 ? -i : i);
+  const double p = wilcoxonSignedRankP(many);
+  EXPECT_GT(p, 0.0);
+  EXPECT_LT(p, 0.05);
+}
+
+TEST(Statistics, MeansIntervalsAndBootstrap) {
+  EXPECT_DOUBLE_EQ(mean({1, 2, 3, 6}), 3.0);
+  // sd of {1, 2, 3, 6} = sqrt(14/3); half-width = t(3) · sd / 2.
+  EXPECT_NEAR(ci95HalfWidth({1, 2, 3, 6}), 3.182 * std::sqrt(14.0 / 3.0) / 2.0, 1e-9);
+  EXPECT_EQ(ci95HalfWidth({5}), 0.0);
+  const Interval c = bootstrapMeanCi({2, 2, 2});
+  EXPECT_DOUBLE_EQ(c.lo, 2.0);
+  EXPECT_DOUBLE_EQ(c.hi, 2.0);
+  const std::vector<double> x = {1, 2, 3, 4, 5, 6, 7, 8};
+  const Interval b = bootstrapMeanCi(x, 5000, 3), b2 = bootstrapMeanCi(x, 5000, 3);
+  EXPECT_EQ(b.lo, b2.lo);
+  EXPECT_LT(b.lo, 4.5);
+  EXPECT_GT(b.hi, 4.5);
+  EXPECT_GT(b.lo, 2.5);
+  EXPECT_LT(b.hi, 6.5);
+}
+
+TEST(Protocol, BadFilesNameTheKey) {
+  test::TempDir dir;
+  auto expectBad = [&](const std::string& text, const std::string& needle) {
+    const std::string p = dir.str("p.yaml");
+    std::ofstream(p) << text;
+    try {
+      loadProtocol(p);
+      ADD_FAILURE() << text;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  const std::string ok = "name: x\nscenes: [{name: a, home: Studio}]\nbudgets: [40]\nseeds: [0]\n";
+  expectBad(ok + "methods: [{name: g, config: {method: geometric}}]\nextra: 1\n", "extra");
+  expectBad(ok + "methods: [{name: g, config: {mapper: {iteratons: 3}}}]\n", "mapper.iteratons");
+  expectBad(ok + "methods: [{name: g}, {name: g}]\n", "'g' twice");
+  expectBad("name: x\nscenes: [{name: a}]\nbudgets: [40]\nseeds: [0]\nmethods: [{name: g}]\n", "exactly one of home, dir");
+  // Every shipped protocol parses and validates.
+  for (const auto& e : fs::directory_iterator(fs::path(OCCAMVIEW_SOURCE_DIR) / "protocols")) {
+    const Protocol p = loadProtocol(e.path().string());
+    EXPECT_FALSE(expandGrid(p).empty()) << e.path();
+  }
+}
+
+}  // namespace
+}  // namespace occamview
