@@ -5,7 +5,12 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+
+#ifdef OCCAMVIEW_HAVE_MPI
+#include <mpi.h>
+#endif
 
 #include "commands.h"
 #include "occamview/core/error.h"
@@ -40,6 +45,31 @@ int sweep(const SweepOptionsCli& o) {
     throw ConfigError("--shard: '" + o.shard + "' is not i/n");
   }
   so.threads = o.threads;
+#ifdef OCCAMVIEW_HAVE_MPI
+  // Under mpirun every rank takes the episodes with index % size == rank (the static shard of
+  // --shard rank/size): episodes are deterministic, so the merged results equal one process.
+  bool mpi = std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr;
+  int rank = 0, size = 1;
+  if (mpi) {
+    MPI_Init(nullptr, nullptr);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    if (size > 1) {
+      if (o.shard != "0/1") throw ConfigError("--shard cannot be combined with mpirun (the ranks are the shards)");
+      so.shard_index = rank;
+      so.shard_count = size;
+    }
+  }
+  struct Finalize {
+    bool on;
+    ~Finalize() {
+      if (on) {
+        MPI_Barrier(MPI_COMM_WORLD);
+        MPI_Finalize();
+      }
+    }
+  } finalize{mpi};
+#endif
   const auto grid = expandGrid(p);
   if (o.dry_run) {
     std::size_t mine = 0;
@@ -75,7 +105,7 @@ int sweep(const SweepOptionsCli& o) {
   const SweepSummary s = runSweep(p, o.out_dir, so);
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
-  std::cout << p.name << " shard " << o.shard << ": " << s.shard << " of " << s.grid << " episodes; " << s.skipped
+  std::cout << p.name << " shard " << so.shard_index << "/" << so.shard_count << ": " << s.shard << " of " << s.grid << " episodes; " << s.skipped
             << " already finished, " << s.ran << " run in " << static_cast<long>(s.wall_s) << " s"
             << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "") << "; results in " << o.out_dir << "\n";
   return s.interrupted ? 130 : 0;

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -118,6 +119,26 @@ TEST_F(SweepFixture, KillNineInTheMiddleLosesOnlyTheRunningEpisode) {
     EXPECT_EQ(slurp(fs::path(out) / rel / "metrics.json"), slurp(fs::path(dir.str("one")) / rel / "metrics.json")) << rel;
     EXPECT_FALSE(fs::exists(fs::path(out) / (rel + ".partial")));
   }
+}
+
+TEST_F(SweepFixture, MpiRanksEqualOneProcess) {
+#ifndef OCCAMVIEW_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const Protocol p = loadProtocol(proto);
+  runSweep(p, dir.str("one"), {});
+  const std::string out = dir.str("mpi");
+  const std::string cmd = std::string(OCCAMVIEW_MPIEXEC) + " --allow-run-as-root --oversubscribe -np 2 " + OCCAMVIEW_CLI +
+                          " sweep " + proto + " -o " + out + " -q > " + dir.str("mpi.log") + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir.str("mpi.log"));
+  const std::string log = slurp(dir.str("mpi.log"));
+  EXPECT_NE(log.find("shard 0/2"), std::string::npos) << log;
+  EXPECT_NE(log.find("shard 1/2"), std::string::npos) << log;
+  for (const auto& e : expandGrid(p)) {
+    const std::string rel = e.relativeDir(p);
+    EXPECT_EQ(slurp(fs::path(out) / rel / "metrics.json"), slurp(fs::path(dir.str("one")) / rel / "metrics.json")) << rel;
+  }
+#endif
 }
 
 TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
