@@ -1,6 +1,7 @@
 #include "occamview/selection/occamview_selector.h"
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 
 #include "occamview/core/error.h"
@@ -83,21 +84,49 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
     std::vector<long> counts(members.size());
     std::vector<double> sums(members.size(), 0.0);
     std::vector<std::uint8_t> in_view(members.size());
+    std::vector<std::size_t> active;  // the views whose frustum can hold a voxel of this object
     for (std::size_t j = 0; j < proxies.size(); ++j) {
       const auto& p = proxies[j];
-      if (p.weight < cfg.tau_conf) continue;
+      if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
       std::fill(counts.begin(), counts.end(), 0L);
+      // Box of the proxy's voxel centres; a view is skipped when all 8 corners lie outside one of
+      // its frustum planes (the frustum is convex, so it then holds none of the voxels).
+      Vec3d bmin = p.centers_W.front(), bmax = bmin;
+      for (const auto& c : p.centers_W) {
+        bmin = bmin.cwiseMin(c);
+        bmax = bmax.cwiseMax(c);
+      }
+      active.clear();
+      const double ul = (-0.5 - camera.cx) / camera.fx, ur = (camera.width - 0.5 - camera.cx) / camera.fx;
+      const double vt = (-0.5 - camera.cy) / camera.fy, vb = (camera.height - 0.5 - camera.cy) / camera.fy;
+      for (std::size_t m = 0; m < members.size(); ++m) {
+        int out_mask = 0x3F;
+        for (int k = 0; k < 8; ++k) {
+          const Vec3d corner(k & 1 ? bmax.x() : bmin.x(), k & 2 ? bmax.y() : bmin.y(), k & 4 ? bmax.z() : bmin.z());
+          const Vec3d q = (T_C_W[m].cast<double>() * corner);
+          int mask = 0;
+          if (q.z() < cfg.near_m - 1e-4) mask |= 1;
+          if (q.z() > cfg.far_m + 1e-4) mask |= 2;
+          if (q.x() < ul * q.z() - 1e-4) mask |= 4;
+          if (q.x() > ur * q.z() + 1e-4) mask |= 8;
+          if (q.y() < vt * q.z() - 1e-4) mask |= 16;
+          if (q.y() > vb * q.z() + 1e-4) mask |= 32;
+          out_mask &= mask;
+        }
+        if (out_mask == 0) active.push_back(m);
+      }
+      if (active.empty()) continue;
       for (std::size_t k = 0; k < p.voxels.size(); ++k) {
         if (p.normals_W[k].isZero()) continue;
         if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) continue;
         bool any = false;
-        for (std::size_t m = 0; m < members.size(); ++m) {
+        for (std::size_t m : active) {
           in_view[m] = inFrustum(T_C_W[m], camera, p.centers_W[k], cfg);
           any |= in_view[m] != 0;
         }
         if (!any) continue;
         if (cfg.occlusion && !isVisible(grid, o, p.voxels[k])) continue;
-        for (std::size_t m = 0; m < members.size(); ++m) counts[m] += in_view[m];
+        for (std::size_t m : active) counts[m] += in_view[m];
       }
       for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
     }
@@ -133,7 +162,37 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     return s;
   };
   if (!ctx.objects || ctx.objects->empty()) return fallback("memory_empty", 0, 0, 0);
-  const auto proxies = extractProxies(*ctx.objects, ctx.grid, config_.proxy);
+  // Within one planning step (same frame index, grid and memory) a reselection after an
+  // unreachable target reuses the proxies and the AC of the candidates already scored.
+  // The cache is keyed by a hash of the grid's states and of the memory, so a caller that changes
+  // either (at the same frame index) gets fresh values.
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](std::uint64_t v) { h = (h ^ v) * 1099511628211ull; };
+  const auto& raw = ctx.grid.raw();
+  for (std::size_t i = 0; i + 8 <= raw.size(); i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, raw.data() + i, 8);
+    mix(w);
+  }
+  for (std::size_t i = raw.size() / 8 * 8; i < raw.size(); ++i) mix(raw[i]);
+  mix(static_cast<std::uint64_t>(ctx.grid.dims().x()) << 40 | static_cast<std::uint64_t>(ctx.grid.dims().y()) << 20 |
+      static_cast<std::uint64_t>(ctx.grid.dims().z()));
+  for (const auto& o : ctx.objects->objects()) {
+    for (double v : {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z(), o.extent_min_W.x(), o.extent_min_W.y(),
+                     o.extent_min_W.z(), o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z(), o.weight}) {
+      std::uint64_t w;
+      std::memcpy(&w, &v, 8);
+      mix(w);
+    }
+  }
+  const bool same_step = ctx.frame_index == cache_frame_ && h == cache_hash_;
+  if (!same_step) {
+    cache_proxies_ = extractProxies(*ctx.objects, ctx.grid, config_.proxy);
+    cache_ac_.clear();
+    cache_frame_ = ctx.frame_index;
+    cache_hash_ = h;
+  }
+  const auto& proxies = cache_proxies_;
   double voxels = 0, used = 0;
   for (const auto& p : proxies) {
     if (p.weight < config_.tau_conf) continue;
@@ -142,7 +201,31 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   }
   const double n_objects = static_cast<double>(ctx.objects->objects().size());
   if (voxels == 0) return fallback("no_proxy_voxels", n_objects, used, voxels);
-  const std::vector<double> ac = proxyCoverage(proxies, ctx.grid, ctx.camera, candidates, config_, num_threads_);
+  std::vector<double> ac(candidates.size());
+  {
+    auto keyOf = [](const Pose& T) {
+      std::array<float, 7> k;
+      const Eigen::Quaternionf q(T.linear());
+      k = {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
+      return k;
+    };
+    std::vector<Candidate> todo;
+    std::vector<std::size_t> where;
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const auto it = cache_ac_.find(keyOf(candidates[i].T_W_C));
+      if (it != cache_ac_.end()) {
+        ac[i] = it->second;
+      } else {
+        todo.push_back(candidates[i]);
+        where.push_back(i);
+      }
+    }
+    const std::vector<double> fresh = proxyCoverage(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
+    for (std::size_t k = 0; k < where.size(); ++k) {
+      ac[where[k]] = fresh[k];
+      cache_ac_[keyOf(todo[k].T_W_C)] = fresh[k];
+    }
+  }
   if (std::all_of(ac.begin(), ac.end(), [](double v) { return v == 0; })) {
     fallback("zero_coverage", n_objects, used, voxels);
     s.candidate_ac = ac;

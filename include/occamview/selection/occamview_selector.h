@@ -4,6 +4,8 @@
 // C_floor = {c : IG^_geo(c) ≥ τ·max IG^_geo} (eq. 11–13, guarantee eq. 14), with the fallback to
 // the geometric choice (eq. 15).
 
+#include <array>
+#include <map>
 #include <span>
 #include <string>
 #include <vector>
@@ -51,6 +53,8 @@ std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisa
 class OccamViewSelector : public ViewSelector {
  public:
   explicit OccamViewSelector(OccamViewConfig config = {}, int num_threads = 0);
+  /// A reselection with the same frame index, grid states and memory (a planning step after an
+  /// unreachable target) reuses the proxies and the ACs of candidates already scored.
   /// scores: geo, ac, ac_hat, s, floor_size, geo_choice, objects, objects_used, proxy_voxels;
   /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
@@ -60,6 +64,11 @@ class OccamViewSelector : public ViewSelector {
  private:
   OccamViewConfig config_;
   int num_threads_ = 0;
+  // Per planning step (see select): proxies and AC by candidate pose.
+  int cache_frame_ = -1;
+  std::uint64_t cache_hash_ = 0;
+  std::vector<ObjectProxy> cache_proxies_;
+  std::map<std::array<float, 7>, double> cache_ac_;
 };
 
 }  // namespace occamview
