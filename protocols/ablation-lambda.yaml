@@ -2,7 +2,7 @@
 name: ablation-lambda
 scenes:
   - {name: bow_dining, home: 2BedroomApartmentWithBowWindow, room: "Dining room"}
-  - {name: 3br_bedroom2, home: 3BedroomApartment, room: "Bedroom #2"}
+  - {name: 2br_kitchen, home: 2BedroomApartment, room: Kitchen}
 budgets: [40, 80, 120, 160, 200]
 seeds: [0, 500]
 config:
