@@ -56,15 +56,7 @@ const Fixture& fixture() {
   return f;
 }
 
-GaussianParams<float> paramsOf(const GaussianMap& m) {
-  GaussianParams<float> g;
-  g.means = m.means.data();
-  g.log_scales = m.log_scales.data();
-  g.opacity_logits = m.opacity_logits.data();
-  g.rgb = m.rgb.data();
-  g.n = m.size();
-  return g;
-}
+GaussianParams<float> paramsOf(const GaussianMap& m) { return gaussianParams(m); }
 
 RasterConfig threads(int n) {
   RasterConfig c;

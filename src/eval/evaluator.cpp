@@ -349,14 +349,7 @@ EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) 
   RasterConfig rc;
   rc.num_threads = config_.num_threads;
   const Rasterizer<float> raster(rc);
-  GaussianParams<float> g;
-  g.means = map.means.data();
-  g.log_scales = map.log_scales.data();
-  g.scale_dims = map.scaleDims();
-  g.rotations = map.anisotropic() ? map.rotations.data() : nullptr;
-  g.opacity_logits = map.opacity_logits.data();
-  g.rgb = map.rgb.data();
-  g.n = map.size();
+  const GaussianParams<float> g = gaussianParams(map);
   double psnr = 0, ssim_sum = 0, dl1 = 0;
   for (const Frame& f : views_) {
     const auto r = raster.forward(g, f.camera, f.T_W_C);

@@ -21,18 +21,6 @@ PinholeCamera downscaledCamera(const PinholeCamera& c, int factor) {
   return d;
 }
 
-GaussianParams<float> gaussianParams(const GaussianMap& map) {
-  GaussianParams<float> g;
-  g.means = map.means.data();
-  g.log_scales = map.log_scales.data();
-  g.scale_dims = map.scaleDims();
-  g.rotations = map.anisotropic() ? map.rotations.data() : nullptr;
-  g.opacity_logits = map.opacity_logits.data();
-  g.rgb = map.rgb.data();
-  g.n = map.size();
-  return g;
-}
-
 InfoGain::InfoGain(const PinholeCamera& sensor, InfoGainConfig config)
     : camera_(downscaledCamera(sensor, config.downscale)), config_(config) {}
 

@@ -152,4 +152,16 @@ std::vector<Vec3f> thinnedCenters(const GaussianMap& map, double voxel_m) {
   return out;
 }
 
+GaussianParams<float> gaussianParams(const GaussianMap& map) {
+  GaussianParams<float> g;
+  g.means = map.means.data();
+  g.log_scales = map.log_scales.data();
+  g.scale_dims = map.scaleDims();
+  g.rotations = map.anisotropic() ? map.rotations.data() : nullptr;
+  g.opacity_logits = map.opacity_logits.data();
+  g.rgb = map.rgb.data();
+  g.n = map.size();
+  return g;
+}
+
 }  // namespace occamview

@@ -18,17 +18,7 @@ Mapper::Mapper(const PinholeCamera& camera, MapperConfig config)
   }
 }
 
-GaussianParams<float> Mapper::params() const {
-  GaussianParams<float> g;
-  g.means = map_.means.data();
-  g.log_scales = map_.log_scales.data();
-  g.scale_dims = map_.scaleDims();
-  g.rotations = map_.anisotropic() ? map_.rotations.data() : nullptr;
-  g.opacity_logits = map_.opacity_logits.data();
-  g.rgb = map_.rgb.data();
-  g.n = map_.size();
-  return g;
-}
+GaussianParams<float> Mapper::params() const { return gaussianParams(map_); }
 
 RenderOutput<float> Mapper::render(const Pose& T_W_C) const {
   return Rasterizer<float>(config_.raster).forward(params(), camera_, T_W_C);

@@ -24,9 +24,6 @@ struct InfoGainConfig {
 /// principal point moved so the image keeps the same field of view.
 PinholeCamera downscaledCamera(const PinholeCamera& camera, int factor);
 
-/// Read-only rasteriser view of a map's arrays.
-GaussianParams<float> gaussianParams(const GaussianMap& map);
-
 class InfoGain {
  public:
   InfoGain(const PinholeCamera& sensor, InfoGainConfig config = {});

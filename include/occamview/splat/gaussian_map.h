@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "occamview/core/pose.h"
+#include "occamview/splat/rasterizer.h"
 
 namespace occamview {
 
@@ -59,5 +60,8 @@ std::vector<std::string> inriaPlyPropertyNames();
 std::vector<Vec3f> thinnedCenters(const GaussianMap& map, double voxel_m = 0.01);
 
 constexpr double kShC0 = 0.28209479177387814;
+
+/// Read-only rasteriser view of a map's arrays (valid while the map is unchanged).
+GaussianParams<float> gaussianParams(const GaussianMap& map);
 
 }  // namespace occamview
