@@ -1,5 +1,8 @@
 #include "occamview/core/file_io.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 
@@ -7,8 +10,13 @@
 
 namespace occamview {
 
+std::string uniqueTempPath(const std::string& path) {
+  static std::atomic<unsigned long> counter{0};
+  return path + ".tmp." + std::to_string(static_cast<long>(getpid())) + "." + std::to_string(counter++);
+}
+
 void writeFileAtomically(const std::string& path, std::string_view bytes) {
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = uniqueTempPath(path);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw IoError("cannot open " + tmp + " for writing");

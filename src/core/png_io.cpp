@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 
 namespace occamview {
 namespace {
@@ -29,7 +30,7 @@ void pngWarnFn(png_structp, png_const_charp) {}
 
 void writePngRaw(const std::string& path, int width, int height, int channels, int bit_depth,
                  const std::uint8_t* rows_be, std::size_t row_bytes) {
-  const std::string tmp = path + ".tmp";
+  const std::string tmp = uniqueTempPath(path);
   {
     FilePtr f(std::fopen(tmp.c_str(), "wb"));
     if (!f) throw IoError("cannot open " + tmp + " for writing");

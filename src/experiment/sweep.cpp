@@ -25,7 +25,16 @@ std::string ensureScene(const ProtocolScene& s, const std::string& out_dir) {
   Sh3dImportOptions opt;
   opt.room = s.room;
   const Scene scene = Sh3dLibrary(Sh3dLibrary::defaultJarPath()).importHome(s.home, opt);
-  writeSceneDir(scene, dir.string());
+  // Shards may import the same scene at once: each writes its own copy and the first rename wins
+  // (renaming onto an existing directory fails); the others drop theirs.
+  const fs::path mine = uniqueTempPath(dir.string());
+  writeSceneDir(scene, mine.string());
+  std::error_code ec;
+  fs::rename(mine, dir, ec);
+  if (ec) {
+    fs::remove_all(mine, ec);
+    if (!fs::exists(dir / "scene.json")) throw IoError("cannot create the scene directory " + dir.string());
+  }
   return dir.string();
 }
 

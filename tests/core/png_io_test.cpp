@@ -21,7 +21,13 @@ TEST(PngIo, RoundTrip8And16Bit) {
   for (auto& v : d.values()) v = static_cast<std::uint16_t>(rng());
   writePng16(tmp.str("d.png"), d);
   EXPECT_EQ(readPng16(tmp.str("d.png")).values(), d.values());
-  EXPECT_FALSE(std::filesystem::exists(tmp.str("d.png.tmp")));
+  // Only the two images are left: no temporary file.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(tmp.path())) {
+    ++files;
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+  }
+  EXPECT_EQ(files, 2);
 }
 
 TEST(PngIo, DepthMillimetres) {

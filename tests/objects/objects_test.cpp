@@ -223,7 +223,9 @@ TEST(OnnxDetector, MissingModelIsAClearError) {
   std::fputs("not a model", fp);
   std::fclose(fp);
   EXPECT_THROW(OnnxDetector({bad}), FormatError);
-  EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 416, {"spaceship"}}), ConfigError);
+  if (std::filesystem::exists(modelPath())) {  // a query no COCO class answers (needs a readable model path)
+    EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 416, {"spaceship"}}), ConfigError);
+  }
 }
 
 TEST(ExternalDetector, JsonLinesTimeoutsCrashesAndMalformedReplies) {
