@@ -2,6 +2,8 @@
 // Shared helpers for the test suite.
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <random>
 #include <string>
 
@@ -32,5 +34,13 @@ class TempDir {
 };
 
 inline std::string sharedDir() { return OCCAMVIEW_SHARED_DIR; }
+
+/// The whole content of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
 
 }  // namespace occamview::test

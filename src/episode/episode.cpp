@@ -153,12 +153,12 @@ struct Episode::State {
         entries.push_back(e);
       }
     } else {  // random-center: same boxes, each centre drawn once among the observed OCC voxels
-      while (random_centres.size() < memory.objects().size()) {
-        std::vector<std::size_t> occ;
+      if (random_centres.size() < memory.objects().size()) {
+        std::vector<std::size_t> occ;  // the grid does not change while the new objects draw
         for (std::size_t i = 0; i < grid.numVoxels(); ++i)
           if (grid.stateLinear(i) == VoxelState::kOccupied) occ.push_back(i);
-        if (occ.empty()) break;
-        random_centres.push_back(grid.center(grid.fromLinear(occ[random_rng() % occ.size()])));
+        while (!occ.empty() && random_centres.size() < memory.objects().size())
+          random_centres.push_back(grid.center(grid.fromLinear(occ[random_rng() % occ.size()])));
       }
       for (std::size_t j = 0; j < memory.objects().size() && j < random_centres.size(); ++j) {
         ObjectEntry e = memory.objects()[j];
@@ -539,13 +539,13 @@ void Episode::State::writeObjects() const {
   e.name = "edge";
   e.properties.push_back(PlyProperty{"vertex1", PlyType::kInt32, false, PlyType::kUint8, {}, {}});
   e.properties.push_back(PlyProperty{"vertex2", PlyType::kInt32, false, PlyType::kUint8, {}, {}});
-  for (std::size_t j = 0; j < sel_mem.objects().size(); ++j) {
-    const auto& o = sel_mem.objects()[j];
+  for (std::size_t oi = 0; oi < sel_mem.objects().size(); ++oi) {
+    const auto& o = sel_mem.objects()[oi];
     const std::size_t base = v.count;
     for (int k = 0; k < 8; ++k) {
       addPoint(Vec3d(k & 1 ? o.extent_max_W.x() : o.extent_min_W.x(), k & 2 ? o.extent_max_W.y() : o.extent_min_W.y(),
                      k & 4 ? o.extent_max_W.z() : o.extent_min_W.z()),
-               static_cast<int>(j), 1);
+               static_cast<int>(oi), 1);
     }
     for (int a = 0; a < 8; ++a)
       for (int b = a + 1; b < 8; ++b) {

@@ -13,6 +13,9 @@ OracleDetector::OracleDetector(std::vector<std::string> classes, std::vector<std
     : classes_(std::move(classes)), structural_(std::move(structural)), config_(config) {
   if (classes_.size() != structural_.size()) throw ConfigError("OracleDetector: classes and structural differ in length");
   if (!(config_.area_scale_px > 0)) throw ConfigError("detector.area_scale_px: must be > 0");
+  for (std::size_t i = 0; i < classes_.size(); ++i)
+    if (!structural_[i] && std::find(object_classes_.begin(), object_classes_.end(), classes_[i]) == object_classes_.end())
+      object_classes_.push_back(classes_[i]);
 }
 
 OracleDetectorConfig OracleDetectorConfig::realistic() {
@@ -64,10 +67,7 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
     const double u1 = std::max(uni(), 1e-300), u2 = uni();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
   };
-  std::vector<std::string> object_classes;
-  for (std::size_t i = 0; i < classes_.size(); ++i)
-    if (!structural_[i] && std::find(object_classes.begin(), object_classes.end(), classes_[i]) == object_classes.end())
-      object_classes.push_back(classes_[i]);
+  const std::vector<std::string>& object_classes = object_classes_;
   std::vector<Detection> noisy_out;
   for (Detection d : out) {
     const double miss = uni(), jx0 = gauss(), jy0 = gauss(), jx1 = gauss(), jy1 = gauss(), sn = gauss(), conf = uni(),

@@ -48,7 +48,7 @@ TEST_P(EpisodeScenes, CompletionRatioRisesWithTheBudget) {
 INSTANTIATE_TEST_SUITE_P(Sh3d, EpisodeScenes,
                          ::testing::Values(Case{"Studio", "", 45.0}, Case{"2BedroomApartment", "Living room", 60.0},
                                            Case{"Studio", "Bedroom", 60.0}),
-                         [](const auto& info) { return std::string(info.param.home) + (info.param.room[0] ? "_room" : ""); });
+                         [](const auto& tp) { return std::string(tp.param.home) + (tp.param.room[0] ? "_room" : ""); });
 
 }  // namespace
 }  // namespace occamview

@@ -17,12 +17,7 @@
 namespace occamview {
 namespace {
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 EpisodeConfig smallConfig(std::uint64_t seed, int threads, std::vector<int> budgets) {
   EpisodeConfig c;

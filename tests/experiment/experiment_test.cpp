@@ -28,12 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using test::slurp;
 
 // A tiny protocol over the analytic box room (a scene directory): 2 methods × 2 seeds, f12.
 struct SweepFixture : ::testing::Test {

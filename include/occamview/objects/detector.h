@@ -64,6 +64,7 @@ class OracleDetector : public Detector {
  private:
   std::vector<std::string> classes_;
   std::vector<std::uint8_t> structural_;
+  std::vector<std::string> object_classes_;  // distinct non-structural classes, first-seen order (label confusion)
   OracleDetectorConfig config_;
 };
 
