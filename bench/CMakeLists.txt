@@ -27,3 +27,8 @@ occamview_warnings(splat_bench)
 add_executable(episode_bench episode_bench.cpp)
 target_link_libraries(episode_bench PRIVATE occamview_episode)
 occamview_warnings(episode_bench)
+
+# Not a Google Benchmark either: it times selections on dumped planning steps and prints a table.
+add_executable(selection_bench selection_bench.cpp)
+target_link_libraries(selection_bench PRIVATE occamview_episode)
+occamview_warnings(selection_bench)

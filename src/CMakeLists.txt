@@ -115,6 +115,7 @@ find_package(yaml-cpp REQUIRED)
 add_library(occamview_episode
   episode/episode.cpp
   episode/episode_config.cpp
+  episode/planning_dump.cpp
   ${OCCAMVIEW_REVISION_CPP})
 add_dependencies(occamview_episode occamview_git_revision)
 target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection occamview_eval occamview_planning

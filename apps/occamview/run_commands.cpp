@@ -4,12 +4,14 @@
 
 #include <atomic>
 #include <algorithm>
+#include <cmath>
 #include <csignal>
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -20,6 +22,7 @@
 #include "occamview/core/png_io.h"
 #include "occamview/nbv/info_gain.h"
 #include "occamview/episode/episode.h"
+#include "occamview/episode/planning_dump.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/selection/occamview_selector.h"
@@ -286,55 +289,23 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir) {
 
 // Recomputes an OccamView selection from a --dump-planning file alone and compares.
 int selectFromDump(const std::string& file) {
-  const nlohmann::json j = readJsonFile(file);
-  try {
-    const EpisodeConfig cfg = parseEpisodeConfig(nlohmann::json{{"occamview", j.at("config")}}.dump(), file + " config");
-    const auto& g = j.at("grid");
-    OccupancyGridConfig gc;
-    gc.voxel_size_m = g.at("voxel_size").get<double>();
-    OccupancyGrid grid(Vec3d(g.at("origin")[0].get<double>(), g.at("origin")[1].get<double>(), g.at("origin")[2].get<double>()),
-                       Vec3i(g.at("dims")[0].get<int>(), g.at("dims")[1].get<int>(), g.at("dims")[2].get<int>()), gc);
-    std::size_t i = 0;
-    for (const auto& run : g.at("states_rle")) {
-      const auto state = static_cast<VoxelState>(run[0].get<int>());
-      const auto n = run[1].get<std::size_t>();
-      if (i + n > grid.numVoxels()) throw FormatError(file + ": grid.states_rle: more voxels than dims");
-      for (std::size_t k = 0; k < n; ++k, ++i) grid.set(grid.fromLinear(i), state);
+  PlanningDump d = loadPlanningDump(file);
+  OccamViewSelector sel(d.config);
+  const Selection r = sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
+  // Compared where both computed AC (NaN: pruned, see occamview.prune).
+  double max_diff = 0;
+  std::size_t both = 0;
+  if (d.ac.size() == r.candidate_ac.size())
+    for (std::size_t k = 0; k < d.ac.size(); ++k) {
+      if (std::isnan(d.ac[k]) || std::isnan(r.candidate_ac[k])) continue;
+      ++both;
+      max_diff = std::max(max_diff, std::abs(d.ac[k] - r.candidate_ac[k]));
     }
-    if (i != grid.numVoxels()) throw FormatError(file + ": grid.states_rle: " + std::to_string(i) + " voxels, dims say " + std::to_string(grid.numVoxels()));
-    const auto& c = j.at("camera");
-    PinholeCamera cam{c.at("width").get<int>(), c.at("height").get<int>(), c.at("fx").get<float>(), c.at("fy").get<float>(),
-                      c.at("cx").get<float>(), c.at("cy").get<float>()};
-    std::vector<ObjectEntry> entries;
-    for (const auto& o : j.at("objects")) {
-      ObjectEntry e;
-      e.label = o.at("label").get<std::string>();
-      e.weight = o.at("weight").get<double>();
-      for (int a = 0; a < 3; ++a) {
-        e.centroid_W[a] = o.at("centroid")[static_cast<std::size_t>(a)].get<double>();
-        e.extent_min_W[a] = o.at("extent_min")[static_cast<std::size_t>(a)].get<double>();
-        e.extent_max_W[a] = o.at("extent_max")[static_cast<std::size_t>(a)].get<double>();
-      }
-      entries.push_back(e);
-    }
-    ObjectMemory mem;
-    mem.setObjects(entries);
-    std::vector<Candidate> cands;
-    for (const auto& cj : j.at("candidates")) cands.push_back({parsePoseTum(cj.at("pose_tum").get<std::string>(), file), cj.at("ig_geo").get<double>()});
-    OccamViewSelector sel(cfg.occamview);
-    const Selection r = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), j.at("frame").get<int>()}, cands);
-    const auto chosen = j.at("chosen").get<std::size_t>();
-    double max_diff = 0;
-    const auto dumped_ac = j.at("ac").get<std::vector<double>>();
-    if (dumped_ac.size() == r.candidate_ac.size())
-      for (std::size_t k = 0; k < dumped_ac.size(); ++k) max_diff = std::max(max_diff, std::abs(dumped_ac[k] - r.candidate_ac[k]));
-    std::cout << file << ": " << cands.size() << " candidates, " << entries.size() << " objects; recomputed choice " << r.index
-              << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note) << "), dumped " << chosen
-              << "; |C_floor| " << r.floor_set.size() << "; max |ΔAC| " << max_diff << "\n";
-    return r.index == chosen && max_diff == 0 && dumped_ac.size() == r.candidate_ac.size() ? 0 : 3;
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(file + ": not a planning dump: " + e.what());
-  }
+  std::cout << file << ": " << d.candidates.size() << " candidates, " << d.memory.objects().size() << " objects; recomputed choice "
+            << r.index << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note) << "), dumped " << d.chosen
+            << "; |C_floor| " << r.floor_set.size() << "; max |ΔAC| " << max_diff << " over the " << both
+            << " candidates scored in both\n";
+  return r.index == d.chosen && max_diff == 0 && d.ac.size() == r.candidate_ac.size() ? 0 : 3;
 }
 
 }  // namespace

@@ -321,7 +321,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
       nlohmann::json topj = nlohmann::json::array();
       for (std::size_t j = 0; j < top; ++j) {
         nlohmann::json e = {{"key", keys[order[j]]}, {"ig_geo", cands[order[j]].geo_gain}, {"ig", igs[order[j]]}};
-        if (!sel.candidate_ac.empty()) e["ac"] = sel.candidate_ac[order[j]];
+        if (!sel.candidate_ac.empty() && !std::isnan(sel.candidate_ac[order[j]])) e["ac"] = sel.candidate_ac[order[j]];
         topj.push_back(e);
       }
       const Vec3f p = target.T_W_C.translation();
@@ -612,7 +612,9 @@ void Episode::State::dumpPlanning(int t, const std::vector<Candidate>& cands, co
                {"origin", {grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z()}},
                {"voxel_size", grid.voxelSize()}, {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
                {"states_rle", rle}};
-  j["ac"] = sel.candidate_ac;
+  nlohmann::json acj = nlohmann::json::array();  // null where pruning left AC uncomputed
+  for (double v : sel.candidate_ac) acj.push_back(std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v));
+  j["ac"] = acj;
   j["floor"] = sel.floor_set;
   j["chosen"] = sel.index;
   j["geometric_choice"] = argmaxGeoGain(cands);

@@ -1,7 +1,9 @@
 #include "occamview/selection/occamview_selector.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "occamview/core/error.h"
@@ -59,9 +61,14 @@ std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxi
   return ac;
 }
 
-std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
-                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
-                                  const OccamViewConfig& cfg, int num_threads) {
+namespace {
+
+// The fast AC of eq. 9 (bound = false), or a cheap upper bound of it (bound = true): AC without
+// the visibility indicator (no rays; vis ∈ {0, 1} only removes voxels), with a frustum test that
+// accepts a superset of the exact one, so the bound is ≥ AC for every candidate.
+std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                             const PinholeCamera& camera, std::span<const Candidate> candidates,
+                             const OccamViewConfig& cfg, int num_threads, bool bound) {
   std::vector<double> ac(candidates.size(), 0.0);
   // Distinct camera centres, each with the candidates at it.
   std::map<std::array<float, 3>, std::vector<std::size_t>> at;
@@ -85,6 +92,7 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
     std::vector<double> sums(members.size(), 0.0);
     std::vector<std::uint8_t> in_view(members.size());
     std::vector<std::size_t> active;  // the views whose frustum can hold a voxel of this object
+    std::vector<double> dx, dy, dz;   // bound: directions to the voxels
     for (std::size_t j = 0; j < proxies.size(); ++j) {
       const auto& p = proxies[j];
       if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
@@ -116,6 +124,42 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
         if (out_mask == 0) active.push_back(m);
       }
       if (active.empty()) continue;
+      if (bound) {
+        // Directions to the voxels passing the outward test, then per view the frustum test in
+        // double precision on a frustum grown by a margin far above the float rounding of the exact
+        // test (1e-4 in depth and in normalised image coordinates, ≈ 0.02 px): it accepts every
+        // voxel the exact test accepts, so the count bounds the exact one from above.
+        dx.clear();
+        dy.clear();
+        dz.clear();
+        for (std::size_t k = 0; k < p.voxels.size(); ++k) {
+          if (p.normals_W[k].isZero()) continue;
+          const Vec3d dv = p.centers_W[k] - o;
+          if (cfg.outward && !(-dv.dot(p.normals_W[k]) > 0)) continue;
+          dx.push_back(dv.x());
+          dy.push_back(dv.y());
+          dz.push_back(dv.z());
+        }
+        const double e = 1e-4;
+        const double zn = cfg.near_m - e, zf = cfg.far_m + e;
+        for (std::size_t m : active) {
+          const Eigen::Matrix3d R = candidates[members[m]].T_W_C.linear().cast<double>();  // columns: camera axes in W
+          const double r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
+          const double r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
+          long n = 0;
+          const std::size_t nv = dx.size();
+          for (std::size_t k = 0; k < nv; ++k) {
+            const double x = r0x * dx[k] + r0y * dy[k] + r0z * dz[k];
+            const double y = r1x * dx[k] + r1y * dy[k] + r1z * dz[k];
+            const double z = r2x * dx[k] + r2y * dy[k] + r2z * dz[k];
+            n += (z >= zn) & (z <= zf) & (x >= (ul - e) * z - e) & (x <= (ur + e) * z + e) & (y >= (vt - e) * z - e) &
+                 (y <= (vb + e) * z + e);
+          }
+          counts[m] = n;
+        }
+        for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
+        continue;
+      }
       for (std::size_t k = 0; k < p.voxels.size(); ++k) {
         if (p.normals_W[k].isZero()) continue;
         if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) continue;
@@ -133,6 +177,20 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
     for (std::size_t m = 0; m < members.size(); ++m) ac[members[m]] = sums[m];
   }
   return ac;
+}
+
+}  // namespace
+
+std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                  const OccamViewConfig& cfg, int num_threads) {
+  return coverage(proxies, grid, camera, candidates, cfg, num_threads, false);
+}
+
+std::vector<double> proxyCoverageBound(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                       const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                       const OccamViewConfig& cfg, int num_threads) {
+  return coverage(proxies, grid, camera, candidates, cfg, num_threads, true);
 }
 
 std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode) {
@@ -189,6 +247,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   if (!same_step) {
     cache_proxies_ = extractProxies(*ctx.objects, ctx.grid, config_.proxy);
     cache_ac_.clear();
+    cache_bound_.clear();
     cache_frame_ = ctx.frame_index;
     cache_hash_ = h;
   }
@@ -201,47 +260,143 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   }
   const double n_objects = static_cast<double>(ctx.objects->objects().size());
   if (voxels == 0) return fallback("no_proxy_voxels", n_objects, used, voxels);
-  std::vector<double> ac(candidates.size());
-  {
-    auto keyOf = [](const Pose& T) {
-      std::array<float, 7> k;
-      const Eigen::Quaternionf q(T.linear());
-      k = {T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
-      return k;
-    };
+  // IG^_geo and the floor (eq. 11–12) do not depend on AC.
+  std::vector<double> geo(candidates.size());
+  for (std::size_t i = 0; i < geo.size(); ++i) geo[i] = candidates[i].geo_gain;
+  const std::vector<double> geo_hat = normaliseScores(geo, config_.normalisation);
+  const double g_star = *std::max_element(geo_hat.begin(), geo_hat.end());  // eq. 11
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (geo_hat[i] >= config_.tau * g_star) s.floor_set.push_back(i);  // eq. 12
+  }
+
+  // AC (eq. 9). Exact values come from proxyCoverage; the same count without the visibility
+  // indicator is an upper bound (vis ∈ {0, 1}) that costs no ray. With division by the maximum,
+  // the choice needs the exact AC on C_floor and the exact maximum over all candidates: walk the
+  // positions of C_floor, then the other positions in decreasing order of their largest bound, a
+  // fixed batch at a time (so the walked set does not depend on the thread count), until the
+  // largest exact AC so far is at least the next bound — no unwalked candidate can exceed it.
+  auto keyOf = [](const Pose& T) {
+    const Eigen::Quaternionf q(T.linear());
+    return std::array<float, 7>{T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
+  };
+  auto scoreInto = [&](std::vector<double>& out, std::map<std::array<float, 7>, double>& cache, const OccamViewConfig& cfg,
+                       const std::vector<std::size_t>& which) {
     std::vector<Candidate> todo;
     std::vector<std::size_t> where;
-    for (std::size_t i = 0; i < candidates.size(); ++i) {
-      const auto it = cache_ac_.find(keyOf(candidates[i].T_W_C));
-      if (it != cache_ac_.end()) {
-        ac[i] = it->second;
+    for (std::size_t i : which) {
+      const auto it = cache.find(keyOf(candidates[i].T_W_C));
+      if (it != cache.end()) {
+        out[i] = it->second;
       } else {
         todo.push_back(candidates[i]);
         where.push_back(i);
       }
     }
-    const std::vector<double> fresh = proxyCoverage(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
+    if (todo.empty()) return;
+    const std::vector<double> fresh = proxyCoverage(proxies, ctx.grid, ctx.camera, todo, cfg, num_threads_);
     for (std::size_t k = 0; k < where.size(); ++k) {
-      ac[where[k]] = fresh[k];
-      cache_ac_[keyOf(todo[k].T_W_C)] = fresh[k];
+      out[where[k]] = fresh[k];
+      cache[keyOf(todo[k].T_W_C)] = fresh[k];
+    }
+  };
+  std::vector<std::size_t> all(candidates.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  std::vector<double> ac(candidates.size(), std::numeric_limits<double>::quiet_NaN());
+  // Distinct positions, each with its candidates, in the order of first appearance.
+  std::map<std::array<float, 3>, std::size_t> position_of;
+  std::vector<std::vector<std::size_t>> at;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Vec3f t = candidates[i].T_W_C.translation();
+    const auto [it, fresh] = position_of.try_emplace({t.x(), t.y(), t.z()}, at.size());
+    if (fresh) at.emplace_back();
+    at[it->second].push_back(i);
+  }
+  std::size_t walked = 0;
+  const bool prune = config_.prune && config_.occlusion && config_.normalisation == ScoreNormalisation::kMax;
+  if (!prune) {
+    scoreInto(ac, cache_ac_, config_, all);
+    walked = at.size();
+  } else {
+    // Upper bounds, all candidates (cheap: no ray, no per-voxel frustum test).
+    std::vector<double> bound(candidates.size());
+    {
+      std::vector<Candidate> todo;
+      std::vector<std::size_t> where;
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        const auto it = cache_bound_.find(keyOf(candidates[i].T_W_C));
+        if (it != cache_bound_.end()) {
+          bound[i] = it->second;
+        } else {
+          todo.push_back(candidates[i]);
+          where.push_back(i);
+        }
+      }
+      const std::vector<double> fresh = proxyCoverageBound(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
+      for (std::size_t k = 0; k < where.size(); ++k) {
+        bound[where[k]] = fresh[k];
+        cache_bound_[keyOf(todo[k].T_W_C)] = fresh[k];
+      }
+    }
+    std::vector<std::uint8_t> done(at.size(), 0);
+    std::vector<std::size_t> batch;
+    auto walk = [&](const std::vector<std::size_t>& positions) {
+      std::vector<std::size_t> which;
+      for (std::size_t p : positions) {
+        done[p] = 1;
+        which.insert(which.end(), at[p].begin(), at[p].end());
+      }
+      scoreInto(ac, cache_ac_, config_, which);
+      walked += positions.size();
+    };
+    for (std::size_t i : s.floor_set) {
+      const std::size_t p = position_of.at({candidates[i].T_W_C.translation().x(), candidates[i].T_W_C.translation().y(),
+                                            candidates[i].T_W_C.translation().z()});
+      if (!done[p] && std::find(batch.begin(), batch.end(), p) == batch.end()) batch.push_back(p);
+    }
+    walk(batch);
+    std::vector<std::pair<double, std::size_t>> order;  // (largest bound at the position, position)
+    for (std::size_t p = 0; p < at.size(); ++p) {
+      double b = 0;
+      for (std::size_t i : at[p]) b = std::max(b, bound[i]);
+      order.push_back({b, p});
+    }
+    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
+    constexpr std::size_t kBatch = 4;
+    std::size_t next = 0;
+    while (true) {
+      double best = 0;
+      for (double v : ac) best = std::isnan(v) ? best : std::max(best, v);
+      while (next < order.size() && done[order[next].second]) ++next;
+      if (next == order.size() || best >= order[next].first) break;
+      batch.clear();
+      for (std::size_t k = next; k < order.size() && batch.size() < kBatch; ++k) {
+        if (!done[order[k].second]) batch.push_back(order[k].second);
+      }
+      walk(batch);
     }
   }
-  if (std::all_of(ac.begin(), ac.end(), [](double v) { return v == 0; })) {
+  double ac_max = 0;
+  for (double v : ac) ac_max = std::isnan(v) ? ac_max : std::max(ac_max, v);
+  const double positions = static_cast<double>(at.size());
+  if (ac_max == 0) {
+    s.floor_set.clear();
     fallback("zero_coverage", n_objects, used, voxels);
     s.candidate_ac = ac;
+    s.scores.push_back({"ac_positions", static_cast<double>(walked)});
+    s.scores.push_back({"positions", positions});
     return s;
   }
-  std::vector<double> geo(candidates.size());
-  for (std::size_t i = 0; i < geo.size(); ++i) geo[i] = candidates[i].geo_gain;
-  const std::vector<double> geo_hat = normaliseScores(geo, config_.normalisation);
-  const std::vector<double> ac_hat = normaliseScores(ac, config_.normalisation);
-  const double g_star = *std::max_element(geo_hat.begin(), geo_hat.end());  // eq. 11
-  std::size_t best = geo_choice, floor_size = 0;
+  // AC^ (division by the maximum, or min–max over the full set when prune is off).
+  std::vector<double> ac_hat(candidates.size(), std::numeric_limits<double>::quiet_NaN());
+  if (config_.normalisation == ScoreNormalisation::kMax) {
+    for (std::size_t i = 0; i < ac.size(); ++i) ac_hat[i] = ac[i] / ac_max;
+  } else {
+    ac_hat = normaliseScores(ac, config_.normalisation);
+  }
+  std::size_t best = geo_choice;
+  const std::size_t floor_size = s.floor_set.size();
   double best_s = -1;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (!(geo_hat[i] >= config_.tau * g_star)) continue;  // eq. 12
-    ++floor_size;
-    s.floor_set.push_back(i);
+  for (std::size_t i : s.floor_set) {
     const double score = geo_hat[i] + config_.lambda * ac_hat[i];  // eq. 10
     if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
       best_s = score;
@@ -253,7 +408,8 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
   s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", ac_hat[best]}, {"s", best_s},
               {"floor_size", static_cast<double>(floor_size)}, {"geo_choice", static_cast<double>(geo_choice)},
-              {"geo_choice_ac", ac[geo_choice]}, {"objects", n_objects}, {"objects_used", used}, {"proxy_voxels", voxels}};
+              {"geo_choice_ac", ac[geo_choice]}, {"objects", n_objects}, {"objects_used", used}, {"proxy_voxels", voxels},
+              {"ac_positions", static_cast<double>(walked)}, {"positions", positions}};
   return s;
 }
 

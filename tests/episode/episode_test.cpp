@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +13,7 @@
 
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
+#include "occamview/episode/planning_dump.h"
 #include "occamview/scene/primitives.h"
 #include "test_utils.h"
 
@@ -145,6 +148,21 @@ TEST(Episode, ProxyVariantsAndTheExternalDetector) {
   EXPECT_TRUE(std::filesystem::exists(dir.str("gt/proxies.ply")));
   EXPECT_TRUE(std::filesystem::exists(dir.str("gt/occupancy_proxies.png")));
   EXPECT_FALSE(std::filesystem::is_empty(dir.str("dumps")));
+  // Each dump alone reproduces its step's choice and every AC the episode computed (null where
+  // pruned, read back as NaN).
+  for (const auto& f : std::filesystem::directory_iterator(dir.str("dumps"))) {
+    PlanningDump d = loadPlanningDump(f.path().string());
+    OccamViewSelector sel(d.config);
+    const Selection r = sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
+    EXPECT_EQ(r.index, d.chosen) << f.path();
+    ASSERT_EQ(r.candidate_ac.size(), d.ac.size()) << f.path();
+    for (std::size_t i = 0; i < d.ac.size(); ++i) {
+      EXPECT_EQ(std::isnan(r.candidate_ac[i]), std::isnan(d.ac[i])) << f.path() << " " << i;
+      if (!std::isnan(d.ac[i])) {
+        EXPECT_EQ(r.candidate_ac[i], d.ac[i]) << f.path() << " " << i;
+      }
+    }
+  }
 
   EpisodeConfig rc = gt;
   rc.proxy_variant = "random-center";

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <random>
 
 #include "occamview/selection/occamview_selector.h"
@@ -114,6 +116,16 @@ TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
     EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 1), ref);
     EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 2), ref);
     EXPECT_TRUE(std::any_of(ref.begin(), ref.end(), [](double v) { return v > 0; })) << trial;
+    // The bound the pruning orders by: never below the exact AC, and equal to it without the
+    // occluders (the grown frustum adds nothing here: no voxel centre lies within 1e-4 of a plane).
+    const auto bound = proxyCoverageBound(prox, g, cam, c, cfg, 2);
+    OccamViewConfig no_occ = cfg;
+    no_occ.occlusion = false;
+    const auto unoccluded = proxyCoverageReference(prox, g, cam, c, no_occ);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      EXPECT_GE(bound[i], ref[i]) << trial << " " << i;
+      EXPECT_EQ(bound[i], unoccluded[i]) << trial << " " << i;
+    }
   }
 }
 
@@ -168,6 +180,7 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
   std::uniform_real_distribution<double> u(0, 1);
   OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
   int object_choices = 0;
+  long pruned = 0;
   for (int trial = 0; trial < 60; ++trial) {
     for (int z = 0; z < grid.dims().z(); ++z)
       for (int y = 0; y < grid.dims().y(); ++y)
@@ -195,12 +208,38 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     cfg.normalisation = trial % 2 ? ScoreNormalisation::kMax : ScoreNormalisation::kMinMax;
     OccamViewSelector sel(cfg);
     const Selection s = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
+    // Pruning (the default) changes nothing but the work: the same choice, reason, floor and
+    // scores as scoring every candidate, and the same AC wherever it computed one.
+    OccamViewConfig full_cfg = cfg;
+    full_cfg.prune = false;
+    OccamViewSelector full(full_cfg);
+    const Selection f = full.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
+    EXPECT_EQ(s.index, f.index) << trial;
+    EXPECT_EQ(s.reason, f.reason) << trial;
+    EXPECT_EQ(s.floor_set, f.floor_set) << trial;
+    for (const auto& [name, value] : f.scores) {
+      const auto it = std::find_if(s.scores.begin(), s.scores.end(), [&](const auto& kv) { return kv.first == name; });
+      ASSERT_NE(it, s.scores.end()) << name;
+      if (name != "ac_positions") {
+        EXPECT_EQ(it->second, value) << trial << " " << name;
+      }
+    }
+    ASSERT_EQ(s.candidate_ac.size(), f.candidate_ac.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (!std::isnan(s.candidate_ac[i])) {
+        EXPECT_EQ(s.candidate_ac[i], f.candidate_ac[i]) << trial << " " << i;
+      }
+      EXPECT_FALSE(std::isnan(f.candidate_ac[i]));
+    }
+    pruned += std::count_if(s.candidate_ac.begin(), s.candidate_ac.end(), [](double v) { return std::isnan(v); });
     std::vector<double> geo;
     for (const auto& cc : c) geo.push_back(cc.geo_gain);
     const auto gh = normaliseScores(geo, cfg.normalisation);
     const double gstar = *std::max_element(gh.begin(), gh.end());
     EXPECT_GE(gh[s.index], cfg.tau * gstar) << trial;  // eq. 14
-    if (cfg.lambda == 0) EXPECT_EQ(s.index, argmaxGeoGain(c)) << trial;
+    if (cfg.lambda == 0) {
+      EXPECT_EQ(s.index, argmaxGeoGain(c)) << trial;
+    }
     object_choices += s.reason == SelectionReason::kObjectCoverage;
     if (s.reason != SelectionReason::kFallback) {
       for (std::size_t i : s.floor_set) EXPECT_GE(gh[i], cfg.tau * gstar);
@@ -208,6 +247,7 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     }
   }
   EXPECT_GT(object_choices, 0) << "the test never exercised a re-ranked choice";
+  EXPECT_GT(pruned, 0) << "the test never exercised the pruning";
 }
 
 TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {

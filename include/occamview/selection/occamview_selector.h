@@ -32,6 +32,11 @@ struct OccamViewConfig {
   double far_m = 10.0;
   bool occlusion = true;  ///< false: vis ≡ 1 (ablation no-occlusion)
   bool outward = true;    ///< false: outward test ≡ 1 (ablation no-outward)
+  /// true: compute the exact AC only where the choice and the normalisation need it (the
+  /// positions of C_floor, then positions in decreasing order of an upper bound until the largest
+  /// exact AC reaches the next bound; see select). Same choice and same scores as false, which
+  /// computes AC at every candidate. Only with division by the maximum (min–max needs every AC).
+  bool prune = true;
   ProxyConfig proxy;
   void validate() const;
 };
@@ -42,6 +47,11 @@ struct OccamViewConfig {
 std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                   const PinholeCamera& camera, std::span<const Candidate> candidates,
                                   const OccamViewConfig& config, int num_threads = 0);
+/// An upper bound of AC for every candidate, without rays: AC with vis ≡ 1 and a frustum grown by
+/// a small margin (double precision, vectorised). What select's pruning orders positions by.
+std::vector<double> proxyCoverageBound(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
+                                       const PinholeCamera& camera, std::span<const Candidate> candidates,
+                                       const OccamViewConfig& config, int num_threads = 0);
 /// The same by brute force, candidate by candidate and voxel by voxel (the test reference).
 std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                            const PinholeCamera& camera, std::span<const Candidate> candidates,
@@ -55,7 +65,9 @@ class OccamViewSelector : public ViewSelector {
   explicit OccamViewSelector(OccamViewConfig config = {}, int num_threads = 0);
   /// A reselection with the same frame index, grid states and memory (a planning step after an
   /// unreachable target) reuses the proxies and the ACs of candidates already scored.
-  /// scores: geo, ac, ac_hat, s, floor_size, geo_choice, objects, objects_used, proxy_voxels;
+  /// candidate_ac holds the exact AC where it was computed and NaN where pruning showed it cannot
+  /// matter (config.prune). scores: geo, ac, ac_hat, s, floor_size, geo_choice, objects,
+  /// objects_used, proxy_voxels, ac_positions (positions walked), positions;
   /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
   std::string name() const override { return "occamview"; }
@@ -68,7 +80,7 @@ class OccamViewSelector : public ViewSelector {
   int cache_frame_ = -1;
   std::uint64_t cache_hash_ = 0;
   std::vector<ObjectProxy> cache_proxies_;
-  std::map<std::array<float, 7>, double> cache_ac_;
+  std::map<std::array<float, 7>, double> cache_ac_, cache_bound_;
 };
 
 }  // namespace occamview
