@@ -52,7 +52,7 @@ int main(int argc, char** argv) {
   const Sh3dLibrary lib(jar);
   std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
   std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
-              " steps | selection ms/step | backbone step ms (IG + path) | + planning-frame mapping ms |\n");
+              " steps | selection ms/step | backbone step ms (candidates + IG + path) | + planning-frame mapping ms |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& spec : scenes) {
     const auto slash = spec.find('/');
@@ -84,8 +84,8 @@ int main(int argc, char** argv) {
       out.push_back(t.output);
       steps = std::max(1, t.planning_steps);
       sel.push_back(1e3 * t.selection / steps);
-      backbone.push_back(1e3 * (t.info_gain + t.planning - t.selection) / steps);
-      with_map.push_back(1e3 * (t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
+      backbone.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection) / steps);
+      with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
       cr = res.budgets.back().metrics.observable.completion_ratio_pct;
     }
     std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.1f | %.1f | %.1f |\n",

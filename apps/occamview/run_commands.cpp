@@ -175,7 +175,7 @@ int runEpisode(const RunOptions& o) {
   printTable(readJsonFile((std::filesystem::path(o.out_dir) / "metrics.json").string()));
   const auto& t = r.times;
   std::cout << "\ntime " << fmt(t.total(), 1) << " s: render " << fmt(t.render, 1) << ", occupancy " << fmt(t.occupancy, 1)
-            << ", mapping " << fmt(t.mapping, 1) << ", IG " << fmt(t.info_gain, 1) << ", planning " << fmt(t.planning, 1)
+            << ", mapping " << fmt(t.mapping, 1) << ", candidates " << fmt(t.candidates, 1) << ", IG " << fmt(t.info_gain, 1) << ", planning " << fmt(t.planning, 1)
             << ", evaluation " << fmt(t.evaluation, 1) << ", setup " << fmt(t.setup, 1) << ", output " << fmt(t.output, 1)
             << "\nresults in " << o.out_dir << " (metrics.json, trajectory.txt, planning.jsonl, map_fB.ply, ...)\n";
   if (r.interrupted) {

@@ -249,7 +249,9 @@ void Episode::State::planStep(int t, const Frame& latest) {
     times.selection += since(t_det);
     times.planning += since(t_det);
   }
+  const auto t_pool = Clock::now();
   std::size_t added = pool.update(grid);
+  times.candidates += since(t_pool);
   std::vector<std::uint64_t> keys;
   std::vector<double> igs;
   std::vector<Vec3d> positions;
@@ -267,7 +269,9 @@ void Episode::State::planStep(int t, const Frame& latest) {
     times.info_gain += since(t_ig);
     if (pool.empty()) {
       if (pool.advanceStage()) {
+        const auto t_stage = Clock::now();
         added += pool.update(grid);
+        times.candidates += since(t_stage);
         continue;
       }
       break;
@@ -427,6 +431,7 @@ void Episode::State::writeMetrics(bool complete) const {
   tj["render_s"] = times.render;
   tj["occupancy_s"] = times.occupancy;
   tj["mapping_s"] = times.mapping;
+  tj["candidates_s"] = times.candidates;
   tj["info_gain_s"] = times.info_gain;
   tj["planning_s"] = times.planning;
   tj["selection_s"] = times.selection;
