@@ -120,3 +120,67 @@ TEST(RayQuery, ContractEndpointsAndUnknown) {
   // From outside the grid: the outside part passes, the inside blocks.
   EXPECT_FALSE(isVisible(g, Vec3d(-1.0, 0.05, 0.05), {9, 0, 0}));
 }
+
+TEST(RayQuery, SameVoxelsAsTraverseSegmentOnRoomLikeGridsAndTies) {
+  // firstOccupied has its own branch-free copy of the DDA; it must stop where a walk with
+  // traverseSegment stops, including rays between voxel centres and along diagonals (exact ties).
+  std::mt19937 rng(31);
+  long blocked = 0, total = 0;
+  for (const Vec3i& dims : {Vec3i(70, 53, 37), Vec3i(23, 90, 17)}) {
+    OccupancyGrid g(Vec3d(-0.3, 0.2, -0.1), dims, OccupancyGridConfig{});
+    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1), L(1, 9);
+    for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
+    for (int b = 0; b < 14; ++b) {  // boxes and slabs of occupied or unknown voxels
+      const VoxelIndex c{X(rng), Y(rng), Z(rng)};
+      const int lx = L(rng), ly = L(rng), lz = L(rng);
+      const auto state = b % 3 == 2 ? VoxelState::kUnknown : VoxelState::kOccupied;
+      for (int z = c.z; z < std::min(c.z + lz, dims.z()); ++z)
+        for (int y = c.y; y < std::min(c.y + ly, dims.y()); ++y)
+          for (int x = c.x; x < std::min(c.x + lx, dims.x()); ++x) g.set({x, y, z}, state);
+    }
+    for (int k = 0; k < 40; ++k) g.set({X(rng), Y(rng), Z(rng)}, VoxelState::kOccupied);
+    const double s = g.voxelSize();
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int k = 0; k < 20000; ++k) {
+      Vec3d o;
+      const int mode = k % 4;
+      if (mode == 0) {
+        o = g.center({X(rng), Y(rng), Z(rng)});
+      } else if (mode == 1) {
+        o = g.corner({X(rng), Y(rng), Z(rng)});
+        for (int a = 0; a < 3; ++a) o[a] += static_cast<double>(rng() % 3) * s / 2;
+      } else if (mode == 2) {
+        o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s;
+      } else {
+        o = g.origin_W() + Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
+      }
+      VoxelIndex t{X(rng), Y(rng), Z(rng)};
+      if (k % 7 == 0) {  // diagonals through voxel centres: ties on two or three axes at once
+        const VoxelIndex ov = g.voxelAt(o);
+        const int n = 1 + static_cast<int>(rng() % 30);
+        t = {ov.x + n, ov.y + (k % 2 ? n : -n), ov.z + (k % 3 ? n : 0)};
+        if (!g.inBounds(t)) continue;
+        o = g.center(ov);
+      }
+      const VoxelIndex own = g.voxelAt(o);
+      std::optional<VoxelIndex> walk;
+      traverseSegment(g, o, g.center(t), [&](const VoxelIndex& v, double) {
+        if (v == t) return false;
+        if (v != own && g.state(v) == VoxelState::kOccupied) {
+          walk = v;
+          return false;
+        }
+        return true;
+      });
+      const auto fast = firstOccupied(g, o, t);
+      ASSERT_EQ(walk.has_value(), fast.has_value()) << "ray " << k << " from " << o.transpose();
+      if (walk) {
+        ASSERT_EQ(*walk, *fast) << "ray " << k;
+        ++blocked;
+      }
+      ++total;
+    }
+  }
+  EXPECT_GT(blocked, total / 10);
+  EXPECT_LT(blocked, total * 9 / 10);
+}
