@@ -15,6 +15,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/episode/planning_dump.h"
+#include "occamview/occupancy/ray_query.h"
 
 using namespace occamview;
 
@@ -53,8 +54,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("OccamView selection per planning step, %d thread(s), median of %d\n", threads, reps);
-  std::printf("| step | candidates | positions | positions walked | proxy voxels | select ms (prune) | select ms (exhaustive) | ratio |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("| step | candidates | positions | positions walked | proxy voxels | select ms (prune) | select ms (exhaustive) | ratio |"
+              " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   try {
     for (const auto& file : files) {
       PlanningDump d = loadPlanningDump(file);
@@ -72,16 +74,35 @@ int main(int argc, char** argv) {
           for (const auto& [k, v] : out.scores) if (prune && k == "ac_positions") walked = v;
         }
       }
-      std::map<std::array<float, 3>, int> positions;
+      std::map<std::array<float, 3>, Vec3d> positions;
       for (const auto& c : d.candidates) {
         const Vec3f t = c.T_W_C.translation();
-        positions[{t.x(), t.y(), t.z()}] = 1;
+        positions[{t.x(), t.y(), t.z()}] = t.cast<double>();
       }
-      std::size_t voxels = 0;
-      for (const auto& p : extractProxies(d.memory, d.grid, d.config.proxy)) voxels += p.weight >= d.config.tau_conf ? p.voxels.size() : 0;
+      // The ray queries of the exhaustive AC (outward test passed; frustum ignored): how many are
+      // blocked, and how far from its target a blocked ray meets its first occupied voxel.
+      std::size_t voxels = 0, queries = 0, blocked = 0;
+      std::vector<double> hit_from_target, length;
+      for (const auto& p : extractProxies(d.memory, d.grid, d.config.proxy)) {
+        if (p.weight < d.config.tau_conf) continue;
+        voxels += p.voxels.size();
+        for (const auto& [key, o] : positions)
+          for (std::size_t v = 0; v < p.voxels.size(); ++v) {
+            if (p.normals_W[v].isZero() || !((o - p.centers_W[v]).dot(p.normals_W[v]) > 0)) continue;
+            ++queries;
+            length.push_back((p.centers_W[v] - o).norm());
+            if (const auto hit = firstOccupied(d.grid, o, p.voxels[v])) {
+              ++blocked;
+              hit_from_target.push_back((d.grid.center(*hit) - p.centers_W[v]).norm());
+            }
+          }
+      }
       const std::string name = file.substr(file.find_last_of('/') + 1);
-      std::printf("| %s | %zu | %zu | %.0f | %zu | %.1f | %.1f | %.2f |\n", name.c_str(), d.candidates.size(), positions.size(), walked,
-                  voxels, median(t_select), median(t_exhaustive), median(t_exhaustive) / std::max(1e-9, median(t_select)));
+      std::printf("| %s | %zu | %zu | %.0f | %zu | %.1f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n", name.c_str(), d.candidates.size(),
+                  positions.size(), walked, voxels, median(t_select), median(t_exhaustive),
+                  median(t_exhaustive) / std::max(1e-9, median(t_select)), queries,
+                  100.0 * static_cast<double>(blocked) / std::max<double>(1, static_cast<double>(queries)),
+                  length.empty() ? 0.0 : median(length), hit_from_target.empty() ? 0.0 : median(hit_from_target));
     }
   } catch (const Error& e) {
     std::fprintf(stderr, "selection_bench: %s\n", e.what());
