@@ -3,13 +3,14 @@
 add_library(occamview_core
   core/camera.cpp
   core/file_io.cpp
+  core/json_io.cpp
   core/memory.cpp
   core/pose.cpp
   core/trajectory_io.cpp
   core/ply_io.cpp
   core/png_io.cpp)
 target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(occamview_core PUBLIC Eigen3::Eigen PRIVATE PNG::PNG)
+target_link_libraries(occamview_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
 occamview_warnings(occamview_core)
 
 add_library(occamview_scene

@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
+#include "occamview/core/json_io.h"
 #include "occamview/core/png_io.h"
 #include "occamview/nbv/info_gain.h"
 #include "occamview/episode/episode.h"
@@ -109,16 +110,6 @@ void printTable(const nlohmann::json& m) {
               << fmt(num(b["object_observable"]["completion_cm"])) << " | " << fmt(num(b["render"]["psnr_db"])) << " | "
               << fmt(num(b["render"]["depth_l1_cm"])) << " | " << fmt(num(b["travelled_m"])) << " | "
               << b["gaussians"].get<std::size_t>() << " |\n";
-  }
-}
-
-nlohmann::json readJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot read " + path);
-  try {
-    return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(path + ": not valid JSON: " + e.what());
   }
 }
 

@@ -1,11 +1,11 @@
 #include "occamview/episode/planning_dump.h"
 
-#include <fstream>
 #include <limits>
 
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
+#include "occamview/core/json_io.h"
 #include "occamview/episode/episode_config.h"
 
 namespace occamview {
@@ -34,14 +34,7 @@ OccupancyGrid readGrid(const nlohmann::json& g, const std::string& file) {
 }  // namespace
 
 PlanningDump loadPlanningDump(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw IoError("cannot read " + file);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::exception& e) {
-    throw FormatError(file + ": not valid JSON: " + e.what());
-  }
+  const nlohmann::json j = readJsonFile(file);
   try {
     const EpisodeConfig cfg = parseEpisodeConfig(nlohmann::json{{"occamview", j.at("config")}}.dump(), file + " config");
     PlanningDump d{readGrid(j.at("grid"), file), {}, ObjectMemory{}, {}, cfg.occamview, j.at("frame").get<int>(),

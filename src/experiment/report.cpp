@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
+#include "occamview/core/json_io.h"
 #include "occamview/core/file_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/experiment/protocol.h"
@@ -145,13 +146,6 @@ struct ResultSet {
   }
 };
 
-nlohmann::json readJson(const fs::path& p) {
-  std::ifstream in(p);
-  if (!in) throw IoError("cannot read " + p.string());
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw FormatError(p.string() + ": not valid JSON");
-  return j;
-}
 
 ResultSet loadResults(const std::string& dir) {
   ResultSet rs;
@@ -172,7 +166,7 @@ ResultSet loadResults(const std::string& dir) {
     r.method = rs.protocol.methods[e.method].name;
     r.seed = e.seed;
     r.dir = ed.string();
-    r.metrics = readJson(ed / "metrics.json");
+    r.metrics = readJsonFile((ed / "metrics.json").string());
     std::ifstream log(ed / "planning.jsonl");
     for (std::string line; std::getline(log, line);) {
       const auto j = nlohmann::json::parse(line, nullptr, false);
@@ -649,7 +643,7 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
           if (r.method == other) rb = &r;
         }
         if (!ra || !rb) continue;
-        const auto cfg = readJson(fs::path(ra->dir) / "config.json");
+        const auto cfg = readJsonFile((fs::path(ra->dir) / "config.json").string());
         const Scene scene = readSceneDir(cfg["scene"]["dir"].get<std::string>());
         for (int b : budgets) {
           const fs::path pa = fs::path(ra->dir) / ("coverage_f" + std::to_string(b) + ".ply"),

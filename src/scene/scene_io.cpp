@@ -7,6 +7,7 @@
 #include <random>
 
 #include "occamview/core/error.h"
+#include "occamview/core/json_io.h"
 #include "occamview/core/ply_io.h"
 
 namespace occamview {
@@ -44,15 +45,6 @@ void writeText(const std::string& path, const std::string& text) {
   if (!f) throw IoError("writing " + path + " failed");
 }
 
-json readJson(const std::string& path) {
-  std::ifstream f(path);
-  if (!f) throw IoError("cannot open " + path);
-  try {
-    return json::parse(f);
-  } catch (const json::parse_error& e) {
-    throw FormatError(path + ": malformed JSON: " + e.what());
-  }
-}
 
 }  // namespace
 
@@ -231,7 +223,7 @@ Scene readSceneDir(const std::string& dir) {
   if (!fs::is_directory(d)) throw IoError("scene directory " + dir + " does not exist");
   Scene s;
   const std::string sj_path = (d / "scene.json").string();
-  const json sj = readJson(sj_path);
+  const json sj = readJsonFile(sj_path);
   if (!sj.is_object() || sj.value("format", "") != "occamview-scene") {
     throw FormatError(sj_path + ": field 'format' must be \"occamview-scene\"");
   }
@@ -273,7 +265,7 @@ Scene readSceneDir(const std::string& dir) {
     s.rooms.push_back(ri);
   }
   const std::string oj_path = (d / "objects.json").string();
-  const json oj = readJson(oj_path);
+  const json oj = readJsonFile(oj_path);
   if (!oj.is_array()) throw FormatError(oj_path + ": must be a JSON array of objects");
   for (const auto& o : oj) {
     ObjectInfo oi;
