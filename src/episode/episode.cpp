@@ -70,6 +70,46 @@ std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config) {
   throw ConfigError("method: '" + config.method + "' is not a known selector (geometric | occamview)");
 }
 
+std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& scene, const std::string& image_dir) {
+  if (cfg.detector_type == "yolox") {
+    OnnxDetectorConfig oc;
+    oc.model_path = cfg.detector_model;
+    oc.score_threshold = cfg.detector.score_threshold;
+    oc.queries = cfg.queries;
+    return std::make_unique<OnnxDetector>(oc);
+  }
+  if (cfg.detector_type == "external") {
+    ExternalDetectorConfig ec;
+    ec.command = cfg.detector_command;
+    ec.timeout_s = cfg.detector_timeout_s;
+    ec.queries = cfg.queries;
+    ec.score_threshold = cfg.detector.score_threshold;
+    ec.image_dir = image_dir;
+    return std::make_unique<ExternalDetector>(ec);
+  }
+  std::vector<std::string> classes;
+  std::vector<std::uint8_t> structural;
+  for (const auto& o : scene.objects) {
+    classes.push_back(o.class_name);
+    // Not in the vocabulary Q (when one is given): never detected, like structure.
+    const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
+    structural.push_back(o.structural || !queried ? 1 : 0);
+  }
+  OracleDetectorConfig dc = cfg.detector;
+  if (cfg.detector_noise == "none") {
+    dc.miss_probability = dc.box_jitter = dc.score_noise = dc.label_confusion = dc.false_positives = 0;
+  } else if (cfg.detector_noise == "realistic") {
+    const OracleDetectorConfig r = OracleDetectorConfig::realistic();
+    dc.miss_probability = r.miss_probability;
+    dc.box_jitter = r.box_jitter;
+    dc.score_noise = r.score_noise;
+    dc.label_confusion = r.label_confusion;
+    dc.false_positives = r.false_positives;
+  }
+  dc.seed = cfg.seed;
+  return std::make_unique<OracleDetector>(classes, structural, dc);
+}
+
 struct Episode::State {
   State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir)
       : scene(sc),
@@ -87,48 +127,9 @@ struct Episode::State {
         memory(cfg.memory),
         ablation_memory(cfg.memory),
         random_rng(cfg.seed * 0x9E3779B97F4A7C15ull + 0xC0FFEE) {
-    if (cfg.method != "geometric") detector = makeDetector();
+    if (cfg.method != "geometric") detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
   }
 
-  std::unique_ptr<Detector> makeDetector() const {
-    if (cfg.detector_type == "yolox") {
-      OnnxDetectorConfig oc;
-      oc.model_path = cfg.detector_model;
-      oc.score_threshold = cfg.detector.score_threshold;
-      oc.queries = cfg.queries;
-      return std::make_unique<OnnxDetector>(oc);
-    }
-    if (cfg.detector_type == "external") {
-      ExternalDetectorConfig ec;
-      ec.command = cfg.detector_command;
-      ec.timeout_s = cfg.detector_timeout_s;
-      ec.queries = cfg.queries;
-      ec.score_threshold = cfg.detector.score_threshold;
-      ec.image_dir = out_dir.empty() ? std::string{} : path("detector_frames");
-      return std::make_unique<ExternalDetector>(ec);
-    }
-    std::vector<std::string> classes;
-    std::vector<std::uint8_t> structural;
-    for (const auto& o : scene.objects) {
-      classes.push_back(o.class_name);
-      // Not in the vocabulary Q (when one is given): never detected, like structure.
-      const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
-      structural.push_back(o.structural || !queried ? 1 : 0);
-    }
-    OracleDetectorConfig dc = cfg.detector;
-    if (cfg.detector_noise == "none") {
-      dc.miss_probability = dc.box_jitter = dc.score_noise = dc.label_confusion = dc.false_positives = 0;
-    } else if (cfg.detector_noise == "realistic") {
-      const OracleDetectorConfig r = OracleDetectorConfig::realistic();
-      dc.miss_probability = r.miss_probability;
-      dc.box_jitter = r.box_jitter;
-      dc.score_noise = r.score_noise;
-      dc.label_confusion = r.label_confusion;
-      dc.false_positives = r.false_positives;
-    }
-    dc.seed = cfg.seed;
-    return std::make_unique<OracleDetector>(classes, structural, dc);
-  }
 
   /// The memory the selector reads: the detected one, or an ablation built from it.
   const ObjectMemory& selectionMemory() {

@@ -175,3 +175,29 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
 
 }  // namespace
 }  // namespace occamview
+
+namespace occamview {
+namespace {
+
+TEST_F(SweepFixture, DetectCommandReportsTheOracleBoxOfTheCube) {
+  // The start pose looks at the cube: the oracle sees one object, detections.jsonl holds its box
+  // and a boxes PNG is written; a bad --every is an error naming the option.
+  const std::string out = dir.str("det");
+  const std::string cmd = std::string(OCCAMVIEW_CLI) + " detect --scene " + dir.str("box") + " -o " + out + " > " + dir.str("det.log") + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir.str("det.log"));
+  const auto j = nlohmann::json::parse(slurp(out + "/detections.jsonl"));
+  ASSERT_EQ(j["detections"].size(), 1u) << j.dump();
+  const auto box = j["detections"][0]["box"];
+  EXPECT_LT(box[0].get<double>(), box[2].get<double>());
+  EXPECT_LT(box[1].get<double>(), box[3].get<double>());
+  EXPECT_GT(j["detections"][0]["score"].get<double>(), 0.25);
+  EXPECT_TRUE(fs::exists(out + "/boxes_00000.png"));
+  EXPECT_NE(slurp(dir.str("det.log")).find("1 detections"), std::string::npos) << slurp(dir.str("det.log"));
+  const std::string bad = std::string(OCCAMVIEW_CLI) + " detect --scene " + dir.str("box") + " --poses " + dir.str("none.txt") +
+                          " -o " + out + " > " + dir.str("bad.log") + " 2>&1";
+  EXPECT_NE(std::system(bad.c_str()), 0);
+  EXPECT_NE(slurp(dir.str("bad.log")).find("none.txt"), std::string::npos) << slurp(dir.str("bad.log"));
+}
+
+}  // namespace
+}  // namespace occamview

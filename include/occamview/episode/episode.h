@@ -52,6 +52,10 @@ struct EpisodeResult {
 
 /// Builds the view selector a config's `method` names.
 std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config);
+/// The detector an OccamView episode with this config uses (detector.type oracle | yolox |
+/// external, the oracle's noise preset, the vocabulary Q). image_dir: where the external detector
+/// writes its PNGs (empty: a temporary directory).
+std::unique_ptr<Detector> makeDetector(const EpisodeConfig& config, const Scene& scene, const std::string& image_dir);
 
 class Episode {
  public:
