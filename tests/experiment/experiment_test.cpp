@@ -179,9 +179,47 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
 namespace occamview {
 namespace {
 
+TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
+  // An ablation-style protocol (one budget, variants of one method) gets the per-method table.
+  const std::string abl = dir.str("abl.yaml");
+  std::ofstream(abl) << "name: tinyabl\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
+                     << "budgets: [12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_points: 5000, render_views: 1}\n"
+                        "  save_maps: false\n  save_labels: true\n"
+                        "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+                        "  - name: detected\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n"
+                        "  - name: gt-box\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
+                        " occamview: {proxy_variant: gt-box}}\n";
+  runSweep(loadProtocol(abl), dir.str("abl"), {});
+  const ReportSummary r = writeReport({dir.str("abl")}, dir.str("abl_report"));
+  const Table* table = nullptr;
+  for (const auto& t : r.tables) {
+    if (t.id == "ablation_tinyabl") table = &t;
+    for (const auto& row : t.rows)
+      for (const auto& cell : row) {
+        EXPECT_FALSE(cell.empty()) << t.id;
+        EXPECT_NE(cell, "n/a") << t.id;
+      }
+  }
+  ASSERT_NE(table, nullptr);
+  ASSERT_EQ(table->rows.size(), 3u);
+  EXPECT_EQ(table->rows[0][0], "geometric");
+  double sum = 0;
+  for (const char* seed : {"s0", "s500"}) {
+    const auto m = nlohmann::json::parse(slurp(fs::path(dir.str("abl")) / "episodes/box/geometric" / seed / "metrics.json"));
+    sum += m["budgets"][0]["observable"]["completion_ratio_pct"].get<double>();
+  }
+  std::ostringstream expect;
+  expect.setf(std::ios::fixed);
+  expect.precision(2);
+  expect << sum / 2;
+  const std::string cell = table->rows[0][2];  // C.R. (%) of geometric: "mean ± ci"
+  EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
+  EXPECT_TRUE(fs::exists(dir.str("abl_report/tables/ablation_tinyabl.md")));
+}
+
 TEST_F(SweepFixture, DetectCommandReportsTheOracleBoxOfTheCube) {
   // The start pose looks at the cube: the oracle sees one object, detections.jsonl holds its box
-  // and a boxes PNG is written; a bad --every is an error naming the option.
+  // and a boxes PNG is written; a missing --poses file is an error naming it.
   const std::string out = dir.str("det");
   const std::string cmd = std::string(OCCAMVIEW_CLI) + " detect --scene " + dir.str("box") + " -o " + out + " > " + dir.str("det.log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir.str("det.log"));
