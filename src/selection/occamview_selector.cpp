@@ -279,7 +279,9 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     const Eigen::Quaternionf q(T.linear());
     return std::array<float, 7>{T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};
   };
-  auto scoreInto = [&](std::vector<double>& out, std::map<std::array<float, 7>, double>& cache, const OccamViewConfig& cfg,
+  // Exact AC (bound = false) or its upper bound (true) for the candidates `which`, through a cache
+  // keyed by pose.
+  auto scoreInto = [&](std::vector<double>& out, std::map<std::array<float, 7>, double>& cache, bool bound,
                        const std::vector<std::size_t>& which) {
     std::vector<Candidate> todo;
     std::vector<std::size_t> where;
@@ -293,7 +295,8 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       }
     }
     if (todo.empty()) return;
-    const std::vector<double> fresh = proxyCoverage(proxies, ctx.grid, ctx.camera, todo, cfg, num_threads_);
+    const std::vector<double> fresh = bound ? proxyCoverageBound(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_)
+                                            : proxyCoverage(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
     for (std::size_t k = 0; k < where.size(); ++k) {
       out[where[k]] = fresh[k];
       cache[keyOf(todo[k].T_W_C)] = fresh[k];
@@ -314,29 +317,12 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   std::size_t walked = 0;
   const bool prune = config_.prune && config_.occlusion && config_.normalisation == ScoreNormalisation::kMax;
   if (!prune) {
-    scoreInto(ac, cache_ac_, config_, all);
+    scoreInto(ac, cache_ac_, false, all);
     walked = at.size();
   } else {
     // Upper bounds, all candidates (cheap: no ray, no per-voxel frustum test).
     std::vector<double> bound(candidates.size());
-    {
-      std::vector<Candidate> todo;
-      std::vector<std::size_t> where;
-      for (std::size_t i = 0; i < candidates.size(); ++i) {
-        const auto it = cache_bound_.find(keyOf(candidates[i].T_W_C));
-        if (it != cache_bound_.end()) {
-          bound[i] = it->second;
-        } else {
-          todo.push_back(candidates[i]);
-          where.push_back(i);
-        }
-      }
-      const std::vector<double> fresh = proxyCoverageBound(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
-      for (std::size_t k = 0; k < where.size(); ++k) {
-        bound[where[k]] = fresh[k];
-        cache_bound_[keyOf(todo[k].T_W_C)] = fresh[k];
-      }
-    }
+    scoreInto(bound, cache_bound_, true, all);
     std::vector<std::uint8_t> done(at.size(), 0);
     std::vector<std::size_t> batch;
     auto walk = [&](const std::vector<std::size_t>& positions) {
@@ -345,7 +331,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
         done[p] = 1;
         which.insert(which.end(), at[p].begin(), at[p].end());
       }
-      scoreInto(ac, cache_ac_, config_, which);
+      scoreInto(ac, cache_ac_, false, which);
       walked += positions.size();
     };
     for (std::size_t i : s.floor_set) {
