@@ -7,8 +7,17 @@
 
 namespace occamview {
 
-template <typename Visit>
-void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, Visit&& visit) {
+// Start of the walk a→b: the segment clipped to the grid box (slabs) and, per axis, the first
+// voxel, the step direction, the parameter of the next boundary and the parameter per voxel.
+// Shared by traverseSegment and firstOccupied so both walk with the same arithmetic.
+struct SegmentWalkStart {
+  double t0 = 0, t1 = 1;
+  int idx[3], step[3];
+  double t_max[3], t_delta[3];
+};
+
+/// False when the segment misses the grid.
+inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, SegmentWalkStart& w) {
   const double s = grid.voxelSize();
   const Vec3d lo = grid.origin_W();
   const Vec3d hi = lo + grid.dims().cast<double>() * s;
@@ -17,7 +26,7 @@ void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, 
   double t0 = 0.0, t1 = 1.0;
   for (int k = 0; k < 3; ++k) {
     if (std::abs(d[k]) < 1e-300) {
-      if (a[k] < lo[k] || a[k] >= hi[k]) return;
+      if (a[k] < lo[k] || a[k] >= hi[k]) return false;
       continue;
     }
     double ta = (lo[k] - a[k]) / d[k], tb = (hi[k] - a[k]) / d[k];
@@ -25,10 +34,12 @@ void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, 
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
-  if (t0 > t1) return;
+  if (t0 > t1) return false;
   const Vec3d p0 = a + t0 * d;
-  int idx[3], step[3];
-  double t_max[3], t_delta[3];
+  int* idx = w.idx;
+  int* step = w.step;
+  double* t_max = w.t_max;
+  double* t_delta = w.t_delta;
   const Vec3i dims = grid.dims();
   for (int k = 0; k < 3; ++k) {
     const double q = (p0[k] - lo[k]) / s;
@@ -47,7 +58,22 @@ void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, 
       t_max[k] = std::numeric_limits<double>::infinity();
     }
   }
-  double t = t0;
+  w.t0 = t0;
+  w.t1 = t1;
+  return true;
+}
+
+template <typename Visit>
+void traverseSegment(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, Visit&& visit) {
+  SegmentWalkStart w;
+  if (!startSegmentWalk(grid, a, b, w)) return;
+  const Vec3i dims = grid.dims();
+  int* idx = w.idx;
+  const int* step = w.step;
+  double* t_max = w.t_max;
+  const double* t_delta = w.t_delta;
+  const double t1 = w.t1;
+  double t = w.t0;
   while (true) {
     if (!visit(VoxelIndex{idx[0], idx[1], idx[2]}, t)) return;
     const double tm = std::min({t_max[0], t_max[1], t_max[2]});
