@@ -29,6 +29,7 @@ extern "C" void onSweepSigint(int) {
 
 struct SweepOptionsCli {
   std::string protocol, out_dir, shard = "0/1";
+  std::vector<std::string> reuse;
   int threads = 0;
   bool dry_run = false, quiet = false;
 };
@@ -45,6 +46,7 @@ int sweep(const SweepOptionsCli& o) {
     throw ConfigError("--shard: '" + o.shard + "' is not i/n");
   }
   so.threads = o.threads;
+  so.reuse = o.reuse;
 #ifdef OCCAMVIEW_HAVE_MPI
   // Under mpirun every rank takes the episodes with index % size == rank (the static shard of
   // --shard rank/size): episodes are deterministic, so the merged results equal one process.
@@ -106,7 +108,7 @@ int sweep(const SweepOptionsCli& o) {
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
   std::cout << p.name << " shard " << so.shard_index << "/" << so.shard_count << ": " << s.shard << " of " << s.grid << " episodes; " << s.skipped
-            << " already finished, " << s.ran << " run in " << static_cast<long>(s.wall_s) << " s"
+            << " already finished, " << s.reused << " reused, " << s.ran << " run in " << static_cast<long>(s.wall_s) << " s"
             << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "") << "; results in " << o.out_dir << "\n";
   return s.interrupted ? 130 : 0;
 }
@@ -132,6 +134,10 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   s->add_option("-o,--output", o->out_dir, "Results directory");
   s->add_option("--shard", o->shard, "Run the episodes with index % n == i")->capture_default_str();
   s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)");
+  s->add_option("--reuse", o->reuse,
+                 "A finished sweep whose identical episodes (same config but budgets/threads/prune, same scene, every "
+                 "budget reached) are hard-linked instead of run; repeatable")
+      ->check(CLI::ExistingDirectory);
   s->add_flag("--dry-run", o->dry_run, "List the episodes and validate every config, run nothing");
   s->add_flag("-q,--quiet", o->quiet, "No progress output");
   s->callback([&action, o] { action = [o] { return sweep(*o); }; });

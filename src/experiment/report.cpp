@@ -158,6 +158,7 @@ ResultSet loadResults(const std::string& dir) {
   }
   if (proto.empty()) throw NotFoundError("report: " + dir + " has no protocol_*.yaml (was it written by occamview sweep?)");
   rs.protocol = loadProtocol(proto);
+  const int max_budget = *std::max_element(rs.protocol.budgets.begin(), rs.protocol.budgets.end());
   for (const auto& e : expandGrid(rs.protocol)) {
     const fs::path ed = fs::path(dir) / e.relativeDir(rs.protocol);
     if (!episodeComplete(ed.string())) continue;
@@ -171,6 +172,10 @@ ResultSet loadResults(const std::string& dir) {
     for (std::string line; std::getline(log, line);) {
       const auto j = nlohmann::json::parse(line, nullptr, false);
       if (j.is_discarded() || !j.contains("changed_choice")) continue;
+      // Only the steps a run to this protocol's largest budget makes (the episode plans at frame t
+      // only while t + 1 < its last budget): an episode reused from a longer sweep (--reuse) counts
+      // what the run it stands in for would have counted.
+      if (j.contains("frame") && j["frame"].get<int>() + 1 >= max_budget) continue;
       ++r.steps;
       r.changed += j["changed_choice"].get<bool>();
       if (j.contains("selection") && j["selection"].contains("floor_size")) {

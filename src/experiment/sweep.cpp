@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -11,6 +13,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
 #include "occamview/episode/episode.h"
+#include "occamview/episode/episode_config.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/scene/sh3d_importer.h"
 
@@ -37,6 +40,115 @@ std::string ensureScene(const ProtocolScene& s, const std::string& out_dir) {
   }
   return dir.string();
 }
+
+namespace {
+
+// What decides an episode's result, for --reuse (see sweep.h): the config without the three keys
+// that change no metric at a budget both runs reach, and the scene's name and source.
+std::string reuseKey(nlohmann::json config, const nlohmann::json& scene) {
+  config.erase("budgets");
+  config.erase("num_threads");
+  if (config.contains("occamview") && config["occamview"].is_object()) config["occamview"].erase("prune");
+  return config.dump() + "\n" + scene.value("name", "") + "\n" + scene.value("source", "");
+}
+
+std::string fileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Every regular file under a and b, by relative path, byte for byte.
+bool sameTree(const fs::path& a, const fs::path& b) {
+  std::map<std::string, fs::path> fa, fb;
+  for (const auto& e : fs::recursive_directory_iterator(a))
+    if (e.is_regular_file()) fa[fs::relative(e.path(), a).string()] = e.path();
+  for (const auto& e : fs::recursive_directory_iterator(b))
+    if (e.is_regular_file()) fb[fs::relative(e.path(), b).string()] = e.path();
+  if (fa.size() != fb.size()) return false;
+  for (const auto& [rel, pa] : fa) {
+    const auto it = fb.find(rel);
+    if (it == fb.end() || fs::file_size(pa) != fs::file_size(it->second) || fileBytes(pa) != fileBytes(it->second)) return false;
+  }
+  return true;
+}
+
+// Hard links where the file system allows, copies where it does not (another device).
+void linkTree(const fs::path& from, const fs::path& to) {
+  fs::create_directories(to);
+  for (const auto& e : fs::recursive_directory_iterator(from)) {
+    const fs::path dst = to / fs::relative(e.path(), from);
+    if (e.is_directory()) {
+      fs::create_directories(dst);
+    } else if (e.is_regular_file()) {
+      std::error_code ec;
+      fs::create_hard_link(e.path(), dst, ec);
+      if (ec) fs::copy_file(e.path(), dst);
+    }
+  }
+}
+
+struct ReuseSource {
+  fs::path dir, scene_dir;
+  nlohmann::json metrics;
+  std::string revision;
+};
+
+// The finished episodes of the --reuse sweeps, by reuseKey; built once per sweep.
+class ReuseIndex {
+ public:
+  explicit ReuseIndex(const std::vector<std::string>& roots) {
+    for (const auto& root : roots) {
+      const fs::path eps = fs::path(root) / "episodes";
+      if (!fs::is_directory(eps)) throw NotFoundError("--reuse: " + root + " has no episodes/ (is it a sweep's results directory?)");
+      for (const auto& e : fs::recursive_directory_iterator(eps)) {
+        if (!e.is_directory() || e.path().extension() == ".partial" || !fs::exists(e.path() / "config.json")) continue;
+        if (!episodeComplete(e.path().string())) continue;
+        const auto c = nlohmann::json::parse(fileBytes(e.path() / "config.json"), nullptr, false);
+        if (c.is_discarded() || !c.contains("config") || !c.contains("scene")) continue;
+        ReuseSource src;
+        src.dir = e.path();
+        src.revision = c.value("git_revision", "");
+        // The scene directory as recorded (relative to where that sweep ran), else the sweep's own
+        // scenes/<name> (the importer's cache, where imported scenes live).
+        const fs::path recorded = c["scene"].value("dir", "");
+        src.scene_dir = fs::exists(recorded / "scene.json") ? recorded : fs::path(root) / "scenes" / recorded.filename();
+        by_key_[reuseKey(c["config"], c["scene"])].push_back(std::move(src));
+      }
+    }
+  }
+
+  /// A source for an episode of this grid, or nullptr.
+  const ReuseSource* find(const EpisodeConfig& cfg, const Scene& scene, const fs::path& scene_dir) {
+    const nlohmann::json sc = {{"name", scene.name}, {"source", scene.source}};
+    const auto it = by_key_.find(reuseKey(nlohmann::json::parse(episodeConfigJson(cfg)), sc));
+    if (it == by_key_.end()) return nullptr;
+    for (auto& src : it->second) {
+      if (!fs::exists(src.scene_dir / "scene.json")) continue;
+      const std::string pair = fs::absolute(src.scene_dir).string() + "\n" + fs::absolute(scene_dir).string();
+      auto same = same_scene_.find(pair);
+      if (same == same_scene_.end()) same = same_scene_.emplace(pair, sameTree(src.scene_dir, scene_dir)).first;
+      if (!same->second) continue;
+      if (src.metrics.is_null()) src.metrics = nlohmann::json::parse(fileBytes(src.dir / "metrics.json"), nullptr, false);
+      bool all = src.metrics.is_object() && src.metrics.contains("budgets");
+      for (int b : cfg.budgets) {
+        bool has = false;
+        if (all)
+          for (const auto& m : src.metrics["budgets"]) has = has || (m.contains("budget") && m["budget"] == b);
+        all = all && has;
+      }
+      if (all) return &src;
+    }
+    return nullptr;
+  }
+
+ private:
+  std::map<std::string, std::vector<ReuseSource>> by_key_;
+  std::map<std::string, bool> same_scene_;
+};
+
+}  // namespace
 
 bool episodeComplete(const std::string& dir) {
   std::ifstream in((fs::path(dir) / "metrics.json").string());
@@ -67,6 +179,8 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
   SweepProgress prog;
   prog.shard_total = mine.size();
   double run_s = 0;
+  std::unique_ptr<ReuseIndex> reuse;
+  if (!o.reuse.empty()) reuse = std::make_unique<ReuseIndex>(o.reuse);
   for (const auto& e : mine) {
     if (o.stop && o.stop->load()) {
       sum.interrupted = true;
@@ -85,6 +199,25 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     if (o.threads > 0) cfg.num_threads = o.threads;
     const std::string scene_dir = ensureScene(p.scenes[e.scene], out_dir);
     const Scene scene = readSceneDir(scene_dir);
+    if (reuse) {
+      if (const ReuseSource* src = reuse->find(cfg, scene, scene_dir)) {
+        linkTree(src->dir, partial);
+        const nlohmann::json note = {{"source", fs::absolute(src->dir).lexically_normal().string()},
+                                     {"source_git_revision", src->revision},
+                                     {"ignored_keys", {"budgets", "num_threads", "occamview.prune"}}};
+        writeFileAtomically((partial / "reused_from.json").string(), note.dump(2) + "\n");
+        fs::create_directories(dir.parent_path());
+        fs::rename(partial, dir);
+        ++sum.reused;
+        ++prog.done;
+        ++prog.reused;
+        prog.last = p.scenes[e.scene].name + " / " + p.methods[e.method].name + " / seed " + std::to_string(e.seed) +
+                    ": reused " + src->dir.string();
+        prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (o.progress) o.progress(prog);
+        continue;
+      }
+    }
     const auto te = std::chrono::steady_clock::now();
     Episode ep(scene, cfg, partial.string(), scene_dir);
     const EpisodeResult r = ep.run(o.stop);
@@ -106,7 +239,7 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     prog.last = line;
     prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const std::size_t left = prog.shard_total - prog.done - prog.skipped;
-    prog.eta_s = prog.done ? run_s / static_cast<double>(prog.done) * static_cast<double>(left) : 0;
+    prog.eta_s = sum.ran ? run_s / static_cast<double>(sum.ran) * static_cast<double>(left) : 0;
     if (o.progress) o.progress(prog);
   }
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

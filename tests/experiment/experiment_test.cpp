@@ -217,6 +217,76 @@ TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
   EXPECT_TRUE(fs::exists(dir.str("abl_report/tables/ablation_tinyabl.md")));
 }
 
+TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
+  // Source: budgets 6 and 30, so it plans on past f6. Target: budget 6; `geometric` is the same
+  // config, `noprune` differs only in occamview.prune (meaning-preserving), `tau0` in τ (must run).
+  const std::string cfg = "config:\n  eval: {gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
+  const std::string src = dir.str("src.yaml");
+  std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\nbudgets: [6, 30]\nseeds: [0]\n" << cfg
+                     << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+                        "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
+  runSweep(loadProtocol(src), dir.str("src"), {});
+  int late_steps = 0;  // steps a run to f6 would not make, which the report must leave out
+  for (const char* m : {"geometric", "occamview"}) {
+    std::ifstream log(fs::path(dir.str("src")) / "episodes/box" / m / "s0/planning.jsonl");
+    for (std::string line; std::getline(log, line);) late_steps += nlohmann::json::parse(line)["frame"].get<int>() + 1 >= 6;
+  }
+  ASSERT_GT(late_steps, 0);
+  const std::string abl = dir.str("reuse.yaml");
+  const std::string common = "budgets: [6]\nseeds: [0]\n" + cfg;
+  std::ofstream(abl) << "name: tinyreuse\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n" << common
+                     << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+                        "  - name: noprune\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
+                        " occamview: {prune: false}}\n"
+                        "  - name: tau0\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
+                        " occamview: {tau: 0.0}}\n";
+  const Protocol p = loadProtocol(abl);
+  SweepOptions with;
+  with.reuse = {dir.str("src")};
+  const SweepSummary r = runSweep(p, dir.str("reused"), with);
+  EXPECT_EQ(r.reused, 2u);
+  EXPECT_EQ(r.ran, 1u);
+  EXPECT_EQ(runSweep(p, dir.str("reused"), with).skipped, 3u);  // published like any finished episode
+  const SweepSummary f = runSweep(p, dir.str("fresh"), {});
+  EXPECT_EQ(f.ran, 3u);
+  for (const auto& e : expandGrid(p)) {
+    const std::string rel = e.relativeDir(p);
+    const bool reused = p.methods[e.method].name != "tau0";
+    EXPECT_EQ(fs::exists(fs::path(dir.str("reused")) / rel / "reused_from.json"), reused) << rel;
+    const auto a = nlohmann::json::parse(slurp(fs::path(dir.str("reused")) / rel / "metrics.json"));
+    const auto b = nlohmann::json::parse(slurp(fs::path(dir.str("fresh")) / rel / "metrics.json"));
+    nlohmann::json a6, b6;
+    for (const auto& x : a["budgets"])
+      if (x["budget"] == 6) a6 = x;
+    for (const auto& x : b["budgets"])
+      if (x["budget"] == 6) b6 = x;
+    ASSERT_FALSE(b6.is_null()) << rel;
+    EXPECT_EQ(a6, b6) << rel;  // the source also holds f12; f6 is what this grid reads
+    if (reused) {
+      EXPECT_EQ(a["budgets"].size(), 2u) << rel;
+    }
+  }
+  // The report counts only the planning steps a run to f6 makes (the source planned on to f12): reused and fresh give the same tables.
+  const ReportSummary ra = writeReport({dir.str("reused")}, dir.str("report_reused"));
+  const ReportSummary rb = writeReport({dir.str("fresh")}, dir.str("report_fresh"));
+  ASSERT_EQ(ra.tables.size(), rb.tables.size());
+  for (std::size_t i = 0; i < ra.tables.size(); ++i) EXPECT_EQ(ra.tables[i].rows, rb.tables[i].rows) << ra.tables[i].id;
+  // Another scene (same config, other geometry) is never taken.
+  Scene other = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(2.5f, 1.5f, 0.f), 0.6f});
+  other.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+  writeSceneDir(other, dir.str("box2"));
+  const std::string moved = dir.str("moved.yaml");
+  std::ofstream(moved) << "name: tinymoved\nscenes:\n  - {name: box, dir: " << dir.str("box2") << "}\n" << common
+                       << "methods:\n  - name: geometric\n    config: {method: geometric}\n";
+  const SweepSummary m = runSweep(loadProtocol(moved), dir.str("moved"), with);
+  EXPECT_EQ(m.reused, 0u);
+  EXPECT_EQ(m.ran, 1u);
+  // A directory that is not a sweep's is refused by name.
+  SweepOptions bad;
+  bad.reuse = {dir.str("box")};
+  EXPECT_THROW(runSweep(p, dir.str("bad"), bad), NotFoundError);
+}
+
 TEST_F(SweepFixture, DetectCommandReportsTheOracleBoxOfTheCube) {
   // The start pose looks at the cube: the oracle sees one object, detections.jsonl holds its box
   // and a boxes PNG is written; a missing --poses file is an error naming it.

@@ -4,10 +4,21 @@
 // finished episodes and redoes interrupted ones (kill -9 loses at most the episodes running).
 // Shards (--shard i/n, or MPI ranks) take the episodes with index % n == i; every episode is
 // deterministic, so merged shards equal one process.
+//
+// Reuse (--reuse DIR): a finished episode of another sweep stands in for an episode of this grid
+// when everything that decides its result is the same: the whole episode config except the three
+// keys that provably do not change any metric at a budget both runs reach (`budgets`: the planner
+// never sees the budget and a budget's snapshot only reads the map — a run with budgets {12} equals
+// the f12 snapshot of {12, 30} byte for byte, tests/episode; `num_threads`: results are identical at
+// any thread count; `occamview.prune`: the pruned selection equals the exhaustive one, tests/selection),
+// the same scene (name, source, and every file of its scene directory byte for byte), and a source
+// that reached every budget this grid asks for. Files are hard-linked (copied across file systems)
+// into <dir>.partial, a reused_from.json names the source, then the rename publishes it as usual.
 
 #include <atomic>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "occamview/experiment/protocol.h"
 
@@ -15,6 +26,7 @@ namespace occamview {
 
 struct SweepProgress {
   std::size_t shard_total = 0, done = 0, skipped = 0;  ///< episodes of this shard: finished, found finished
+  std::size_t reused = 0;                              ///< of `done`: taken from a --reuse sweep
   double elapsed_s = 0, eta_s = 0;
   std::string last;  ///< summary line of the episode just finished
 };
@@ -22,12 +34,13 @@ struct SweepProgress {
 struct SweepOptions {
   int shard_index = 0, shard_count = 1;
   int threads = 0;                       ///< per episode; 0 = default
+  std::vector<std::string> reuse;        ///< finished sweeps whose identical episodes stand in (see above)
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const SweepProgress&)> progress;
 };
 
 struct SweepSummary {
-  std::size_t grid = 0, shard = 0, skipped = 0, ran = 0;
+  std::size_t grid = 0, shard = 0, skipped = 0, ran = 0, reused = 0;
   bool interrupted = false;
   double wall_s = 0;
 };
