@@ -31,8 +31,18 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
-// The config with the episode's seed and thread count pushed into every module.
-EpisodeConfig resolved(const Scene& scene, EpisodeConfig c) {
+nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
+  nlohmann::json j;
+  if (accuracy) j["accuracy_cm"] = p.accuracy_cm;
+  j["completion_cm"] = p.completion_cm;
+  j["completion_ratio_pct"] = p.completion_ratio_pct;
+  j["gt_points"] = p.gt_points;
+  return j;
+}
+
+}  // namespace
+
+EpisodeConfig resolvedEpisodeConfig(const Scene& scene, EpisodeConfig c) {
   c.validate();
   c.mapper.seed = c.seed;
   c.rrt.seed = c.seed;
@@ -45,17 +55,6 @@ EpisodeConfig resolved(const Scene& scene, EpisodeConfig c) {
   c.candidates.validate();
   return c;
 }
-
-nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
-  nlohmann::json j;
-  if (accuracy) j["accuracy_cm"] = p.accuracy_cm;
-  j["completion_cm"] = p.completion_cm;
-  j["completion_ratio_pct"] = p.completion_ratio_pct;
-  j["gt_points"] = p.gt_points;
-  return j;
-}
-
-}  // namespace
 
 std::vector<double> floorLevels(const Scene& scene) {
   std::set<double> levels;
@@ -113,7 +112,7 @@ std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& sc
 struct Episode::State {
   State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir)
       : scene(sc),
-        cfg(resolved(sc, std::move(c))),
+        cfg(resolvedEpisodeConfig(sc, std::move(c))),
         out_dir(std::move(out)),
         scene_dir(std::move(sdir)),
         camera(cfg.camera()),

@@ -122,7 +122,8 @@ class ReuseIndex {
   /// A source for an episode of this grid, or nullptr.
   const ReuseSource* find(const EpisodeConfig& cfg, const Scene& scene, const fs::path& scene_dir) {
     const nlohmann::json sc = {{"name", scene.name}, {"source", scene.source}};
-    const auto it = by_key_.find(reuseKey(nlohmann::json::parse(episodeConfigJson(cfg)), sc));
+    // The config as the episode would record it (floor levels from the scene, seeds pushed down).
+    const auto it = by_key_.find(reuseKey(nlohmann::json::parse(episodeConfigJson(resolvedEpisodeConfig(scene, cfg))), sc));
     if (it == by_key_.end()) return nullptr;
     for (auto& src : it->second) {
       if (!fs::exists(src.scene_dir / "scene.json")) continue;

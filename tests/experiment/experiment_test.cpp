@@ -220,9 +220,22 @@ TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
 TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
   // Source: budgets 6 and 30, so it plans on past f6. Target: budget 6; `geometric` is the same
   // config, `noprune` differs only in occamview.prune (meaning-preserving), `tau0` in τ (must run).
+  // The box room with a room whose floor is not the default level: the episode takes its floor levels
+  // from the scene, so the reuse key must be the config as the episode records it.
+  auto raised = [](Vec3f cube_min) {
+    Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, cube_min, 0.6f});
+    s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+    RoomInfo room;
+    room.name = "raised";
+    room.polygon_W = {Vec2f(0.f, 0.f), Vec2f(5.f, 0.f), Vec2f(5.f, 4.f), Vec2f(0.f, 4.f)};
+    room.floor_z_m = 0.1f;
+    s.rooms.push_back(room);
+    return s;
+  };
+  writeSceneDir(raised(Vec3f(3.f, 1.5f, 0.f)), dir.str("boxf"));
   const std::string cfg = "config:\n  eval: {gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
   const std::string src = dir.str("src.yaml");
-  std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\nbudgets: [6, 30]\nseeds: [0]\n" << cfg
+  std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\nbudgets: [6, 30]\nseeds: [0]\n" << cfg
                      << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
   runSweep(loadProtocol(src), dir.str("src"), {});
@@ -234,7 +247,7 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
   ASSERT_GT(late_steps, 0);
   const std::string abl = dir.str("reuse.yaml");
   const std::string common = "budgets: [6]\nseeds: [0]\n" + cfg;
-  std::ofstream(abl) << "name: tinyreuse\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n" << common
+  std::ofstream(abl) << "name: tinyreuse\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\n" << common
                      << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: noprune\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
                         " occamview: {prune: false}}\n"
@@ -272,9 +285,7 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
   ASSERT_EQ(ra.tables.size(), rb.tables.size());
   for (std::size_t i = 0; i < ra.tables.size(); ++i) EXPECT_EQ(ra.tables[i].rows, rb.tables[i].rows) << ra.tables[i].id;
   // Another scene (same config, other geometry) is never taken.
-  Scene other = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(2.5f, 1.5f, 0.f), 0.6f});
-  other.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
-  writeSceneDir(other, dir.str("box2"));
+  writeSceneDir(raised(Vec3f(2.5f, 1.5f, 0.f)), dir.str("box2"));
   const std::string moved = dir.str("moved.yaml");
   std::ofstream(moved) << "name: tinymoved\nscenes:\n  - {name: box, dir: " << dir.str("box2") << "}\n" << common
                        << "methods:\n  - name: geometric\n    config: {method: geometric}\n";

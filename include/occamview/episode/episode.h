@@ -75,6 +75,10 @@ class Episode {
   std::unique_ptr<State> s_;
 };
 
+/// The config an episode runs with and records in config.json: validated, its seed and thread count
+/// pushed into every module, the floor levels taken from the scene when floor_levels_from_scene.
+EpisodeConfig resolvedEpisodeConfig(const Scene& scene, EpisodeConfig config);
+
 /// The scene's floors for floor-relative candidate heights: the distinct floor heights of its rooms
 /// (the bounds' z-min when it has none).
 std::vector<double> floorLevels(const Scene& scene);
