@@ -14,16 +14,13 @@
 #include "occamview/core/memory.h"
 #include "occamview/episode/episode.h"
 #include "occamview/scene/sh3d_importer.h"
+#include "bench_stats.h"
 
 using namespace occamview;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::median;
 
 }  // namespace
 

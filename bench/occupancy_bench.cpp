@@ -21,6 +21,7 @@
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/scene/sh3d_importer.h"
 #include "occamview/sim/simulator.h"
+#include "bench_stats.h"
 
 #ifdef OCCAMVIEW_HAVE_OCTOMAP
 #include <octomap/octomap.h>
@@ -29,6 +30,9 @@
 using namespace occamview;
 
 namespace {
+
+using bench::median;
+using bench::mean;
 
 struct Fixture {
   Scene scene;
@@ -60,17 +64,6 @@ const Fixture& fixture() {
     return fx;
   }();
   return f;
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 using Clock = std::chrono::steady_clock;

@@ -16,16 +16,13 @@
 #include "occamview/core/error.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/occupancy/ray_query.h"
+#include "bench_stats.h"
 
 using namespace occamview;
 
 namespace {
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using bench::median;
 
 template <typename F>
 double timeMs(F&& f) {
