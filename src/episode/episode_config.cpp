@@ -138,7 +138,7 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("occamview.occlusion", c.occamview.occlusion, "false: vis ≡ 1 (ablation no-occlusion)");
   v("occamview.outward", c.occamview.outward, "false: outward test ≡ 1 (ablation no-outward)");
   v("occamview.prune", c.occamview.prune,
-    "true: exact AC only where the choice needs it (same choice and scores as false, which scores every candidate)");
+    "true: exact AC only where the choice needs it (same choice, reason and ACs as false, which scores every candidate)");
   v("occamview.proxy.padding_m", c.occamview.proxy.padding_m, "h_j = clamp(r_j / 2 + padding, h_min, h_max)");
   v("occamview.proxy.h_min_m", c.occamview.proxy.h_min_m, "lower bound of the proxy half-extent");
   v("occamview.proxy.h_max_m", c.occamview.proxy.h_max_m, "upper bound of the proxy half-extent");

@@ -40,6 +40,32 @@ bool inFrustum(const Pose& T_C_W, const PinholeCamera& cam, const Vec3d& v, cons
 
 }  // namespace
 
+// The same first-index argmax at both ends, ahead of every other member by a relative margin
+// there. The score differences are linear in 1/M, so they keep their sign between the ends.
+bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& ac,
+                          double lambda, double m_lo, double m_hi) {
+  std::size_t winner = floor.size();
+  for (const double m : {m_lo, m_hi}) {
+    std::size_t w = floor.size();
+    double ws = -1;
+    for (std::size_t k = 0; k < floor.size(); ++k) {
+      const double score = geo_hat[floor[k]] + lambda * (ac[floor[k]] / m);
+      if (score > ws) {
+        ws = score;
+        w = k;
+      }
+    }
+    if (w == floor.size() || (winner != floor.size() && w != winner)) return false;
+    winner = w;
+    for (std::size_t k = 0; k < floor.size(); ++k) {
+      if (k == w) continue;
+      const double score = geo_hat[floor[k]] + lambda * (ac[floor[k]] / m);
+      if (!(ws - score > 1e-9 * (1.0 + std::abs(ws)))) return false;
+    }
+  }
+  return true;
+}
+
 std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                            const PinholeCamera& camera, std::span<const Candidate> candidates,
                                            const OccamViewConfig& cfg) {
@@ -315,6 +341,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     at[it->second].push_back(i);
   }
   std::size_t walked = 0;
+  double ac_max_hi = 0;  // > 0: the exact maximum was not needed; it lies in [ac_max, ac_max_hi]
   const bool prune = config_.prune && config_.occlusion && config_.normalisation == ScoreNormalisation::kMax;
   if (!prune) {
     scoreInto(ac, cache_ac_, false, all);
@@ -354,6 +381,15 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       for (double v : ac) best = std::isnan(v) ? best : std::max(best, v);
       while (next < order.size() && done[order[next].second]) ++next;
       if (next == order.size() || best >= order[next].first) break;
+      // The maximum M is only bracketed, M ∈ [best, next bound]; every AC on C_floor is exact. Each
+      // score of eq. 10 is linear in 1/M, so a candidate that beats every other floor member by a
+      // margin at both ends of the bracket beats it everywhere inside: the choice (and, as best > 0,
+      // the reason) is the one the exact M gives. The margin (1e-9, relative) keeps the floating-point
+      // sums of the exhaustive selection on the same side.
+      if (best > 0 && floorChoiceIsDecided(s.floor_set, geo_hat, ac, config_.lambda, best, order[next].first)) {
+        ac_max_hi = order[next].first;
+        break;
+      }
       batch.clear();
       for (std::size_t k = next; k < order.size() && batch.size() < kBatch; ++k) {
         if (!done[order[k].second]) batch.push_back(order[k].second);
@@ -389,13 +425,20 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       best = i;
     }
   }
+  double best_ac_hat = ac_hat[best];
+  if (ac_max_hi > 0) {
+    // Decided without the exact maximum: the choice holds for every M in the bracket (above), the
+    // normalised values of the winner are not known and are not reported.
+    best_ac_hat = best_s = std::numeric_limits<double>::quiet_NaN();
+  }
   s.candidate_ac = ac;
   s.index = best;
   s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
-  s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", ac_hat[best]}, {"s", best_s},
+  s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", best_ac_hat}, {"s", best_s},
               {"floor_size", static_cast<double>(floor_size)}, {"geo_choice", static_cast<double>(geo_choice)},
               {"geo_choice_ac", ac[geo_choice]}, {"objects", n_objects}, {"objects_used", used}, {"proxy_voxels", voxels},
               {"ac_positions", static_cast<double>(walked)}, {"positions", positions}};
+  if (ac_max_hi > 0) s.scores.push_back({"ac_max_upper", ac_max_hi});
   return s;
 }
 

@@ -140,6 +140,51 @@ struct SelectFixture : ::testing::Test {
   PinholeCamera cam;
 };
 
+// The stopping rule of the pruning: when it says the floor choice is decided over [m_lo, m_hi], the
+// argmax of eq. 13 is the same at every M inside (checked densely); a choice that flips inside the
+// bracket is never called decided.
+TEST(FloorChoice, DecidedMeansTheSameArgmaxOverTheWholeBracket) {
+  // Hand case: at M = 1 candidate 0 wins (0.5 + 1.0 > 0.9 + 0.1), at M = 4 candidate 1 wins
+  // (0.9 + 0.025 > 0.5 + 0.25): decided at either end alone, not over [1, 4].
+  const std::vector<std::size_t> floor = {0, 1};
+  const std::vector<double> geo = {0.5, 0.9}, ac = {1.0, 0.1};
+  EXPECT_TRUE(floorChoiceIsDecided(floor, geo, ac, 1.0, 1.0, 1.0));
+  EXPECT_TRUE(floorChoiceIsDecided(floor, geo, ac, 1.0, 4.0, 4.0));
+  EXPECT_FALSE(floorChoiceIsDecided(floor, geo, ac, 1.0, 1.0, 4.0));
+  EXPECT_FALSE(floorChoiceIsDecided(floor, {0.5, 0.5}, {1.0, 1.0}, 1.0, 1.0, 2.0)) << "a tie is not decided";
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0, 1);
+  int decided = 0, undecided = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const std::size_t n = 1 + rng() % 4;
+    std::vector<std::size_t> fl;
+    std::vector<double> g(8, 0), a(8, 0);
+    for (std::size_t k = 0; k < n; ++k) fl.push_back(k * 2);
+    for (std::size_t i = 0; i < 8; ++i) {
+      g[i] = u(rng);
+      a[i] = 10 * u(rng);
+    }
+    const double lo = 0.5 + 10 * u(rng), hi = lo * (1 + 3 * u(rng));
+    const double lambda = 0.2 + u(rng);
+    if (!floorChoiceIsDecided(fl, g, a, lambda, lo, hi)) {
+      ++undecided;
+      continue;
+    }
+    ++decided;
+    std::size_t first = fl.size();
+    for (int j = 0; j <= 200; ++j) {
+      const double m = lo + (hi - lo) * j / 200.0;
+      std::size_t w = 0;
+      for (std::size_t k = 1; k < fl.size(); ++k)
+        if (g[fl[k]] + lambda * a[fl[k]] / m > g[fl[w]] + lambda * a[fl[w]] / m) w = k;
+      if (first == fl.size()) first = w;
+      ASSERT_EQ(w, first) << "trial " << trial << " M " << m;
+    }
+  }
+  EXPECT_GT(decided, 100);
+  EXPECT_GT(undecided, 100);
+}
+
 TEST_F(SelectFixture, FallbacksReturnTheGeometricChoice) {
   std::vector<Candidate> c = {looking({1, 1, 2}, {2, 2, 2}, 0.3), looking({3, 3, 2}, {2, 2, 2}, 0.5),
                               looking({3, 1, 2}, {2, 2, 2}, 0.5)};
@@ -181,6 +226,7 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
   OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
   int object_choices = 0;
   long pruned = 0;
+  int bracketed = 0;  // choices decided without the exact maximum
   for (int trial = 0; trial < 60; ++trial) {
     for (int z = 0; z < grid.dims().z(); ++z)
       for (int y = 0; y < grid.dims().y(); ++y)
@@ -209,7 +255,8 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     OccamViewSelector sel(cfg);
     const Selection s = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
     // Pruning (the default) changes nothing but the work: the same choice, reason, floor and
-    // scores as scoring every candidate, and the same AC wherever it computed one.
+    // scores as scoring every candidate, and the same AC wherever it computed one; only when the
+    // choice was decided without the exact maximum are the winner's ac_hat and s unknown (NaN).
     OccamViewConfig full_cfg = cfg;
     full_cfg.prune = false;
     OccamViewSelector full(full_cfg);
@@ -220,9 +267,20 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     for (const auto& [name, value] : f.scores) {
       const auto it = std::find_if(s.scores.begin(), s.scores.end(), [&](const auto& kv) { return kv.first == name; });
       ASSERT_NE(it, s.scores.end()) << name;
-      if (name != "ac_positions") {
+      const bool undecided_max = (name == "ac_hat" || name == "s") && std::isnan(it->second);
+      if (name != "ac_positions" && !undecided_max) {
         EXPECT_EQ(it->second, value) << trial << " " << name;
       }
+    }
+    const auto upper = std::find_if(s.scores.begin(), s.scores.end(), [](const auto& kv) { return kv.first == "ac_max_upper"; });
+    if (upper != s.scores.end()) {
+      ++bracketed;
+      double exact_max = 0;
+      for (double v : f.candidate_ac) exact_max = std::max(exact_max, v);
+      double walked_max = 0;
+      for (double v : s.candidate_ac) walked_max = std::isnan(v) ? walked_max : std::max(walked_max, v);
+      EXPECT_LT(walked_max, exact_max + 1e-12) << trial;
+      EXPECT_GE(upper->second, exact_max) << trial;  // the bracket holds the true maximum
     }
     ASSERT_EQ(s.candidate_ac.size(), f.candidate_ac.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
@@ -248,6 +306,7 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
   }
   EXPECT_GT(object_choices, 0) << "the test never exercised a re-ranked choice";
   EXPECT_GT(pruned, 0) << "the test never exercised the pruning";
+  EXPECT_GT(bracketed, 0) << "the test never decided a choice without the exact maximum";
 }
 
 TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {

@@ -32,10 +32,12 @@ struct OccamViewConfig {
   double far_m = 10.0;
   bool occlusion = true;  ///< false: vis ≡ 1 (ablation no-occlusion)
   bool outward = true;    ///< false: outward test ≡ 1 (ablation no-outward)
-  /// true: compute the exact AC only where the choice and the normalisation need it (the
-  /// positions of C_floor, then positions in decreasing order of an upper bound until the largest
-  /// exact AC reaches the next bound; see select). Same choice and same scores as false, which
-  /// computes AC at every candidate. Only with division by the maximum (min–max needs every AC).
+  /// true: compute the exact AC only where the choice needs it (the positions of C_floor, then
+  /// positions in decreasing order of an upper bound until the largest exact AC reaches the next
+  /// bound, or until the floor's winner is the same for every maximum the bounds still allow; see
+  /// select). Same choice, reason, floor and ACs as false, which computes AC at every candidate; the
+  /// winner's ac_hat and s are NaN when the exact maximum was not needed. Only with division by the
+  /// maximum (min–max needs every AC).
   bool prune = true;
   ProxyConfig proxy;
   void validate() const;
@@ -59,6 +61,11 @@ std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxi
 
 /// Normalised to [0, 1] over the set as `mode` says (all zero when the set is constant at 0).
 std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode);
+/// Whether one member of `floor` wins eq. 13 (ĝeo + λ·AC/M, first index on ties) for every
+/// normaliser M in [m_lo, m_hi] (division by the maximum, M > 0), ahead of every other member by a
+/// relative margin of 1e-9. Pruning uses it to stop before the exact maximum AC is known.
+bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat,
+                          const std::vector<double>& ac, double lambda, double m_lo, double m_hi);
 
 class OccamViewSelector : public ViewSelector {
  public:
@@ -67,7 +74,8 @@ class OccamViewSelector : public ViewSelector {
   /// unreachable target) reuses the proxies and the ACs of candidates already scored.
   /// candidate_ac holds the exact AC where it was computed and NaN where pruning showed it cannot
   /// matter (config.prune). scores: geo, ac, ac_hat, s, floor_size, geo_choice, objects,
-  /// objects_used, proxy_voxels, ac_positions (positions walked), positions;
+  /// objects_used, proxy_voxels, ac_positions (positions walked), positions, and ac_max_upper
+  /// (the upper end of the maximum's bracket) when the choice was decided without the exact maximum;
   /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
   std::string name() const override { return "occamview"; }
