@@ -177,13 +177,12 @@ void initRender(RenderOutput<T>& out, int width, int height) {
 // Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.
 inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTileSize < ny; }
 
-// exp(x) for x <= 0 by range reduction and a degree-6 polynomial; relative error ~2e-7 in float.
-// Written without branches or library calls so the 16-pixel loops vectorise.
-[[gnu::always_inline]] inline float expNeg(float x) {
-  x = std::max(x, -87.f);
-  const float t = x * 1.44269504f;  // x / ln 2
+// exp(x) for x in [-87, 0] by range reduction and a degree-6 polynomial; relative error ~2e-7 in
+// float. Written without branches or library calls so the pixel loops vectorise.
+[[gnu::always_inline]] inline float expNegInRange(float x) {
+  const float t = x * 1.44269504f;
   const float fi = std::floor(t);
-  const float f = t - fi;  // [0, 1)
+  const float f = t - fi;
   float p = 1.535336188319500e-4f;
   p = p * f + 1.339887440266574e-3f;
   p = p * f + 9.618437357674640e-3f;
@@ -194,7 +193,12 @@ inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTi
   const std::int32_t bits = (static_cast<std::int32_t>(fi) + 127) << 23;
   return p * std::bit_cast<float>(bits);
 }
+// exp(x) for any x <= 0.
+[[gnu::always_inline]] inline float expNeg(float x) {
+  return expNegInRange(std::max(x, -87.f));
+}
 inline double expNeg(double x) { return std::exp(x); }
+inline double expNegInRange(double x) { return std::exp(x); }
 // exp(x) for any x in [-87, 88] (same reduction; used by the vectorised frustum test).
 inline float expAny(float x) { return x <= 0.f ? expNeg(x) : 1.f / expNeg(-x); }
 inline double expAny(double x) { return std::exp(x); }
@@ -226,7 +230,38 @@ struct TileList {
 // instead of stalling the pipeline.
 constexpr int kRow = kTileSize * kTileSize;
 
-// Forward compositing of one tile row (up to 16 pixels at y = py, x = px0 .. px0 + n - 1).
+// List entry i as the forward pixel loop uses it, as scalars g_mx, g_my, ... (power = dx·(ha·dx −
+// b·dy) + hc·dy²).
+#define OCCAMVIEW_ENTRY(g, i)                                                                         \
+  const T g##_mx = L.mx[i], g##_my = L.my[i], g##_ha = T(-0.5) * L.ca[i], g##_b = L.cb[i];           \
+  const T g##_hc = T(-0.5) * L.cc[i], g##_o = L.op[i], g##_cr = L.r[i], g##_cg = L.gr[i];            \
+  const T g##_cb = L.bl[i], g##_z = L.z[i], g##_jj = static_cast<T>((i) + 1)
+
+// Composites entry g into one pixel's state (tr, c0, c1, c2, d, s, last: scalars of T), branch-free
+// (masks are selects). A macro, not a function: `omp simd` privatises before inlining, and a state
+// passed to a function (by reference or as a struct) becomes an addressable per-lane array that
+// stops vectorisation. alpha matters only where it reaches amin (≥ 1/255 > e^-30): clamping the
+// exponent to [-30, 0] changes no output and spares expNeg its range check.
+#define OCCAMVIEW_COMPOSITE_PIXEL(g, x, y, tr, c0, c1, c2, d, s, last)                                      \
+  {                                                                                                    \
+    const T dx_ = (x) - g##_mx, dy_ = (y) - g##_my;                                                    \
+    const T power_ = dx_ * (g##_ha * dx_ - g##_b * dy_) + g##_hc * dy_ * dy_;                          \
+    const T alpha_ = std::min(amax, g##_o * expNegInRange(std::min(std::max(power_, T(-30)), T(0))));  \
+    const T test_T_ = (tr) * (T(1) - alpha_);                                                          \
+    const bool use_ = ((tr) > T(0)) & (power_ <= T(0)) & (alpha_ >= amin);                             \
+    const bool stop_ = use_ & (test_T_ < tmin);                                                        \
+    const bool add_ = use_ & !stop_;                                                                   \
+    const T w_ = add_ ? alpha_ * (tr) : T(0);                                                          \
+    (c0) += g##_cr * w_;                                                                               \
+    (c1) += g##_cg * w_;                                                                               \
+    (c2) += g##_cb * w_;                                                                               \
+    (d) += g##_z * w_;                                                                                 \
+    (s) += w_;                                                                                         \
+    (tr) = add_ ? test_T_ : (stop_ ? -(tr) : (tr));                                                    \
+    (last) = add_ ? g##_jj : (last);                                                                   \
+  }
+
+// Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image).
 template <typename T>
 [[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
                                                         int nx, int ny, const RasterConfig& cfg, T* col, T* dep,
@@ -248,30 +283,12 @@ template <typename T>
   T active = static_cast<T>(nx * ny);
   for (std::size_t j = 0; j < count && active > T(0); ++j) {
     pairs += static_cast<std::uint64_t>(active);
+    OCCAMVIEW_ENTRY(g, j);
     T still = 0;
-    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
-    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T jj = static_cast<T>(j + 1);
 #pragma omp simd reduction(+ : still)
     for (int k = 0; k < kRow; ++k) {
-      const T dx = X[k] - mx, dy = Yp[k] - my;
-      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
-      const T alpha = std::min(amax, o * expNeg(std::min(power, T(0))));
-      const T tr = Tr[k];
-      const T test_T = tr * (T(1) - alpha);
-      const bool use = (tr > T(0)) & (power <= T(0)) & (alpha >= amin);
-      const bool stop = use & (test_T < tmin);
-      const bool add = use & !stop;
-      const T w = add ? alpha * tr : T(0);
-      C0[k] += cr * w;
-      C1[k] += cg * w;
-      C2[k] += cbl * w;
-      D[k] += zz * w;
-      S[k] += w;
-      const T nt = add ? test_T : (stop ? -tr : tr);
-      Tr[k] = nt;
-      last[k] = add ? jj : last[k];
-      still += nt > T(0) ? T(1) : T(0);
+      OCCAMVIEW_COMPOSITE_PIXEL(g, X[k], Yp[k], Tr[k], C0[k], C1[k], C2[k], D[k], S[k], last[k])
+      still += Tr[k] > T(0) ? T(1) : T(0);
     }
     active = still;
   }
@@ -286,6 +303,8 @@ template <typename T>
   }
   return pairs;
 }
+#undef OCCAMVIEW_COMPOSITE_PIXEL
+#undef OCCAMVIEW_ENTRY
 
 // Per-pair gradient record of the backward pass: mean2d (2), conic (3), opacity, rgb (3), z.
 constexpr int kRec = 10;
@@ -296,13 +315,17 @@ template <typename T>
                                                        const RasterConfig& cfg, const T* finT,
                                                        const std::uint32_t* ncon, const T* dLc, const T* dLd,
                                                        const T* dLs, T* rec) {
-  alignas(64) T Tr[kRow], A0[kRow], A1[kRow], A2[kRow], AD[kRow], AS[kRow], LA[kRow], L0[kRow], L1[kRow],
-      L2[kRow], LD[kRow], X[kRow], Yp[kRow], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow], NC[kRow];
+  // A0..AS: colour, depth and silhouette of what lies behind the current entry, normalised by the
+  // transmittance at that entry (the 3DGS recursion A ← α·c + (1 − α)·A, applied as A + α·(c − A)
+  // so that an unused entry, α = 0, leaves A exactly as it was and needs no select).
+  alignas(64) T Tr[kRow], A0[kRow], A1[kRow], A2[kRow], AD[kRow], AS[kRow], X[kRow], Yp[kRow], G0[kRow], G1[kRow],
+      G2[kRow], GD[kRow], GS[kRow], NC[kRow];
   std::uint32_t maxn = 0;
+  std::uint64_t pairs = 0;
   for (int k = 0; k < kRow; ++k) {
     const bool in = inTile(k, nx, ny);
     Tr[k] = in ? finT[k] : T(1);
-    A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = LA[k] = L0[k] = L1[k] = L2[k] = LD[k] = 0;
+    A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = 0;
     X[k] = static_cast<T>(px0 + k % kTileSize);
     Yp[k] = static_cast<T>(py + k / kTileSize);
     NC[k] = in ? static_cast<T>(ncon[k]) : T(0);
@@ -312,33 +335,28 @@ template <typename T>
     GD[k] = in && dLd ? dLd[k] : T(0);
     GS[k] = in && dLs ? dLs[k] : T(0);
     if (in) maxn = std::max(maxn, ncon[k]);
+    if (in) pairs += ncon[k];  // pixel k is evaluated for the entries j < ncon[k]
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
-  std::uint64_t pairs = 0;
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
     const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
     const T jf = static_cast<T>(j);
+    const T ha = T(-0.5) * a, hc = T(-0.5) * c;
     T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0;
-    T active = 0;
-    // Branch-free like the forward loop: `use` is a 0/1 mask and state updates are blends.
-#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z, active)
+    // Branch-free like the forward loop: `use` is a 0/1 mask.
+#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z)
     for (int k = 0; k < kRow; ++k) {
-      active += jf < NC[k] ? T(1) : T(0);
       const T dx = X[k] - mx, dy = Yp[k] - my;
-      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
-      const T G = expNeg(std::min(power, T(0)));
+      const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
+      // Clamped as in the forward pass: G matters only where alpha reaches amin.
+      const T G = expNegInRange(std::min(std::max(power, T(-30)), T(0)));
       const T raw = o * G;
       const T alpha = std::min(amax, raw);
       const bool use = (jf < NC[k]) & (power <= T(0)) & (alpha >= amin);
       const T ua = use ? alpha : T(0);
       const T Tj = Tr[k] / (T(1) - ua);
-      // Normalised colour / depth / silhouette of what lies behind entry j (3DGS recursion).
-      const T a0 = LA[k] * L0[k] + (T(1) - LA[k]) * A0[k];
-      const T a1 = LA[k] * L1[k] + (T(1) - LA[k]) * A1[k];
-      const T a2 = LA[k] * L2[k] + (T(1) - LA[k]) * A2[k];
-      const T ad = LA[k] * LD[k] + (T(1) - LA[k]) * AD[k];
-      const T as = LA[k] + (T(1) - LA[k]) * AS[k];
+      const T a0 = A0[k], a1 = A1[k], a2 = A2[k], ad = AD[k], as = AS[k];
       const T dL_dalpha = use ? Tj * ((cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] +
                                       (zz - ad) * GD[k] + (T(1) - as) * GS[k])
                               : T(0);
@@ -356,19 +374,13 @@ template <typename T>
       s_a += dL_dpow * T(-0.5) * dx * dx;
       s_b += dL_dpow * (-dx * dy);
       s_c += dL_dpow * T(-0.5) * dy * dy;
-      A0[k] = use ? a0 : A0[k];
-      A1[k] = use ? a1 : A1[k];
-      A2[k] = use ? a2 : A2[k];
-      AD[k] = use ? ad : AD[k];
-      AS[k] = use ? as : AS[k];
-      LA[k] = use ? alpha : LA[k];
-      L0[k] = use ? cr : L0[k];
-      L1[k] = use ? cg : L1[k];
-      L2[k] = use ? cbl : L2[k];
-      LD[k] = use ? zz : LD[k];
+      A0[k] = a0 + ua * (cr - a0);
+      A1[k] = a1 + ua * (cg - a1);
+      A2[k] = a2 + ua * (cbl - a2);
+      AD[k] = ad + ua * (zz - ad);
+      AS[k] = as + ua * (T(1) - as);
       Tr[k] = Tj;
     }
-    pairs += static_cast<std::uint64_t>(active);
     T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
     out[0] = s_mx;
     out[1] = s_my;

@@ -118,6 +118,37 @@ TEST(Rasterizer, TiledEqualsPerPixelReference) {
   }
 }
 
+// The pair counts the benchmarks divide by. With the thresholds out of the way every Gaussian is in
+// every tile's list and no pixel stops: forward and backward each evaluate n · W · H pairs. With
+// the SplaTAM thresholds, the backward pass evaluates each pixel for the entries before its last
+// contributor (Σ n_contrib), the forward pass at least those and at most n · W · H.
+TEST(Rasterizer, PairCountsAreExact) {
+  const RandomMap m(120, false, 5);
+  const PinholeCamera cam = PinholeCamera::fromHfov(70, 45, 1.3);
+  for (const bool smooth : {true, false}) {
+    const RasterConfig cfg = smooth ? smoothConfig() : RasterConfig{};
+    std::vector<std::vector<float>> s;
+    const auto g = m.params<float>(s);
+    const Rasterizer<float> r(cfg);
+    const auto out = r.forward(g, cam, Pose::Identity());
+    std::uint64_t contrib = 0;
+    for (const auto n : out.n_contrib) contrib += n;
+    const std::uint64_t all = 120ull * 70 * 45;
+    std::vector<float> gc(out.color.size(), 0.01f), gd(out.depth.size(), -0.02f);
+    std::uint64_t back = 0;
+    r.backward(g, cam, Pose::Identity(), out, gc, gd, {}, &back);
+    EXPECT_EQ(back, contrib) << smooth;
+    if (smooth) {
+      EXPECT_EQ(out.pairs_evaluated, all);
+      EXPECT_EQ(contrib, all);
+    } else {
+      EXPECT_GE(out.pairs_evaluated, contrib);
+      EXPECT_LT(out.pairs_evaluated, all);
+      EXPECT_GT(contrib, 0u);
+    }
+  }
+}
+
 TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
   const RandomMap m(500, false, 2);
   std::vector<std::vector<float>> s;
