@@ -230,37 +230,6 @@ struct TileList {
 // instead of stalling the pipeline.
 constexpr int kRow = kTileSize * kTileSize;
 
-// List entry i as the forward pixel loop uses it, as scalars g_mx, g_my, ... (power = dx·(ha·dx −
-// b·dy) + hc·dy²).
-#define OCCAMVIEW_ENTRY(g, i)                                                                         \
-  const T g##_mx = L.mx[i], g##_my = L.my[i], g##_ha = T(-0.5) * L.ca[i], g##_b = L.cb[i];           \
-  const T g##_hc = T(-0.5) * L.cc[i], g##_o = L.op[i], g##_cr = L.r[i], g##_cg = L.gr[i];            \
-  const T g##_cb = L.bl[i], g##_z = L.z[i], g##_jj = static_cast<T>((i) + 1)
-
-// Composites entry g into one pixel's state (tr, c0, c1, c2, d, s, last: scalars of T), branch-free
-// (masks are selects). A macro, not a function: `omp simd` privatises before inlining, and a state
-// passed to a function (by reference or as a struct) becomes an addressable per-lane array that
-// stops vectorisation. alpha matters only where it reaches amin (≥ 1/255 > e^-30): clamping the
-// exponent to [-30, 0] changes no output and spares expNeg its range check.
-#define OCCAMVIEW_COMPOSITE_PIXEL(g, x, y, tr, c0, c1, c2, d, s, last)                                      \
-  {                                                                                                    \
-    const T dx_ = (x) - g##_mx, dy_ = (y) - g##_my;                                                    \
-    const T power_ = dx_ * (g##_ha * dx_ - g##_b * dy_) + g##_hc * dy_ * dy_;                          \
-    const T alpha_ = std::min(amax, g##_o * expNegInRange(std::min(std::max(power_, T(-30)), T(0))));  \
-    const T test_T_ = (tr) * (T(1) - alpha_);                                                          \
-    const bool use_ = ((tr) > T(0)) & (power_ <= T(0)) & (alpha_ >= amin);                             \
-    const bool stop_ = use_ & (test_T_ < tmin);                                                        \
-    const bool add_ = use_ & !stop_;                                                                   \
-    const T w_ = add_ ? alpha_ * (tr) : T(0);                                                          \
-    (c0) += g##_cr * w_;                                                                               \
-    (c1) += g##_cg * w_;                                                                               \
-    (c2) += g##_cb * w_;                                                                               \
-    (d) += g##_z * w_;                                                                                 \
-    (s) += w_;                                                                                         \
-    (tr) = add_ ? test_T_ : (stop_ ? -(tr) : (tr));                                                    \
-    (last) = add_ ? g##_jj : (last);                                                                   \
-  }
-
 // Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image).
 template <typename T>
 [[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
@@ -283,12 +252,33 @@ template <typename T>
   T active = static_cast<T>(nx * ny);
   for (std::size_t j = 0; j < count && active > T(0); ++j) {
     pairs += static_cast<std::uint64_t>(active);
-    OCCAMVIEW_ENTRY(g, j);
     T still = 0;
+    // power = -0.5·(a·dx² + c·dy²) − b·dx·dy, written as dx·(ha·dx − b·dy) + hc·dy².
+    const T mx = L.mx[j], my = L.my[j], ha = T(-0.5) * L.ca[j], b = L.cb[j], hc = T(-0.5) * L.cc[j], o = L.op[j];
+    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T jj = static_cast<T>(j + 1);
 #pragma omp simd reduction(+ : still)
     for (int k = 0; k < kRow; ++k) {
-      OCCAMVIEW_COMPOSITE_PIXEL(g, X[k], Yp[k], Tr[k], C0[k], C1[k], C2[k], D[k], S[k], last[k])
-      still += Tr[k] > T(0) ? T(1) : T(0);
+      const T dx = X[k] - mx, dy = Yp[k] - my;
+      const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
+      // alpha matters only where it reaches amin (≥ 1/255 > e^-30), so the exponent is clamped at
+      // -30 and exp needs no range check of its own; a power above 0 (rounding only) is not used.
+      const T alpha = std::min(amax, o * expNegInRange(std::max(power, T(-30))));
+      const T tr = Tr[k];
+      const T test_T = tr * (T(1) - alpha);
+      const bool use = (tr > T(0)) & (power <= T(0)) & (alpha >= amin);
+      const bool stop = use & (test_T < tmin);
+      const bool add = use & !stop;
+      const T w = add ? alpha * tr : T(0);
+      C0[k] += cr * w;
+      C1[k] += cg * w;
+      C2[k] += cbl * w;
+      D[k] += zz * w;
+      S[k] += w;
+      const T nt = add ? test_T : (stop ? -tr : tr);
+      Tr[k] = nt;
+      last[k] = add ? jj : last[k];
+      still += nt > T(0) ? T(1) : T(0);
     }
     active = still;
   }
@@ -303,8 +293,6 @@ template <typename T>
   }
   return pairs;
 }
-#undef OCCAMVIEW_COMPOSITE_PIXEL
-#undef OCCAMVIEW_ENTRY
 
 // Per-pair gradient record of the backward pass: mean2d (2), conic (3), opacity, rgb (3), z.
 constexpr int kRec = 10;
@@ -349,7 +337,8 @@ template <typename T>
     for (int k = 0; k < kRow; ++k) {
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
-      // Clamped as in the forward pass: G matters only where alpha reaches amin.
+      // Clamped as in the forward pass (G matters only where alpha reaches amin), and at 0 as well:
+      // G multiplies the gradients, so it must stay finite.
       const T G = expNegInRange(std::min(std::max(power, T(-30)), T(0)));
       const T raw = o * G;
       const T alpha = std::min(amax, raw);
