@@ -21,4 +21,5 @@ methods:
   - name: geometric-resolve
     config: {method: geometric, grid: {shell: resolve}}
   - name: occamview-resolve
+    baseline: geometric-resolve   # paired in the report against the same shell rule too
     config: {method: occamview, grid: {shell: resolve}, detector: {noise: realistic}}

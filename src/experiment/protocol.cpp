@@ -76,7 +76,8 @@ Protocol loadProtocol(const std::string& path) {
         const auto k = kv.first.as<std::string>();
         if (k == "name") pm.name = kv.second.as<std::string>();
         else if (k == "config") pm.config_yaml = dumpYaml(kv.second);
-        else throw ConfigError(path + ": methods: " + k + ": unknown key (name, config)");
+        else if (k == "baseline") pm.baseline = kv.second.as<std::string>();
+        else throw ConfigError(path + ": methods: " + k + ": unknown key (name, config, baseline)");
       }
       p.methods.push_back(pm);
     }
@@ -88,6 +89,12 @@ Protocol loadProtocol(const std::string& path) {
     if (!names.insert("s/" + s.name).second) throw ConfigError(path + ": scenes: '" + s.name + "' twice");
   for (const auto& m : p.methods)
     if (!names.insert("m/" + m.name).second) throw ConfigError(path + ": methods: '" + m.name + "' twice");
+  for (const auto& m : p.methods) {
+    if (m.baseline.empty()) continue;
+    if (m.baseline == m.name || !names.count("m/" + m.baseline)) {
+      throw ConfigError(path + ": methods." + m.name + ".baseline: '" + m.baseline + "' is not another method of this protocol");
+    }
+  }
   if (p.scenes.empty() || p.methods.empty() || p.seeds.empty() || p.budgets.empty()) {
     throw ConfigError(path + ": scenes, methods, seeds and budgets must not be empty");
   }

@@ -582,11 +582,26 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
         sum.tables.push_back(ps);
       }
     }
-    // Statistics: paired differences over scenes, bootstrap CI resampling scenes, Wilcoxon p.
+    // Statistics: paired differences over scenes, bootstrap CI resampling scenes, Wilcoxon p. Every
+    // method against the protocol's baseline, and against its own `baseline` where it names one
+    // (then a column says which; without any, the table keeps its plain layout).
     {
-      Table st{"stats_" + set, set + ": method − " + base + " (paired over scene means; bootstrap 95 % CI resampling scenes; Wilcoxon signed-rank p)",
-               {"method", "budget", "scenes", "ΔC.R. (%)", "95 % CI", "p", "ΔComp. (cm)", "95 % CI", "p", "ΔObj. Comp. (cm)", "changed choice (%)", "mean floor size"}, {}};
-      for (const auto& m : others) {
+      std::vector<std::pair<std::string, std::string>> pairs;  // (method, against)
+      bool explicit_baselines = false;
+      for (const auto& m : others) pairs.push_back({m, base});
+      for (const auto& m : rs.protocol.methods) {
+        if (m.baseline.empty()) continue;
+        explicit_baselines = true;
+        if (m.baseline != base) pairs.push_back({m.name, m.baseline});
+      }
+      std::vector<std::string> header = {"method", "budget", "scenes", "ΔC.R. (%)", "95 % CI", "p", "ΔComp. (cm)", "95 % CI", "p",
+                                         "ΔObj. Comp. (cm)", "changed choice (%)", "mean floor size"};
+      if (explicit_baselines) header.insert(header.begin() + 1, "against");
+      Table st{"stats_" + set,
+               set + ": method − " + (explicit_baselines ? std::string("baseline") : base) +
+                   " (paired over scene means; bootstrap 95 % CI resampling scenes; Wilcoxon signed-rank p)",
+               header, {}};
+      for (const auto& [m, against] : pairs) {
         int steps = 0, changed = 0, fn = 0;
         double fs_ = 0;
         for (const auto& r : rs.episodes) {
@@ -597,15 +612,17 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
           fn += r.floor_n;
         }
         for (int b : budgets) {
-          const auto dcr = pairedDiffs(sceneMeans(rs, m, b, "cr"), sceneMeans(rs, base, b, "cr"));
-          const auto dco = pairedDiffs(sceneMeans(rs, m, b, "comp"), sceneMeans(rs, base, b, "comp"));
-          const auto dob = pairedDiffs(sceneMeans(rs, m, b, "objcomp"), sceneMeans(rs, base, b, "objcomp"));
+          const auto dcr = pairedDiffs(sceneMeans(rs, m, b, "cr"), sceneMeans(rs, against, b, "cr"));
+          const auto dco = pairedDiffs(sceneMeans(rs, m, b, "comp"), sceneMeans(rs, against, b, "comp"));
+          const auto dob = pairedDiffs(sceneMeans(rs, m, b, "objcomp"), sceneMeans(rs, against, b, "objcomp"));
           const Interval icr = bootstrapMeanCi(dcr, 10000, 1), ico = bootstrapMeanCi(dco, 10000, 2);
-          st.rows.push_back({m, "f" + std::to_string(b), std::to_string(dcr.size()), signedF2(mean(dcr)),
-                             "[" + f2(icr.lo) + ", " + f2(icr.hi) + "]", dcr.empty() ? "n/a" : pText(wilcoxonSignedRankP(dcr)),
-                             signedF2(mean(dco)), "[" + f2(ico.lo) + ", " + f2(ico.hi) + "]",
-                             dco.empty() ? "n/a" : pText(wilcoxonSignedRankP(dco)), signedF2(mean(dob)),
-                             steps ? f2(100.0 * changed / steps) : "n/a", fn ? f2(fs_ / fn) : "n/a"});
+          std::vector<std::string> row = {m, "f" + std::to_string(b), std::to_string(dcr.size()), signedF2(mean(dcr)),
+                                          "[" + f2(icr.lo) + ", " + f2(icr.hi) + "]", dcr.empty() ? "n/a" : pText(wilcoxonSignedRankP(dcr)),
+                                          signedF2(mean(dco)), "[" + f2(ico.lo) + ", " + f2(ico.hi) + "]",
+                                          dco.empty() ? "n/a" : pText(wilcoxonSignedRankP(dco)), signedF2(mean(dob)),
+                                          steps ? f2(100.0 * changed / steps) : "n/a", fn ? f2(fs_ / fn) : "n/a"};
+          if (explicit_baselines) row.insert(row.begin() + 1, against);
+          st.rows.push_back(row);
         }
       }
       if (!st.rows.empty()) sum.tables.push_back(st);

@@ -187,7 +187,8 @@ TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
                         "  save_maps: false\n  save_labels: true\n"
                         "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: detected\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n"
-                        "  - name: gt-box\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
+                        "  - name: gt-box\n    baseline: detected\n"
+                        "    config: {method: occamview, detection_every: 1, detect_along_path: true,"
                         " occamview: {proxy_variant: gt-box}}\n";
   runSweep(loadProtocol(abl), dir.str("abl"), {});
   const ReportSummary r = writeReport({dir.str("abl")}, dir.str("abl_report"));
@@ -215,6 +216,30 @@ TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
   const std::string cell = table->rows[0][2];  // C.R. (%) of geometric: "mean ± ci"
   EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
   EXPECT_TRUE(fs::exists(dir.str("abl_report/tables/ablation_tinyabl.md")));
+  // gt-box names `detected` as its own baseline: the statistics pair it against both, and the
+  // explicit row's ΔC.R. is the difference of the two methods' seed means (one scene).
+  const Table* stats = nullptr;
+  for (const auto& t : r.tables)
+    if (t.id == "stats_tinyabl") stats = &t;
+  ASSERT_NE(stats, nullptr);
+  ASSERT_EQ(stats->header[1], "against");
+  ASSERT_EQ(stats->rows.size(), 3u);  // detected − geometric, gt-box − geometric, gt-box − detected
+  EXPECT_EQ(stats->rows[2][0], "gt-box");
+  EXPECT_EQ(stats->rows[2][1], "detected");
+  auto crMean = [&](const char* method) {
+    double s = 0;
+    for (const char* seed : {"s0", "s500"}) {
+      const auto m = nlohmann::json::parse(slurp(fs::path(dir.str("abl")) / "episodes/box" / method / seed / "metrics.json"));
+      s += m["budgets"][0]["observable"]["completion_ratio_pct"].get<double>();
+    }
+    return s / 2;
+  };
+  const double d = crMean("gt-box") - crMean("detected");
+  std::ostringstream want;
+  want.setf(std::ios::fixed);
+  want.precision(2);
+  want << (d > 0 ? "+" : "") << d;
+  EXPECT_EQ(stats->rows[2][4], want.str());  // method, against, budget, scenes, ΔC.R.
 }
 
 TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {

@@ -75,6 +75,8 @@ TEST(Protocol, BadFilesNameTheKey) {
   expectBad(ok + "methods: [{name: g, config: {method: geometric}}]\nextra: 1\n", "extra");
   expectBad(ok + "methods: [{name: g, config: {mapper: {iteratons: 3}}}]\n", "mapper.iteratons");
   expectBad(ok + "methods: [{name: g}, {name: g}]\n", "'g' twice");
+  expectBad(ok + "methods: [{name: g}, {name: o, baseline: h}]\n", "methods.o.baseline: 'h'");
+  expectBad(ok + "methods: [{name: g}, {name: o, baseline: o}]\n", "methods.o.baseline: 'o'");
   expectBad("name: x\nscenes: [{name: a}]\nbudgets: [40]\nseeds: [0]\nmethods: [{name: g}]\n", "exactly one of home, dir");
   // Every shipped protocol parses and validates.
   for (const auto& e : fs::directory_iterator(fs::path(OCCAMVIEW_SOURCE_DIR) / "protocols")) {

@@ -20,6 +20,10 @@ struct ProtocolScene {
 struct ProtocolMethod {
   std::string name;         ///< e.g. "occamview-yolox"
   std::string config_yaml;  ///< settings applied on top of the protocol's (YAML text)
+  /// Another method of the protocol this one is also paired against in the report's statistics
+  /// (e.g. `occamview-resolve` against `geometric-resolve`); empty: only the protocol's baseline
+  /// (`geometric`, else the first method).
+  std::string baseline;
 };
 
 struct Protocol {
