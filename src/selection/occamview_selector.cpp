@@ -40,28 +40,28 @@ bool inFrustum(const Pose& T_C_W, const PinholeCamera& cam, const Vec3d& v, cons
 
 }  // namespace
 
-// The same first-index argmax at both ends, ahead of every other member by a relative margin
-// there. The score differences are linear in 1/M, so they keep their sign between the ends.
+// At each end: the first-index argmax, ahead of the best of the others by a relative margin, and the
+// same member at both ends. The score differences are linear in 1/M, so they keep their sign
+// between the ends.
 bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& ac,
                           double lambda, double m_lo, double m_hi) {
   std::size_t winner = floor.size();
   for (const double m : {m_lo, m_hi}) {
     std::size_t w = floor.size();
-    double ws = -1;
+    double ws = -1, second = -std::numeric_limits<double>::infinity();
     for (std::size_t k = 0; k < floor.size(); ++k) {
       const double score = geo_hat[floor[k]] + lambda * (ac[floor[k]] / m);
       if (score > ws) {
+        if (w != floor.size()) second = std::max(second, ws);
         ws = score;
         w = k;
+      } else {
+        second = std::max(second, score);
       }
     }
     if (w == floor.size() || (winner != floor.size() && w != winner)) return false;
+    if (!(ws - second > 1e-9 * (1.0 + std::abs(ws)))) return false;
     winner = w;
-    for (std::size_t k = 0; k < floor.size(); ++k) {
-      if (k == w) continue;
-      const double score = geo_hat[floor[k]] + lambda * (ac[floor[k]] / m);
-      if (!(ws - score > 1e-9 * (1.0 + std::abs(ws)))) return false;
-    }
   }
   return true;
 }

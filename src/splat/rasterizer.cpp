@@ -199,6 +199,9 @@ inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTi
 }
 inline double expNeg(double x) { return std::exp(x); }
 inline double expNegInRange(double x) { return std::exp(x); }
+// The compositing kernels clamp the exponent here: alpha matters only where it reaches alpha_min
+// (≥ 1/255 > e^-30), so the clamp changes no output and spares expNeg its own range check.
+constexpr float kMinPower = -30.f;
 // exp(x) for any x in [-87, 88] (same reduction; used by the vectorised frustum test).
 inline float expAny(float x) { return x <= 0.f ? expNeg(x) : 1.f / expNeg(-x); }
 inline double expAny(double x) { return std::exp(x); }
@@ -261,9 +264,8 @@ template <typename T>
     for (int k = 0; k < kRow; ++k) {
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
-      // alpha matters only where it reaches amin (≥ 1/255 > e^-30), so the exponent is clamped at
-      // -30 and exp needs no range check of its own; a power above 0 (rounding only) is not used.
-      const T alpha = std::min(amax, o * expNegInRange(std::max(power, T(-30))));
+      // Exponent clamped at kMinPower; a power above 0 (rounding only) is not used.
+      const T alpha = std::min(amax, o * expNegInRange(std::max(power, T(kMinPower))));
       const T tr = Tr[k];
       const T test_T = tr * (T(1) - alpha);
       const bool use = (tr > T(0)) & (power <= T(0)) & (alpha >= amin);
@@ -322,8 +324,10 @@ template <typename T>
     G2[k] = in ? dLc[3 * k + 2] : T(0);
     GD[k] = in && dLd ? dLd[k] : T(0);
     GS[k] = in && dLs ? dLs[k] : T(0);
-    if (in) maxn = std::max(maxn, ncon[k]);
-    if (in) pairs += ncon[k];  // pixel k is evaluated for the entries j < ncon[k]
+    if (in) {
+      maxn = std::max(maxn, ncon[k]);
+      pairs += ncon[k];  // pixel k is evaluated for the entries j < ncon[k]
+    }
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
@@ -337,9 +341,9 @@ template <typename T>
     for (int k = 0; k < kRow; ++k) {
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
-      // Clamped as in the forward pass (G matters only where alpha reaches amin), and at 0 as well:
-      // G multiplies the gradients, so it must stay finite.
-      const T G = expNegInRange(std::min(std::max(power, T(-30)), T(0)));
+      // Clamped at kMinPower as in the forward pass, and at 0 as well: G multiplies the gradients,
+      // so it must stay finite.
+      const T G = expNegInRange(std::min(std::max(power, T(kMinPower)), T(0)));
       const T raw = o * G;
       const T alpha = std::min(amax, raw);
       const bool use = (jf < NC[k]) & (power <= T(0)) & (alpha >= amin);
