@@ -157,6 +157,28 @@ void BM_IsVisible(benchmark::State& state) {
 }
 BENCHMARK(BM_IsVisible);
 
+// The same queries, 4096 at a time through visibleFrom (interleaved walks).
+void BM_VisibleFromBatch(benchmark::State& state) {
+  const OccupancyGrid& g = observedGrid();
+  const Fixture& fx = fixture();
+  std::mt19937 rng(1);
+  const Vec3i d = g.dims();
+  std::uniform_int_distribution<int> X(0, d.x() - 1), Y(0, d.y() - 1), Z(0, d.z() - 1);
+  std::vector<VoxelIndex> targets(4096);
+  for (auto& t : targets) t = {X(rng), Y(rng), Z(rng)};
+  const Vec3d o = fx.scene.start_T_W_C.translation().cast<double>();
+  std::vector<std::uint8_t> vis(targets.size());
+  std::size_t visible = 0;
+  for (auto _ : state) {
+    visibleFrom(g, o, targets, vis.data());
+    visible += vis[0];
+  }
+  benchmark::DoNotOptimize(visible);
+  state.counters["queries/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * 4096.0, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_VisibleFromBatch);
+
 // Cross-home path: from the Entrance camera to the Kitchen camera, through the observed space.
 template <typename Planner, typename Config>
 void planCrossHome(benchmark::State& state, Config cfg) {

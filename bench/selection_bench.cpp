@@ -51,9 +51,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("OccamView selection per planning step, %d thread(s), median of %d\n", threads, reps);
-  std::printf("| step | candidates | positions | positions walked | proxy voxels | select ms (prune) | select ms (exhaustive) | ratio |"
+  std::printf("| step | candidates | positions | positions walked | proxy voxels | select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
               " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   try {
     for (const auto& file : files) {
       PlanningDump d = loadPlanningDump(file);
@@ -70,6 +70,13 @@ int main(int argc, char** argv) {
           }));
           for (const auto& [k, v] : out.scores) if (prune && k == "ac_positions") walked = v;
         }
+      }
+      // Parts of the pruned select: the proxies (eq. 6-8) and the ray-free bounds of every candidate.
+      std::vector<double> t_proxies, t_bound;
+      for (int r = 0; r < reps; ++r) {
+        std::vector<ObjectProxy> px;
+        t_proxies.push_back(timeMs([&] { px = extractProxies(d.memory, d.grid, d.config.proxy); }));
+        t_bound.push_back(timeMs([&] { proxyCoverageBound(px, d.grid, d.camera, d.candidates, d.config, threads); }));
       }
       std::map<std::array<float, 3>, Vec3d> positions;
       for (const auto& c : d.candidates) {
@@ -95,8 +102,9 @@ int main(int argc, char** argv) {
           }
       }
       const std::string name = file.substr(file.find_last_of('/') + 1);
-      std::printf("| %s | %zu | %zu | %.0f | %zu | %.1f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n", name.c_str(), d.candidates.size(),
-                  positions.size(), walked, voxels, median(t_select), median(t_exhaustive),
+      std::printf("| %s | %zu | %zu | %.0f | %zu | %.2f | %.2f | %.2f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n", name.c_str(),
+                  d.candidates.size(), positions.size(), walked, voxels, median(t_select), median(t_proxies), median(t_bound),
+                  median(t_exhaustive),
                   median(t_exhaustive) / std::max(1e-9, median(t_select)), queries,
                   100.0 * static_cast<double>(blocked) / std::max<double>(1, static_cast<double>(queries)),
                   length.empty() ? 0.0 : median(length), hit_from_target.empty() ? 0.0 : median(hit_from_target));

@@ -247,6 +247,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
     }
     log["objects"] = memory.objects().size();
     times.selection += since(t_det);
+    times.detection += since(t_det);
     times.planning += since(t_det);
   }
   const auto t_pool = Clock::now();
@@ -435,6 +436,7 @@ void Episode::State::writeMetrics(bool complete) const {
   tj["info_gain_s"] = times.info_gain;
   tj["planning_s"] = times.planning;
   tj["selection_s"] = times.selection;
+  tj["detection_s"] = times.detection;
   tj["evaluation_s"] = times.evaluation;
   tj["output_s"] = times.output;
   tj["setup_s"] = times.setup;
@@ -695,6 +697,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       s.path_detections.push_back(s.detectOn(f, t).dump());
       s.times.planning += since(t_det);
       s.times.selection += since(t_det);
+      s.times.detection += since(t_det);
     }
     if (planning && t + 1 < max_frames) s.planStep(t, f);
     s.result.frames = t + 1;

@@ -1,21 +1,34 @@
 #include "occamview/objects/object_memory.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 
 namespace occamview {
 
-namespace {
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t j = std::min(i + 1, v.size() - 1);
-  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+// Percentiles with linear interpolation between the order statistics at pos = q·(n − 1). Each order statistic comes from a
+// selection (nth_element) inside the range left by the previous one: O(n) per quantile, not a
+// sort per quantile, and the same values as reading a sorted copy.
+std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs) {
+  constexpr std::size_t N = 3;
+  std::array<double, N> out{};
+  auto lo = v.begin();
+  const auto n = v.size();
+  for (std::size_t k = 0; k < N; ++k) {
+    const double pos = qs[k] * static_cast<double>(n - 1);
+    const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t j = std::min(i + 1, n - 1);
+    const auto at_i = v.begin() + static_cast<long>(i);
+    std::nth_element(lo, at_i, v.end());  // the elements before lo are the smallest already
+    const double vi = *at_i;
+    // v[j] of the sorted order: the smallest element after position i.
+    const double vj = j == i ? vi : *std::min_element(at_i + 1, v.end());
+    out[k] = vi + (pos - static_cast<double>(i)) * (vj - vi);
+    lo = at_i;
+  }
+  return out;
 }
-
-}  // namespace
 
 ObjectMemory::ObjectMemory(ObjectMemoryConfig config) : config_(config) {}
 
@@ -73,9 +86,10 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
       std::vector<double> c;
       c.reserve(pts.cluster_W.size());
       for (const auto& p : pts.cluster_W) c.push_back(p[a]);
-      e.centroid_W[a] = percentile(c, 0.5);
-      e.extent_min_W[a] = percentile(c, 0.1);
-      e.extent_max_W[a] = percentile(c, 0.9);
+      const auto [p10, p50, p90] = percentiles3(c, {0.1, 0.5, 0.9});
+      e.centroid_W[a] = p50;
+      e.extent_min_W[a] = p10;
+      e.extent_max_W[a] = p90;
     }
     ++used;
     // Merge into the nearest object of the same label within δ_merge.
@@ -107,39 +121,136 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
   return used;
 }
 
+namespace {
+
+// The box of eq. 6 in voxel indices: the voxels whose centre v satisfies |v_k − x_k| ≤ h_k.
+struct ProxyBox {
+  Vec3i lo, hi;
+  bool empty() const { return lo.x() > hi.x() || lo.y() > hi.y() || lo.z() > hi.z(); }
+};
+
+ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyConfig& cfg) {
+  const double vs = grid.voxelSize();
+  const Vec3d r = o.extent();
+  Vec3d hx;
+  for (int a = 0; a < 3; ++a) hx[a] = std::clamp(r[a] / 2 + cfg.padding_m, cfg.h_min_m, cfg.h_max_m);
+  ProxyBox b;
+  for (int a = 0; a < 3; ++a) {
+    b.lo[a] = std::max(0, static_cast<int>(std::ceil((o.centroid_W[a] - hx[a] - grid.origin_W()[a]) / vs - 0.5)));
+    b.hi[a] = std::min(grid.dims()[a] - 1, static_cast<int>(std::floor((o.centroid_W[a] + hx[a] - grid.origin_W()[a]) / vs - 0.5)));
+  }
+  return b;
+}
+
+// The number of UNK voxels in the box (a scan of its labels row by row).
+std::size_t countUnknown(const OccupancyGrid& grid, const ProxyBox& b) {
+  if (b.empty()) return 0;
+  const std::uint8_t* labels = grid.raw().data();
+  const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
+  const int nx = b.hi.x() - b.lo.x() + 1;
+  std::size_t n = 0;
+  for (int z = b.lo.z(); z <= b.hi.z(); ++z)
+    for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
+      const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
+      for (int x = 0; x < nx; ++x) n += row[x] == unk;
+    }
+  return n;
+}
+
+// eq. 6–8 for one object, from the labels.
+ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, const ProxyBox& b, std::size_t n_unknown) {
+  ObjectProxy p;
+  p.object = j;
+  p.weight = o.weight;
+  if (b.empty()) return p;  // no voxel centre in the box
+  const VoxelIndex home = grid.voxelAt(o.centroid_W);
+  const std::uint8_t* labels = grid.raw().data();
+  const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
+  p.voxels.reserve(n_unknown);
+  p.centers_W.reserve(n_unknown);
+  p.normals_W.reserve(n_unknown);
+  for (int z = b.lo.z(); z <= b.hi.z(); ++z)
+    for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
+      const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
+      for (int x = b.lo.x(); x <= b.hi.x(); ++x) {
+        if (row[x - b.lo.x()] != unk) continue;  // eq. 7
+        const VoxelIndex v{x, y, z};
+        const Vec3d c = grid.center(v);
+        p.voxels.push_back(v);
+        p.centers_W.push_back(c);
+        const Vec3d d = c - o.centroid_W;
+        const bool at_centroid = v.x == home.x && v.y == home.y && v.z == home.z;
+        p.normals_W.push_back(at_centroid || d.norm() == 0 ? Vec3d::Zero() : Vec3d(d.normalized()));  // eq. 8
+      }
+    }
+  return p;
+}
+
+}  // namespace
+
 std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const OccupancyGrid& grid, const ProxyConfig& cfg) {
   std::vector<ObjectProxy> out;
-  const double vs = grid.voxelSize();
   for (std::size_t j = 0; j < memory.objects().size(); ++j) {
     const ObjectEntry& o = memory.objects()[j];
-    ObjectProxy p;
-    p.object = static_cast<int>(j);
-    p.weight = o.weight;
-    const Vec3d r = o.extent();
-    Vec3d hx;
-    for (int a = 0; a < 3; ++a) hx[a] = std::clamp(r[a] / 2 + cfg.padding_m, cfg.h_min_m, cfg.h_max_m);
-    // Voxels whose centre v satisfies |v_k − x_k| ≤ h_k (eq. 6).
-    Vec3i lo, hi;
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::max(0, static_cast<int>(std::ceil((o.centroid_W[a] - hx[a] - grid.origin_W()[a]) / vs - 0.5)));
-      hi[a] = std::min(grid.dims()[a] - 1, static_cast<int>(std::floor((o.centroid_W[a] + hx[a] - grid.origin_W()[a]) / vs - 0.5)));
-    }
-    const VoxelIndex home = grid.voxelAt(o.centroid_W);
-    for (int z = lo.z(); z <= hi.z(); ++z)
-      for (int y = lo.y(); y <= hi.y(); ++y)
-        for (int x = lo.x(); x <= hi.x(); ++x) {
-          const VoxelIndex v{x, y, z};
-          if (grid.tri(v) != TriState::kUnk) continue;  // eq. 7
-          const Vec3d c = grid.center(v);
-          p.voxels.push_back(v);
-          p.centers_W.push_back(c);
-          const Vec3d d = c - o.centroid_W;
-          const bool at_centroid = v.x == home.x && v.y == home.y && v.z == home.z;
-          p.normals_W.push_back(at_centroid || d.norm() == 0 ? Vec3d::Zero() : Vec3d(d.normalized()));  // eq. 8
-        }
-    out.push_back(std::move(p));
+    const ProxyBox b = proxyBox(o, grid, cfg);
+    out.push_back(extractOne(o, static_cast<int>(j), grid, b, countUnknown(grid, b)));
   }
   return out;
+}
+
+const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memory, const OccupancyGrid& grid,
+                                                        const ProxyConfig& cfg) {
+  std::vector<Key> keys;
+  std::vector<ObjectProxy> out;
+  const std::array<double, 7> geometry{grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z(), grid.voxelSize(),
+                                       static_cast<double>(grid.dims().x()), static_cast<double>(grid.dims().y()),
+                                       static_cast<double>(grid.dims().z())};
+  const std::uint8_t* labels = grid.raw().data();
+  const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
+  for (std::size_t j = 0; j < memory.objects().size(); ++j) {
+    const ObjectEntry& o = memory.objects()[j];
+    const Key key{o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z(), o.extent_min_W.x(), o.extent_min_W.y(),
+                  o.extent_min_W.z(), o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z(), cfg.padding_m,
+                  cfg.h_min_m, cfg.h_max_m};
+    const ProxyBox b = proxyBox(o, grid, cfg);
+    const std::size_t n = countUnknown(grid, b);
+    // The same object and grid geometry as at the last call: keep the voxels of its proxy that are
+    // still UNK, in their order, with their centres and directions. A subset of the box's UNK
+    // voxels of the same size is all of them, in the same order as a fresh extraction.
+    ObjectProxy p;
+    bool reused = false;
+    if (geometry == geometry_) {
+      for (std::size_t i = 0; i < keys_.size() && !reused; ++i) {
+        if (keys_[i] != key) continue;
+        p = std::move(last_[i]);
+        keys_[i][0] = std::numeric_limits<double>::quiet_NaN();  // taken (NaN equals nothing)
+        std::size_t w = 0;
+        for (std::size_t k = 0; k < p.voxels.size(); ++k) {
+          if (labels[grid.linear(p.voxels[k])] != unk) continue;
+          p.voxels[w] = p.voxels[k];
+          p.centers_W[w] = p.centers_W[k];
+          p.normals_W[w] = p.normals_W[k];
+          ++w;
+        }
+        p.voxels.resize(w);
+        p.centers_W.resize(w);
+        p.normals_W.resize(w);
+        reused = w == n;  // else a voxel came back to UNK: extract afresh
+      }
+    }
+    if (reused) {
+      p.object = static_cast<int>(j);
+      p.weight = o.weight;
+    } else {
+      p = extractOne(o, static_cast<int>(j), grid, b, n);
+    }
+    keys.push_back(key);
+    out.push_back(std::move(p));
+  }
+  keys_ = std::move(keys);
+  geometry_ = geometry;
+  last_ = std::move(out);
+  return last_;
 }
 
 }  // namespace occamview

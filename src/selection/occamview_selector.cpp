@@ -89,6 +89,26 @@ std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxi
 
 namespace {
 
+// A proxy's voxel centres and outward directions as arrays, for the vectorised bound.
+struct ProxyArrays {
+  ProxyArrays() = default;
+  explicit ProxyArrays(const ObjectProxy& p) {
+    const std::size_t n = p.voxels.size();
+    for (auto* v : {&cx, &cy, &cz, &nx, &ny, &nz}) v->resize(n);
+    live.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      cx[k] = static_cast<float>(p.centers_W[k].x());
+      cy[k] = static_cast<float>(p.centers_W[k].y());
+      cz[k] = static_cast<float>(p.centers_W[k].z());
+      nx[k] = static_cast<float>(p.normals_W[k].x());
+      ny[k] = static_cast<float>(p.normals_W[k].y());
+      nz[k] = static_cast<float>(p.normals_W[k].z());
+      live[k] = p.normals_W[k].isZero() ? 0.0f : 1.0f;
+    }
+  }
+  std::vector<float> cx, cy, cz, nx, ny, nz, live;
+};
+
 // The fast AC of eq. 9 (bound = false), or a cheap upper bound of it (bound = true): AC without
 // the visibility indicator (no rays; vis ∈ {0, 1} only removes voxels), with a frustum test that
 // accepts a superset of the exact one, so the bound is ≥ AC for every candidate.
@@ -104,6 +124,9 @@ std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const Occu
   }
   std::vector<const std::vector<std::size_t>*> groups;
   for (const auto& [k, v] : at) groups.push_back(&v);
+  // Bound: the proxies as structures of arrays (live = 0 for the centroid's voxel).
+  std::vector<ProxyArrays> soa(bound ? proxies.size() : 0);
+  for (std::size_t j = 0; j < soa.size(); ++j) soa[j] = ProxyArrays(proxies[j]);
   const long ng = static_cast<long>(groups.size());
   const int threads = num_threads > 0 ? num_threads : 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
@@ -118,7 +141,8 @@ std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const Occu
     std::vector<double> sums(members.size(), 0.0);
     std::vector<std::uint8_t> in_view(members.size());
     std::vector<std::size_t> active;  // the views whose frustum can hold a voxel of this object
-    std::vector<double> dx, dy, dz;   // bound: directions to the voxels
+    std::vector<VoxelIndex> rays;       // exact: the voxels whose ray is needed
+    std::vector<std::uint8_t> ray_views, vis;  // per ray: the active views that hold it; visible
     for (std::size_t j = 0; j < proxies.size(); ++j) {
       const auto& p = proxies[j];
       if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
@@ -151,41 +175,51 @@ std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const Occu
       }
       if (active.empty()) continue;
       if (bound) {
-        // Directions to the voxels passing the outward test, then per view the frustum test in
-        // double precision on a frustum grown by a margin far above the float rounding of the exact
-        // test (1e-4 in depth and in normalised image coordinates, ≈ 0.02 px): it accepts every
-        // voxel the exact test accepts, so the count bounds the exact one from above.
-        dx.clear();
-        dy.clear();
-        dz.clear();
-        for (std::size_t k = 0; k < p.voxels.size(); ++k) {
-          if (p.normals_W[k].isZero()) continue;
-          const Vec3d dv = p.centers_W[k] - o;
-          if (cfg.outward && !(-dv.dot(p.normals_W[k]) > 0)) continue;
-          dx.push_back(dv.x());
-          dy.push_back(dv.y());
-          dz.push_back(dv.z());
-        }
-        const double e = 1e-4;
-        const double zn = cfg.near_m - e, zf = cfg.far_m + e;
+        // One pass over the voxels (structure of arrays, no branch, eight float lanes): the outward
+        // test and per view the frustum test, each on a margin far above its rounding — 1e-4 m² for
+        // the outward product (float rounding of ~1e-6·|c − o|), 1e-4 in depth and in normalised
+        // image coordinates (≈ 0.02 px) for the frustum, whose exact test is itself in float: the
+        // grown tests accept every voxel the exact ones accept, so the count bounds the exact one
+        // from above.
+        const ProxyArrays& q = soa[j];
+        const float e = 1e-4f;
+        const float zn = static_cast<float>(cfg.near_m) - e, zf = static_cast<float>(cfg.far_m) + e;
+        const float ul_e = static_cast<float>(ul) - e, ur_e = static_cast<float>(ur) + e;
+        const float vt_e = static_cast<float>(vt) - e, vb_e = static_cast<float>(vb) + e;
+        const std::size_t nv = q.cx.size();
+        const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y()), oz = static_cast<float>(o.z());
+        const float wmin = cfg.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
+        const float* cx = q.cx.data();
+        const float* cy = q.cy.data();
+        const float* cz = q.cz.data();
+        const float* nx = q.nx.data();
+        const float* ny = q.ny.data();
+        const float* nz = q.nz.data();
+        const float* live = q.live.data();
         for (std::size_t m : active) {
-          const Eigen::Matrix3d R = candidates[members[m]].T_W_C.linear().cast<double>();  // columns: camera axes in W
-          const double r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
-          const double r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
-          long n = 0;
-          const std::size_t nv = dx.size();
+          const Eigen::Matrix3f R = candidates[members[m]].T_W_C.linear();  // columns: camera axes in W
+          const float r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
+          const float r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
+          int n = 0;
+#pragma omp simd reduction(+ : n)
           for (std::size_t k = 0; k < nv; ++k) {
-            const double x = r0x * dx[k] + r0y * dy[k] + r0z * dz[k];
-            const double y = r1x * dx[k] + r1y * dy[k] + r1z * dz[k];
-            const double z = r2x * dx[k] + r2y * dy[k] + r2z * dz[k];
-            n += (z >= zn) & (z <= zf) & (x >= (ul - e) * z - e) & (x <= (ur + e) * z + e) & (y >= (vt - e) * z - e) &
-                 (y <= (vb + e) * z + e);
+            const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
+            const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
+            const float x = r0x * dx + r0y * dy + r0z * dz;
+            const float y = r1x * dx + r1y * dy + r1z * dz;
+            const float z = r2x * dx + r2y * dy + r2z * dz;
+            n += (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
+                 (y >= vt_e * z - e) & (y <= vb_e * z + e);
           }
           counts[m] = n;
         }
         for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
         continue;
       }
+      // The cheap tests per voxel; the voxels some view would still credit, with those views,
+      // then their rays in one batch (visibleFrom walks several at once).
+      rays.clear();
+      ray_views.clear();
       for (std::size_t k = 0; k < p.voxels.size(); ++k) {
         if (p.normals_W[k].isZero()) continue;
         if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) continue;
@@ -195,8 +229,14 @@ std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const Occu
           any |= in_view[m] != 0;
         }
         if (!any) continue;
-        if (cfg.occlusion && !isVisible(grid, o, p.voxels[k])) continue;
-        for (std::size_t m : active) counts[m] += in_view[m];
+        rays.push_back(p.voxels[k]);
+        for (std::size_t m : active) ray_views.push_back(in_view[m]);
+      }
+      vis.assign(rays.size(), 1);
+      if (cfg.occlusion) visibleFrom(grid, o, rays, vis.data());
+      for (std::size_t r = 0; r < rays.size(); ++r) {
+        if (!vis[r]) continue;
+        for (std::size_t a = 0; a < active.size(); ++a) counts[active[a]] += ray_views[r * active.size() + a];
       }
       for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
     }
@@ -271,13 +311,13 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   }
   const bool same_step = ctx.frame_index == cache_frame_ && h == cache_hash_;
   if (!same_step) {
-    cache_proxies_ = extractProxies(*ctx.objects, ctx.grid, config_.proxy);
+    cache_proxies_ = &proxies_.extract(*ctx.objects, ctx.grid, config_.proxy);
     cache_ac_.clear();
     cache_bound_.clear();
     cache_frame_ = ctx.frame_index;
     cache_hash_ = h;
   }
-  const auto& proxies = cache_proxies_;
+  const auto& proxies = *cache_proxies_;
   double voxels = 0, used = 0;
   for (const auto& p : proxies) {
     if (p.weight < config_.tau_conf) continue;

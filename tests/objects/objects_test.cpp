@@ -291,7 +291,9 @@ TEST(Proxies, UnknownVoxelsInTheClampedNeighbourhood) {
     const Vec3d c = p[0].centers_W[k];
     EXPECT_LE(std::abs(c.x() - 1.5), 0.2 + 1e-9);
     EXPECT_LE(std::abs(c.y() - 1.5), 0.4 + 1e-9);
-    if (!p[0].normals_W[k].isZero()) EXPECT_NEAR(p[0].normals_W[k].dot((c - e.centroid_W).normalized()), 1.0, 1e-12);
+    if (!p[0].normals_W[k].isZero()) {
+      EXPECT_NEAR(p[0].normals_W[k].dot((c - e.centroid_W).normalized()), 1.0, 1e-12);
+    }
   }
   // Known voxels are not proxies; the centroid's own voxel has no outward direction.
   g.set(g.voxelAt(Vec3d(1.4, 1.5, 1.5)), VoxelState::kFree);
@@ -301,6 +303,90 @@ TEST(Proxies, UnknownVoxelsInTheClampedNeighbourhood) {
   int zero = 0;
   for (const auto& n : p[0].normals_W) zero += n.isZero();
   EXPECT_EQ(zero, 1);
+}
+
+TEST(ObjectMemory, PercentilesEqualReadingASortedCopy) {
+  // The selections must give exactly the values of the sorted-copy definition, ties and tiny
+  // sizes included.
+  std::mt19937 rng(3);
+  auto sorted = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    const double pos = q * static_cast<double>(v.size() - 1);
+    const auto i = static_cast<std::size_t>(std::floor(pos));
+    const std::size_t j = std::min(i + 1, v.size() - 1);
+    return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+  };
+  for (int t = 0; t < 3000; ++t) {
+    const std::size_t n = 1 + rng() % (t % 10 == 0 ? 2000 : 30);
+    std::vector<double> v(n);
+    for (auto& x : v) x = rng() % 4 == 0 ? static_cast<double>(rng() % 5) : std::ldexp(static_cast<double>(rng()), -20);
+    const std::array<double, 3> qs{0.05 * static_cast<double>(t % 5), 0.5, 0.9 + 0.02 * static_cast<double>(t % 6)};
+    std::vector<double> w = v;
+    const auto p = percentiles3(w, qs);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(p[static_cast<std::size_t>(k)], sorted(v, qs[static_cast<std::size_t>(k)])) << t << " " << k;
+  }
+}
+
+TEST(Proxies, ExtractorAcrossStepsEqualsAFreshExtraction) {
+  // Planning steps: voxels become known, objects move, merge (grow), appear and disappear, one
+  // known voxel is set back to UNK (never done by the integrators; the extractor must notice), and
+  // the grid is replaced by one of another geometry. Every call equals extractProxies exactly.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0.3, 2.7), R(0.05, 0.6);
+  auto randomObject = [&] {
+    ObjectEntry e;
+    e.centroid_W = Vec3d(U(rng), U(rng), U(rng));
+    const Vec3d r(R(rng), R(rng), R(rng));
+    e.extent_min_W = e.centroid_W - r / 2;
+    e.extent_max_W = e.centroid_W + r / 2;
+    e.weight = 0.3 + 0.1 * static_cast<double>(rng() % 7);
+    return e;
+  };
+  std::vector<ObjectEntry> objects;
+  for (int j = 0; j < 5; ++j) objects.push_back(randomObject());
+  OccupancyGrid g(Aabb{Vec3f::Zero(), Vec3f(3.f, 3.f, 3.f)}, OccupancyGridConfig{});
+  ProxyExtractor extractor;
+  ProxyConfig cfg;
+  long reused_voxels = 0;
+  for (int step = 0; step < 40; ++step) {
+    if (step == 25) g = OccupancyGrid(Aabb{Vec3f(-0.1f, 0.f, 0.f), Vec3f(3.2f, 3.f, 2.9f)}, OccupancyGridConfig{});
+    for (int k = 0; k < 3000; ++k) {  // observations
+      const VoxelIndex v{static_cast<int>(rng() % static_cast<unsigned>(g.dims().x())),
+                         static_cast<int>(rng() % static_cast<unsigned>(g.dims().y())),
+                         static_cast<int>(rng() % static_cast<unsigned>(g.dims().z()))};
+      if (g.state(v) == VoxelState::kUnknown) g.set(v, rng() % 4 ? VoxelState::kFree : VoxelState::kOccupied);
+    }
+    if (step % 7 == 3) objects[rng() % objects.size()].extent_max_W += Vec3d(0.1, 0.05, 0.0);  // a merge grows it
+    if (step % 9 == 4) objects[rng() % objects.size()].centroid_W.x() += 0.07;
+    if (step % 11 == 5) objects.push_back(randomObject());
+    if (step % 13 == 6 && objects.size() > 2) objects.erase(objects.begin() + 1);
+    if (step % 5 == 2) objects[rng() % objects.size()].weight += 0.05;  // weight alone keeps the voxels
+    if (step == 17) {  // one known voxel inside object 0's box back to UNK
+      const VoxelIndex v = g.voxelAt(objects[0].centroid_W);
+      bool done = false;
+      for (int z = std::max(0, v.z - 2); z <= std::min(g.dims().z() - 1, v.z + 2) && !done; ++z)
+        for (int y = std::max(0, v.y - 2); y <= std::min(g.dims().y() - 1, v.y + 2) && !done; ++y) {
+          if (g.state({v.x, y, z}) == VoxelState::kUnknown) continue;
+          g.set({v.x, y, z}, VoxelState::kUnknown);
+          done = true;
+        }
+      ASSERT_TRUE(done);
+    }
+    ObjectMemory mem;
+    mem.setObjects(objects);
+    const auto expect = extractProxies(mem, g, cfg);
+    const auto& got = extractor.extract(mem, g, cfg);
+    ASSERT_EQ(got.size(), expect.size()) << step;
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      EXPECT_EQ(got[j].object, expect[j].object) << step;
+      EXPECT_EQ(got[j].weight, expect[j].weight) << step;
+      ASSERT_EQ(got[j].voxels, expect[j].voxels) << "step " << step << " object " << j;
+      ASSERT_EQ(got[j].centers_W, expect[j].centers_W) << step;
+      ASSERT_EQ(got[j].normals_W, expect[j].normals_W) << step;
+      reused_voxels += static_cast<long>(got[j].voxels.size());
+    }
+  }
+  EXPECT_GT(reused_voxels, 0);
 }
 
 }  // namespace

@@ -184,3 +184,61 @@ TEST(RayQuery, SameVoxelsAsTraverseSegmentOnRoomLikeGridsAndTies) {
   EXPECT_GT(blocked, total / 10);
   EXPECT_LT(blocked, total * 9 / 10);
 }
+
+TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
+  // The interleaved walks must answer each target as isVisible does, whatever the batch size
+  // (lanes refilled, lanes left inert), for origins inside and outside the grid, on voxel
+  // centres and corners, and for diagonal rays with exact ties.
+  std::mt19937 rng(77);
+  long blocked = 0, total = 0;
+  for (const Vec3i& dims : {Vec3i(61, 47, 29), Vec3i(19, 83, 23)}) {
+    OccupancyGrid g(Vec3d(0.15, -0.4, 0.05), dims, OccupancyGridConfig{});
+    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1), L(1, 8);
+    for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
+    for (int b = 0; b < 12; ++b) {
+      const VoxelIndex c{X(rng), Y(rng), Z(rng)};
+      const int lx = L(rng), ly = L(rng), lz = L(rng);
+      const auto state = b % 3 == 2 ? VoxelState::kUnknown : VoxelState::kOccupied;
+      for (int z = c.z; z < std::min(c.z + lz, dims.z()); ++z)
+        for (int y = c.y; y < std::min(c.y + ly, dims.y()); ++y)
+          for (int x = c.x; x < std::min(c.x + lx, dims.x()); ++x) g.set({x, y, z}, state);
+    }
+    for (int k = 0; k < 60; ++k) g.set({X(rng), Y(rng), Z(rng)}, VoxelState::kOccupied);
+    const double s = g.voxelSize();
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int trial = 0; trial < 120; ++trial) {
+      Vec3d o;
+      switch (trial % 4) {
+        case 0: o = g.center({X(rng), Y(rng), Z(rng)}); break;
+        case 1: o = g.corner({X(rng), Y(rng), Z(rng)}); break;
+        case 2: o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s; break;
+        default:
+          o = g.origin_W() + Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
+      }
+      const std::size_t n = std::vector<std::size_t>{0, 1, 3, 4, 5, 9, 257, 1000}[static_cast<std::size_t>(trial) % 8];
+      std::vector<VoxelIndex> targets;
+      const VoxelIndex ov = g.voxelAt(o);
+      while (targets.size() < n) {
+        VoxelIndex t{X(rng), Y(rng), Z(rng)};
+        if (targets.size() % 5 == 1) {  // diagonals through voxel centres (ties on two or three axes)
+          const int m = 1 + static_cast<int>(rng() % 20);
+          const VoxelIndex d{ov.x + m, ov.y + (targets.size() % 2 ? m : -m), ov.z + (targets.size() % 3 ? m : 0)};
+          if (g.inBounds(d)) t = d;
+        }
+        if (targets.size() % 11 == 3 && g.inBounds(ov)) t = ov;  // the camera's own voxel
+        targets.push_back(t);
+      }
+      std::vector<std::uint8_t> vis(n + 1, 7);
+      visibleFrom(g, o, targets, vis.data());
+      ASSERT_EQ(vis[n], 7) << "wrote past the batch";
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
+            << "trial " << trial << " target " << i << " of " << n << " from " << o.transpose();
+        blocked += vis[i] == 0;
+        ++total;
+      }
+    }
+  }
+  EXPECT_GT(blocked, total / 10);
+  EXPECT_LT(blocked, total * 9 / 10);
+}

@@ -1,6 +1,7 @@
 #pragma once
 // The online object memory (paper eq. 4–5) and the hidden-region proxies (eq. 6–8).
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -64,6 +65,10 @@ class ObjectMemory {
   std::vector<ObjectEntry> objects_;
 };
 
+/// The q-quantiles of v for ascending qs in [0, 1], each interpolated linearly between the order
+/// statistics around q·(n − 1) (numpy's default); v is non-empty and is reordered.
+std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs);
+
 struct ProxyConfig {
   /// h_j = clamp(r_j / 2 + padding, h_min, h_max) per axis. padding 0.3 m reaches past the back of
   /// an object seen from one side (its observed extent is its front); h_min 0.2 m keeps a thin or
@@ -85,5 +90,22 @@ struct ObjectProxy {
 
 std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const OccupancyGrid& grid,
                                         const ProxyConfig& config = {});
+
+/// extractProxies across the planning steps of one episode, with the same result at every call.
+/// Labels only leave UNK, so an object whose centroid and extent did not change keeps the voxels of
+/// its last proxy that are still UNK; the count of UNK voxels in its box (a scan of the labels)
+/// confirms that nothing else is (else, or for a new or changed object, it is extracted afresh).
+/// This skips the centres and directions (a square root and three divisions per voxel), which are
+/// most of the cost.
+class ProxyExtractor {
+ public:
+  const std::vector<ObjectProxy>& extract(const ObjectMemory& memory, const OccupancyGrid& grid, const ProxyConfig& config);
+
+ private:
+  using Key = std::array<double, 12>;  // centroid, extent, padding and h bounds
+  std::vector<Key> keys_;              // of last_, per object of the last call
+  std::array<double, 7> geometry_{};  // grid origin, voxel size, dims of the last call
+  std::vector<ObjectProxy> last_;
+};
 
 }  // namespace occamview

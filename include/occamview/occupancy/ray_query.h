@@ -8,7 +8,9 @@
 // OCCUPIED; FREE and UNKNOWN never block. The voxel containing origin_W and the target voxel
 // itself never block. Parts of the segment outside the grid pass freely (outside reads unknown).
 
+#include <cstdint>
 #include <optional>
+#include <span>
 
 #include "occamview/occupancy/occupancy_grid.h"
 
@@ -20,6 +22,13 @@ std::optional<VoxelIndex> firstOccupied(const OccupancyGrid& grid, const Vec3d& 
 inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const VoxelIndex& target) {
   return !firstOccupied(grid, origin_W, target).has_value();
 }
+
+/// visible[i] = isVisible(grid, origin_W, targets[i]) for every i, bit for bit: the same walk with
+/// the same arithmetic, several walks interleaved. One walk is a chain of dependent steps (the
+/// next boundary is the minimum of the three, then compare, then add) that keeps the core waiting;
+/// independent walks side by side fill those waits. `visible` has room for targets.size().
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
+                 std::uint8_t* visible);
 
 /// Calls visit(voxel, t_enter) for every voxel the segment a→b passes through inside the grid,
 /// in order (t in [0, 1] along the segment). visit returns false to stop. This is the DDA the

@@ -87,7 +87,8 @@ class OccamViewSelector : public ViewSelector {
   // Per planning step (see select): proxies and AC by candidate pose.
   int cache_frame_ = -1;
   std::uint64_t cache_hash_ = 0;
-  std::vector<ObjectProxy> cache_proxies_;
+  ProxyExtractor proxies_;  // across steps: keeps what is still UNK of unchanged objects' proxies
+  const std::vector<ObjectProxy>* cache_proxies_ = nullptr;
   std::map<std::array<float, 7>, double> cache_ac_, cache_bound_;
 };
 
