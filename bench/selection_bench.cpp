@@ -51,14 +51,15 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("OccamView selection per planning step, %d thread(s), median of %d\n", threads, reps);
-  std::printf("| step | candidates | positions | positions walked | proxy voxels | select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
+  std::printf("| step | candidates | floor | positions | positions walked | voxels walked / in the walks | proxy voxels |"
+              " select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
               " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   try {
     for (const auto& file : files) {
       PlanningDump d = loadPlanningDump(file);
       std::vector<double> t_select, t_exhaustive;
-      double walked = 0;
+      double walked = 0, items = 0, items_walked = 0, floor_size = 0;
       for (int r = 0; r < reps; ++r) {
         for (const bool prune : {true, false}) {
           OccamViewConfig cfg = d.config;
@@ -68,7 +69,12 @@ int main(int argc, char** argv) {
           (prune ? t_select : t_exhaustive).push_back(timeMs([&] {
             out = sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
           }));
-          for (const auto& [k, v] : out.scores) if (prune && k == "ac_positions") walked = v;
+          for (const auto& [k, v] : out.scores) {
+            if (prune && k == "ac_positions") walked = v;
+            if (prune && k == "ac_items") items = v;
+            if (prune && k == "ac_items_walked") items_walked = v;
+            if (prune && k == "floor_size") floor_size = v;
+          }
         }
       }
       // Parts of the pruned select: the proxies (eq. 6-8) and the ray-free bounds of every candidate.
@@ -102,13 +108,34 @@ int main(int argc, char** argv) {
           }
       }
       const std::string name = file.substr(file.find_last_of('/') + 1);
-      std::printf("| %s | %zu | %zu | %.0f | %zu | %.2f | %.2f | %.2f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n", name.c_str(),
-                  d.candidates.size(), positions.size(), walked, voxels, median(t_select), median(t_proxies), median(t_bound),
-                  median(t_exhaustive),
+      std::printf("| %s | %zu | %.0f | %zu | %.0f | %.0f / %.0f | %zu | %.2f | %.2f | %.2f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n",
+                  name.c_str(), d.candidates.size(), floor_size, positions.size(), walked, items_walked, items, voxels,
+                  median(t_select), median(t_proxies), median(t_bound), median(t_exhaustive),
                   median(t_exhaustive) / std::max(1e-9, median(t_select)), queries,
                   100.0 * static_cast<double>(blocked) / std::max<double>(1, static_cast<double>(queries)),
                   length.empty() ? 0.0 : median(length), hit_from_target.empty() ? 0.0 : median(hit_from_target));
     }
+    // The steps in order through one selector, as in an episode (proxies of unchanged objects
+    // carried over), with the time of each part of select() per step.
+    std::vector<PlanningDump> dumps;
+    for (const auto& file : files) dumps.push_back(loadPlanningDump(file));
+    std::vector<double> total, hash, proxies, bounds, exact;
+    for (int r = 0; r < reps; ++r) {
+      SelectionProfile prof;
+      OccamViewSelector sel(dumps.front().config, threads);
+      sel.setProfile(&prof);
+      for (const auto& d : dumps) sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
+      const double n = std::max(1, prof.calls);
+      total.push_back(1e3 * prof.total_s / n);
+      hash.push_back(1e3 * prof.hash_s / n);
+      proxies.push_back(1e3 * prof.proxies_s / n);
+      bounds.push_back(1e3 * prof.bounds_s / n);
+      exact.push_back(1e3 * prof.exact_s / n);
+    }
+    std::printf("\nThe %zu steps in order through one selector, ms per step (median of %d): total %.2f = cache key %.2f + proxies %.2f"
+                " + bounds %.2f + exact AC %.2f + the rest %.2f\n",
+                dumps.size(), reps, median(total), median(hash), median(proxies), median(bounds), median(exact),
+                median(total) - median(hash) - median(proxies) - median(bounds) - median(exact));
   } catch (const Error& e) {
     std::fprintf(stderr, "selection_bench: %s\n", e.what());
     return 1;

@@ -1,10 +1,13 @@
 #include "occamview/selection/occamview_selector.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
+#include <memory>
+#include <optional>
 
 #include "occamview/core/error.h"
 #include "occamview/occupancy/ray_query.h"
@@ -40,30 +43,39 @@ bool inFrustum(const Pose& T_C_W, const PinholeCamera& cam, const Vec3d& v, cons
 
 }  // namespace
 
-// At each end: the first-index argmax, ahead of the best of the others by a relative margin, and the
-// same member at both ends. The score differences are linear in 1/M, so they keep their sign
-// between the ends.
-bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& ac,
-                          double lambda, double m_lo, double m_hi) {
+// At each end of [m_lo, m_hi]: the first-index argmax of the pessimistic scores ĝeo + λ·lo/M,
+// ahead of every other member's optimistic score ĝeo + λ·hi/M by a relative margin, and the same
+// member at both ends. Each difference (ĝeo_w − ĝeo_o) + λ·(lo_w − hi_o)/M is linear in 1/M, so it
+// keeps its sign between the ends, and it bounds the true difference from below for any AC in
+// the brackets.
+std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& lo,
+                        const std::vector<double>& hi, double lambda, double m_lo, double m_hi) {
+  constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   std::size_t winner = floor.size();
   for (const double m : {m_lo, m_hi}) {
     std::size_t w = floor.size();
-    double ws = -1, second = -std::numeric_limits<double>::infinity();
+    double ws = -1;
     for (std::size_t k = 0; k < floor.size(); ++k) {
-      const double score = geo_hat[floor[k]] + lambda * (ac[floor[k]] / m);
+      const double score = geo_hat[floor[k]] + lambda * (lo[floor[k]] / m);
       if (score > ws) {
-        if (w != floor.size()) second = std::max(second, ws);
         ws = score;
         w = k;
-      } else {
-        second = std::max(second, score);
       }
     }
-    if (w == floor.size() || (winner != floor.size() && w != winner)) return false;
-    if (!(ws - second > 1e-9 * (1.0 + std::abs(ws)))) return false;
+    double second = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < floor.size(); ++k) {
+      if (k != w) second = std::max(second, geo_hat[floor[k]] + lambda * (hi[floor[k]] / m));
+    }
+    if (w == floor.size() || (winner != floor.size() && w != winner)) return kNone;
+    if (!(ws - second > 1e-9 * (1.0 + std::abs(ws)))) return kNone;
     winner = w;
   }
-  return true;
+  return floor[winner];
+}
+
+bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& ac,
+                          double lambda, double m_lo, double m_hi) {
+  return floorWinner(floor, geo_hat, ac, ac, lambda, m_lo, m_hi) != std::numeric_limits<std::size_t>::max();
 }
 
 std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
@@ -87,15 +99,17 @@ std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxi
   return ac;
 }
 
-namespace {
+namespace detail {
 
-// A proxy's voxel centres and outward directions as arrays, for the vectorised bound.
+// What every position's walk of one step shares: the proxies that count (w_j ≥ τ_conf, not
+// empty), each as arrays for the vectorised grown tests, with the box of its voxel centres.
 struct ProxyArrays {
   ProxyArrays() = default;
   explicit ProxyArrays(const ObjectProxy& p) {
     const std::size_t n = p.voxels.size();
     for (auto* v : {&cx, &cy, &cz, &nx, &ny, &nz}) v->resize(n);
     live.resize(n);
+    bmin = bmax = p.centers_W.front();
     for (std::size_t k = 0; k < n; ++k) {
       cx[k] = static_cast<float>(p.centers_W[k].x());
       cy[k] = static_cast<float>(p.centers_W[k].y());
@@ -103,144 +117,265 @@ struct ProxyArrays {
       nx[k] = static_cast<float>(p.normals_W[k].x());
       ny[k] = static_cast<float>(p.normals_W[k].y());
       nz[k] = static_cast<float>(p.normals_W[k].z());
-      live[k] = p.normals_W[k].isZero() ? 0.0f : 1.0f;
+      live[k] = p.normals_W[k].isZero() ? 0.0f : 1.0f;  // the centroid's voxel earns nothing
+      bmin = bmin.cwiseMin(p.centers_W[k]);
+      bmax = bmax.cwiseMax(p.centers_W[k]);
     }
   }
   std::vector<float> cx, cy, cz, nx, ny, nz, live;
+  Vec3d bmin, bmax;
 };
 
-// The fast AC of eq. 9 (bound = false), or a cheap upper bound of it (bound = true): AC without
-// the visibility indicator (no rays; vis ∈ {0, 1} only removes voxels), with a frustum test that
-// accepts a superset of the exact one, so the bound is ≥ AC for every candidate.
-std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
-                             const PinholeCamera& camera, std::span<const Candidate> candidates,
-                             const OccamViewConfig& cfg, int num_threads, bool bound) {
-  std::vector<double> ac(candidates.size(), 0.0);
-  // Distinct camera centres, each with the candidates at it.
-  std::map<std::array<float, 3>, std::vector<std::size_t>> at;
-  for (std::size_t c = 0; c < candidates.size(); ++c) {
-    const Vec3f t = candidates[c].T_W_C.translation();
-    at[{t.x(), t.y(), t.z()}].push_back(c);
+struct StepProxies {
+  StepProxies(const std::vector<ObjectProxy>& all, const OccamViewConfig& cfg) {
+    for (const auto& p : all) {
+      if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
+      proxies.push_back(&p);
+      arrays.emplace_back(p);
+    }
   }
-  std::vector<const std::vector<std::size_t>*> groups;
-  for (const auto& [k, v] : at) groups.push_back(&v);
-  // Bound: the proxies as structures of arrays (live = 0 for the centroid's voxel).
-  std::vector<ProxyArrays> soa(bound ? proxies.size() : 0);
-  for (std::size_t j = 0; j < soa.size(); ++j) soa[j] = ProxyArrays(proxies[j]);
-  const long ng = static_cast<long>(groups.size());
+  std::vector<const ObjectProxy*> proxies;
+  std::vector<ProxyArrays> arrays;
+};
+
+}  // namespace detail
+
+namespace {
+
+using detail::ProxyArrays;
+using detail::StepProxies;
+
+// The walk of eq. 9 from one camera position, for the views there (`members`), in pieces.
+//
+// Per proxy, the views whose frustum can hold one of its voxels (box test), then per voxel and
+// view a grown test (outward side and frustum on margins far above their rounding, float SIMD)
+// that accepts whatever the exact tests accept: the voxels some view may credit are the items.
+// An item costs the exact tests and, where a view still credits it, a ray (visibleFrom). Items are
+// taken in a strided order (every 16th, then the next 16th, ...) so that a partial walk has seen
+// a spread of every object; after any piece each view's AC is bracketed by [lo, hi]: lo counts
+// the credited items so far, hi adds the items still to walk that the grown tests accept. The
+// bound before any item (hi) is the ray-free upper bound; after the last item lo = hi = AC, the
+// sums in the same order (proxy by proxy) as the exhaustive count, so the same number.
+class PositionWalk {
+ public:
+  PositionWalk(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
+               std::span<const Candidate> candidates, std::vector<std::size_t> members, const OccamViewConfig& cfg,
+               bool items)
+      : sp_(sp), grid_(grid), camera_(camera), cfg_(cfg), members_(std::move(members)) {
+    const std::size_t nm = members_.size(), np = sp.proxies.size();
+    o_ = candidates[members_.front()].T_W_C.translation().cast<double>();
+    T_C_W_.resize(nm);
+    for (std::size_t m = 0; m < nm; ++m) T_C_W_[m] = candidates[members_[m]].T_W_C.inverse();
+    grown_.assign(nm * np, 0);
+    credited_.assign(nm * np, 0);
+    taken_.assign(nm * np, 0);
+    active_.resize(np);
+    std::vector<std::uint8_t> mask, any;
+    const double ul = (-0.5 - camera.cx) / camera.fx, ur = (camera.width - 0.5 - camera.cx) / camera.fx;
+    const double vt = (-0.5 - camera.cy) / camera.fy, vb = (camera.height - 0.5 - camera.cy) / camera.fy;
+    for (std::size_t j = 0; j < np; ++j) {
+      const ProxyArrays& q = sp.arrays[j];
+      // A view is skipped when all 8 corners of the box lie outside one of its frustum planes
+      // (the frustum is convex, so it then holds none of the voxels).
+      for (std::size_t m = 0; m < nm; ++m) {
+        int out_mask = 0x3F;
+        for (int k = 0; k < 8; ++k) {
+          const Vec3d corner(k & 1 ? q.bmax.x() : q.bmin.x(), k & 2 ? q.bmax.y() : q.bmin.y(), k & 4 ? q.bmax.z() : q.bmin.z());
+          const Vec3d c = (T_C_W_[m].cast<double>() * corner);
+          int bits = 0;
+          if (c.z() < cfg.near_m - 1e-4) bits |= 1;
+          if (c.z() > cfg.far_m + 1e-4) bits |= 2;
+          if (c.x() < ul * c.z() - 1e-4) bits |= 4;
+          if (c.x() > ur * c.z() + 1e-4) bits |= 8;
+          if (c.y() < vt * c.z() - 1e-4) bits |= 16;
+          if (c.y() > vb * c.z() + 1e-4) bits |= 32;
+          out_mask &= bits;
+        }
+        if (out_mask == 0) active_[j].push_back(static_cast<std::uint32_t>(m));
+      }
+      const std::size_t nv = q.cx.size(), na = active_[j].size();
+      if (na == 0) continue;
+      mask.assign(nv * na, 0);
+      for (std::size_t a = 0; a < na; ++a) {
+        const std::size_t m = active_[j][a];
+        grown_[m * np + j] = grownTests(q, m, ul, ur, vt, vb, items ? mask.data() + a * nv : nullptr);
+      }
+      if (!items) continue;
+      any.assign(nv, 0);
+      for (std::size_t a = 0; a < na; ++a) {
+        const std::uint8_t* ma = mask.data() + a * nv;
+        std::uint8_t* an = any.data();
+#pragma omp simd
+        for (std::size_t k = 0; k < nv; ++k) an[k] |= ma[k];
+      }
+      for (std::size_t k = 0; k < nv; ++k) {
+        if (!any[k]) continue;
+        item_.push_back({static_cast<std::uint32_t>(j), static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(flags_.size())});
+        for (std::size_t a = 0; a < na; ++a) flags_.push_back(mask[a * nv + k]);
+      }
+    }
+    constexpr std::size_t kStride = 16;
+    for (std::size_t s = 0; s < kStride; ++s)
+      for (std::size_t i = s; i < item_.size(); i += kStride) order_.push_back(static_cast<std::uint32_t>(i));
+  }
+
+  const std::vector<std::size_t>& members() const { return members_; }
+  bool done() const { return next_ == order_.size(); }
+  std::size_t items() const { return order_.size(); }
+  std::size_t itemsWalked() const { return next_; }
+
+  /// Walks the next n items (all of them: n = SIZE_MAX).
+  void advance(std::size_t n) {
+    const std::size_t np = sp_.proxies.size();
+    const std::size_t end = next_ + std::min(n, order_.size() - next_);
+    rays_.clear();
+    ray_item_.clear();
+    views_.clear();
+    for (std::size_t r = next_; r < end; ++r) {
+      const Item& it = item_[order_[r]];
+      const ObjectProxy& p = *sp_.proxies[it.proxy];
+      const auto& act = active_[it.proxy];
+      const std::uint8_t* fl = flags_.data() + it.flags;
+      for (std::size_t a = 0; a < act.size(); ++a) taken_[act[a] * np + it.proxy] += fl[a];
+      // ⟨(o − v)/|o − v|, n_v⟩ > 0 ⇔ (o − v)·n_v > 0, then the frustum of each view the grown
+      // test let through; the ray only for a voxel some view still credits.
+      if (cfg_.outward && !((o_ - p.centers_W[it.voxel]).dot(p.normals_W[it.voxel]) > 0)) continue;
+      bool any = false;
+      const std::size_t v0 = views_.size();
+      for (std::size_t a = 0; a < act.size(); ++a) {
+        const std::uint8_t in = fl[a] && inFrustum(T_C_W_[act[a]], camera_, p.centers_W[it.voxel], cfg_);
+        views_.push_back(in);
+        any |= in != 0;
+      }
+      if (!any) {
+        views_.resize(v0);
+        continue;
+      }
+      rays_.push_back(p.voxels[it.voxel]);
+      ray_item_.push_back({order_[r], static_cast<std::uint32_t>(v0)});
+    }
+    vis_.assign(rays_.size(), 1);
+    if (cfg_.occlusion) visibleFrom(grid_, o_, rays_, vis_.data());
+    for (std::size_t r = 0; r < rays_.size(); ++r) {
+      if (!vis_[r]) continue;
+      const Item& it = item_[ray_item_[r][0]];
+      const auto& act = active_[it.proxy];
+      for (std::size_t a = 0; a < act.size(); ++a) credited_[act[a] * np + it.proxy] += views_[ray_item_[r][1] + a];
+    }
+    next_ = end;
+  }
+
+  /// Bracket of member m's AC: Σ_j w_j·credited (lo) and Σ_j w_j·(credited + grown − taken) (hi),
+  /// proxy by proxy; lo = hi = AC once done.
+  double lo(std::size_t m) const { return sum(m, false); }
+  double hi(std::size_t m) const { return sum(m, true); }
+
+ private:
+  struct Item {
+    std::uint32_t proxy, voxel, flags;  // flags: offset of its per-active-view grown bits
+  };
+
+  double sum(std::size_t m, bool upper) const {
+    const std::size_t np = sp_.proxies.size();
+    double s = 0;
+    for (std::size_t j = 0; j < np; ++j) {
+      const long n = credited_[m * np + j] + (upper ? grown_[m * np + j] - taken_[m * np + j] : 0);
+      s += sp_.proxies[j]->weight * static_cast<double>(n);
+    }
+    return s;
+  }
+
+  // The grown tests of eq. 9's indicators for view m on the voxels of proxy j, eight float lanes:
+  // the outward test on a margin of 1e-4 m² (float rounding ~1e-6·|c − o|), the frustum on 1e-4 in
+  // depth and in normalised image coordinates (≈ 0.02 px; the exact test is itself in float).
+  // Writes 1/0 per voxel to out (when not null); returns the count.
+  long grownTests(const ProxyArrays& q, std::size_t m, double ul, double ur, double vt, double vb, std::uint8_t* out) const {
+    const float e = 1e-4f;
+    const float zn = static_cast<float>(cfg_.near_m) - e, zf = static_cast<float>(cfg_.far_m) + e;
+    const float ul_e = static_cast<float>(ul) - e, ur_e = static_cast<float>(ur) + e;
+    const float vt_e = static_cast<float>(vt) - e, vb_e = static_cast<float>(vb) + e;
+    const float ox = static_cast<float>(o_.x()), oy = static_cast<float>(o_.y()), oz = static_cast<float>(o_.z());
+    const float wmin = cfg_.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
+    const Eigen::Matrix3f R = T_C_W_[m].linear().transpose();  // columns: camera axes in W
+    const float r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
+    const float r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
+    const float *cx = q.cx.data(), *cy = q.cy.data(), *cz = q.cz.data();
+    const float *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *live = q.live.data();
+    const std::size_t nv = q.cx.size();
+    int n = 0;
+    if (out) {
+#pragma omp simd reduction(+ : n)
+      for (std::size_t k = 0; k < nv; ++k) {
+        const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
+        const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
+        const float x = r0x * dx + r0y * dy + r0z * dz;
+        const float y = r1x * dx + r1y * dy + r1z * dz;
+        const float z = r2x * dx + r2y * dy + r2z * dz;
+        const int in = (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
+                       (y >= vt_e * z - e) & (y <= vb_e * z + e);
+        out[k] = static_cast<std::uint8_t>(in);
+        n += in;
+      }
+    } else {
+#pragma omp simd reduction(+ : n)
+      for (std::size_t k = 0; k < nv; ++k) {
+        const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
+        const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
+        const float x = r0x * dx + r0y * dy + r0z * dz;
+        const float y = r1x * dx + r1y * dy + r1z * dz;
+        const float z = r2x * dx + r2y * dy + r2z * dz;
+        n += (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
+             (y >= vt_e * z - e) & (y <= vb_e * z + e);
+      }
+    }
+    return n;
+  }
+
+  const StepProxies& sp_;
+  const OccupancyGrid& grid_;
+  const PinholeCamera& camera_;
+  const OccamViewConfig& cfg_;
+  std::vector<std::size_t> members_;
+  Vec3d o_;
+  std::vector<Pose> T_C_W_;
+  std::vector<std::vector<std::uint32_t>> active_;  // per proxy: the views its box may meet
+  std::vector<long> grown_, credited_, taken_;      // [member × proxy]
+  std::vector<Item> item_;
+  std::vector<std::uint8_t> flags_;
+  std::vector<std::uint32_t> order_;
+  std::size_t next_ = 0;
+  // Scratch of advance().
+  std::vector<VoxelIndex> rays_;
+  std::vector<std::array<std::uint32_t, 2>> ray_item_;  // (item, offset of its views in views_)
+  std::vector<std::uint8_t> views_, vis_;
+};
+
+// The candidates grouped by camera centre, in order of first appearance.
+std::vector<std::vector<std::size_t>> byPosition(std::span<const Candidate> candidates) {
+  std::map<std::array<float, 3>, std::size_t> index;
+  std::vector<std::vector<std::size_t>> at;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Vec3f t = candidates[i].T_W_C.translation();
+    const auto [it, fresh] = index.try_emplace({t.x(), t.y(), t.z()}, at.size());
+    if (fresh) at.emplace_back();
+    at[it->second].push_back(i);
+  }
+  return at;
+}
+
+// Whole walks (exact AC) or none (the ray-free bound) at every position.
+std::vector<double> coverage(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
+                             std::span<const Candidate> candidates, const OccamViewConfig& cfg, int num_threads, bool bound) {
+  std::vector<double> ac(candidates.size(), 0.0);
+  if (sp.proxies.empty()) return ac;
+  const auto at = byPosition(candidates);
+  const long ng = static_cast<long>(at.size());
   const int threads = num_threads > 0 ? num_threads : 0;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1)
   for (long g = 0; g < ng; ++g) {
-    const auto& members = *groups[static_cast<std::size_t>(g)];
-    const Vec3d o = candidates[members.front()].T_W_C.translation().cast<double>();
-    // Per voxel: the cheap tests first (the centroid's voxel, the outward side, the frustum of each
-    // view at this position), the ray query only for voxels that some view would still credit.
-    std::vector<Pose> T_C_W(members.size());
-    for (std::size_t m = 0; m < members.size(); ++m) T_C_W[m] = candidates[members[m]].T_W_C.inverse();
-    std::vector<long> counts(members.size());
-    std::vector<double> sums(members.size(), 0.0);
-    std::vector<std::uint8_t> in_view(members.size());
-    std::vector<std::size_t> active;  // the views whose frustum can hold a voxel of this object
-    std::vector<VoxelIndex> rays;       // exact: the voxels whose ray is needed
-    std::vector<std::uint8_t> ray_views, vis;  // per ray: the active views that hold it; visible
-    for (std::size_t j = 0; j < proxies.size(); ++j) {
-      const auto& p = proxies[j];
-      if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
-      std::fill(counts.begin(), counts.end(), 0L);
-      // Box of the proxy's voxel centres; a view is skipped when all 8 corners lie outside one of
-      // its frustum planes (the frustum is convex, so it then holds none of the voxels).
-      Vec3d bmin = p.centers_W.front(), bmax = bmin;
-      for (const auto& c : p.centers_W) {
-        bmin = bmin.cwiseMin(c);
-        bmax = bmax.cwiseMax(c);
-      }
-      active.clear();
-      const double ul = (-0.5 - camera.cx) / camera.fx, ur = (camera.width - 0.5 - camera.cx) / camera.fx;
-      const double vt = (-0.5 - camera.cy) / camera.fy, vb = (camera.height - 0.5 - camera.cy) / camera.fy;
-      for (std::size_t m = 0; m < members.size(); ++m) {
-        int out_mask = 0x3F;
-        for (int k = 0; k < 8; ++k) {
-          const Vec3d corner(k & 1 ? bmax.x() : bmin.x(), k & 2 ? bmax.y() : bmin.y(), k & 4 ? bmax.z() : bmin.z());
-          const Vec3d q = (T_C_W[m].cast<double>() * corner);
-          int mask = 0;
-          if (q.z() < cfg.near_m - 1e-4) mask |= 1;
-          if (q.z() > cfg.far_m + 1e-4) mask |= 2;
-          if (q.x() < ul * q.z() - 1e-4) mask |= 4;
-          if (q.x() > ur * q.z() + 1e-4) mask |= 8;
-          if (q.y() < vt * q.z() - 1e-4) mask |= 16;
-          if (q.y() > vb * q.z() + 1e-4) mask |= 32;
-          out_mask &= mask;
-        }
-        if (out_mask == 0) active.push_back(m);
-      }
-      if (active.empty()) continue;
-      if (bound) {
-        // One pass over the voxels (structure of arrays, no branch, eight float lanes): the outward
-        // test and per view the frustum test, each on a margin far above its rounding — 1e-4 m² for
-        // the outward product (float rounding of ~1e-6·|c − o|), 1e-4 in depth and in normalised
-        // image coordinates (≈ 0.02 px) for the frustum, whose exact test is itself in float: the
-        // grown tests accept every voxel the exact ones accept, so the count bounds the exact one
-        // from above.
-        const ProxyArrays& q = soa[j];
-        const float e = 1e-4f;
-        const float zn = static_cast<float>(cfg.near_m) - e, zf = static_cast<float>(cfg.far_m) + e;
-        const float ul_e = static_cast<float>(ul) - e, ur_e = static_cast<float>(ur) + e;
-        const float vt_e = static_cast<float>(vt) - e, vb_e = static_cast<float>(vb) + e;
-        const std::size_t nv = q.cx.size();
-        const float ox = static_cast<float>(o.x()), oy = static_cast<float>(o.y()), oz = static_cast<float>(o.z());
-        const float wmin = cfg.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
-        const float* cx = q.cx.data();
-        const float* cy = q.cy.data();
-        const float* cz = q.cz.data();
-        const float* nx = q.nx.data();
-        const float* ny = q.ny.data();
-        const float* nz = q.nz.data();
-        const float* live = q.live.data();
-        for (std::size_t m : active) {
-          const Eigen::Matrix3f R = candidates[members[m]].T_W_C.linear();  // columns: camera axes in W
-          const float r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
-          const float r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
-          int n = 0;
-#pragma omp simd reduction(+ : n)
-          for (std::size_t k = 0; k < nv; ++k) {
-            const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
-            const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
-            const float x = r0x * dx + r0y * dy + r0z * dz;
-            const float y = r1x * dx + r1y * dy + r1z * dz;
-            const float z = r2x * dx + r2y * dy + r2z * dz;
-            n += (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
-                 (y >= vt_e * z - e) & (y <= vb_e * z + e);
-          }
-          counts[m] = n;
-        }
-        for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
-        continue;
-      }
-      // The cheap tests per voxel; the voxels some view would still credit, with those views,
-      // then their rays in one batch (visibleFrom walks several at once).
-      rays.clear();
-      ray_views.clear();
-      for (std::size_t k = 0; k < p.voxels.size(); ++k) {
-        if (p.normals_W[k].isZero()) continue;
-        if (cfg.outward && !((o - p.centers_W[k]).dot(p.normals_W[k]) > 0)) continue;
-        bool any = false;
-        for (std::size_t m : active) {
-          in_view[m] = inFrustum(T_C_W[m], camera, p.centers_W[k], cfg);
-          any |= in_view[m] != 0;
-        }
-        if (!any) continue;
-        rays.push_back(p.voxels[k]);
-        for (std::size_t m : active) ray_views.push_back(in_view[m]);
-      }
-      vis.assign(rays.size(), 1);
-      if (cfg.occlusion) visibleFrom(grid, o, rays, vis.data());
-      for (std::size_t r = 0; r < rays.size(); ++r) {
-        if (!vis[r]) continue;
-        for (std::size_t a = 0; a < active.size(); ++a) counts[active[a]] += ray_views[r * active.size() + a];
-      }
-      for (std::size_t m = 0; m < members.size(); ++m) sums[m] += p.weight * static_cast<double>(counts[m]);
-    }
-    for (std::size_t m = 0; m < members.size(); ++m) ac[members[m]] = sums[m];
+    PositionWalk w(sp, grid, camera, candidates, at[static_cast<std::size_t>(g)], cfg, !bound);
+    if (!bound) w.advance(std::numeric_limits<std::size_t>::max());
+    for (std::size_t m = 0; m < w.members().size(); ++m) ac[w.members()[m]] = bound ? w.hi(m) : w.lo(m);
   }
   return ac;
 }
@@ -250,13 +385,13 @@ std::vector<double> coverage(const std::vector<ObjectProxy>& proxies, const Occu
 std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                   const PinholeCamera& camera, std::span<const Candidate> candidates,
                                   const OccamViewConfig& cfg, int num_threads) {
-  return coverage(proxies, grid, camera, candidates, cfg, num_threads, false);
+  return coverage(StepProxies(proxies, cfg), grid, camera, candidates, cfg, num_threads, false);
 }
 
 std::vector<double> proxyCoverageBound(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                        const PinholeCamera& camera, std::span<const Candidate> candidates,
                                        const OccamViewConfig& cfg, int num_threads) {
-  return coverage(proxies, grid, camera, candidates, cfg, num_threads, true);
+  return coverage(StepProxies(proxies, cfg), grid, camera, candidates, cfg, num_threads, true);
 }
 
 std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode) {
@@ -274,7 +409,31 @@ OccamViewSelector::OccamViewSelector(OccamViewConfig config, int num_threads) : 
   config_.validate();
 }
 
+OccamViewSelector::~OccamViewSelector() = default;
+
+namespace {
+
+// Adds the wall time of its scope to *slot (when slot is not null).
+class ScopeTimer {
+ public:
+  explicit ScopeTimer(double* slot) : slot_(slot), t0_(std::chrono::steady_clock::now()) {}
+  ~ScopeTimer() {
+    if (slot_) *slot_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+  ScopeTimer(const ScopeTimer&) = delete;
+  ScopeTimer& operator=(const ScopeTimer&) = delete;
+
+ private:
+  double* slot_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace
+
 Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const Candidate> candidates) {
+  auto slot = [this](double SelectionProfile::*field) { return profile_ ? &(profile_->*field) : nullptr; };
+  if (profile_) ++profile_->calls;
+  const ScopeTimer total(slot(&SelectionProfile::total_s));
   Selection s;
   const std::size_t geo_choice = argmaxGeoGain(candidates);
   auto fallback = [&](const char* why, double objects, double used, double voxels) {
@@ -290,6 +449,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   // unreachable target reuses the proxies and the AC of the candidates already scored.
   // The cache is keyed by a hash of the grid's states and of the memory, so a caller that changes
   // either (at the same frame index) gets fresh values.
+  std::optional<ScopeTimer> hash_timer(std::in_place, slot(&SelectionProfile::hash_s));
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](std::uint64_t v) { h = (h ^ v) * 1099511628211ull; };
   const auto& raw = ctx.grid.raw();
@@ -309,9 +469,12 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       mix(w);
     }
   }
+  hash_timer.reset();
   const bool same_step = ctx.frame_index == cache_frame_ && h == cache_hash_;
   if (!same_step) {
+    const ScopeTimer t(slot(&SelectionProfile::proxies_s));
     cache_proxies_ = &proxies_.extract(*ctx.objects, ctx.grid, config_.proxy);
+    cache_arrays_ = std::make_unique<detail::StepProxies>(*cache_proxies_, config_);
     cache_ac_.clear();
     cache_bound_.clear();
     cache_frame_ = ctx.frame_index;
@@ -361,8 +524,8 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       }
     }
     if (todo.empty()) return;
-    const std::vector<double> fresh = bound ? proxyCoverageBound(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_)
-                                            : proxyCoverage(proxies, ctx.grid, ctx.camera, todo, config_, num_threads_);
+    const ScopeTimer t(slot(bound ? &SelectionProfile::bounds_s : &SelectionProfile::exact_s));
+    const std::vector<double> fresh = coverage(*cache_arrays_, ctx.grid, ctx.camera, todo, config_, num_threads_, bound);
     for (std::size_t k = 0; k < where.size(); ++k) {
       out[where[k]] = fresh[k];
       cache[keyOf(todo[k].T_W_C)] = fresh[k];
@@ -371,76 +534,103 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   std::vector<std::size_t> all(candidates.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
   std::vector<double> ac(candidates.size(), std::numeric_limits<double>::quiet_NaN());
-  // Distinct positions, each with its candidates, in the order of first appearance.
-  std::map<std::array<float, 3>, std::size_t> position_of;
-  std::vector<std::vector<std::size_t>> at;
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    const Vec3f t = candidates[i].T_W_C.translation();
-    const auto [it, fresh] = position_of.try_emplace({t.x(), t.y(), t.z()}, at.size());
-    if (fresh) at.emplace_back();
-    at[it->second].push_back(i);
-  }
+  const std::vector<std::vector<std::size_t>> at = byPosition(candidates);
   std::size_t walked = 0;
   double ac_max_hi = 0;  // > 0: the exact maximum was not needed; it lies in [ac_max, ac_max_hi]
+  std::size_t decided = std::numeric_limits<std::size_t>::max();  // the winner, when decided on brackets
+  double decided_m = 0;  // there: the maximum's lower end
+  double items = 0, items_walked = 0;  // pruned: the voxels the walks started hold, and walked
   const bool prune = config_.prune && config_.occlusion && config_.normalisation == ScoreNormalisation::kMax;
   if (!prune) {
     scoreInto(ac, cache_ac_, false, all);
     walked = at.size();
   } else {
-    // Upper bounds, all candidates (cheap: no ray, no per-voxel frustum test).
-    std::vector<double> bound(candidates.size());
-    scoreInto(bound, cache_bound_, true, all);
-    std::vector<std::uint8_t> done(at.size(), 0);
-    std::vector<std::size_t> batch;
-    auto walk = [&](const std::vector<std::size_t>& positions) {
-      std::vector<std::size_t> which;
-      for (std::size_t p : positions) {
-        done[p] = 1;
-        which.insert(which.end(), at[p].begin(), at[p].end());
-      }
-      scoreInto(ac, cache_ac_, false, which);
-      walked += positions.size();
-    };
-    for (std::size_t i : s.floor_set) {
-      const std::size_t p = position_of.at({candidates[i].T_W_C.translation().x(), candidates[i].T_W_C.translation().y(),
-                                            candidates[i].T_W_C.translation().z()});
-      if (!done[p] && std::find(batch.begin(), batch.end(), p) == batch.end()) batch.push_back(p);
+    // Every candidate's AC bracketed, [lo, hi]: [0, ray-free bound] at first, [AC, AC] where this
+    // step's cache has it. Each round walks a piece (a 16th of its items) at each position that
+    // can still matter — those of C_floor members not known exactly, and the one holding the
+    // largest upper bound (it bounds the maximum M) — until one floor member wins eq. 13 for
+    // every AC in the brackets and every M in [max lo, max hi] (floorWinner), or the floor and
+    // the maximum are exact. Rounds and pieces do not depend on the thread count.
+    std::vector<double> lo(candidates.size(), 0.0), hi(candidates.size());
+    scoreInto(hi, cache_bound_, true, all);
+    std::vector<std::uint8_t> exact(candidates.size(), 0);
+    for (std::size_t i = 0; i < candidates.size(); ++i) {
+      const auto it = cache_ac_.find(keyOf(candidates[i].T_W_C));
+      if (it == cache_ac_.end()) continue;
+      ac[i] = lo[i] = hi[i] = it->second;
+      exact[i] = 1;
     }
-    walk(batch);
-    std::vector<std::pair<double, std::size_t>> order;  // (largest bound at the position, position)
-    for (std::size_t p = 0; p < at.size(); ++p) {
-      double b = 0;
-      for (std::size_t i : at[p]) b = std::max(b, bound[i]);
-      order.push_back({b, p});
-    }
-    std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first > y.first; });
-    constexpr std::size_t kBatch = 4;
-    std::size_t next = 0;
+    std::vector<std::size_t> position_of(candidates.size());
+    for (std::size_t p = 0; p < at.size(); ++p)
+      for (std::size_t i : at[p]) position_of[i] = p;
+    const ScopeTimer t(slot(&SelectionProfile::exact_s));
+    const StepProxies& sp = *cache_arrays_;
+    std::vector<std::unique_ptr<PositionWalk>> walks(at.size());
+    std::vector<std::size_t> round;
     while (true) {
-      double best = 0;
-      for (double v : ac) best = std::isnan(v) ? best : std::max(best, v);
-      while (next < order.size() && done[order[next].second]) ++next;
-      if (next == order.size() || best >= order[next].first) break;
-      // The maximum M is only bracketed, M ∈ [best, next bound]; every AC on C_floor is exact. Each
-      // score of eq. 10 is linear in 1/M, so a candidate that beats every other floor member by a
-      // margin at both ends of the bracket beats it everywhere inside: the choice (and, as best > 0,
-      // the reason) is the one the exact M gives. The margin (1e-9, relative) keeps the floating-point
-      // sums of the exhaustive selection on the same side.
-      if (best > 0 && floorChoiceIsDecided(s.floor_set, geo_hat, ac, config_.lambda, best, order[next].first)) {
-        ac_max_hi = order[next].first;
+      double m_lo = 0, m_hi = 0;
+      std::size_t arg_hi = candidates.size();
+      for (std::size_t i = 0; i < candidates.size(); ++i) {
+        m_lo = std::max(m_lo, lo[i]);
+        if (hi[i] > m_hi) {
+          m_hi = hi[i];
+          arg_hi = i;
+        }
+      }
+      if (m_hi == 0) {  // 0 ≤ AC ≤ hi = 0 everywhere
+        std::fill(ac.begin(), ac.end(), 0.0);
         break;
       }
-      batch.clear();
-      for (std::size_t k = next; k < order.size() && batch.size() < kBatch; ++k) {
-        if (!done[order[k].second]) batch.push_back(order[k].second);
+      if (m_lo > 0) {
+        decided = floorWinner(s.floor_set, geo_hat, lo, hi, config_.lambda, m_lo, m_hi);
+        if (decided != std::numeric_limits<std::size_t>::max()) {
+          if (m_lo < m_hi) ac_max_hi = m_hi;
+          decided_m = m_lo;
+          break;
+        }
       }
-      walk(batch);
+      round.clear();
+      auto want = [&](std::size_t i) {
+        if (!exact[i] && std::find(round.begin(), round.end(), position_of[i]) == round.end()) round.push_back(position_of[i]);
+      };
+      for (std::size_t i : s.floor_set) want(i);
+      want(arg_hi);
+      if (round.empty()) break;  // C_floor and the maximum are exact: score them below
+      const long nr = static_cast<long>(round.size());
+      const int threads = num_threads_ > 0 ? num_threads_ : 0;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads != 1 && nr > 1)
+      for (long r = 0; r < nr; ++r) {
+        const std::size_t p = round[static_cast<std::size_t>(r)];
+        if (!walks[p]) walks[p] = std::make_unique<PositionWalk>(sp, ctx.grid, ctx.camera, candidates, at[p], config_, true);
+        walks[p]->advance(std::max<std::size_t>(64, (walks[p]->items() + 15) / 16));
+      }
+      for (std::size_t p : round) {
+        const PositionWalk& w = *walks[p];
+        for (std::size_t m = 0; m < w.members().size(); ++m) {
+          const std::size_t i = w.members()[m];
+          if (exact[i]) continue;
+          lo[i] = w.lo(m);
+          hi[i] = w.hi(m);
+          if (w.done()) {
+            ac[i] = lo[i];
+            exact[i] = 1;
+            cache_ac_[keyOf(candidates[i].T_W_C)] = ac[i];
+          }
+        }
+      }
+    }
+    for (const auto& w : walks) {
+      if (!w) continue;
+      ++walked;
+      items += static_cast<double>(w->items());
+      items_walked += static_cast<double>(w->itemsWalked());
     }
   }
   double ac_max = 0;
   for (double v : ac) ac_max = std::isnan(v) ? ac_max : std::max(ac_max, v);
   const double positions = static_cast<double>(at.size());
-  if (ac_max == 0) {
+  const bool on_brackets = decided != std::numeric_limits<std::size_t>::max();
+  if (!on_brackets && ac_max == 0) {  // (decided on brackets means max lo > 0)
     s.floor_set.clear();
     fallback("zero_coverage", n_objects, used, voxels);
     s.candidate_ac = ac;
@@ -448,28 +638,36 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     s.scores.push_back({"positions", positions});
     return s;
   }
-  // AC^ (division by the maximum, or min–max over the full set when prune is off).
-  std::vector<double> ac_hat(candidates.size(), std::numeric_limits<double>::quiet_NaN());
-  if (config_.normalisation == ScoreNormalisation::kMax) {
-    for (std::size_t i = 0; i < ac.size(); ++i) ac_hat[i] = ac[i] / ac_max;
-  } else {
-    ac_hat = normaliseScores(ac, config_.normalisation);
-  }
-  std::size_t best = geo_choice;
   const std::size_t floor_size = s.floor_set.size();
-  double best_s = -1;
-  for (std::size_t i : s.floor_set) {
-    const double score = geo_hat[i] + config_.lambda * ac_hat[i];  // eq. 10
-    if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
-      best_s = score;
-      best = i;
+  std::size_t best = geo_choice;
+  double best_s = -1, best_ac_hat = std::numeric_limits<double>::quiet_NaN();
+  if (on_brackets) {
+    // The winner for every AC in the brackets and every M in [max lo, max hi]; its normalised
+    // values are reported only where its AC and M are both exact.
+    best = decided;
+    if (!std::isnan(ac[best]) && ac_max_hi == 0 && ac_max == decided_m) {
+      best_ac_hat = ac[best] / ac_max;
+      best_s = geo_hat[best] + config_.lambda * best_ac_hat;
+    } else {
+      best_s = std::numeric_limits<double>::quiet_NaN();
     }
-  }
-  double best_ac_hat = ac_hat[best];
-  if (ac_max_hi > 0) {
-    // Decided without the exact maximum: the choice holds for every M in the bracket (above), the
-    // normalised values of the winner are not known and are not reported.
-    best_ac_hat = best_s = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    // C_floor and M exact (or every AC, without pruning). AC^: division by the maximum, or min–max
+    // over the full set when prune is off.
+    std::vector<double> ac_hat(candidates.size(), std::numeric_limits<double>::quiet_NaN());
+    if (config_.normalisation == ScoreNormalisation::kMax) {
+      for (std::size_t i = 0; i < ac.size(); ++i) ac_hat[i] = ac[i] / ac_max;
+    } else {
+      ac_hat = normaliseScores(ac, config_.normalisation);
+    }
+    for (std::size_t i : s.floor_set) {
+      const double score = geo_hat[i] + config_.lambda * ac_hat[i];  // eq. 10
+      if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
+        best_s = score;
+        best = i;
+      }
+    }
+    best_ac_hat = ac_hat[best];
   }
   s.candidate_ac = ac;
   s.index = best;
@@ -479,6 +677,10 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
               {"geo_choice_ac", ac[geo_choice]}, {"objects", n_objects}, {"objects_used", used}, {"proxy_voxels", voxels},
               {"ac_positions", static_cast<double>(walked)}, {"positions", positions}};
   if (ac_max_hi > 0) s.scores.push_back({"ac_max_upper", ac_max_hi});
+  if (prune) {
+    s.scores.push_back({"ac_items", items});
+    s.scores.push_back({"ac_items_walked", items_walked});
+  }
   return s;
 }
 

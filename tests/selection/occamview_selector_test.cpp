@@ -135,6 +135,52 @@ TEST(Normalise, MaxAndMinMax) {
   EXPECT_EQ(normaliseScores({0, 0}, ScoreNormalisation::kMax), (std::vector<double>{0.0, 0.0}));
 }
 
+TEST(FloorChoice, WinnerOnBracketsWinsForEveryAcInThemAndEveryM) {
+  // floorWinner with each AC only bracketed: whenever it names a winner, sampled ACs inside the
+  // brackets and sampled M inside [m_lo, m_hi] give that winner (first index on ties); with
+  // lo = hi it agrees with floorChoiceIsDecided.
+  // Hand case at M = 2, λ = 1: candidate 1 can reach 0.8 + hi/2; it cannot catch 0.9 with hi = 0.1
+  // but can with hi = 1.
+  EXPECT_EQ(floorWinner({0, 1}, {0.9, 0.8}, {0.0, 0.0}, {0.0, 0.1}, 1.0, 2.0, 2.0), std::size_t{0});
+  EXPECT_EQ(floorWinner({0, 1}, {0.9, 0.8}, {0.0, 0.0}, {0.0, 1.0}, 1.0, 2.0, 2.0), std::numeric_limits<std::size_t>::max());
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  int decided = 0, undecided = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const std::size_t n = 1 + rng() % 4;
+    std::vector<std::size_t> fl;
+    std::vector<double> g(8), lo(8), hi(8);
+    for (std::size_t k = 0; k < n; ++k) fl.push_back(k * 2 + rng() % 2);
+    for (std::size_t i = 0; i < 8; ++i) {
+      g[i] = 0.85 + 0.15 * u(rng);
+      lo[i] = 10 * u(rng);
+      hi[i] = lo[i] + (trial % 3 == 0 ? 0.0 : 10 * u(rng) * u(rng));
+    }
+    const double m_lo = 0.5 + 10 * u(rng), m_hi = m_lo * (1 + 2 * u(rng) * (trial % 2));
+    const double lambda = 0.2 + u(rng);
+    const std::size_t w = floorWinner(fl, g, lo, hi, lambda, m_lo, m_hi);
+    if (trial % 3 == 0) {
+      EXPECT_EQ(w != std::numeric_limits<std::size_t>::max(), floorChoiceIsDecided(fl, g, lo, lambda, m_lo, m_hi));
+    }
+    if (w == std::numeric_limits<std::size_t>::max()) {
+      ++undecided;
+      continue;
+    }
+    ++decided;
+    for (int j = 0; j < 200; ++j) {
+      const double m = m_lo + (m_hi - m_lo) * u(rng);
+      std::vector<double> a(8);
+      for (std::size_t i = 0; i < 8; ++i) a[i] = j % 4 == 0 ? (u(rng) < 0.5 ? lo[i] : hi[i]) : lo[i] + (hi[i] - lo[i]) * u(rng);
+      std::size_t best = fl[0];
+      for (std::size_t k = 1; k < fl.size(); ++k)
+        if (g[fl[k]] + lambda * a[fl[k]] / m > g[best] + lambda * a[best] / m) best = fl[k];
+      ASSERT_EQ(best, w) << "trial " << trial << " M " << m;
+    }
+  }
+  EXPECT_GT(decided, 300);
+  EXPECT_GT(undecided, 300);
+}
+
 struct SelectFixture : ::testing::Test {
   OccupancyGrid g = freeGrid();
   PinholeCamera cam;
@@ -256,7 +302,8 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     const Selection s = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
     // Pruning (the default) changes nothing but the work: the same choice, reason, floor and
     // scores as scoring every candidate, and the same AC wherever it computed one; only when the
-    // choice was decided without the exact maximum are the winner's ac_hat and s unknown (NaN).
+    // choice was decided on brackets are the winner's ac, ac_hat and s (and the geometric
+    // choice's ac) possibly unknown (NaN).
     OccamViewConfig full_cfg = cfg;
     full_cfg.prune = false;
     OccamViewSelector full(full_cfg);
@@ -267,8 +314,10 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     for (const auto& [name, value] : f.scores) {
       const auto it = std::find_if(s.scores.begin(), s.scores.end(), [&](const auto& kv) { return kv.first == name; });
       ASSERT_NE(it, s.scores.end()) << name;
-      const bool undecided_max = (name == "ac_hat" || name == "s") && std::isnan(it->second);
-      if (name != "ac_positions" && !undecided_max) {
+      // Decided on brackets: the winner's AC (and the geometric choice's) may be unknown, and its
+      // normalised values are unknown unless its AC and the maximum are exact.
+      const bool unknown = (name == "ac_hat" || name == "s" || name == "ac" || name == "geo_choice_ac") && std::isnan(it->second);
+      if (name != "ac_positions" && !unknown) {
         EXPECT_EQ(it->second, value) << trial << " " << name;
       }
     }

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <map>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -66,10 +67,31 @@ std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisa
 /// relative margin of 1e-9. Pruning uses it to stop before the exact maximum AC is known.
 bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat,
                           const std::vector<double>& ac, double lambda, double m_lo, double m_hi);
+/// The same with each candidate's AC only bracketed, AC_i ∈ [lo[i], hi[i]]: the candidate that wins
+/// eq. 13 for every such AC and every M in [m_lo, m_hi] by the same margin, or SIZE_MAX when none
+/// is sure to. With lo = hi = ac it decides exactly when floorChoiceIsDecided does.
+std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat,
+                        const std::vector<double>& lo, const std::vector<double>& hi, double lambda, double m_lo,
+                        double m_hi);
+
+/// Wall time of select()'s parts, summed over calls (for benchmarks; outputs do not depend on it).
+struct SelectionProfile {
+  double hash_s = 0;     ///< the per-step cache key (grid states and memory)
+  double proxies_s = 0;  ///< eq. 6–8
+  double bounds_s = 0;   ///< the ray-free upper bounds of AC
+  double exact_s = 0;    ///< the exact AC at the walked positions (rays)
+  double total_s = 0;
+  int calls = 0;
+};
+
+namespace detail {
+struct StepProxies;  // the proxies that count, as arrays for the vectorised tests (selector .cpp)
+}  // namespace detail
 
 class OccamViewSelector : public ViewSelector {
  public:
   explicit OccamViewSelector(OccamViewConfig config = {}, int num_threads = 0);
+  ~OccamViewSelector() override;
   /// A reselection with the same frame index, grid states and memory (a planning step after an
   /// unreachable target) reuses the proxies and the ACs of candidates already scored.
   /// candidate_ac holds the exact AC where it was computed and NaN where pruning showed it cannot
@@ -80,8 +102,11 @@ class OccamViewSelector : public ViewSelector {
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
   std::string name() const override { return "occamview"; }
   const OccamViewConfig& config() const { return config_; }
+  /// Accumulate the time of select()'s parts into `profile` (nullptr: off).
+  void setProfile(SelectionProfile* profile) { profile_ = profile; }
 
  private:
+  SelectionProfile* profile_ = nullptr;
   OccamViewConfig config_;
   int num_threads_ = 0;
   // Per planning step (see select): proxies and AC by candidate pose.
@@ -89,6 +114,7 @@ class OccamViewSelector : public ViewSelector {
   std::uint64_t cache_hash_ = 0;
   ProxyExtractor proxies_;  // across steps: keeps what is still UNK of unchanged objects' proxies
   const std::vector<ObjectProxy>* cache_proxies_ = nullptr;
+  std::unique_ptr<detail::StepProxies> cache_arrays_;
   std::map<std::array<float, 7>, double> cache_ac_, cache_bound_;
 };
 
