@@ -139,15 +139,20 @@ const OccupancyGrid& observedGrid() {
   return g;
 }
 
-void BM_IsVisible(benchmark::State& state) {
-  const OccupancyGrid& g = observedGrid();
-  const Fixture& fx = fixture();
+// 4096 random target voxels of the observed grid, seen from the start pose.
+std::vector<VoxelIndex> visibilityTargets(const OccupancyGrid& g) {
   std::mt19937 rng(1);
   const Vec3i d = g.dims();
   std::uniform_int_distribution<int> X(0, d.x() - 1), Y(0, d.y() - 1), Z(0, d.z() - 1);
   std::vector<VoxelIndex> targets(4096);
   for (auto& t : targets) t = {X(rng), Y(rng), Z(rng)};
-  const Vec3d o = fx.scene.start_T_W_C.translation().cast<double>();
+  return targets;
+}
+
+void BM_IsVisible(benchmark::State& state) {
+  const OccupancyGrid& g = observedGrid();
+  const std::vector<VoxelIndex> targets = visibilityTargets(g);
+  const Vec3d o = fixture().scene.start_T_W_C.translation().cast<double>();
   std::size_t k = 0, visible = 0;
   for (auto _ : state) {
     visible += isVisible(g, o, targets[k++ & 4095]);
@@ -160,13 +165,8 @@ BENCHMARK(BM_IsVisible);
 // The same queries, 4096 at a time through visibleFrom (interleaved walks).
 void BM_VisibleFromBatch(benchmark::State& state) {
   const OccupancyGrid& g = observedGrid();
-  const Fixture& fx = fixture();
-  std::mt19937 rng(1);
-  const Vec3i d = g.dims();
-  std::uniform_int_distribution<int> X(0, d.x() - 1), Y(0, d.y() - 1), Z(0, d.z() - 1);
-  std::vector<VoxelIndex> targets(4096);
-  for (auto& t : targets) t = {X(rng), Y(rng), Z(rng)};
-  const Vec3d o = fx.scene.start_T_W_C.translation().cast<double>();
+  const std::vector<VoxelIndex> targets = visibilityTargets(g);
+  const Vec3d o = fixture().scene.start_T_W_C.translation().cast<double>();
   std::vector<std::uint8_t> vis(targets.size());
   std::size_t visible = 0;
   for (auto _ : state) {

@@ -246,9 +246,10 @@ void Episode::State::planStep(int t, const Frame& latest) {
       path_detections.clear();
     }
     log["objects"] = memory.objects().size();
-    times.selection += since(t_det);
-    times.detection += since(t_det);
-    times.planning += since(t_det);
+    const double dt = since(t_det);
+    times.selection += dt;
+    times.detection += dt;
+    times.planning += dt;
   }
   const auto t_pool = Clock::now();
   std::size_t added = pool.update(grid);
@@ -695,9 +696,10 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     if (s.detector && s.cfg.detect_along_path && !planning && s.frames_since_detection >= s.cfg.detection_every) {
       const auto t_det = Clock::now();
       s.path_detections.push_back(s.detectOn(f, t).dump());
-      s.times.planning += since(t_det);
-      s.times.selection += since(t_det);
-      s.times.detection += since(t_det);
+      const double dt = since(t_det);
+      s.times.planning += dt;
+      s.times.selection += dt;
+      s.times.detection += dt;
     }
     if (planning && t + 1 < max_frames) s.planStep(t, f);
     s.result.frames = t + 1;

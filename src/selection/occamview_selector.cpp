@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <type_traits>
 
 #include "occamview/core/error.h"
 #include "occamview/occupancy/ray_query.h"
@@ -302,8 +303,9 @@ class PositionWalk {
     const float *cx = q.cx.data(), *cy = q.cy.data(), *cz = q.cz.data();
     const float *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *live = q.live.data();
     const std::size_t nv = q.cx.size();
-    int n = 0;
-    if (out) {
+    // One loop body for both uses; the count-only one (the bound at every position) stores nothing.
+    auto run = [&]<bool kStore>(std::bool_constant<kStore>) {
+      int n = 0;
 #pragma omp simd reduction(+ : n)
       for (std::size_t k = 0; k < nv; ++k) {
         const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
@@ -313,21 +315,12 @@ class PositionWalk {
         const float z = r2x * dx + r2y * dy + r2z * dz;
         const int in = (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
                        (y >= vt_e * z - e) & (y <= vb_e * z + e);
-        out[k] = static_cast<std::uint8_t>(in);
+        if constexpr (kStore) out[k] = static_cast<std::uint8_t>(in);
         n += in;
       }
-    } else {
-#pragma omp simd reduction(+ : n)
-      for (std::size_t k = 0; k < nv; ++k) {
-        const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
-        const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
-        const float x = r0x * dx + r0y * dy + r0z * dz;
-        const float y = r1x * dx + r1y * dy + r1z * dz;
-        const float z = r2x * dx + r2y * dy + r2z * dz;
-        n += (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
-             (y >= vt_e * z - e) & (y <= vb_e * z + e);
-      }
-    }
+      return n;
+    };
+    const int n = out ? run(std::true_type{}) : run(std::false_type{});
     return n;
   }
 
@@ -498,12 +491,9 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     if (geo_hat[i] >= config_.tau * g_star) s.floor_set.push_back(i);  // eq. 12
   }
 
-  // AC (eq. 9). Exact values come from proxyCoverage; the same count without the visibility
-  // indicator is an upper bound (vis ∈ {0, 1}) that costs no ray. With division by the maximum,
-  // the choice needs the exact AC on C_floor and the exact maximum over all candidates: walk the
-  // positions of C_floor, then the other positions in decreasing order of their largest bound, a
-  // fixed batch at a time (so the walked set does not depend on the thread count), until the
-  // largest exact AC so far is at least the next bound — no unwalked candidate can exceed it.
+  // AC (eq. 9): whole walks give the exact value; the same count without the visibility indicator
+  // (vis ∈ {0, 1}) is an upper bound that costs no ray. With division by the maximum the pruned
+  // path below walks only as far as the choice needs.
   auto keyOf = [](const Pose& T) {
     const Eigen::Quaternionf q(T.linear());
     return std::array<float, 7>{T.translation().x(), T.translation().y(), T.translation().z(), q.w(), q.x(), q.y(), q.z()};

@@ -47,6 +47,24 @@ std::optional<VoxelIndex> reference(const OccupancyGrid& g, const Vec3d& o, cons
   return best;
 }
 
+// A free grid with `boxes` boxes and slabs (sides 1..max_side voxels; every third unknown, the
+// others occupied) and `singles` lone occupied voxels.
+OccupancyGrid roomLikeGrid(const Vec3d& origin, const Vec3i& dims, std::mt19937& rng, int max_side, int boxes, int singles) {
+  OccupancyGrid g(origin, dims, OccupancyGridConfig{});
+  std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1), L(1, max_side);
+  for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
+  for (int b = 0; b < boxes; ++b) {
+    const VoxelIndex c{X(rng), Y(rng), Z(rng)};
+    const int lx = L(rng), ly = L(rng), lz = L(rng);
+    const auto state = b % 3 == 2 ? VoxelState::kUnknown : VoxelState::kOccupied;
+    for (int z = c.z; z < std::min(c.z + lz, dims.z()); ++z)
+      for (int y = c.y; y < std::min(c.y + ly, dims.y()); ++y)
+        for (int x = c.x; x < std::min(c.x + lx, dims.x()); ++x) g.set({x, y, z}, state);
+  }
+  for (int k = 0; k < singles; ++k) g.set({X(rng), Y(rng), Z(rng)}, VoxelState::kOccupied);
+  return g;
+}
+
 }  // namespace
 
 TEST(RayQuery, AgreesWithExactSegmentBoxReferenceIncludingGrazingRays) {
@@ -127,18 +145,8 @@ TEST(RayQuery, SameVoxelsAsTraverseSegmentOnRoomLikeGridsAndTies) {
   std::mt19937 rng(31);
   long blocked = 0, total = 0;
   for (const Vec3i& dims : {Vec3i(70, 53, 37), Vec3i(23, 90, 17)}) {
-    OccupancyGrid g(Vec3d(-0.3, 0.2, -0.1), dims, OccupancyGridConfig{});
-    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1), L(1, 9);
-    for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
-    for (int b = 0; b < 14; ++b) {  // boxes and slabs of occupied or unknown voxels
-      const VoxelIndex c{X(rng), Y(rng), Z(rng)};
-      const int lx = L(rng), ly = L(rng), lz = L(rng);
-      const auto state = b % 3 == 2 ? VoxelState::kUnknown : VoxelState::kOccupied;
-      for (int z = c.z; z < std::min(c.z + lz, dims.z()); ++z)
-        for (int y = c.y; y < std::min(c.y + ly, dims.y()); ++y)
-          for (int x = c.x; x < std::min(c.x + lx, dims.x()); ++x) g.set({x, y, z}, state);
-    }
-    for (int k = 0; k < 40; ++k) g.set({X(rng), Y(rng), Z(rng)}, VoxelState::kOccupied);
+    OccupancyGrid g = roomLikeGrid(Vec3d(-0.3, 0.2, -0.1), dims, rng, 9, 14, 40);
+    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1);
     const double s = g.voxelSize();
     std::uniform_real_distribution<double> U(0, 1);
     for (int k = 0; k < 20000; ++k) {
@@ -192,18 +200,8 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
   std::mt19937 rng(77);
   long blocked = 0, total = 0;
   for (const Vec3i& dims : {Vec3i(61, 47, 29), Vec3i(19, 83, 23)}) {
-    OccupancyGrid g(Vec3d(0.15, -0.4, 0.05), dims, OccupancyGridConfig{});
-    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1), L(1, 8);
-    for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
-    for (int b = 0; b < 12; ++b) {
-      const VoxelIndex c{X(rng), Y(rng), Z(rng)};
-      const int lx = L(rng), ly = L(rng), lz = L(rng);
-      const auto state = b % 3 == 2 ? VoxelState::kUnknown : VoxelState::kOccupied;
-      for (int z = c.z; z < std::min(c.z + lz, dims.z()); ++z)
-        for (int y = c.y; y < std::min(c.y + ly, dims.y()); ++y)
-          for (int x = c.x; x < std::min(c.x + lx, dims.x()); ++x) g.set({x, y, z}, state);
-    }
-    for (int k = 0; k < 60; ++k) g.set({X(rng), Y(rng), Z(rng)}, VoxelState::kOccupied);
+    OccupancyGrid g = roomLikeGrid(Vec3d(0.15, -0.4, 0.05), dims, rng, 8, 12, 60);
+    std::uniform_int_distribution<int> X(0, dims.x() - 1), Y(0, dims.y() - 1), Z(0, dims.z() - 1);
     const double s = g.voxelSize();
     std::uniform_real_distribution<double> U(0, 1);
     for (int trial = 0; trial < 120; ++trial) {
