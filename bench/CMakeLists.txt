@@ -3,7 +3,7 @@ add_library(occamview_bench_main OBJECT bench_main.cpp)
 target_link_libraries(occamview_bench_main PRIVATE occamview_core benchmark::benchmark)
 
 add_executable(sim_bench sim_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
-target_link_libraries(sim_bench PRIVATE occamview_sim benchmark::benchmark)
+target_link_libraries(sim_bench PRIVATE occamview_sim occamview_objects benchmark::benchmark)
 occamview_warnings(sim_bench)
 
 add_executable(occupancy_bench occupancy_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)

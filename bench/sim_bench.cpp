@@ -3,12 +3,16 @@
 //   build/bench/sim_bench --benchmark_filter=Render
 // Render: one 170x300 RGB-D-instance frame of Studio from each stored camera in turn, at 1 and 2
 // OpenMP threads (ms per frame). Import: each example home, jar already open (ms per import).
+// Detect: the oracle detector (realistic noise preset) and the object-memory update of eq. 4–5
+// on the frames of Studio's stored cameras, the work of one detection update in an episode (ms).
 
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 #include <iostream>
 
+#include "occamview/objects/detector.h"
+#include "occamview/objects/object_memory.h"
 #include "occamview/scene/sh3d_importer.h"
 #include "occamview/sim/simulator.h"
 
@@ -48,6 +52,31 @@ void BM_RenderStudio(benchmark::State& state) {
       benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderStudio)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_DetectAndRememberStudio(benchmark::State& state) {
+  Simulator sim(studio(), SimulatorConfig{});
+  std::vector<Frame> frames;
+  for (const auto& c : studio().cameras) frames.push_back(sim.render(c.T_W_C));
+  std::vector<std::string> classes;
+  std::vector<std::uint8_t> structural;
+  for (const auto& o : studio().objects) {
+    classes.push_back(o.class_name);
+    structural.push_back(o.structural ? 1 : 0);
+  }
+  OracleDetector det(classes, structural, OracleDetectorConfig::realistic());
+  ObjectMemory memory;
+  std::size_t k = 0, detections = 0;
+  for (auto _ : state) {
+    if (k % frames.size() == 0) memory = ObjectMemory();  // one pass over the cameras, like one episode's memory
+    const Frame& f = frames[k % frames.size()];
+    const auto d = det.detect(f, static_cast<int>(k++));
+    detections += d.size();
+    benchmark::DoNotOptimize(memory.update(d, f));
+  }
+  state.counters["detections"] = static_cast<double>(detections) / static_cast<double>(state.iterations());
+  state.counters["objects"] = static_cast<double>(memory.objects().size());
+}
+BENCHMARK(BM_DetectAndRememberStudio)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Cold: open the jar, read the catalogue and material table, parse every model the home uses.
 void BM_ImportHomeCold(benchmark::State& state, const std::string& home) {

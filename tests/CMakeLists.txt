@@ -49,6 +49,8 @@ occamview_test(selection_test selection/occamview_selector_test.cpp)
 target_link_libraries(selection_test PRIVATE occamview_selection)
 occamview_test(objects_test objects/objects_test.cpp)
 target_link_libraries(objects_test PRIVATE occamview_objects)
+# Compared with percentiles3 bit for bit: no contraction here either (src/CMakeLists.txt).
+set_source_files_properties(objects/objects_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 occamview_test(experiment_unit_test experiment/statistics_protocol_test.cpp)
 target_link_libraries(experiment_unit_test PRIVATE occamview_experiment)
 target_compile_definitions(experiment_unit_test PRIVATE OCCAMVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -2,6 +2,7 @@
 
 #include <zlib.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -48,6 +49,7 @@ OccupancyGrid::OccupancyGrid(const Vec3d& origin_W, const Vec3i& dims, Occupancy
 }
 
 void OccupancyGrid::init(const Vec3d& origin_W, const Vec3i& dims) {
+  revision_.value = 0;
   origin_W_ = origin_W;
   dims_ = dims;
   const double n = static_cast<double>(dims_.x()) * dims_.y() * dims_.z();
@@ -72,6 +74,13 @@ void OccupancyGrid::copyFrom(const OccupancyGrid& o) {
   occ_site_ = o.occ_site_;
   dist_cap_sq_ = o.dist_cap_sq_;
   surface_r_sq_vox_ = o.surface_r_sq_vox_;
+  revision_.value = o.revision();
+}
+
+std::uint64_t OccupancyGrid::revision() const {
+  static std::atomic<std::uint64_t> next{1};
+  if (revision_.value == 0) revision_.value = next.fetch_add(1, std::memory_order_relaxed);
+  return revision_.value;
 }
 
 VoxelIndex OccupancyGrid::fromLinear(std::size_t i) const {
@@ -98,6 +107,7 @@ void OccupancyGrid::set(const VoxelIndex& v, VoxelState s) {
     throw ConfigError("occupancy: voxel (" + std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
                       std::to_string(v.z) + ") is outside the grid");
   }
+  revision_.value = 0;
   if (s == VoxelState::kOccupied) {
     markOccupied({linear(v)});
   } else {
@@ -128,6 +138,7 @@ void OccupancyGrid::markOccupied(const std::vector<std::size_t>& idx) {
     std::uint32_t li;
     std::int16_t x, y, z;
   };
+  revision_.value = 0;
   std::vector<Item> queue;
   queue.reserve(idx.size() * 8);
   for (auto i : idx) {

@@ -440,20 +440,12 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   if (!ctx.objects || ctx.objects->empty()) return fallback("memory_empty", 0, 0, 0);
   // Within one planning step (same frame index, grid and memory) a reselection after an
   // unreachable target reuses the proxies and the AC of the candidates already scored.
-  // The cache is keyed by a hash of the grid's states and of the memory, so a caller that changes
-  // either (at the same frame index) gets fresh values.
+  // The cache is keyed by the grid's revision stamp and a hash of the memory, so a caller that
+  // changes either (at the same frame index) gets fresh values.
   std::optional<ScopeTimer> hash_timer(std::in_place, slot(&SelectionProfile::hash_s));
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](std::uint64_t v) { h = (h ^ v) * 1099511628211ull; };
-  const auto& raw = ctx.grid.raw();
-  for (std::size_t i = 0; i + 8 <= raw.size(); i += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, raw.data() + i, 8);
-    mix(w);
-  }
-  for (std::size_t i = raw.size() / 8 * 8; i < raw.size(); ++i) mix(raw[i]);
-  mix(static_cast<std::uint64_t>(ctx.grid.dims().x()) << 40 | static_cast<std::uint64_t>(ctx.grid.dims().y()) << 20 |
-      static_cast<std::uint64_t>(ctx.grid.dims().z()));
+  mix(ctx.grid.revision());
   for (const auto& o : ctx.objects->objects()) {
     for (double v : {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z(), o.extent_min_W.x(), o.extent_min_W.y(),
                      o.extent_min_W.z(), o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z(), o.weight}) {

@@ -57,7 +57,9 @@ TEST_F(PoolFixture, StageZeroLatticeOnFreeVoxelsOnly) {
   std::uint64_t last = 0;
   bool first = true;
   for (const auto& [key, c] : pool.candidates()) {
-    if (!first) EXPECT_GT(key, last);
+    if (!first) {
+      EXPECT_GT(key, last);
+    }
     first = false;
     last = key;
     EXPECT_EQ(c.voxel.x % 20, 0);

@@ -317,9 +317,17 @@ TEST(ObjectMemory, PercentilesEqualReadingASortedCopy) {
     return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
   };
   for (int t = 0; t < 3000; ++t) {
-    const std::size_t n = 1 + rng() % (t % 10 == 0 ? 2000 : 30);
+    // Small sizes (selections), large ones (the histogram: clusters of equal values, values
+    // crossing zero, one far outlier that leaves nearly everything in one bin).
+    const std::size_t n = 1 + rng() % (t % 10 == 0 ? 30000 : t % 3 == 0 ? 2000 : 30);
     std::vector<double> v(n);
-    for (auto& x : v) x = rng() % 4 == 0 ? static_cast<double>(rng() % 5) : std::ldexp(static_cast<double>(rng()), -20);
+    const int kind = t % 4;
+    for (auto& x : v) {
+      x = rng() % 4 == 0 ? static_cast<double>(rng() % 5) : std::ldexp(static_cast<double>(rng()), -20);
+      if (kind == 1) x = static_cast<float>(std::ldexp(static_cast<double>(rng()), -31) - 1.0);
+      if (kind == 2) x = 2.0 + std::ldexp(static_cast<double>(rng() % 7), -40);
+    }
+    if (kind == 3) v[rng() % n] = 1e9;
     const std::array<double, 3> qs{0.05 * static_cast<double>(t % 5), 0.5, 0.9 + 0.02 * static_cast<double>(t % 6)};
     std::vector<double> w = v;
     const auto p = percentiles3(w, qs);

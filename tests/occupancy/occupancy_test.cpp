@@ -266,6 +266,33 @@ TEST(DistanceTransform, ExactAgainstBruteForce) {
   }
 }
 
+TEST(OccupancyGrid, RevisionStampFollowsEveryChange) {
+  OccupancyGrid a(Aabb{Vec3f::Zero(), Vec3f(1.f, 1.f, 1.f)}, OccupancyGridConfig{});
+  OccupancyGrid b(Aabb{Vec3f::Zero(), Vec3f(1.f, 1.f, 1.f)}, OccupancyGridConfig{});
+  const std::uint64_t r0 = a.revision();
+  EXPECT_EQ(a.revision(), r0) << "no change, same stamp";
+  EXPECT_NE(b.revision(), r0) << "two grids never share a stamp by chance";
+  a.set({1, 2, 3}, VoxelState::kFree);
+  const std::uint64_t r1 = a.revision();
+  EXPECT_NE(r1, r0);
+  a.set({1, 2, 3}, VoxelState::kFree);  // the same label again still counts as a change
+  EXPECT_NE(a.revision(), r1);
+  const std::uint64_t r2 = a.revision();
+  a.markOccupied({a.linear({4, 4, 4})});
+  EXPECT_NE(a.revision(), r2);
+  b.copyFrom(a);
+  EXPECT_EQ(b.revision(), a.revision()) << "a copy has the same contents";
+  b.set({0, 0, 0}, VoxelState::kFree);
+  EXPECT_NE(b.revision(), a.revision());
+  const std::uint64_t ra = a.revision();
+  OccupancyGrid c(std::move(a));
+  EXPECT_EQ(c.revision(), ra);
+  EXPECT_NE(a.revision(), ra) << "the moved-from grid is another (empty) one";  // NOLINT(bugprone-use-after-move)
+  test::TempDir tmp;
+  c.save(tmp.str("g.bin"));
+  EXPECT_NE(OccupancyGrid::load(tmp.str("g.bin")).revision(), c.revision()) << "a loaded grid is a new one";
+}
+
 TEST(OccupancyGrid, SaveLoadRoundTripAndBadFiles) {
   test::TempDir tmp;
   const Scene scene = makeBoxRoom();

@@ -66,7 +66,7 @@ class ObjectMemory {
 };
 
 /// The q-quantiles of v for ascending qs in [0, 1], each interpolated linearly between the order
-/// statistics around q·(n − 1) (numpy's default); v is non-empty and is reordered.
+/// statistics around q·(n − 1) (numpy's default); v is non-empty and finite, and may be reordered.
 std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs);
 
 struct ProxyConfig {

@@ -88,6 +88,13 @@ class OccupancyGrid {
   void set(const VoxelIndex& v, VoxelState s);
   const std::vector<std::uint8_t>& raw() const { return states_; }
   VoxelCounts counts() const;
+  /// A stamp of the contents (geometry and labels): it stays the same while the grid is not
+  /// changed and is new after any change (set, markOccupied, copyFrom, construction, load). Two
+  /// grids share a stamp only when one is a copyFrom of the other and neither changed since. A
+  /// cache keyed by it needs no hash of the labels. Mutations only clear it; the next call draws a
+  /// fresh one from a process-wide counter, so it costs nothing in the integrators' loops. Not to be
+  /// called concurrently with a change of the grid (nothing in the grid is).
+  std::uint64_t revision() const;
 
   /// Squared distance, in voxel units, from a voxel centre to the nearest occupied voxel centre,
   /// maintained by the integrators; saturates at cap = floor((surface_dist/voxel)²) + 1, which
@@ -122,6 +129,17 @@ class OccupancyGrid {
   std::vector<std::array<std::int16_t, 3>> occ_site_;  // nearest occupied voxel, or −1s
   std::uint16_t dist_cap_sq_ = 0;
   int surface_r_sq_vox_ = 0;
+  // 0: changed since the last revision() call. A moved-from grid is empty and gets a new stamp.
+  struct Stamp {
+    mutable std::uint64_t value = 0;
+    Stamp() = default;
+    Stamp(Stamp&& o) noexcept : value(o.value) { o.value = 0; }
+    Stamp& operator=(Stamp&& o) noexcept {
+      value = o.value;
+      o.value = 0;
+      return *this;
+    }
+  } revision_;
 };
 
 }  // namespace occamview

@@ -76,7 +76,7 @@ std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector
 
 /// Wall time of select()'s parts, summed over calls (for benchmarks; outputs do not depend on it).
 struct SelectionProfile {
-  double hash_s = 0;     ///< the per-step cache key (grid states and memory)
+  double hash_s = 0;     ///< the per-step cache key (grid revision and memory)
   double proxies_s = 0;  ///< eq. 6–8
   double bounds_s = 0;   ///< the ray-free upper bounds of AC
   double exact_s = 0;    ///< the exact AC at the walked positions (rays)
