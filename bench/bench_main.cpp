@@ -4,9 +4,11 @@
 #include <benchmark/benchmark.h>
 
 #include "occamview/core/memory.h"
+#include "occamview/core/simd.h"
 
 int main(int argc, char** argv) {
   occamview::keepLargeAllocationsInHeap();
+  benchmark::AddCustomContext("simd", occamview::toString(occamview::simdLevel()));  // the kernels the run used
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();

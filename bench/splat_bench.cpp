@@ -178,9 +178,3 @@ void BM_Coverage43x75x15Views(benchmark::State& state) {
 BENCHMARK(BM_Coverage43x75x15Views)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
-
-// The kernel build the run used, in the benchmark's context block.
-const int kSimdContext = [] {
-  benchmark::AddCustomContext("simd", occamview::toString(occamview::simdLevel()));
-  return 0;
-}();

@@ -6,6 +6,7 @@ add_library(occamview_core
   core/json_io.cpp
   core/memory.cpp
   core/pose.cpp
+  core/simd.cpp
   core/trajectory_io.cpp
   core/ply_io.cpp
   core/png_io.cpp)

@@ -190,14 +190,233 @@ class WalkPacket {
 
 }  // namespace
 
-void visibleFrom(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets, std::uint8_t* visible) {
-  // Two packets of four walks: one walk's step is a chain of ~20 cycles of dependent latency
-  // (min, add, compare, add), so eight independent walks side by side keep the core busy.
+namespace {
+
+// The starts of the walks of up to kChunk targets at once (startSegmentWalk in eight double
+// lanes: the same operations, fused where it fuses, and the same selections; see the comments on
+// each), ready for the lanes of WalkPacket8 to take one by one.
+#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
+// GCC 12's _mm512_min_pd and friends pass _mm512_undefined_pd() (`__m512d y = y;`) as their
+// unused pass-through, which -Wmaybe-uninitialized reports once inlined; the value is never read.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+struct StartChunk {
+  static constexpr std::size_t kChunk = 128;
+  static constexpr std::int64_t kMany = std::numeric_limits<std::int64_t>::max() / 2;
+  alignas(64) double t_max[3][kChunk], t_delta[3][kChunk], t1[kChunk];
+  alignas(64) std::int64_t lin_step[3][kChunk], left[3][kChunk], lin[kChunk], tgt[kChunk];
+  std::uint8_t hits[kChunk];  // 0: the segment misses the grid
+  std::size_t first = 0, size = 0, next = 0;  // targets [first, first + size); next: the one to take
+
+  // Starts of targets [first, first + count) from a.
+  OCCAMVIEW_AVX512 void compute(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+                                std::size_t from, const std::int64_t stride[3]) {
+    first = from;
+    size = std::min(kChunk, targets.size() - from);
+    next = 0;
+    alignas(64) double b[3][kChunk];
+    for (std::size_t i = 0; i < size; ++i) {
+      const Vec3d c = grid.center(targets[from + i]);  // the scalar path's call, same values
+      for (int k = 0; k < 3; ++k) b[k][i] = c[k];
+      tgt[i] = static_cast<std::int64_t>(grid.linear(targets[from + i]));
+    }
+    for (std::size_t i = size; i < (size + 7) / 8 * 8; ++i)
+      for (int k = 0; k < 3; ++k) b[k][i] = a[k] + 1.0;  // padding lanes: harmless values, never taken
+    const double s = grid.voxelSize();
+    const Vec3d lo = grid.origin_W();
+    const Vec3i n = grid.dims();
+    const double hi[3] = {std::fma(n.x(), s, lo.x()), std::fma(n.y(), s, lo.y()), std::fma(n.z(), s, lo.z())};
+    const __m512d vs = _mm512_set1_pd(s), inf = _mm512_set1_pd(std::numeric_limits<double>::infinity());
+    const __m512d zero = _mm512_setzero_pd();
+    for (std::size_t i = 0; i < size; i += 8) {
+      __m512d d[3];
+      for (int k = 0; k < 3; ++k) d[k] = _mm512_sub_pd(_mm512_load_pd(b[k] + i), _mm512_set1_pd(a[k]));
+      __m512d t0 = zero, t1v = _mm512_set1_pd(1.0);
+      __mmask8 miss = 0;
+      for (int k = 0; k < 3; ++k) {
+        // |d| < 1e-300: the axis does not clip; a outside its slab misses.
+        const __m512d ad = _mm512_abs_pd(d[k]);
+        const __mmask8 small = _mm512_cmp_pd_mask(ad, _mm512_set1_pd(1e-300), _CMP_LT_OQ);
+        if (a[k] < lo[k] || a[k] >= hi[k]) miss |= small;
+        const __m512d ta = _mm512_div_pd(_mm512_set1_pd(lo[k] - a[k]), d[k]);
+        const __m512d tb = _mm512_div_pd(_mm512_set1_pd(hi[k] - a[k]), d[k]);
+        // if (ta > tb) swap: the smaller is min(tb, ta) = (tb < ta ? tb : ta), the larger max(ta, tb).
+        const __m512d sa = _mm512_min_pd(tb, ta), sb = _mm512_max_pd(ta, tb);
+        // std::max(t0, sa) = (t0 < sa ? sa : t0) = max(sa, t0); std::min(t1, sb) = min(sb, t1).
+        t0 = _mm512_mask_max_pd(t0, static_cast<__mmask8>(~small), sa, t0);
+        t1v = _mm512_mask_min_pd(t1v, static_cast<__mmask8>(~small), sb, t1v);
+      }
+      miss |= _mm512_cmp_pd_mask(t0, t1v, _CMP_GT_OQ);
+      const __m512i vlin_zero = _mm512_setzero_si512();
+      __m512i vlin = vlin_zero;
+      for (int k = 0; k < 3; ++k) {
+        const __m512d p0 = _mm512_fmadd_pd(t0, d[k], _mm512_set1_pd(a[k]));
+        const __m512d q = _mm512_div_pd(_mm512_sub_pd(p0, _mm512_set1_pd(lo[k])), vs);
+        const __m512d fq = _mm512_roundscale_pd(q, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        // static_cast<int>(floor(q)) clamped to [0, dims − 1] (the clipped point lies in the box, so
+        // floor(q) is a small integer; a missing lane is never used).
+        __m512i idx = _mm512_cvttpd_epi64(_mm512_mask_blend_pd(miss, fq, zero));
+        idx = _mm512_max_epi64(_mm512_min_epi64(idx, _mm512_set1_epi64(n[k] - 1)), vlin_zero);
+        const __mmask8 pos = _mm512_cmp_pd_mask(d[k], zero, _CMP_GT_OQ);
+        const __mmask8 neg = _mm512_cmp_pd_mask(d[k], zero, _CMP_LT_OQ);
+        const __m512d fidx = _mm512_cvtepi64_pd(idx);
+        const __m512d edge = _mm512_mask_add_pd(fidx, pos, fidx, _mm512_set1_pd(1.0));  // idx + 1 or idx (exact)
+        const __m512d tmax = _mm512_div_pd(_mm512_sub_pd(_mm512_fmadd_pd(edge, vs, _mm512_set1_pd(lo[k])), _mm512_set1_pd(a[k])), d[k]);
+        const __m512d tdp = _mm512_div_pd(vs, d[k]), tdn = _mm512_div_pd(_mm512_set1_pd(-s), d[k]);
+        _mm512_store_pd(t_max[k] + i, _mm512_mask_blend_pd(pos | neg, inf, tmax));
+        _mm512_store_pd(t_delta[k] + i, _mm512_mask_blend_pd(pos, _mm512_mask_blend_pd(neg, inf, tdn), tdp));
+        const __m512i st = _mm512_set1_epi64(stride[k]);
+        _mm512_store_si512(lin_step[k] + i, _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, vlin_zero, _mm512_sub_epi64(vlin_zero, st)), st));
+        const __m512i up = _mm512_sub_epi64(_mm512_set1_epi64(n[k] - 1), idx);
+        _mm512_store_si512(left[k] + i, _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, _mm512_set1_epi64(kMany), idx), up));
+        vlin = _mm512_add_epi64(vlin, _mm512_mullo_epi64(idx, st));
+      }
+      _mm512_store_pd(t1 + i, t1v);
+      _mm512_store_si512(lin + i, vlin);
+      for (std::size_t l = 0; l < 8 && i + l < size; ++l) hits[i + l] = !(miss >> l & 1);
+    }
+  }
+};
+
+// Eight walks of firstOccupied in the eight double lanes of AVX-512 registers: WalkPacket's step
+// with the same operations in the same order, where a lane that does not step keeps its values
+// (a masked add) instead of adding 0.0 or 0 — the same numbers (t_max ≥ 0, so t + 0.0 = t) — and
+// the answers come out as mask bits. Lanes are refilled from a StartChunk, one lane at a time,
+// written into the registers by masked broadcasts (no store and reload of whole registers).
+class WalkPacket8 {
+ public:
+  struct Shared {
+    const OccupancyGrid& grid;
+    const Vec3d& a;
+    std::span<const VoxelIndex> targets;
+    std::uint8_t* visible;
+    std::int64_t stride[3];
+    std::int64_t own;
+    StartChunk chunk;
+  };
+
+  OCCAMVIEW_AVX512 int start(Shared& sh) {
+    const __m512d zero = _mm512_setzero_pd();
+    tx_ = ty_ = tz_ = dx_ = dy_ = dz_ = zero;
+    t1_ = _mm512_set1_pd(std::numeric_limits<double>::infinity());
+    lin_ = sx_ = sy_ = sz_ = _mm512_setzero_si512();
+    tgt_ = _mm512_set1_epi64(-1);
+    cx_ = cy_ = cz_ = _mm512_set1_epi64(kMany);
+    int live = 0;
+    for (int l = 0; l < 8; ++l) live += load(sh, l);
+    return live;
+  }
+
+  OCCAMVIEW_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, __m512i own8) {
+    alignas(64) std::int64_t at[8];
+    _mm512_store_si512(at, lin_);
+    int occ_bits = 0;
+    for (int l = 0; l < 8; ++l) occ_bits |= (labels[at[l]] == occ) << l;
+    tgt_bits_ = _mm512_cmpeq_epi64_mask(lin_, tgt_);
+    const int own_bits = _mm512_cmpeq_epi64_mask(lin_, own8);
+    blocked_ = occ_bits & ~own_bits & ~tgt_bits_;
+    const __m512d tm = _mm512_min_pd(_mm512_min_pd(tx_, ty_), tz_);
+    const int beyond = _mm512_cmp_pd_mask(tm, t1_, _CMP_GT_OQ);
+    const __m512d thr = _mm512_add_pd(tm, _mm512_set1_pd(1e-12));  // exactly 1e-12: 0 ≤ tm ≤ t1 ≤ 1
+    const __mmask8 mx = _mm512_cmp_pd_mask(tx_, thr, _CMP_LE_OQ);
+    const __mmask8 my = _mm512_cmp_pd_mask(ty_, thr, _CMP_LE_OQ);
+    const __mmask8 mz = _mm512_cmp_pd_mask(tz_, thr, _CMP_LE_OQ);
+    tx_ = _mm512_mask_add_pd(tx_, mx, tx_, dx_);
+    ty_ = _mm512_mask_add_pd(ty_, my, ty_, dy_);
+    tz_ = _mm512_mask_add_pd(tz_, mz, tz_, dz_);
+    lin_ = _mm512_mask_add_epi64(lin_, mx, lin_, sx_);
+    lin_ = _mm512_mask_add_epi64(lin_, my, lin_, sy_);
+    lin_ = _mm512_mask_add_epi64(lin_, mz, lin_, sz_);
+    const __m512i one = _mm512_set1_epi64(1);
+    cx_ = _mm512_mask_sub_epi64(cx_, mx, cx_, one);  // steps left before the grid's edge
+    cy_ = _mm512_mask_sub_epi64(cy_, my, cy_, one);
+    cz_ = _mm512_mask_sub_epi64(cz_, mz, cz_, one);
+    const int out = _mm512_movepi64_mask(_mm512_or_si512(_mm512_or_si512(cx_, cy_), cz_));
+    return (tgt_bits_ | blocked_ | beyond | out) & act_bits_;
+  }
+
+  OCCAMVIEW_AVX512 int finish(Shared& sh, int ended) {
+    int lost = 0;
+    for (int l = 0; l < 8; ++l) {
+      if (!(ended >> l & 1)) continue;
+      // In firstOccupied's order: the target, then an occupied voxel, then the end or the grid's edge.
+      sh.visible[slot_[l]] = (tgt_bits_ >> l & 1) ? 1 : (blocked_ >> l & 1) ? 0 : 1;
+      if (!load(sh, l)) --lost;
+    }
+    return lost;
+  }
+
+ private:
+  static constexpr std::int64_t kMany = StartChunk::kMany;
+  OCCAMVIEW_AVX512 static void setd(__m512d& r, __mmask8 m, double v) { r = _mm512_mask_broadcastsd_pd(r, m, _mm_set_sd(v)); }
+  OCCAMVIEW_AVX512 static void seti(__m512i& r, __mmask8 m, std::int64_t v) { r = _mm512_mask_set1_epi64(r, m, v); }
+
+  // Lane l takes the next target that needs a walk, or becomes inert (no motion, reading voxel 0,
+  // never reported) when none is left.
+  OCCAMVIEW_AVX512 bool load(Shared& sh, int l) {
+    const auto m = static_cast<__mmask8>(1u << l);
+    StartChunk& c = sh.chunk;
+    while (true) {
+      if (c.next == c.size) {
+        const std::size_t from = c.first + c.size;
+        if (from >= sh.targets.size()) break;
+        c.compute(sh.grid, sh.a, sh.targets, from, sh.stride);
+      }
+      const std::size_t j = c.next++;
+      if (!c.hits[j]) {
+        sh.visible[c.first + j] = 1;  // the segment misses the grid: outside reads unknown, nothing blocks
+        continue;
+      }
+      setd(tx_, m, c.t_max[0][j]);
+      setd(ty_, m, c.t_max[1][j]);
+      setd(tz_, m, c.t_max[2][j]);
+      setd(dx_, m, c.t_delta[0][j]);
+      setd(dy_, m, c.t_delta[1][j]);
+      setd(dz_, m, c.t_delta[2][j]);
+      seti(sx_, m, c.lin_step[0][j]);
+      seti(sy_, m, c.lin_step[1][j]);
+      seti(sz_, m, c.lin_step[2][j]);
+      seti(cx_, m, c.left[0][j]);
+      seti(cy_, m, c.left[1][j]);
+      seti(cz_, m, c.left[2][j]);
+      setd(t1_, m, c.t1[j]);
+      seti(lin_, m, c.lin[j]);
+      seti(tgt_, m, c.tgt[j]);
+      act_bits_ |= 1 << l;
+      slot_[l] = c.first + j;
+      return true;
+    }
+    for (__m512d* r : {&tx_, &ty_, &tz_, &dx_, &dy_, &dz_}) setd(*r, m, 0.0);
+    for (__m512i* r : {&sx_, &sy_, &sz_, &lin_}) seti(*r, m, 0);
+    for (__m512i* r : {&cx_, &cy_, &cz_}) seti(*r, m, kMany);
+    setd(t1_, m, std::numeric_limits<double>::infinity());
+    seti(tgt_, m, -1);
+    act_bits_ &= ~(1 << l);
+    return false;
+  }
+
+  std::size_t slot_[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int act_bits_ = 0, tgt_bits_ = 0, blocked_ = 0;
+  __m512d tx_, ty_, tz_, dx_, dy_, dz_, t1_;
+  __m512i lin_, tgt_, sx_, sy_, sz_, cx_, cy_, cz_;
+};
+
+#pragma GCC diagnostic pop
+
+WalkPacket::Shared sharedFor(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+                             std::uint8_t* visible) {
   const Vec3i dims = grid.dims();
   const VoxelIndex own_v = grid.voxelAt(a);
-  WalkPacket::Shared sh{grid, a, targets, visible,
-                        {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()},
-                        grid.inBounds(own_v) ? static_cast<std::int64_t>(grid.linear(own_v)) : -1};
+  return WalkPacket::Shared{grid, a, targets, visible,
+                            {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()},
+                            grid.inBounds(own_v) ? static_cast<std::int64_t>(grid.linear(own_v)) : -1};
+}
+
+// Two packets of four walks: one walk's step is a chain of ~20 cycles of dependent latency
+// (min, add, compare, add), so eight independent walks side by side keep the core busy.
+void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+                     std::uint8_t* visible) {
+  WalkPacket::Shared sh = sharedFor(grid, a, targets, visible);
   const std::uint8_t* labels = grid.raw().data();
   const auto occ = static_cast<std::uint8_t>(VoxelState::kOccupied);
   const __m256i own4 = _mm256_set1_epi64x(sh.own);
@@ -210,6 +429,46 @@ void visibleFrom(const OccupancyGrid& grid, const Vec3d& a, std::span<const Voxe
     if (e0) live0 += p0.finish(sh, e0);
     if (e1) live1 += p1.finish(sh, e1);
   }
+}
+
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+// Two packets of eight walks.
+OCCAMVIEW_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+                                        std::uint8_t* visible) {
+  const Vec3i dims = grid.dims();
+  const VoxelIndex own_v = grid.voxelAt(a);
+  WalkPacket8::Shared sh{grid, a, targets, visible,
+                         {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()},
+                         grid.inBounds(own_v) ? static_cast<std::int64_t>(grid.linear(own_v)) : -1, StartChunk{}};
+  const std::uint8_t* labels = grid.raw().data();
+  const auto occ = static_cast<std::uint8_t>(VoxelState::kOccupied);
+  const __m512i own8 = _mm512_set1_epi64(sh.own);
+  WalkPacket8 p0, p1;
+  int live0 = p0.start(sh);
+  int live1 = p1.start(sh);
+  while (live0 + live1 > 0) {
+    const int e0 = p0.step(labels, occ, own8);
+    const int e1 = p1.step(labels, occ, own8);
+    if (e0) live0 += p0.finish(sh, e0);
+    if (e1) live1 += p1.finish(sh, e1);
+  }
+}
+#pragma GCC diagnostic pop
+
+}  // namespace
+
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets, std::uint8_t* visible,
+                 SimdLevel level) {
+  if (level == SimdLevel::kAvx512 && simdLevel() == SimdLevel::kAvx512) {
+    visibleFromAvx512(grid, a, targets, visible);
+  } else {
+    visibleFromAvx2(grid, a, targets, visible);
+  }
+}
+
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets, std::uint8_t* visible) {
+  visibleFrom(grid, a, targets, visible, simdLevel());
 }
 
 }  // namespace occamview

@@ -226,14 +226,17 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
         if (targets.size() % 11 == 3 && g.inBounds(ov)) t = ov;  // the camera's own voxel
         targets.push_back(t);
       }
-      std::vector<std::uint8_t> vis(n + 1, 7);
-      visibleFrom(g, o, targets, vis.data());
-      ASSERT_EQ(vis[n], 7) << "wrote past the batch";
-      for (std::size_t i = 0; i < n; ++i) {
-        ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
-            << "trial " << trial << " target " << i << " of " << n << " from " << o.transpose();
-        blocked += vis[i] == 0;
-        ++total;
+      // Both kernels (AVX-512 runs where the CPU has it, else this checks AVX2 twice).
+      for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+        std::vector<std::uint8_t> vis(n + 1, 7);
+        visibleFrom(g, o, targets, vis.data(), level);
+        ASSERT_EQ(vis[n], 7) << "wrote past the batch";
+        for (std::size_t i = 0; i < n; ++i) {
+          ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
+              << toString(level) << " trial " << trial << " target " << i << " of " << n << " from " << o.transpose();
+          blocked += vis[i] == 0;
+          ++total;
+        }
       }
     }
   }

@@ -12,6 +12,7 @@
 #include <optional>
 #include <span>
 
+#include "occamview/core/simd.h"
 #include "occamview/occupancy/occupancy_grid.h"
 
 namespace occamview {
@@ -26,9 +27,13 @@ inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const Vo
 /// visible[i] = isVisible(grid, origin_W, targets[i]) for every i, bit for bit: the same walk with
 /// the same arithmetic, several walks interleaved. One walk is a chain of dependent steps (the
 /// next boundary is the minimum of the three, then compare, then add) that keeps the core waiting;
-/// independent walks side by side fill those waits. `visible` has room for targets.size().
+/// independent walks side by side fill those waits: 2 × 4 in AVX2 double lanes, 2 × 8 with
+/// AVX-512 (simdLevel()). `visible` has room for targets.size().
 void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
                  std::uint8_t* visible);
+/// The same at a given level (tests, benchmarks); kAvx512 where simdLevel() is not runs AVX2.
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
+                 std::uint8_t* visible, SimdLevel level);
 
 /// Calls visit(voxel, t_enter) for every voxel the segment a→b passes through inside the grid,
 /// in order (t in [0, 1] along the segment). visit returns false to stop. This is the DDA the

@@ -12,6 +12,7 @@
 
 #include "occamview/core/camera.h"
 #include "occamview/core/pose.h"
+#include "occamview/core/simd.h"
 
 namespace occamview {
 
@@ -29,13 +30,7 @@ struct RasterConfig {
 
 constexpr int kTileSize = 16;
 
-/// The instruction set of the float pixel kernels: AVX2 + FMA (the baseline every target is built
-/// for) or AVX-512, chosen once at run time from the CPU; OCCAMVIEW_SIMD=avx2 forces the baseline
-/// (to compare), OCCAMVIEW_SIMD=avx512 asks for AVX-512 where the CPU has it. The double
-/// kernels are plain code.
-enum class SimdLevel { kAvx2, kAvx512 };
-SimdLevel simdLevel();
-const char* toString(SimdLevel level);
+// The float pixel kernels run at simdLevel() (core/simd.h); the double kernels are plain code.
 
 /// Read-only view of Gaussian parameters (shapes as in GaussianMap).
 template <typename T>

@@ -20,7 +20,11 @@ struct SegmentWalkStart {
 inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, SegmentWalkStart& w) {
   const double s = grid.voxelSize();
   const Vec3d lo = grid.origin_W();
-  const Vec3d hi = lo + grid.dims().cast<double>() * s;
+  // Every product that meets a sum is one explicit fused multiply-add, so the arithmetic is the
+  // same in every translation unit whatever the compiler contracts (and visibleFrom's vector
+  // start can repeat it exactly).
+  const Vec3i n = grid.dims();
+  const Vec3d hi(std::fma(n.x(), s, lo.x()), std::fma(n.y(), s, lo.y()), std::fma(n.z(), s, lo.z()));
   const Vec3d d = b - a;
   // Clip the segment to the grid box (slabs).
   double t0 = 0.0, t1 = 1.0;
@@ -35,7 +39,7 @@ inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Ve
     t1 = std::min(t1, tb);
   }
   if (t0 > t1) return false;
-  const Vec3d p0 = a + t0 * d;
+  const Vec3d p0(std::fma(t0, d.x(), a.x()), std::fma(t0, d.y(), a.y()), std::fma(t0, d.z(), a.z()));
   int* idx = w.idx;
   int* step = w.step;
   double* t_max = w.t_max;
@@ -47,11 +51,11 @@ inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Ve
     if (d[k] > 0) {
       step[k] = 1;
       t_delta[k] = s / d[k];
-      t_max[k] = (lo[k] + (idx[k] + 1) * s - a[k]) / d[k];
+      t_max[k] = (std::fma(idx[k] + 1, s, lo[k]) - a[k]) / d[k];
     } else if (d[k] < 0) {
       step[k] = -1;
       t_delta[k] = -s / d[k];
-      t_max[k] = (lo[k] + idx[k] * s - a[k]) / d[k];
+      t_max[k] = (std::fma(idx[k], s, lo[k]) - a[k]) / d[k];
     } else {
       step[k] = 0;
       t_delta[k] = std::numeric_limits<double>::infinity();
