@@ -35,16 +35,23 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
     long area = 0;
   };
   std::vector<Box> boxes(classes_.size());
+  // Row by row in runs of one instance id: a box grows once per run, not once per pixel.
+  const int ch = f.instance.channels();  // the id is channel 0
   for (int y = 0; y < h; ++y) {
-    for (int x = 0; x < w; ++x) {
-      const int id = f.instance.at(x, y);
-      if (id < 0 || static_cast<std::size_t>(id) >= boxes.size() || structural_[static_cast<std::size_t>(id)]) continue;
-      Box& b = boxes[static_cast<std::size_t>(id)];
-      b.x0 = std::min(b.x0, x);
-      b.y0 = std::min(b.y0, y);
-      b.x1 = std::max(b.x1, x);
-      b.y1 = std::max(b.y1, y);
-      ++b.area;
+    const auto* row = &f.instance.at(0, y);
+    for (int x = 0; x < w;) {
+      const int id = row[x * ch];
+      int e = x + 1;
+      while (e < w && row[e * ch] == id) ++e;
+      if (id >= 0 && static_cast<std::size_t>(id) < boxes.size() && !structural_[static_cast<std::size_t>(id)]) {
+        Box& b = boxes[static_cast<std::size_t>(id)];
+        b.x0 = std::min(b.x0, x);
+        b.y0 = std::min(b.y0, y);
+        b.x1 = std::max(b.x1, e - 1);
+        b.y1 = std::max(b.y1, y);
+        b.area += e - x;
+      }
+      x = e;
     }
   }
   std::vector<Detection> out;

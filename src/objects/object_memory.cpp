@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
+
+#include <immintrin.h>
 
 namespace occamview {
 
@@ -12,7 +15,10 @@ namespace occamview {
 // the rounding of q·(n − 1) and the value would depend on inlining. Each order statistic comes from a
 // selection (nth_element) inside the range left by the previous one: O(n) per quantile, not a
 // sort per quantile, and the same values as reading a sorted copy.
-std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs) {
+namespace {
+
+template <typename T>
+std::array<double, 3> percentilesOf(std::vector<T>& v, const std::array<double, 3>& qs) {
   constexpr std::size_t N = 3;
   std::array<double, N> out{};
   auto lo = v.begin();
@@ -32,6 +38,11 @@ std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<doub
   return out;
 }
 
+}  // namespace
+
+std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs) { return percentilesOf(v, qs); }
+std::array<double, 3> percentiles3(std::vector<float>& v, const std::array<double, 3>& qs) { return percentilesOf(v, qs); }
+
 ObjectMemory::ObjectMemory(ObjectMemoryConfig config) : config_(config) {}
 
 DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) const {
@@ -44,6 +55,7 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
     int x, y;
   };
   std::vector<Px> px;
+  px.reserve(static_cast<std::size_t>(std::max(0, x1 - x0)) * static_cast<std::size_t>(std::max(0, y1 - y0)));
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x)
       if (f.depth.at(x, y) > 0) px.push_back({f.depth.at(x, y), x, y});
@@ -52,6 +64,7 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
   // d_c: median valid depth of the central part of the box (all of it when the centre has none).
   const double bw = d.x1 - d.x0, bh = d.y1 - d.y0, m = (1.0 - config_.center_fraction) / 2;
   std::vector<float> central;
+  central.reserve(px.size());
   for (const Px& p : px) {
     if (p.x >= d.x0 + m * bw && p.x < d.x1 - m * bw && p.y >= d.y0 + m * bh && p.y < d.y1 - m * bh) central.push_back(p.depth);
   }
@@ -62,11 +75,12 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
   const double half = 0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc;
   const double band = std::clamp(half, config_.depth_band_min_m, config_.depth_band_max_m);
   std::vector<Px> kept;
+  kept.reserve(px.size());
   for (const Px& p : px)
     if (std::abs(p.depth - dc) <= band) kept.push_back(p);
   px.swap(kept);
-  const std::size_t chosen_begin = 0, chosen_end = px.size();
-  for (std::size_t i = chosen_begin; i < chosen_end; ++i) {
+  out.cluster_W.reserve(px.size());
+  for (std::size_t i = 0; i < px.size(); ++i) {
     const Vec3f p_C = f.camera.unproject(Vec2f(static_cast<float>(px[i].x), static_cast<float>(px[i].y)), px[i].depth);
     out.cluster_W.push_back((f.T_W_C * p_C).cast<double>());
   }
@@ -84,10 +98,11 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
     e.points = pts.cluster_W.size();
     e.observations = 1;
     if (d.instance >= 0) e.instances.push_back(d.instance);
+    std::vector<float> c(pts.cluster_W.size());
     for (int a = 0; a < 3; ++a) {
-      std::vector<double> c;
-      c.reserve(pts.cluster_W.size());
-      for (const auto& p : pts.cluster_W) c.push_back(p[a]);
+      // The points are float (unprojected and moved in float): their float copies select the same
+      // order statistics with half the memory traffic.
+      for (std::size_t i = 0; i < c.size(); ++i) c[i] = static_cast<float>(pts.cluster_W[i][a]);
       const auto [p10, p50, p90] = percentiles3(c, {0.1, 0.5, 0.9});
       e.centroid_W[a] = p50;
       e.extent_min_W[a] = p10;
@@ -144,22 +159,34 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
   return b;
 }
 
+// The number of UNK bytes in labels[0, n): 32 at a time (compare, mask, population count).
+std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t value) {
+  std::size_t c = 0, x = 0;
+  const __m256i v = _mm256_set1_epi8(static_cast<char>(value));
+  for (; x + 32 <= n; x += 32) {
+    const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels + x));
+    c += static_cast<std::size_t>(std::popcount(static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, v)))));
+  }
+  for (; x < n; ++x) c += labels[x] == value;
+  return c;
+}
+
 // The number of UNK voxels in the box (a scan of its labels row by row).
 std::size_t countUnknown(const OccupancyGrid& grid, const ProxyBox& b) {
   if (b.empty()) return 0;
   const std::uint8_t* labels = grid.raw().data();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
-  const int nx = b.hi.x() - b.lo.x() + 1;
+  const auto nx = static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1);
   std::size_t n = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
-    for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
-      const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
-      for (int x = 0; x < nx; ++x) n += row[x] == unk;
-    }
+    for (int y = b.lo.y(); y <= b.hi.y(); ++y) n += countEqual(labels + grid.linear({b.lo.x(), y, z}), nx, unk);
   return n;
 }
 
-// eq. 6–8 for one object, from the labels.
+// eq. 6–8 for one object, from the labels. Per row, the UNK voxels' x first, then their centres
+// (OccupancyGrid::center) and directions n_v = d / √(d·d), d = v − x_j, d·d = fma(d_z, d_z,
+// fma(d_y, d_y, d_x·d_x)), four at a time in double lanes (IEEE square root and division: the
+// same values as one at a time).
 ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, const ProxyBox& b, std::size_t n_unknown) {
   ObjectProxy p;
   p.object = j;
@@ -168,21 +195,45 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
   const VoxelIndex home = grid.voxelAt(o.centroid_W);
   const std::uint8_t* labels = grid.raw().data();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
-  p.voxels.reserve(n_unknown);
-  p.centers_W.reserve(n_unknown);
-  p.normals_W.reserve(n_unknown);
+  p.voxels.resize(n_unknown);
+  p.centers_W.resize(n_unknown);
+  p.normals_W.resize(n_unknown);
+  std::vector<int> xs;
+  xs.reserve(static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1) + 4);
+  alignas(32) double dx[4], dy[4], dz[4];
+  std::size_t w = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
     for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
       const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
-      for (int x = b.lo.x(); x <= b.hi.x(); ++x) {
-        if (row[x - b.lo.x()] != unk) continue;  // eq. 7
-        const VoxelIndex v{x, y, z};
-        const Vec3d c = grid.center(v);
-        p.voxels.push_back(v);
-        p.centers_W.push_back(c);
-        const Vec3d d = c - o.centroid_W;
-        const bool at_centroid = v.x == home.x && v.y == home.y && v.z == home.z;
-        p.normals_W.push_back(at_centroid || d.norm() == 0 ? Vec3d::Zero() : Vec3d(d.normalized()));  // eq. 8
+      xs.clear();
+      for (int x = b.lo.x(); x <= b.hi.x(); ++x)
+        if (row[x - b.lo.x()] == unk) xs.push_back(x);  // eq. 7
+      for (std::size_t i = 0; i < xs.size(); i += 4) {
+        const std::size_t m = std::min<std::size_t>(4, xs.size() - i);
+        for (std::size_t l = 0; l < 4; ++l) {  // lanes past m repeat the last voxel (dropped)
+          const int x = xs[i + std::min(l, m - 1)];
+          const Vec3d c = grid.center({x, y, z});
+          dx[l] = c.x() - o.centroid_W.x();
+          dy[l] = c.y() - o.centroid_W.y();
+          dz[l] = c.z() - o.centroid_W.z();
+          if (l < m) {
+            p.voxels[w + l] = {x, y, z};
+            p.centers_W[w + l] = c;
+          }
+        }
+        const __m256d vx = _mm256_load_pd(dx), vy = _mm256_load_pd(dy), vz = _mm256_load_pd(dz);
+        const __m256d len = _mm256_sqrt_pd(_mm256_fmadd_pd(vz, vz, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vx, vx))));
+        alignas(32) double nx[4], ny[4], nz[4], ln[4];
+        _mm256_store_pd(nx, _mm256_div_pd(vx, len));
+        _mm256_store_pd(ny, _mm256_div_pd(vy, len));
+        _mm256_store_pd(nz, _mm256_div_pd(vz, len));
+        _mm256_store_pd(ln, len);
+        for (std::size_t l = 0; l < m; ++l) {
+          const int x = xs[i + l];
+          const bool at_centroid = x == home.x && y == home.y && z == home.z;
+          p.normals_W[w + l] = at_centroid || ln[l] == 0 ? Vec3d::Zero() : Vec3d(nx[l], ny[l], nz[l]);  // eq. 8
+        }
+        w += m;
       }
     }
   return p;

@@ -94,10 +94,6 @@ VoxelIndex OccupancyGrid::voxelAt(const Vec3d& p) const {
           static_cast<int>(std::floor(q.z()))};
 }
 
-Vec3d OccupancyGrid::center(const VoxelIndex& v) const {
-  return origin_W_ + (Vec3d(v.x, v.y, v.z) + Vec3d::Constant(0.5)) * config_.voxel_size_m;
-}
-
 Vec3d OccupancyGrid::corner(const VoxelIndex& v) const {
   return origin_W_ + Vec3d(v.x, v.y, v.z) * config_.voxel_size_m;
 }

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 #include <set>
 
 #include "occamview/core/error.h"
@@ -71,6 +72,53 @@ TEST(OracleDetector, OneBoxPerVisibleObjectWithAreaAndTruncationScore) {
   // Structural instances are never boxes.
   const auto walls = det.detect(sim.render(lookAt(Vec3f(1.0f, 1.5f, 1.5f), Vec3f(-1, 0, 0))), 0);
   EXPECT_TRUE(walls.empty());
+}
+
+TEST(OracleDetector, BoxesEqualAPerPixelScanOnRandomInstanceImages) {
+  // Blobs and runs of ids (and unknown ids, structure, background) on random images: every box,
+  // area-based score and order equals the per-pixel definition.
+  std::mt19937 rng(21);
+  const std::vector<std::string> cls = {"wall", "chair", "table", "lamp", "bed"};
+  const std::vector<std::uint8_t> structural = {1, 0, 0, 0, 0};
+  OracleDetectorConfig cfg;
+  cfg.min_area_px = 5;
+  cfg.score_threshold = 0;
+  OracleDetector det(cls, structural, cfg);
+  for (int trial = 0; trial < 50; ++trial) {
+    Frame f;
+    const int w = 7 + static_cast<int>(rng() % 60), h = 5 + static_cast<int>(rng() % 40);
+    f.instance = InstanceImage(w, h, 1, -1);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const bool run = x > 0 && rng() % 4 != 0;  // mostly runs, sometimes a new id
+        f.instance.at(x, y) = run ? f.instance.at(x - 1, y) : static_cast<std::int32_t>(rng() % 7) - 1;  // −1 … 5 (5: no class)
+      }
+    std::vector<std::array<int, 5>> ref(cls.size(), {1 << 30, 1 << 30, -1, -1, 0});
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int id = f.instance.at(x, y);
+        if (id < 0 || id >= static_cast<int>(cls.size()) || structural[static_cast<std::size_t>(id)]) continue;
+        auto& b = ref[static_cast<std::size_t>(id)];
+        b = {std::min(b[0], x), std::min(b[1], y), std::max(b[2], x), std::max(b[3], y), b[4] + 1};
+      }
+    const auto d = det.detect(f, trial);
+    std::size_t k = 0;
+    for (std::size_t id = 0; id < cls.size(); ++id) {
+      const auto& b = ref[id];
+      if (b[4] < cfg.min_area_px) continue;
+      ASSERT_LT(k, d.size()) << trial;
+      EXPECT_EQ(d[k].instance, static_cast<std::int32_t>(id));
+      EXPECT_EQ(d[k].label, cls[id]);
+      EXPECT_EQ(d[k].x0, b[0]);
+      EXPECT_EQ(d[k].y0, b[1]);
+      EXPECT_EQ(d[k].x1, b[2] + 1);
+      EXPECT_EQ(d[k].y1, b[3] + 1);
+      const int sides = (b[0] == 0) + (b[1] == 0) + (b[2] == w - 1) + (b[3] == h - 1);
+      EXPECT_FLOAT_EQ(d[k].score, static_cast<float>((1.0 - std::exp(-b[4] / cfg.area_scale_px)) * (1.0 - cfg.truncation_penalty * sides / 4.0)));
+      ++k;
+    }
+    EXPECT_EQ(k, d.size()) << trial;
+  }
 }
 
 TEST(OracleDetector, RealisticNoiseIsSeededAndChangesBoxes) {
@@ -303,6 +351,35 @@ TEST(Proxies, UnknownVoxelsInTheClampedNeighbourhood) {
   int zero = 0;
   for (const auto& n : p[0].normals_W) zero += n.isZero();
   EXPECT_EQ(zero, 1);
+  // Random labels (rows of every length of UNK runs, the vector lanes' tails): the voxels are the
+  // box's UNK voxels in z, y, x order, each with its centre and direction.
+  std::mt19937 rng(9);
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int x = 0; x < g.dims().x(); ++x)
+        if (rng() % 3 == 0) g.set({x, y, z}, rng() % 2 ? VoxelState::kFree : VoxelState::kOccupied);
+  e.centroid_W = Vec3d(1.4321, 1.5678, 1.5123);
+  mem.setObjects({e});
+  p = extractProxies(mem, g, cfg);
+  std::vector<VoxelIndex> expect;
+  for (int z = 0; z < g.dims().z(); ++z)
+    for (int y = 0; y < g.dims().y(); ++y)
+      for (int x = 0; x < g.dims().x(); ++x) {
+        const Vec3d c = g.center({x, y, z});
+        if ((c - e.centroid_W).cwiseAbs().maxCoeff() > 0.4 + 1e-9) continue;
+        const Vec3d h(0.2, 0.4, 0.2);
+        if (((c - e.centroid_W).cwiseAbs() - h).maxCoeff() <= 0 && g.state({x, y, z}) == VoxelState::kUnknown) expect.push_back({x, y, z});
+      }
+  ASSERT_EQ(p[0].voxels, expect);
+  for (std::size_t k = 0; k < expect.size(); ++k) {
+    EXPECT_EQ(p[0].centers_W[k], g.center(expect[k]));
+    if (expect[k] == g.voxelAt(e.centroid_W)) {
+      EXPECT_TRUE(p[0].normals_W[k].isZero());
+      continue;
+    }
+    const Vec3d n = (g.center(expect[k]) - e.centroid_W).normalized();
+    EXPECT_LT((p[0].normals_W[k] - n).norm(), 1e-15) << k;
+  }
 }
 
 TEST(ObjectMemory, PercentilesEqualReadingASortedCopy) {
@@ -332,6 +409,11 @@ TEST(ObjectMemory, PercentilesEqualReadingASortedCopy) {
     std::vector<double> w = v;
     const auto p = percentiles3(w, qs);
     for (int k = 0; k < 3; ++k) ASSERT_EQ(p[static_cast<std::size_t>(k)], sorted(v, qs[static_cast<std::size_t>(k)])) << t << " " << k;
+    // The float version (the memory's points are float) equals the definition on the same values.
+    std::vector<float> vf(v.begin(), v.end());
+    const std::vector<double> vd(vf.begin(), vf.end());
+    const auto pf = percentiles3(vf, qs);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(pf[static_cast<std::size_t>(k)], sorted(vd, qs[static_cast<std::size_t>(k)])) << t << " " << k;
   }
 }
 

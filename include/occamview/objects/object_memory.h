@@ -68,6 +68,7 @@ class ObjectMemory {
 /// The q-quantiles of v for ascending qs in [0, 1], each interpolated linearly between the order
 /// statistics around q·(n − 1) (numpy's default); v is non-empty and finite, and may be reordered.
 std::array<double, 3> percentiles3(std::vector<double>& v, const std::array<double, 3>& qs);
+std::array<double, 3> percentiles3(std::vector<float>& v, const std::array<double, 3>& qs);
 
 struct ProxyConfig {
   /// h_j = clamp(r_j / 2 + padding, h_min, h_max) per axis. padding 0.3 m reaches past the back of

@@ -2,6 +2,7 @@
 // Dense occupancy grid over the scene bounds (backbone.md §3).
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -73,8 +74,12 @@ class OccupancyGrid {
   /// The voxel containing p (floor((p − origin) / s)); may be out of bounds.
   VoxelIndex voxelAt(const Vec3d& p_W) const;
   VoxelIndex voxelAt(const Vec3f& p_W) const { return voxelAt(Vec3d(p_W.cast<double>())); }
-  /// Centre of a voxel: origin + (index + ½)·s.
-  Vec3d center(const VoxelIndex& v) const;
+  /// Centre of a voxel: origin + (index + ½)·s, per axis one fused multiply-add (inline: the
+  /// proxy extraction computes it for every unknown voxel around an object).
+  Vec3d center(const VoxelIndex& v) const {
+    const double s = config_.voxel_size_m;
+    return {std::fma(v.x + 0.5, s, origin_W_.x()), std::fma(v.y + 0.5, s, origin_W_.y()), std::fma(v.z + 0.5, s, origin_W_.z())};
+  }
   /// Minimum corner of a voxel: origin + index·s.
   Vec3d corner(const VoxelIndex& v) const;
 
