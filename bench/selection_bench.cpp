@@ -2,8 +2,9 @@
 // (`occamview run --method occamview --dump-planning DIR`), without the episode around it.
 // Per step: the whole select() with occamview.prune on (exact AC only at the positions the choice
 // needs) and off (AC at every candidate), fresh selectors (no per-step cache). Medians of
-// --repetitions, the two interleaved.
-// Usage: selection_bench [--repetitions R] [--threads N] step_*.json...
+// --repetitions, the two interleaved. Then the steps in order through one selector, as in an
+// episode; --sequential-only runs that part alone (to profile it, e.g. under perf).
+// Usage: selection_bench [--repetitions R] [--threads N] [--sequential-only] step_*.json...
 
 #include <algorithm>
 #include <chrono>
@@ -35,14 +36,16 @@ double timeMs(F&& f) {
 
 int main(int argc, char** argv) {
   int reps = 3, threads = 1;
+  bool sequential_only = false;
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repetitions" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (a == "--sequential-only") sequential_only = true;
     else if (!a.empty() && a[0] != '-') files.push_back(a);
     else {
-      std::fprintf(stderr, "usage: selection_bench [--repetitions R] [--threads N] step_*.json...\n");
+      std::fprintf(stderr, "usage: selection_bench [--repetitions R] [--threads N] [--sequential-only] step_*.json...\n");
       return 2;
     }
   }
@@ -51,12 +54,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("OccamView selection per planning step, %d thread(s), median of %d\n", threads, reps);
-  std::printf("| step | candidates | floor | positions | positions walked | voxels walked / in the walks | proxy voxels |"
+  if (!sequential_only) std::printf("| step | candidates | floor | positions | positions walked | voxels walked / in the walks | proxy voxels |"
               " select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
               " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
               "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   try {
-    for (const auto& file : files) {
+    for (const auto& file : sequential_only ? std::vector<std::string>{} : files) {
       PlanningDump d = loadPlanningDump(file);
       std::vector<double> t_select, t_exhaustive;
       double walked = 0, items = 0, items_walked = 0, floor_size = 0;
