@@ -49,15 +49,16 @@ int main(int argc, char** argv) {
   const Sh3dLibrary lib(jar);
   std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
   std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
-              " steps | selection ms/step | of it: detection + memory | backbone step ms (candidates + IG + path) | + planning-frame mapping ms |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              " steps | selection ms/step | of it: detection + memory | backbone step ms (candidates + IG + path) | selection / backbone %% |"
+              " + planning-frame mapping ms |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& spec : scenes) {
     const auto slash = spec.find('/');
     Sh3dImportOptions opt;
     const std::string home = spec.substr(0, slash);
     if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
     const Scene scene = lib.importHome(home, opt);
-    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, backbone, with_map;
+    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, backbone, ratio, with_map;
     int steps = 0;
     double cr = 0;
     for (int r = 0; r < reps; ++r) {
@@ -83,12 +84,13 @@ int main(int argc, char** argv) {
       sel.push_back(1e3 * t.selection / steps);
       det.push_back(1e3 * t.detection / steps);
       backbone.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection) / steps);
+      ratio.push_back(100.0 * sel.back() / std::max(1e-12, backbone.back()));  // per episode, then the median
       with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
       cr = res.budgets.back().metrics.observable.completion_ratio_pct;
     }
-    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.1f | %.1f | %.1f | %.1f |\n",
+    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.1f | %.1f |\n",
                 spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
-                median(ev), median(out), cr, steps, median(sel), median(det), median(backbone), median(with_map));
+                median(ev), median(out), cr, steps, median(sel), median(det), median(backbone), median(ratio), median(with_map));
     std::fflush(stdout);
   }
   return 0;
