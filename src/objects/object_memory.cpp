@@ -19,21 +19,32 @@ namespace {
 
 template <typename T>
 std::array<double, 3> percentilesOf(std::vector<T>& v, const std::array<double, 3>& qs) {
-  constexpr std::size_t N = 3;
-  std::array<double, N> out{};
-  auto lo = v.begin();
-  const auto n = v.size();
-  for (std::size_t k = 0; k < N; ++k) {
-    const double pos = qs[k] * static_cast<double>(n - 1);
-    const std::size_t i = static_cast<std::size_t>(std::floor(pos));
-    const std::size_t j = std::min(i + 1, n - 1);
-    const auto at_i = v.begin() + static_cast<long>(i);
-    std::nth_element(lo, at_i, v.end());  // the elements before lo are the smallest already
-    const double vi = *at_i;
-    // v[j] of the sorted order: the smallest element after position i.
-    const double vj = j == i ? vi : *std::min_element(at_i + 1, v.end());
-    out[k] = vi + (pos - static_cast<double>(i)) * (vj - vi);
-    lo = at_i;
+  const std::size_t n = v.size();
+  std::array<std::size_t, 3> i{}, j{};
+  std::array<double, 3> pos{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    pos[k] = qs[k] * static_cast<double>(n - 1);
+    i[k] = static_cast<std::size_t>(std::floor(pos[k]));
+    j[k] = std::min(i[k] + 1, n - 1);
+  }
+  // The middle quantile first, over everything; then the low one among the elements before it
+  // and the high one among those after it (ascending qs: i[0] ≤ i[1] ≤ i[2]). Each v[j] of the
+  // sorted order is the smallest element after position i, looked for only where it can be.
+  const auto at = [&v](std::size_t k) { return v.begin() + static_cast<long>(k); };
+  std::nth_element(v.begin(), at(i[1]), v.end());
+  if (i[0] < i[1]) std::nth_element(v.begin(), at(i[0]), at(i[1]));
+  if (i[2] > i[1]) std::nth_element(at(i[1] + 1), at(i[2]), v.end());
+  std::array<double, 3> out{};
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double vi = v[i[k]];
+    double vj = vi;
+    if (j[k] != i[k]) {
+      // Elements after i[k] and up to the next selected position are all ≥ v[i[k]], and every
+      // element beyond that selected position is ≥ it: the minimum is in (i[k], next].
+      const std::size_t next = k == 0 && i[1] > i[0] ? i[1] : k <= 1 && i[2] > i[k] ? i[2] : n - 1;
+      vj = *std::min_element(at(i[k] + 1), at(next) + 1);
+    }
+    out[k] = vi + (pos[k] - static_cast<double>(i[k])) * (vj - vi);
   }
   return out;
 }
