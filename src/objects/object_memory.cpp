@@ -12,8 +12,8 @@ namespace occamview {
 
 // Percentiles with linear interpolation between the order statistics at pos = q·(n − 1). This file
 // is compiled without floating-point contraction (src/CMakeLists.txt): fused, pos − i would skip
-// the rounding of q·(n − 1) and the value would depend on inlining. Each order statistic comes from a
-// selection (nth_element) inside the range left by the previous one: O(n) per quantile, not a
+// the rounding of q·(n − 1) and the value would depend on inlining. The order statistics come from
+// selections (nth_element), each inside the part the previous one left for it: O(n) in all, not a
 // sort per quantile, and the same values as reading a sorted copy.
 namespace {
 
