@@ -41,7 +41,12 @@ std::array<double, 3> percentilesOf(std::vector<T>& v, const std::array<double, 
     if (j[k] != i[k]) {
       // Elements after i[k] and up to the next selected position are all ≥ v[i[k]], and every
       // element beyond that selected position is ≥ it: the minimum is in (i[k], next].
-      const std::size_t next = k == 0 && i[1] > i[0] ? i[1] : k <= 1 && i[2] > i[k] ? i[2] : n - 1;
+      std::size_t next = n - 1;
+      for (std::size_t m = k + 1; m < 3; ++m)
+        if (i[m] > i[k]) {
+          next = i[m];
+          break;
+        }
       vj = *std::min_element(at(i[k] + 1), at(next) + 1);
     }
     out[k] = vi + (pos[k] - static_cast<double>(i[k])) * (vj - vi);

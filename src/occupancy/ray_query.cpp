@@ -55,17 +55,33 @@ namespace {
 // scalar step with the same operations in the same order (min, + 1e-12, <=, add of t_delta or
 // of 0), so its values are those of the scalar walk bit for bit. Per axis a lane also counts the
 // steps it may still take before leaving the grid (the scalar walk's bounds test on idx).
+// What every walk of one visibleFrom call shares: the grid, the origin, the targets and answers,
+// the linear strides and the origin's own voxel (−1 outside the grid: it never blocks).
+struct WalkContext {
+  WalkContext(const OccupancyGrid& g, const Vec3d& origin, std::span<const VoxelIndex> t, std::uint8_t* out)
+      : grid(g), a(origin), targets(t), visible(out) {
+    const Vec3i dims = g.dims();
+    stride[0] = 1;
+    stride[1] = dims.x();
+    stride[2] = static_cast<std::int64_t>(dims.x()) * dims.y();
+    const VoxelIndex own_v = g.voxelAt(origin);
+    own = g.inBounds(own_v) ? static_cast<std::int64_t>(g.linear(own_v)) : -1;
+  }
+  const OccupancyGrid& grid;
+  const Vec3d& a;
+  std::span<const VoxelIndex> targets;
+  std::uint8_t* visible;
+  std::int64_t stride[3];
+  std::int64_t own;
+};
+
 class WalkPacket {
  public:
-  struct Shared {
-    const OccupancyGrid& grid;
-    const Vec3d& a;
-    std::span<const VoxelIndex> targets;
-    std::uint8_t* visible;
-    std::int64_t stride[3];
-    std::int64_t own;
-    std::size_t next = 0;
+  struct Shared : WalkContext {
+    std::size_t next = 0;  // the next target to take
   };
+  using Own = __m256i;
+  static Own broadcastOwn(std::int64_t own) { return _mm256_set1_epi64x(own); }
 
   /// Fills every lane; the number of lanes that hold a walk.
   int start(Shared& sh) {
@@ -76,7 +92,7 @@ class WalkPacket {
   }
 
   /// Checks the current voxel of every lane and steps; the lanes whose walk ended (bits).
-  int step(const std::uint8_t* labels, std::uint8_t occ, __m256i own4) {
+  int step(const std::uint8_t* labels, std::uint8_t occ, Own own4) {
     alignas(32) std::int64_t at[4];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), lin_);
     const int occ_bits = (labels[at[0]] == occ) | (labels[at[1]] == occ) << 1 | (labels[at[2]] == occ) << 2 |
@@ -208,6 +224,10 @@ struct StartChunk {
   std::uint8_t hits[kChunk];  // 0: the segment misses the grid
   std::size_t first = 0, size = 0, next = 0;  // targets [first, first + size); next: the one to take
 
+  // User-provided, so that `StartChunk{}` does not zero the 30 KB of arrays: compute() writes every
+  // entry it hands out.
+  StartChunk() {}
+
   // Starts of targets [first, first + count) from a.
   OCCAMVIEW_AVX512 void compute(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
                                 std::size_t from, const std::int64_t stride[3]) {
@@ -225,7 +245,7 @@ struct StartChunk {
     const double s = grid.voxelSize();
     const Vec3d lo = grid.origin_W();
     const Vec3i n = grid.dims();
-    const double hi[3] = {std::fma(n.x(), s, lo.x()), std::fma(n.y(), s, lo.y()), std::fma(n.z(), s, lo.z())};
+    const Vec3d hi = gridUpperCorner(grid);
     const __m512d vs = _mm512_set1_pd(s), inf = _mm512_set1_pd(std::numeric_limits<double>::infinity());
     const __m512d zero = _mm512_setzero_pd();
     for (std::size_t i = 0; i < size; i += 8) {
@@ -285,15 +305,11 @@ struct StartChunk {
 // written into the registers by masked broadcasts (no store and reload of whole registers).
 class WalkPacket8 {
  public:
-  struct Shared {
-    const OccupancyGrid& grid;
-    const Vec3d& a;
-    std::span<const VoxelIndex> targets;
-    std::uint8_t* visible;
-    std::int64_t stride[3];
-    std::int64_t own;
-    StartChunk chunk;
+  struct Shared : WalkContext {
+    StartChunk chunk;  // the starts of the targets being taken
   };
+  using Own = __m512i;
+  OCCAMVIEW_AVX512 static Own broadcastOwn(std::int64_t own) { return _mm512_set1_epi64(own); }
 
   OCCAMVIEW_AVX512 int start(Shared& sh) {
     const __m512d zero = _mm512_setzero_pd();
@@ -307,7 +323,7 @@ class WalkPacket8 {
     return live;
   }
 
-  OCCAMVIEW_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, __m512i own8) {
+  OCCAMVIEW_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, Own own8) {
     alignas(64) std::int64_t at[8];
     _mm512_store_si512(at, lin_);
     int occ_bits = 0;
@@ -403,56 +419,43 @@ class WalkPacket8 {
 
 #pragma GCC diagnostic pop
 
-WalkPacket::Shared sharedFor(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
-                             std::uint8_t* visible) {
-  const Vec3i dims = grid.dims();
-  const VoxelIndex own_v = grid.voxelAt(a);
-  return WalkPacket::Shared{grid, a, targets, visible,
-                            {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()},
-                            grid.inBounds(own_v) ? static_cast<std::int64_t>(grid.linear(own_v)) : -1};
-}
-
-// Two packets of four walks: one walk's step is a chain of ~20 cycles of dependent latency
-// (min, add, compare, add), so eight independent walks side by side keep the core busy.
-void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
-                     std::uint8_t* visible) {
-  WalkPacket::Shared sh = sharedFor(grid, a, targets, visible);
-  const std::uint8_t* labels = grid.raw().data();
+// Two packets side by side: one walk's step is a chain of ~20 cycles of dependent latency (min,
+// add, compare, add), so the independent walks of both keep the core busy. Always inlined, so the
+// packet's members inline into the caller compiled for the packet's instruction set (and no
+// AVX-512 value crosses a call: GCC's -Wpsabi note on the unused out-of-line form does not apply).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <typename Packet>
+[[gnu::always_inline]] inline void walkAll(typename Packet::Shared& sh) {
+  const std::uint8_t* labels = sh.grid.raw().data();
   const auto occ = static_cast<std::uint8_t>(VoxelState::kOccupied);
-  const __m256i own4 = _mm256_set1_epi64x(sh.own);
-  WalkPacket p0, p1;
+  const typename Packet::Own own = Packet::broadcastOwn(sh.own);
+  Packet p0, p1;
   int live0 = p0.start(sh);
   int live1 = p1.start(sh);
   while (live0 + live1 > 0) {
-    const int e0 = p0.step(labels, occ, own4);
-    const int e1 = p1.step(labels, occ, own4);
+    const int e0 = p0.step(labels, occ, own);
+    const int e1 = p1.step(labels, occ, own);
     if (e0) live0 += p0.finish(sh, e0);
     if (e1) live1 += p1.finish(sh, e1);
   }
+}
+#pragma GCC diagnostic pop
+
+// 2 × 4 walks.
+void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+                     std::uint8_t* visible) {
+  WalkPacket::Shared sh{WalkContext(grid, a, targets, visible)};
+  walkAll<WalkPacket>(sh);
 }
 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-// Two packets of eight walks.
+// 2 × 8 walks.
 OCCAMVIEW_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
                                         std::uint8_t* visible) {
-  const Vec3i dims = grid.dims();
-  const VoxelIndex own_v = grid.voxelAt(a);
-  WalkPacket8::Shared sh{grid, a, targets, visible,
-                         {1, dims.x(), static_cast<std::int64_t>(dims.x()) * dims.y()},
-                         grid.inBounds(own_v) ? static_cast<std::int64_t>(grid.linear(own_v)) : -1, StartChunk{}};
-  const std::uint8_t* labels = grid.raw().data();
-  const auto occ = static_cast<std::uint8_t>(VoxelState::kOccupied);
-  const __m512i own8 = _mm512_set1_epi64(sh.own);
-  WalkPacket8 p0, p1;
-  int live0 = p0.start(sh);
-  int live1 = p1.start(sh);
-  while (live0 + live1 > 0) {
-    const int e0 = p0.step(labels, occ, own8);
-    const int e1 = p1.step(labels, occ, own8);
-    if (e0) live0 += p0.finish(sh, e0);
-    if (e1) live1 += p1.finish(sh, e1);
-  }
+  WalkPacket8::Shared sh{WalkContext(grid, a, targets, visible)};
+  walkAll<WalkPacket8>(sh);
 }
 #pragma GCC diagnostic pop
 

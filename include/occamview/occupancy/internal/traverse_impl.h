@@ -16,6 +16,14 @@ struct SegmentWalkStart {
   double t_max[3], t_delta[3];
 };
 
+// The grid box's maximum corner, origin + dims·s, one fused multiply-add per axis.
+inline Vec3d gridUpperCorner(const OccupancyGrid& grid) {
+  const double s = grid.voxelSize();
+  const Vec3d lo = grid.origin_W();
+  const Vec3i n = grid.dims();
+  return {std::fma(n.x(), s, lo.x()), std::fma(n.y(), s, lo.y()), std::fma(n.z(), s, lo.z())};
+}
+
 /// False when the segment misses the grid.
 inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Vec3d& b, SegmentWalkStart& w) {
   const double s = grid.voxelSize();
@@ -23,8 +31,7 @@ inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Ve
   // Every product that meets a sum is one explicit fused multiply-add, so the arithmetic is the
   // same in every translation unit whatever the compiler contracts (and visibleFrom's vector
   // start can repeat it exactly).
-  const Vec3i n = grid.dims();
-  const Vec3d hi(std::fma(n.x(), s, lo.x()), std::fma(n.y(), s, lo.y()), std::fma(n.z(), s, lo.z()));
+  const Vec3d hi = gridUpperCorner(grid);
   const Vec3d d = b - a;
   // Clip the segment to the grid box (slabs).
   double t0 = 0.0, t1 = 1.0;
