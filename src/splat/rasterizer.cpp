@@ -100,13 +100,14 @@ CamT camOf(const PinholeCamera& c) {
 }
 
 // Counting sort of items into the tiles their rectangle ([x0, x1) x [y0, y1) in tile units, as
-// `rectOf(i)` returns it) covers: offsets [tiles + 1], ids in item order within each tile.
-template <typename RectOf>
-void binByRect(std::size_t n, RectOf rectOf, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
+// `rectOf(k)` returns it) covers: offsets [tiles + 1], and ids (idOf(k)) in item order within each
+// tile (the sort is stable).
+template <typename RectOf, typename IdOf>
+void binByRect(std::size_t n, RectOf rectOf, IdOf idOf, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
                std::vector<std::uint32_t>& ids) {
   offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t* r = rectOf(i);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t* r = rectOf(k);
     for (int ty = r[1]; ty < r[3]; ++ty) {
       for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * tiles_x + tx) + 1];
     }
@@ -114,10 +115,11 @@ void binByRect(std::size_t n, RectOf rectOf, int tiles, int tiles_x, std::vector
   for (int t = 0; t < tiles; ++t) offsets[t + 1] += offsets[t];
   ids.resize(offsets[tiles]);
   std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t* r = rectOf(i);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int32_t* r = rectOf(k);
+    const std::uint32_t id = idOf(k);
     for (int ty = r[1]; ty < r[3]; ++ty) {
-      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * tiles_x + tx]++] = static_cast<std::uint32_t>(i);
+      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * tiles_x + tx]++] = id;
     }
   }
 }
@@ -131,15 +133,50 @@ auto depthOrder(const Projection<T>& p) {
   };
 }
 
-// Sorts Gaussians into tiles, front to back.
+// The Gaussians that reach a tile, in depthOrder: a stable LSD radix sort, 8 bits a pass, of the
+// depth's bit pattern. Every such depth is > near > 0, and positive floating-point numbers order
+// as their bit patterns; ties keep index order. One sort of the visible Gaussians instead of one
+// comparison sort per tile list (a Gaussian is in several lists), and no indirect comparisons.
 template <typename T>
-void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, int threads,
-              std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
-  binByRect(n, [&p](std::size_t i) { return &p.tile_rect[4 * i]; }, tiles, tiles_x, offsets, ids);
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-  for (int t = 0; t < tiles; ++t) {
-    std::sort(ids.begin() + offsets[t], ids.begin() + offsets[t + 1], depthOrder(p));
+std::vector<std::uint32_t> visibleFrontToBack(const Projection<T>& p, std::size_t n) {
+  using Key = std::conditional_t<std::is_same_v<T, float>, std::uint32_t, std::uint64_t>;
+  static_assert(sizeof(Key) == sizeof(T));
+  std::vector<Key> key, key2;
+  std::vector<std::uint32_t> id, id2;
+  key.reserve(n);
+  id.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) continue;  // culled or off the image
+    key.push_back(std::bit_cast<Key>(p.p_C[3 * i + 2]));
+    id.push_back(static_cast<std::uint32_t>(i));
   }
+  const std::size_t m = key.size();
+  key2.resize(m);
+  id2.resize(m);
+  for (unsigned shift = 0; shift < 8 * sizeof(Key); shift += 8) {
+    std::size_t start[257] = {};
+    for (std::size_t k = 0; k < m; ++k) ++start[((key[k] >> shift) & 255u) + 1];
+    if (std::find(start + 1, start + 257, m) != start + 257) continue;  // one digit value: order kept
+    for (int d = 0; d < 256; ++d) start[d + 1] += start[d];
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t at = start[(key[k] >> shift) & 255u]++;
+      key2[at] = key[k];
+      id2[at] = id[k];
+    }
+    key.swap(key2);
+    id.swap(id2);
+  }
+  return id;
+}
+
+// Sorts Gaussians into tiles, front to back (each list in depthOrder).
+template <typename T>
+void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
+              std::vector<std::uint32_t>& ids) {
+  const std::vector<std::uint32_t> order = visibleFrontToBack(p, n);
+  binByRect(
+      order.size(), [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; },
+      tiles, tiles_x, offsets, ids);
 }
 
 // An empty render of the camera's size: T = 1, nothing accumulated.
@@ -214,11 +251,20 @@ struct TileList {
 // instead of stalling the pipeline.
 constexpr int kRow = kTileSize * kTileSize;
 
-// Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image).
+// The images the forward pass writes (row-major, `width` pixels a row).
+template <typename T>
+struct ImageOut {
+  T *color, *depth, *silhouette, *final_T;
+  std::uint32_t* n_contrib;
+  int width;
+};
+
+// Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image),
+// written straight into the images.
 template <typename T>
 [[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
-                                                        int nx, int ny, const RasterConfig& cfg, T* col, T* dep,
-                                                        T* sil, T* finT, std::uint32_t* ncon) {
+                                                        int nx, int ny, const RasterConfig& cfg,
+                                                        const ImageOut<T>& img) {
   // Masks are kept as 0/1 values of T and every update is a select, so the pixel loop has no
   // control flow and vectorises (8 or 16 float lanes).
   // A pixel that has stopped keeps its transmittance with the sign flipped (Tr < 0), which saves
@@ -265,14 +311,19 @@ template <typename T>
     }
     active = still;
   }
-  for (int k = 0; k < kRow; ++k) {
-    col[3 * k] = C0[k];
-    col[3 * k + 1] = C1[k];
-    col[3 * k + 2] = C2[k];
-    dep[k] = D[k];
-    sil[k] = S[k];
-    finT[k] = std::abs(Tr[k]);
-    ncon[k] = static_cast<std::uint32_t>(last[k]);
+  for (int yy = 0; yy < ny; ++yy) {
+    const std::size_t row = static_cast<std::size_t>(py + yy) * static_cast<std::size_t>(img.width) + px0;
+    for (int xx = 0; xx < nx; ++xx) {
+      const int k = yy * kTileSize + xx;
+      const std::size_t pi = row + xx;
+      img.color[3 * pi] = C0[k];
+      img.color[3 * pi + 1] = C1[k];
+      img.color[3 * pi + 2] = C2[k];
+      img.depth[pi] = D[k];
+      img.silhouette[pi] = S[k];
+      img.final_T[pi] = std::abs(Tr[k]);
+      img.n_contrib[pi] = static_cast<std::uint32_t>(last[k]);
+    }
   }
   return pairs;
 }
@@ -373,15 +424,13 @@ template <typename T>
 // The float kernels exist twice: the baseline (AVX2 + FMA, what the project is built for) and an
 // AVX-512 build of the same template, chosen at run time (simdLevel()).
 #define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
-std::uint64_t compositeRowF2(
-    const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny, const RasterConfig& cfg,
-    float* col, float* dep, float* sil, float* finT, std::uint32_t* ncon) {
-  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+std::uint64_t compositeRowF2(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
+                             const RasterConfig& cfg, const ImageOut<float>& img) {
+  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
 }
 OCCAMVIEW_AVX512 std::uint64_t compositeRowF512(const TileList<float>& L, std::size_t count, int px0, int py, int nx,
-                                                int ny, const RasterConfig& cfg, float* col, float* dep, float* sil,
-                                                float* finT, std::uint32_t* ncon) {
-  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+                                                int ny, const RasterConfig& cfg, const ImageOut<float>& img) {
+  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
 }
 std::uint64_t backwardRowF2(
     const TileList<float>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg, const float* finT,
@@ -396,12 +445,12 @@ OCCAMVIEW_AVX512 std::uint64_t backwardRowF512(const TileList<float>& L, int px0
 
 template <typename T>
 std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
-                              const RasterConfig& cfg, T* col, T* dep, T* sil, T* finT, std::uint32_t* ncon) {
+                              const RasterConfig& cfg, const ImageOut<T>& img) {
   if constexpr (std::is_same_v<T, float>) {
-    return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon)
-                                             : compositeRowF2(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+    return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, img)
+                                             : compositeRowF2(L, count, px0, py, nx, ny, cfg, img);
   }
-  else return compositeRow<T>(L, count, px0, py, nx, ny, cfg, col, dep, sil, finT, ncon);
+  else return compositeRow<T>(L, count, px0, py, nx, ny, cfg, img);
 }
 template <typename T>
 std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg,
@@ -532,14 +581,13 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
   out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
-  binTiles(out.proj, g.n, tiles, K.tiles_x, threads, out.tile_offsets, out.tile_ids);
+  binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids);
   std::uint64_t pairs = 0;
+  const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(),
+                        out.n_contrib.data(), K.W};
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
     TileList<T> L;
-    std::vector<T> buf(6 * kRow);
-    T *col = buf.data(), *dep = col + 3 * kRow, *sil = dep + kRow, *fin = sil + kRow;
-    std::vector<std::uint32_t> nc(kRow);
 #pragma omp for schedule(dynamic, 1)
     for (int tile = 0; tile < tiles; ++tile) {
       const std::uint32_t b = out.tile_offsets[tile], e = out.tile_offsets[tile + 1];
@@ -547,18 +595,7 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
       const int x0 = tx * kTileSize, y0 = ty * kTileSize;
       const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
-      pairs += compositeRowAny<T>(L, e - b, x0, y0, nx, ny, config_, col, dep, sil, fin, nc.data());
-      for (int yy = 0; yy < ny; ++yy) {
-        for (int xx = 0; xx < nx; ++xx) {
-          const int k = yy * kTileSize + xx;
-          const std::size_t pi = static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx;
-          for (int ch = 0; ch < 3; ++ch) out.color[3 * pi + ch] = col[3 * k + ch];
-          out.depth[pi] = dep[k];
-          out.silhouette[pi] = sil[k];
-          out.final_T[pi] = fin[k];
-          out.n_contrib[pi] = nc[k];
-        }
-      }
+      pairs += compositeRowAny<T>(L, e - b, x0, y0, nx, ny, config_, img);
     }
   }
   out.pairs_evaluated = pairs;
@@ -816,7 +853,9 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       if (tileRect(mx, my, r, K.tiles_x, K.tiles_y, v.rect)) vis.push_back(v);
     }
     // Bin (order within a tile does not matter for "any contributor").
-    binByRect(vis.size(), [&vis](std::size_t k) { return vis[k].rect; }, tiles, K.tiles_x, offsets, ids);
+    binByRect(
+        vis.size(), [&vis](std::size_t k) { return vis[k].rect; },
+        [](std::size_t k) { return static_cast<std::uint32_t>(k); }, tiles, K.tiles_x, offsets, ids);
     std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
     const std::vector<Vis>& vis_a = vis;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
