@@ -89,6 +89,53 @@ bool tileRect(T mx, T my, double r, int tiles_x, int tiles_y, std::int32_t* rect
   return rect[0] < rect[2] && rect[1] < rect[3];
 }
 
+// The screen-space terms of one isotropic Gaussian (W Σ Wᵀ = s² I) with camera-frame centre
+// (x, y, z), z > near: mean, 2D covariance with the dilation, its inverse (the conic) and the tile
+// rectangle of the footprint, as projectCov + tileRect give them. Returns false (and zeros) when
+// the covariance is degenerate or the rectangle empty. Written without branches so that loops
+// over Gaussians vectorise; the radius and the rectangle are computed in double as tileRect does.
+struct ScreenK {
+  float fx, fy, cx, cy, dil;
+  double ext;
+  int tiles_x, tiles_y;
+};
+template <typename T>
+[[gnu::always_inline]] inline bool screenTermsIso(T x, T y, T z, T s2, const ScreenK& K, T* mean, T* cov, T* conic,
+                                                  std::int32_t* rect) {
+  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+  const T iz = T(1) / z;
+  const T j00 = fx * iz, j02 = -fx * x * iz * iz, j11 = fy * iz, j12 = -fy * y * iz * iz;
+  const T A = s2 * (j00 * j00 + j02 * j02) + static_cast<T>(K.dil);
+  const T B = s2 * (j02 * j12);
+  const T C = s2 * (j11 * j11 + j12 * j12) + static_cast<T>(K.dil);
+  const T det = A * C - B * B;
+  const T mx = fx * x * iz + static_cast<T>(K.cx), my = fy * y * iz + static_cast<T>(K.cy);
+  const T mid = T(0.5) * (A + C);
+  const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
+  const double r = std::ceil(K.ext * std::sqrt(static_cast<double>(lmax)));
+  const double dx = static_cast<double>(mx), dy = static_cast<double>(my);
+  const double tx = static_cast<double>(K.tiles_x), ty = static_cast<double>(K.tiles_y);
+  const std::int32_t r0 = static_cast<std::int32_t>(std::min(std::max(std::floor((dx - r) / kTileSize), 0.0), tx));
+  const std::int32_t r2 = static_cast<std::int32_t>(std::min(std::max(std::floor((dx + r) / kTileSize) + 1, 0.0), tx));
+  const std::int32_t r1 = static_cast<std::int32_t>(std::min(std::max(std::floor((dy - r) / kTileSize), 0.0), ty));
+  const std::int32_t r3 = static_cast<std::int32_t>(std::min(std::max(std::floor((dy + r) / kTileSize) + 1, 0.0), ty));
+  const bool ok = (det > T(0)) & (r0 < r2) & (r1 < r3);
+  const T safe_det = ok ? det : T(1);
+  mean[0] = ok ? mx : T(0);
+  mean[1] = ok ? my : T(0);
+  cov[0] = ok ? A : T(0);
+  cov[1] = ok ? B : T(0);
+  cov[2] = ok ? C : T(0);
+  conic[0] = ok ? C / safe_det : T(0);
+  conic[1] = ok ? -B / safe_det : T(0);
+  conic[2] = ok ? A / safe_det : T(0);
+  rect[0] = ok ? r0 : 0;
+  rect[1] = ok ? r1 : 0;
+  rect[2] = ok ? r2 : 0;
+  rect[3] = ok ? r3 : 0;
+  return ok;
+}
+
 struct CamT {
   double fx, fy, cx, cy;
   int W, H, tiles_x, tiles_y;
@@ -538,13 +585,52 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   const M3<T> W = Rd.cast<T>();
   const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+  const T near = static_cast<T>(config_.near_m);
+  if (g.scale_dims == 1) {
+    // Isotropic: the libm terms (opacity, scale) per chunk, then the projection in lanes.
+    const ScreenK SK{static_cast<float>(K.fx), static_cast<float>(K.fy),    static_cast<float>(K.cx),
+                     static_cast<float>(K.cy), static_cast<float>(config_.dilation_px2), config_.sigma_extent,
+                     tiles_x,                  tiles_y};
+    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2),
+            w20 = W(2, 0), w21 = W(2, 1), w22 = W(2, 2), t0 = t[0], t1 = t[1], t2 = t[2];
+    constexpr std::size_t kChunk = 512;
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
+    for (std::size_t c = 0; c < chunks; ++c) {
+      const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
+      alignas(64) T s2[kChunk];
+      for (std::size_t i = i0; i < i1; ++i) {
+        p.opacity[i] = sigmoid(g.opacity_logits[i]);
+        const T s = std::exp(g.log_scales[i]);
+        s2[i - i0] = s * s;
+      }
+      const T* mu = g.means;
+      T* pc = p.p_C.data();
+#pragma omp simd
+      for (std::size_t i = i0; i < i1; ++i) {
+        const T m0 = mu[3 * i], m1 = mu[3 * i + 1], m2 = mu[3 * i + 2];
+        const T x = w00 * m0 + w01 * m1 + w02 * m2 + t0;
+        const T y = w10 * m0 + w11 * m1 + w12 * m2 + t1;
+        const T z = w20 * m0 + w21 * m1 + w22 * m2 + t2;
+        pc[3 * i] = x;
+        pc[3 * i + 1] = y;
+        pc[3 * i + 2] = z;
+        const bool front = z > near;
+        std::int32_t* rect = &p.tile_rect[4 * i];
+        screenTermsIso<T>(x, y, front ? z : T(1), front ? s2[i - i0] : T(0), SK, &p.mean2d[2 * i], &p.cov2d[3 * i],
+                          &p.conic[3 * i], rect);
+        if (!front) rect[0] = rect[1] = rect[2] = rect[3] = 0;
+      }
+    }
+    return p;
+  }
 #pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
   for (std::size_t i = 0; i < n; ++i) {
     const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
     const V3<T> pc = W * mu + t;
     for (int k = 0; k < 3; ++k) p.p_C[3 * i + k] = pc[k];
     p.opacity[i] = sigmoid(g.opacity_logits[i]);
-    if (!(pc.z() > static_cast<T>(config_.near_m))) continue;
+    if (!(pc.z() > near)) continue;
     const T iz = T(1) / pc.z();
     T A, B, C;
     projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
