@@ -10,6 +10,7 @@
 #include <cmath>
 #include <bit>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <type_traits>
 
@@ -270,6 +271,24 @@ constexpr float kMinPower = -30.f;
 // exp(x) for any x in [-87, 88] (same reduction; used by the vectorised frustum test).
 inline float expAny(float x) { return x <= 0.f ? expNeg(x) : 1.f / expNeg(-x); }
 inline double expAny(double x) { return std::exp(x); }
+// ln(x) for finite x > 0 (normal numbers): x = m·2^e with m in [√½, √2), ln m = 2·atanh(t) with
+// t = (m − 1)/(m + 1), |t| < 0.172, by its series to t⁹ (truncation < 1e-9); relative error a few
+// float ulps. Branch-free so that loops over it vectorise.
+[[gnu::always_inline]] inline float logPos(float x) {
+  const std::int32_t bits = std::bit_cast<std::int32_t>(x);
+  // Exponent and mantissa, with the mantissa moved to [√½, √2) (0x3f3504f3 = √½).
+  const std::int32_t shifted = bits - 0x3f3504f3;
+  const std::int32_t e = shifted >> 23;
+  const float m = std::bit_cast<float>((shifted & 0x007fffff) + 0x3f3504f3);
+  const float t = (m - 1.f) / (m + 1.f), t2 = t * t;
+  float q = 1.f / 9;
+  q = q * t2 + 1.f / 7;
+  q = q * t2 + 1.f / 5;
+  q = q * t2 + 1.f / 3;
+  q = q * t2 + 1.f;
+  return static_cast<float>(e) * 0.693147180559945f + 2.f * t * q;
+}
+inline double logPos(double x) { return std::log(x); }
 
 // Per-tile data gathered in list order (structure of arrays for the pixel loops).
 template <typename T>
@@ -515,36 +534,45 @@ template <typename T>
 struct CoverGaussian {
   T mx, my, a, b, c;
   T min_power;  ///< contributes where power ≥ ln(alpha_min / opacity): no exp in the test
+  T ey;         ///< half height of that ellipse, sqrt(−2·min_power·C) (+ a rounding margin)
   std::int32_t rect[4];
 };
 
 // open[k] = 1 for pixels of the tile no Gaussian of the list contributes to; stops when none is
-// left open.
+// left open. Each Gaussian is tested on the tile rows its contributing ellipse reaches (|y − my| ≤
+// ey): outside them power < min_power, so skipping them changes nothing.
 template <typename T>
 [[gnu::always_inline]] inline void coverTile(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count,
                                              int x0, int y0, int nx, int ny, T* open) {
-  alignas(64) T X[kRow], Y[kRow];
+  alignas(64) T X[kTileSize];
   T remaining = 0;
+  for (int k = 0; k < kTileSize; ++k) X[k] = static_cast<T>(x0 + k);
   for (int k = 0; k < kRow; ++k) {
-    X[k] = static_cast<T>(x0 + k % kTileSize);
-    Y[k] = static_cast<T>(y0 + k / kTileSize);
     open[k] = inTile(k, nx, ny) ? T(1) : T(0);
     remaining += open[k];
   }
   for (std::size_t e = 0; e < count && remaining > T(0); ++e) {
     const CoverGaussian<T>& v = vis[ids[e]];
     const T mx = v.mx, my = v.my, a = v.a, b = v.b, c = v.c, pmin = v.min_power;
-    T left = 0;
-#pragma omp simd reduction(+ : left)
-    for (int k = 0; k < kRow; ++k) {
-      const T dx = X[k] - mx, dy = Y[k] - my;
-      const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
-      // min(amax, o·e^power) ≥ amin ⟺ power ≥ ln(amin / o), as amax ≥ amin.
-      const bool hit = (power <= T(0)) & (power >= pmin);
-      open[k] = hit ? T(0) : open[k];
-      left += open[k];
+    // Rows of the tile within my ± ey (clamped to the image part of the tile).
+    const T lo = std::ceil(my - v.ey) - static_cast<T>(y0), hi = std::floor(my + v.ey) - static_cast<T>(y0);
+    const int r0 = lo > T(0) ? static_cast<int>(lo) : 0;
+    const int r1 = hi < static_cast<T>(ny - 1) ? static_cast<int>(hi) : ny - 1;
+    for (int row = r0; row <= r1; ++row) {
+      const T dy = static_cast<T>(y0 + row) - my;
+      T* o = open + row * kTileSize;
+      T closed = 0;
+#pragma omp simd reduction(+ : closed)
+      for (int k = 0; k < kTileSize; ++k) {
+        const T dx = X[k] - mx;
+        const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
+        // min(amax, o·e^power) ≥ amin ⟺ power ≥ ln(amin / o), as amax ≥ amin.
+        const bool hit = (power <= T(0)) & (power >= pmin);
+        closed += hit ? o[k] : T(0);
+        o[k] = hit ? T(0) : o[k];
+      }
+      remaining -= closed;
     }
-    remaining = left;
   }
 }
 
@@ -833,20 +861,51 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
   return std::move(coverageViews(g, camera, {T_W_C}, nullptr).front());
 }
 
+// x clamped to [lo, hi], by value: std::clamp's references to temporaries keep GCC from
+// vectorising the loops below.
+template <typename T>
+[[gnu::always_inline]] inline T clampValue(T x, T lo, T hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
 template <typename T>
 CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) const {
   const T amin = static_cast<T>(config_.alpha_min), amax = static_cast<T>(config_.alpha_max);
   CoverageCache<T> c;
   c.smax.resize(g.n);
   c.min_power.resize(g.n);
-  c.usable.resize(g.n);
-  for (std::size_t i = 0; i < g.n; ++i) {
-    T ls = g.log_scales[g.scale_dims * i];
-    for (int k = 1; k < g.scale_dims; ++k) ls = std::max(ls, g.log_scales[g.scale_dims * i + k]);
-    c.smax[i] = std::exp(ls);
-    const T o = sigmoid(g.opacity_logits[i]);
-    c.usable[i] = std::min(amax, o) >= amin;
-    c.min_power[i] = c.usable[i] ? std::log(amin / o) : T(0);
+  const int sd = g.scale_dims;
+  const T log_amin = amin > T(0) ? std::log(amin) : T(0);
+  // In lanes: the float kernels' exp and logPos (relative error ~2e-7 and a few ulps against
+  // libm), so the scale and the threshold can differ from the forward pass's in the last bits.
+  const T* lsc = g.log_scales;
+  const T* logit = g.opacity_logits;
+  T* smax = c.smax.data();
+  T* pmin = c.min_power.data();
+  const std::size_t n = g.n;
+  if (sd == 1) {
+#pragma omp simd
+    for (std::size_t i = 0; i < n; ++i) smax[i] = expAny(clampValue(lsc[i], T(-80), T(80)));
+  } else {
+#pragma omp simd
+    for (std::size_t i = 0; i < n; ++i) {
+      const T ls = std::max(std::max(lsc[3 * i], lsc[3 * i + 1]), lsc[3 * i + 2]);
+      smax[i] = expAny(clampValue(ls, T(-80), T(80)));
+    }
+  }
+  const bool any = amin > T(0);
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    // o = 1 / (1 + e^-x), and ln(amin / o) = ln amin + ln(1 + e^-x).
+    const T x = clampValue(logit[i], T(-80), T(80));
+    const T onep = T(1) + expAny(-x);
+    const T o = T(1) / onep;
+    const bool use = any & ((o < amax ? o : amax) >= amin);
+    pmin[i] = use ? log_amin + logPos(onep) : std::numeric_limits<T>::infinity();
+  }
+  // alpha_min = 0: every Gaussian with o > 0 contributes everywhere its power is <= 0.
+  if (!(amin > T(0))) {
+    std::fill(c.min_power.begin(), c.min_power.end(), -std::numeric_limits<T>::infinity());
   }
   return c;
 }
@@ -881,7 +940,6 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   if (cache->smax.size() != n) throw ConfigError("rasterizer coverageViews: the coverage cache is for another map");
   const T* smax = cache->smax.data();
   const T* pmin = cache->min_power.data();
-  const std::uint8_t* usable = cache->usable.data();
   std::vector<T> d(3 * n);
   const T c[3] = {static_cast<T>(c0.x()), static_cast<T>(c0.y()), static_cast<T>(c0.z())};
 #pragma omp simd
@@ -893,6 +951,13 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   using Vis = CoverGaussian<T>;
   std::vector<Vis> vis;
   std::vector<std::uint8_t> maybe(n);
+  std::vector<std::int32_t> keep;  // int32, not bytes: a byte store in the float loop blocks vectorisation
+  std::vector<std::uint32_t> cand;
+  std::vector<T> soa;
+  std::vector<std::int32_t> rects;
+  const ScreenK SK{static_cast<float>(K.fx), static_cast<float>(K.fy),    static_cast<float>(K.cx),
+                   static_cast<float>(K.cy), static_cast<float>(config_.dilation_px2), config_.sigma_extent,
+                   K.tiles_x,                K.tiles_y};
   std::vector<std::uint32_t> offsets, ids;
   for (const Pose& pose : poses) {
     const Eigen::Matrix3d Rd = pose.linear().cast<double>().transpose();
@@ -916,28 +981,76 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       const T sf = smax[i] * fmax * iz;
       const T r = ext * std::sqrt(sf * sf * (T(1) + (px * px + py * py) * iz * iz) + dil) + T(1);
       const bool in = (pz > near) & (u + r >= T(0)) & (u - r < wmax) & (v + r >= T(0)) & (v - r < hmax) &
-                      (usable[i] != 0);
+                      (pmin[i] <= T(0));
       maybe[i] = in ? 1 : 0;
     }
-    // Pass 2: the EWA footprint of what may be visible.
-    vis.clear();
+    // Pass 2: the EWA footprint of what may be visible (in lanes for isotropic maps).
+    cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      if (!maybe[i]) continue;
-      const V3<T> pc = W * V3<T>(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
-      const T iz = T(1) / pc.z();
-      const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
-      T A, B, C;
-      projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
-      A += dil;
-      C += dil;
-      const T det = A * C - B * B;
-      if (!(det > T(0))) continue;
-      const T mid = T(0.5) * (A + C);
-      const double r = std::ceil(config_.sigma_extent *
-                                 std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
-      Vis v{mx, my, C / det, -B / det, A / det, pmin[i], {0, 0, 0, 0}};
-      if (tileRect(mx, my, r, K.tiles_x, K.tiles_y, v.rect)) vis.push_back(v);
+      if (maybe[i]) cand.push_back(static_cast<std::uint32_t>(i));
     }
+    const std::size_t nc = cand.size();
+    vis.resize(nc);
+    keep.resize(nc);
+    if (g.scale_dims == 1) {
+      // Lanes write plain arrays (the Vis records are filled afterwards).
+      // Inputs gathered first (the loop then reads contiguous arrays).
+      soa.resize(14 * nc);
+      rects.resize(4 * nc);
+      T *smean = soa.data() /* [nc, 2] */, *sa = smean + 2 * nc /* [nc, 3] conic */, *scov = sa + 3 * nc /* [nc, 3] */;
+      T* sey = scov + 3 * nc;
+      T *g0 = sey + nc, *g1 = g0 + nc, *g2 = g1 + nc, *gs = g2 + nc, *gp = gs + nc;
+      for (std::size_t k = 0; k < nc; ++k) {
+        const std::size_t i = cand[k];
+        g0[k] = D[3 * i];
+        g1[k] = D[3 * i + 1];
+        g2[k] = D[3 * i + 2];
+        gs[k] = smax[i];
+        gp[k] = pmin[i];
+      }
+      std::int32_t* rc = rects.data();
+      std::int32_t* ko = keep.data();
+#pragma omp simd
+      for (std::size_t k = 0; k < nc; ++k) {
+        const T m0 = g0[k], m1 = g1[k], m2 = g2[k];
+        const T px = w00 * m0 + w01 * m1 + w02 * m2;
+        const T py = w10 * m0 + w11 * m1 + w12 * m2;
+        const T pz = w20 * m0 + w21 * m1 + w22 * m2;
+        const T s = gs[k];
+        ko[k] = screenTermsIso<T>(px, py, pz, s * s, SK, &smean[2 * k], &scov[3 * k], &sa[3 * k], &rc[4 * k]) ? 1 : 0;
+        // The ellipse power ≥ pmin has half height sqrt(−2·pmin·C); the margin covers rounding.
+        sey[k] = std::sqrt(std::max(T(-2) * gp[k] * scov[3 * k + 2], T(0))) + T(0.01);
+      }
+      for (std::size_t k = 0; k < nc; ++k) {
+        vis[k] = Vis{smean[2 * k], smean[2 * k + 1], sa[3 * k], sa[3 * k + 1], sa[3 * k + 2], gp[k], sey[k],
+                     {rc[4 * k], rc[4 * k + 1], rc[4 * k + 2], rc[4 * k + 3]}};
+      }
+    } else {
+      for (std::size_t k = 0; k < cand.size(); ++k) {
+        const std::size_t i = cand[k];
+        keep[k] = 0;
+        const V3<T> pc = W * V3<T>(d[3 * i], d[3 * i + 1], d[3 * i + 2]);
+        const T iz = T(1) / pc.z();
+        const T mx = fx * pc.x() * iz + cx, my = fy * pc.y() * iz + cy;
+        T A, B, C;
+        projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
+        A += dil;
+        C += dil;
+        const T det = A * C - B * B;
+        if (!(det > T(0))) continue;
+        const T mid = T(0.5) * (A + C);
+        const double r = std::ceil(config_.sigma_extent *
+                                   std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
+        const T ey = std::sqrt(std::max(T(-2) * pmin[i] * C, T(0))) + T(0.01);
+        vis[k] = Vis{mx, my, C / det, -B / det, A / det, pmin[i], ey, {0, 0, 0, 0}};
+        keep[k] = tileRect(mx, my, r, K.tiles_x, K.tiles_y, vis[k].rect) ? 1 : 0;
+      }
+    }
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < vis.size(); ++k) {
+      if (keep[k]) vis[kept++] = vis[k];
+    }
+    vis.resize(kept);
     // Bin (order within a tile does not matter for "any contributor").
     binByRect(
         vis.size(), [&vis](std::size_t k) { return vis[k].rect; },

@@ -74,13 +74,12 @@ struct GaussianGrads {
   std::vector<T> means, log_scales, rotations, opacity_logits, rgb;  ///< shapes as the params
 };
 
-/// The per-Gaussian terms of the coverage test that depend on the map only (largest scale, the
-/// power threshold ln(alpha_min / opacity), whether it can ever reach alpha_min). Compute once per
-/// map state and reuse for every candidate view scored against it.
+/// The per-Gaussian terms of the coverage test that depend on the map only: the largest scale and
+/// the power threshold ln(alpha_min / opacity), +inf for a Gaussian that never reaches alpha_min.
+/// Compute once per map state and reuse for every candidate view scored against it.
 template <typename T>
 struct CoverageCache {
   std::vector<T> smax, min_power;
-  std::vector<std::uint8_t> usable;
 };
 
 template <typename T>
