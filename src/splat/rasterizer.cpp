@@ -290,12 +290,24 @@ inline double expAny(double x) { return std::exp(x); }
 }
 inline double logPos(double x) { return std::log(x); }
 
+// Half height of the region where min(amax, o·e^power) ≥ amin for a Gaussian with 2D covariance
+// entry C (yy) and opacity o: the largest power on row offset dy is −dy² / (2C), so the region
+// is |dy| ≤ sqrt(2·C·ln(o / amin)). Widened by 0.1 % and 0.02 px so that rounding (the float
+// conic, the kernels' approximate exp) can never put a contributing pixel outside. ln_amin is
+// ln(alpha_min), or −inf when alpha_min = 0 (every row).
+template <typename T>
+[[gnu::always_inline]] inline T rowReach(T C, T o, T ln_amin) {
+  const T L = logPos(o) - ln_amin;
+  const T h = std::sqrt(T(2) * C * (L > T(0) ? L : T(0))) * T(1.001) + T(0.02);
+  return L >= T(0) ? h : T(-1);
+}
+
 // Per-tile data gathered in list order (structure of arrays for the pixel loops).
 template <typename T>
 struct TileList {
-  std::vector<T> mx, my, ca, cb, cc, op, r, gr, bl, z;
+  std::vector<T> mx, my, ca, cb, cc, op, r, gr, bl, z, reach;
   void gather(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* ids, std::size_t n) {
-    for (auto* v : {&mx, &my, &ca, &cb, &cc, &op, &r, &gr, &bl, &z}) v->resize(n);
+    for (auto* v : {&mx, &my, &ca, &cb, &cc, &op, &r, &gr, &bl, &z, &reach}) v->resize(n);
     for (std::size_t k = 0; k < n; ++k) {
       const std::uint32_t i = ids[k];
       mx[k] = p.mean2d[2 * i];
@@ -308,6 +320,7 @@ struct TileList {
       gr[k] = g.rgb[3 * i + 1];
       bl[k] = g.rgb[3 * i + 2];
       z[k] = p.p_C[3 * i + 2];
+      reach[k] = p.row_reach[i];
     }
   }
 };
@@ -316,6 +329,19 @@ struct TileList {
 // the compositing chain of one pixel (T depends on the previous T) overlaps with 15 other vectors
 // instead of stalling the pipeline.
 constexpr int kRow = kTileSize * kTileSize;
+
+// The lanes [k0, k1) of a tile (k = row · kTileSize + column) on the rows y0 + row, row < ny,
+// within |y − my| ≤ reach; false when there are none.
+template <typename T>
+[[gnu::always_inline]] inline bool reachRows(T my, T reach, int y0, int ny, int& k0, int& k1) {
+  if (!(reach >= T(0))) return false;
+  const T lo = std::ceil(my - reach) - static_cast<T>(y0), hi = std::floor(my + reach) - static_cast<T>(y0);
+  const int r0 = lo > T(0) ? static_cast<int>(lo) : 0;
+  const int r1 = hi < static_cast<T>(ny - 1) ? static_cast<int>(hi) : ny - 1;
+  k0 = r0 * kTileSize;
+  k1 = (r1 + 1) * kTileSize;
+  return r0 <= r1;
+}
 
 // The images the forward pass writes (row-major, `width` pixels a row).
 template <typename T>
@@ -347,14 +373,16 @@ template <typename T>
   std::uint64_t pairs = 0;
   T active = static_cast<T>(nx * ny);
   for (std::size_t j = 0; j < count && active > T(0); ++j) {
-    pairs += static_cast<std::uint64_t>(active);
-    T still = 0;
     // power = -0.5·(a·dx² + c·dy²) − b·dx·dy, written as dx·(ha·dx − b·dy) + hc·dy².
     const T mx = L.mx[j], my = L.my[j], ha = T(-0.5) * L.ca[j], b = L.cb[j], hc = T(-0.5) * L.cc[j], o = L.op[j];
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
     const T jj = static_cast<T>(j + 1);
-#pragma omp simd reduction(+ : still)
-    for (int k = 0; k < kRow; ++k) {
+    // Only the tile rows the Gaussian can contribute to: elsewhere α < alpha_min, nothing changes.
+    int k0, k1;
+    if (!reachRows(my, L.reach[j], py, ny, k0, k1)) continue;
+    T evaluated = 0, stopped = 0;
+#pragma omp simd reduction(+ : evaluated, stopped)
+    for (int k = k0; k < k1; ++k) {
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
       // Exponent clamped at kMinPower; a power above 0 (rounding only) is not used.
@@ -370,12 +398,13 @@ template <typename T>
       C2[k] += cbl * w;
       D[k] += zz * w;
       S[k] += w;
-      const T nt = add ? test_T : (stop ? -tr : tr);
-      Tr[k] = nt;
+      Tr[k] = add ? test_T : (stop ? -tr : tr);
       last[k] = add ? jj : last[k];
-      still += nt > T(0) ? T(1) : T(0);
+      evaluated += tr > T(0) ? T(1) : T(0);
+      stopped += stop ? T(1) : T(0);
     }
-    active = still;
+    pairs += static_cast<std::uint64_t>(evaluated);
+    active -= stopped;
   }
   for (int yy = 0; yy < ny; ++yy) {
     const std::size_t row = static_cast<std::size_t>(py + yy) * static_cast<std::size_t>(img.width) + px0;
@@ -422,10 +451,7 @@ template <typename T>
     G2[k] = in ? dLc[3 * k + 2] : T(0);
     GD[k] = in && dLd ? dLd[k] : T(0);
     GS[k] = in && dLs ? dLs[k] : T(0);
-    if (in) {
-      maxn = std::max(maxn, ncon[k]);
-      pairs += ncon[k];  // pixel k is evaluated for the entries j < ncon[k]
-    }
+    if (in) maxn = std::max(maxn, ncon[k]);
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
@@ -433,10 +459,18 @@ template <typename T>
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
     const T jf = static_cast<T>(j);
     const T ha = T(-0.5) * a, hc = T(-0.5) * c;
-    T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0;
+    T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0, evaluated = 0;
+    T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
+    // The rows the forward pass evaluated: elsewhere α < alpha_min, so the entry changes nothing
+    // there and its gradient is 0 (skipping them is exact).
+    int k0, k1;
+    if (!reachRows(my, L.reach[j], py, ny, k0, k1)) {
+      std::fill(out, out + kRec, T(0));
+      continue;
+    }
     // Branch-free like the forward loop: `use` is a 0/1 mask.
-#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z)
-    for (int k = 0; k < kRow; ++k) {
+#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z, evaluated)
+    for (int k = k0; k < k1; ++k) {
       const T dx = X[k] - mx, dy = Yp[k] - my;
       const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
       // Clamped at kMinPower as in the forward pass, and at 0 as well: G multiplies the gradients,
@@ -471,8 +505,9 @@ template <typename T>
       AD[k] = ad + ua * (zz - ad);
       AS[k] = as + ua * (T(1) - as);
       Tr[k] = Tj;
+      evaluated += jf < NC[k] ? T(1) : T(0);  // pixel k is evaluated for the entries j < ncon[k]
     }
-    T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
+    pairs += static_cast<std::uint64_t>(evaluated);
     out[0] = s_mx;
     out[1] = s_my;
     out[2] = s_a;
@@ -609,6 +644,9 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.conic.resize(3 * n);
   p.opacity.resize(n);
   p.tile_rect.assign(4 * n, 0);
+  p.row_reach.assign(n, T(-1));
+  const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min))
+                                          : -std::numeric_limits<T>::infinity();
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
   const M3<T> W = Rd.cast<T>();
   const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
@@ -648,6 +686,8 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
         screenTermsIso<T>(x, y, front ? z : T(1), front ? s2[i - i0] : T(0), SK, &p.mean2d[2 * i], &p.cov2d[3 * i],
                           &p.conic[3 * i], rect);
         if (!front) rect[0] = rect[1] = rect[2] = rect[3] = 0;
+        // (A non-empty rectangle means in front and kept; a bool here would stop the vectoriser.)
+        p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], p.opacity[i], ln_amin) : T(-1);
       }
     }
     return p;
@@ -681,6 +721,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     std::int32_t rect[4];
     if (!tileRect(mx, my, r, tiles_x, tiles_y, rect)) continue;
     std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
+    p.row_reach[i] = rowReach(C, p.opacity[i], ln_amin);
   }
   return p;
 }

@@ -118,10 +118,13 @@ TEST(Rasterizer, TiledEqualsPerPixelReference) {
   }
 }
 
-// The pair counts the benchmarks divide by. With the thresholds out of the way every Gaussian is in
-// every tile's list and no pixel stops: forward and backward each evaluate n · W · H pairs. With
-// the SplaTAM thresholds, the backward pass evaluates each pixel for the entries before its last
-// contributor (Σ n_contrib), the forward pass at least those and at most n · W · H.
+// The pair counts the benchmarks divide by. A pair (entry j of a pixel's tile list, pixel) is
+// evaluated when the pixel is still compositing at j and its row lies within the entry's
+// row_reach (the rows where it can reach alpha_min; the loops skip the others). With the
+// thresholds out of the way every Gaussian is in every tile's list, reaches every row and no
+// pixel stops: forward and backward each evaluate n · W · H pairs. With the SplaTAM thresholds
+// the backward pass evaluates each pixel for the reaching entries before its last contributor,
+// exactly; the forward pass at least those and at most every reaching entry of the list.
 TEST(Rasterizer, PairCountsAreExact) {
   const RandomMap m(120, false, 5);
   const PinholeCamera cam = PinholeCamera::fromHfov(70, 45, 1.3);
@@ -131,21 +134,76 @@ TEST(Rasterizer, PairCountsAreExact) {
     const auto g = m.params<float>(s);
     const Rasterizer<float> r(cfg);
     const auto out = r.forward(g, cam, Pose::Identity());
-    std::uint64_t contrib = 0;
-    for (const auto n : out.n_contrib) contrib += n;
+    // Counted from the render's own lists, per pixel.
+    std::uint64_t before_last = 0, reaching = 0, skipped = 0;
+    const int tiles_x = (cam.width + kTileSize - 1) / kTileSize;
+    for (int y = 0; y < cam.height; ++y) {
+      for (int x = 0; x < cam.width; ++x) {
+        const int tile = (y / kTileSize) * tiles_x + x / kTileSize;
+        const std::uint32_t nc = out.n_contrib[static_cast<std::size_t>(y) * cam.width + x];
+        for (std::uint32_t e = out.tile_offsets[tile]; e < out.tile_offsets[tile + 1]; ++e) {
+          const std::uint32_t i = out.tile_ids[e];
+          const float my = out.proj.mean2d[2 * i + 1], h = out.proj.row_reach[i];
+          const bool reaches = h >= 0 && std::ceil(my - h) <= y && y <= std::floor(my + h);
+          reaching += reaches;
+          before_last += reaches && e - out.tile_offsets[tile] < nc;
+          skipped += !reaches;
+        }
+      }
+    }
     const std::uint64_t all = 120ull * 70 * 45;
     std::vector<float> gc(out.color.size(), 0.01f), gd(out.depth.size(), -0.02f);
     std::uint64_t back = 0;
     r.backward(g, cam, Pose::Identity(), out, gc, gd, {}, &back);
-    EXPECT_EQ(back, contrib) << smooth;
+    EXPECT_EQ(back, before_last) << smooth;
     if (smooth) {
       EXPECT_EQ(out.pairs_evaluated, all);
-      EXPECT_EQ(contrib, all);
+      EXPECT_EQ(before_last, all);
+      EXPECT_EQ(skipped, 0u);
     } else {
-      EXPECT_GE(out.pairs_evaluated, contrib);
-      EXPECT_LT(out.pairs_evaluated, all);
-      EXPECT_GT(contrib, 0u);
+      EXPECT_GE(out.pairs_evaluated, before_last);
+      EXPECT_LE(out.pairs_evaluated, reaching);
+      EXPECT_GT(before_last, 0u);
+      EXPECT_GT(skipped, reaching / 10);  // the row bound does skip work
     }
+  }
+}
+
+// The row bound is safe: no pixel outside an entry's row_reach gets alpha >= alpha_min from it
+// (checked in double on the exact power, over random maps), and it is tight to within its margin.
+TEST(Rasterizer, RowReachBoundsTheContributingRows) {
+  for (unsigned seed : {3u, 8u}) {
+    const RandomMap m(150, seed == 8u, seed, 1.6);
+    std::vector<std::vector<float>> s;
+    const auto g = m.params<float>(s);
+    const PinholeCamera cam = PinholeCamera::fromHfov(64, 48, 1.3);
+    const RasterConfig cfg;
+    const auto out = Rasterizer<float>(cfg).forward(g, cam, Pose::Identity());
+    int inside = 0;
+    double tightest = 1e9;
+    for (std::size_t i = 0; i < m.n; ++i) {
+      const auto* rc = &out.proj.tile_rect[4 * i];
+      if (rc[0] >= rc[2]) continue;
+      const double mx = out.proj.mean2d[2 * i], my = out.proj.mean2d[2 * i + 1];
+      const double a = out.proj.conic[3 * i], b = out.proj.conic[3 * i + 1], c = out.proj.conic[3 * i + 2];
+      const double o = out.proj.opacity[i], h = out.proj.row_reach[i];
+      double highest = -1;  // largest |dy| of a contributing pixel
+      for (int y = 0; y < cam.height; ++y) {
+        for (int x = 0; x < cam.width; ++x) {
+          const double dx = x - mx, dy = y - my;
+          const double power = -0.5 * (a * dx * dx + c * dy * dy) - b * dx * dy;
+          if (power <= 0 && std::min(cfg.alpha_max, o * std::exp(power)) >= cfg.alpha_min) {
+            highest = std::max(highest, std::abs(dy));
+          }
+        }
+      }
+      if (highest < 0) continue;
+      ++inside;
+      EXPECT_LE(highest, h) << i;
+      tightest = std::min(tightest, h - highest);
+    }
+    EXPECT_GT(inside, 20);
+    EXPECT_LT(tightest, 1.0);  // some entry's bound is within a pixel of its last contributing row
   }
 }
 

@@ -53,6 +53,9 @@ struct Projection {
   std::vector<T> conic;     ///< [N, 3] (a, b, c) = inverse of cov2d
   std::vector<T> opacity;   ///< [N] sigmoid(logit)
   std::vector<std::int32_t> tile_rect;  ///< [N, 4] x0, y0, x1, y1 (end exclusive); x0 == x1 when culled
+  /// [N] pixel rows the Gaussian can contribute to (α ≥ alpha_min): |y − mean_y| ≤ this, with a
+  /// margin for rounding (+inf when alpha_min = 0, < 0 when never). The pixel loops skip the rest.
+  std::vector<T> row_reach;
 };
 
 template <typename T>
