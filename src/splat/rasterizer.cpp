@@ -153,23 +153,57 @@ CamT camOf(const PinholeCamera& c) {
 template <typename RectOf, typename IdOf>
 void binByRect(std::size_t n, RectOf rectOf, IdOf idOf, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
                std::vector<std::uint32_t>& ids) {
-  offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
+  // Rectangles of at most 2 × 2 tiles (nearly all: a footprint narrower than a tile) take a
+  // branch-free path that visits four cells and adds 0 or 1 to each (a cell outside the
+  // rectangle gets 0; the counters are padded so that every such index exists; a fill for a
+  // cell outside goes to a spare slot at the end); larger ones loop.
+  std::vector<std::uint32_t> count(static_cast<std::size_t>(tiles) + tiles_x + 2, 0);
+  std::uint32_t* const cnt = count.data();
   for (std::size_t k = 0; k < n; ++k) {
     const std::int32_t* r = rectOf(k);
+    const int w = r[2] - r[0], h = r[3] - r[1];
+    if (w <= 2 && h <= 2) {
+      const int base = r[1] * tiles_x + r[0];
+      const std::uint32_t wide = w == 2, tall = h == 2;
+      cnt[base] += 1;  // w, h >= 1 for a binned rectangle
+      cnt[base + 1] += wide;
+      cnt[base + tiles_x] += tall;
+      cnt[base + tiles_x + 1] += wide & tall;
+      continue;
+    }
     for (int ty = r[1]; ty < r[3]; ++ty) {
-      for (int tx = r[0]; tx < r[2]; ++tx) ++offsets[static_cast<std::size_t>(ty * tiles_x + tx) + 1];
+      for (int tx = r[0]; tx < r[2]; ++tx) ++cnt[ty * tiles_x + tx];
     }
   }
-  for (int t = 0; t < tiles; ++t) offsets[t + 1] += offsets[t];
-  ids.resize(offsets[tiles]);
-  std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  offsets.assign(static_cast<std::size_t>(tiles) + 1, 0);
+  for (int t = 0; t < tiles; ++t) offsets[t + 1] = offsets[t] + cnt[t];
+  const std::uint32_t total = offsets[tiles];
+  ids.resize(static_cast<std::size_t>(total) + 1);  // + the spare slot, dropped below
+  std::vector<std::uint32_t> fill(count.size(), total);
+  std::copy(offsets.begin(), offsets.end() - 1, fill.begin());
+  std::uint32_t* const at = fill.data();
+  std::uint32_t* const out = ids.data();
   for (std::size_t k = 0; k < n; ++k) {
     const std::int32_t* r = rectOf(k);
     const std::uint32_t id = idOf(k);
+    const int w = r[2] - r[0], h = r[3] - r[1];
+    if (w <= 2 && h <= 2) {
+      const int base = r[1] * tiles_x + r[0];
+      const std::uint32_t wide = w == 2, tall = h == 2, both = wide & tall;
+      out[at[base]++] = id;
+      out[wide ? at[base + 1] : total] = id;
+      at[base + 1] += wide;
+      out[tall ? at[base + tiles_x] : total] = id;
+      at[base + tiles_x] += tall;
+      out[both ? at[base + tiles_x + 1] : total] = id;
+      at[base + tiles_x + 1] += both;
+      continue;
+    }
     for (int ty = r[1]; ty < r[3]; ++ty) {
-      for (int tx = r[0]; tx < r[2]; ++tx) ids[fill[ty * tiles_x + tx]++] = id;
+      for (int tx = r[0]; tx < r[2]; ++tx) out[at[ty * tiles_x + tx]++] = id;
     }
   }
+  ids.resize(total);
 }
 
 // Front to back by view depth, ties by index (deterministic).
@@ -571,6 +605,16 @@ struct CoverGaussian {
   T min_power;  ///< contributes where power ≥ ln(alpha_min / opacity): no exp in the test
   T ey;         ///< half height of that ellipse, sqrt(−2·min_power·C) (+ a rounding margin)
   std::int32_t rect[4];
+};
+
+// The working arrays of coverageViews (kept per thread between calls).
+template <typename T>
+struct CoverScratch {
+  std::vector<T> d, soa;
+  std::vector<CoverGaussian<T>> vis;
+  std::vector<std::uint8_t> maybe;
+  std::vector<std::int32_t> keep, rects;  // int32, not bytes: a byte store in a float loop blocks vectorisation
+  std::vector<std::uint32_t> cand, offsets, ids;
 };
 
 // open[k] = 1 for pixels of the tile no Gaussian of the list contributes to; stops when none is
@@ -981,25 +1025,33 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   if (cache->smax.size() != n) throw ConfigError("rasterizer coverageViews: the coverage cache is for another map");
   const T* smax = cache->smax.data();
   const T* pmin = cache->min_power.data();
-  std::vector<T> d(3 * n);
+  // Scratch reused across calls on this thread (no fresh pages per candidate position). The
+  // parallel loop below reads it through these references, which name the caller's instance.
+  thread_local CoverScratch<T> scratch;
+  std::vector<T>& d = scratch.d;
+  d.resize(3 * n);
+  T* const dp = d.data();
   const T c[3] = {static_cast<T>(c0.x()), static_cast<T>(c0.y()), static_cast<T>(c0.z())};
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
-    d[3 * i] = g.means[3 * i] - c[0];
-    d[3 * i + 1] = g.means[3 * i + 1] - c[1];
-    d[3 * i + 2] = g.means[3 * i + 2] - c[2];
+    dp[3 * i] = g.means[3 * i] - c[0];
+    dp[3 * i + 1] = g.means[3 * i + 1] - c[1];
+    dp[3 * i + 2] = g.means[3 * i + 2] - c[2];
   }
   using Vis = CoverGaussian<T>;
-  std::vector<Vis> vis;
-  std::vector<std::uint8_t> maybe(n);
-  std::vector<std::int32_t> keep;  // int32, not bytes: a byte store in the float loop blocks vectorisation
-  std::vector<std::uint32_t> cand;
-  std::vector<T> soa;
-  std::vector<std::int32_t> rects;
+  std::vector<Vis>& vis = scratch.vis;
+  scratch.maybe.resize(n);
+  // Raw pointers for the loops: a byte store through the vector could alias its own fields.
+  std::uint8_t* const mb = scratch.maybe.data();
+  std::vector<std::int32_t>& keep = scratch.keep;
+  std::vector<std::uint32_t>& cand = scratch.cand;
+  std::vector<T>& soa = scratch.soa;
+  std::vector<std::int32_t>& rects = scratch.rects;
   const ScreenK SK{static_cast<float>(K.fx), static_cast<float>(K.fy),    static_cast<float>(K.cx),
                    static_cast<float>(K.cy), static_cast<float>(config_.dilation_px2), config_.sigma_extent,
                    K.tiles_x,                K.tiles_y};
-  std::vector<std::uint32_t> offsets, ids;
+  std::vector<std::uint32_t>& offsets = scratch.offsets;
+  std::vector<std::uint32_t>& ids = scratch.ids;
   for (const Pose& pose : poses) {
     const Eigen::Matrix3d Rd = pose.linear().cast<double>().transpose();
     const M3<T> W = Rd.cast<T>();
@@ -1023,12 +1075,12 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       const T r = ext * std::sqrt(sf * sf * (T(1) + (px * px + py * py) * iz * iz) + dil) + T(1);
       const bool in = (pz > near) & (u + r >= T(0)) & (u - r < wmax) & (v + r >= T(0)) & (v - r < hmax) &
                       (pmin[i] <= T(0));
-      maybe[i] = in ? 1 : 0;
+      mb[i] = in ? 1 : 0;
     }
     // Pass 2: the EWA footprint of what may be visible (in lanes for isotropic maps).
     cand.clear();
     for (std::size_t i = 0; i < n; ++i) {
-      if (maybe[i]) cand.push_back(static_cast<std::uint32_t>(i));
+      if (mb[i]) cand.push_back(static_cast<std::uint32_t>(i));
     }
     const std::size_t nc = cand.size();
     vis.resize(nc);
