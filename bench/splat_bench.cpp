@@ -3,7 +3,10 @@
 // rendered at 170x300 from inside the room.
 //   build/bench/splat_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 // Counters: ns_per_pair = wall time / Gaussian-pixel pairs evaluated (a pair is evaluated when the
-// compositing loop computes that Gaussian's power at that pixel).
+// compositing loop computes that Gaussian's power at that pixel: the pixel is live and its row
+// within the entry's row_reach); ns_per_listed_pair = wall time / pairs of a live pixel and any
+// entry of its tile list, which is what a tile loop without the row bound evaluates (the count
+// earlier versions of this kernel, and the reference CUDA rasteriser's tile loop, divide by).
 
 #include <benchmark/benchmark.h>
 
@@ -67,13 +70,16 @@ RasterConfig threads(int n) {
 void BM_Forward(benchmark::State& state) {
   const Fixture& fx = fixture();
   const Rasterizer<float> r(threads(static_cast<int>(state.range(0))));
-  std::uint64_t pairs = 0;
+  std::uint64_t pairs = 0, listed = 0;
   for (auto _ : state) {
     const auto out = r.forward(paramsOf(fx.map), fx.view.camera, fx.view.T_W_C);
     pairs += out.pairs_evaluated;
+    listed += out.pairs_listed;
   }
   state.counters["ns_per_pair"] = benchmark::Counter(static_cast<double>(pairs) * 1e-9,
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_listed_pair"] = benchmark::Counter(static_cast<double>(listed) * 1e-9,
+                                                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["pairs_per_frame"] = static_cast<double>(pairs) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Forward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -85,15 +91,18 @@ void BM_Backward(benchmark::State& state) {
   const auto out = r.forward(g, fx.view.camera, fx.view.T_W_C);
   const auto loss = mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width,
                                 fx.view.camera.height);
-  std::uint64_t pairs = 0;
+  std::uint64_t pairs = 0, listed = 0;
   for (auto _ : state) {
-    std::uint64_t p = 0;
-    const auto gr = r.backward(g, fx.view.camera, fx.view.T_W_C, out, loss.d_color, loss.d_depth, {}, &p);
+    std::uint64_t p = 0, l = 0;
+    const auto gr = r.backward(g, fx.view.camera, fx.view.T_W_C, out, loss.d_color, loss.d_depth, {}, &p, &l);
     benchmark::DoNotOptimize(gr.means.data());
     pairs += p;
+    listed += l;
   }
   state.counters["ns_per_pair"] = benchmark::Counter(static_cast<double>(pairs) * 1e-9,
                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_listed_pair"] = benchmark::Counter(static_cast<double>(listed) * 1e-9,
+                                                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Backward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

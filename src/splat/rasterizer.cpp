@@ -387,10 +387,15 @@ struct ImageOut {
 
 // Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image),
 // written straight into the images.
+// Pairs of one forward tile: evaluated (live pixel on a row the entry reaches) and listed (live
+// pixel, any entry of the list: what the loop would evaluate without the row bound).
+struct TilePairs {
+  std::uint64_t evaluated = 0, listed = 0;
+};
+
 template <typename T>
-[[gnu::always_inline]] inline std::uint64_t compositeRow(const TileList<T>& L, std::size_t count, int px0, int py,
-                                                        int nx, int ny, const RasterConfig& cfg,
-                                                        const ImageOut<T>& img) {
+[[gnu::always_inline]] inline TilePairs compositeRow(const TileList<T>& L, std::size_t count, int px0, int py, int nx,
+                                                    int ny, const RasterConfig& cfg, const ImageOut<T>& img) {
   // Masks are kept as 0/1 values of T and every update is a select, so the pixel loop has no
   // control flow and vectorises (8 or 16 float lanes).
   // A pixel that has stopped keeps its transmittance with the sign flipped (Tr < 0), which saves
@@ -404,9 +409,10 @@ template <typename T>
     last[k] = 0;
   }
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
-  std::uint64_t pairs = 0;
+  TilePairs pairs;
   T active = static_cast<T>(nx * ny);
   for (std::size_t j = 0; j < count && active > T(0); ++j) {
+    pairs.listed += static_cast<std::uint64_t>(active);
     // power = -0.5·(a·dx² + c·dy²) − b·dx·dy, written as dx·(ha·dx − b·dy) + hc·dy².
     const T mx = L.mx[j], my = L.my[j], ha = T(-0.5) * L.ca[j], b = L.cb[j], hc = T(-0.5) * L.cc[j], o = L.op[j];
     const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
@@ -437,7 +443,7 @@ template <typename T>
       evaluated += tr > T(0) ? T(1) : T(0);
       stopped += stop ? T(1) : T(0);
     }
-    pairs += static_cast<std::uint64_t>(evaluated);
+    pairs.evaluated += static_cast<std::uint64_t>(evaluated);
     active -= stopped;
   }
   for (int yy = 0; yy < ny; ++yy) {
@@ -559,12 +565,12 @@ template <typename T>
 // The float kernels exist twice: the baseline (AVX2 + FMA, what the project is built for) and an
 // AVX-512 build of the same template, chosen at run time (simdLevel()).
 #define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
-std::uint64_t compositeRowF2(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
-                             const RasterConfig& cfg, const ImageOut<float>& img) {
+TilePairs compositeRowF2(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
+                         const RasterConfig& cfg, const ImageOut<float>& img) {
   return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
 }
-OCCAMVIEW_AVX512 std::uint64_t compositeRowF512(const TileList<float>& L, std::size_t count, int px0, int py, int nx,
-                                                int ny, const RasterConfig& cfg, const ImageOut<float>& img) {
+OCCAMVIEW_AVX512 TilePairs compositeRowF512(const TileList<float>& L, std::size_t count, int px0, int py, int nx,
+                                            int ny, const RasterConfig& cfg, const ImageOut<float>& img) {
   return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
 }
 std::uint64_t backwardRowF2(
@@ -579,7 +585,7 @@ OCCAMVIEW_AVX512 std::uint64_t backwardRowF512(const TileList<float>& L, int px0
 }
 
 template <typename T>
-std::uint64_t compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
+TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
                               const RasterConfig& cfg, const ImageOut<T>& img) {
   if constexpr (std::is_same_v<T, float>) {
     return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, img)
@@ -781,10 +787,10 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
   binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids);
-  std::uint64_t pairs = 0;
+  std::uint64_t pairs = 0, listed = 0;
   const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(),
                         out.n_contrib.data(), K.W};
-#pragma omp parallel num_threads(threads) reduction(+ : pairs)
+#pragma omp parallel num_threads(threads) reduction(+ : pairs, listed)
   {
     TileList<T> L;
 #pragma omp for schedule(dynamic, 1)
@@ -794,10 +800,13 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
       const int x0 = tx * kTileSize, y0 = ty * kTileSize;
       const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
-      pairs += compositeRowAny<T>(L, e - b, x0, y0, nx, ny, config_, img);
+      const TilePairs tp = compositeRowAny<T>(L, e - b, x0, y0, nx, ny, config_, img);
+      pairs += tp.evaluated;
+      listed += tp.listed;
     }
   }
   out.pairs_evaluated = pairs;
+  out.pairs_listed = listed;
   return out;
 }
 
@@ -805,7 +814,8 @@ template <typename T>
 GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera,
                                          const Pose& T_W_C, const RenderOutput<T>& fwd,
                                          const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
-                                         const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated) const {
+                                         const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated,
+                                         std::uint64_t* pairs_listed) const {
   const CamT K = camOf(camera);
   const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
   if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
@@ -854,6 +864,10 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
     }
   }
   if (pairs_evaluated) *pairs_evaluated = pairs;
+  if (pairs_listed) {
+    *pairs_listed = 0;
+    for (const std::uint32_t c : fwd.n_contrib) *pairs_listed += c;
+  }
   // Reduce per Gaussian in tile order.
   const std::size_t n = g.n;
   thread_local std::vector<T> acc_buffer;

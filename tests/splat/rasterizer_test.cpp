@@ -153,16 +153,23 @@ TEST(Rasterizer, PairCountsAreExact) {
     }
     const std::uint64_t all = 120ull * 70 * 45;
     std::vector<float> gc(out.color.size(), 0.01f), gd(out.depth.size(), -0.02f);
-    std::uint64_t back = 0;
-    r.backward(g, cam, Pose::Identity(), out, gc, gd, {}, &back);
+    std::uint64_t back = 0, back_listed = 0, contrib = 0;
+    r.backward(g, cam, Pose::Identity(), out, gc, gd, {}, &back, &back_listed);
+    for (const auto nc : out.n_contrib) contrib += nc;
     EXPECT_EQ(back, before_last) << smooth;
+    EXPECT_EQ(back_listed, contrib) << smooth;
+    // Without the row bound the forward loop visits each pixel at least up to its last contributor.
+    EXPECT_GE(out.pairs_listed, contrib) << smooth;
+    EXPECT_GE(out.pairs_listed, out.pairs_evaluated) << smooth;
     if (smooth) {
       EXPECT_EQ(out.pairs_evaluated, all);
+      EXPECT_EQ(out.pairs_listed, all);
       EXPECT_EQ(before_last, all);
       EXPECT_EQ(skipped, 0u);
     } else {
       EXPECT_GE(out.pairs_evaluated, before_last);
       EXPECT_LE(out.pairs_evaluated, reaching);
+      EXPECT_LT(out.pairs_listed, all);
       EXPECT_GT(before_last, 0u);
       EXPECT_GT(skipped, reaching / 10);  // the row bound does skip work
     }

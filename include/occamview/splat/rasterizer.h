@@ -69,7 +69,12 @@ struct RenderOutput {
   Projection<T> proj;
   std::vector<std::uint32_t> tile_offsets;  ///< [tiles + 1]
   std::vector<std::uint32_t> tile_ids;      ///< Gaussian ids by tile, front to back
-  std::uint64_t pairs_evaluated = 0;        ///< Gaussian-pixel pairs whose power was computed
+  /// Gaussian-pixel pairs whose power was computed: the pixel still compositing and its row
+  /// within the entry's row_reach.
+  std::uint64_t pairs_evaluated = 0;
+  /// Pairs of a still compositing pixel and any entry of its tile list, the row bound ignored:
+  /// what the same loop evaluates without it (for comparing per-pair costs with such kernels).
+  std::uint64_t pairs_listed = 0;
 };
 
 template <typename T>
@@ -95,11 +100,13 @@ class Rasterizer {
 
   /// Gradients of a loss with respect to every parameter, given dL/dcolor [H,W,3], dL/ddepth and
   /// dL/dsilhouette [H,W] (either of the last two may be empty = zero). `fwd` must come from
-  /// forward() with the same inputs.
+  /// forward() with the same inputs. The pair counts are RenderOutput's for this pass, which
+  /// visits each pixel for the entries before its last contributor (listed = Σ n_contrib).
   GaussianGrads<T> backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
                             const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
                             const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
-                            std::uint64_t* pairs_evaluated = nullptr) const;
+                            std::uint64_t* pairs_evaluated = nullptr,
+                            std::uint64_t* pairs_listed = nullptr) const;
 
   /// Coverage only: covered[pixel] = 1 when any Gaussian contributes (α ≥ alpha_min) there; a
   /// pixel stops at its first contributor. Equals forward()'s n_contrib > 0.
