@@ -1092,11 +1092,14 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       mb[i] = in ? 1 : 0;
     }
     // Pass 2: the EWA footprint of what may be visible (in lanes for isotropic maps).
-    cand.clear();
+    // Branch-free compaction (about a third pass; a branch here mispredicts).
+    cand.resize(n + 1);
+    std::size_t nc = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      if (mb[i]) cand.push_back(static_cast<std::uint32_t>(i));
+      cand[nc] = static_cast<std::uint32_t>(i);
+      nc += mb[i];
     }
-    const std::size_t nc = cand.size();
+    cand.resize(nc);
     vis.resize(nc);
     keep.resize(nc);
     if (g.scale_dims == 1) {
@@ -1128,10 +1131,14 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
         // The ellipse power ≥ pmin has half height sqrt(−2·pmin·C); the margin covers rounding.
         sey[k] = std::sqrt(std::max(T(-2) * gp[k] * scov[3 * k + 2], T(0))) + T(0.01);
       }
+      // The kept ones, in order, as records.
+      std::size_t kept = 0;
       for (std::size_t k = 0; k < nc; ++k) {
-        vis[k] = Vis{smean[2 * k], smean[2 * k + 1], sa[3 * k], sa[3 * k + 1], sa[3 * k + 2], gp[k], sey[k],
-                     {rc[4 * k], rc[4 * k + 1], rc[4 * k + 2], rc[4 * k + 3]}};
+        vis[kept] = Vis{smean[2 * k], smean[2 * k + 1], sa[3 * k], sa[3 * k + 1], sa[3 * k + 2], gp[k], sey[k],
+                        {rc[4 * k], rc[4 * k + 1], rc[4 * k + 2], rc[4 * k + 3]}};
+        kept += static_cast<std::size_t>(ko[k]);
       }
+      vis.resize(kept);
     } else {
       for (std::size_t k = 0; k < cand.size(); ++k) {
         const std::size_t i = cand[k];
@@ -1152,12 +1159,12 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
         vis[k] = Vis{mx, my, C / det, -B / det, A / det, pmin[i], ey, {0, 0, 0, 0}};
         keep[k] = tileRect(mx, my, r, K.tiles_x, K.tiles_y, vis[k].rect) ? 1 : 0;
       }
+      std::size_t kept = 0;
+      for (std::size_t k = 0; k < vis.size(); ++k) {
+        if (keep[k]) vis[kept++] = vis[k];
+      }
+      vis.resize(kept);
     }
-    std::size_t kept = 0;
-    for (std::size_t k = 0; k < vis.size(); ++k) {
-      if (keep[k]) vis[kept++] = vis[k];
-    }
-    vis.resize(kept);
     // Bin (order within a tile does not matter for "any contributor").
     binByRect(
         vis.size(), [&vis](std::size_t k) { return vis[k].rect; },
