@@ -33,6 +33,11 @@ occamview_test(planning_studio_test INTEGRATION planning/planning_studio_test.cp
 target_link_libraries(planning_studio_test PRIVATE occamview_planning)
 occamview_test(splat_test splat/rasterizer_test.cpp splat/gaussian_map_test.cpp splat/adam_test.cpp)
 target_link_libraries(splat_test PRIVATE occamview_splat)
+# The rasteriser's float kernels exist at two SIMD levels chosen at run time; on an AVX-512
+# machine the discovered tests run the AVX-512 build, so the whole suite runs again on the
+# baseline (AVX2) build as one more test.
+add_test(NAME splat_test.avx2 COMMAND splat_test --gtest_brief=1)
+set_tests_properties(splat_test.avx2 PROPERTIES ENVIRONMENT OCCAMVIEW_SIMD=avx2 LABELS unit)
 occamview_test(mapper_test INTEGRATION splat/mapper_test.cpp)
 target_link_libraries(mapper_test PRIVATE occamview_splat)
 occamview_test(nbv_test nbv/nbv_test.cpp)
