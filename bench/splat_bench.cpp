@@ -61,6 +61,11 @@ const Fixture& fixture() {
 
 GaussianParams<float> paramsOf(const GaussianMap& m) { return gaussianParams(m); }
 
+// Wall nanoseconds per one of `count` things done over all iterations.
+benchmark::Counter nsPer(std::uint64_t count) {
+  return benchmark::Counter(static_cast<double>(count) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 RasterConfig threads(int n) {
   RasterConfig c;
   c.num_threads = n;
@@ -76,10 +81,8 @@ void BM_Forward(benchmark::State& state) {
     pairs += out.pairs_evaluated;
     listed += out.pairs_listed;
   }
-  state.counters["ns_per_pair"] = benchmark::Counter(static_cast<double>(pairs) * 1e-9,
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["ns_per_listed_pair"] = benchmark::Counter(static_cast<double>(listed) * 1e-9,
-                                                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair"] = nsPer(pairs);
+  state.counters["ns_per_listed_pair"] = nsPer(listed);
   state.counters["pairs_per_frame"] = static_cast<double>(pairs) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_Forward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -99,10 +102,8 @@ void BM_Backward(benchmark::State& state) {
     pairs += p;
     listed += l;
   }
-  state.counters["ns_per_pair"] = benchmark::Counter(static_cast<double>(pairs) * 1e-9,
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["ns_per_listed_pair"] = benchmark::Counter(static_cast<double>(listed) * 1e-9,
-                                                            benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_pair"] = nsPer(pairs);
+  state.counters["ns_per_listed_pair"] = nsPer(listed);
 }
 BENCHMARK(BM_Backward)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -79,22 +79,23 @@ void projectCov(const GaussianParams<T>& g, std::size_t i, const M3<T>& W, T j00
 }
 
 // Tiles touched by a footprint of radius r pixels around (mx, my): [x0, x1) x [y0, y1), clamped
-// to the image's tiles; false when empty.
+// to the image's tiles; false when empty. Branch-free, so that loops over Gaussians vectorise.
 template <typename T>
-bool tileRect(T mx, T my, double r, int tiles_x, int tiles_y, std::int32_t* rect) {
+[[gnu::always_inline]] inline bool tileRect(T mx, T my, double r, int tiles_x, int tiles_y, std::int32_t* rect) {
   const double x = static_cast<double>(mx), y = static_cast<double>(my);
-  rect[0] = static_cast<int>(std::clamp(std::floor((x - r) / kTileSize), 0.0, static_cast<double>(tiles_x)));
-  rect[2] = static_cast<int>(std::clamp(std::floor((x + r) / kTileSize) + 1, 0.0, static_cast<double>(tiles_x)));
-  rect[1] = static_cast<int>(std::clamp(std::floor((y - r) / kTileSize), 0.0, static_cast<double>(tiles_y)));
-  rect[3] = static_cast<int>(std::clamp(std::floor((y + r) / kTileSize) + 1, 0.0, static_cast<double>(tiles_y)));
-  return rect[0] < rect[2] && rect[1] < rect[3];
+  const double tx = static_cast<double>(tiles_x), ty = static_cast<double>(tiles_y);
+  rect[0] = static_cast<std::int32_t>(std::min(std::max(std::floor((x - r) / kTileSize), 0.0), tx));
+  rect[2] = static_cast<std::int32_t>(std::min(std::max(std::floor((x + r) / kTileSize) + 1, 0.0), tx));
+  rect[1] = static_cast<std::int32_t>(std::min(std::max(std::floor((y - r) / kTileSize), 0.0), ty));
+  rect[3] = static_cast<std::int32_t>(std::min(std::max(std::floor((y + r) / kTileSize) + 1, 0.0), ty));
+  return (rect[0] < rect[2]) & (rect[1] < rect[3]);
 }
 
 // The screen-space terms of one isotropic Gaussian (W Σ Wᵀ = s² I) with camera-frame centre
 // (x, y, z), z > near: mean, 2D covariance with the dilation, its inverse (the conic) and the tile
 // rectangle of the footprint, as projectCov + tileRect give them. Returns false (and zeros) when
 // the covariance is degenerate or the rectangle empty. Written without branches so that loops
-// over Gaussians vectorise; the radius and the rectangle are computed in double as tileRect does.
+// over Gaussians vectorise.
 struct ScreenK {
   float fx, fy, cx, cy, dil;
   double ext;
@@ -114,13 +115,7 @@ template <typename T>
   const T mid = T(0.5) * (A + C);
   const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
   const double r = std::ceil(K.ext * std::sqrt(static_cast<double>(lmax)));
-  const double dx = static_cast<double>(mx), dy = static_cast<double>(my);
-  const double tx = static_cast<double>(K.tiles_x), ty = static_cast<double>(K.tiles_y);
-  const std::int32_t r0 = static_cast<std::int32_t>(std::min(std::max(std::floor((dx - r) / kTileSize), 0.0), tx));
-  const std::int32_t r2 = static_cast<std::int32_t>(std::min(std::max(std::floor((dx + r) / kTileSize) + 1, 0.0), tx));
-  const std::int32_t r1 = static_cast<std::int32_t>(std::min(std::max(std::floor((dy - r) / kTileSize), 0.0), ty));
-  const std::int32_t r3 = static_cast<std::int32_t>(std::min(std::max(std::floor((dy + r) / kTileSize) + 1, 0.0), ty));
-  const bool ok = (det > T(0)) & (r0 < r2) & (r1 < r3);
+  const bool ok = (det > T(0)) & tileRect(mx, my, r, K.tiles_x, K.tiles_y, rect);
   const T safe_det = ok ? det : T(1);
   mean[0] = ok ? mx : T(0);
   mean[1] = ok ? my : T(0);
@@ -130,10 +125,10 @@ template <typename T>
   conic[0] = ok ? C / safe_det : T(0);
   conic[1] = ok ? -B / safe_det : T(0);
   conic[2] = ok ? A / safe_det : T(0);
-  rect[0] = ok ? r0 : 0;
-  rect[1] = ok ? r1 : 0;
-  rect[2] = ok ? r2 : 0;
-  rect[3] = ok ? r3 : 0;
+  rect[0] = ok ? rect[0] : 0;  // (written out: an inner loop here would stop the vectoriser)
+  rect[1] = ok ? rect[1] : 0;
+  rect[2] = ok ? rect[2] : 0;
+  rect[3] = ok ? rect[3] : 0;
   return ok;
 }
 
@@ -324,16 +319,20 @@ inline double expAny(double x) { return std::exp(x); }
 }
 inline double logPos(double x) { return std::log(x); }
 
-// Half height of the region where min(amax, o·e^power) ≥ amin for a Gaussian with 2D covariance
-// entry C (yy) and opacity o: the largest power on row offset dy is −dy² / (2C), so the region
-// is |dy| ≤ sqrt(2·C·ln(o / amin)). Widened by 0.1 % and 0.02 px so that rounding (the float
-// conic, the kernels' approximate exp) can never put a contributing pixel outside. ln_amin is
-// ln(alpha_min), or −inf when alpha_min = 0 (every row).
+// Half height of the region where power ≥ −L for a Gaussian with 2D covariance entry C (yy): the
+// largest power on row offset dy is −dy² / (2C), so the region is |dy| ≤ sqrt(2·C·L). Widened by
+// 0.1 % and 0.02 px so that rounding (the float conic, the kernels' approximate exp) can never
+// put a contributing pixel outside; −1 (no row) when L < 0, +inf when L = +inf.
 template <typename T>
-[[gnu::always_inline]] inline T rowReach(T C, T o, T ln_amin) {
-  const T L = logPos(o) - ln_amin;
+[[gnu::always_inline]] inline T rowReachOfLog(T C, T L) {
   const T h = std::sqrt(T(2) * C * (L > T(0) ? L : T(0))) * T(1.001) + T(0.02);
   return L >= T(0) ? h : T(-1);
+}
+// The rows where min(amax, o·e^power) ≥ amin, i.e. power ≥ ln(amin / o): L = ln(o / amin).
+// ln_amin is ln(alpha_min), or −inf when alpha_min = 0 (every row).
+template <typename T>
+[[gnu::always_inline]] inline T rowReach(T C, T o, T ln_amin) {
+  return rowReachOfLog(C, logPos(o) - ln_amin);
 }
 
 // Per-tile data gathered in list order (structure of arrays for the pixel loops).
@@ -359,9 +358,9 @@ struct TileList {
   }
 };
 
-// Pixels processed together: a whole tile. Each Gaussian of the list updates all 256 pixels, so
-// the compositing chain of one pixel (T depends on the previous T) overlaps with 15 other vectors
-// instead of stalling the pipeline.
+// Pixels processed together: a whole tile. Each Gaussian of the list updates all the tile rows it
+// reaches in one vector sweep, so the compositing chain of one pixel (T depends on the previous T)
+// overlaps with the other vectors of the sweep instead of stalling the pipeline.
 constexpr int kRow = kTileSize * kTileSize;
 
 // The lanes [k0, k1) of a tile (k = row · kTileSize + column) on the rows y0 + row, row < ny,
@@ -385,14 +384,14 @@ struct ImageOut {
   int width;
 };
 
-// Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image),
-// written straight into the images.
 // Pairs of one forward tile: evaluated (live pixel on a row the entry reaches) and listed (live
 // pixel, any entry of the list: what the loop would evaluate without the row bound).
 struct TilePairs {
   std::uint64_t evaluated = 0, listed = 0;
 };
 
+// Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image),
+// written straight into the images.
 template <typename T>
 [[gnu::always_inline]] inline TilePairs compositeRow(const TileList<T>& L, std::size_t count, int px0, int py, int nx,
                                                     int ny, const RasterConfig& cfg, const ImageOut<T>& img) {
@@ -586,7 +585,7 @@ OCCAMVIEW_AVX512 std::uint64_t backwardRowF512(const TileList<float>& L, int px0
 
 template <typename T>
 TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
-                              const RasterConfig& cfg, const ImageOut<T>& img) {
+                          const RasterConfig& cfg, const ImageOut<T>& img) {
   if constexpr (std::is_same_v<T, float>) {
     return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, img)
                                              : compositeRowF2(L, count, px0, py, nx, ny, cfg, img);
@@ -609,7 +608,7 @@ template <typename T>
 struct CoverGaussian {
   T mx, my, a, b, c;
   T min_power;  ///< contributes where power ≥ ln(alpha_min / opacity): no exp in the test
-  T ey;         ///< half height of that ellipse, sqrt(−2·min_power·C) (+ a rounding margin)
+  T ey;         ///< half height of that ellipse, rowReachOfLog(C, −min_power)
   std::int32_t rect[4];
 };
 
@@ -639,11 +638,9 @@ template <typename T>
   for (std::size_t e = 0; e < count && remaining > T(0); ++e) {
     const CoverGaussian<T>& v = vis[ids[e]];
     const T mx = v.mx, my = v.my, a = v.a, b = v.b, c = v.c, pmin = v.min_power;
-    // Rows of the tile within my ± ey (clamped to the image part of the tile).
-    const T lo = std::ceil(my - v.ey) - static_cast<T>(y0), hi = std::floor(my + v.ey) - static_cast<T>(y0);
-    const int r0 = lo > T(0) ? static_cast<int>(lo) : 0;
-    const int r1 = hi < static_cast<T>(ny - 1) ? static_cast<int>(hi) : ny - 1;
-    for (int row = r0; row <= r1; ++row) {
+    int k0, k1;
+    if (!reachRows(my, v.ey, y0, ny, k0, k1)) continue;
+    for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
       const T dy = static_cast<T>(y0 + row) - my;
       T* o = open + row * kTileSize;
       T closed = 0;
@@ -974,7 +971,6 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
   c.smax.resize(g.n);
   c.min_power.resize(g.n);
   const int sd = g.scale_dims;
-  const T log_amin = amin > T(0) ? std::log(amin) : T(0);
   // In lanes: the float kernels' exp and logPos (relative error ~2e-7 and a few ulps against
   // libm), so the scale and the threshold can differ from the forward pass's in the last bits.
   const T* lsc = g.log_scales;
@@ -992,19 +988,20 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
       smax[i] = expAny(clampValue(ls, T(-80), T(80)));
     }
   }
-  const bool any = amin > T(0);
+  // alpha_min = 0: every Gaussian contributes everywhere its power is <= 0.
+  if (!(amin > T(0))) {
+    std::fill(c.min_power.begin(), c.min_power.end(), -std::numeric_limits<T>::infinity());
+    return c;
+  }
+  const T log_amin = std::log(amin);
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
     // o = 1 / (1 + e^-x), and ln(amin / o) = ln amin + ln(1 + e^-x).
     const T x = clampValue(logit[i], T(-80), T(80));
     const T onep = T(1) + expAny(-x);
     const T o = T(1) / onep;
-    const bool use = any & ((o < amax ? o : amax) >= amin);
+    const bool use = (o < amax ? o : amax) >= amin;
     pmin[i] = use ? log_amin + logPos(onep) : std::numeric_limits<T>::infinity();
-  }
-  // alpha_min = 0: every Gaussian with o > 0 contributes everywhere its power is <= 0.
-  if (!(amin > T(0))) {
-    std::fill(c.min_power.begin(), c.min_power.end(), -std::numeric_limits<T>::infinity());
   }
   return c;
 }
@@ -1128,8 +1125,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
         const T pz = w20 * m0 + w21 * m1 + w22 * m2;
         const T s = gs[k];
         ko[k] = screenTermsIso<T>(px, py, pz, s * s, SK, &smean[2 * k], &scov[3 * k], &sa[3 * k], &rc[4 * k]) ? 1 : 0;
-        // The ellipse power ≥ pmin has half height sqrt(−2·pmin·C); the margin covers rounding.
-        sey[k] = std::sqrt(std::max(T(-2) * gp[k] * scov[3 * k + 2], T(0))) + T(0.01);
+        sey[k] = rowReachOfLog(scov[3 * k + 2], -gp[k]);
       }
       // The kept ones, in order, as records.
       std::size_t kept = 0;
@@ -1155,8 +1151,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
         const T mid = T(0.5) * (A + C);
         const double r = std::ceil(config_.sigma_extent *
                                    std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
-        const T ey = std::sqrt(std::max(T(-2) * pmin[i] * C, T(0))) + T(0.01);
-        vis[k] = Vis{mx, my, C / det, -B / det, A / det, pmin[i], ey, {0, 0, 0, 0}};
+        vis[k] = Vis{mx, my, C / det, -B / det, A / det, pmin[i], rowReachOfLog(C, -pmin[i]), {0, 0, 0, 0}};
         keep[k] = tileRect(mx, my, r, K.tiles_x, K.tiles_y, vis[k].rect) ? 1 : 0;
       }
       std::size_t kept = 0;
