@@ -12,44 +12,137 @@ namespace occamview {
 
 // Percentiles with linear interpolation between the order statistics at pos = q·(n − 1). This file
 // is compiled without floating-point contraction (src/CMakeLists.txt): fused, pos − i would skip
-// the rounding of q·(n − 1) and the value would depend on inlining. The order statistics come from
-// selections (nth_element), each inside the part the previous one left for it: O(n) in all, not a
-// sort per quantile, and the same values as reading a sorted copy.
+// the rounding of q·(n − 1) and the value would depend on inlining. The order statistics are
+// exact (the values a sorted copy holds at those ranks), from one histogram pass and selections
+// inside the few buckets that hold them; see orderStatistics.
 namespace {
+
+template <typename T>
+T minOf(T a, T b) { return b < a ? b : a; }
+template <typename T>
+T maxOf(T a, T b) { return a < b ? b : a; }
+
+// The elements of sorted ranks ranks[0] ≤ … ≤ ranks[m − 1] of v[0, n), by selections one after
+// the other: after the one at r, every element past r is ≥ v[r], so the next rank's element is
+// found in what lies past r.
+template <typename T>
+void selectRanks(T* v, std::size_t n, const std::size_t* ranks, std::size_t m, T* out) {
+  std::size_t from = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    if (k > 0 && ranks[k] == ranks[k - 1]) {
+      out[k] = out[k - 1];
+      continue;
+    }
+    std::nth_element(v + from, v + ranks[k], v + n);
+    out[k] = v[ranks[k]];
+    from = ranks[k] + 1;
+  }
+}
+
+// Below this size the selections over everything are as fast as the histogram.
+constexpr std::size_t kHistogramFrom = 256;
+constexpr int kMaxBuckets = 2048;
+
+// The same order statistics for large v: B buckets on [min, max], bucket(x) =
+// min(B − 1, ⌊(x − min)·scale⌋), scale = B / (max − min). Each operation rounds monotonically, so x ≤ y gives
+// bucket(x) ≤ bucket(y): the element of sorted rank r lies in the bucket where the running count
+// passes r, at rank r − (the count before that bucket) among its elements. One pass counts (four
+// interleaved histograms, so that runs of equal buckets — neighbouring pixels — do not chain
+// through one counter), one gathers the elements of the buckets that hold a rank, and the
+// selections run there. v is not reordered.
+template <typename T>
+void orderStatistics(std::vector<T>& v, const std::size_t* ranks, std::size_t m, T* out) {
+  const std::size_t n = v.size();
+  if (n < kHistogramFrom) return selectRanks(v.data(), n, ranks, m, out);
+  const T* x = v.data();
+  T mn = x[0], mx = x[0];
+#pragma omp simd reduction(min : mn) reduction(max : mx)
+  for (std::size_t i = 0; i < n; ++i) {
+    mn = minOf(mn, x[i]);
+    mx = maxOf(mx, x[i]);
+  }
+  // About two elements a bucket, a power of two in [128, kMaxBuckets].
+  const int buckets = static_cast<int>(std::clamp<std::size_t>(std::bit_floor(n / 2), 128, kMaxBuckets));
+  const T scale = static_cast<T>(buckets) / (mx - mn);
+  if (!(mx > mn) || !std::isfinite(scale)) return selectRanks(v.data(), n, ranks, m, out);
+  const T top = static_cast<T>(buckets - 1);
+  // The buckets in lanes first; the counting (scattered increments) reads them.
+  thread_local std::vector<std::uint16_t> ids;  // a nested call below takes it over once this one has gathered
+  ids.resize(n);
+  std::uint16_t* id = ids.data();
+  std::size_t i = 0;
+#pragma omp simd
+  for (i = 0; i < n; ++i) id[i] = static_cast<std::uint16_t>(static_cast<int>(minOf((x[i] - mn) * scale, top)));
+  std::array<std::array<std::uint32_t, kMaxBuckets>, 4> counts;
+  for (auto& c : counts) std::fill_n(c.begin(), buckets, 0u);
+  for (i = 0; i + 4 <= n; i += 4)
+    for (std::size_t l = 0; l < 4; ++l) ++counts[l][id[i + l]];
+  for (; i < n; ++i) ++counts[0][id[i]];
+  // Per rank: its bucket and its rank there. Ranks ascend, so one sweep over the buckets.
+  constexpr std::size_t kMaxRanks = 8;
+  std::array<int, kMaxRanks> of{};
+  std::array<std::size_t, kMaxRanks> local{};
+  std::array<std::uint8_t, kMaxBuckets> slot;
+  std::fill_n(slot.begin(), buckets, std::uint8_t{0xFF});
+  std::array<int, kMaxRanks> needed{};
+  std::size_t n_needed = 0, before = 0, k = 0;
+  for (int b = 0; b < buckets && k < m; ++b) {
+    const std::size_t c = counts[0][static_cast<std::size_t>(b)] + counts[1][static_cast<std::size_t>(b)] +
+                          counts[2][static_cast<std::size_t>(b)] + counts[3][static_cast<std::size_t>(b)];
+    for (; k < m && ranks[k] < before + c; ++k) {
+      of[k] = b;
+      local[k] = ranks[k] - before;
+      if (slot[static_cast<std::size_t>(b)] == 0xFF) {
+        slot[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(n_needed);
+        needed[n_needed++] = b;
+      }
+    }
+    before += c;
+  }
+  std::array<std::vector<T>, kMaxRanks> gathered;
+  for (std::size_t s = 0; s < n_needed; ++s) {
+    const auto b = static_cast<std::size_t>(needed[s]);
+    gathered[s].reserve(counts[0][b] + counts[1][b] + counts[2][b] + counts[3][b]);
+  }
+  for (i = 0; i < n; ++i) {
+    const std::uint8_t s = slot[id[i]];
+    if (s != 0xFF) gathered[s].push_back(x[i]);
+  }
+  // The ranks of one bucket are consecutive in ranks[].
+  for (k = 0; k < m;) {
+    std::size_t e = k;
+    while (e < m && of[e] == of[k]) ++e;
+    std::vector<T>& g = gathered[slot[static_cast<std::size_t>(of[k])]];
+    // A bucket that holds much of v (points on a plane across the axis) is split again on its
+    // own range.
+    if (g.size() * 4 > n) orderStatistics(g, local.data() + k, e - k, out + k);
+    else selectRanks(g.data(), g.size(), local.data() + k, e - k, out + k);
+    k = e;
+  }
+}
 
 template <typename T>
 std::array<double, 3> percentilesOf(std::vector<T>& v, const std::array<double, 3>& qs) {
   const std::size_t n = v.size();
-  std::array<std::size_t, 3> i{}, j{};
+  std::array<std::size_t, 6> ranks{};  // i and j of each quantile, ascending (qs ascend)
   std::array<double, 3> pos{};
   for (std::size_t k = 0; k < 3; ++k) {
     pos[k] = qs[k] * static_cast<double>(n - 1);
-    i[k] = static_cast<std::size_t>(std::floor(pos[k]));
-    j[k] = std::min(i[k] + 1, n - 1);
+    ranks[2 * k] = static_cast<std::size_t>(std::floor(pos[k]));
+    ranks[2 * k + 1] = std::min(ranks[2 * k] + 1, n - 1);
   }
-  // The middle quantile first, over everything; then the low one among the elements before it
-  // and the high one among those after it (ascending qs: i[0] ≤ i[1] ≤ i[2]). Each v[j] of the
-  // sorted order is the smallest element after position i, looked for only where it can be.
-  const auto at = [&v](std::size_t k) { return v.begin() + static_cast<long>(k); };
-  std::nth_element(v.begin(), at(i[1]), v.end());
-  if (i[0] < i[1]) std::nth_element(v.begin(), at(i[0]), at(i[1]));
-  if (i[2] > i[1]) std::nth_element(at(i[1] + 1), at(i[2]), v.end());
+  // i[0] ≤ j[0] ≤ i[1] may fail (j[0] = i[0] + 1 > i[1] = i[0]): keep the list sorted.
+  std::array<std::size_t, 6> sorted = ranks;
+  std::sort(sorted.begin(), sorted.end());
+  std::array<T, 6> value{};
+  orderStatistics(v, sorted.data(), sorted.size(), value.data());
+  const auto at = [&](std::size_t r) {
+    return static_cast<double>(value[static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), r) - sorted.begin())]);
+  };
   std::array<double, 3> out{};
   for (std::size_t k = 0; k < 3; ++k) {
-    const double vi = v[i[k]];
-    double vj = vi;
-    if (j[k] != i[k]) {
-      // Elements after i[k] and up to the next selected position are all ≥ v[i[k]], and every
-      // element beyond that selected position is ≥ it: the minimum is in (i[k], next].
-      std::size_t next = n - 1;
-      for (std::size_t m = k + 1; m < 3; ++m)
-        if (i[m] > i[k]) {
-          next = i[m];
-          break;
-        }
-      vj = *std::min_element(at(i[k] + 1), at(next) + 1);
-    }
-    out[k] = vi + (pos[k] - static_cast<double>(i[k])) * (vj - vi);
+    const double vi = at(ranks[2 * k]), vj = at(ranks[2 * k + 1]);
+    out[k] = vi + (pos[k] - static_cast<double>(ranks[2 * k])) * (vj - vi);
   }
   return out;
 }
@@ -66,39 +159,50 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
   const int w = f.depth.width(), h = f.depth.height();
   const int x0 = std::max(0, static_cast<int>(std::floor(d.x0))), y0 = std::max(0, static_cast<int>(std::floor(d.y0)));
   const int x1 = std::min(w, static_cast<int>(std::ceil(d.x1))), y1 = std::min(h, static_cast<int>(std::ceil(d.y1)));
-  struct Px {
-    float depth;
-    int x, y;
-  };
-  std::vector<Px> px;
-  px.reserve(static_cast<std::size_t>(std::max(0, x1 - x0)) * static_cast<std::size_t>(std::max(0, y1 - y0)));
-  for (int y = y0; y < y1; ++y)
-    for (int x = x0; x < x1; ++x)
-      if (f.depth.at(x, y) > 0) px.push_back({f.depth.at(x, y), x, y});
-  out.valid = px.size();
-  if (static_cast<int>(px.size()) < config_.min_valid_pixels) return out;
+  if (x0 >= x1 || y0 >= y1) return out;
+  const float* depth = f.depth.data();
+  const auto row = [&](int y) { return depth + static_cast<std::size_t>(y) * static_cast<std::size_t>(w); };
   // d_c: median valid depth of the central part of the box (all of it when the centre has none).
+  // An integer x satisfies x ≥ a ⇔ x ≥ ⌈a⌉ and x < b ⇔ x < ⌈b⌉, so the central part is a range of
+  // columns and rows.
   const double bw = d.x1 - d.x0, bh = d.y1 - d.y0, m = (1.0 - config_.center_fraction) / 2;
+  const auto ceilInt = [](double a, int lo, int hi) { return static_cast<int>(std::clamp(std::ceil(a), double(lo), double(hi))); };
+  const int cx0 = ceilInt(d.x0 + m * bw, x0, x1), cx1 = ceilInt(d.x1 - m * bw, x0, x1);
+  const int cy0 = ceilInt(d.y0 + m * bh, y0, y1), cy1 = ceilInt(d.y1 - m * bh, y0, y1);
   std::vector<float> central;
-  central.reserve(px.size());
-  for (const Px& p : px) {
-    if (p.x >= d.x0 + m * bw && p.x < d.x1 - m * bw && p.y >= d.y0 + m * bh && p.y < d.y1 - m * bh) central.push_back(p.depth);
+  central.reserve(static_cast<std::size_t>(std::max(0, cx1 - cx0)) * static_cast<std::size_t>(std::max(0, cy1 - cy0)));
+  std::size_t valid = 0;
+  for (int y = y0; y < y1; ++y) {
+    const float* r = row(y);
+    int n = 0;
+#pragma omp simd reduction(+ : n)
+    for (int x = x0; x < x1; ++x) n += r[x] > 0;
+    valid += static_cast<std::size_t>(n);
+    if (y < cy0 || y >= cy1) continue;
+    for (int x = cx0; x < cx1; ++x)
+      if (r[x] > 0) central.push_back(r[x]);
   }
+  out.valid = valid;
+  if (static_cast<int>(valid) < config_.min_valid_pixels) return out;
   if (central.empty())
-    for (const Px& p : px) central.push_back(p.depth);
-  std::nth_element(central.begin(), central.begin() + static_cast<long>(central.size() / 2), central.end());
-  const double dc = central[central.size() / 2];
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        if (row(y)[x] > 0) central.push_back(row(y)[x]);
+  const std::size_t mid = central.size() / 2;
+  float median = 0;
+  orderStatistics(central, &mid, 1, &median);
+  const double dc = median;
   const double half = 0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc;
   const double band = std::clamp(half, config_.depth_band_min_m, config_.depth_band_max_m);
-  std::vector<Px> kept;
-  kept.reserve(px.size());
-  for (const Px& p : px)
-    if (std::abs(p.depth - dc) <= band) kept.push_back(p);
-  px.swap(kept);
-  out.cluster_W.reserve(px.size());
-  for (std::size_t i = 0; i < px.size(); ++i) {
-    const Vec3f p_C = f.camera.unproject(Vec2f(static_cast<float>(px[i].x), static_cast<float>(px[i].y)), px[i].depth);
-    out.cluster_W.push_back((f.T_W_C * p_C).cast<double>());
+  // The kept pixels in row-major order, back-projected (eq. 4).
+  out.cluster_W.reserve(valid);
+  for (int y = y0; y < y1; ++y) {
+    const float* r = row(y);
+    for (int x = x0; x < x1; ++x) {
+      if (!(r[x] > 0) || !(std::abs(r[x] - dc) <= band)) continue;
+      const Vec3f p_C = f.camera.unproject(Vec2f(static_cast<float>(x), static_cast<float>(y)), r[x]);
+      out.cluster_W.push_back((f.T_W_C * p_C).cast<double>());
+    }
   }
   return out;
 }
