@@ -175,6 +175,64 @@ TEST(ObjectMemory, CentroidIgnoresTheBackgroundHalfOfTheBox) {
   for (const auto& p : pts.cluster_W) EXPECT_LT(p.x(), 3.6);
 }
 
+TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
+  // clusterOf against the rule written out pixel by pixel: valid pixels of the box; d_c = the
+  // median (sorted copy) of those whose coordinates lie in the central part (all when none);
+  // kept: |depth − d_c| ≤ band, in row-major order. Random fractional boxes, some past the image,
+  // on a frame with holes in its depth.
+  const Scene s = makeBoxRoom();
+  const Simulator sim(s);
+  Frame f = sim.render(lookAt(Vec3f(1.0f, 1.25f, 0.6f), Vec3f(1, 0, -0.1f).normalized()));
+  std::mt19937 rng(11);
+  for (auto& v : f.depth.values())
+    if (rng() % 7 == 0) v = 0;
+  ObjectMemoryConfig cfg;
+  cfg.min_valid_pixels = 5;
+  const ObjectMemory mem(cfg);
+  const int w = f.depth.width(), h = f.depth.height();
+  std::uniform_real_distribution<float> U(-20.f, static_cast<float>(w) + 20.f), V(-20.f, static_cast<float>(h) + 20.f);
+  int nonempty = 0;
+  for (int t = 0; t < 300; ++t) {
+    Detection d;
+    d.x0 = U(rng);
+    d.x1 = d.x0 + std::uniform_real_distribution<float>(0.5f, 200.f)(rng);
+    d.y0 = V(rng);
+    d.y1 = d.y0 + std::uniform_real_distribution<float>(0.5f, 150.f)(rng);
+    struct Px {
+      float depth;
+      int x, y;
+    };
+    std::vector<Px> px;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (x >= std::floor(d.x0) && x < std::ceil(d.x1) && y >= std::floor(d.y0) && y < std::ceil(d.y1) && f.depth.at(x, y) > 0)
+          px.push_back({f.depth.at(x, y), x, y});
+    const auto got = mem.clusterOf(d, f);
+    ASSERT_EQ(got.valid, px.size()) << t;
+    if (static_cast<int>(px.size()) < cfg.min_valid_pixels) {
+      EXPECT_TRUE(got.cluster_W.empty()) << t;
+      continue;
+    }
+    const double bw = d.x1 - d.x0, bh = d.y1 - d.y0, m = (1.0 - cfg.center_fraction) / 2;
+    std::vector<float> central;
+    for (const Px& p : px)
+      if (p.x >= d.x0 + m * bw && p.x < d.x1 - m * bw && p.y >= d.y0 + m * bh && p.y < d.y1 - m * bh) central.push_back(p.depth);
+    if (central.empty())
+      for (const Px& p : px) central.push_back(p.depth);
+    std::sort(central.begin(), central.end());
+    const double dc = central[central.size() / 2];
+    const double band = std::clamp(0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc, cfg.depth_band_min_m, cfg.depth_band_max_m);
+    std::vector<Vec3d> want;
+    for (const Px& p : px)
+      if (std::abs(p.depth - dc) <= band)
+        want.push_back((f.T_W_C * f.camera.unproject(Vec2f(static_cast<float>(p.x), static_cast<float>(p.y)), p.depth)).cast<double>());
+    ASSERT_EQ(got.cluster_W.size(), want.size()) << t;
+    for (std::size_t i = 0; i < want.size(); ++i) ASSERT_EQ(got.cluster_W[i], want[i]) << t << " " << i;
+    nonempty += !want.empty();
+  }
+  EXPECT_GT(nonempty, 100);
+}
+
 TEST(ObjectMemory, MergesByLabelAndDistanceWithMaxWeight) {
   const Scene s = makeBoxRoom();
   const Simulator sim(s);
