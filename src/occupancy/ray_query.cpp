@@ -312,6 +312,9 @@ class WalkPacket8 {
   OCCAMVIEW_AVX512 static Own broadcastOwn(std::int64_t own) { return _mm512_set1_epi64(own); }
 
   OCCAMVIEW_AVX512 int start(Shared& sh) {
+    // The gather in step reads 8 bytes: the grid needs that many voxels (visibleFrom walks a
+    // smaller one with the AVX2 packets).
+    last8_ = _mm512_set1_epi64(static_cast<std::int64_t>(sh.grid.raw().size()) - 8);
     const __m512d zero = _mm512_setzero_pd();
     tx_ = ty_ = tz_ = dx_ = dy_ = dz_ = zero;
     t1_ = _mm512_set1_pd(std::numeric_limits<double>::infinity());
@@ -324,10 +327,13 @@ class WalkPacket8 {
   }
 
   OCCAMVIEW_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, Own own8) {
-    alignas(64) std::int64_t at[8];
-    _mm512_store_si512(at, lin_);
-    int occ_bits = 0;
-    for (int l = 0; l < 8; ++l) occ_bits |= (labels[at[l]] == occ) << l;
+    // The eight labels by one gather of the eight bytes at base = min(lin, n − 8) (never past the
+    // array's end), each label shifted down from byte lin − base. Inert lanes read voxel 0.
+    const __m512i base = _mm512_min_epi64(lin_, last8_);
+    const __m512i bytes = _mm512_i64gather_epi64(base, reinterpret_cast<const long long*>(labels), 1);
+    const __m512i shift = _mm512_slli_epi64(_mm512_sub_epi64(lin_, base), 3);
+    const __m512i label = _mm512_and_si512(_mm512_srlv_epi64(bytes, shift), _mm512_set1_epi64(0xFF));
+    const int occ_bits = _mm512_cmpeq_epi64_mask(label, _mm512_set1_epi64(occ));
     tgt_bits_ = _mm512_cmpeq_epi64_mask(lin_, tgt_);
     const int own_bits = _mm512_cmpeq_epi64_mask(lin_, own8);
     blocked_ = occ_bits & ~own_bits & ~tgt_bits_;
@@ -415,6 +421,7 @@ class WalkPacket8 {
   int act_bits_ = 0, tgt_bits_ = 0, blocked_ = 0;
   __m512d tx_, ty_, tz_, dx_, dy_, dz_, t1_;
   __m512i lin_, tgt_, sx_, sy_, sz_, cx_, cy_, cz_;
+  __m512i last8_;  // n − 8: the last start of an 8-byte read inside the label array
 };
 
 #pragma GCC diagnostic pop
@@ -463,7 +470,8 @@ OCCAMVIEW_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& 
 
 void visibleFrom(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets, std::uint8_t* visible,
                  SimdLevel level) {
-  if (level == SimdLevel::kAvx512 && simdLevel() == SimdLevel::kAvx512) {
+  // (The AVX-512 packets gather 8 bytes of labels at a time: a grid of fewer voxels takes AVX2.)
+  if (level == SimdLevel::kAvx512 && simdLevel() == SimdLevel::kAvx512 && grid.raw().size() >= 8) {
     visibleFromAvx512(grid, a, targets, visible);
   } else {
     visibleFromAvx2(grid, a, targets, visible);

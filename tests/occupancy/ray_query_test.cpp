@@ -243,3 +243,35 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
   EXPECT_GT(blocked, total / 10);
   EXPECT_LT(blocked, total * 9 / 10);
 }
+
+TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
+  // The AVX-512 walk gathers eight label bytes at a time, from min(voxel, n − 8): rays through and
+  // to the last voxels of the label array (the far corner row) read the right byte, and grids of
+  // fewer than eight voxels (walked by the AVX2 packets) answer too.
+  std::mt19937 rng(91);
+  for (const Vec3i& dims : {Vec3i(9, 3, 2), Vec3i(1, 2, 3), Vec3i(2, 2, 2), Vec3i(7, 1, 1), Vec3i(12, 4, 3)}) {
+    OccupancyGrid g(Vec3d(0.1, -0.2, 0.0), dims, OccupancyGridConfig{});
+    const auto n = static_cast<int>(g.numVoxels());
+    for (int trial = 0; trial < 40; ++trial) {
+      for (int i = 0; i < n; ++i) {
+        const auto r = rng() % 10;
+        g.set(g.fromLinear(static_cast<std::size_t>(i)), r < 5 ? VoxelState::kFree : r < 8 ? VoxelState::kOccupied : VoxelState::kUnknown);
+      }
+      std::vector<VoxelIndex> targets;
+      for (int i = std::max(0, n - 9); i < n; ++i) targets.push_back(g.fromLinear(static_cast<std::size_t>(i)));
+      for (int k = 0; k < 8; ++k) targets.push_back(g.fromLinear(rng() % static_cast<std::size_t>(n)));
+      // From the first voxels (rays along the array to its end) and from outside the grid.
+      const Vec3d s = Vec3d::Constant(g.voxelSize());
+      const std::vector<Vec3d> origins = {g.center(g.fromLinear(0)), g.origin_W() - s * 0.7,
+                                          g.origin_W() + dims.cast<double>().cwiseProduct(s) + s * 0.3};
+      for (const Vec3d& o : origins) {
+        for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+          std::vector<std::uint8_t> vis(targets.size(), 7);
+          visibleFrom(g, o, targets, vis.data(), level);
+          for (std::size_t i = 0; i < targets.size(); ++i)
+            ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0) << toString(level) << " dims " << dims.transpose() << " target " << i;
+        }
+      }
+    }
+  }
+}
