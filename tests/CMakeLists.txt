@@ -52,6 +52,9 @@ occamview_test(episode_scenes_test INTEGRATION episode/episode_scenes_test.cpp)
 target_link_libraries(episode_scenes_test PRIVATE occamview_episode)
 occamview_test(selection_test selection/occamview_selector_test.cpp)
 target_link_libraries(selection_test PRIVATE occamview_selection)
+# The selector's grown tests have an AVX2 and an AVX-512 kernel: the suite again on the baseline.
+add_test(NAME selection_test.avx2 COMMAND selection_test --gtest_brief=1)
+set_tests_properties(selection_test.avx2 PROPERTIES ENVIRONMENT OCCAMVIEW_SIMD=avx2 LABELS unit)
 occamview_test(objects_test objects/objects_test.cpp)
 target_link_libraries(objects_test PRIVATE occamview_objects)
 # Compared with percentiles3 bit for bit: no contraction here either (src/CMakeLists.txt).

@@ -146,6 +146,51 @@ namespace {
 using detail::ProxyArrays;
 using detail::StepProxies;
 
+// The grown tests of one view on one proxy's voxels (PositionWalk::grownTests): its margins,
+// camera centre and rotation (rows: the camera axes in W).
+struct GrownFrame {
+  float e = 1e-4f;
+  float zn, zf, ul_e, ur_e, vt_e, vb_e, ox, oy, oz, wmin;
+  float r[9];
+};
+
+// One loop body for both uses; the count-only one (the bound at every position) stores nothing.
+template <bool kStore>
+[[gnu::always_inline]] inline int grownKernel(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
+  const float e = f.e, zn = f.zn, zf = f.zf, ul_e = f.ul_e, ur_e = f.ur_e, vt_e = f.vt_e, vb_e = f.vb_e;
+  const float ox = f.ox, oy = f.oy, oz = f.oz, wmin = f.wmin;
+  const float r0x = f.r[0], r0y = f.r[1], r0z = f.r[2], r1x = f.r[3], r1y = f.r[4], r1z = f.r[5];
+  const float r2x = f.r[6], r2y = f.r[7], r2z = f.r[8];
+  const float *cx = q.cx.data(), *cy = q.cy.data(), *cz = q.cz.data();
+  const float *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *live = q.live.data();
+  const std::size_t nv = q.cx.size();
+  int n = 0;
+#pragma omp simd reduction(+ : n)
+  for (std::size_t k = 0; k < nv; ++k) {
+    const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
+    const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
+    const float x = r0x * dx + r0y * dy + r0z * dz;
+    const float y = r1x * dx + r1y * dy + r1z * dz;
+    const float z = r2x * dx + r2y * dy + r2z * dz;
+    const int in = (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
+                   (y >= vt_e * z - e) & (y <= vb_e * z + e);
+    if constexpr (kStore) out[k] = static_cast<std::uint8_t>(in);
+    n += in;
+  }
+  return n;
+}
+
+// The kernel in eight float lanes (AVX2) and in sixteen (AVX-512, where simdLevel() has it). The
+// tests are margins (the exact ones decide), so the two may differ only in which voxels within
+// float rounding of a grown plane they let through.
+int grownAvx2(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
+  return out ? grownKernel<true>(q, f, out) : grownKernel<false>(q, f, out);
+}
+#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
+OCCAMVIEW_AVX512 int grownAvx512(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
+  return out ? grownKernel<true>(q, f, out) : grownKernel<false>(q, f, out);
+}
+
 // The walk of eq. 9 from one camera position, for the views there (`members`), in pieces.
 //
 // Per proxy, the views whose frustum can hold one of its voxels (box test), then per voxel and
@@ -291,37 +336,22 @@ class PositionWalk {
   // depth and in normalised image coordinates (≈ 0.02 px; the exact test is itself in float).
   // Writes 1/0 per voxel to out (when not null); returns the count.
   long grownTests(const ProxyArrays& q, std::size_t m, double ul, double ur, double vt, double vb, std::uint8_t* out) const {
-    const float e = 1e-4f;
-    const float zn = static_cast<float>(cfg_.near_m) - e, zf = static_cast<float>(cfg_.far_m) + e;
-    const float ul_e = static_cast<float>(ul) - e, ur_e = static_cast<float>(ur) + e;
-    const float vt_e = static_cast<float>(vt) - e, vb_e = static_cast<float>(vb) + e;
-    const float ox = static_cast<float>(o_.x()), oy = static_cast<float>(o_.y()), oz = static_cast<float>(o_.z());
-    const float wmin = cfg_.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
+    GrownFrame f;
+    const float e = f.e;
+    f.zn = static_cast<float>(cfg_.near_m) - e;
+    f.zf = static_cast<float>(cfg_.far_m) + e;
+    f.ul_e = static_cast<float>(ul) - e;
+    f.ur_e = static_cast<float>(ur) + e;
+    f.vt_e = static_cast<float>(vt) - e;
+    f.vb_e = static_cast<float>(vb) + e;
+    f.ox = static_cast<float>(o_.x());
+    f.oy = static_cast<float>(o_.y());
+    f.oz = static_cast<float>(o_.z());
+    f.wmin = cfg_.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
     const Eigen::Matrix3f R = T_C_W_[m].linear().transpose();  // columns: camera axes in W
-    const float r0x = R(0, 0), r0y = R(1, 0), r0z = R(2, 0), r1x = R(0, 1), r1y = R(1, 1), r1z = R(2, 1);
-    const float r2x = R(0, 2), r2y = R(1, 2), r2z = R(2, 2);
-    const float *cx = q.cx.data(), *cy = q.cy.data(), *cz = q.cz.data();
-    const float *nx = q.nx.data(), *ny = q.ny.data(), *nz = q.nz.data(), *live = q.live.data();
-    const std::size_t nv = q.cx.size();
-    // One loop body for both uses; the count-only one (the bound at every position) stores nothing.
-    auto run = [&]<bool kStore>(std::bool_constant<kStore>) {
-      int n = 0;
-#pragma omp simd reduction(+ : n)
-      for (std::size_t k = 0; k < nv; ++k) {
-        const float dx = cx[k] - ox, dy = cy[k] - oy, dz = cz[k] - oz;
-        const float w = -(dx * nx[k] + dy * ny[k] + dz * nz[k]);
-        const float x = r0x * dx + r0y * dy + r0z * dz;
-        const float y = r1x * dx + r1y * dy + r1z * dz;
-        const float z = r2x * dx + r2y * dy + r2z * dz;
-        const int in = (live[k] > 0) & (w > wmin) & (z >= zn) & (z <= zf) & (x >= ul_e * z - e) & (x <= ur_e * z + e) &
-                       (y >= vt_e * z - e) & (y <= vb_e * z + e);
-        if constexpr (kStore) out[k] = static_cast<std::uint8_t>(in);
-        n += in;
-      }
-      return n;
-    };
-    const int n = out ? run(std::true_type{}) : run(std::false_type{});
-    return n;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) f.r[3 * a + b] = R(b, a);  // row a of the rotation W → C
+    return simdLevel() == SimdLevel::kAvx512 ? grownAvx512(q, f, out) : grownAvx2(q, f, out);
   }
 
   const StepProxies& sp_;
