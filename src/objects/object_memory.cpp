@@ -279,15 +279,24 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
   return b;
 }
 
-// The number of UNK bytes in labels[0, n): 32 at a time (compare, mask, population count).
-std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t value) {
-  std::size_t c = 0, x = 0;
-  const __m256i v = _mm256_set1_epi8(static_cast<char>(value));
-  for (; x + 32 <= n; x += 32) {
-    const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels + x));
-    c += static_cast<std::size_t>(std::popcount(static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, v)))));
+// Bit i set where labels[i] == value, for i < min(32, n) (n > 0). The 32 bytes are read at once
+// when they lie inside the array (before `end`), else one at a time.
+std::uint32_t equalBits(const std::uint8_t* labels, std::size_t n, std::uint8_t value, const std::uint8_t* end) {
+  if (labels + 32 <= end) {
+    const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels));
+    const auto bits = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, _mm256_set1_epi8(static_cast<char>(value)))));
+    return n >= 32 ? bits : bits & ((1u << n) - 1u);
   }
-  for (; x < n; ++x) c += labels[x] == value;
+  std::uint32_t bits = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(n, 32); ++i) bits |= static_cast<std::uint32_t>(labels[i] == value) << i;
+  return bits;
+}
+
+// The number of bytes equal to value in labels[0, n): 32 at a time (compare, mask, population
+// count), the last part of a row too.
+std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t value, const std::uint8_t* end) {
+  std::size_t c = 0;
+  for (std::size_t x = 0; x < n; x += 32) c += static_cast<std::size_t>(std::popcount(equalBits(labels + x, n - x, value, end)));
   return c;
 }
 
@@ -295,11 +304,12 @@ std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t v
 std::size_t countUnknown(const OccupancyGrid& grid, const ProxyBox& b) {
   if (b.empty()) return 0;
   const std::uint8_t* labels = grid.raw().data();
+  const std::uint8_t* end = labels + grid.raw().size();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
   const auto nx = static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1);
   std::size_t n = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
-    for (int y = b.lo.y(); y <= b.hi.y(); ++y) n += countEqual(labels + grid.linear({b.lo.x(), y, z}), nx, unk);
+    for (int y = b.lo.y(); y <= b.hi.y(); ++y) n += countEqual(labels + grid.linear({b.lo.x(), y, z}), nx, unk, end);
   return n;
 }
 
@@ -314,6 +324,7 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
   if (b.empty()) return p;  // no voxel centre in the box
   const VoxelIndex home = grid.voxelAt(o.centroid_W);
   const std::uint8_t* labels = grid.raw().data();
+  const std::uint8_t* end = labels + grid.raw().size();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
   p.voxels.resize(n_unknown);
   p.centers_W.resize(n_unknown);
@@ -326,8 +337,10 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
     for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
       const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
       xs.clear();
-      for (int x = b.lo.x(); x <= b.hi.x(); ++x)
-        if (row[x - b.lo.x()] == unk) xs.push_back(x);  // eq. 7
+      const auto row_n = static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1);
+      for (std::size_t x0 = 0; x0 < row_n; x0 += 32)  // eq. 7: the UNK voxels of the row, 32 labels at a time
+        for (std::uint32_t bits = equalBits(row + x0, row_n - x0, unk, end); bits; bits &= bits - 1)
+          xs.push_back(b.lo.x() + static_cast<int>(x0) + std::countr_zero(bits));
       for (std::size_t i = 0; i < xs.size(); i += 4) {
         const std::size_t m = std::min<std::size_t>(4, xs.size() - i);
         for (std::size_t l = 0; l < 4; ++l) {  // lanes past m repeat the last voxel (dropped)
@@ -400,9 +413,11 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
         std::size_t w = 0;
         for (std::size_t k = 0; k < p.voxels.size(); ++k) {
           if (labels[grid.linear(p.voxels[k])] != unk) continue;
-          p.voxels[w] = p.voxels[k];
-          p.centers_W[w] = p.centers_W[k];
-          p.normals_W[w] = p.normals_W[k];
+          if (w != k) {  // (nothing to move before the first voxel that left UNK)
+            p.voxels[w] = p.voxels[k];
+            p.centers_W[w] = p.centers_W[k];
+            p.normals_W[w] = p.normals_W[k];
+          }
           ++w;
         }
         p.voxels.resize(w);
