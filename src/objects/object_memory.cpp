@@ -388,6 +388,7 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
                                                         const ProxyConfig& cfg) {
   std::vector<Key> keys;
   std::vector<ObjectProxy> out;
+  std::vector<std::int64_t> previous;
   const std::array<double, 7> geometry{grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z(), grid.voxelSize(),
                                        static_cast<double>(grid.dims().x()), static_cast<double>(grid.dims().y()),
                                        static_cast<double>(grid.dims().z())};
@@ -405,6 +406,7 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
     // voxels of the same size is all of them, in the same order as a fresh extraction.
     ObjectProxy p;
     bool reused = false;
+    std::int64_t same = -1;
     if (geometry == geometry_) {
       for (std::size_t i = 0; i < keys_.size() && !reused; ++i) {
         if (keys_[i] != key) continue;
@@ -420,6 +422,7 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
           }
           ++w;
         }
+        if (w == p.voxels.size()) same = static_cast<std::int64_t>(i);  // every voxel still UNK
         p.voxels.resize(w);
         p.centers_W.resize(w);
         p.normals_W.resize(w);
@@ -431,13 +434,16 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
       p.weight = o.weight;
     } else {
       p = extractOne(o, static_cast<int>(j), grid, b, n);
+      same = -1;
     }
     keys.push_back(key);
     out.push_back(std::move(p));
+    previous.push_back(same);
   }
   keys_ = std::move(keys);
   geometry_ = geometry;
   last_ = std::move(out);
+  previous_ = std::move(previous);
   return last_;
 }
 

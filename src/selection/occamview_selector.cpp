@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <type_traits>
 
 #include "occamview/core/error.h"
@@ -128,15 +129,31 @@ struct ProxyArrays {
 };
 
 struct StepProxies {
-  StepProxies(const std::vector<ObjectProxy>& all, const OccamViewConfig& cfg) {
-    for (const auto& p : all) {
+  StepProxies(const std::vector<ObjectProxy>& all, const OccamViewConfig& cfg) : StepProxies(all, cfg, nullptr, {}) {}
+  /// The same, taking the arrays of a proxy equal to one of the previous step's (previous[i]: its
+  /// index there, ProxyExtractor::previousIndex) from `before` instead of converting it again.
+  StepProxies(const std::vector<ObjectProxy>& all, const OccamViewConfig& cfg, StepProxies* before,
+              std::span<const std::int64_t> previous) {
+    slot_of.assign(all.size(), -1);
+    for (std::size_t i = 0; i < all.size(); ++i) {
+      const ObjectProxy& p = all[i];
       if (p.weight < cfg.tau_conf || p.voxels.empty()) continue;
+      slot_of[i] = static_cast<std::int64_t>(arrays.size());
       proxies.push_back(&p);
-      arrays.emplace_back(p);
+      const std::int64_t was = i < previous.size() ? previous[i] : -1;
+      const std::int64_t slot = before && was >= 0 && static_cast<std::size_t>(was) < before->slot_of.size()
+                                    ? before->slot_of[static_cast<std::size_t>(was)]
+                                    : -1;
+      if (slot >= 0) {
+        arrays.push_back(std::move(before->arrays[static_cast<std::size_t>(slot)]));
+      } else {
+        arrays.emplace_back(p);
+      }
     }
   }
   std::vector<const ObjectProxy*> proxies;
   std::vector<ProxyArrays> arrays;
+  std::vector<std::int64_t> slot_of;  // per proxy of `all`: its index in arrays, or −1
 };
 
 }  // namespace detail
@@ -489,7 +506,9 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   if (!same_step) {
     const ScopeTimer t(slot(&SelectionProfile::proxies_s));
     cache_proxies_ = &proxies_.extract(*ctx.objects, ctx.grid, config_.proxy);
-    cache_arrays_ = std::make_unique<detail::StepProxies>(*cache_proxies_, config_);
+    // (Arrays of proxies equal to last step's are taken over; the selection is unchanged.)
+    auto arrays = std::make_unique<detail::StepProxies>(*cache_proxies_, config_, cache_arrays_.get(), proxies_.previousIndex());
+    cache_arrays_ = std::move(arrays);
     cache_ac_.clear();
     cache_bound_.clear();
     cache_frame_ = ctx.frame_index;

@@ -496,9 +496,11 @@ TEST(Proxies, ExtractorAcrossStepsEqualsAFreshExtraction) {
   ProxyExtractor extractor;
   ProxyConfig cfg;
   long reused_voxels = 0;
+  int same = 0;  // proxies reported equal to one of the call before (previousIndex)
+  std::vector<ObjectProxy> before;
   for (int step = 0; step < 40; ++step) {
     if (step == 25) g = OccupancyGrid(Aabb{Vec3f(-0.1f, 0.f, 0.f), Vec3f(3.2f, 3.f, 2.9f)}, OccupancyGridConfig{});
-    for (int k = 0; k < 3000; ++k) {  // observations
+    for (int k = 0; k < (step % 4 == 1 ? 0 : 3000); ++k) {  // observations (none at some steps)
       const VoxelIndex v{static_cast<int>(rng() % static_cast<unsigned>(g.dims().x())),
                          static_cast<int>(rng() % static_cast<unsigned>(g.dims().y())),
                          static_cast<int>(rng() % static_cast<unsigned>(g.dims().z()))};
@@ -533,8 +535,22 @@ TEST(Proxies, ExtractorAcrossStepsEqualsAFreshExtraction) {
       ASSERT_EQ(got[j].normals_W, expect[j].normals_W) << step;
       reused_voxels += static_cast<long>(got[j].voxels.size());
     }
+    // previousIndex: an equal proxy of the call before, or −1.
+    ASSERT_EQ(extractor.previousIndex().size(), got.size());
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      const std::int64_t i = extractor.previousIndex()[j];
+      if (i < 0) continue;
+      ASSERT_LT(static_cast<std::size_t>(i), before.size()) << step;
+      const ObjectProxy& b = before[static_cast<std::size_t>(i)];
+      ASSERT_EQ(got[j].voxels, b.voxels) << "step " << step << " object " << j;
+      ASSERT_EQ(got[j].centers_W, b.centers_W) << step;
+      ASSERT_EQ(got[j].normals_W, b.normals_W) << step;
+      ++same;
+    }
+    before = got;
   }
   EXPECT_GT(reused_voxels, 0);
+  EXPECT_GT(same, 10) << "previousIndex never exercised";
 }
 
 }  // namespace

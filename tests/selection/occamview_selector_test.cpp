@@ -358,6 +358,72 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
   EXPECT_GT(bracketed, 0) << "the test never decided a choice without the exact maximum";
 }
 
+TEST_F(SelectFixture, OneSelectorAcrossStepsEqualsAFreshOneEachStep) {
+  // Planning steps through one selector (proxies, their arrays and nothing else carried over):
+  // voxels become known, objects move or gain weight, the candidates change. Each step's
+  // selection equals that of a selector that never saw the steps before.
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> u(0, 1);
+  OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
+  for (std::size_t i = 0; i < grid.numVoxels(); ++i)
+    grid.set(grid.fromLinear(i), u(rng) < 0.4 ? VoxelState::kFree : u(rng) < 0.98 ? VoxelState::kUnknown : VoxelState::kOccupied);
+  std::vector<ObjectEntry> objs(3);
+  for (auto& o : objs) {
+    o.centroid_W = Vec3d(0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng));
+    o.extent_min_W = o.centroid_W - Vec3d::Constant(0.1);
+    o.extent_max_W = o.centroid_W + Vec3d::Constant(0.15);
+    o.label = "thing";
+    o.weight = 0.6 + 0.3 * u(rng);
+  }
+  OccamViewConfig cfg;
+  cfg.lambda = 2.0;
+  cfg.tau = 0.5;
+  OccamViewSelector carried(cfg);
+  int kept_steps = 0;
+  for (int step = 0; step < 12; ++step) {
+    if (step % 3 != 1) {  // observations (none at some steps: every proxy stays as it was)
+      for (int k = 0; k < 400; ++k) {
+        const VoxelIndex v = grid.fromLinear(rng() % grid.numVoxels());
+        if (grid.state(v) == VoxelState::kUnknown) grid.set(v, u(rng) < 0.8 ? VoxelState::kFree : VoxelState::kOccupied);
+      }
+    } else {
+      ++kept_steps;
+    }
+    if (step % 4 == 3) objs[rng() % objs.size()].centroid_W.x() += 0.05;
+    if (step % 5 == 2) objs[rng() % objs.size()].weight += 0.02;
+    ObjectMemory mem;
+    mem.setObjects(objs);
+    std::vector<Candidate> c;
+    for (int i = 0; i < 8; ++i) {
+      const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)));
+      c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * 4) / 4 + 0.01));
+    }
+    const SelectionContext ctx{grid, cam, &mem, Pose::Identity(), 10 * step};
+    const Selection a = carried.select(ctx, c);
+    OccamViewSelector fresh(cfg);
+    const Selection b = fresh.select(ctx, c);
+    EXPECT_EQ(a.index, b.index) << step;
+    EXPECT_EQ(a.reason, b.reason) << step;
+    EXPECT_EQ(a.floor_set, b.floor_set) << step;
+    ASSERT_EQ(a.candidate_ac.size(), b.candidate_ac.size());
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (std::isnan(b.candidate_ac[i])) {
+        EXPECT_TRUE(std::isnan(a.candidate_ac[i])) << step << " " << i;
+      } else {
+        EXPECT_EQ(a.candidate_ac[i], b.candidate_ac[i]) << step << " " << i;
+      }
+    }
+    ASSERT_EQ(a.scores.size(), b.scores.size()) << step;
+    for (std::size_t k = 0; k < a.scores.size(); ++k) {
+      EXPECT_EQ(a.scores[k].first, b.scores[k].first) << step;
+      if (!(std::isnan(a.scores[k].second) && std::isnan(b.scores[k].second))) {
+        EXPECT_EQ(a.scores[k].second, b.scores[k].second) << step << " " << a.scores[k].first;
+      }
+    }
+  }
+  EXPECT_GT(kept_steps, 2);
+}
+
 TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
   // A chair-sized object at (2, 2, 0.5) seen from −x: its far (+x) side is UNK.
   const Vec3d x(2, 2, 0.5);

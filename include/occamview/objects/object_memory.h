@@ -101,12 +101,17 @@ std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const Occupa
 class ProxyExtractor {
  public:
   const std::vector<ObjectProxy>& extract(const ObjectMemory& memory, const OccupancyGrid& grid, const ProxyConfig& config);
+  /// Per proxy of the last extract(): the index, among the proxies of the call before, of the one
+  /// it equals (same object geometry, the same voxels in the same order, so the same centres and
+  /// directions), or −1. A caller that derives data from the proxies can keep what it derived.
+  const std::vector<std::int64_t>& previousIndex() const { return previous_; }
 
  private:
   using Key = std::array<double, 12>;  // centroid, extent, padding and h bounds
   std::vector<Key> keys_;              // of last_, per object of the last call
   std::array<double, 7> geometry_{};  // grid origin, voxel size, dims of the last call
   std::vector<ObjectProxy> last_;
+  std::vector<std::int64_t> previous_;
 };
 
 }  // namespace occamview
