@@ -1,8 +1,11 @@
 #include "occamview/objects/detector.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <random>
+
+#include <immintrin.h>
 
 #include "occamview/core/error.h"
 
@@ -42,6 +45,17 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
     for (int x = 0; x < w;) {
       const int id = row[x * ch];
       int e = x + 1;
+      if (ch == 1) {  // the run's end eight ids at a time (compare, mask, first mismatch)
+        const __m256i v = _mm256_set1_epi32(id);
+        for (; e + 8 <= w; e += 8) {
+          const __m256i ids = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + e));
+          const auto same = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(ids, v))));
+          if (same != 0xFFu) {
+            e += std::countr_zero(~same);
+            break;
+          }
+        }
+      }
       while (e < w && row[e * ch] == id) ++e;
       if (id >= 0 && static_cast<std::size_t>(id) < boxes.size() && !structural_[static_cast<std::size_t>(id)]) {
         Box& b = boxes[static_cast<std::size_t>(id)];
