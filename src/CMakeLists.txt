@@ -67,6 +67,9 @@ target_link_libraries(occamview_splat PUBLIC occamview_core PRIVATE OpenMP::Open
 # nothing here relies on floating-point exceptions or errno.
 target_compile_options(occamview_splat PRIVATE -fno-trapping-math -fno-math-errno)
 occamview_warnings(occamview_splat)
+# The pixel kernels' 16-lane vector values live only inside always-inlined code of AVX-512
+# functions; GCC's note that passing them by value without AVX-512 would change the ABI is moot.
+set_source_files_properties(splat/rasterizer.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
 
 add_library(occamview_nbv
   nbv/candidate_pool.cpp

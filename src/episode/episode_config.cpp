@@ -394,6 +394,7 @@ void EpisodeConfig::validate() const {
   if (info_gain.downscale < 1) throw ConfigError("info_gain.downscale: " + std::to_string(info_gain.downscale) + " is not >= 1");
   if (rrt.max_iterations < 1) throw ConfigError("rrt.max_iterations: " + std::to_string(rrt.max_iterations) + " is not >= 1");
   grid.validate();
+  mapper.raster.validate("mapper.raster.");
   candidates.validate();
   eval.validate();
 }

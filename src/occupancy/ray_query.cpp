@@ -6,6 +6,8 @@
 
 #include <immintrin.h>
 
+#include "occamview/core/simd.h"
+
 namespace occamview {
 
 // The walk of traverseSegment (internal/traverse_impl.h): the same start (startSegmentWalk) and
@@ -211,7 +213,6 @@ namespace {
 // The starts of the walks of up to kChunk targets at once (startSegmentWalk in eight double
 // lanes: the same operations, fused where it fuses, and the same selections; see the comments on
 // each), ready for the lanes of WalkPacket8 to take one by one.
-#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
 // GCC 12's _mm512_min_pd and friends pass _mm512_undefined_pd() (`__m512d y = y;`) as their
 // unused pass-through, which -Wmaybe-uninitialized reports once inlined; the value is never read.
 #pragma GCC diagnostic push
@@ -229,7 +230,7 @@ struct StartChunk {
   StartChunk() {}
 
   // Starts of targets [first, first + count) from a.
-  OCCAMVIEW_AVX512 void compute(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+  OCCAMVIEW_TARGET_AVX512 void compute(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
                                 std::size_t from, const std::int64_t stride[3]) {
     first = from;
     size = std::min(kChunk, targets.size() - from);
@@ -309,9 +310,9 @@ class WalkPacket8 {
     StartChunk chunk;  // the starts of the targets being taken
   };
   using Own = __m512i;
-  OCCAMVIEW_AVX512 static Own broadcastOwn(std::int64_t own) { return _mm512_set1_epi64(own); }
+  OCCAMVIEW_TARGET_AVX512 static Own broadcastOwn(std::int64_t own) { return _mm512_set1_epi64(own); }
 
-  OCCAMVIEW_AVX512 int start(Shared& sh) {
+  OCCAMVIEW_TARGET_AVX512 int start(Shared& sh) {
     // The gather in step reads 8 bytes: the grid needs that many voxels (visibleFrom walks a
     // smaller one with the AVX2 packets).
     last8_ = _mm512_set1_epi64(static_cast<std::int64_t>(sh.grid.raw().size()) - 8);
@@ -326,7 +327,7 @@ class WalkPacket8 {
     return live;
   }
 
-  OCCAMVIEW_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, Own own8) {
+  OCCAMVIEW_TARGET_AVX512 int step(const std::uint8_t* labels, std::uint8_t occ, Own own8) {
     // The eight labels by one gather of the eight bytes at base = min(lin, n − 8) (never past the
     // array's end), each label shifted down from byte lin − base. Inert lanes read voxel 0.
     const __m512i base = _mm512_min_epi64(lin_, last8_);
@@ -357,7 +358,7 @@ class WalkPacket8 {
     return (tgt_bits_ | blocked_ | beyond | out) & act_bits_;
   }
 
-  OCCAMVIEW_AVX512 int finish(Shared& sh, int ended) {
+  OCCAMVIEW_TARGET_AVX512 int finish(Shared& sh, int ended) {
     int lost = 0;
     for (int l = 0; l < 8; ++l) {
       if (!(ended >> l & 1)) continue;
@@ -370,12 +371,12 @@ class WalkPacket8 {
 
  private:
   static constexpr std::int64_t kMany = StartChunk::kMany;
-  OCCAMVIEW_AVX512 static void setd(__m512d& r, __mmask8 m, double v) { r = _mm512_mask_broadcastsd_pd(r, m, _mm_set_sd(v)); }
-  OCCAMVIEW_AVX512 static void seti(__m512i& r, __mmask8 m, std::int64_t v) { r = _mm512_mask_set1_epi64(r, m, v); }
+  OCCAMVIEW_TARGET_AVX512 static void setd(__m512d& r, __mmask8 m, double v) { r = _mm512_mask_broadcastsd_pd(r, m, _mm_set_sd(v)); }
+  OCCAMVIEW_TARGET_AVX512 static void seti(__m512i& r, __mmask8 m, std::int64_t v) { r = _mm512_mask_set1_epi64(r, m, v); }
 
   // Lane l takes the next target that needs a walk, or becomes inert (no motion, reading voxel 0,
   // never reported) when none is left.
-  OCCAMVIEW_AVX512 bool load(Shared& sh, int l) {
+  OCCAMVIEW_TARGET_AVX512 bool load(Shared& sh, int l) {
     const auto m = static_cast<__mmask8>(1u << l);
     StartChunk& c = sh.chunk;
     while (true) {
@@ -459,7 +460,7 @@ void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const 
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // 2 × 8 walks.
-OCCAMVIEW_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
+OCCAMVIEW_TARGET_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
                                         std::uint8_t* visible) {
   WalkPacket8::Shared sh{WalkContext(grid, a, targets, visible)};
   walkAll<WalkPacket8>(sh);

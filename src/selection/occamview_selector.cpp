@@ -12,6 +12,7 @@
 #include <type_traits>
 
 #include "occamview/core/error.h"
+#include "occamview/core/simd.h"
 #include "occamview/occupancy/ray_query.h"
 
 namespace occamview {
@@ -203,8 +204,7 @@ template <bool kStore>
 int grownAvx2(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
   return out ? grownKernel<true>(q, f, out) : grownKernel<false>(q, f, out);
 }
-#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
-OCCAMVIEW_AVX512 int grownAvx512(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
+OCCAMVIEW_TARGET_AVX512 int grownAvx512(const ProxyArrays& q, const GrownFrame& f, std::uint8_t* out) {
   return out ? grownKernel<true>(q, f, out) : grownKernel<false>(q, f, out);
 }
 

@@ -390,61 +390,147 @@ struct TilePairs {
   std::uint64_t evaluated = 0, listed = 0;
 };
 
+// The pixel kernels are written once on GCC vector types of W lanes and compiled three times: 8
+// float lanes (AVX2, the baseline), 16 float lanes (AVX-512, in functions built for it) and one
+// double lane (the gradient tests). A tile row is kTileSize / W vectors. Lane masks are integer
+// vectors (0 or −1 per lane); on AVX-512 the compiler turns them into mask registers.
+template <typename T, int W>
+struct Lanes {
+  using V [[gnu::vector_size(W * sizeof(T))]] = T;
+  using I [[gnu::vector_size(W * sizeof(T))]] = std::conditional_t<sizeof(T) == 4, std::int32_t, std::int64_t>;
+  [[gnu::always_inline]] static V load(const T* p) {
+    V v;
+    std::memcpy(&v, p, sizeof v);
+    return v;
+  }
+  [[gnu::always_inline]] static void store(T* p, const V& v) { std::memcpy(p, &v, sizeof v); }
+  [[gnu::always_inline]] static V min(const V& a, const V& b) { return a < b ? a : b; }
+  [[gnu::always_inline]] static V max(const V& a, const V& b) { return a > b ? a : b; }
+  [[gnu::always_inline]] static std::int64_t sum(const I& v) {
+    std::int64_t s = 0;
+    for (int l = 0; l < W; ++l) s += v[l];
+    return s;
+  }
+  [[gnu::always_inline]] static T sum(const V& v) {
+    T s = 0;
+    for (int l = 0; l < W; ++l) s += v[l];
+    return s;
+  }
+  /// 2^t for t in [−64, 0]. Float: t = n + f with n = round(t) (the 1.5·2²³ shift: t + shift holds
+  /// n in its low mantissa bits) and |f| ≤ ½; 2^f by its Taylor series to degree 6 (truncation
+  /// < 1.2e-7 relative, about one float ulp) and n added to the exponent field (the result stays
+  /// normal). No table, no branch, no library call. Double: std::exp2.
+  [[gnu::always_inline]] static V exp2(const V& t) {
+    if constexpr (sizeof(T) == 4) {
+      constexpr float kShift = 12582912.f;
+      const V y = t + kShift;
+      const V f = t - (y - kShift);
+      V p = f * 1.540353039338161e-4f + 1.333355814642844e-3f;
+      p = p * f + 9.618129107628477e-3f;
+      p = p * f + 5.550410866482158e-2f;
+      p = p * f + 2.402265069591007e-1f;
+      p = p * f + 6.931471805599453e-1f;
+      p = p * f + 1.f;
+      // bits(y) = bits(shift) + n and bits(shift) << 23 = 0 (mod 2³²): (bits(y) << 23) = n << 23.
+      return std::bit_cast<V>(std::bit_cast<I>(p) + (std::bit_cast<I>(y) << 23));
+    } else {
+      V r;
+      for (int l = 0; l < W; ++l) r[l] = std::exp2(t[l]);
+      return r;
+    }
+  }
+};
+
+// The kernels evaluate the power in base 2, p2 = power·log2(e), as one fused multiply-add per lane:
+// for the row offset dy and the column offsets dx of a vector,
+//   p2 = qb·dx·dy + (qa·dx² + qc·dy²),  qa = −½·a·log2 e, qb = −b·log2 e, qc = −½·c·log2 e,
+// with qa·dx² and qb·dx computed once per list entry and qc·dy² once per row. The forward and the
+// backward kernels compute p2 (and from it α) by the same operations, so they agree on α exactly.
+constexpr double kLog2e = 1.4426950408889634;
+// The exponent clamp in base 2: alpha matters only where it reaches alpha_min (≥ 1/255 > e^-30), so
+// clamping changes no output and keeps exp2 in range.
+constexpr double kMinPower2 = kMinPower * kLog2e;
+
+// The per-entry column terms of one tile row's vectors.
+template <typename T, int W>
+struct ColumnTerms {
+  using L = Lanes<T, W>;
+  static constexpr int kVecs = kTileSize / W;
+  typename L::V dx[kVecs], ax[kVecs], bx[kVecs];
+  [[gnu::always_inline]] ColumnTerms(const T* X, T mx, T qa, T qb) {
+    for (int h = 0; h < kVecs; ++h) {
+      dx[h] = L::load(X + h * W) - mx;
+      ax[h] = qa * dx[h] * dx[h];
+      bx[h] = qb * dx[h];
+    }
+  }
+};
+
 // Forward compositing of one tile (up to 16 × 16 pixels from (px0, py), nx × ny inside the image),
-// written straight into the images.
-template <typename T>
-[[gnu::always_inline]] inline TilePairs compositeRow(const TileList<T>& L, std::size_t count, int px0, int py, int nx,
-                                                    int ny, const RasterConfig& cfg, const ImageOut<T>& img) {
-  // Masks are kept as 0/1 values of T and every update is a select, so the pixel loop has no
-  // control flow and vectorises (8 or 16 float lanes).
-  // A pixel that has stopped keeps its transmittance with the sign flipped (Tr < 0), which saves
-  // a separate "done" mask; lanes outside the image start stopped.
-  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], X[kRow], Yp[kRow], last[kRow];
+// written straight into the images. Each list entry updates the tile rows it reaches (reachRows),
+// a row at a time; the compositing chain of one pixel (T depends on the previous T) overlaps with
+// the entry's other rows. A pixel that has stopped keeps its transmittance with the sign flipped
+// (Tr < 0), which saves a separate "done" mask; lanes outside the image start stopped.
+template <typename T, int W>
+[[gnu::always_inline]] inline TilePairs compositeTile(const TileList<T>& L, std::size_t count, int px0, int py, int nx,
+                                                     int ny, const RasterConfig& cfg, const ImageOut<T>& img) {
+  using Ln = Lanes<T, W>;
+  using V = typename Ln::V;
+  using I = typename Ln::I;
+  constexpr int kVecs = kTileSize / W;
+  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], last[kRow], X[kTileSize];
   for (int k = 0; k < kRow; ++k) {
     Tr[k] = inTile(k, nx, ny) ? T(1) : T(-1);
-    C0[k] = C1[k] = C2[k] = D[k] = S[k] = 0;
-    X[k] = static_cast<T>(px0 + k % kTileSize);
-    Yp[k] = static_cast<T>(py + k / kTileSize);
-    last[k] = 0;
+    C0[k] = C1[k] = C2[k] = D[k] = S[k] = last[k] = 0;
   }
+  for (int c = 0; c < kTileSize; ++c) X[c] = static_cast<T>(px0 + c);
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
+  const V zero{}, lo = zero + static_cast<T>(kMinPower2);
+  const I sign = (I{} + 1) << (8 * sizeof(T) - 1);  // the sign bit of each lane
   TilePairs pairs;
-  T active = static_cast<T>(nx * ny);
-  for (std::size_t j = 0; j < count && active > T(0); ++j) {
+  I evaluated{};  // −1 per evaluated pair, per lane
+  std::int64_t active = nx * ny;
+  for (std::size_t j = 0; j < count && active > 0; ++j) {
     pairs.listed += static_cast<std::uint64_t>(active);
-    // power = -0.5·(a·dx² + c·dy²) − b·dx·dy, written as dx·(ha·dx − b·dy) + hc·dy².
-    const T mx = L.mx[j], my = L.my[j], ha = T(-0.5) * L.ca[j], b = L.cb[j], hc = T(-0.5) * L.cc[j], o = L.op[j];
-    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T jj = static_cast<T>(j + 1);
     // Only the tile rows the Gaussian can contribute to: elsewhere α < alpha_min, nothing changes.
     int k0, k1;
-    if (!reachRows(my, L.reach[j], py, ny, k0, k1)) continue;
-    T evaluated = 0, stopped = 0;
-#pragma omp simd reduction(+ : evaluated, stopped)
-    for (int k = k0; k < k1; ++k) {
-      const T dx = X[k] - mx, dy = Yp[k] - my;
-      const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
-      // Exponent clamped at kMinPower; a power above 0 (rounding only) is not used.
-      const T alpha = std::min(amax, o * expNegInRange(std::max(power, T(kMinPower))));
-      const T tr = Tr[k];
-      const T test_T = tr * (T(1) - alpha);
-      const bool use = (tr > T(0)) & (power <= T(0)) & (alpha >= amin);
-      const bool stop = use & (test_T < tmin);
-      const bool add = use & !stop;
-      const T w = add ? alpha * tr : T(0);
-      C0[k] += cr * w;
-      C1[k] += cg * w;
-      C2[k] += cbl * w;
-      D[k] += zz * w;
-      S[k] += w;
-      Tr[k] = add ? test_T : (stop ? -tr : tr);
-      last[k] = add ? jj : last[k];
-      evaluated += tr > T(0) ? T(1) : T(0);
-      stopped += stop ? T(1) : T(0);
+    if (!reachRows(L.my[j], L.reach[j], py, ny, k0, k1)) continue;
+    const T mx = L.mx[j], my = L.my[j], o = L.op[j], cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T qa = static_cast<T>(-0.5 * kLog2e) * L.ca[j], qb = static_cast<T>(-kLog2e) * L.cb[j],
+            qc = static_cast<T>(-0.5 * kLog2e) * L.cc[j];
+    const T jj = static_cast<T>(j + 1);
+    const ColumnTerms<T, W> col(X, mx, qa, qb);
+    I stopped{};  // −1 per pixel that stops at this entry
+    for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
+      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy;
+      for (int h = 0; h < kVecs; ++h) {
+        const int k = row * kTileSize + h * W;
+        const V p2 = col.bx[h] * dy + (col.ax[h] + cy);
+        // Exponent clamped at kMinPower2; a power above 0 (rounding only) is not used: its α is
+        // set to −1, below any alpha_min.
+        const V alpha = p2 > zero ? zero - T(1) : Ln::min(o * Ln::exp2(Ln::max(p2, lo)), zero + amax);
+        const V tr = Ln::load(Tr + k);
+        const I live = tr > zero;
+        const I use = live & ~(alpha < amin);
+        const V test = tr - tr * alpha;  // tr · (1 − α)
+        const I stop = use & (test < tmin);
+        const I add = use & ~stop;
+        const V w = add ? alpha * tr : zero;
+        Ln::store(C0 + k, Ln::load(C0 + k) + cr * w);
+        Ln::store(C1 + k, Ln::load(C1 + k) + cg * w);
+        Ln::store(C2 + k, Ln::load(C2 + k) + cbl * w);
+        Ln::store(D + k, Ln::load(D + k) + zz * w);
+        Ln::store(S + k, Ln::load(S + k) + w);
+        const V kept = add ? test : tr;
+        Ln::store(Tr + k, std::bit_cast<V>(std::bit_cast<I>(kept) ^ (stop & sign)));
+        Ln::store(last + k, add ? zero + jj : Ln::load(last + k));
+        evaluated += live;
+        stopped += stop;
+      }
     }
-    pairs.evaluated += static_cast<std::uint64_t>(evaluated);
-    active -= stopped;
+    active += Ln::sum(stopped);
   }
+  pairs.evaluated = static_cast<std::uint64_t>(-Ln::sum(evaluated));
   for (int yy = 0; yy < ny; ++yy) {
     const std::size_t row = static_cast<std::size_t>(py + yy) * static_cast<std::size_t>(img.width) + px0;
     for (int xx = 0; xx < nx; ++xx) {
@@ -465,26 +551,31 @@ template <typename T>
 // Per-pair gradient record of the backward pass: mean2d (2), conic (3), opacity, rgb (3), z.
 constexpr int kRec = 10;
 
-// Backward of one tile row; accumulates per list entry into rec[j * kRec + ...].
-template <typename T>
-[[gnu::always_inline]] inline std::uint64_t backwardRow(const TileList<T>& L, int px0, int py, int nx, int ny,
-                                                       const RasterConfig& cfg, const T* finT,
-                                                       const std::uint32_t* ncon, const T* dLc, const T* dLd,
-                                                       const T* dLs, T* rec) {
-  // A0..AS: colour, depth and silhouette of what lies behind the current entry, normalised by the
-  // transmittance at that entry (the 3DGS recursion A ← α·c + (1 − α)·A, applied as A + α·(c − A)
-  // so that an unused entry, α = 0, leaves A exactly as it was and needs no select).
-  alignas(64) T Tr[kRow], A0[kRow], A1[kRow], A2[kRow], AD[kRow], AS[kRow], X[kRow], Yp[kRow], G0[kRow], G1[kRow],
-      G2[kRow], GD[kRow], GS[kRow], NC[kRow];
+// Backward of one tile; accumulates per list entry into rec[j * kRec + ...]. The 3DGS recursion
+// walks each pixel's list from its last contributor to the front, recovering T by division. What
+// lies behind entry j enters dL/dα_j only through B = Σ_ch A_ch · dL/dch, where A_ch is the
+// colour, depth or silhouette composited behind j (normalised by the transmittance at j) and the
+// silhouette's "colour" is 1: dL/dα_j = T_j · (Σ_ch c_ch · dL/dch − B). A_ch ← A_ch + α(c_ch − A_ch)
+// is linear, so B follows the same recursion with Σ_ch c_ch · dL/dch, and one value a pixel
+// replaces the five A_ch.
+template <typename T, int W>
+[[gnu::always_inline]] inline std::uint64_t backwardTile(const TileList<T>& L, int px0, int py, int nx, int ny,
+                                                        const RasterConfig& cfg, const T* finT,
+                                                        const std::uint32_t* ncon, const T* dLc, const T* dLd,
+                                                        const T* dLs, T* rec) {
+  using Ln = Lanes<T, W>;
+  using V = typename Ln::V;
+  using I = typename Ln::I;
+  constexpr int kVecs = kTileSize / W;
+  using Int = std::remove_cvref_t<decltype(I{}[0])>;
+  alignas(64) T Tr[kRow], B[kRow], X[kTileSize], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow];
+  alignas(64) Int NC[kRow];
   std::uint32_t maxn = 0;
-  std::uint64_t pairs = 0;
   for (int k = 0; k < kRow; ++k) {
     const bool in = inTile(k, nx, ny);
     Tr[k] = in ? finT[k] : T(1);
-    A0[k] = A1[k] = A2[k] = AD[k] = AS[k] = 0;
-    X[k] = static_cast<T>(px0 + k % kTileSize);
-    Yp[k] = static_cast<T>(py + k / kTileSize);
-    NC[k] = in ? static_cast<T>(ncon[k]) : T(0);
+    B[k] = 0;
+    NC[k] = in ? static_cast<Int>(ncon[k]) : Int(0);
     G0[k] = in ? dLc[3 * k] : T(0);
     G1[k] = in ? dLc[3 * k + 1] : T(0);
     G2[k] = in ? dLc[3 * k + 2] : T(0);
@@ -492,117 +583,135 @@ template <typename T>
     GS[k] = in && dLs ? dLs[k] : T(0);
     if (in) maxn = std::max(maxn, ncon[k]);
   }
+  for (int c = 0; c < kTileSize; ++c) X[c] = static_cast<T>(px0 + c);
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min);
+  const V zero{}, one = zero + T(1), lo = zero + static_cast<T>(kMinPower2);
+  const I amin_bits = std::bit_cast<I>(zero + amin), amax_bits = std::bit_cast<I>(zero + amax);
+  I evaluated{};  // evaluated pairs, per lane
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
-    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
-    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T jf = static_cast<T>(j);
-    const T ha = T(-0.5) * a, hc = T(-0.5) * c;
-    T s_mx = 0, s_my = 0, s_a = 0, s_b = 0, s_c = 0, s_o = 0, s_r = 0, s_g = 0, s_bl = 0, s_z = 0, evaluated = 0;
     T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
     // The rows the forward pass evaluated: elsewhere α < alpha_min, so the entry changes nothing
     // there and its gradient is 0 (skipping them is exact).
     int k0, k1;
-    if (!reachRows(my, L.reach[j], py, ny, k0, k1)) {
+    if (!reachRows(L.my[j], L.reach[j], py, ny, k0, k1)) {
       std::fill(out, out + kRec, T(0));
       continue;
     }
-    // Branch-free like the forward loop: `use` is a 0/1 mask.
-#pragma omp simd reduction(+ : s_mx, s_my, s_a, s_b, s_c, s_o, s_r, s_g, s_bl, s_z, evaluated)
-    for (int k = k0; k < k1; ++k) {
-      const T dx = X[k] - mx, dy = Yp[k] - my;
-      const T power = dx * (ha * dx - b * dy) + hc * dy * dy;
-      // Clamped at kMinPower as in the forward pass, and at 0 as well: G multiplies the gradients,
-      // so it must stay finite.
-      const T G = expNegInRange(std::min(std::max(power, T(kMinPower)), T(0)));
-      const T raw = o * G;
-      const T alpha = std::min(amax, raw);
-      const bool use = (jf < NC[k]) & (power <= T(0)) & (alpha >= amin);
-      const T ua = use ? alpha : T(0);
-      const T Tj = Tr[k] / (T(1) - ua);
-      const T a0 = A0[k], a1 = A1[k], a2 = A2[k], ad = AD[k], as = AS[k];
-      const T dL_dalpha = use ? Tj * ((cr - a0) * G0[k] + (cg - a1) * G1[k] + (cbl - a2) * G2[k] +
-                                      (zz - ad) * GD[k] + (T(1) - as) * GS[k])
-                              : T(0);
-      const T w = ua * Tj;
-      const T unclamped = raw < amax ? T(1) : T(0);
-      const T dL_dG = o * dL_dalpha * unclamped;
-      const T dL_dpow = G * dL_dG;
-      s_r += w * G0[k];
-      s_g += w * G1[k];
-      s_bl += w * G2[k];
-      s_z += w * GD[k];
-      s_o += G * dL_dalpha * unclamped;
-      s_mx += dL_dpow * (a * dx + b * dy);
-      s_my += dL_dpow * (b * dx + c * dy);
-      s_a += dL_dpow * T(-0.5) * dx * dx;
-      s_b += dL_dpow * (-dx * dy);
-      s_c += dL_dpow * T(-0.5) * dy * dy;
-      A0[k] = a0 + ua * (cr - a0);
-      A1[k] = a1 + ua * (cg - a1);
-      A2[k] = a2 + ua * (cbl - a2);
-      AD[k] = ad + ua * (zz - ad);
-      AS[k] = as + ua * (T(1) - as);
-      Tr[k] = Tj;
-      evaluated += jf < NC[k] ? T(1) : T(0);  // pixel k is evaluated for the entries j < ncon[k]
+    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
+    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T qa = static_cast<T>(-0.5 * kLog2e) * a, qb = static_cast<T>(-kLog2e) * b,
+            qc = static_cast<T>(-0.5 * kLog2e) * c;
+    const I jv = I{} + static_cast<Int>(j);
+    const ColumnTerms<T, W> col(X, mx, qa, qb);
+    // Σ over pixels of dL/dpower times dx, dy, dx², dx·dy and dy² give the conic and mean terms:
+    // dpower/dmx = a·dx + b·dy, dpower/dmy = b·dx + c·dy, dpower/da = −½dx², /db = −dx·dy, /dc = −½dy².
+    V s_x{}, s_y{}, s_xx{}, s_xy{}, s_yy{}, s_o{}, s_r{}, s_g{}, s_bl{}, s_z{};
+    for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
+      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy;
+      V row_p{}, row_px{};  // this row's Σ dL/dpower and Σ dL/dpower · dx
+      for (int h = 0; h < kVecs; ++h) {
+        const int k = row * kTileSize + h * W;
+        const V p2 = col.bx[h] * dy + (col.ax[h] + cy);
+        // Clamped as in the forward pass, and at 0 as well: G multiplies the gradients, so it must
+        // stay finite.
+        const V G = Ln::exp2(Ln::min(Ln::max(p2, lo), zero));
+        const V raw = o * G;
+        const V alpha = p2 > zero ? zero - T(1) : Ln::min(raw, zero + amax);  // as in the forward pass
+        // Pixel k is evaluated for the entries j < ncon[k]. (Integer compare, and the masks as
+        // nested selects: GCC 12 splits some 16-lane float-compare masks into scalar compares.)
+        I nc;
+        std::memcpy(&nc, NC + k, sizeof nc);
+        const I live = nc > jv;
+        // α ≥ alpha_min and α < alpha_max as integer compares of the bit patterns (the same order
+        // for alpha_min ≥ 0: a negative α is a negative integer).
+        const I abits = std::bit_cast<I>(alpha);
+        const I use = live & (abits >= amin_bits);
+        const V ua = use ? alpha : zero;  // α where used, else 0
+        const V Tj = Ln::load(Tr + k) / (one - ua);
+        const V g0 = Ln::load(G0 + k), g1 = Ln::load(G1 + k), g2 = Ln::load(G2 + k), gd = Ln::load(GD + k);
+        const V cgs = cr * g0 + cg * g1 + cbl * g2 + zz * gd + Ln::load(GS + k);
+        const V bk = Ln::load(B + k);
+        const V diff = cgs - bk;
+        // dL/dα, where α is not clamped at alpha_max (there it does not depend on o or power).
+        // (α < alpha_max ⇔ o·G < alpha_max where α is used.)
+        const V dA = (use & (abits < amax_bits)) ? Tj * diff : zero;
+        const V w = ua * Tj;
+        const V gA = G * dA;  // dL/do
+        const V dpw = o * gA;  // dL/dpower
+        s_o += gA;
+        s_r += w * g0;
+        s_g += w * g1;
+        s_bl += w * g2;
+        s_z += w * gd;
+        row_p += dpw;
+        row_px += dpw * col.dx[h];
+        s_xx += dpw * (col.dx[h] * col.dx[h]);
+        Ln::store(B + k, bk + ua * diff);
+        Ln::store(Tr + k, Tj);
+        evaluated -= live;
+      }
+      s_x += row_px;
+      s_y += row_p * dy;
+      s_xy += row_px * dy;
+      s_yy += row_p * (dy * dy);
     }
-    pairs += static_cast<std::uint64_t>(evaluated);
-    out[0] = s_mx;
-    out[1] = s_my;
-    out[2] = s_a;
-    out[3] = s_b;
-    out[4] = s_c;
-    out[5] = s_o;
-    out[6] = s_r;
-    out[7] = s_g;
-    out[8] = s_bl;
-    out[9] = s_z;
+    const T px = Ln::sum(s_x), py_ = Ln::sum(s_y);
+    out[0] = a * px + b * py_;
+    out[1] = b * px + c * py_;
+    out[2] = T(-0.5) * Ln::sum(s_xx);
+    out[3] = -Ln::sum(s_xy);
+    out[4] = T(-0.5) * Ln::sum(s_yy);
+    out[5] = Ln::sum(s_o);
+    out[6] = Ln::sum(s_r);
+    out[7] = Ln::sum(s_g);
+    out[8] = Ln::sum(s_bl);
+    out[9] = Ln::sum(s_z);
   }
-  return pairs;
+  return static_cast<std::uint64_t>(Ln::sum(evaluated));
 }
 
 // The float kernels exist twice: the baseline (AVX2 + FMA, what the project is built for) and an
 // AVX-512 build of the same template, chosen at run time (simdLevel()).
-#define OCCAMVIEW_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
-TilePairs compositeRowF2(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
-                         const RasterConfig& cfg, const ImageOut<float>& img) {
-  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
+TilePairs compositeTileF8(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
+                          const RasterConfig& cfg, const ImageOut<float>& img) {
+  return compositeTile<float, 8>(L, count, px0, py, nx, ny, cfg, img);
 }
-OCCAMVIEW_AVX512 TilePairs compositeRowF512(const TileList<float>& L, std::size_t count, int px0, int py, int nx,
-                                            int ny, const RasterConfig& cfg, const ImageOut<float>& img) {
-  return compositeRow<float>(L, count, px0, py, nx, ny, cfg, img);
+OCCAMVIEW_TARGET_AVX512 TilePairs compositeTileF16(const TileList<float>& L, std::size_t count, int px0, int py,
+                                                   int nx, int ny, const RasterConfig& cfg,
+                                                   const ImageOut<float>& img) {
+  return compositeTile<float, 16>(L, count, px0, py, nx, ny, cfg, img);
 }
-std::uint64_t backwardRowF2(
-    const TileList<float>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg, const float* finT,
-    const std::uint32_t* ncon, const float* dLc, const float* dLd, const float* dLs, float* rec) {
-  return backwardRow<float>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+std::uint64_t backwardTileF8(const TileList<float>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg,
+                             const float* finT, const std::uint32_t* ncon, const float* dLc, const float* dLd,
+                             const float* dLs, float* rec) {
+  return backwardTile<float, 8>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
-OCCAMVIEW_AVX512 std::uint64_t backwardRowF512(const TileList<float>& L, int px0, int py, int nx, int ny,
-                                               const RasterConfig& cfg, const float* finT, const std::uint32_t* ncon,
-                                               const float* dLc, const float* dLd, const float* dLs, float* rec) {
-  return backwardRow<float>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+OCCAMVIEW_TARGET_AVX512 std::uint64_t backwardTileF16(const TileList<float>& L, int px0, int py, int nx, int ny,
+                                                      const RasterConfig& cfg, const float* finT,
+                                                      const std::uint32_t* ncon, const float* dLc, const float* dLd,
+                                                      const float* dLs, float* rec) {
+  return backwardTile<float, 8>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
 
 template <typename T>
 TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
                           const RasterConfig& cfg, const ImageOut<T>& img) {
   if constexpr (std::is_same_v<T, float>) {
-    return simdLevel() == SimdLevel::kAvx512 ? compositeRowF512(L, count, px0, py, nx, ny, cfg, img)
-                                             : compositeRowF2(L, count, px0, py, nx, ny, cfg, img);
+    return simdLevel() == SimdLevel::kAvx512 ? compositeTileF16(L, count, px0, py, nx, ny, cfg, img)
+                                             : compositeTileF8(L, count, px0, py, nx, ny, cfg, img);
   }
-  else return compositeRow<T>(L, count, px0, py, nx, ny, cfg, img);
+  else return compositeTile<T, 1>(L, count, px0, py, nx, ny, cfg, img);
 }
 template <typename T>
 std::uint64_t backwardRowAny(const TileList<T>& L, int px0, int py, int nx, int ny, const RasterConfig& cfg,
                              const T* finT, const std::uint32_t* ncon, const T* dLc, const T* dLd, const T* dLs,
                              T* rec) {
   if constexpr (std::is_same_v<T, float>) {
-    return simdLevel() == SimdLevel::kAvx512 ? backwardRowF512(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec)
-                                             : backwardRowF2(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+    return simdLevel() == SimdLevel::kAvx512 ? backwardTileF16(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec)
+                                             : backwardTileF8(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
   }
-  else return backwardRow<T>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
+  else return backwardTile<T, 1>(L, px0, py, nx, ny, cfg, finT, ncon, dLc, dLd, dLs, rec);
 }
-
 // A Gaussian reduced to what the coverage test needs.
 template <typename T>
 struct CoverGaussian {
@@ -662,7 +771,7 @@ void coverTileF2(const CoverGaussian<float>* vis, const std::uint32_t* ids, std:
                  int ny, float* open) {
   coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
-OCCAMVIEW_AVX512 void coverTileF512(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count,
+OCCAMVIEW_TARGET_AVX512 void coverTileF512(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count,
                                     int x0, int y0, int nx, int ny, float* open) {
   coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
@@ -678,6 +787,19 @@ void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::si
 }
 
 }  // namespace
+
+void RasterConfig::validate(const std::string& prefix) const {
+  auto bad = [&](const char* field, double value, const char* rule) {
+    throw ConfigError(prefix + field + ": " + std::to_string(value) + " is not " + rule);
+  };
+  if (!(alpha_max > 0 && alpha_max <= 1)) bad("alpha_max", alpha_max, "in (0, 1]");
+  if (!(alpha_min >= 0 && alpha_min <= alpha_max)) bad("alpha_min", alpha_min, "in [0, alpha_max]");
+  if (!(t_min >= 0 && t_min < 1)) bad("t_min", t_min, "in [0, 1)");
+  if (!(near_m > 0)) bad("near_m", near_m, "> 0");
+  if (!(sigma_extent > 0)) bad("sigma_extent", sigma_extent, "> 0");
+  if (!(dilation_px2 >= 0)) bad("dilation_px2", dilation_px2, ">= 0");
+  if (num_threads < 0) bad("num_threads", num_threads, ">= 0");
+}
 
 template <typename T>
 Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,

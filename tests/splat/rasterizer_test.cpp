@@ -3,6 +3,7 @@
 #include <cmath>
 #include <random>
 
+#include "occamview/core/error.h"
 #include "occamview/splat/gaussian_map.h"
 #include "occamview/splat/loss.h"
 #include "occamview/splat/rasterizer.h"
@@ -268,6 +269,74 @@ TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
     expectMatchesCentralDifferences(m.rgb, grads.rgb, loss, "rgb", 1e-3);
     if (aniso) expectMatchesCentralDifferences(m.rotations, grads.rotations, loss, "rotations", 1e-3);
   }
+}
+
+// The float kernels (vector lanes, approximate exp, the B recursion) against the double kernels,
+// with the SplaTAM thresholds on a map dense enough that pixels stop: each gradient group within
+// 1e-3 of the double one (relative L2). A threshold decision flipped by float rounding changes one
+// pair's share only.
+TEST(Rasterizer, FloatBackwardMatchesDouble) {
+  for (bool aniso : {false, true}) {
+    SCOPED_TRACE(aniso ? "anisotropic" : "isotropic");
+    const RandomMap m(2000, aniso, 11);
+    const PinholeCamera cam = PinholeCamera::fromHfov(70, 45, 1.3);
+    const Pose T = Pose::Identity();
+    std::vector<std::vector<float>> sf;
+    std::vector<std::vector<double>> sd;
+    const auto gf = m.params<float>(sf);
+    const auto gd = m.params<double>(sd);
+    const Rasterizer<float> rf;
+    const Rasterizer<double> rd;
+    const auto of = rf.forward(gf, cam, T);
+    const auto od = rd.forward(gd, cam, T);
+    std::uint64_t stopped = 0;
+    for (const double t : od.final_T) stopped += t < 1e-3;
+    EXPECT_GT(stopped, od.final_T.size() / 10);  // the t_min rule is exercised
+    std::mt19937 rng(9);
+    std::uniform_real_distribution<double> U(-1, 1);
+    const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
+    std::vector<double> wc(3 * np), wd(np), ws(np);
+    for (auto& v : wc) v = U(rng);
+    for (auto& v : wd) v = U(rng);
+    for (auto& v : ws) v = U(rng);
+    const std::vector<float> wcf(wc.begin(), wc.end()), wdf(wd.begin(), wd.end()), wsf(ws.begin(), ws.end());
+    const auto a = rf.backward(gf, cam, T, of, wcf, wdf, wsf);
+    const auto b = rd.backward(gd, cam, T, od, wc, wd, ws);
+    auto relative = [](const std::vector<float>& x, const std::vector<double>& y) {
+      double num = 0, den = 0;
+      for (std::size_t i = 0; i < y.size(); ++i) {
+        num += (x[i] - y[i]) * (x[i] - y[i]);
+        den += y[i] * y[i];
+      }
+      return std::sqrt(num / den);
+    };
+    EXPECT_LT(relative(a.means, b.means), 1e-3);
+    EXPECT_LT(relative(a.log_scales, b.log_scales), 1e-3);
+    EXPECT_LT(relative(a.opacity_logits, b.opacity_logits), 1e-3);
+    EXPECT_LT(relative(a.rgb, b.rgb), 1e-3);
+    if (aniso) EXPECT_LT(relative(a.rotations, b.rotations), 1e-3);
+  }
+}
+
+TEST(Rasterizer, RejectsSettingsOutsideTheirRange) {
+  auto message = [](auto edit) {
+    RasterConfig c;
+    edit(c);
+    try {
+      Rasterizer<float> r(c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message([](RasterConfig& c) { c.alpha_min = -0.1; }).find("alpha_min"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.alpha_max = 1.5; }).find("alpha_max"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.alpha_min = 0.995; }).find("alpha_min"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.t_min = 1; }).find("t_min"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.near_m = 0; }).find("near_m"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.sigma_extent = -1; }).find("sigma_extent"), std::string::npos);
+  EXPECT_NE(message([](RasterConfig& c) { c.dilation_px2 = -1; }).find("dilation_px2"), std::string::npos);
+  EXPECT_EQ(message([](RasterConfig&) {}), "");
 }
 
 TEST(Rasterizer, WholeLossGradientMatchesFiniteDifferences) {

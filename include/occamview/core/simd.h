@@ -12,4 +12,8 @@ enum class SimdLevel { kAvx2, kAvx512 };
 SimdLevel simdLevel();
 const char* toString(SimdLevel level);
 
+/// Marks a function compiled for AVX-512 (F, VL, DQ and BW, the set simdLevel() checks): the
+/// AVX-512 copy of a kernel, called only when simdLevel() is kAvx512.
+#define OCCAMVIEW_TARGET_AVX512 __attribute__((target("avx512f,avx512vl,avx512dq,avx512bw")))
+
 }  // namespace occamview

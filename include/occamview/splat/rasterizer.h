@@ -8,6 +8,7 @@
 // the backward pass writes one gradient record per (tile, Gaussian) pair, reduced in tile order.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "occamview/core/camera.h"
@@ -26,6 +27,10 @@ struct RasterConfig {
   /// rasteriser SplaTAM uses, which keeps sub-pixel Gaussians from aliasing.
   double dilation_px2 = 0.3;
   int num_threads = 0;           ///< OpenMP threads; 0 = the OpenMP default
+  /// ConfigError naming `prefix` + the field and its value unless 0 < alpha_max ≤ 1,
+  /// 0 ≤ alpha_min ≤ alpha_max, 0 ≤ t_min < 1, near_m > 0, sigma_extent > 0, dilation_px2 ≥ 0 and
+  /// num_threads ≥ 0. (The kernels compare α with alpha_min as bit patterns, valid for alpha_min ≥ 0.)
+  void validate(const std::string& prefix = "raster.") const;
 };
 
 constexpr int kTileSize = 16;
@@ -93,7 +98,7 @@ struct CoverageCache {
 template <typename T>
 class Rasterizer {
  public:
-  explicit Rasterizer(RasterConfig config = {}) : config_(config) {}
+  explicit Rasterizer(RasterConfig config = {}) : config_(config) { config_.validate(); }
 
   /// Renders at T_W_C (camera-to-world, OpenCV axes) with `camera`.
   RenderOutput<T> forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const;
