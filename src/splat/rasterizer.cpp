@@ -4,6 +4,7 @@
 
 #include "occamview/splat/rasterizer.h"
 
+#include <immintrin.h>
 #include <omp.h>
 
 #include <algorithm>
@@ -27,9 +28,30 @@ using V3 = Eigen::Matrix<T, 3, 1>;
 
 int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
 
+// e^x, for float by the pixel kernels' reduction (2^(x·log2 e), n = round(t) by the 1.5·2²³
+// shift, 2^f by its degree-6 series; relative error ~2e-7) with x clamped to [−80, 80] so that the
+// result stays a normal number (e^±80 ≈ 1.8e∓35: no Gaussian scale or opacity logit of a real map
+// is near). Branch-free, so that the projection's loops over Gaussians vectorise; libm's expf
+// there had been a call per Gaussian and value. Double: std::exp (the gradient tests).
+[[gnu::always_inline]] inline float expClamped(float x) {
+  const float xc = x < -80.f ? -80.f : (x > 80.f ? 80.f : x);
+  const float t = xc * 1.4426950408889634f;
+  constexpr float kShift = 12582912.f;
+  const float y = t + kShift;
+  const float f = t - (y - kShift);
+  float p = f * 1.540353039338161e-4f + 1.333355814642844e-3f;
+  p = p * f + 9.618129107628477e-3f;
+  p = p * f + 5.550410866482158e-2f;
+  p = p * f + 2.402265069591007e-1f;
+  p = p * f + 6.931471805599453e-1f;
+  p = p * f + 1.f;
+  return std::bit_cast<float>(std::bit_cast<std::int32_t>(p) + (std::bit_cast<std::int32_t>(y) << 23));
+}
+inline double expClamped(double x) { return std::exp(x); }
+
 template <typename T>
 T sigmoid(T x) {
-  return T(1) / (T(1) + std::exp(-x));
+  return T(1) / (T(1) + expClamped(-x));
 }
 
 // Rotation matrix of the normalised quaternion q = (w, x, y, z).
@@ -335,28 +357,36 @@ template <typename T>
   return rowReachOfLog(C, logPos(o) - ln_amin);
 }
 
-// Per-tile data gathered in list order (structure of arrays for the pixel loops).
+// One tile's list, read in place from the projection and the parameters: the kernels take each
+// entry's terms once, as scalars, so a copy into per-tile arrays (what this was) only added a pass.
+// The entries' lines are scattered (ids in depth order), so the kernels prefetch a few ahead.
 template <typename T>
 struct TileList {
-  std::vector<T> mx, my, ca, cb, cc, op, r, gr, bl, z, reach;
-  void gather(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* ids, std::size_t n) {
-    for (auto* v : {&mx, &my, &ca, &cb, &cc, &op, &r, &gr, &bl, &z, &reach}) v->resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t i = ids[k];
-      mx[k] = p.mean2d[2 * i];
-      my[k] = p.mean2d[2 * i + 1];
-      ca[k] = p.conic[3 * i];
-      cb[k] = p.conic[3 * i + 1];
-      cc[k] = p.conic[3 * i + 2];
-      op[k] = p.opacity[i];
-      r[k] = g.rgb[3 * i];
-      gr[k] = g.rgb[3 * i + 1];
-      bl[k] = g.rgb[3 * i + 2];
-      z[k] = p.p_C[3 * i + 2];
-      reach[k] = p.row_reach[i];
-    }
+  struct Entry {
+    T mx, my, ca, cb, cc, op, r, g, b, z, reach;
+  };
+  const std::uint32_t* ids;
+  const T *mean2d, *conic, *opacity, *rgb, *p_C, *row_reach;
+  TileList(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* list)
+      : ids(list), mean2d(p.mean2d.data()), conic(p.conic.data()), opacity(p.opacity.data()), rgb(g.rgb),
+        p_C(p.p_C.data()), row_reach(p.row_reach.data()) {}
+  [[gnu::always_inline]] Entry operator[](std::size_t j) const {
+    const std::size_t i = ids[j];
+    return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i], conic[3 * i + 1], conic[3 * i + 2], opacity[i],
+            rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],  row_reach[i]};
+  }
+  [[gnu::always_inline]] void prefetch(std::size_t j) const {
+    const std::size_t i = ids[j];
+    __builtin_prefetch(mean2d + 2 * i);
+    __builtin_prefetch(conic + 3 * i);
+    __builtin_prefetch(opacity + i);
+    __builtin_prefetch(rgb + 3 * i);
+    __builtin_prefetch(p_C + 3 * i + 2);
+    __builtin_prefetch(row_reach + i);
   }
 };
+// How many entries ahead the kernels prefetch.
+constexpr std::size_t kPrefetchAhead = 4;
 
 // Pixels processed together: a whole tile. Each Gaussian of the list updates all the tile rows it
 // reaches in one vector sweep, so the compositing chain of one pixel (T depends on the previous T)
@@ -404,8 +434,24 @@ struct Lanes {
     return v;
   }
   [[gnu::always_inline]] static void store(T* p, const V& v) { std::memcpy(p, &v, sizeof v); }
+  static constexpr bool kAvx2 = sizeof(T) == 4 && W == 8;
   [[gnu::always_inline]] static V min(const V& a, const V& b) { return a < b ? a : b; }
-  [[gnu::always_inline]] static V max(const V& a, const V& b) { return a > b ? a : b; }
+  [[gnu::always_inline]] static V max(const V& a, const V& b) {
+    if constexpr (kAvx2) return std::bit_cast<V>(_mm256_max_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
+    else return a > b ? a : b;
+  }
+  /// m ? a : b for a lane mask m (0 or −1 per lane). On 8 float lanes one blend on the sign bits;
+  /// GCC's own select on an integer vector first tests it against 0 (two more compares).
+  [[gnu::always_inline]] static V select(const I& m, const V& a, const V& b) {
+    if constexpr (kAvx2) {
+      return std::bit_cast<V>(
+          _mm256_blendv_ps(std::bit_cast<__m256>(b), std::bit_cast<__m256>(a), std::bit_cast<__m256>(m)));
+    } else {
+      return m ? a : b;
+    }
+  }
+  /// m ? a : 0 for a lane mask m.
+  [[gnu::always_inline]] static V keep(const I& m, const V& a) { return std::bit_cast<V>(m & std::bit_cast<I>(a)); }
   [[gnu::always_inline]] static std::int64_t sum(const I& v) {
     std::int64_t s = 0;
     for (int l = 0; l < W; ++l) s += v[l];
@@ -492,12 +538,14 @@ template <typename T, int W>
   std::int64_t active = nx * ny;
   for (std::size_t j = 0; j < count && active > 0; ++j) {
     pairs.listed += static_cast<std::uint64_t>(active);
+    if (j + kPrefetchAhead < count) L.prefetch(j + kPrefetchAhead);
+    const typename TileList<T>::Entry e = L[j];
     // Only the tile rows the Gaussian can contribute to: elsewhere α < alpha_min, nothing changes.
     int k0, k1;
-    if (!reachRows(L.my[j], L.reach[j], py, ny, k0, k1)) continue;
-    const T mx = L.mx[j], my = L.my[j], o = L.op[j], cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
-    const T qa = static_cast<T>(-0.5 * kLog2e) * L.ca[j], qb = static_cast<T>(-kLog2e) * L.cb[j],
-            qc = static_cast<T>(-0.5 * kLog2e) * L.cc[j];
+    if (!reachRows(e.my, e.reach, py, ny, k0, k1)) continue;
+    const T mx = e.mx, my = e.my, o = e.op, cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
+    const T qa = static_cast<T>(-0.5 * kLog2e) * e.ca, qb = static_cast<T>(-kLog2e) * e.cb,
+            qc = static_cast<T>(-0.5 * kLog2e) * e.cc;
     const T jj = static_cast<T>(j + 1);
     const ColumnTerms<T, W> col(X, mx, qa, qb);
     I stopped{};  // −1 per pixel that stops at this entry
@@ -515,15 +563,15 @@ template <typename T, int W>
         const V test = tr - tr * alpha;  // tr · (1 − α)
         const I stop = use & (test < tmin);
         const I add = use & ~stop;
-        const V w = add ? alpha * tr : zero;
+        const V w = Ln::keep(add, alpha * tr);
         Ln::store(C0 + k, Ln::load(C0 + k) + cr * w);
         Ln::store(C1 + k, Ln::load(C1 + k) + cg * w);
         Ln::store(C2 + k, Ln::load(C2 + k) + cbl * w);
         Ln::store(D + k, Ln::load(D + k) + zz * w);
         Ln::store(S + k, Ln::load(S + k) + w);
-        const V kept = add ? test : tr;
+        const V kept = Ln::select(add, test, tr);
         Ln::store(Tr + k, std::bit_cast<V>(std::bit_cast<I>(kept) ^ (stop & sign)));
-        Ln::store(last + k, add ? zero + jj : Ln::load(last + k));
+        Ln::store(last + k, Ln::select(add, zero + jj, Ln::load(last + k)));
         evaluated += live;
         stopped += stop;
       }
@@ -592,13 +640,15 @@ template <typename T, int W>
     T* out = rec + j * kRec;  // each (tile, entry) record is written exactly once
     // The rows the forward pass evaluated: elsewhere α < alpha_min, so the entry changes nothing
     // there and its gradient is 0 (skipping them is exact).
+    if (j >= static_cast<std::int64_t>(kPrefetchAhead)) L.prefetch(static_cast<std::size_t>(j) - kPrefetchAhead);
+    const typename TileList<T>::Entry e = L[static_cast<std::size_t>(j)];
     int k0, k1;
-    if (!reachRows(L.my[j], L.reach[j], py, ny, k0, k1)) {
+    if (!reachRows(e.my, e.reach, py, ny, k0, k1)) {
       std::fill(out, out + kRec, T(0));
       continue;
     }
-    const T mx = L.mx[j], my = L.my[j], a = L.ca[j], b = L.cb[j], c = L.cc[j], o = L.op[j];
-    const T cr = L.r[j], cg = L.gr[j], cbl = L.bl[j], zz = L.z[j];
+    const T mx = e.mx, my = e.my, a = e.ca, b = e.cb, c = e.cc, o = e.op;
+    const T cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
     const T qa = static_cast<T>(-0.5 * kLog2e) * a, qb = static_cast<T>(-kLog2e) * b,
             qc = static_cast<T>(-0.5 * kLog2e) * c;
     const I jv = I{} + static_cast<Int>(j);
@@ -626,7 +676,7 @@ template <typename T, int W>
         // for alpha_min ≥ 0: a negative α is a negative integer).
         const I abits = std::bit_cast<I>(alpha);
         const I use = live & (abits >= amin_bits);
-        const V ua = use ? alpha : zero;  // α where used, else 0
+        const V ua = Ln::keep(use, alpha);  // α where used, else 0
         const V Tj = Ln::load(Tr + k) / (one - ua);
         const V g0 = Ln::load(G0 + k), g1 = Ln::load(G1 + k), g2 = Ln::load(G2 + k), gd = Ln::load(GD + k);
         const V cgs = cr * g0 + cg * g1 + cbl * g2 + zz * gd + Ln::load(GS + k);
@@ -634,7 +684,7 @@ template <typename T, int W>
         const V diff = cgs - bk;
         // dL/dα, where α is not clamped at alpha_max (there it does not depend on o or power).
         // (α < alpha_max ⇔ o·G < alpha_max where α is used.)
-        const V dA = (use & (abits < amax_bits)) ? Tj * diff : zero;
+        const V dA = Ln::keep(use & (abits < amax_bits), Tj * diff);
         const V w = ua * Tj;
         const V gA = G * dA;  // dL/do
         const V dpw = o * gA;  // dL/dpower
@@ -834,9 +884,10 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     for (std::size_t c = 0; c < chunks; ++c) {
       const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
       alignas(64) T s2[kChunk];
+#pragma omp simd
       for (std::size_t i = i0; i < i1; ++i) {
         p.opacity[i] = sigmoid(g.opacity_logits[i]);
-        const T s = std::exp(g.log_scales[i]);
+        const T s = expClamped(g.log_scales[i]);
         s2[i - i0] = s * s;
       }
       const T* mu = g.means;
@@ -911,11 +962,10 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
                         out.n_contrib.data(), K.W};
 #pragma omp parallel num_threads(threads) reduction(+ : pairs, listed)
   {
-    TileList<T> L;
 #pragma omp for schedule(dynamic, 1)
     for (int tile = 0; tile < tiles; ++tile) {
       const std::uint32_t b = out.tile_offsets[tile], e = out.tile_offsets[tile + 1];
-      L.gather(out.proj, g, out.tile_ids.data() + b, e - b);
+      const TileList<T> L(out.proj, g, out.tile_ids.data() + b);
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
       const int x0 = tx * kTileSize, y0 = ty * kTileSize;
       const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
@@ -951,7 +1001,6 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
   std::uint64_t pairs = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
-    TileList<T> L;
     std::vector<T> buf(6 * kRow, T(0));
     T *gc = buf.data(), *gd = gc + 3 * kRow, *gs = gd + kRow, *fin = gs + kRow;
     std::vector<std::uint32_t> nc(kRow, 0);
@@ -959,7 +1008,7 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
     for (int tile = 0; tile < tiles; ++tile) {
       const std::uint32_t b = fwd.tile_offsets[tile], e = fwd.tile_offsets[tile + 1];
       if (b == e) continue;
-      L.gather(fwd.proj, g, fwd.tile_ids.data() + b, e - b);
+      const TileList<T> L(fwd.proj, g, fwd.tile_ids.data() + b);
       std::fill(nc.begin(), nc.end(), 0u);
       const int tx = tile % K.tiles_x, ty = tile / K.tiles_x;
       const int x0 = tx * kTileSize, y0 = ty * kTileSize;
@@ -1041,7 +1090,7 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
     for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = dL_dmu[c];
     const M3<T> dL_dSig = W.transpose() * dL_dV * W;
     if (g.scale_dims == 1) {
-      const T s = std::exp(g.log_scales[i]);
+      const T s = expClamped(g.log_scales[i]);  // as the projection computed it
       gr.log_scales[i] = T(2) * s * s * dL_dSig.trace();
     } else {
       const T* q = g.rotations + 4 * i;
