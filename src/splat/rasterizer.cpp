@@ -28,8 +28,15 @@ using V3 = Eigen::Matrix<T, 3, 1>;
 
 int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
 
+// 2^f ≈ 1 + f·(c0 + f·(c1 + f·(c2 + f·(c3 + f·c4)))) on |f| ≤ ½: a near-minimax fit of relative
+// error (Lawson-weighted least squares on Chebyshev nodes, the constant held at 1 so that 2^0 = 1
+// exactly); 9.2e-8 relative in exact arithmetic, under 1.7e-7 evaluated in float (degree-6 Taylor:
+// 1.2e-7 and one multiply-add more).
+constexpr float kExp2Poly[5] = {6.931469776e-01f, 2.402224208e-01f, 5.550733749e-02f, 9.671512770e-03f,
+                                1.326472534e-03f};
+
 // e^x, for float by the pixel kernels' reduction (2^(x·log2 e), n = round(t) by the 1.5·2²³
-// shift, 2^f by its degree-6 series; relative error ~2e-7) with x clamped to [−80, 80] so that the
+// shift, 2^f by kExp2Poly; relative error ~2e-7) with x clamped to [−80, 80] so that the
 // result stays a normal number (e^±80 ≈ 1.8e∓35: no Gaussian scale or opacity logit of a real map
 // is near). Branch-free, so that the projection's loops over Gaussians vectorise; libm's expf
 // there had been a call per Gaussian and value. Double: std::exp (the gradient tests).
@@ -39,18 +46,17 @@ int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads
   constexpr float kShift = 12582912.f;
   const float y = t + kShift;
   const float f = t - (y - kShift);
-  float p = f * 1.540353039338161e-4f + 1.333355814642844e-3f;
-  p = p * f + 9.618129107628477e-3f;
-  p = p * f + 5.550410866482158e-2f;
-  p = p * f + 2.402265069591007e-1f;
-  p = p * f + 6.931471805599453e-1f;
+  float p = f * kExp2Poly[4] + kExp2Poly[3];
+  p = p * f + kExp2Poly[2];
+  p = p * f + kExp2Poly[1];
+  p = p * f + kExp2Poly[0];
   p = p * f + 1.f;
   return std::bit_cast<float>(std::bit_cast<std::int32_t>(p) + (std::bit_cast<std::int32_t>(y) << 23));
 }
 inline double expClamped(double x) { return std::exp(x); }
 
 template <typename T>
-T sigmoid(T x) {
+[[gnu::always_inline]] inline T sigmoid(T x) {
   return T(1) / (T(1) + expClamped(-x));
 }
 
@@ -463,19 +469,18 @@ struct Lanes {
     return s;
   }
   /// 2^t for t in [−64, 0]. Float: t = n + f with n = round(t) (the 1.5·2²³ shift: t + shift holds
-  /// n in its low mantissa bits) and |f| ≤ ½; 2^f by its Taylor series to degree 6 (truncation
-  /// < 1.2e-7 relative, about one float ulp) and n added to the exponent field (the result stays
-  /// normal). No table, no branch, no library call. Double: std::exp2.
+  /// n in its low mantissa bits) and |f| ≤ ½; 2^f by kExp2Poly (< 1.7e-7 relative, about one float
+  /// ulp) and n added to the exponent field (the result stays normal). No table, no branch, no
+  /// library call. Double: std::exp2.
   [[gnu::always_inline]] static V exp2(const V& t) {
     if constexpr (sizeof(T) == 4) {
       constexpr float kShift = 12582912.f;
       const V y = t + kShift;
       const V f = t - (y - kShift);
-      V p = f * 1.540353039338161e-4f + 1.333355814642844e-3f;
-      p = p * f + 9.618129107628477e-3f;
-      p = p * f + 5.550410866482158e-2f;
-      p = p * f + 2.402265069591007e-1f;
-      p = p * f + 6.931471805599453e-1f;
+      V p = f * kExp2Poly[4] + kExp2Poly[3];
+      p = p * f + kExp2Poly[2];
+      p = p * f + kExp2Poly[1];
+      p = p * f + kExp2Poly[0];
       p = p * f + 1.f;
       // bits(y) = bits(shift) + n and bits(shift) << 23 = 0 (mod 2³²): (bits(y) << 23) = n << 23.
       return std::bit_cast<V>(std::bit_cast<I>(p) + (std::bit_cast<I>(y) << 23));
@@ -554,9 +559,9 @@ template <typename T, int W>
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
         const V p2 = col.bx[h] * dy + (col.ax[h] + cy);
-        // Exponent clamped at kMinPower2; a power above 0 (rounding only) is not used: its α is
-        // set to −1, below any alpha_min.
-        const V alpha = p2 > zero ? zero - T(1) : Ln::min(o * Ln::exp2(Ln::max(p2, lo)), zero + amax);
+        // Exponent clamped to [kMinPower2, 0]: a power above 0 comes from rounding only (the conic
+        // is positive definite) and counts as 0, as in the reference rasteriser.
+        const V alpha = Ln::min(o * Ln::exp2(Ln::min(Ln::max(p2, lo), zero)), zero + amax);
         const V tr = Ln::load(Tr + k);
         const I live = tr > zero;
         const I use = live & ~(alpha < amin);
@@ -666,7 +671,7 @@ template <typename T, int W>
         // stay finite.
         const V G = Ln::exp2(Ln::min(Ln::max(p2, lo), zero));
         const V raw = o * G;
-        const V alpha = p2 > zero ? zero - T(1) : Ln::min(raw, zero + amax);  // as in the forward pass
+        const V alpha = Ln::min(raw, zero + amax);  // as in the forward pass
         // Pixel k is evaluated for the entries j < ncon[k]. (Integer compare, and the masks as
         // nested selects: GCC 12 splits some 16-lane float-compare masks into scalar compares.)
         I nc;
@@ -808,7 +813,7 @@ template <typename T>
         const T dx = X[k] - mx;
         const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
         // min(amax, o·e^power) ≥ amin ⟺ power ≥ ln(amin / o), as amax ≥ amin.
-        const bool hit = (power <= T(0)) & (power >= pmin);
+        const bool hit = (power < T(0) ? power : T(0)) >= pmin;  // a power above 0 counts as 0
         closed += hit ? o[k] : T(0);
         o[k] = hit ? T(0) : o[k];
       }
@@ -1377,8 +1382,10 @@ RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, cons
         const double dy = y - static_cast<double>(out.proj.mean2d[2 * i + 1]);
         const double power = -0.5 * (out.proj.conic[3 * i] * dx * dx + out.proj.conic[3 * i + 2] * dy * dy) -
                              out.proj.conic[3 * i + 1] * dx * dy;
-        if (power > 0) continue;
-        const double alpha = std::min(config_.alpha_max, out.proj.opacity[i] * std::exp(power));
+        // A power above 0 comes from rounding only (the conic is positive definite): it counts as
+        // 0. (The reference 3DGS rasteriser skips such a pixel instead; both are the same rule up
+        // to rounding, and the kernels clamp with one min where a skip is a compare and a select.)
+        const double alpha = std::min(config_.alpha_max, out.proj.opacity[i] * std::exp(std::min(power, 0.0)));
         if (alpha < config_.alpha_min) continue;
         const double test_T = Tr * (1 - alpha);
         if (test_T < config_.t_min) break;
