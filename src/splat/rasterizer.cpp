@@ -477,11 +477,11 @@ struct Lanes {
       constexpr float kShift = 12582912.f;
       const V y = t + kShift;
       const V f = t - (y - kShift);
-      V p = f * kExp2Poly[4] + kExp2Poly[3];
-      p = p * f + kExp2Poly[2];
-      p = p * f + kExp2Poly[1];
-      p = p * f + kExp2Poly[0];
-      p = p * f + 1.f;
+      // Estrin's scheme, (1 + c0 f) + f²·((c1 + c2 f) + f²·(c3 + c4 f)): one multiply more than
+      // Horner's, half its latency.
+      const V f2 = f * f;
+      const V p = (f * kExp2Poly[0] + 1.f) +
+                  f2 * ((f * kExp2Poly[2] + kExp2Poly[1]) + f2 * (f * kExp2Poly[4] + kExp2Poly[3]));
       // bits(y) = bits(shift) + n and bits(shift) << 23 = 0 (mod 2³²): (bits(y) << 23) = n << 23.
       return std::bit_cast<V>(std::bit_cast<I>(p) + (std::bit_cast<I>(y) << 23));
     } else {
