@@ -172,19 +172,22 @@ CamT camOf(const PinholeCamera& c) {
 
 // Counting sort of items into the tiles their rectangle ([x0, x1) x [y0, y1) in tile units, as
 // `rectOf(k)` returns it) covers: offsets [tiles + 1], and ids (idOf(k)) in item order within each
-// tile (the sort is stable).
-template <typename RectOf, typename IdOf>
-void binByRect(std::size_t n, RectOf rectOf, IdOf idOf, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
-               std::vector<std::uint32_t>& ids) {
+// tile (the sort is stable). The counts need the rectangles only, in any order: countRect(c) for
+// c < n_count gives the same rectangles (an empty one is skipped), for a caller whose items are a
+// scattered order of an array it can read in sequence.
+template <typename CountRect, typename RectOf, typename IdOf>
+void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf rectOf, IdOf idOf, int tiles,
+               int tiles_x, std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
   // Rectangles of at most 2 × 2 tiles (nearly all: a footprint narrower than a tile) take a
   // branch-free path that visits four cells and adds 0 or 1 to each (a cell outside the
   // rectangle gets 0; the counters are padded so that every such index exists; a fill for a
   // cell outside goes to a spare slot at the end); larger ones loop.
   std::vector<std::uint32_t> count(static_cast<std::size_t>(tiles) + tiles_x + 2, 0);
   std::uint32_t* const cnt = count.data();
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::int32_t* r = rectOf(k);
+  for (std::size_t c = 0; c < n_count; ++c) {
+    const std::int32_t* r = countRect(c);
     const int w = r[2] - r[0], h = r[3] - r[1];
+    if (w <= 0 || h <= 0) continue;
     if (w <= 2 && h <= 2) {
       const int base = r[1] * tiles_x + r[0];
       const std::uint32_t wide = w == 2, tall = h == 2;
@@ -279,9 +282,11 @@ template <typename T>
 void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
               std::vector<std::uint32_t>& ids) {
   const std::vector<std::uint32_t> order = visibleFrontToBack(p, n);
+  // Counted in index order (the rectangles in sequence), filled in depth order.
   binByRect(
-      order.size(), [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; },
-      tiles, tiles_x, offsets, ids);
+      n, [&](std::size_t i) { return &p.tile_rect[4 * i]; }, order.size(),
+      [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; }, tiles,
+      tiles_x, offsets, ids);
 }
 
 // An empty render of the camera's size: T = 1, nothing accumulated.
@@ -458,6 +463,17 @@ struct Lanes {
   }
   /// m ? a : 0 for a lane mask m.
   [[gnu::always_inline]] static V keep(const I& m, const V& a) { return std::bit_cast<V>(m & std::bit_cast<I>(a)); }
+  /// Whether any lane of v is nonzero: one test on 8 float lanes.
+  [[gnu::always_inline]] static bool any(const I& v) {
+    if constexpr (kAvx2) {
+      const __m256i b = std::bit_cast<__m256i>(v);
+      return !_mm256_testz_si256(b, b);
+    } else {
+      bool r = false;
+      for (int l = 0; l < W; ++l) r |= v[l] != 0;
+      return r;
+    }
+  }
   [[gnu::always_inline]] static std::int64_t sum(const I& v) {
     std::int64_t s = 0;
     for (int l = 0; l < W; ++l) s += v[l];
@@ -581,7 +597,7 @@ template <typename T, int W>
         stopped += stop;
       }
     }
-    active += Ln::sum(stopped);
+    if (Ln::any(stopped)) active += Ln::sum(stopped);  // (an entry where no pixel stops: most)
   }
   pairs.evaluated = static_cast<std::uint64_t>(-Ln::sum(evaluated));
   for (int yy = 0; yy < ny; ++yy) {
@@ -1338,8 +1354,9 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
     }
     // Bin (order within a tile does not matter for "any contributor").
     binByRect(
-        vis.size(), [&vis](std::size_t k) { return vis[k].rect; },
-        [](std::size_t k) { return static_cast<std::uint32_t>(k); }, tiles, K.tiles_x, offsets, ids);
+        vis.size(), [&vis](std::size_t k) { return vis[k].rect; }, vis.size(),
+        [&vis](std::size_t k) { return vis[k].rect; }, [](std::size_t k) { return static_cast<std::uint32_t>(k); },
+        tiles, K.tiles_x, offsets, ids);
     std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
     const std::vector<Vis>& vis_a = vis;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
