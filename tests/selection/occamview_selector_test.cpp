@@ -36,6 +36,19 @@ Candidate looking(const Vec3f& from, const Vec3f& at, double geo = 1.0) {
   return Candidate{lookAt(from, (at - from).normalized()), geo};
 }
 
+// n candidates at random positions in [0.2, 1.8]³ looking at (1, 1, 1), their IG_geo drawn from
+// `levels` values (so that ties happen).
+std::vector<Candidate> randomCandidates(std::mt19937_64& rng, int n, int levels) {
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Candidate> c;
+  for (int i = 0; i < n; ++i) {
+    const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)),
+                  static_cast<float>(0.2 + 1.6 * u(rng)));
+    c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * levels) / levels + 0.01));
+  }
+  return c;
+}
+
 TEST(ProxyCoverage, EachFactorOfEquationNine) {
   OccupancyGrid g = freeGrid();
   const PinholeCamera cam;
@@ -289,11 +302,7 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     ObjectMemory mem;
     mem.setObjects(objs);
     const int n = 2 + static_cast<int>(rng() % 12);
-    std::vector<Candidate> c;
-    for (int i = 0; i < n; ++i) {
-      const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)));
-      c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * 8) / 8 + 0.01));  // ties happen
-    }
+    const std::vector<Candidate> c = randomCandidates(rng, n, 8);
     OccamViewConfig cfg;
     cfg.tau = u(rng);
     cfg.lambda = trial % 3 == 0 ? 0.0 : 5 * u(rng);
@@ -393,11 +402,7 @@ TEST_F(SelectFixture, OneSelectorAcrossStepsEqualsAFreshOneEachStep) {
     if (step % 5 == 2) objs[rng() % objs.size()].weight += 0.02;
     ObjectMemory mem;
     mem.setObjects(objs);
-    std::vector<Candidate> c;
-    for (int i = 0; i < 8; ++i) {
-      const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)));
-      c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * 4) / 4 + 0.01));
-    }
+    const std::vector<Candidate> c = randomCandidates(rng, 8, 4);
     const SelectionContext ctx{grid, cam, &mem, Pose::Identity(), 10 * step};
     const Selection a = carried.select(ctx, c);
     OccamViewSelector fresh(cfg);
