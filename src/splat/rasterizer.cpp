@@ -446,7 +446,11 @@ struct Lanes {
   }
   [[gnu::always_inline]] static void store(T* p, const V& v) { std::memcpy(p, &v, sizeof v); }
   static constexpr bool kAvx2 = sizeof(T) == 4 && W == 8;
-  [[gnu::always_inline]] static V min(const V& a, const V& b) { return a < b ? a : b; }
+  [[gnu::always_inline]] static V min(const V& a, const V& b) {
+    // (On 8 lanes GCC 12 makes a < b ? a : b with b = 0 a compare and an and: vminps is one.)
+    if constexpr (kAvx2) return std::bit_cast<V>(_mm256_min_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
+    else return a < b ? a : b;
+  }
   [[gnu::always_inline]] static V max(const V& a, const V& b) {
     if constexpr (kAvx2) return std::bit_cast<V>(_mm256_max_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
     else return a > b ? a : b;
