@@ -52,6 +52,23 @@ struct RandomMap {
 
 PinholeCamera smallCamera() { return PinholeCamera::fromHfov(40, 32, 1.2); }
 
+// Random weights of a linear loss on the render (colour, depth, silhouette), uniform in [−1, 1]:
+// the gradient images of L = Σ w·render.
+struct RandomLossWeights {
+  std::vector<double> color, depth, sil;
+  RandomLossWeights(const PinholeCamera& cam, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> U(-1, 1);
+    const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
+    color.resize(3 * np);
+    depth.resize(np);
+    sil.resize(np);
+    for (auto& v : color) v = U(rng);
+    for (auto& v : depth) v = U(rng);
+    for (auto& v : sil) v = U(rng);
+  }
+};
+
 // For finite differences: thresholds moved out of the way (alpha_min = t_min = 0, a footprint
 // covering the whole image) so the render is smooth in every parameter.
 RasterConfig smoothConfig() {
@@ -244,13 +261,11 @@ TEST(Rasterizer, BackwardMatchesFiniteDifferences) {
     Rasterizer<double> r(cfg);
     const PinholeCamera cam = smallCamera();
     const Pose T = lookAt(Vec3f(0.1f, -0.05f, 0.f), Vec3f(0.02f, 0.03f, 1.f));
-    std::mt19937 rng(5);
-    std::uniform_real_distribution<double> U(-1, 1);
     const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
-    std::vector<double> wc(3 * np), wd(np), ws(np);
-    for (auto& v : wc) v = U(rng);
-    for (auto& v : wd) v = U(rng);
-    for (auto& v : ws) v = U(rng);
+    const RandomLossWeights lw(cam, 5);
+    const std::vector<double>& wc = lw.color;
+    const std::vector<double>& wd = lw.depth;
+    const std::vector<double>& ws = lw.sil;
     auto loss = [&]() {
       std::vector<std::vector<double>> s;
       const auto out = r.forward(m.params<double>(s), cam, T);
@@ -292,13 +307,10 @@ TEST(Rasterizer, FloatBackwardMatchesDouble) {
     std::uint64_t stopped = 0;
     for (const double t : od.final_T) stopped += t < 1e-3;
     EXPECT_GT(stopped, od.final_T.size() / 10);  // the t_min rule is exercised
-    std::mt19937 rng(9);
-    std::uniform_real_distribution<double> U(-1, 1);
-    const std::size_t np = static_cast<std::size_t>(cam.width) * cam.height;
-    std::vector<double> wc(3 * np), wd(np), ws(np);
-    for (auto& v : wc) v = U(rng);
-    for (auto& v : wd) v = U(rng);
-    for (auto& v : ws) v = U(rng);
+    const RandomLossWeights lw(cam, 9);
+    const std::vector<double>& wc = lw.color;
+    const std::vector<double>& wd = lw.depth;
+    const std::vector<double>& ws = lw.sil;
     const std::vector<float> wcf(wc.begin(), wc.end()), wdf(wd.begin(), wd.end()), wsf(ws.begin(), ws.end());
     const auto a = rf.backward(gf, cam, T, of, wcf, wdf, wsf);
     const auto b = rd.backward(gd, cam, T, od, wc, wd, ws);
@@ -314,7 +326,9 @@ TEST(Rasterizer, FloatBackwardMatchesDouble) {
     EXPECT_LT(relative(a.log_scales, b.log_scales), 1e-3);
     EXPECT_LT(relative(a.opacity_logits, b.opacity_logits), 1e-3);
     EXPECT_LT(relative(a.rgb, b.rgb), 1e-3);
-    if (aniso) EXPECT_LT(relative(a.rotations, b.rotations), 1e-3);
+    if (aniso) {
+      EXPECT_LT(relative(a.rotations, b.rotations), 1e-3);
+    }
   }
 }
 
