@@ -63,7 +63,7 @@ add_library(occamview_splat
   splat/mapper.cpp
   splat/rasterizer.cpp)
 target_link_libraries(occamview_splat PUBLIC occamview_core PRIVATE OpenMP::OpenMP_CXX)
-# Lets GCC vectorise the pixel loops (floor and float->int in expNeg count as trapping otherwise);
+# Lets GCC vectorise the loops over Gaussians and pixels (float->int conversions count as trapping otherwise);
 # nothing here relies on floating-point exceptions or errno.
 target_compile_options(occamview_splat PRIVATE -fno-trapping-math -fno-math-errno)
 occamview_warnings(occamview_splat)

@@ -35,25 +35,37 @@ int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads
 constexpr float kExp2Poly[5] = {6.931469776e-01f, 2.402224208e-01f, 5.550733749e-02f, 9.671512770e-03f,
                                 1.326472534e-03f};
 
-// e^x, for float by the pixel kernels' reduction (2^(x·log2 e), n = round(t) by the 1.5·2²³
-// shift, 2^f by kExp2Poly; relative error ~2e-7) with x clamped to [−80, 80] so that the
-// result stays a normal number (e^±80 ≈ 1.8e∓35: no Gaussian scale or opacity logit of a real map
-// is near). Branch-free, so that the projection's loops over Gaussians vectorise; libm's expf
-// there had been a call per Gaussian and value. Double: std::exp (the gradient tests).
-[[gnu::always_inline]] inline float expClamped(float x) {
-  const float xc = x < -80.f ? -80.f : (x > 80.f ? 80.f : x);
-  const float t = xc * 1.4426950408889634f;
+// 2^t for t in [−125, 127] (results stay normal), on a float or a vector of floats F with Int its
+// same-size integer type: t = n + f with n = round(t) (the 1.5·2²³ shift: t + shift holds n in its
+// low mantissa bits) and |f| ≤ ½; 2^f by kExp2Poly in Estrin's scheme, (1 + c0 f) + f²·((c1 + c2 f)
+// + f²·(c3 + c4 f)), one multiply more than Horner's and half its latency; n added to the exponent
+// field (bits(y) = bits(shift) + n and bits(shift) << 23 = 0 mod 2³², so bits(y) << 23 = n << 23).
+// No table, no branch, no library call: the one exp of the float kernels, the projection and the
+// coverage terms.
+template <typename F, typename Int>
+[[gnu::always_inline]] inline F exp2Reduced(const F& t) {
   constexpr float kShift = 12582912.f;
-  const float y = t + kShift;
-  const float f = t - (y - kShift);
-  float p = f * kExp2Poly[4] + kExp2Poly[3];
-  p = p * f + kExp2Poly[2];
-  p = p * f + kExp2Poly[1];
-  p = p * f + kExp2Poly[0];
-  p = p * f + 1.f;
-  return std::bit_cast<float>(std::bit_cast<std::int32_t>(p) + (std::bit_cast<std::int32_t>(y) << 23));
+  const F y = t + kShift;
+  const F f = t - (y - kShift);
+  const F f2 = f * f;
+  const F p =
+      (f * kExp2Poly[0] + 1.f) + f2 * ((f * kExp2Poly[2] + kExp2Poly[1]) + f2 * (f * kExp2Poly[4] + kExp2Poly[3]));
+  return std::bit_cast<F>(std::bit_cast<Int>(p) + (std::bit_cast<Int>(y) << 23));
 }
-inline double expClamped(double x) { return std::exp(x); }
+
+template <typename T>
+[[gnu::always_inline]] inline T clampValue(T x, T lo, T hi) {
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+// e^x with x clamped to [−80, 80], so that the result stays a normal number (e^±80 ≈ 1.8e∓35: no
+// Gaussian scale or opacity logit of a real map is near); float by exp2Reduced (relative error
+// ~2e-7), branch-free, so that loops over Gaussians vectorise. Double: std::exp of the clamped x
+// (the gradient tests).
+[[gnu::always_inline]] inline float expClamped(float x) {
+  return exp2Reduced<float, std::int32_t>(clampValue(x, -80.f, 80.f) * 1.4426950408889634f);
+}
+inline double expClamped(double x) { return std::exp(clampValue(x, -80.0, 80.0)); }
 
 template <typename T>
 [[gnu::always_inline]] inline T sigmoid(T x) {
@@ -305,34 +317,9 @@ void initRender(RenderOutput<T>& out, int width, int height) {
 // Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.
 inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTileSize < ny; }
 
-// exp(x) for x in [-87, 0] by range reduction and a degree-6 polynomial; relative error ~2e-7 in
-// float. Written without branches or library calls so the pixel loops vectorise.
-[[gnu::always_inline]] inline float expNegInRange(float x) {
-  const float t = x * 1.44269504f;
-  const float fi = std::floor(t);
-  const float f = t - fi;
-  float p = 1.535336188319500e-4f;
-  p = p * f + 1.339887440266574e-3f;
-  p = p * f + 9.618437357674640e-3f;
-  p = p * f + 5.550332471162809e-2f;
-  p = p * f + 2.402264791363012e-1f;
-  p = p * f + 6.931472028550421e-1f;
-  p = p * f + 1.0f;
-  const std::int32_t bits = (static_cast<std::int32_t>(fi) + 127) << 23;
-  return p * std::bit_cast<float>(bits);
-}
-// exp(x) for any x <= 0.
-[[gnu::always_inline]] inline float expNeg(float x) {
-  return expNegInRange(std::max(x, -87.f));
-}
-inline double expNeg(double x) { return std::exp(x); }
-inline double expNegInRange(double x) { return std::exp(x); }
 // The compositing kernels clamp the exponent here: alpha matters only where it reaches alpha_min
-// (≥ 1/255 > e^-30), so the clamp changes no output and spares expNeg its own range check.
+// (≥ 1/255 > e^-30), so the clamp changes no output and keeps exp2 in range.
 constexpr float kMinPower = -30.f;
-// exp(x) for any x in [-87, 88] (same reduction; used by the vectorised frustum test).
-inline float expAny(float x) { return x <= 0.f ? expNeg(x) : 1.f / expNeg(-x); }
-inline double expAny(double x) { return std::exp(x); }
 // ln(x) for finite x > 0 (normal numbers): x = m·2^e with m in [√½, √2), ln m = 2·atanh(t) with
 // t = (m − 1)/(m + 1), |t| < 0.172, by its series to t⁹ (truncation < 1e-9); relative error a few
 // float ulps. Branch-free so that loops over it vectorise.
@@ -488,22 +475,10 @@ struct Lanes {
     for (int l = 0; l < W; ++l) s += v[l];
     return s;
   }
-  /// 2^t for t in [−64, 0]. Float: t = n + f with n = round(t) (the 1.5·2²³ shift: t + shift holds
-  /// n in its low mantissa bits) and |f| ≤ ½; 2^f by kExp2Poly (< 1.7e-7 relative, about one float
-  /// ulp) and n added to the exponent field (the result stays normal). No table, no branch, no
-  /// library call. Double: std::exp2.
+  /// 2^t for t in [−64, 0]: exp2Reduced for float, std::exp2 for double.
   [[gnu::always_inline]] static V exp2(const V& t) {
     if constexpr (sizeof(T) == 4) {
-      constexpr float kShift = 12582912.f;
-      const V y = t + kShift;
-      const V f = t - (y - kShift);
-      // Estrin's scheme, (1 + c0 f) + f²·((c1 + c2 f) + f²·(c3 + c4 f)): one multiply more than
-      // Horner's, half its latency.
-      const V f2 = f * f;
-      const V p = (f * kExp2Poly[0] + 1.f) +
-                  f2 * ((f * kExp2Poly[2] + kExp2Poly[1]) + f2 * (f * kExp2Poly[4] + kExp2Poly[3]));
-      // bits(y) = bits(shift) + n and bits(shift) << 23 = 0 (mod 2³²): (bits(y) << 23) = n << 23.
-      return std::bit_cast<V>(std::bit_cast<I>(p) + (std::bit_cast<I>(y) << 23));
+      return exp2Reduced<V, I>(t);
     } else {
       V r;
       for (int l = 0; l < W; ++l) r[l] = std::exp2(t[l]);
@@ -1155,10 +1130,6 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
 
 // x clamped to [lo, hi], by value: std::clamp's references to temporaries keep GCC from
 // vectorising the loops below.
-template <typename T>
-[[gnu::always_inline]] inline T clampValue(T x, T lo, T hi) {
-  return x < lo ? lo : (x > hi ? hi : x);
-}
 
 template <typename T>
 CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) const {
@@ -1167,8 +1138,8 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
   c.smax.resize(g.n);
   c.min_power.resize(g.n);
   const int sd = g.scale_dims;
-  // In lanes: the float kernels' exp and logPos (relative error ~2e-7 and a few ulps against
-  // libm), so the scale and the threshold can differ from the forward pass's in the last bits.
+  // In lanes: the projection's exp (expClamped: the same scale and opacity as the forward pass)
+  // and logPos (a few ulps against libm).
   const T* lsc = g.log_scales;
   const T* logit = g.opacity_logits;
   T* smax = c.smax.data();
@@ -1176,12 +1147,12 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
   const std::size_t n = g.n;
   if (sd == 1) {
 #pragma omp simd
-    for (std::size_t i = 0; i < n; ++i) smax[i] = expAny(clampValue(lsc[i], T(-80), T(80)));
+    for (std::size_t i = 0; i < n; ++i) smax[i] = expClamped(lsc[i]);
   } else {
 #pragma omp simd
     for (std::size_t i = 0; i < n; ++i) {
       const T ls = std::max(std::max(lsc[3 * i], lsc[3 * i + 1]), lsc[3 * i + 2]);
-      smax[i] = expAny(clampValue(ls, T(-80), T(80)));
+      smax[i] = expClamped(ls);
     }
   }
   // alpha_min = 0: every Gaussian contributes everywhere its power is <= 0.
@@ -1193,8 +1164,7 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
 #pragma omp simd
   for (std::size_t i = 0; i < n; ++i) {
     // o = 1 / (1 + e^-x), and ln(amin / o) = ln amin + ln(1 + e^-x).
-    const T x = clampValue(logit[i], T(-80), T(80));
-    const T onep = T(1) + expAny(-x);
+    const T onep = T(1) + expClamped(-logit[i]);
     const T o = T(1) / onep;
     const bool use = (o < amax ? o : amax) >= amin;
     pmin[i] = use ? log_amin + logPos(onep) : std::numeric_limits<T>::infinity();
