@@ -66,6 +66,9 @@ template <typename T>
   return exp2Reduced<float, std::int32_t>(clampValue(x, -80.f, 80.f) * 1.4426950408889634f);
 }
 inline double expClamped(double x) { return std::exp(clampValue(x, -80.0, 80.0)); }
+// 2^x for x in [−125, 127], float by exp2Reduced (the kernels' exp), double by std::exp2.
+[[gnu::always_inline]] inline float exp2Scalar(float x) { return exp2Reduced<float, std::int32_t>(x); }
+inline double exp2Scalar(double x) { return std::exp2(x); }
 
 template <typename T>
 [[gnu::always_inline]] inline T sigmoid(T x) {
@@ -348,11 +351,11 @@ template <typename T>
   const T h = std::sqrt(T(2) * C * (L > T(0) ? L : T(0))) * T(1.001) + T(0.02);
   return L >= T(0) ? h : T(-1);
 }
-// The rows where min(amax, o·e^power) ≥ amin, i.e. power ≥ ln(amin / o): L = ln(o / amin).
-// ln_amin is ln(alpha_min), or −inf when alpha_min = 0 (every row).
+// The rows where min(amax, o·e^power) ≥ amin, i.e. power ≥ ln(amin / o): L = ln(o / amin), for
+// ln_o = ln(o). ln_amin is ln(alpha_min), or −inf when alpha_min = 0 (every row).
 template <typename T>
-[[gnu::always_inline]] inline T rowReach(T C, T o, T ln_amin) {
-  return rowReachOfLog(C, logPos(o) - ln_amin);
+[[gnu::always_inline]] inline T rowReach(T C, T ln_o, T ln_amin) {
+  return rowReachOfLog(C, ln_o - ln_amin);
 }
 
 // One tile's list, read in place from the projection and the parameters: the kernels take each
@@ -361,23 +364,23 @@ template <typename T>
 template <typename T>
 struct TileList {
   struct Entry {
-    T mx, my, ca, cb, cc, op, r, g, b, z, reach;
+    T mx, my, ca, cb, cc, log2_o, r, g, b, z, reach;
   };
   const std::uint32_t* ids;
-  const T *mean2d, *conic, *opacity, *rgb, *p_C, *row_reach;
+  const T *mean2d, *conic, *log2_opacity, *rgb, *p_C, *row_reach;
   TileList(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* list)
-      : ids(list), mean2d(p.mean2d.data()), conic(p.conic.data()), opacity(p.opacity.data()), rgb(g.rgb),
+      : ids(list), mean2d(p.mean2d.data()), conic(p.conic.data()), log2_opacity(p.log2_opacity.data()), rgb(g.rgb),
         p_C(p.p_C.data()), row_reach(p.row_reach.data()) {}
   [[gnu::always_inline]] Entry operator[](std::size_t j) const {
     const std::size_t i = ids[j];
-    return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i], conic[3 * i + 1], conic[3 * i + 2], opacity[i],
+    return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i], conic[3 * i + 1], conic[3 * i + 2], log2_opacity[i],
             rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],  row_reach[i]};
   }
   [[gnu::always_inline]] void prefetch(std::size_t j) const {
     const std::size_t i = ids[j];
     __builtin_prefetch(mean2d + 2 * i);
     __builtin_prefetch(conic + 3 * i);
-    __builtin_prefetch(opacity + i);
+    __builtin_prefetch(log2_opacity + i);
     __builtin_prefetch(rgb + 3 * i);
     __builtin_prefetch(p_C + 3 * i + 2);
     __builtin_prefetch(row_reach + i);
@@ -487,14 +490,17 @@ struct Lanes {
   }
 };
 
-// The kernels evaluate the power in base 2, p2 = power·log2(e), as one fused multiply-add per lane:
-// for the row offset dy and the column offsets dx of a vector,
-//   p2 = qb·dx·dy + (qa·dx² + qc·dy²),  qa = −½·a·log2 e, qb = −b·log2 e, qc = −½·c·log2 e,
-// with qa·dx² and qb·dx computed once per list entry and qc·dy² once per row. The forward and the
-// backward kernels compute p2 (and from it α) by the same operations, so they agree on α exactly.
+// The kernels evaluate α before its cap in base 2, o·e^power = 2^t with t = power·log2(e) + log2 o,
+// as one fused multiply-add per lane: for the row offset dy and the column offsets dx of a vector,
+//   t = qb·dx·dy + (qa·dx² + (qc·dy² + log2 o)),  qa = −½·a·log2 e, qb = −b·log2 e, qc = −½·c·log2 e,
+// with qa·dx² and qb·dx computed once per list entry and qc·dy² + log2 o once per row (log2 o comes
+// with the projection). The forward and the backward kernels compute t (and from it α) by the same
+// operations, so they agree on α exactly. A power above 0 can come from rounding only (the conic is
+// positive definite); it is used as it is, like the reference rasteriser does (α is capped at
+// alpha_max anyway).
 constexpr double kLog2e = 1.4426950408889634;
-// The exponent clamp in base 2: alpha matters only where it reaches alpha_min (≥ 1/255 > e^-30), so
-// clamping changes no output and keeps exp2 in range.
+// The clamp of t from below, which keeps exp2 in range: 2^t < 2^-43 ≈ 1e-13 counts as 2^-43. Below
+// alpha_min for every alpha_min ≥ 1e-13 (the default is 1/255), so then it changes no output.
 constexpr double kMinPower2 = kMinPower * kLog2e;
 
 // The per-entry column terms of one tile row's vectors.
@@ -524,10 +530,10 @@ template <typename T, int W>
   using V = typename Ln::V;
   using I = typename Ln::I;
   constexpr int kVecs = kTileSize / W;
-  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], S[kRow], last[kRow], X[kTileSize];
+  alignas(64) T Tr[kRow], C0[kRow], C1[kRow], C2[kRow], D[kRow], last[kRow], X[kTileSize];
   for (int k = 0; k < kRow; ++k) {
     Tr[k] = inTile(k, nx, ny) ? T(1) : T(-1);
-    C0[k] = C1[k] = C2[k] = D[k] = S[k] = last[k] = 0;
+    C0[k] = C1[k] = C2[k] = D[k] = last[k] = 0;
   }
   for (int c = 0; c < kTileSize; ++c) X[c] = static_cast<T>(px0 + c);
   const T amax = static_cast<T>(cfg.alpha_max), amin = static_cast<T>(cfg.alpha_min), tmin = static_cast<T>(cfg.t_min);
@@ -543,20 +549,18 @@ template <typename T, int W>
     // Only the tile rows the Gaussian can contribute to: elsewhere α < alpha_min, nothing changes.
     int k0, k1;
     if (!reachRows(e.my, e.reach, py, ny, k0, k1)) continue;
-    const T mx = e.mx, my = e.my, o = e.op, cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
+    const T mx = e.mx, my = e.my, lo2 = e.log2_o, cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
     const T qa = static_cast<T>(-0.5 * kLog2e) * e.ca, qb = static_cast<T>(-kLog2e) * e.cb,
             qc = static_cast<T>(-0.5 * kLog2e) * e.cc;
     const T jj = static_cast<T>(j + 1);
     const ColumnTerms<T, W> col(X, mx, qa, qb);
     I stopped{};  // −1 per pixel that stops at this entry
     for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
-      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy;
+      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy + lo2;
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
-        const V p2 = col.bx[h] * dy + (col.ax[h] + cy);
-        // Exponent clamped to [kMinPower2, 0]: a power above 0 comes from rounding only (the conic
-        // is positive definite) and counts as 0, as in the reference rasteriser.
-        const V alpha = Ln::min(o * Ln::exp2(Ln::min(Ln::max(p2, lo), zero)), zero + amax);
+        const V t = col.bx[h] * dy + (col.ax[h] + cy);
+        const V alpha = Ln::min(Ln::exp2(Ln::max(t, lo)), zero + amax);
         const V tr = Ln::load(Tr + k);
         const I live = tr > zero;
         const I use = live & ~(alpha < amin);
@@ -568,7 +572,6 @@ template <typename T, int W>
         Ln::store(C1 + k, Ln::load(C1 + k) + cg * w);
         Ln::store(C2 + k, Ln::load(C2 + k) + cbl * w);
         Ln::store(D + k, Ln::load(D + k) + zz * w);
-        Ln::store(S + k, Ln::load(S + k) + w);
         const V kept = Ln::select(add, test, tr);
         Ln::store(Tr + k, std::bit_cast<V>(std::bit_cast<I>(kept) ^ (stop & sign)));
         Ln::store(last + k, Ln::select(add, zero + jj, Ln::load(last + k)));
@@ -588,7 +591,9 @@ template <typename T, int W>
       img.color[3 * pi + 1] = C1[k];
       img.color[3 * pi + 2] = C2[k];
       img.depth[pi] = D[k];
-      img.silhouette[pi] = S[k];
+      // S = Σ α·T = 1 − final T (the sum telescopes: α·T = T − T·(1 − α)), one accumulator less.
+      // They differ by rounding only.
+      img.silhouette[pi] = T(1) - std::abs(Tr[k]);
       img.final_T[pi] = std::abs(Tr[k]);
       img.n_contrib[pi] = static_cast<std::uint32_t>(last[k]);
     }
@@ -647,7 +652,7 @@ template <typename T, int W>
       std::fill(out, out + kRec, T(0));
       continue;
     }
-    const T mx = e.mx, my = e.my, a = e.ca, b = e.cb, c = e.cc, o = e.op;
+    const T mx = e.mx, my = e.my, a = e.ca, b = e.cb, c = e.cc, lo2 = e.log2_o;
     const T cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
     const T qa = static_cast<T>(-0.5 * kLog2e) * a, qb = static_cast<T>(-kLog2e) * b,
             qc = static_cast<T>(-0.5 * kLog2e) * c;
@@ -655,17 +660,15 @@ template <typename T, int W>
     const ColumnTerms<T, W> col(X, mx, qa, qb);
     // Σ over pixels of dL/dpower times dx, dy, dx², dx·dy and dy² give the conic and mean terms:
     // dpower/dmx = a·dx + b·dy, dpower/dmy = b·dx + c·dy, dpower/da = −½dx², /db = −dx·dy, /dc = −½dy².
-    V s_x{}, s_y{}, s_xx{}, s_xy{}, s_yy{}, s_o{}, s_r{}, s_g{}, s_bl{}, s_z{};
+    // And dL/do = Σ G·dL/dα = Σ (dL/dpower) / o, as dL/dpower = o·G·dL/dα.
+    V s_p{}, s_x{}, s_y{}, s_xx{}, s_xy{}, s_yy{}, s_r{}, s_g{}, s_bl{}, s_z{};
     for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
-      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy;
+      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy + lo2;
       V row_p{}, row_px{};  // this row's Σ dL/dpower and Σ dL/dpower · dx
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
-        const V p2 = col.bx[h] * dy + (col.ax[h] + cy);
-        // Clamped as in the forward pass, and at 0 as well: G multiplies the gradients, so it must
-        // stay finite.
-        const V G = Ln::exp2(Ln::min(Ln::max(p2, lo), zero));
-        const V raw = o * G;
+        const V t = col.bx[h] * dy + (col.ax[h] + cy);
+        const V raw = Ln::exp2(Ln::max(t, lo));  // o·G
         const V alpha = Ln::min(raw, zero + amax);  // as in the forward pass
         // Pixel k is evaluated for the entries j < ncon[k]. (Integer compare, and the masks as
         // nested selects: GCC 12 splits some 16-lane float-compare masks into scalar compares.)
@@ -686,9 +689,7 @@ template <typename T, int W>
         // (α < alpha_max ⇔ o·G < alpha_max where α is used.)
         const V dA = Ln::keep(use & (abits < amax_bits), Tj * diff);
         const V w = ua * Tj;
-        const V gA = G * dA;  // dL/do
-        const V dpw = o * gA;  // dL/dpower
-        s_o += gA;
+        const V dpw = raw * dA;  // dL/dpower
         s_r += w * g0;
         s_g += w * g1;
         s_bl += w * g2;
@@ -700,6 +701,7 @@ template <typename T, int W>
         Ln::store(Tr + k, Tj);
         evaluated -= live;
       }
+      s_p += row_p;
       s_x += row_px;
       s_y += row_p * dy;
       s_xy += row_px * dy;
@@ -711,7 +713,7 @@ template <typename T, int W>
     out[2] = T(-0.5) * Ln::sum(s_xx);
     out[3] = -Ln::sum(s_xy);
     out[4] = T(-0.5) * Ln::sum(s_yy);
-    out[5] = Ln::sum(s_o);
+    out[5] = Ln::sum(s_p) * exp2Scalar(-lo2);  // 1 / o as the kernels' own 2^(−log2 o)
     out[6] = Ln::sum(s_r);
     out[7] = Ln::sum(s_g);
     out[8] = Ln::sum(s_bl);
@@ -808,7 +810,7 @@ template <typename T>
         const T dx = X[k] - mx;
         const T power = T(-0.5) * (a * dx * dx + c * dy * dy) - b * dx * dy;
         // min(amax, o·e^power) ≥ amin ⟺ power ≥ ln(amin / o), as amax ≥ amin.
-        const bool hit = (power < T(0) ? power : T(0)) >= pmin;  // a power above 0 counts as 0
+        const bool hit = power >= pmin;  // (a power above 0, from rounding, used as it is)
         closed += hit ? o[k] : T(0);
         o[k] = hit ? T(0) : o[k];
       }
@@ -862,6 +864,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.cov2d.resize(3 * n);
   p.conic.resize(3 * n);
   p.opacity.resize(n);
+  p.log2_opacity.resize(n);
   p.tile_rect.assign(4 * n, 0);
   p.row_reach.assign(n, T(-1));
   const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min))
@@ -883,10 +886,12 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
 #pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
     for (std::size_t c = 0; c < chunks; ++c) {
       const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
-      alignas(64) T s2[kChunk];
+      alignas(64) T s2[kChunk], ln_o[kChunk];
 #pragma omp simd
       for (std::size_t i = i0; i < i1; ++i) {
         p.opacity[i] = sigmoid(g.opacity_logits[i]);
+        ln_o[i - i0] = logPos(p.opacity[i]);
+        p.log2_opacity[i] = ln_o[i - i0] * static_cast<T>(kLog2e);
         const T s = expClamped(g.log_scales[i]);
         s2[i - i0] = s * s;
       }
@@ -907,7 +912,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
                           &p.conic[3 * i], rect);
         if (!front) rect[0] = rect[1] = rect[2] = rect[3] = 0;
         // (A non-empty rectangle means in front and kept; a bool here would stop the vectoriser.)
-        p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], p.opacity[i], ln_amin) : T(-1);
+        p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], ln_o[i - i0], ln_amin) : T(-1);
       }
     }
     return p;
@@ -918,6 +923,8 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     const V3<T> pc = W * mu + t;
     for (int k = 0; k < 3; ++k) p.p_C[3 * i + k] = pc[k];
     p.opacity[i] = sigmoid(g.opacity_logits[i]);
+    const T ln_o = logPos(p.opacity[i]);
+    p.log2_opacity[i] = ln_o * static_cast<T>(kLog2e);
     if (!(pc.z() > near)) continue;
     const T iz = T(1) / pc.z();
     T A, B, C;
@@ -941,7 +948,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     std::int32_t rect[4];
     if (!tileRect(mx, my, r, tiles_x, tiles_y, rect)) continue;
     std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
-    p.row_reach[i] = rowReach(C, p.opacity[i], ln_amin);
+    p.row_reach[i] = rowReach(C, ln_o, ln_amin);
   }
   return p;
 }
@@ -1373,10 +1380,10 @@ RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, cons
         const double dy = y - static_cast<double>(out.proj.mean2d[2 * i + 1]);
         const double power = -0.5 * (out.proj.conic[3 * i] * dx * dx + out.proj.conic[3 * i + 2] * dy * dy) -
                              out.proj.conic[3 * i + 1] * dx * dy;
-        // A power above 0 comes from rounding only (the conic is positive definite): it counts as
-        // 0. (The reference 3DGS rasteriser skips such a pixel instead; both are the same rule up
-        // to rounding, and the kernels clamp with one min where a skip is a compare and a select.)
-        const double alpha = std::min(config_.alpha_max, out.proj.opacity[i] * std::exp(std::min(power, 0.0)));
+        // (A power above 0 comes from rounding only, the conic being positive definite. The
+        // reference 3DGS rasteriser skips such a pixel; here, as in the kernels, it is used as it
+        // is: the same rule up to rounding, and the kernels need no compare for it.)
+        const double alpha = std::min(config_.alpha_max, out.proj.opacity[i] * std::exp(power));
         if (alpha < config_.alpha_min) continue;
         const double test_T = Tr * (1 - alpha);
         if (test_T < config_.t_min) break;

@@ -57,6 +57,9 @@ struct Projection {
   std::vector<T> cov2d;     ///< [N, 3] (A, B, C) incl. dilation
   std::vector<T> conic;     ///< [N, 3] (a, b, c) = inverse of cov2d
   std::vector<T> opacity;   ///< [N] sigmoid(logit)
+  /// [N] log2(opacity): the kernels compute α = min(alpha_max, 2^(power·log2 e + log2 o)), one
+  /// multiply per pixel less than o·2^(power·log2 e).
+  std::vector<T> log2_opacity;
   std::vector<std::int32_t> tile_rect;  ///< [N, 4] x0, y0, x1, y1 (end exclusive); x0 == x1 when culled
   /// [N] pixel rows the Gaussian can contribute to (α ≥ alpha_min): |y − mean_y| ≤ this, with a
   /// margin for rounding (+inf when alpha_min = 0, < 0 when never). The pixel loops skip the rest.
@@ -68,7 +71,7 @@ struct RenderOutput {
   int width = 0, height = 0;
   std::vector<T> color;       ///< [H, W, 3]
   std::vector<T> depth;       ///< [H, W] D̂ = Σ z α T (not normalised)
-  std::vector<T> silhouette;  ///< [H, W] S = Σ α T
+  std::vector<T> silhouette;  ///< [H, W] S = Σ α T (the tiled pass writes 1 − final_T, equal to it)
   std::vector<T> final_T;     ///< [H, W]
   std::vector<std::uint32_t> n_contrib;  ///< [H, W] entries of the tile list up to the last contributor
   Projection<T> proj;
