@@ -211,7 +211,9 @@ struct Episode::State {
 
   void planStep(int t, const Frame& latest);
   nlohmann::json detectOn(const Frame& f, int t) {
+    const auto t_det = Clock::now();
     const auto dets = detector->detect(f, t);
+    times.detector += since(t_det);
     const int used = memory.update(dets, f);
     frames_since_detection = 0;
     ++detections_run;
@@ -438,6 +440,7 @@ void Episode::State::writeMetrics(bool complete) const {
   tj["planning_s"] = times.planning;
   tj["selection_s"] = times.selection;
   tj["detection_s"] = times.detection;
+  tj["detector_s"] = times.detector;
   tj["evaluation_s"] = times.evaluation;
   tj["output_s"] = times.output;
   tj["setup_s"] = times.setup;

@@ -23,6 +23,7 @@ struct PhaseTimes {
   double candidates = 0;  ///< the pool's lattice sampling (CandidatePool::update) at planning steps
   double selection = 0;  ///< part of planning: detection, memory, proxies, AC, selection
   double detection = 0;  ///< part of selection: the detector and the memory update
+  double detector = 0;   ///< part of detection: the detector's own run (boxes from a frame)
   double planning_frame_mapping = 0;  ///< part of mapping: the grid + map updates of planning frames
   int planning_steps = 0;
   double total() const { return render + occupancy + mapping + candidates + info_gain + planning + evaluation + output + setup; }
