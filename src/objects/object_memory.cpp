@@ -314,9 +314,11 @@ std::size_t countUnknown(const OccupancyGrid& grid, const ProxyBox& b) {
 }
 
 // eq. 6–8 for one object, from the labels. Per row, the UNK voxels' x first, then their centres
-// (OccupancyGrid::center) and directions n_v = d / √(d·d), d = v − x_j, d·d = fma(d_z, d_z,
-// fma(d_y, d_y, d_x·d_x)), four at a time in double lanes (IEEE square root and division: the
-// same values as one at a time).
+// (OccupancyGrid::center: origin + (index + ½)·s by one fused multiply-add per axis, y and z once
+// a row) and directions n_v = d / √(d·d), d = v − x_j, d·d = fma(d_z, d_z, fma(d_y, d_y,
+// d_x·d_x)), four at a time in double lanes from the x indices loaded as integers (IEEE square
+// root and division: the same values as one at a time; building the lanes through memory one
+// voxel at a time had stalled on store forwarding).
 ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, const ProxyBox& b, std::size_t n_unknown) {
   ObjectProxy p;
   p.object = j;
@@ -329,9 +331,12 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
   p.voxels.resize(n_unknown);
   p.centers_W.resize(n_unknown);
   p.normals_W.resize(n_unknown);
-  std::vector<int> xs;
+  std::vector<std::int32_t> xs;
   xs.reserve(static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1) + 4);
-  alignas(32) double dx[4], dy[4], dz[4];
+  const double s = grid.voxelSize();
+  const Vec3d& og = grid.origin_W();
+  const __m256d v_s = _mm256_set1_pd(s), v_ox = _mm256_set1_pd(og.x()), v_half = _mm256_set1_pd(0.5);
+  const __m256d v_mx = _mm256_set1_pd(o.centroid_W.x());
   std::size_t w = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
     for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
@@ -341,28 +346,28 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
       for (std::size_t x0 = 0; x0 < row_n; x0 += 32)  // eq. 7: the UNK voxels of the row, 32 labels at a time
         for (std::uint32_t bits = equalBits(row + x0, row_n - x0, unk, end); bits; bits &= bits - 1)
           xs.push_back(b.lo.x() + static_cast<int>(x0) + std::countr_zero(bits));
-      for (std::size_t i = 0; i < xs.size(); i += 4) {
-        const std::size_t m = std::min<std::size_t>(4, xs.size() - i);
-        for (std::size_t l = 0; l < 4; ++l) {  // lanes past m repeat the last voxel (dropped)
-          const int x = xs[i + std::min(l, m - 1)];
-          const Vec3d c = grid.center({x, y, z});
-          dx[l] = c.x() - o.centroid_W.x();
-          dy[l] = c.y() - o.centroid_W.y();
-          dz[l] = c.z() - o.centroid_W.z();
-          if (l < m) {
-            p.voxels[w + l] = {x, y, z};
-            p.centers_W[w + l] = c;
-          }
-        }
-        const __m256d vx = _mm256_load_pd(dx), vy = _mm256_load_pd(dy), vz = _mm256_load_pd(dz);
+      const std::size_t nxs = xs.size();
+      if (nxs == 0) continue;
+      while (xs.size() % 4 != 0) xs.push_back(xs.back());  // lanes past the row's end repeat its last voxel (dropped)
+      // The row's centre y and z, as OccupancyGrid::center computes them.
+      const double cy = std::fma(y + 0.5, s, og.y()), cz = std::fma(z + 0.5, s, og.z());
+      const __m256d vy = _mm256_set1_pd(cy - o.centroid_W.y()), vz = _mm256_set1_pd(cz - o.centroid_W.z());
+      for (std::size_t i = 0; i < nxs; i += 4) {
+        const std::size_t m = std::min<std::size_t>(4, nxs - i);
+        const __m128i xi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(xs.data() + i));
+        const __m256d cx = _mm256_fmadd_pd(_mm256_add_pd(_mm256_cvtepi32_pd(xi), v_half), v_s, v_ox);
+        const __m256d vx = _mm256_sub_pd(cx, v_mx);
         const __m256d len = _mm256_sqrt_pd(_mm256_fmadd_pd(vz, vz, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vx, vx))));
-        alignas(32) double nx[4], ny[4], nz[4], ln[4];
+        alignas(32) double cxs[4], nx[4], ny[4], nz[4], ln[4];
+        _mm256_store_pd(cxs, cx);
         _mm256_store_pd(nx, _mm256_div_pd(vx, len));
         _mm256_store_pd(ny, _mm256_div_pd(vy, len));
         _mm256_store_pd(nz, _mm256_div_pd(vz, len));
         _mm256_store_pd(ln, len);
         for (std::size_t l = 0; l < m; ++l) {
           const int x = xs[i + l];
+          p.voxels[w + l] = {x, y, z};
+          p.centers_W[w + l] = Vec3d(cxs[l], cy, cz);
           const bool at_centroid = x == home.x && y == home.y && z == home.z;
           p.normals_W[w + l] = at_centroid || ln[l] == 0 ? Vec3d::Zero() : Vec3d(nx[l], ny[l], nz[l]);  // eq. 8
         }
