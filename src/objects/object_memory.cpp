@@ -279,17 +279,24 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
   return b;
 }
 
+// equalBits one byte at a time (the last 31 bytes of the array).
+[[gnu::noinline]] std::uint32_t equalBitsTail(const std::uint8_t* labels, std::size_t n, std::uint8_t value) {
+  std::uint32_t bits = 0;
+  for (std::size_t i = 0; i < std::min<std::size_t>(n, 32); ++i) bits |= static_cast<std::uint32_t>(labels[i] == value) << i;
+  return bits;
+}
+
 // Bit i set where labels[i] == value, for i < min(32, n) (n > 0). The 32 bytes are read at once
-// when they lie inside the array (before `end`), else one at a time.
-std::uint32_t equalBits(const std::uint8_t* labels, std::size_t n, std::uint8_t value, const std::uint8_t* end) {
-  if (labels + 32 <= end) {
+// when they lie inside the array (before `end`), else one at a time. Inline: it is called once
+// per 32 labels of every row the box scans and the extraction read.
+[[gnu::always_inline]] inline std::uint32_t equalBits(const std::uint8_t* labels, std::size_t n, std::uint8_t value,
+                                                      const std::uint8_t* end) {
+  if (labels + 32 <= end) [[likely]] {
     const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels));
     const auto bits = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, _mm256_set1_epi8(static_cast<char>(value)))));
     return n >= 32 ? bits : bits & ((1u << n) - 1u);
   }
-  std::uint32_t bits = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(n, 32); ++i) bits |= static_cast<std::uint32_t>(labels[i] == value) << i;
-  return bits;
+  return equalBitsTail(labels, n, value);
 }
 
 // The number of bytes equal to value in labels[0, n): 32 at a time (compare, mask, population
