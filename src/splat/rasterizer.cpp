@@ -53,6 +53,8 @@ template <typename F, typename Int>
   return std::bit_cast<F>(std::bit_cast<Int>(p) + (std::bit_cast<Int>(y) << 23));
 }
 
+// x clamped to [lo, hi], by value: std::clamp's references to temporaries keep GCC from
+// vectorising the loops over Gaussians that use it.
 template <typename T>
 [[gnu::always_inline]] inline T clampValue(T x, T lo, T hi) {
   return x < lo ? lo : (x > hi ? hi : x);
@@ -320,9 +322,6 @@ void initRender(RenderOutput<T>& out, int width, int height) {
 // Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.
 inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTileSize < ny; }
 
-// The compositing kernels clamp the exponent here: alpha matters only where it reaches alpha_min
-// (≥ 1/255 > e^-30), so the clamp changes no output and keeps exp2 in range.
-constexpr float kMinPower = -30.f;
 // ln(x) for finite x > 0 (normal numbers): x = m·2^e with m in [√½, √2), ln m = 2·atanh(t) with
 // t = (m − 1)/(m + 1), |t| < 0.172, by its series to t⁹ (truncation < 1e-9); relative error a few
 // float ulps. Branch-free so that loops over it vectorise.
@@ -499,9 +498,10 @@ struct Lanes {
 // positive definite); it is used as it is, like the reference rasteriser does (α is capped at
 // alpha_max anyway).
 constexpr double kLog2e = 1.4426950408889634;
-// The clamp of t from below, which keeps exp2 in range: 2^t < 2^-43 ≈ 1e-13 counts as 2^-43. Below
-// alpha_min for every alpha_min ≥ 1e-13 (the default is 1/255), so then it changes no output.
-constexpr double kMinPower2 = kMinPower * kLog2e;
+// The clamp of t from below, −30·log2 e, which keeps exp2 in range: 2^t < e^-30 ≈ 1e-13 counts as
+// e^-30. Below alpha_min for every alpha_min ≥ 1e-13 (the default is 1/255), so then it changes
+// no output.
+constexpr double kMinPower2 = -30.0 * kLog2e;
 
 // The per-entry column terms of one tile row's vectors.
 template <typename T, int W>
@@ -1134,9 +1134,6 @@ std::vector<std::uint8_t> Rasterizer<T>::coverage(const GaussianParams<T>& g, co
                                                   const Pose& T_W_C) const {
   return std::move(coverageViews(g, camera, {T_W_C}, nullptr).front());
 }
-
-// x clamped to [lo, hi], by value: std::clamp's references to temporaries keep GCC from
-// vectorising the loops below.
 
 template <typename T>
 CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) const {
