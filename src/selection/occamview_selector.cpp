@@ -238,6 +238,9 @@ class PositionWalk {
     const double vt = (-0.5 - camera.cy) / camera.fy, vb = (camera.height - 0.5 - camera.cy) / camera.fy;
     for (std::size_t j = 0; j < np; ++j) {
       const ProxyArrays& q = sp.arrays[j];
+      // No voxel of the proxy visible from here (an occupied layer across the way, e.g. a wall
+      // between two rooms): no view credits any, so there is nothing to walk.
+      if (cfg.occlusion && hiddenBehindOccupiedLayer(grid, o_, q.bmin, q.bmax)) continue;
       // A view is skipped when all 8 corners of the box lie outside one of its frustum planes
       // (the frustum is convex, so it then holds none of the voxels).
       for (std::size_t m = 0; m < nm; ++m) {
@@ -624,8 +627,31 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
       auto want = [&](std::size_t i) {
         if (!exact[i] && std::find(round.begin(), round.end(), position_of[i]) == round.end()) round.push_back(position_of[i]);
       };
-      for (std::size_t i : s.floor_set) want(i);
+      // Only the walks that can move the decision: at each end of M's bracket, the leader (best
+      // pessimistic score) and the floor members whose optimistic score reaches it, when there is
+      // one; and the largest upper bound (it bounds M, and a first credited voxel gives max lo > 0).
+      // A floor of one member needs nothing but max lo > 0: its own walk is skipped. Where these
+      // are exact and the choice is still open, every floor member's walk (the rule before).
+      for (const double m : {m_lo, m_hi}) {
+        auto pessimistic = [&](std::size_t i) { return geo_hat[i] + (m > 0 ? config_.lambda * (lo[i] / m) : 0.0); };
+        std::size_t w = s.floor_set.front();
+        for (std::size_t i : s.floor_set) w = pessimistic(i) > pessimistic(w) ? i : w;
+        const double ws = pessimistic(w);
+        bool contested = false;
+        for (std::size_t i : s.floor_set) {
+          if (i == w) continue;
+          const bool reaches = m > 0 ? geo_hat[i] + config_.lambda * (hi[i] / m) >= ws - 1e-9 * (1.0 + std::abs(ws))
+                                     : hi[i] > 0 || geo_hat[i] >= ws - 1e-9 * (1.0 + std::abs(ws));
+          if (!reaches) continue;
+          contested = true;
+          want(i);
+        }
+        if (contested) want(w);
+      }
       want(arg_hi);
+      if (round.empty()) {
+        for (std::size_t i : s.floor_set) want(i);
+      }
       if (round.empty()) break;  // C_floor and the maximum are exact: score them below
       const long nr = static_cast<long>(round.size());
       const int threads = num_threads_ > 0 ? num_threads_ : 0;

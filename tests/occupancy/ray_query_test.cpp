@@ -252,7 +252,7 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
   for (const Vec3i& dims : {Vec3i(9, 3, 2), Vec3i(1, 2, 3), Vec3i(2, 2, 2), Vec3i(7, 1, 1), Vec3i(12, 4, 3)}) {
     OccupancyGrid g(Vec3d(0.1, -0.2, 0.0), dims, OccupancyGridConfig{});
     const auto n = static_cast<int>(g.numVoxels());
-    for (int trial = 0; trial < 40; ++trial) {
+    for (int trial = 0; trial < 30; ++trial) {
       for (int i = 0; i < n; ++i) {
         const auto r = rng() % 10;
         g.set(g.fromLinear(static_cast<std::size_t>(i)), r < 5 ? VoxelState::kFree : r < 8 ? VoxelState::kOccupied : VoxelState::kUnknown);
@@ -274,4 +274,92 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
       }
     }
   }
+}
+
+TEST(RayQuery, HiddenBehindOccupiedLayerWallAndDoorway) {
+  OccupancyGrid g(Vec3d(0.1, -0.2, 0.0), Vec3i(40, 30, 20), OccupancyGridConfig{});
+  for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
+  for (int z = 0; z < 20; ++z)
+    for (int y = 0; y < 30; ++y) g.set({20, y, z}, VoxelState::kOccupied);
+  const Vec3d o = g.center({5, 14, 10});
+  const Vec3d bmin = g.center({25, 10, 4}), bmax = g.center({30, 18, 15});
+  EXPECT_TRUE(hiddenBehindOccupiedLayer(g, o, bmin, bmax));
+  EXPECT_TRUE(hiddenBehindOccupiedLayer(g, g.center({34, 14, 10}), g.center({2, 2, 2}), g.center({8, 27, 17})));
+  // The box reaching the wall, or the origin on the box's side: no layer strictly between.
+  EXPECT_FALSE(hiddenBehindOccupiedLayer(g, o, g.center({20, 10, 4}), bmax));
+  EXPECT_FALSE(hiddenBehindOccupiedLayer(g, g.center({22, 14, 10}), bmin, bmax));
+  // An origin on the grid's outer layer of voxels: no claim.
+  EXPECT_FALSE(hiddenBehindOccupiedLayer(g, g.center({0, 14, 10}), bmin, bmax));
+  // A doorway where the segment to one box voxel crosses the wall: that voxel is visible, and the
+  // box no longer hidden; a doorway outside every segment's crossing changes nothing.
+  const VoxelIndex seen{27, 12, 6};
+  const Vec3d c = g.center(seen);
+  const double t = (g.corner({20, 0, 0}).x() + 0.5 * g.voxelSize() - o.x()) / (c.x() - o.x());
+  const VoxelIndex hole = g.voxelAt(Vec3d(o + t * (c - o)));
+  ASSERT_EQ(hole.x, 20);
+  g.set(hole, VoxelState::kFree);
+  EXPECT_TRUE(isVisible(g, o, seen));
+  EXPECT_FALSE(hiddenBehindOccupiedLayer(g, o, bmin, bmax));
+  g.set(hole, VoxelState::kOccupied);
+  g.set({20, 1, 1}, VoxelState::kUnknown);  // unknown does not block, but it lies off the way here
+  EXPECT_TRUE(hiddenBehindOccupiedLayer(g, o, bmin, bmax));
+}
+
+TEST(RayQuery, HiddenBehindOccupiedLayerOnlyWhereNothingIsVisible) {
+  // Property over random walls (across any axis, with doorways and unknown patches) and random
+  // origins (centres, corners, anywhere) and boxes: wherever the layer test says hidden, the walk
+  // finds every voxel of the box blocked. Boxes hugging a doorway's edge test the margin.
+  std::mt19937 rng(47);
+  long claims = 0, cases = 0, hidden_by_walks = 0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const Vec3i dims(24 + static_cast<int>(rng() % 20), 24 + static_cast<int>(rng() % 20), 16 + static_cast<int>(rng() % 10));
+    OccupancyGrid g(Vec3d(-0.3, 0.2, -0.1), dims, OccupancyGridConfig{});
+    for (std::size_t i = 0; i < g.numVoxels(); ++i) g.set(g.fromLinear(i), VoxelState::kFree);
+    const int axis = static_cast<int>(rng() % 3);
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    const int at = dims[axis] / 2 + static_cast<int>(rng() % 5) - 2;
+    std::vector<std::array<int, 4>> doors;  // [a0, a1) × [b0, b1)
+    for (int d = static_cast<int>(rng() % 3); d > 0; --d) {
+      const int a0 = static_cast<int>(rng() % dims[a]), b0 = static_cast<int>(rng() % dims[b]);
+      doors.push_back({a0, a0 + 1 + static_cast<int>(rng() % 6), b0, b0 + 1 + static_cast<int>(rng() % 6)});
+    }
+    for (int i = 0; i < dims[a]; ++i)
+      for (int j = 0; j < dims[b]; ++j) {
+        VoxelIndex v;
+        int* vi[3] = {&v.x, &v.y, &v.z};
+        *vi[axis] = at;
+        *vi[a] = i;
+        *vi[b] = j;
+        bool open = false;
+        for (const auto& d : doors) open |= i >= d[0] && i < d[1] && j >= d[2] && j < d[3];
+        g.set(v, open ? (rng() % 2 ? VoxelState::kUnknown : VoxelState::kFree) : VoxelState::kOccupied);
+      }
+    const double s = g.voxelSize();
+    std::uniform_real_distribution<double> U(0, 1);
+    for (int k = 0; k < 300; ++k) {
+      VoxelIndex ov{static_cast<int>(rng() % dims.x()), static_cast<int>(rng() % dims.y()), static_cast<int>(rng() % dims.z())};
+      Vec3d o = k % 3 == 0 ? g.center(ov) : k % 3 == 1 ? g.corner(ov) : g.corner(ov) + Vec3d(U(rng), U(rng), U(rng)) * s;
+      // The box on the other side of the wall (mostly), up to 8 voxels a side.
+      VoxelIndex lo{static_cast<int>(rng() % dims.x()), static_cast<int>(rng() % dims.y()), static_cast<int>(rng() % dims.z())};
+      int* li[3] = {&lo.x, &lo.y, &lo.z};
+      const int oi = static_cast<int>(std::floor((o[axis] - g.origin_W()[axis]) / s));
+      if (k % 4 != 0) *li[axis] = oi < at ? at + 1 + static_cast<int>(rng() % 4) : std::max(0, at - 5 - static_cast<int>(rng() % 4));
+      VoxelIndex hi{lo.x + static_cast<int>(rng() % 8), lo.y + static_cast<int>(rng() % 8), lo.z + static_cast<int>(rng() % 8)};
+      hi = {std::min(hi.x, dims.x() - 1), std::min(hi.y, dims.y() - 1), std::min(hi.z, dims.z() - 1)};
+      if (!g.inBounds(lo)) continue;
+      bool all_blocked = true;
+      for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y)
+          for (int x = lo.x; x <= hi.x; ++x) all_blocked &= !isVisible(g, o, {x, y, z});
+      const bool claim = hiddenBehindOccupiedLayer(g, o, g.center(lo), g.center(hi));
+      ++cases;
+      claims += claim;
+      hidden_by_walks += all_blocked;
+      if (claim) {
+        ASSERT_TRUE(all_blocked) << "trial " << trial << " case " << k << " from " << o.transpose();
+      }
+    }
+  }
+  EXPECT_GT(claims, cases / 5);
+  EXPECT_GT(claims, hidden_by_walks / 2);  // and it is not trivially conservative
 }

@@ -92,7 +92,8 @@ TEST(ProxyCoverage, EachFactorOfEquationNine) {
 TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(0.2, 1.8);
-  for (int trial = 0; trial < 5; ++trial) {
+  int hidden = 0;  // candidates whose bound lost a proxy to hiddenBehindOccupiedLayer
+  for (int trial = 0; trial < 10; ++trial) {
     OccupancyGrid g(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
     for (int z = 0; z < g.dims().z(); ++z)
       for (int y = 0; y < g.dims().y(); ++y)
@@ -100,6 +101,17 @@ TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
           const auto r = rng() % 1000;
           g.set({x, y, z}, r < 700 ? VoxelState::kFree : r < 995 ? VoxelState::kUnknown : VoxelState::kOccupied);
         }
+    // From trial 5 on, a wall across x (every other one with a doorway): proxies behind it are
+    // skipped whole from the far side, and the walks must still count what the doorway shows.
+    const bool wall = trial >= 5;
+    if (wall) {
+      const int wx = g.dims().x() / 2, h0 = static_cast<int>(rng() % 10) + 5;
+      for (int z = 0; z < g.dims().z(); ++z)
+        for (int y = 0; y < g.dims().y(); ++y) {
+          const bool door = trial % 2 == 0 && y >= h0 && y < h0 + 8 && z < 30;
+          g.set({wx, y, z}, door ? VoxelState::kFree : VoxelState::kOccupied);
+        }
+    }
     std::vector<ObjectProxy> prox;  // hand-made: random voxels around random centroids
     for (int j = 0; j < 3; ++j) {
       ObjectProxy p;
@@ -109,6 +121,7 @@ TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
       for (int k = 0; k < 60; ++k) {
         const VoxelIndex v = g.voxelAt(Vec3d(x + Vec3d(u(rng) - 1, u(rng) - 1, u(rng) - 1) * 0.5));
         if (!g.inBounds(v) || g.tri(v) != TriState::kUnk) continue;
+        if (wall && (v.x >= g.dims().x() / 2) != (x.x() >= 1.0)) continue;  // on the centroid's side
         p.voxels.push_back(v);
         p.centers_W.push_back(g.center(v));
         p.normals_W.push_back((g.center(v) - x).normalized());
@@ -129,17 +142,24 @@ TEST(ProxyCoverage, FastEqualsBruteForceOnRandomScenes) {
     EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 1), ref);
     EXPECT_EQ(proxyCoverage(prox, g, cam, c, cfg, 2), ref);
     EXPECT_TRUE(std::any_of(ref.begin(), ref.end(), [](double v) { return v > 0; })) << trial;
-    // The bound the pruning orders by: never below the exact AC, and equal to it without the
-    // occluders (the grown frustum adds nothing here: no voxel centre lies within 1e-4 of a plane).
+    // The bound the pruning starts from: never below the exact AC, and without a wall equal to
+    // it without the occluders (the grown frustum adds nothing here: no voxel centre lies within
+    // 1e-4 of a plane); with one, below that where a proxy is hidden behind it.
     const auto bound = proxyCoverageBound(prox, g, cam, c, cfg, 2);
     OccamViewConfig no_occ = cfg;
     no_occ.occlusion = false;
     const auto unoccluded = proxyCoverageReference(prox, g, cam, c, no_occ);
     for (std::size_t i = 0; i < c.size(); ++i) {
       EXPECT_GE(bound[i], ref[i]) << trial << " " << i;
-      EXPECT_EQ(bound[i], unoccluded[i]) << trial << " " << i;
+      if (wall) {
+        EXPECT_LE(bound[i], unoccluded[i]) << trial << " " << i;
+        hidden += bound[i] < unoccluded[i];
+      } else {
+        EXPECT_EQ(bound[i], unoccluded[i]) << trial << " " << i;
+      }
     }
   }
+  EXPECT_GT(hidden, 0) << "no proxy was ever hidden behind the wall";
 }
 
 TEST(Normalise, MaxAndMinMax) {

@@ -35,6 +35,17 @@ void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<con
 void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
                  std::uint8_t* visible, SimdLevel level);
 
+/// True when no target voxel whose centre lies in [box_min_W, box_max_W] is visible from
+/// origin_W (isVisible false for each), proven without a walk: some layer of voxels across one
+/// axis, strictly between the origin's voxel and every target's, is OCCUPIED wherever a segment
+/// from the origin to a point of the box can cross it (the crossing's rectangle, computed from
+/// the box corners at the layer's two planes, with a margin far above the walks' rounding). Every
+/// walk steps through each index of that axis in turn, so it visits a voxel of the layer there.
+/// False says nothing: the test is conservative (a wall with a hole in the rectangle, a
+/// non-planar occluder, an origin on the grid's outer layer of voxels).
+bool hiddenBehindOccupiedLayer(const OccupancyGrid& grid, const Vec3d& origin_W, const Vec3d& box_min_W,
+                               const Vec3d& box_max_W);
+
 /// Calls visit(voxel, t_enter) for every voxel the segment a→b passes through inside the grid,
 /// in order (t in [0, 1] along the segment). visit returns false to stop. This is the DDA the
 /// queries and the ray-casting integrator share.

@@ -51,7 +51,9 @@ std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const
                                   const PinholeCamera& camera, std::span<const Candidate> candidates,
                                   const OccamViewConfig& config, int num_threads = 0);
 /// An upper bound of AC for every candidate, without rays: AC with vis ≡ 1 and a frustum grown by
-/// a small margin (double precision, vectorised). What select's pruning orders positions by.
+/// a small margin (float, vectorised), less the proxies no voxel of which is visible from the
+/// candidate's centre by hiddenBehindOccupiedLayer (ray_query.h; a wall between rooms). What
+/// select's pruning starts from. (The exact walks skip those proxies too.)
 std::vector<double> proxyCoverageBound(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
                                        const PinholeCamera& camera, std::span<const Candidate> candidates,
                                        const OccamViewConfig& config, int num_threads = 0);
