@@ -49,16 +49,17 @@ int main(int argc, char** argv) {
   const Sh3dLibrary lib(jar);
   std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
   std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
-              " steps | selection ms/step | of it: detection + memory | of that: the detector's run | backbone step ms (candidates + IG + path) |"
+              " steps | selection ms/step | of it: detection + memory | of that: the detector's run | proxies | AC bounds | exact AC |"
+              " backbone step ms (candidates + IG + path) |"
               " selection / backbone %% | selection less the detector's run / backbone %% | + planning-frame mapping ms |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& spec : scenes) {
     const auto slash = spec.find('/');
     Sh3dImportOptions opt;
     const std::string home = spec.substr(0, slash);
     if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
     const Scene scene = lib.importHome(home, opt);
-    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, backbone, ratio, ratio_nd, with_map;
+    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, prox, bounds, exact, backbone, ratio, ratio_nd, with_map;
     int steps = 0;
     double cr = 0;
     for (int r = 0; r < reps; ++r) {
@@ -84,6 +85,9 @@ int main(int argc, char** argv) {
       sel.push_back(1e3 * t.selection / steps);
       det.push_back(1e3 * t.detection / steps);
       detector.push_back(1e3 * t.detector / steps);
+      prox.push_back(1e3 * t.select_proxies / steps);
+      bounds.push_back(1e3 * t.select_bounds / steps);
+      exact.push_back(1e3 * t.select_exact / steps);
       backbone.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection) / steps);
       ratio.push_back(100.0 * sel.back() / std::max(1e-12, backbone.back()));  // per episode, then the median
       // The measure: memory update + proxies + AC + selection, without the detector's own
@@ -92,9 +96,10 @@ int main(int argc, char** argv) {
       with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
       cr = res.budgets.back().metrics.observable.completion_ratio_pct;
     }
-    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f |\n",
+    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f |\n",
                 spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
-                median(ev), median(out), cr, steps, median(sel), median(det), median(detector), median(backbone), median(ratio),
+                median(ev), median(out), cr, steps, median(sel), median(det), median(detector), median(prox), median(bounds), median(exact),
+                median(backbone), median(ratio),
                 median(ratio_nd), median(with_map));
     std::fflush(stdout);
   }

@@ -127,6 +127,14 @@ struct Episode::State {
         ablation_memory(cfg.memory),
         random_rng(cfg.seed * 0x9E3779B97F4A7C15ull + 0xC0FFEE) {
     if (cfg.method != "geometric") detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
+    if (auto* ov = dynamic_cast<OccamViewSelector*>(selector.get())) ov->setProfile(&select_profile);
+  }
+
+  /// times' parts of the selection from the selector's profile.
+  void syncSelectionProfile() {
+    times.select_proxies = select_profile.proxies_s;
+    times.select_bounds = select_profile.bounds_s;
+    times.select_exact = select_profile.exact_s;
   }
 
 
@@ -187,6 +195,7 @@ struct Episode::State {
   std::unique_ptr<Evaluator> evaluator;
   ObjectMemory memory, ablation_memory;
   std::unique_ptr<Detector> detector;  // null for the geometric baseline
+  SelectionProfile select_profile;     // OccamView's select() parts
   std::vector<Vec3d> random_centres;   // random-center ablation: one per memory object
   std::mt19937_64 random_rng{0};
   std::vector<std::string> path_detections;
@@ -441,6 +450,9 @@ void Episode::State::writeMetrics(bool complete) const {
   tj["selection_s"] = times.selection;
   tj["detection_s"] = times.detection;
   tj["detector_s"] = times.detector;
+  tj["select_proxies_s"] = select_profile.proxies_s;
+  tj["select_bounds_s"] = select_profile.bounds_s;
+  tj["select_exact_s"] = select_profile.exact_s;
   tj["evaluation_s"] = times.evaluation;
   tj["output_s"] = times.output;
   tj["setup_s"] = times.setup;
@@ -723,6 +735,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     s.writeMetrics(!s.result.interrupted);
   }
   s.times.planning_steps = s.planning_steps;
+  s.syncSelectionProfile();
   s.result.times = s.times;
   return s.result;
 }

@@ -24,6 +24,9 @@ struct PhaseTimes {
   double selection = 0;  ///< part of planning: detection, memory, proxies, AC, selection
   double detection = 0;  ///< part of selection: the detector and the memory update
   double detector = 0;   ///< part of detection: the detector's own run (boxes from a frame)
+  /// Parts of selection (OccamView only; SelectionProfile): the proxies (eq. 6–8), the ray-free
+  /// bounds of AC and the exact AC of the walked positions.
+  double select_proxies = 0, select_bounds = 0, select_exact = 0;
   double planning_frame_mapping = 0;  ///< part of mapping: the grid + map updates of planning frames
   int planning_steps = 0;
   double total() const { return render + occupancy + mapping + candidates + info_gain + planning + evaluation + output + setup; }
