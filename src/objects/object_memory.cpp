@@ -154,12 +154,12 @@ std::array<double, 3> percentiles3(std::vector<float>& v, const std::array<doubl
 
 ObjectMemory::ObjectMemory(ObjectMemoryConfig config) : config_(config) {}
 
-DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) const {
-  DetectionPoints out;
+template <typename Keep>
+std::size_t ObjectMemory::cluster(const Detection& d, const Frame& f, Keep&& keep) const {
   const int w = f.depth.width(), h = f.depth.height();
   const int x0 = std::max(0, static_cast<int>(std::floor(d.x0))), y0 = std::max(0, static_cast<int>(std::floor(d.y0)));
   const int x1 = std::min(w, static_cast<int>(std::ceil(d.x1))), y1 = std::min(h, static_cast<int>(std::ceil(d.y1)));
-  if (x0 >= x1 || y0 >= y1) return out;
+  if (x0 >= x1 || y0 >= y1) return 0;
   const float* depth = f.depth.data();
   const auto row = [&](int y) { return depth + static_cast<std::size_t>(y) * static_cast<std::size_t>(w); };
   // d_c: median valid depth of the central part of the box (all of it when the centre has none).
@@ -182,8 +182,7 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
     for (int x = cx0; x < cx1; ++x)
       if (r[x] > 0) central.push_back(r[x]);
   }
-  out.valid = valid;
-  if (static_cast<int>(valid) < config_.min_valid_pixels) return out;
+  if (static_cast<int>(valid) < config_.min_valid_pixels) return valid;
   if (central.empty())
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x)
@@ -195,35 +194,45 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
   const double half = 0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc;
   const double band = std::clamp(half, config_.depth_band_min_m, config_.depth_band_max_m);
   // The kept pixels in row-major order, back-projected (eq. 4).
-  out.cluster_W.reserve(valid);
   for (int y = y0; y < y1; ++y) {
     const float* r = row(y);
     for (int x = x0; x < x1; ++x) {
       if (!(r[x] > 0) || !(std::abs(r[x] - dc) <= band)) continue;
       const Vec3f p_C = f.camera.unproject(Vec2f(static_cast<float>(x), static_cast<float>(y)), r[x]);
-      out.cluster_W.push_back((f.T_W_C * p_C).cast<double>());
+      keep(Vec3f(f.T_W_C * p_C));
     }
   }
+  return valid;
+}
+
+DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) const {
+  DetectionPoints out;
+  out.valid = cluster(d, f, [&](const Vec3f& p) { out.cluster_W.push_back(p.cast<double>()); });
   return out;
 }
 
 int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& frame) {
   int used = 0;
+  std::array<std::vector<float>, 3> axes;
   for (const Detection& d : detections) {
-    const DetectionPoints pts = clusterOf(d, frame);
-    if (pts.cluster_W.empty()) continue;
+    // clusterOf's points, kept per axis as the floats they are computed in (unprojected and moved
+    // in float; clusterOf widens them to double exactly): the same order statistics, without
+    // the array of double points and its three passes.
+    for (auto& a : axes) a.clear();
+    cluster(d, frame, [&](const Vec3f& p) {
+      axes[0].push_back(p.x());
+      axes[1].push_back(p.y());
+      axes[2].push_back(p.z());
+    });
+    if (axes[0].empty()) continue;
     ObjectEntry e;
     e.label = d.label;
     e.weight = d.score;
-    e.points = pts.cluster_W.size();
+    e.points = axes[0].size();
     e.observations = 1;
     if (d.instance >= 0) e.instances.push_back(d.instance);
-    std::vector<float> c(pts.cluster_W.size());
     for (int a = 0; a < 3; ++a) {
-      // The points are float (unprojected and moved in float): their float copies select the same
-      // order statistics with half the memory traffic.
-      for (std::size_t i = 0; i < c.size(); ++i) c[i] = static_cast<float>(pts.cluster_W[i][a]);
-      const auto [p10, p50, p90] = percentiles3(c, {0.1, 0.5, 0.9});
+      const auto [p10, p50, p90] = percentiles3(axes[static_cast<std::size_t>(a)], {0.1, 0.5, 0.9});
       e.centroid_W[a] = p50;
       e.extent_min_W[a] = p10;
       e.extent_max_W[a] = p90;

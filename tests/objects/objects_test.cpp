@@ -233,6 +233,53 @@ TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
   EXPECT_GT(nonempty, 100);
 }
 
+TEST(ObjectMemory, UpdateTakesThePercentilesOfClusterOf) {
+  // update() keeps the cluster per axis in float; its new entry must be what clusterOf's points
+  // give: the 10th / 50th / 90th percentiles per axis (double) and their count.
+  const Scene s = makeBoxRoom();
+  const Simulator sim(s);
+  Frame f = sim.render(lookAt(Vec3f(1.0f, 1.25f, 0.6f), Vec3f(1, 0, -0.1f).normalized()));
+  std::mt19937 rng(19);
+  for (auto& v : f.depth.values())
+    if (rng() % 5 == 0) v = 0;
+  ObjectMemoryConfig cfg;
+  cfg.min_valid_pixels = 5;
+  const int w = f.depth.width(), h = f.depth.height();
+  std::uniform_real_distribution<float> U(-10.f, static_cast<float>(w)), V(-10.f, static_cast<float>(h));
+  int checked = 0, large = 0;
+  for (int t = 0; t < 200; ++t) {
+    Detection d;
+    d.x0 = U(rng);
+    d.x1 = d.x0 + std::uniform_real_distribution<float>(1.f, 200.f)(rng);
+    d.y0 = V(rng);
+    d.y1 = d.y0 + std::uniform_real_distribution<float>(1.f, 150.f)(rng);
+    d.label = "thing";
+    d.score = 0.7f;
+    ObjectMemory mem(cfg);
+    const auto pts = mem.clusterOf(d, f);
+    const int used = mem.update({d}, f);
+    if (pts.cluster_W.empty()) {
+      EXPECT_EQ(used, 0) << t;
+      continue;
+    }
+    ASSERT_EQ(mem.objects().size(), 1u) << t;
+    const ObjectEntry& o = mem.objects()[0];
+    EXPECT_EQ(o.points, pts.cluster_W.size()) << t;
+    for (int a = 0; a < 3; ++a) {
+      std::vector<double> c;
+      for (const auto& p : pts.cluster_W) c.push_back(p[a]);
+      const auto q = percentiles3(c, {0.1, 0.5, 0.9});
+      EXPECT_EQ(o.extent_min_W[a], q[0]) << t << " " << a;
+      EXPECT_EQ(o.centroid_W[a], q[1]) << t << " " << a;
+      EXPECT_EQ(o.extent_max_W[a], q[2]) << t << " " << a;
+    }
+    ++checked;
+    large += pts.cluster_W.size() >= 256;  // the histogram path of the percentiles
+  }
+  EXPECT_GT(checked, 100);
+  EXPECT_GT(large, 20);
+}
+
 TEST(ObjectMemory, MergesByLabelAndDistanceWithMaxWeight) {
   const Scene s = makeBoxRoom();
   const Simulator sim(s);

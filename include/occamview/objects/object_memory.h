@@ -61,6 +61,11 @@ class ObjectMemory {
   const ObjectMemoryConfig& config() const { return config_; }
 
  private:
+  /// clusterOf's rule, handing each kept point (world frame, float as computed) to `keep` in
+  /// row-major order; returns the box's valid pixel count, or 0 with nothing kept when too few.
+  template <typename Keep>
+  std::size_t cluster(const Detection& d, const Frame& frame, Keep&& keep) const;
+
   ObjectMemoryConfig config_;
   std::vector<ObjectEntry> objects_;
 };
