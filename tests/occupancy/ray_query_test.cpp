@@ -252,7 +252,7 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
   for (const Vec3i& dims : {Vec3i(9, 3, 2), Vec3i(1, 2, 3), Vec3i(2, 2, 2), Vec3i(7, 1, 1), Vec3i(12, 4, 3)}) {
     OccupancyGrid g(Vec3d(0.1, -0.2, 0.0), dims, OccupancyGridConfig{});
     const auto n = static_cast<int>(g.numVoxels());
-    for (int trial = 0; trial < 30; ++trial) {
+    for (int trial = 0; trial < 40; ++trial) {
       for (int i = 0; i < n; ++i) {
         const auto r = rng() % 10;
         g.set(g.fromLinear(static_cast<std::size_t>(i)), r < 5 ? VoxelState::kFree : r < 8 ? VoxelState::kOccupied : VoxelState::kUnknown);
