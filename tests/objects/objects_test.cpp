@@ -175,17 +175,35 @@ TEST(ObjectMemory, CentroidIgnoresTheBackgroundHalfOfTheBox) {
   for (const auto& p : pts.cluster_W) EXPECT_LT(p.x(), 3.6);
 }
 
+// The box room seen from inside (the frame the cluster tests share), one depth pixel in `one_in`
+// made invalid by rng.
+Frame boxRoomFrameWithHoles(std::mt19937& rng, unsigned one_in) {
+  const Scene s = makeBoxRoom();
+  const Simulator sim(s);
+  Frame f = sim.render(lookAt(Vec3f(1.0f, 1.25f, 0.6f), Vec3f(1, 0, -0.1f).normalized()));
+  for (auto& v : f.depth.values())
+    if (rng() % one_in == 0) v = 0;
+  return f;
+}
+
+// A detection box: its corner from U and V, its sides in [min_side, 200] × [min_side, 150].
+Detection randomBox(std::mt19937& rng, std::uniform_real_distribution<float>& U, std::uniform_real_distribution<float>& V,
+                    float min_side) {
+  Detection d;
+  d.x0 = U(rng);
+  d.x1 = d.x0 + std::uniform_real_distribution<float>(min_side, 200.f)(rng);
+  d.y0 = V(rng);
+  d.y1 = d.y0 + std::uniform_real_distribution<float>(min_side, 150.f)(rng);
+  return d;
+}
+
 TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
   // clusterOf against the rule written out pixel by pixel: valid pixels of the box; d_c = the
   // median (sorted copy) of those whose coordinates lie in the central part (all when none);
   // kept: |depth − d_c| ≤ band, in row-major order. Random fractional boxes, some past the image,
   // on a frame with holes in its depth.
-  const Scene s = makeBoxRoom();
-  const Simulator sim(s);
-  Frame f = sim.render(lookAt(Vec3f(1.0f, 1.25f, 0.6f), Vec3f(1, 0, -0.1f).normalized()));
   std::mt19937 rng(11);
-  for (auto& v : f.depth.values())
-    if (rng() % 7 == 0) v = 0;
+  const Frame f = boxRoomFrameWithHoles(rng, 7);
   ObjectMemoryConfig cfg;
   cfg.min_valid_pixels = 5;
   const ObjectMemory mem(cfg);
@@ -193,11 +211,7 @@ TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
   std::uniform_real_distribution<float> U(-20.f, static_cast<float>(w) + 20.f), V(-20.f, static_cast<float>(h) + 20.f);
   int nonempty = 0;
   for (int t = 0; t < 300; ++t) {
-    Detection d;
-    d.x0 = U(rng);
-    d.x1 = d.x0 + std::uniform_real_distribution<float>(0.5f, 200.f)(rng);
-    d.y0 = V(rng);
-    d.y1 = d.y0 + std::uniform_real_distribution<float>(0.5f, 150.f)(rng);
+    const Detection d = randomBox(rng, U, V, 0.5f);
     struct Px {
       float depth;
       int x, y;
@@ -236,23 +250,15 @@ TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
 TEST(ObjectMemory, UpdateTakesThePercentilesOfClusterOf) {
   // update() keeps the cluster per axis in float; its new entry must be what clusterOf's points
   // give: the 10th / 50th / 90th percentiles per axis (double) and their count.
-  const Scene s = makeBoxRoom();
-  const Simulator sim(s);
-  Frame f = sim.render(lookAt(Vec3f(1.0f, 1.25f, 0.6f), Vec3f(1, 0, -0.1f).normalized()));
   std::mt19937 rng(19);
-  for (auto& v : f.depth.values())
-    if (rng() % 5 == 0) v = 0;
+  const Frame f = boxRoomFrameWithHoles(rng, 5);
   ObjectMemoryConfig cfg;
   cfg.min_valid_pixels = 5;
   const int w = f.depth.width(), h = f.depth.height();
   std::uniform_real_distribution<float> U(-10.f, static_cast<float>(w)), V(-10.f, static_cast<float>(h));
   int checked = 0, large = 0;
   for (int t = 0; t < 200; ++t) {
-    Detection d;
-    d.x0 = U(rng);
-    d.x1 = d.x0 + std::uniform_real_distribution<float>(1.f, 200.f)(rng);
-    d.y0 = V(rng);
-    d.y1 = d.y0 + std::uniform_real_distribution<float>(1.f, 150.f)(rng);
+    Detection d = randomBox(rng, U, V, 1.f);
     d.label = "thing";
     d.score = 0.7f;
     ObjectMemory mem(cfg);
