@@ -34,6 +34,16 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 # alignment with the instruction set, and mixing flags breaks the ABI between libraries.
 # AVX-512 is only used through run-time dispatch (target_clones) in the splatting kernels.
 add_compile_options(-mavx2 -mfma)
+# Results must not depend on where code sits: with GCC's default -ffp-contract=fast, a multiply and
+# an add may or may not be fused depending on inlining, so moving a function could change a
+# trajectory. Contraction is off everywhere; a fused multiply-add is written as std::fma (or an FMA
+# intrinsic) where it is wanted.
+add_compile_options(-ffp-contract=off)
+
+find_program(OCCAMVIEW_CCACHE ccache)
+if(OCCAMVIEW_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${OCCAMVIEW_CCACHE}")
+endif()
 
 if(OCCAMVIEW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -84,10 +84,9 @@ add_library(occamview_objects
   objects/onnx_detector.cpp)
 target_link_libraries(occamview_objects PUBLIC occamview_occupancy PRIVATE nlohmann_json::nlohmann_json)
 occamview_warnings(occamview_objects)
-# percentiles3 must equal its definition (tests/objects: a sorted copy) to the last bit; a fused
-# q·(n − 1) − i would skip a rounding of the definition, so the file is compiled without contraction.
-# -fopenmp-simd: its `omp simd` loops (the histogram's range and buckets, the valid-pixel counts).
-set_source_files_properties(objects/object_memory.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-fopenmp-simd")
+# percentiles3 must equal its definition (tests/objects: a sorted copy) to the last bit, which the
+# project-wide -ffp-contract=off guarantees. -fopenmp-simd: its `omp simd` loops (the histogram's range and buckets, the valid-pixel counts).
+set_source_files_properties(objects/object_memory.cpp PROPERTIES COMPILE_OPTIONS "-fopenmp-simd")
 # OpenCV DNN for the YOLOX detector (Debian libopencv-dnn-dev; no CMake package without libopencv-dev).
 find_path(OPENCV_DNN_INCLUDE_DIR opencv2/dnn.hpp PATH_SUFFIXES opencv4)
 find_library(OPENCV_DNN_LIB opencv_dnn)

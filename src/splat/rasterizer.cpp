@@ -28,6 +28,28 @@ using V3 = Eigen::Matrix<T, 3, 1>;
 
 int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
 
+// a·b + c with one rounding, on a float, a double or a GCC vector of them. The project builds with
+// -ffp-contract=off (results must not depend on inlining), so the kernels say where they fuse. On
+// 8 float lanes one vfmadd; elsewhere std::fma per lane (the AVX-512 copies: GCC makes the lanes
+// one vector fma; the double lane: the gradient tests).
+template <typename F>
+[[gnu::always_inline]] inline F mulAdd(const F& a, const F& b, const F& c) {
+  if constexpr (std::is_floating_point_v<F>) {
+    return std::fma(a, b, c);
+  } else if constexpr (sizeof(F) == 32 && std::is_same_v<std::remove_cvref_t<decltype(a[0])>, float>) {
+    return std::bit_cast<F>(_mm256_fmadd_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b), std::bit_cast<__m256>(c)));
+  } else {
+    F r;
+    for (int l = 0; l < static_cast<int>(sizeof(F) / sizeof(a[0])); ++l) r[l] = std::fma(a[l], b[l], c[l]);
+    return r;
+  }
+}
+// c − a·b with one rounding.
+template <typename F>
+[[gnu::always_inline]] inline F negMulAdd(const F& a, const F& b, const F& c) {
+  return mulAdd(F{} - a, b, c);
+}
+
 // 2^f ≈ 1 + f·(c0 + f·(c1 + f·(c2 + f·(c3 + f·c4)))) on |f| ≤ ½: a near-minimax fit of relative
 // error (Lawson-weighted least squares on Chebyshev nodes, the constant held at 1 so that 2^0 = 1
 // exactly); 9.2e-8 relative in exact arithmetic, under 1.7e-7 evaluated in float (degree-6 Taylor:
@@ -48,8 +70,9 @@ template <typename F, typename Int>
   const F y = t + kShift;
   const F f = t - (y - kShift);
   const F f2 = f * f;
-  const F p =
-      (f * kExp2Poly[0] + 1.f) + f2 * ((f * kExp2Poly[2] + kExp2Poly[1]) + f2 * (f * kExp2Poly[4] + kExp2Poly[3]));
+  auto k = [](float v) { return F{} + v; };  // a constant in every lane
+  const F p = mulAdd(f2, mulAdd(f2, mulAdd(f, k(kExp2Poly[4]), k(kExp2Poly[3])), mulAdd(f, k(kExp2Poly[2]), k(kExp2Poly[1]))),
+                     mulAdd(f, k(kExp2Poly[0]), k(1.f)));
   return std::bit_cast<F>(std::bit_cast<Int>(p) + (std::bit_cast<Int>(y) << 23));
 }
 
@@ -556,22 +579,22 @@ template <typename T, int W>
     const ColumnTerms<T, W> col(X, mx, qa, qb);
     I stopped{};  // −1 per pixel that stops at this entry
     for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
-      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy + lo2;
+      const T dy = static_cast<T>(py + row) - my, cy = mulAdd(qc * dy, dy, lo2);
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
-        const V t = col.bx[h] * dy + (col.ax[h] + cy);
+        const V t = mulAdd(col.bx[h], zero + dy, col.ax[h] + cy);
         const V alpha = Ln::min(Ln::exp2(Ln::max(t, lo)), zero + amax);
         const V tr = Ln::load(Tr + k);
         const I live = tr > zero;
         const I use = live & ~(alpha < amin);
-        const V test = tr - tr * alpha;  // tr · (1 − α)
+        const V test = negMulAdd(tr, alpha, tr);  // tr · (1 − α)
         const I stop = use & (test < tmin);
         const I add = use & ~stop;
         const V w = Ln::keep(add, alpha * tr);
-        Ln::store(C0 + k, Ln::load(C0 + k) + cr * w);
-        Ln::store(C1 + k, Ln::load(C1 + k) + cg * w);
-        Ln::store(C2 + k, Ln::load(C2 + k) + cbl * w);
-        Ln::store(D + k, Ln::load(D + k) + zz * w);
+        Ln::store(C0 + k, mulAdd(zero + cr, w, Ln::load(C0 + k)));
+        Ln::store(C1 + k, mulAdd(zero + cg, w, Ln::load(C1 + k)));
+        Ln::store(C2 + k, mulAdd(zero + cbl, w, Ln::load(C2 + k)));
+        Ln::store(D + k, mulAdd(zero + zz, w, Ln::load(D + k)));
         const V kept = Ln::select(add, test, tr);
         Ln::store(Tr + k, std::bit_cast<V>(std::bit_cast<I>(kept) ^ (stop & sign)));
         Ln::store(last + k, Ln::select(add, zero + jj, Ln::load(last + k)));
@@ -663,11 +686,11 @@ template <typename T, int W>
     // And dL/do = Σ G·dL/dα = Σ (dL/dpower) / o, as dL/dpower = o·G·dL/dα.
     V s_p{}, s_x{}, s_y{}, s_xx{}, s_xy{}, s_yy{}, s_r{}, s_g{}, s_bl{}, s_z{};
     for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
-      const T dy = static_cast<T>(py + row) - my, cy = qc * dy * dy + lo2;
+      const T dy = static_cast<T>(py + row) - my, cy = mulAdd(qc * dy, dy, lo2);
       V row_p{}, row_px{};  // this row's Σ dL/dpower and Σ dL/dpower · dx
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
-        const V t = col.bx[h] * dy + (col.ax[h] + cy);
+        const V t = mulAdd(col.bx[h], zero + dy, col.ax[h] + cy);
         const V raw = Ln::exp2(Ln::max(t, lo));  // o·G
         const V alpha = Ln::min(raw, zero + amax);  // as in the forward pass
         // Pixel k is evaluated for the entries j < ncon[k]. (Integer compare, and the masks as
@@ -682,7 +705,7 @@ template <typename T, int W>
         const V ua = Ln::keep(use, alpha);  // α where used, else 0
         const V Tj = Ln::load(Tr + k) / (one - ua);
         const V g0 = Ln::load(G0 + k), g1 = Ln::load(G1 + k), g2 = Ln::load(G2 + k), gd = Ln::load(GD + k);
-        const V cgs = cr * g0 + cg * g1 + cbl * g2 + zz * gd + Ln::load(GS + k);
+        const V cgs = mulAdd(zero + zz, gd, mulAdd(zero + cbl, g2, mulAdd(zero + cg, g1, mulAdd(zero + cr, g0, Ln::load(GS + k)))));
         const V bk = Ln::load(B + k);
         const V diff = cgs - bk;
         // dL/dα, where α is not clamped at alpha_max (there it does not depend on o or power).
@@ -690,22 +713,22 @@ template <typename T, int W>
         const V dA = Ln::keep(use & (abits < amax_bits), Tj * diff);
         const V w = ua * Tj;
         const V dpw = raw * dA;  // dL/dpower
-        s_r += w * g0;
-        s_g += w * g1;
-        s_bl += w * g2;
-        s_z += w * gd;
+        s_r = mulAdd(w, g0, s_r);
+        s_g = mulAdd(w, g1, s_g);
+        s_bl = mulAdd(w, g2, s_bl);
+        s_z = mulAdd(w, gd, s_z);
         row_p += dpw;
-        row_px += dpw * col.dx[h];
-        s_xx += dpw * (col.dx[h] * col.dx[h]);
-        Ln::store(B + k, bk + ua * diff);
+        row_px = mulAdd(dpw, col.dx[h], row_px);
+        s_xx = mulAdd(dpw, col.dx[h] * col.dx[h], s_xx);
+        Ln::store(B + k, mulAdd(ua, diff, bk));
         Ln::store(Tr + k, Tj);
         evaluated -= live;
       }
       s_p += row_p;
       s_x += row_px;
-      s_y += row_p * dy;
-      s_xy += row_px * dy;
-      s_yy += row_p * (dy * dy);
+      s_y = mulAdd(row_p, zero + dy, s_y);
+      s_xy = mulAdd(row_px, zero + dy, s_xy);
+      s_yy = mulAdd(row_p, zero + dy * dy, s_yy);
     }
     const T px = Ln::sum(s_x), py_ = Ln::sum(s_y);
     out[0] = a * px + b * py_;
