@@ -1,4 +1,5 @@
-# CI-sized: 2 rooms, f40/f80, one seed, both methods (runs in scripts/test).
+# CI-sized: 2 rooms, f40/f80, one seed, the two methods and the three baseline selectors
+# (runs in scripts/test).
 name: quick
 scenes:
   - {name: studio_bedroom, home: Studio, room: Bedroom}
@@ -13,3 +14,9 @@ methods:
     config: {method: geometric}
   - name: occamview
     config: {method: occamview, detector: {noise: realistic}}
+  - name: random
+    config: {method: random}
+  - name: nearest
+    config: {method: nearest}
+  - name: ac-only
+    config: {method: ac-only, detector: {noise: realistic}}

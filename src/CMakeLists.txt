@@ -51,6 +51,7 @@ add_library(occamview_planning
   planning/astar_planner.cpp
   planning/collision_checker.cpp
   planning/path_planner.cpp
+  planning/planner_registry.cpp
   planning/rrt_planner.cpp
   planning/trajectory_smoother.cpp)
 target_link_libraries(occamview_planning PUBLIC occamview_occupancy)
@@ -79,9 +80,11 @@ occamview_warnings(occamview_nbv)
 
 add_library(occamview_objects
   objects/detector.cpp
+  objects/detector_registry.cpp
   objects/external_detector.cpp
   objects/object_memory.cpp
-  objects/onnx_detector.cpp)
+  objects/onnx_detector.cpp
+  objects/proxy_localisation.cpp)
 target_link_libraries(occamview_objects PUBLIC occamview_occupancy PRIVATE nlohmann_json::nlohmann_json)
 occamview_warnings(occamview_objects)
 # percentiles3 must equal its definition (tests/objects: a sorted copy) to the last bit, which the
@@ -101,7 +104,11 @@ else()
 endif()
 
 add_library(occamview_selection
+  selection/ac_only_selector.cpp
+  selection/nearest_selector.cpp
   selection/occamview_selector.cpp
+  selection/random_selector.cpp
+  selection/selector_registry.cpp
   selection/view_selector.cpp)
 target_link_libraries(occamview_selection PUBLIC occamview_occupancy occamview_objects PRIVATE OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_selection)

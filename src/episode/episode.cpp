@@ -20,9 +20,10 @@
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/sim/simulator.h"
-#include "occamview/selection/occamview_selector.h"
-#include "occamview/objects/external_detector.h"
-#include "occamview/objects/onnx_detector.h"
+#include "occamview/objects/detector_registry.h"
+#include "occamview/objects/proxy_localisation.h"
+#include "occamview/planning/planner_registry.h"
+#include "occamview/selection/selector_registry.h"
 
 namespace occamview {
 
@@ -64,49 +65,39 @@ std::vector<double> floorLevels(const Scene& scene) {
 }
 
 std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config) {
-  if (config.method == "geometric") return std::make_unique<GeometricSelector>();
-  if (config.method == "occamview") return std::make_unique<OccamViewSelector>(config.occamview, config.num_threads);
-  throw ConfigError("method: '" + config.method + "' is not a known selector (geometric | occamview)");
+  return selectorRegistry().create(config.method, SelectorSetup{config.occamview, config.seed, config.num_threads});
 }
 
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& scene, const std::string& image_dir) {
-  if (cfg.detector_type == "yolox") {
-    OnnxDetectorConfig oc;
-    oc.model_path = cfg.detector_model;
-    oc.score_threshold = cfg.detector.score_threshold;
-    oc.queries = cfg.queries;
-    return std::make_unique<OnnxDetector>(oc);
-  }
-  if (cfg.detector_type == "external") {
-    ExternalDetectorConfig ec;
-    ec.command = cfg.detector_command;
-    ec.timeout_s = cfg.detector_timeout_s;
-    ec.queries = cfg.queries;
-    ec.score_threshold = cfg.detector.score_threshold;
-    ec.image_dir = image_dir;
-    return std::make_unique<ExternalDetector>(ec);
-  }
-  std::vector<std::string> classes;
-  std::vector<std::uint8_t> structural;
+  DetectorSetup d;
   for (const auto& o : scene.objects) {
-    classes.push_back(o.class_name);
+    d.classes.push_back(o.class_name);
     // Not in the vocabulary Q (when one is given): never detected, like structure.
     const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
-    structural.push_back(o.structural || !queried ? 1 : 0);
+    d.structural.push_back(o.structural || !queried ? 1 : 0);
   }
-  OracleDetectorConfig dc = cfg.detector;
-  if (cfg.detector_noise == "none") {
-    dc.miss_probability = dc.box_jitter = dc.score_noise = dc.label_confusion = dc.false_positives = 0;
-  } else if (cfg.detector_noise == "realistic") {
-    const OracleDetectorConfig r = OracleDetectorConfig::realistic();
-    dc.miss_probability = r.miss_probability;
-    dc.box_jitter = r.box_jitter;
-    dc.score_noise = r.score_noise;
-    dc.label_confusion = r.label_confusion;
-    dc.false_positives = r.false_positives;
-  }
-  dc.seed = cfg.seed;
-  return std::make_unique<OracleDetector>(classes, structural, dc);
+  d.queries = cfg.queries;
+  d.score_threshold = cfg.detector.score_threshold;
+  d.noise = cfg.detector_noise;
+  d.oracle = cfg.detector;
+  d.model_path = cfg.detector_model;
+  d.command = cfg.detector_command;
+  d.timeout_s = cfg.detector_timeout_s;
+  d.image_dir = image_dir;
+  d.seed = cfg.seed;
+  return detectorRegistry().create(cfg.detector_type, d);
+}
+
+std::unique_ptr<PathPlanner> makePlanner(const EpisodeConfig& config, const OccupancyGrid& grid) {
+  return plannerRegistry().create(config.planner, PlannerSetup{&grid, config.rrt});
+}
+
+std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& config, const Scene& scene) {
+  ProxyLocalisationSetup p;
+  for (const auto& o : scene.objects) p.instance_boxes_W.push_back(o.aabb_W);
+  p.memory = config.memory;
+  p.seed = config.seed;
+  return proxyLocalisationRegistry().create(config.proxy_variant, p);
 }
 
 struct Episode::State {
@@ -121,13 +112,14 @@ struct Episode::State {
         mapper(camera, cfg.mapper),
         pool(cfg.candidates),
         ig(camera, cfg.info_gain),
-        rrt(grid, cfg.rrt),
+        planner(makePlanner(cfg, grid)),
         selector(makeSelector(cfg)),
-        memory(cfg.memory),
-        ablation_memory(cfg.memory),
-        random_rng(cfg.seed * 0x9E3779B97F4A7C15ull + 0xC0FFEE) {
-    if (cfg.method != "geometric") detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
-    if (auto* ov = dynamic_cast<OccamViewSelector*>(selector.get())) ov->setProfile(&select_profile);
+        memory(cfg.memory) {
+    if (selector->needsObjectMemory()) {
+      detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
+      localisation = makeProxyLocalisation(cfg, scene);
+    }
+    selector->setProfile(&select_profile);
   }
 
   /// times' parts of the selection from the selector's profile.
@@ -138,49 +130,6 @@ struct Episode::State {
   }
 
 
-  /// The memory the selector reads: the detected one, or an ablation built from it.
-  const ObjectMemory& selectionMemory() {
-    if (cfg.proxy_variant == "detected") return memory;
-    std::vector<ObjectEntry> entries;
-    if (cfg.proxy_variant == "gt-box") {
-      // Ground-truth boxes of the instances behind the detections so far.
-      for (const auto& o : memory.objects()) {
-        Aabb box;
-        bool any = false;
-        for (auto id : o.instances) {
-          if (id < 0 || static_cast<std::size_t>(id) >= scene.objects.size()) continue;
-          const Aabb& b = scene.objects[static_cast<std::size_t>(id)].aabb_W;
-          if (!any) box = b; else { box.min = box.min.cwiseMin(b.min); box.max = box.max.cwiseMax(b.max); }
-          any = true;
-        }
-        if (!any) continue;  // a false positive has no ground truth
-        ObjectEntry e = o;
-        e.extent_min_W = box.min.cast<double>();
-        e.extent_max_W = box.max.cast<double>();
-        e.centroid_W = 0.5 * (e.extent_min_W + e.extent_max_W);
-        entries.push_back(e);
-      }
-    } else {  // random-center: same boxes, each centre drawn once among the observed OCC voxels
-      if (random_centres.size() < memory.objects().size()) {
-        std::vector<std::size_t> occ;  // the grid does not change while the new objects draw
-        for (std::size_t i = 0; i < grid.numVoxels(); ++i)
-          if (grid.stateLinear(i) == VoxelState::kOccupied) occ.push_back(i);
-        while (!occ.empty() && random_centres.size() < memory.objects().size())
-          random_centres.push_back(grid.center(grid.fromLinear(occ[random_rng() % occ.size()])));
-      }
-      for (std::size_t j = 0; j < memory.objects().size() && j < random_centres.size(); ++j) {
-        ObjectEntry e = memory.objects()[j];
-        const Vec3d shift = random_centres[j] - e.centroid_W;
-        e.centroid_W += shift;
-        e.extent_min_W += shift;
-        e.extent_max_W += shift;
-        entries.push_back(e);
-      }
-    }
-    ablation_memory.setObjects(std::move(entries));
-    return ablation_memory;
-  }
-
   const Scene& scene;
   EpisodeConfig cfg;
   std::string out_dir, scene_dir;
@@ -190,14 +139,13 @@ struct Episode::State {
   Mapper mapper;
   CandidatePool pool;
   InfoGain ig;
-  RrtPlanner rrt;
+  std::unique_ptr<PathPlanner> planner;
   std::unique_ptr<ViewSelector> selector;
   std::unique_ptr<Evaluator> evaluator;
-  ObjectMemory memory, ablation_memory;
-  std::unique_ptr<Detector> detector;  // null for the geometric baseline
-  SelectionProfile select_profile;     // OccamView's select() parts
-  std::vector<Vec3d> random_centres;   // random-center ablation: one per memory object
-  std::mt19937_64 random_rng{0};
+  ObjectMemory memory;
+  std::unique_ptr<Detector> detector;  // null when the selector needs no object memory
+  std::unique_ptr<ProxyLocalisation> localisation;  // with the detector: what the selector reads
+  SelectionProfile select_profile;     // the selector's select() parts
   std::vector<std::string> path_detections;
   mutable std::size_t dump_counter = 0;  // detect_along_path updates, logged at the next planning step
   int frames_since_detection = 0;
@@ -227,10 +175,8 @@ struct Episode::State {
     frames_since_detection = 0;
     ++detections_run;
     nlohmann::json j = {{"frame", t}, {"detections", dets.size()}, {"used", used}};
-    if (auto* ext = dynamic_cast<ExternalDetector*>(detector.get())) {
-      const auto errs = ext->takeErrors();
-      if (!errs.empty()) j["errors"] = errs;
-    }
+    const auto errs = detector->takeErrors();
+    if (!errs.empty()) j["errors"] = errs;
     return j;
   }
   void dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
@@ -304,7 +250,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
       const std::vector<double> geo = geometricGain(igs, positions, here);
       std::vector<Candidate> cands(keys.size());
       for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j]};
-      const ObjectMemory* mem = detector ? &selectionMemory() : nullptr;
+      const ObjectMemory* mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
       const SelectionContext ctx{grid, camera, mem, current, t};
       const auto t_sel = Clock::now();
       const Selection sel = selector->select(ctx, cands);
@@ -312,7 +258,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
       if (!cfg.dump_planning_dir.empty()) dumpPlanning(t, cands, keys, sel, mem);
       const std::uint64_t key = keys[sel.index];
       const PoolCandidate target = pool.candidates().at(key);
-      const PlanResult r = rrt.plan(here, target.T_W_C.translation().cast<double>());
+      const PlanResult r = planner->plan(here, target.T_W_C.translation().cast<double>());
       if (r.status == PlanStatus::kStartBlocked) {
         start_blocked = true;
         break;
@@ -393,7 +339,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
   }
   log["status"] = status;
   if (status != "planned" && status != "look_around") {
-    // backbone.md §4: the pool ran dry before the budget: stay and refine on stored keyframes.
+    // docs/backbone.md §4: the pool ran dry before the budget: stay and refine on stored keyframes.
     dry = status == "dry";
     const auto t_ref = Clock::now();
     if (dry && cfg.post_refine_iterations > 0 && !mapper.keyframes().empty()) mapper.refine(cfg.post_refine_iterations);
@@ -535,7 +481,7 @@ nlohmann::json memoryJson(const ObjectMemory& m) {
 }
 
 void Episode::State::writeObjects() const {
-  const ObjectMemory& sel_mem = cfg.proxy_variant == "detected" ? memory : ablation_memory;
+  const ObjectMemory& sel_mem = localisation->lastSelectionMemory(memory);
   nlohmann::json j;
   j["detections_run"] = detections_run;
   j["objects"] = memoryJson(memory);

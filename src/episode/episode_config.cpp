@@ -11,6 +11,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include "occamview/core/error.h"
+#include "occamview/objects/detector_registry.h"
+#include "occamview/objects/proxy_localisation.h"
+#include "occamview/planning/planner_registry.h"
+#include "occamview/selection/selector_registry.h"
 
 namespace occamview {
 
@@ -29,13 +33,26 @@ struct EnumField {
 
 // Every field of the config, once: the YAML reader, the JSON writer and the commented YAML
 // reference all walk this list, so none of them can forget a field.
+// "a = what a is | b = what b is" for the strategies of a registry.
+template <typename R>
+std::string strategiesDoc(const R& registry) {
+  std::string s;
+  for (const auto& e : registry.entries()) s += (s.empty() ? "" : " | ") + e.name + " = " + e.description;
+  return s;
+}
+
 template <typename V>
 void visitFields(EpisodeConfig& c, V&& v) {
-  v("method", c.method, "view selector: geometric (ActiveGAMER's argmax IG_geo) | occamview");
+  static const std::string method_doc = "view selector: " + strategiesDoc(selectorRegistry());
+  static const std::string planner_doc = "path planner: " + strategiesDoc(plannerRegistry());
+  static const std::string detector_doc = strategiesDoc(detectorRegistry());
+  static const std::string proxy_doc = "proxy localisation: " + strategiesDoc(proxyLocalisationRegistry());
+  v("method", c.method, method_doc.c_str());
+  v("planner", c.planner, planner_doc.c_str());
   v("budgets", c.budgets, "frame budgets evaluated; one run goes to the largest");
   v("seed", c.seed, "seed of every random choice (keyframe window, RRT samples)");
   v("num_threads", c.num_threads, "OpenMP threads of every module; 0 = OpenMP default. Results do not depend on it");
-  v("width", c.width, "sensor width, px (backbone.md §1 CPU deviation: 300 = a quarter of ActiveGAMER's 1200)");
+  v("width", c.width, "sensor width, px (docs/backbone.md §1 CPU deviation: 300 = a quarter of ActiveGAMER's 1200)");
   v("height", c.height, "sensor height, px (170; ActiveGAMER 680)");
   v("hfov_deg", c.hfov_deg, "horizontal field of view, degrees (ActiveGAMER 90)");
   v("mapping_every", c.mapping_every, "map and grid update at frame 0, when (t+1) % this == 0, and at planning frames");
@@ -106,9 +123,9 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
   v("detection_every", c.detection_every, "K (eq. 3): detect at a planning step when this many frames arrived since the last detection");
   v("detect_along_path", c.detect_along_path, "also detect every K frames along a path (the paper detects at planning steps only)");
-  v("detector.type", c.detector_type, "oracle (instance image) | yolox (ONNX, COCO) | external (JSON lines over a subprocess)");
+  v("detector.type", c.detector_type, detector_doc.c_str());
   v("detector.noise", c.detector_noise, "oracle noise: none | realistic (preset) | custom (the fields below)");
-  v("detector.model", c.detector_model, "yolox: path of yolox_nano.onnx");
+  v("detector.model", c.detector_model, "yolox: path of the ONNX model (required for it; e.g. ../shared/models/yolox_nano.onnx)");
   v("detector.command", c.detector_command, "external: command started with /bin/sh -c, JSON lines on stdin/stdout");
   v("detector.timeout_s", c.detector_timeout_s, "external: a reply slower than this is logged and counts as no detections");
   v("detector.queries", c.queries, "vocabulary Q: query words (empty: every non-structural class the detector knows)");
@@ -118,7 +135,7 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("detector.label_confusion", c.detector.label_confusion, "custom noise: the label becomes another object class with this probability");
   v("detector.false_positives", c.detector.false_positives, "custom noise: mean spurious boxes per frame");
   v("dump_planning_dir", c.dump_planning_dir, "non-empty: write everything each selection used, one JSON per planning step (README: schema)");
-  v("occamview.proxy_variant", c.proxy_variant, "proxy localisation: detected | random-center | gt-box (ablation-proxy)");
+  v("occamview.proxy_variant", c.proxy_variant, proxy_doc.c_str());
   v("detector.min_area_px", c.detector.min_area_px, "oracle: an instance needs this many visible pixels");
   v("detector.area_scale_px", c.detector.area_scale_px, "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
   v("detector.truncation_penalty", c.detector.truncation_penalty, "oracle: score loss of a box touching all four image borders");
@@ -359,9 +376,12 @@ PinholeCamera EpisodeConfig::camera() const {
 }
 
 void EpisodeConfig::validate() const {
-  if (method != "geometric" && method != "occamview") {
-    throw ConfigError("method: '" + method + "' is not a known selector (geometric | occamview)");
-  }
+  // Strategy names: each checked against its registry, whose error lists the registered names.
+  selectorRegistry().check(method);
+  plannerRegistry().check(planner);
+  detectorRegistry().check(detector_type);
+  proxyLocalisationRegistry().check(proxy_variant);
+  const bool detects = selectorRegistry().create(method, SelectorSetup{})->needsObjectMemory();
   if (detection_every < 1) throw ConfigError("detection_every: " + std::to_string(detection_every) + " is not >= 1");
   occamview.validate();
   auto oneOf = [](const std::string& v, const std::vector<std::string>& ok, const char* key) {
@@ -370,11 +390,12 @@ void EpisodeConfig::validate() const {
     for (const auto& o : ok) all += (all.empty() ? "" : " | ") + o;
     throw ConfigError(std::string(key) + ": '" + v + "' is not one of " + all);
   };
-  oneOf(detector_type, {"oracle", "yolox", "external"}, "detector.type");
   oneOf(detector_noise, {"none", "realistic", "custom"}, "detector.noise");
-  oneOf(proxy_variant, {"detected", "random-center", "gt-box"}, "occamview.proxy_variant");
-  if (detector_type == "external" && method != "geometric" && detector_command.empty()) {
+  if (detects && detector_type == "external" && detector_command.empty()) {
     throw ConfigError("detector.command: required for detector.type external");
+  }
+  if (detects && detector_type == "yolox" && detector_model.empty()) {
+    throw ConfigError("detector.model: required for detector.type yolox (the path of the ONNX model)");
   }
   if (!(detector_timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(detector_timeout_s) + " is not > 0");
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");

@@ -1,4 +1,5 @@
 #include "occamview/objects/detector.h"
+#include "occamview/objects/detector_registry.h"
 
 #include <algorithm>
 #include <bit>
@@ -123,6 +124,30 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
     }
   }
   return noisy_out;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<Detector> makeOracleDetector(const DetectorSetup& setup);
+std::unique_ptr<Detector> makeOracleDetector(const DetectorSetup& setup) {
+  OracleDetectorConfig dc = setup.oracle;
+  if (setup.noise == "none") {
+    dc.miss_probability = dc.box_jitter = dc.score_noise = dc.label_confusion = dc.false_positives = 0;
+  } else if (setup.noise == "realistic") {
+    const OracleDetectorConfig r = OracleDetectorConfig::realistic();
+    dc.miss_probability = r.miss_probability;
+    dc.box_jitter = r.box_jitter;
+    dc.score_noise = r.score_noise;
+    dc.label_confusion = r.label_confusion;
+    dc.false_positives = r.false_positives;
+  } else if (setup.noise != "custom") {
+    throw ConfigError("detector.noise: '" + setup.noise + "' is not one of none | realistic | custom");
+  }
+  dc.score_threshold = setup.score_threshold;
+  dc.seed = setup.seed;
+  return std::make_unique<OracleDetector>(setup.classes, setup.structural, dc);
 }
 
 }  // namespace occamview

@@ -1,4 +1,5 @@
 #include "occamview/objects/external_detector.h"
+#include "occamview/objects/detector_registry.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -135,6 +136,22 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
     return {};
   }
   return out;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<Detector> makeExternalDetector(const DetectorSetup& setup);
+std::unique_ptr<Detector> makeExternalDetector(const DetectorSetup& setup) {
+  if (setup.command.empty()) throw ConfigError("detector.command: required for detector.type external");
+  ExternalDetectorConfig ec;
+  ec.command = setup.command;
+  ec.timeout_s = setup.timeout_s;
+  ec.queries = setup.queries;
+  ec.score_threshold = setup.score_threshold;
+  ec.image_dir = setup.image_dir;
+  return std::make_unique<ExternalDetector>(ec);
 }
 
 }  // namespace occamview

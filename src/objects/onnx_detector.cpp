@@ -1,4 +1,5 @@
 #include "occamview/objects/onnx_detector.h"
+#include "occamview/objects/detector_registry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -154,6 +155,22 @@ std::vector<Detection> OnnxDetector::detect(const Frame& frame, int) {
   (void)frame;
 #endif
   return out;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup);
+std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup) {
+  if (setup.model_path.empty()) {
+    throw ConfigError("detector.model: required for detector.type yolox (the path of yolox_nano.onnx)");
+  }
+  OnnxDetectorConfig oc;
+  oc.model_path = setup.model_path;
+  oc.score_threshold = setup.score_threshold;
+  oc.queries = setup.queries;
+  return std::make_unique<OnnxDetector>(oc);
 }
 
 }  // namespace occamview

@@ -1,4 +1,5 @@
 #include "occamview/planning/astar_planner.h"
+#include "occamview/planning/planner_registry.h"
 
 #include <cmath>
 #include <limits>
@@ -90,6 +91,17 @@ PlanResult AstarPlanner::plan(const Vec3d& start, const Vec3d& goal) {
   r.path_W.assign(rev.rbegin(), rev.rend());
   r.status = PlanStatus::kSuccess;
   return r;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<PathPlanner> makeAstarPlanner(const PlannerSetup& setup);
+std::unique_ptr<PathPlanner> makeAstarPlanner(const PlannerSetup& setup) {
+  AstarConfig c;
+  c.collision = setup.rrt.collision;
+  return std::make_unique<AstarPlanner>(*setup.grid, c);
 }
 
 }  // namespace occamview

@@ -1,4 +1,5 @@
 #include "occamview/planning/rrt_planner.h"
+#include "occamview/planning/planner_registry.h"
 
 #include <cmath>
 #include <limits>
@@ -92,6 +93,15 @@ PlanResult RrtPlanner::plan(const Vec3d& start, const Vec3d& goal) {
   }
   r.status = PlanStatus::kUnreachable;
   return r;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<PathPlanner> makeRrtPlanner(const PlannerSetup& setup);
+std::unique_ptr<PathPlanner> makeRrtPlanner(const PlannerSetup& setup) {
+  return std::make_unique<RrtPlanner>(*setup.grid, setup.rrt);
 }
 
 }  // namespace occamview

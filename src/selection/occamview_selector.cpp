@@ -1,4 +1,5 @@
 #include "occamview/selection/occamview_selector.h"
+#include "occamview/selection/selector_registry.h"
 
 #include <algorithm>
 #include <chrono>
@@ -739,6 +740,15 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     s.scores.push_back({"ac_items_walked", items_walked});
   }
   return s;
+}
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<ViewSelector> makeOccamViewSelector(const SelectorSetup& setup);
+std::unique_ptr<ViewSelector> makeOccamViewSelector(const SelectorSetup& setup) {
+  return std::make_unique<OccamViewSelector>(setup.occamview, setup.num_threads);
 }
 
 }  // namespace occamview

@@ -1,6 +1,7 @@
 #include "occamview/selection/view_selector.h"
 
 #include "occamview/core/error.h"
+#include "occamview/selection/selector_registry.h"
 
 namespace occamview {
 
@@ -9,6 +10,8 @@ const char* toString(SelectionReason r) {
     case SelectionReason::kGeometric: return "geometric";
     case SelectionReason::kObjectCoverage: return "object_coverage";
     case SelectionReason::kFallback: return "fallback";
+    case SelectionReason::kRandom: return "random";
+    case SelectionReason::kNearest: return "nearest";
   }
   return "?";
 }
@@ -29,5 +32,12 @@ Selection GeometricSelector::select(const SelectionContext&, std::span<const Can
   s.scores = {{"geo", candidates[s.index].geo_gain}};
   return s;
 }
+
+}  // namespace occamview
+
+namespace occamview {
+
+std::unique_ptr<ViewSelector> makeGeometricSelector(const SelectorSetup& setup);
+std::unique_ptr<ViewSelector> makeGeometricSelector(const SelectorSetup&) { return std::make_unique<GeometricSelector>(); }
 
 }  // namespace occamview

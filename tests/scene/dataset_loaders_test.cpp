@@ -1,5 +1,5 @@
 // Replica / MP3D loaders on small files written here in the data sets' exact binary layouts
-// (backbone.md §8), and generic meshes through assimp.
+// (docs/backbone.md §8), and generic meshes through assimp.
 
 #include <gtest/gtest.h>
 

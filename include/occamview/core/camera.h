@@ -17,9 +17,9 @@ struct PinholeCamera {
   float cx = 149.5f; ///< principal point, pixels
   float cy = 84.5f;  ///< principal point, pixels
 
-  /// backbone.md §1 deviation (CPU): ActiveGAMER's hfov 90° geometry at a quarter resolution.
+  /// docs/backbone.md §1 deviation (CPU): ActiveGAMER's hfov 90° geometry at a quarter resolution.
   static PinholeCamera activeGamerQuarter() { return {}; }
-  /// backbone.md §1: ActiveGAMER's full 680x1200 camera.
+  /// docs/backbone.md §1: ActiveGAMER's full 680x1200 camera.
   static PinholeCamera activeGamerFull() { return {1200, 680, 600.f, 600.f, 599.5f, 339.5f}; }
   /// Camera of width x height pixels with horizontal field of view hfov_rad, square pixels and the
   /// principal point at the image centre.

@@ -12,6 +12,8 @@
 #include <vector>
 
 #include "occamview/episode/episode_config.h"
+#include "occamview/objects/proxy_localisation.h"
+#include "occamview/planning/path_planner.h"
 #include "occamview/scene/scene.h"
 #include "occamview/selection/view_selector.h"
 
@@ -55,10 +57,15 @@ struct EpisodeResult {
   int frames = 0;
 };
 
-/// Builds the view selector a config's `method` names.
+/// Builds the view selector a config's `method` names (selectorRegistry()).
 std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config);
-/// The detector an OccamView episode with this config uses (detector.type oracle | yolox |
-/// external, the oracle's noise preset, the vocabulary Q). image_dir: where the external detector
+/// Builds the path planner a config's `planner` names (plannerRegistry()) over `grid`.
+std::unique_ptr<PathPlanner> makePlanner(const EpisodeConfig& config, const OccupancyGrid& grid);
+/// Builds the proxy localisation a config's `occamview.proxy_variant` names, with the scene's
+/// ground-truth instance boxes (gt-box) and the episode seed (random-center).
+std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& config, const Scene& scene);
+/// The detector an episode whose selector needs an object memory uses (detectorRegistry(): the
+/// detector.type, the oracle's noise preset, the vocabulary Q). image_dir: where the external detector
 /// writes its PNGs (empty: a temporary directory).
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& config, const Scene& scene, const std::string& image_dir);
 

@@ -21,14 +21,15 @@
 namespace occamview {
 
 struct EpisodeConfig {
-  std::string method = "geometric";              ///< view selector: geometric | occamview
+  std::string method = "geometric";              ///< view selector (selectorRegistry(): geometric, occamview, …)
+  std::string planner = "rrt";                   ///< path planner (plannerRegistry(): rrt, astar)
   std::vector<int> budgets = {40, 80, 120, 160, 200};  ///< frames; the run goes to the largest
   std::uint64_t seed = 0;                        ///< drives every random choice of the run
   int num_threads = 0;                           ///< OpenMP threads for every module; 0 = default
-  // Sensor (backbone.md §1 deviation: the ActiveGAMER field of view at a quarter resolution).
+  // Sensor (docs/backbone.md §1 deviation: the ActiveGAMER field of view at a quarter resolution).
   int width = 300, height = 170;
   double hfov_deg = 90.0;
-  // Schedules (backbone.md §2).
+  // Schedules (docs/backbone.md §2).
   int mapping_every = 5;          ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
   int keyframe_every = 5;         ///< keyframe every this many frames (never a planning frame but frame 0)
   int post_refine_iterations = 60;  ///< per frame once the last stage's pool is empty (ActiveGAMER)
@@ -50,13 +51,13 @@ struct EpisodeConfig {
   // OccamView (paper eq. 3–15); used when method = occamview.
   int detection_every = 10;       ///< K of eq. 3: detect at a planning step once this many frames arrived since the last update
   bool detect_along_path = false; ///< option: also detect every K frames along a path (the paper: planning steps only)
-  std::string detector_type = "oracle";   ///< oracle | yolox | external
+  std::string detector_type = "oracle";   ///< detectorRegistry(): oracle | yolox | external
   std::string detector_noise = "none";    ///< oracle noise: none | realistic | custom (the detector.* noise fields)
-  std::string detector_model = "../shared/models/yolox_nano.onnx";  ///< yolox: the ONNX file
+  std::string detector_model;             ///< ONNX detectors: the model file (required for them)
   std::string detector_command;           ///< external: the command (run by /bin/sh -c)
   double detector_timeout_s = 10.0;       ///< external: a reply slower than this counts as no detections
   std::vector<std::string> queries;       ///< the vocabulary Q (empty: every non-structural class the detector knows)
-  std::string proxy_variant = "detected"; ///< detected | random-center | gt-box (ablation-proxy)
+  std::string proxy_variant = "detected"; ///< proxyLocalisationRegistry(): detected | random-center | gt-box
   std::string dump_planning_dir;          ///< non-empty: one self-contained JSON per planning step here
   OracleDetectorConfig detector;
   ObjectMemoryConfig memory;

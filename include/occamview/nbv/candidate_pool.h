@@ -1,5 +1,5 @@
 #pragma once
-// Candidate views, coarse to fine (backbone.md §4): lattice stages of `free` voxels at
+// Candidate views, coarse to fine (docs/backbone.md §4): lattice stages of `free` voxels at
 // floor-relative heights, each with V view directions spread over the whole sphere (Fibonacci
 // lattice), kept in a pool keyed by (voxel, view index).
 
@@ -19,7 +19,7 @@ struct CandidateStage {
 };
 
 struct CandidatePoolConfig {
-  /// backbone.md §4 for our ≈2.5 m homes: stage 0 every 1.0 m at 1.5 m with 5 views, stage 1
+  /// docs/backbone.md §4 for our ≈2.5 m homes: stage 0 every 1.0 m at 1.5 m with 5 views, stage 1
   /// every 0.5 m at 1.0 m and 1.9 m with 15 views.
   std::vector<CandidateStage> stages = {{1.0, {1.5}, 5}, {0.5, {1.0, 1.9}, 15}};
   /// Floors of the scene's levels (world z). Heights are measured from each; the episode fills this

@@ -1,5 +1,5 @@
 #pragma once
-// Rendering-based geometric information gain (backbone.md §5): the Gaussian map is rendered
+// Rendering-based geometric information gain (docs/backbone.md §5): the Gaussian map is rendered
 // (coverage only) at every candidate at a reduced resolution; IG = pixels with no coverage;
 // IG_geo = (1 − softmax(d)) · IG / Σ IG with d the distance to the current position. The
 // simulator is never rendered at a candidate.
@@ -13,7 +13,7 @@
 namespace occamview {
 
 struct InfoGainConfig {
-  /// The IG render is the sensor camera scaled down by this in each axis (backbone.md §5
+  /// The IG render is the sensor camera scaled down by this in each axis (docs/backbone.md §5
   /// deviation: a quarter, 43×75 for the 170×300 sensor).
   int downscale = 4;
   RasterConfig raster;
@@ -38,7 +38,7 @@ class InfoGain {
   InfoGainConfig config_;
 };
 
-/// IG_geo of backbone.md §5 over a pool: distances d = |t − t_current| + 1e-6 m, softmax over the
+/// IG_geo of docs/backbone.md §5 over a pool: distances d = |t − t_current| + 1e-6 m, softmax over the
 /// pool. All zeros when Σ IG = 0.
 std::vector<double> geometricGain(const std::vector<double>& ig, const std::vector<Vec3d>& positions_W,
                                   const Vec3d& current_W);

@@ -23,6 +23,8 @@ class Detector {
   /// Detections on one frame with score ≥ the detector's threshold (η_det).
   virtual std::vector<Detection> detect(const Frame& frame, int frame_index) = 0;
   virtual std::string name() const = 0;
+  /// Problems since the last call (timeouts, crashes, malformed replies), for the planning log.
+  virtual std::vector<std::string> takeErrors() { return {}; }
 };
 
 struct OracleDetectorConfig {

@@ -31,8 +31,7 @@ class ExternalDetector : public Detector {
   ExternalDetector& operator=(const ExternalDetector&) = delete;
   std::vector<Detection> detect(const Frame& frame, int frame_index) override;
   std::string name() const override { return "external"; }
-  /// Problems since the last call (timeouts, crashes, malformed replies), for the planning log.
-  std::vector<std::string> takeErrors();
+  std::vector<std::string> takeErrors() override;
 
  private:
   void start();

@@ -1,5 +1,5 @@
 #pragma once
-// Depth-frame updates of the occupancy grid (backbone.md §3).
+// Depth-frame updates of the occupancy grid (docs/backbone.md §3).
 
 #include "occamview/core/camera.h"
 #include "occamview/core/image.h"

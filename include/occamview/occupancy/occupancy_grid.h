@@ -1,5 +1,5 @@
 #pragma once
-// Dense occupancy grid over the scene bounds (backbone.md §3).
+// Dense occupancy grid over the scene bounds (docs/backbone.md §3).
 
 #include <array>
 #include <cmath>
@@ -14,7 +14,7 @@
 
 namespace occamview {
 
-/// Which layer just in front of observed surfaces becomes (backbone.md §3 "The shell").
+/// Which layer just in front of observed surfaces becomes (docs/backbone.md §3 "The shell").
 enum class ShellRule : std::uint8_t {
   kActiveGamer,  ///< 0.05 m ≤ d − z ≤ surface_dist matches no rule and stays unknown for ever
   kResolve,      ///< that layer becomes free-near-surface (observed, not a candidate position)
@@ -30,7 +30,7 @@ struct OccupancyGridConfig {
   double voxel_size_m = 0.05;
   double margin_m = 0.0;           ///< the grid covers the bounds grown by this on every side
   /// Free candidates need d − z > surface_dist; a free voxel within surface_dist of an occupied
-  /// voxel is free-near-surface. 0.5 m for rooms, 0.3 m for large homes (backbone.md §3).
+  /// voxel is free-near-surface. 0.5 m for rooms, 0.3 m for large homes (docs/backbone.md §3).
   double surface_dist_m = 0.5;
   double occupied_band_m = 0.05;   ///< |d − z| < this → occupied
   ShellRule shell = ShellRule::kActiveGamer;

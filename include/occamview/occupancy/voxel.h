@@ -6,7 +6,7 @@
 
 namespace occamview {
 
-/// The four labels of the ActiveGAMER grid (backbone.md §3). A label other than kUnknown is never
+/// The four labels of the ActiveGAMER grid (docs/backbone.md §3). A label other than kUnknown is never
 /// revised once set.
 enum class VoxelState : std::uint8_t {
   kUnknown = 0,

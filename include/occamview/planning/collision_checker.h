@@ -1,5 +1,5 @@
 #pragma once
-// The planner's free space (backbone.md §6): OCC and UNK are obstacles, FREE and
+// The planner's free space (docs/backbone.md §6): OCC and UNK are obstacles, FREE and
 // FREE-NEAR-SURFACE are traversable, the outside of the grid is unknown. A point is free when the
 // distance from it to the box of every obstacle voxel is at least clearance_m.
 
@@ -15,7 +15,7 @@ struct CollisionConfig {
   double check_step_voxels = 0.4;   ///< segment sampling step
   /// The start is exempt from the UNK test (at t = 0 the camera's own surroundings are unknown):
   /// UNK voxels whose box lies within this distance of the start position do not count. OCC
-  /// always counts. (backbone.md says "the start position"; the samples right after it need
+  /// always counts. (docs/backbone.md says "the start position"; the samples right after it need
   /// the same exemption, hence a small ball rather than a point.)
   double start_unknown_exempt_m = 0.15;
 };

@@ -1,5 +1,5 @@
 #pragma once
-// RRT in voxel units with ActiveGAMER's semantics (backbone.md §6).
+// RRT in voxel units with ActiveGAMER's semantics (docs/backbone.md §6).
 
 #include <cstdint>
 #include <random>

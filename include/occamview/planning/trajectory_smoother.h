@@ -1,5 +1,5 @@
 #pragma once
-// Path → camera poses, one per frame (backbone.md §6).
+// Path → camera poses, one per frame (docs/backbone.md §6).
 
 #include <vector>
 

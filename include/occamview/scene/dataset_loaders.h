@@ -1,5 +1,5 @@
 #pragma once
-// Loaders of the public data sets in their Habitat layouts (../shared/spec/backbone.md §8) and of
+// Loaders of the public data sets in their Habitat layouts (docs/backbone.md §8) and of
 // generic unlabelled meshes.
 
 #include <string>

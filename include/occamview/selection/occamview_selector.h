@@ -76,16 +76,6 @@ std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector
                         const std::vector<double>& lo, const std::vector<double>& hi, double lambda, double m_lo,
                         double m_hi);
 
-/// Wall time of select()'s parts, summed over calls (for benchmarks; outputs do not depend on it).
-struct SelectionProfile {
-  double hash_s = 0;     ///< the per-step cache key (grid revision and memory)
-  double proxies_s = 0;  ///< eq. 6–8
-  double bounds_s = 0;   ///< the ray-free upper bounds of AC
-  double exact_s = 0;    ///< the exact AC at the walked positions (rays)
-  double total_s = 0;
-  int calls = 0;
-};
-
 namespace detail {
 struct StepProxies;  // the proxies that count, as arrays for the vectorised tests (selector .cpp)
 }  // namespace detail
@@ -103,9 +93,9 @@ class OccamViewSelector : public ViewSelector {
   /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
   std::string name() const override { return "occamview"; }
+  bool needsObjectMemory() const override { return true; }
   const OccamViewConfig& config() const { return config_; }
-  /// Accumulate the time of select()'s parts into `profile` (nullptr: off).
-  void setProfile(SelectionProfile* profile) { profile_ = profile; }
+  void setProfile(SelectionProfile* profile) override { profile_ = profile; }
 
  private:
   SelectionProfile* profile_ = nullptr;

@@ -33,6 +33,8 @@ enum class SelectionReason {
   kGeometric,       ///< argmax of the geometric gain
   kObjectCoverage,  ///< re-ranked by object coverage (OccamView)
   kFallback,        ///< OccamView fell back to the geometric choice
+  kRandom,          ///< a uniform draw (the `random` baseline)
+  kNearest,         ///< the closest candidate (the `nearest` baseline)
 };
 const char* toString(SelectionReason r);
 
@@ -46,13 +48,29 @@ struct Selection {
   std::vector<std::size_t> floor_set; ///< OccamView: indices of C_floor (empty on fallback)
 };
 
+/// Wall time of select()'s parts, summed over calls (for benchmarks and timings.json; outputs do
+/// not depend on it). Selectors fill what they have.
+struct SelectionProfile {
+  double hash_s = 0;     ///< the per-step cache key (grid revision and memory)
+  double proxies_s = 0;  ///< eq. 6–8
+  double bounds_s = 0;   ///< the ray-free upper bounds of AC
+  double exact_s = 0;    ///< the exact AC at the walked positions (rays)
+  double total_s = 0;
+  int calls = 0;
+};
+
 class ViewSelector {
  public:
   virtual ~ViewSelector() = default;
   /// `candidates` is non-empty and in the pool's key order; ties must break towards the lower
-  /// index (never by a random draw).
+  /// index (a selector that draws at random draws from its own seeded stream).
   virtual Selection select(const SelectionContext& context, std::span<const Candidate> candidates) = 0;
   virtual std::string name() const = 0;
+  /// Whether select() reads context.objects: the episode then runs a detector and keeps an
+  /// object memory (and pays for it); otherwise context.objects is null.
+  virtual bool needsObjectMemory() const { return false; }
+  /// Accumulate the time of select()'s parts into `profile` (nullptr: off). Default: nothing to time.
+  virtual void setProfile(SelectionProfile* /*profile*/) {}
 };
 
 /// argmax geo_gain, ties by the lowest index (= lowest pool key).

@@ -1,5 +1,5 @@
 #pragma once
-// Adam with torch.optim.Adam semantics (backbone.md §2): every parameter takes a step each
+// Adam with torch.optim.Adam semantics (docs/backbone.md §2): every parameter takes a step each
 // iteration (a zero gradient still moves it by its momentum); bias-corrected moments;
 // p −= lr · m̂ / (√v̂ + eps).
 

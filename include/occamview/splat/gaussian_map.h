@@ -1,5 +1,5 @@
 #pragma once
-// The 3D Gaussian map (structure of arrays). Isotropic by default (backbone.md §2: one log-scale,
+// The 3D Gaussian map (structure of arrays). Isotropic by default (docs/backbone.md §2: one log-scale,
 // identity rotation); anisotropic maps keep three log-scales and a rotation quaternion each.
 
 #include <cstdint>

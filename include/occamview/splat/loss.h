@@ -1,5 +1,5 @@
 #pragma once
-// The SplaTAM mapping loss (backbone.md §2) and its gradient with respect to the rendered images:
+// The SplaTAM mapping loss (docs/backbone.md §2) and its gradient with respect to the rendered images:
 //   L = w_color · [(1 − λ) · L1(rgb) + λ · (1 − SSIM(rgb))] + w_depth · mean_{D>0} |D − D̂|
 // with w_color 0.5, λ 0.2, w_depth 1.0. L1 and SSIM cover the whole image (3 channels); SSIM uses
 // an 11x11 Gaussian window (σ 1.5, normalised), zero padding to the same size, C1 = 0.01²,

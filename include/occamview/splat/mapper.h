@@ -1,5 +1,5 @@
 #pragma once
-// SplaTAM-S mapping with ground-truth poses (backbone.md §2): densification, keyframes, the
+// SplaTAM-S mapping with ground-truth poses (docs/backbone.md §2): densification, keyframes, the
 // overlap window, pruning and Adam, on a GaussianMap.
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 // CPU tile rasteriser for 3D Gaussians: EWA projection, 16x16 tiles, per-tile depth order,
-// front-to-back compositing with the SplaTAM constants (backbone.md §2), the analytic backward
+// front-to-back compositing with the SplaTAM constants (docs/backbone.md §2), the analytic backward
 // pass, and a cheap coverage mode for scoring candidate views.
 //
 // Every kernel is a template on the scalar type: float for speed, double for the gradient tests.
