@@ -1,4 +1,5 @@
 #include "occamview/eval/evaluator.h"
+#include "occamview/core/rng.h"
 
 #include <algorithm>
 #include <cmath>
@@ -113,7 +114,7 @@ SurfaceSamples sampleSurface(const Mesh& mesh, int n, std::uint64_t seed) {
     cum[t] = total;
   }
   if (!(total > 0)) throw ConfigError("sampleSurface: the mesh has no area");
-  std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + 1);
+  std::mt19937_64 rng = rngStream(seed, RngStream::kEvalGtPoints);
   s.points.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const double r = uniform01(rng) * total;
@@ -300,7 +301,7 @@ Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config
         if (ok) sites.push_back(space_.center(x, y, z).cast<float>());
       }
   if (!sites.empty()) {
-    std::mt19937_64 rng(config_.render_seed * 0x9E3779B97F4A7C15ull + 7);
+    std::mt19937_64 rng = rngStream(config_.render_seed, RngStream::kEvalRenderViews);
     for (int v = 0; v < config_.render_views; ++v) {
       const Vec3f c = sites[static_cast<std::size_t>(rng() % sites.size())];
       const double yaw = 2 * std::numbers::pi * uniform01(rng);

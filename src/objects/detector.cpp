@@ -1,4 +1,5 @@
 #include "occamview/objects/detector.h"
+#include "occamview/core/rng.h"
 #include "occamview/objects/detector_registry.h"
 
 #include <algorithm>
@@ -83,7 +84,7 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
   const bool noisy = config_.miss_probability > 0 || config_.box_jitter > 0 || config_.score_noise > 0 ||
                      config_.label_confusion > 0 || config_.false_positives > 0;
   if (!noisy) return out;
-  std::mt19937_64 rng((config_.seed * 0x9E3779B97F4A7C15ull) ^ (static_cast<std::uint64_t>(frame_index) * 0xBF58476D1CE4E5B9ull + 3));
+  std::mt19937_64 rng = detectorNoiseStream(config_.seed, frame_index);
   auto uni = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   auto gauss = [&] {  // Box–Muller: the same numbers on every standard library
     const double u1 = std::max(uni(), 1e-300), u2 = uni();

@@ -1,4 +1,5 @@
 #include "occamview/planning/rrt_planner.h"
+#include "occamview/core/rng.h"
 #include "occamview/planning/planner_registry.h"
 
 #include <cmath>
@@ -31,7 +32,7 @@ PlanResult RrtPlanner::plan(const Vec3d& start, const Vec3d& goal) {
     const VoxelState st = grid_.stateLinear(i);
     if (st == VoxelState::kFree || st == VoxelState::kFreeNearSurface) samples.push_back(static_cast<std::uint32_t>(i));
   }
-  std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull + (++calls_));
+  std::mt19937_64 rng = rngStream(config_.seed, RngStream::kRrt, static_cast<std::uint64_t>(++calls_));
   std::vector<Vec3d> nodes{start};
   std::vector<int> parent{-1};
   auto finish = [&](int last) {

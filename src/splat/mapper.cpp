@@ -1,4 +1,5 @@
 #include "occamview/splat/mapper.h"
+#include "occamview/core/rng.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,7 +11,7 @@
 namespace occamview {
 
 Mapper::Mapper(const PinholeCamera& camera, MapperConfig config)
-    : camera_(camera), config_(config), rng_(config.seed * 0x9E3779B97F4A7C15ull + 17) {
+    : camera_(camera), config_(config), rng_(rngStream(config.seed, RngStream::kMapperWindow)) {
   keepLargeAllocationsInHeap();
   camera_.validate("mapper camera");
   if (config_.iterations < 0 || config_.densify_downscale < 1 || config_.window_pixels <= 0) {
