@@ -620,7 +620,9 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
                                           "[" + f2(icr.lo) + ", " + f2(icr.hi) + "]", dcr.empty() ? "n/a" : pText(wilcoxonSignedRankP(dcr)),
                                           signedF2(mean(dco)), "[" + f2(ico.lo) + ", " + f2(ico.hi) + "]",
                                           dco.empty() ? "n/a" : pText(wilcoxonSignedRankP(dco)), signedF2(mean(dob)),
-                                          steps ? f2(100.0 * changed / steps) : "n/a", fn ? f2(fs_ / fn) : "n/a"};
+                                          steps ? f2(100.0 * changed / steps) : "n/a",
+                                          // "-": the selector has no geo-floor (not a missing value)
+                                          fn ? f2(fs_ / fn) : "-"};
           if (explicit_baselines) row.insert(row.begin() + 1, against);
           st.rows.push_back(row);
         }
