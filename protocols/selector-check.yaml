@@ -1,4 +1,4 @@
-# The selector's acceptance check (issue 6): Studio and two single rooms, seeds 0 and 500, both
+# The selector's acceptance check: Studio and two single rooms, seeds 0 and 500, both
 # methods under both shell rules, default configs (what `occamview run --method M` runs).
 name: selector-check
 scenes:
