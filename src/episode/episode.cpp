@@ -5,7 +5,6 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
-#include <random>
 #include <set>
 
 #include <nlohmann/json.hpp>

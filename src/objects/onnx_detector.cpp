@@ -164,7 +164,7 @@ namespace occamview {
 std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup);
 std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup) {
   if (setup.model_path.empty()) {
-    throw ConfigError("detector.model: required for detector.type yolox (the path of yolox_nano.onnx)");
+    throw ConfigError("detector.model: required for detector.type yolox (the path of the ONNX model)");
   }
   OnnxDetectorConfig oc;
   oc.model_path = setup.model_path;

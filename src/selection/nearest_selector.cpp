@@ -10,7 +10,7 @@ namespace {
 class NearestSelector : public ViewSelector {
  public:
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override {
-    if (candidates.empty()) throw ConfigError("view selection: no candidates to choose from");
+    const std::size_t geo_choice = argmaxGeoGain(candidates);  // (throws for an empty pool)
     const Vec3d here = context.current_T_W_C.translation().cast<double>();
     std::size_t best = 0;
     double best_d2 = (candidates[0].T_W_C.translation().cast<double>() - here).squaredNorm();
@@ -25,7 +25,7 @@ class NearestSelector : public ViewSelector {
     s.index = best;
     s.reason = SelectionReason::kNearest;
     s.scores = {{"geo", candidates[best].geo_gain}, {"distance_m", std::sqrt(best_d2)},
-                {"geo_choice", static_cast<double>(argmaxGeoGain(candidates))}};
+                {"geo_choice", static_cast<double>(geo_choice)}};
     return s;
   }
   std::string name() const override { return "nearest"; }

@@ -12,25 +12,13 @@
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/proxy_localisation.h"
 #include "occamview/selection/selector_registry.h"
+#include "selection/random_scenes.h"
 
 namespace occamview {
 namespace {
 
-Candidate at(const Vec3f& p, double geo, const Vec3f& look = Vec3f(1, 1, 1)) {
-  const Vec3f d = (look - p).norm() > 1e-6f ? Vec3f((look - p).normalized()) : Vec3f::UnitX();
-  return Candidate{lookAt(p, d), geo};
-}
-
-std::vector<Candidate> randomPool(std::mt19937_64& rng, int n) {
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Candidate> c;
-  for (int i = 0; i < n; ++i) {
-    const Vec3f p(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)),
-                  static_cast<float>(0.2 + 1.6 * u(rng)));
-    c.push_back(at(p, std::floor(u(rng) * 4) / 4 + 0.01));
-  }
-  return c;
-}
+// Random pools: four IG_geo levels, so that ties happen.
+std::vector<Candidate> randomPool(std::mt19937_64& rng, int n) { return test::randomCandidates(rng, n, 4); }
 
 TEST(SelectorRegistry, ListsEveryBuiltInAndRejectsUnknownNames) {
   const auto names = selectorRegistry().names();
@@ -142,16 +130,10 @@ TEST(AcOnlySelector, ArgmaxOfAcOverThePoolWithOccamViewsFallbacks) {
   EXPECT_EQ(s.index, argmaxGeoGain(pool));
   int object_choices = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    for (int z = 0; z < grid.dims().z(); ++z)
-      for (int y = 0; y < grid.dims().y(); ++y)
-        for (int x = 0; x < grid.dims().x(); ++x)
-          grid.set({x, y, z}, u(rng) < 0.6 ? VoxelState::kFree : u(rng) < 0.99 ? VoxelState::kUnknown : VoxelState::kOccupied);
+    test::randomLabels(grid, rng, 0.6, 0.99);
     std::vector<ObjectEntry> objs(1 + rng() % 3);
     for (auto& o : objs) {
-      o.centroid_W = Vec3d(0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng));
-      o.extent_min_W = o.centroid_W - Vec3d::Constant(0.1);
-      o.extent_max_W = o.centroid_W + Vec3d::Constant(0.1);
-      o.label = "thing";
+      o = test::randomBox(rng);
       o.weight = trial % 5 == 4 ? 0.1 : 0.5 + 0.5 * u(rng);  // every fifth trial: none confident
     }
     ObjectMemory mem;

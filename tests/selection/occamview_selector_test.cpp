@@ -8,6 +8,7 @@
 #include <random>
 
 #include "occamview/selection/occamview_selector.h"
+#include "selection/random_scenes.h"
 
 namespace occamview {
 namespace {
@@ -32,22 +33,8 @@ ObjectProxy oneVoxel(OccupancyGrid& g, const Vec3d& centroid, const VoxelIndex& 
   return p;
 }
 
-Candidate looking(const Vec3f& from, const Vec3f& at, double geo = 1.0) {
-  return Candidate{lookAt(from, (at - from).normalized()), geo};
-}
-
-// n candidates at random positions in [0.2, 1.8]³ looking at (1, 1, 1), their IG_geo drawn from
-// `levels` values (so that ties happen).
-std::vector<Candidate> randomCandidates(std::mt19937_64& rng, int n, int levels) {
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Candidate> c;
-  for (int i = 0; i < n; ++i) {
-    const Vec3f o(static_cast<float>(0.2 + 1.6 * u(rng)), static_cast<float>(0.2 + 1.6 * u(rng)),
-                  static_cast<float>(0.2 + 1.6 * u(rng)));
-    c.push_back(looking(o, Vec3f(1, 1, 1), std::floor(u(rng) * levels) / levels + 0.01));
-  }
-  return c;
-}
+using test::looking;
+using test::randomCandidates;
 
 TEST(ProxyCoverage, EachFactorOfEquationNine) {
   OccupancyGrid g = freeGrid();
@@ -307,16 +294,10 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
   long pruned = 0;
   int bracketed = 0;  // choices decided without the exact maximum
   for (int trial = 0; trial < 60; ++trial) {
-    for (int z = 0; z < grid.dims().z(); ++z)
-      for (int y = 0; y < grid.dims().y(); ++y)
-        for (int x = 0; x < grid.dims().x(); ++x)
-          grid.set({x, y, z}, u(rng) < 0.5 ? VoxelState::kFree : u(rng) < 0.99 ? VoxelState::kUnknown : VoxelState::kOccupied);
+    test::randomLabels(grid, rng, 0.5, 0.99);
     std::vector<ObjectEntry> objs(1 + rng() % 3);
     for (auto& o : objs) {
-      o.centroid_W = Vec3d(0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng));
-      o.extent_min_W = o.centroid_W - Vec3d::Constant(0.1);
-      o.extent_max_W = o.centroid_W + Vec3d::Constant(0.1);
-      o.label = "thing";
+      o = test::randomBox(rng);
       o.weight = 0.5 + 0.5 * u(rng);
     }
     ObjectMemory mem;
@@ -394,14 +375,10 @@ TEST_F(SelectFixture, OneSelectorAcrossStepsEqualsAFreshOneEachStep) {
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> u(0, 1);
   OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
-  for (std::size_t i = 0; i < grid.numVoxels(); ++i)
-    grid.set(grid.fromLinear(i), u(rng) < 0.4 ? VoxelState::kFree : u(rng) < 0.98 ? VoxelState::kUnknown : VoxelState::kOccupied);
+  test::randomLabels(grid, rng, 0.4, 0.98);
   std::vector<ObjectEntry> objs(3);
   for (auto& o : objs) {
-    o.centroid_W = Vec3d(0.5 + u(rng), 0.5 + u(rng), 0.5 + u(rng));
-    o.extent_min_W = o.centroid_W - Vec3d::Constant(0.1);
-    o.extent_max_W = o.centroid_W + Vec3d::Constant(0.15);
-    o.label = "thing";
+    o = test::randomBox(rng, 0.1, 0.15);
     o.weight = 0.6 + 0.3 * u(rng);
   }
   OccamViewConfig cfg;

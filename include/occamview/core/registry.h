@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -18,6 +19,8 @@ namespace occamview {
 template <typename Product, typename Setup>
 class Registry {
  public:
+  using ProductType = Product;
+  using SetupType = Setup;
   using Factory = std::function<std::unique_ptr<Product>(const Setup&)>;
   struct Entry {
     std::string name;
@@ -76,3 +79,13 @@ class Registry {
 };
 
 }  // namespace occamview
+
+/// One registration line inside a kind's registration function, for a strategy whose factory is
+/// defined in its own file: declares `factory` with the registry's types,
+/// std::unique_ptr<Product> factory(const Setup&), and adds it to `registry` under `name`.
+#define OCCAMVIEW_REGISTER(registry, name, factory, doc)                                                   \
+  {                                                                                                        \
+    using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                    \
+    std::unique_ptr<OccamviewRegistry_::ProductType> factory(const OccamviewRegistry_::SetupType& setup); \
+    (registry).add(name, doc, factory);                                                                    \
+  }

@@ -1,6 +1,6 @@
 #pragma once
 // The detectors, by the name `detector.type` gives them. A detector is one file under
-// src/objects/ that defines its factory, plus one OCCAMVIEW_DETECTOR line in detector_registry.cpp.
+// src/objects/ that defines its factory, plus one OCCAMVIEW_REGISTER line in detector_registry.cpp.
 
 #include <cstdint>
 #include <string>

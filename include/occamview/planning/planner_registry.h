@@ -1,6 +1,6 @@
 #pragma once
 // The path planners, by the name `planner` gives them: one file each under src/planning/ and one
-// OCCAMVIEW_PLANNER line in planner_registry.cpp.
+// OCCAMVIEW_REGISTER line in planner_registry.cpp.
 
 #include "occamview/core/registry.h"
 #include "occamview/occupancy/occupancy_grid.h"

@@ -1,6 +1,6 @@
 #pragma once
 // The view selectors, by the name `method` gives them. A selector is one file under
-// src/selection/ that defines its factory, plus one OCCAMVIEW_SELECTOR line in
+// src/selection/ that defines its factory, plus one OCCAMVIEW_REGISTER line in
 // selector_registry.cpp; nothing else in the episode or the config names it.
 
 #include <cstdint>
