@@ -40,9 +40,13 @@ add_compile_options(-mavx2 -mfma)
 # intrinsic) where it is wanted.
 add_compile_options(-ffp-contract=off)
 
+# ccache (outside the checkout) when installed. Paths are hashed relative to the source tree and
+# the working directory is left out of the hash, so a fresh clone in another folder (CI) hits the
+# entries an earlier clone stored.
 find_program(OCCAMVIEW_CCACHE ccache)
 if(OCCAMVIEW_CCACHE)
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${OCCAMVIEW_CCACHE}")
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CMAKE_COMMAND}" -E env "CCACHE_BASEDIR=${CMAKE_SOURCE_DIR}" CCACHE_NOHASHDIR=1
+                                  "${OCCAMVIEW_CCACHE}")
 endif()
 
 if(OCCAMVIEW_SANITIZE)
