@@ -12,6 +12,7 @@ endif()
 option(OCCAMVIEW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OCCAMVIEW_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(OCCAMVIEW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(OCCAMVIEW_BUILD_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
 
 # Where scripts/setup unpacks data taken from Debian packages (Sweet Home 3D jar, CGAL meshes).
 set(OCCAMVIEW_DATA_DIR "${CMAKE_SOURCE_DIR}/.data" CACHE PATH "Directory of unpacked data packages")
@@ -39,6 +40,8 @@ add_compile_options(-mavx2 -mfma)
 # trajectory. Contraction is off everywhere; a fused multiply-add is written as std::fma (or an FMA
 # intrinsic) where it is wanted.
 add_compile_options(-ffp-contract=off)
+# The libraries are static and also linked into the Python module (a shared object).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 # ccache (outside the checkout) when installed. Paths are hashed relative to the source tree and
 # the working directory is left out of the hash, so a fresh clone in another folder (CI) hits the
@@ -63,6 +66,11 @@ endfunction()
 
 add_subdirectory(src)
 add_subdirectory(apps/occamview)
+# The Python module needs Debian's interpreter and pybind11; it is not built under the sanitizers
+# (the interpreter would need the ASan runtime preloaded).
+if(OCCAMVIEW_BUILD_PYTHON AND NOT OCCAMVIEW_SANITIZE)
+  add_subdirectory(python)
+endif()
 
 if(OCCAMVIEW_BUILD_TESTS)
   enable_testing()

@@ -48,21 +48,6 @@ struct RunOptions {
   bool print_config = false, quiet = false;
 };
 
-// "a.b.c=value" → "a: {b: {c: value}}"
-std::string setToYaml(const std::string& kv) {
-  const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: '" + kv + "' is not key=value");
-  std::string key = kv.substr(0, eq), yaml;
-  const std::string value = kv.substr(eq + 1);
-  int depth = 0;
-  for (std::size_t pos; (pos = key.find('.')) != std::string::npos; ++depth) {
-    yaml += key.substr(0, pos) + ": {";
-    key = key.substr(pos + 1);
-  }
-  yaml += key + ": " + value + std::string(static_cast<std::size_t>(depth), '}');
-  return yaml;
-}
-
 EpisodeConfig buildConfig(const RunOptions& o) {
   EpisodeConfig c;
   if (!o.config_file.empty()) c = loadEpisodeConfig(o.config_file, c);
@@ -83,7 +68,7 @@ EpisodeConfig buildConfig(const RunOptions& o) {
   if (o.seed >= 0) c.seed = static_cast<std::uint64_t>(o.seed);
   if (o.threads >= 0) c.num_threads = o.threads;
   if (!o.dump_dir.empty()) c.dump_planning_dir = o.dump_dir;
-  for (const auto& s : o.sets) c = parseEpisodeConfig(setToYaml(s), "--set " + s, c);
+  for (const auto& s : o.sets) c = applySetting(s, c);
   c.validate();
   return c;
 }
@@ -195,14 +180,7 @@ int evalMap(const EvalOptions& o) {
   const Evaluator ev(scene, sim, cfg.eval);
   CoverageLabels labels;
   const EvalMetrics m = ev.evaluate(map, o.labels_file.empty() ? nullptr : &labels);
-  nlohmann::json j;
-  j["scene"] = scene.name;
-  j["map"] = o.map_file;
-  for (const auto& [k, v] : metricsTable(m)) j[k] = v;
-  nlohmann::json cls = nlohmann::json::object();
-  for (const auto& [name, pm] : m.objects_by_class) cls[name] = {{"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
-  j["object_observable_by_class"] = cls;
-  const std::string text = j.dump(2) + "\n";
+  const std::string text = evaluationJson(scene.name, o.map_file, m);
   if (!o.out_file.empty()) writeFileAtomically(o.out_file, text);
   if (!o.labels_file.empty()) writeCoverageLabels(o.labels_file, ev, labels);
   if (!o.render_dir.empty()) {

@@ -100,8 +100,9 @@ std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& co
 }
 
 struct Episode::State {
-  State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir)
-      : scene(sc),
+  State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir, std::unique_ptr<ViewSelector> own)
+      : external_selector(own != nullptr),
+        scene(sc),
         cfg(resolvedEpisodeConfig(sc, std::move(c))),
         out_dir(std::move(out)),
         scene_dir(std::move(sdir)),
@@ -112,7 +113,8 @@ struct Episode::State {
         pool(cfg.candidates),
         ig(camera, cfg.info_gain),
         planner(makePlanner(cfg, grid)),
-        selector(makeSelector(cfg)),
+        selector(own ? std::move(own) : makeSelector(cfg)),
+        method(external_selector ? selector->name() : cfg.method),
         memory(cfg.memory) {
     if (selector->needsObjectMemory()) {
       detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
@@ -129,6 +131,7 @@ struct Episode::State {
   }
 
 
+  bool external_selector;  // the caller's selector, not the one cfg.method names
   const Scene& scene;
   EpisodeConfig cfg;
   std::string out_dir, scene_dir;
@@ -140,6 +143,8 @@ struct Episode::State {
   InfoGain ig;
   std::unique_ptr<PathPlanner> planner;
   std::unique_ptr<ViewSelector> selector;
+  std::string method;  // metrics.json's method
+  std::function<void(const Frame&)> frame_observer;
   std::unique_ptr<Evaluator> evaluator;
   ObjectMemory memory;
   std::unique_ptr<Detector> detector;  // null when the selector needs no object memory
@@ -248,7 +253,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
     while (!keys.empty()) {
       const std::vector<double> geo = geometricGain(igs, positions, here);
       std::vector<Candidate> cands(keys.size());
-      for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j]};
+      for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j], keys[j]};
       const ObjectMemory* mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
       const SelectionContext ctx{grid, camera, mem, current, t};
       const auto t_sel = Clock::now();
@@ -357,14 +362,15 @@ void Episode::State::writeTrajectory() const {
   writeFileAtomically(path("planning.jsonl"), lines);
 }
 
-void Episode::State::writeMetrics(bool complete) const {
+std::string metricsJson(const std::string& scene, const std::string& method, std::uint64_t seed,
+                        const std::vector<BudgetResult>& budgets, bool complete) {
   nlohmann::json j;
-  j["scene"] = scene.name;
-  j["method"] = cfg.method;
-  j["seed"] = cfg.seed;
+  j["scene"] = scene;
+  j["method"] = method;
+  j["seed"] = seed;
   j["complete"] = complete;
   j["budgets"] = nlohmann::json::array();
-  for (const auto& b : result.budgets) {
+  for (const auto& b : budgets) {
     nlohmann::json e;
     e["budget"] = b.budget;
     e["frames"] = b.frames;
@@ -384,7 +390,11 @@ void Episode::State::writeMetrics(bool complete) const {
                    {"depth_l1_cm", b.metrics.depth_l1_cm}};
     j["budgets"].push_back(e);
   }
-  writeFileAtomically(path("metrics.json"), j.dump(2) + "\n");
+  return j.dump(2) + "\n";
+}
+
+void Episode::State::writeMetrics(bool complete) const {
+  writeFileAtomically(path("metrics.json"), metricsJson(scene.name, method, cfg.seed, result.budgets, complete));
   nlohmann::json tj;
   tj["render_s"] = times.render;
   tj["occupancy_s"] = times.occupancy;
@@ -552,7 +562,7 @@ void Episode::State::dumpPlanning(int t, const std::vector<Candidate>& cands, co
   j["schema"] = "occamview-planning-dump/1";
   j["frame"] = t;
   j["camera"] = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}};
-  j["method"] = cfg.method;
+  j["method"] = method;
   j["config"] = nlohmann::json::parse(episodeConfigJson(cfg))["occamview"];
   nlohmann::json cj = nlohmann::json::array();
   for (std::size_t i = 0; i < cands.size(); ++i) cj.push_back({{"key", keys[i]}, {"pose_tum", formatPoseTum(cands[i].T_W_C)}, {"ig_geo", cands[i].geo_gain}});
@@ -595,9 +605,24 @@ void Episode::State::dumpPlanning(int t, const std::vector<Candidate>& cands, co
 }
 
 Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir)
-    : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir))) {}
+    : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir), nullptr)) {}
+
+Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
+                 std::unique_ptr<ViewSelector> selector)
+    : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir),
+                                 selector ? std::move(selector) : throw ConfigError("Episode: the selector is null"))) {}
 
 Episode::~Episode() = default;
+
+void Episode::setFrameObserver(std::function<void(const Frame&)> observer) { s_->frame_observer = std::move(observer); }
+const EpisodeConfig& Episode::config() const { return s_->cfg; }
+const PinholeCamera& Episode::camera() const { return s_->camera; }
+const OccupancyGrid& Episode::grid() const { return s_->grid; }
+const GaussianMap& Episode::map() const { return s_->mapper.map(); }
+const ObjectMemory* Episode::objectMemory() const { return s_->detector ? &s_->memory : nullptr; }
+const std::vector<Pose>& Episode::trajectory() const { return s_->trajectory; }
+const std::vector<BudgetResult>& Episode::budgets() const { return s_->result.budgets; }
+const std::string& Episode::method() const { return s_->method; }
 
 EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
   State& s = *s_;
@@ -609,6 +634,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     j["git_revision"] = gitRevision();
     j["scene"] = {{"name", s.scene.name}, {"source", s.scene.source}, {"licence", s.scene.licence}, {"dir", s.scene_dir}};
     j["start_pose_tum"] = formatPoseTum(s.scene.start_T_W_C);
+    if (s.external_selector) j["selector"] = s.method;
     writeFileAtomically(s.path("config.json"), j.dump(2) + "\n");
   }
   s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
@@ -638,6 +664,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     const Frame f = s.sim.render(s.current);
     s.times.render += since(t0);
     s.trajectory.push_back(s.current);
+    if (s.frame_observer) s.frame_observer(f);
     if (t == 0 || (t + 1) % s.cfg.mapping_every == 0 || planning) {
       t0 = Clock::now();
       integrateDepth(s.grid, f.depth, f.camera, f.T_W_C);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <set>
@@ -321,22 +322,34 @@ struct JsonWriter {
 };
 
 // --- commented YAML writing ---
+// Collects every field, then writes each section once, in the order of first appearance (fields
+// of one section need not be adjacent in visitFields).
 struct YamlWriter {
-  std::ostringstream& out;
-  std::vector<std::string> open;  // sections currently open
-  void header(const std::vector<std::string>& parts) {
-    std::size_t common = 0;
-    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) ++common;
-    open.resize(common);
-    for (std::size_t i = common; i + 1 < parts.size(); ++i) {
-      out << std::string(2 * i, ' ') << parts[i] << ":\n";
-      open.push_back(parts[i]);
+  struct Entry {
+    std::vector<std::string> parts;
+    std::string value, doc;
+  };
+  std::vector<Entry> entries;
+  void line(const std::string& key, const std::string& value, const char* doc) { entries.push_back({splitPath(key), value, doc}); }
+  /// The entries whose path starts with `prefix`, grouped by their next component.
+  void write(std::ostream& out, const std::vector<std::string>& prefix) const {
+    std::vector<std::string> done;  // sub-sections already written at this level
+    const std::size_t depth = prefix.size();
+    for (const auto& e : entries) {
+      if (e.parts.size() <= depth || !std::equal(prefix.begin(), prefix.end(), e.parts.begin())) continue;
+      const std::string indent(2 * depth, ' ');
+      if (e.parts.size() == depth + 1) {
+        out << indent << e.parts.back() << ": " << e.value << "  # " << e.doc << "\n";
+        continue;
+      }
+      const std::string& section = e.parts[depth];
+      if (std::find(done.begin(), done.end(), section) != done.end()) continue;
+      done.push_back(section);
+      out << indent << section << ":\n";
+      std::vector<std::string> sub = prefix;
+      sub.push_back(section);
+      write(out, sub);
     }
-  }
-  void line(const std::string& key, const std::string& value, const char* doc) {
-    const auto parts = splitPath(key);
-    header(parts);
-    out << std::string(2 * (parts.size() - 1), ' ') << parts.back() << ": " << value << "  # " << doc << "\n";
   }
   void operator()(const std::string& key, int& f, const char* doc) { line(key, std::to_string(f), doc); }
   void operator()(const std::string& key, std::uint64_t& f, const char* doc) { line(key, std::to_string(f), doc); }
@@ -420,6 +433,36 @@ void EpisodeConfig::validate() const {
   eval.validate();
 }
 
+namespace {
+
+void rejectDuplicateKeys(const YAML::Node& node, const std::string& what, const std::string& path) {
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) {
+        throw FormatError(what + ": line " + std::to_string(kv.first.Mark().line + 1) + ": duplicate key '" + path + key +
+                          "' (a YAML file may set each key once)");
+      }
+      rejectDuplicateKeys(kv.second, what, path + key + ".");
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) rejectDuplicateKeys(item, what, path);
+  }
+}
+
+}  // namespace
+
+void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& what) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw FormatError(what + ": not valid YAML: " + e.what());
+  }
+  rejectDuplicateKeys(root, what, "");
+}
+
 EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& what, EpisodeConfig base) {
   YAML::Node root;
   try {
@@ -427,6 +470,7 @@ EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& wha
   } catch (const YAML::Exception& e) {
     throw FormatError(what + ": not valid YAML: " + e.what());
   }
+  rejectDuplicateKeys(root, what, "");
   if (root.IsNull()) return base;
   if (!root.IsMap()) throw FormatError(what + ": the top level is not a map of settings");
   std::set<std::string> known;
@@ -441,11 +485,36 @@ EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& wha
 }
 
 EpisodeConfig loadEpisodeConfig(const std::string& path, EpisodeConfig base) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError("config file " + path + " is a directory, not a YAML file");
   std::ifstream in(path);
   if (!in) throw IoError("cannot read config file " + path);
   std::stringstream ss;
   ss << in.rdbuf();
   return parseEpisodeConfig(ss.str(), path, std::move(base));
+}
+
+namespace {
+
+// "a.b.c=value" → "a: {b: {c: value}}"
+std::string setToYaml(const std::string& kv) {
+  const auto eq = kv.find('=');
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: '" + kv + "' is not key=value");
+  std::string key = kv.substr(0, eq), yaml;
+  const std::string value = kv.substr(eq + 1);
+  int depth = 0;
+  for (std::size_t pos; (pos = key.find('.')) != std::string::npos; ++depth) {
+    yaml += key.substr(0, pos) + ": {";
+    key = key.substr(pos + 1);
+  }
+  yaml += key + ": " + value + std::string(static_cast<std::size_t>(depth), '}');
+  return yaml;
+}
+
+}  // namespace
+
+EpisodeConfig applySetting(const std::string& key_value, EpisodeConfig base) {
+  return parseEpisodeConfig(setToYaml(key_value), "--set " + key_value, std::move(base));
 }
 
 std::string episodeConfigJson(const EpisodeConfig& c) {
@@ -459,8 +528,9 @@ std::string episodeConfigYaml(const EpisodeConfig& c) {
   EpisodeConfig copy = c;
   std::ostringstream out;
   out << "# OccamView episode config: every setting with its default and meaning.\n";
-  YamlWriter w{out, {}};
+  YamlWriter w;
   visitFields(copy, w);
+  w.write(out, {});
   return out.str();
 }
 

@@ -57,7 +57,8 @@ PlanningDump loadPlanningDump(const std::string& file) {
     }
     d.memory.setObjects(entries);
     for (const auto& cj : j.at("candidates")) {
-      d.candidates.push_back({parsePoseTum(cj.at("pose_tum").get<std::string>(), file), cj.at("ig_geo").get<double>()});
+      d.candidates.push_back({parsePoseTum(cj.at("pose_tum").get<std::string>(), file), cj.at("ig_geo").get<double>(),
+                              cj.value("key", std::uint64_t{0})});
     }
     if (d.ac.size() != d.candidates.size() && !d.ac.empty()) {
       throw FormatError(file + ": ac: " + std::to_string(d.ac.size()) + " values for " + std::to_string(d.candidates.size()) + " candidates");

@@ -9,6 +9,7 @@
 #include <random>
 
 #include <nanoflann.hpp>
+#include <nlohmann/json.hpp>
 #include <omp.h>
 
 #include "occamview/core/error.h"
@@ -431,6 +432,19 @@ std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m) {
   t.emplace_back("recon_points", static_cast<double>(m.recon_points));
   t.emplace_back("gaussians", static_cast<double>(m.gaussians));
   return t;
+}
+
+std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m) {
+  nlohmann::json j;
+  j["scene"] = scene_name;
+  j["map"] = map_name;
+  for (const auto& [k, v] : metricsTable(m)) j[k] = v;
+  nlohmann::json cls = nlohmann::json::object();
+  for (const auto& [name, pm] : m.objects_by_class) {
+    cls[name] = {{"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
+  }
+  j["object_observable_by_class"] = cls;
+  return j.dump(2) + "\n";
 }
 
 }  // namespace occamview

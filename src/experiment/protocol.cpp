@@ -1,5 +1,6 @@
 #include "occamview/experiment/protocol.h"
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -7,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "occamview/core/error.h"
+#include "occamview/episode/episode_config.h"
 
 namespace occamview {
 
@@ -25,10 +27,13 @@ std::string EpisodeSpec::relativeDir(const Protocol& p) const {
 }
 
 Protocol loadProtocol(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw IoError("protocol " + path + " is a directory, not a YAML file");
   std::ifstream in(path);
   if (!in) throw IoError("cannot read protocol " + path);
   std::stringstream ss;
   ss << in.rdbuf();
+  rejectDuplicateYamlKeys(ss.str(), path);
   YAML::Node root;
   try {
     root = YAML::Load(ss.str());

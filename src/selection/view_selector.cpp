@@ -12,6 +12,7 @@ const char* toString(SelectionReason r) {
     case SelectionReason::kFallback: return "fallback";
     case SelectionReason::kRandom: return "random";
     case SelectionReason::kNearest: return "nearest";
+    case SelectionReason::kExternal: return "external";
   }
   return "?";
 }

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
@@ -69,6 +71,82 @@ TEST(EpisodeConfig, ReferenceYamlRoundTripsEveryField) {
   const auto j = nlohmann::json::parse(episodeConfigJson(c));
   EXPECT_EQ(j["mapper"]["raster"]["near_m"], 0.2);
   EXPECT_EQ(j["grid"]["integrator"], "raycast");
+}
+
+// print → edit every field → load: every edit arrives (no section is printed twice, so none is
+// shadowed by an earlier copy of itself), and printing the loaded config loads back the same.
+TEST(EpisodeConfig, PrintedConfigWithEveryFieldEditedLoadsEveryEdit) {
+  const EpisodeConfig defaults;
+  const std::string printed = episodeConfigYaml(defaults);
+  std::stringstream in(printed);
+  std::string edited;
+  std::vector<std::string> section, edited_paths;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') {
+      edited += line + "\n";
+      continue;
+    }
+    const std::size_t indent = line.find_first_not_of(' ') / 2;
+    section.resize(indent);
+    const std::size_t colon = line.find(':');
+    const std::string key = line.substr(2 * indent, colon - 2 * indent);
+    if (line.back() == ':') {
+      section.push_back(key);
+      edited += line + "\n";
+      continue;
+    }
+    const std::size_t hash = line.find("  # ");
+    const std::string value = line.substr(colon + 2, hash - colon - 2);
+    std::string path;
+    for (const auto& s : section) path += s + ".";
+    path += key;
+    std::string v = value;
+    if (value == "true" || value == "false") {
+      v = value == "true" ? "false" : "true";
+    } else if (value[0] == '"') {
+      v = "\"edited\"";
+    } else if (value.find_first_not_of("-0123456789") == std::string::npos) {
+      v = std::to_string(std::stoll(value) + 1);
+    } else if (value.find_first_not_of("-0123456789.e+") == std::string::npos) {
+      v = std::to_string(std::stod(value) * 2 + 0.25);
+    }
+    if (v != value) edited_paths.push_back(path);
+    edited += line.substr(0, colon + 2) + v + line.substr(hash) + "\n";
+  }
+  EXPECT_GT(edited_paths.size(), 90u);  // every number, flag and string (98 today)
+  const EpisodeConfig back = parseEpisodeConfig(edited, "edited");
+  const auto j = nlohmann::json::parse(episodeConfigJson(back));
+  const auto j0 = nlohmann::json::parse(episodeConfigJson(defaults));
+  for (const auto& path : edited_paths) {
+    nlohmann::json::json_pointer ptr("/" + [&] {
+      std::string p = path;
+      for (auto& ch : p) ch = ch == '.' ? '/' : ch;
+      return p;
+    }());
+    EXPECT_NE(j.at(ptr), j0.at(ptr)) << path << " was printed, edited and not read back";
+  }
+  EXPECT_EQ(episodeConfigJson(parseEpisodeConfig(episodeConfigYaml(back), "reprinted")), episodeConfigJson(back));
+}
+
+TEST(EpisodeConfig, DuplicateKeysAreErrorsWithFileLineAndKey) {
+  try {
+    parseEpisodeConfig("occamview:\n  lambda: 0.1\nseed: 3\noccamview:\n  tau: 0.5\n", "dup.yaml");
+    ADD_FAILURE() << "duplicate section accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("dup.yaml: line 4: duplicate key 'occamview'"), std::string::npos) << e.what();
+  }
+  try {
+    parseEpisodeConfig("mapper: {iterations: 3, iterations: 4}\n", "flow.yaml");
+    ADD_FAILURE() << "duplicate key accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("duplicate key 'mapper.iterations'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(rejectDuplicateYamlKeys("a: 1\nb: [{c: 1, c: 2}]\n", "list.yaml"), FormatError);
+  EXPECT_NO_THROW(rejectDuplicateYamlKeys("a: {b: 1}\nc: {b: 2}\n", "fine.yaml"));
+}
+
+TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) {
+  EXPECT_THROW(loadEpisodeConfig(::testing::TempDir()), IoError);
 }
 
 }  // namespace

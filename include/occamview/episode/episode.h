@@ -69,12 +69,34 @@ std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& co
 /// writes its PNGs (empty: a temporary directory).
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& config, const Scene& scene, const std::string& image_dir);
 
+/// The metrics.json text of a run: scene, method, seed, whether it completed, one entry per budget.
+std::string metricsJson(const std::string& scene, const std::string& method, std::uint64_t seed,
+                        const std::vector<BudgetResult>& budgets, bool complete);
+
 class Episode {
  public:
   /// `out_dir` receives the run files (created if needed; empty = write nothing). The scene must
   /// outlive the episode; `scene_dir` is recorded in config.json to rerun it.
   Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir = {});
+  /// The same with a selector of the caller's instead of the one `config.method` names (the Python
+  /// API's selectors): its name() is the method in metrics.json and config.json's "selector".
+  Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
+          std::unique_ptr<ViewSelector> selector);
   ~Episode();
+
+  /// Called with every frame as soon as it is rendered (before the grid and map take it in).
+  void setFrameObserver(std::function<void(const Frame&)> observer);
+
+  // The episode's state, for callers that look between frames (the progress callback, the frame
+  // observer, a selector's select()); never while run() is busy elsewhere.
+  const EpisodeConfig& config() const;            ///< as resolved (resolvedEpisodeConfig)
+  const PinholeCamera& camera() const;
+  const OccupancyGrid& grid() const;
+  const GaussianMap& map() const;
+  const ObjectMemory* objectMemory() const;        ///< null when the selector needs none
+  const std::vector<Pose>& trajectory() const;     ///< every pose a frame was taken at, in order
+  const std::vector<BudgetResult>& budgets() const;  ///< budgets evaluated so far
+  const std::string& method() const;               ///< the selector's name as metrics.json records it
 
   /// Runs to the largest budget. `stop` (may be null) is polled once per frame: when it becomes
   /// true the run ends after the current frame; what completed budgets wrote stays intact.

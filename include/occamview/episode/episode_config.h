@@ -74,6 +74,12 @@ struct EpisodeConfig {
 EpisodeConfig loadEpisodeConfig(const std::string& path, EpisodeConfig base = {});
 /// Applies YAML text on top of `base` (`what` names the source in errors).
 EpisodeConfig parseEpisodeConfig(const std::string& yaml_text, const std::string& what, EpisodeConfig base = {});
+/// Throws FormatError naming `what`, the line and the key when a map of the YAML text sets a key
+/// twice (YAML parsers keep one of them silently). Every YAML file the project reads is checked.
+void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& what);
+/// Applies one `key=value` setting (the CLI's --set: dotted keys name sections, the value is YAML)
+/// on top of `base`; errors name the setting.
+EpisodeConfig applySetting(const std::string& key_value, EpisodeConfig base);
 /// The whole config as JSON text (every field, dotted sections as objects).
 std::string episodeConfigJson(const EpisodeConfig& c);
 /// The whole config as commented YAML: every field with its value and its meaning (the reference

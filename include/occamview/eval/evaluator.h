@@ -129,4 +129,7 @@ void writeCoverageLabels(const std::string& path, const Evaluator& ev, const Cov
 /// Flat JSON-ready name → value list of the metrics (NaN = not defined).
 std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m);
 
+/// What `occamview eval` prints: {scene, map, the metricsTable entries, object_observable_by_class}.
+std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m);
+
 }  // namespace occamview

@@ -3,6 +3,7 @@
 // ViewSelector, which picks one. GeometricSelector is the backbone's own rule (argmax IG_geo).
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -18,7 +19,8 @@ class ObjectMemory;  // objects module (OccamView); geometric selection does not
 
 struct Candidate {
   Pose T_W_C = Pose::Identity();
-  double geo_gain = 0;  ///< backbone IG_geo(c)
+  double geo_gain = 0;    ///< backbone IG_geo(c)
+  std::uint64_t key = 0;  ///< the candidate pool's key (lattice voxel and view); the span is in key order
 };
 
 struct SelectionContext {
@@ -35,6 +37,7 @@ enum class SelectionReason {
   kFallback,        ///< OccamView fell back to the geometric choice
   kRandom,          ///< a uniform draw (the `random` baseline)
   kNearest,         ///< the closest candidate (the `nearest` baseline)
+  kExternal,        ///< chosen outside the library's selectors (the Python API's step-wise control)
 };
 const char* toString(SelectionReason r);
 

@@ -1,0 +1,606 @@
+// occamview.Config, occamview.run_episode, occamview.Env and Python view selectors inside the C++
+// episode loop.
+//
+// Threads and the GIL: C++ work runs with the GIL released. A Python selector takes the GIL for
+// its select() call only. run_episode checks for Ctrl-C (PyErr_CheckSignals) once per frame. Env
+// runs the episode on a worker thread that blocks inside the selection of every planning step
+// until step() hands it a choice, so Python only ever looks at the episode while it stands still.
+
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include <pybind11/stl.h>
+
+#include "convert.h"
+#include "occamview/core/error.h"
+#include "occamview/episode/episode.h"
+#include "occamview/selection/selector_registry.h"
+
+namespace occamview::python {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// select() of a Python selector raised: the message carries the Python traceback; the exception
+/// itself is kept by the PythonSelector so the binding can chain it.
+class SelectorRaised : public Error {
+ public:
+  using Error::Error;
+};
+
+std::string formatPythonError(const py::error_already_set& e) {
+  try {
+    const py::list lines = py::module_::import("traceback").attr("format_exception")(e.type(), e.value(), e.trace());
+    std::string out;
+    for (py::handle l : lines) out += l.cast<std::string>();
+    return out;
+  } catch (const py::error_already_set&) {
+    return e.what();
+  }
+}
+
+SelectionReason reasonFromString(const std::string& s) {
+  for (auto r : {SelectionReason::kGeometric, SelectionReason::kObjectCoverage, SelectionReason::kFallback, SelectionReason::kRandom,
+                 SelectionReason::kNearest, SelectionReason::kExternal}) {
+    if (s == toString(r)) return r;
+  }
+  throw ConfigError("selector: reason '" + s + "' is not one of geometric, object_coverage, fallback, random, nearest, external");
+}
+
+/// Where a PythonSelector leaves the exception its select() raised; shared with the caller, which
+/// outlives the episode (and the selector) to chain it.
+struct RaisedSlot {
+  std::shared_ptr<py::error_already_set> error;
+};
+
+/// A Python object with select(context, candidates) as a ViewSelector. Its class attributes `name`
+/// (default: the class name) and `needs_object_memory` (default False) answer name() and
+/// needsObjectMemory().
+class PythonSelector : public ViewSelector {
+ public:
+  PythonSelector(py::object obj, std::shared_ptr<RaisedSlot> slot) : obj_(std::move(obj)), slot_(std::move(slot)) {
+    if (!py::hasattr(obj_, "select")) throw ConfigError("selector: the object has no select(context, candidates) method");
+    name_ = py::hasattr(obj_, "name") && !obj_.attr("name").is_none() ? py::str(obj_.attr("name")).cast<std::string>()
+                                                                       : py::str(py::type::of(obj_).attr("__name__")).cast<std::string>();
+    needs_memory_ = py::hasattr(obj_, "needs_object_memory") && obj_.attr("needs_object_memory").cast<bool>();
+  }
+  ~PythonSelector() override {
+    py::gil_scoped_acquire gil;
+    obj_ = py::object();
+  }
+
+  Selection select(const SelectionContext& ctx, std::span<const Candidate> candidates) override {
+    py::gil_scoped_acquire gil;
+    try {
+      py::dict context;
+      context["grid"] = gridToDict(ctx.grid, true);
+      context["camera"] = py::cast(ctx.camera);
+      context["objects"] = ctx.objects ? py::object(objectsToList(*ctx.objects)) : py::object(py::none());
+      context["T_W_C"] = poseToArray(ctx.current_T_W_C);
+      context["frame"] = ctx.frame_index;
+      const py::object r = obj_.attr("select")(context, candidatesToDict(candidates));
+      return parse(r, candidates.size(), ctx.frame_index);
+    } catch (py::error_already_set& e) {
+      const std::string text = formatPythonError(e);
+      slot_->error = std::make_shared<py::error_already_set>(std::move(e));
+      throw SelectorRaised("selector '" + name_ + "' raised at frame " + std::to_string(ctx.frame_index) + ":\n" + text);
+    }
+  }
+  std::string name() const override { return name_; }
+  bool needsObjectMemory() const override { return needs_memory_; }
+
+ private:
+  Selection parse(const py::object& r, std::size_t n, int frame) const {
+    Selection s;
+    s.reason = SelectionReason::kExternal;
+    py::object index;
+    py::object scores = py::none();
+    if (py::isinstance<py::dict>(r)) {
+      if (!r.contains("index")) throw ConfigError("selector '" + name_ + "': the dict select() returned has no 'index'");
+      index = r["index"];
+      if (r.contains("scores")) scores = r["scores"];
+      if (r.contains("note")) s.note = py::str(r["note"]).cast<std::string>();
+      if (r.contains("reason")) s.reason = reasonFromString(py::str(r["reason"]).cast<std::string>());
+    } else if (py::isinstance<py::tuple>(r) && py::len(r) == 2) {
+      index = r[py::int_(0)];
+      scores = r[py::int_(1)];
+    } else {
+      index = r;
+    }
+    std::int64_t i = -1;
+    try {
+      i = py::module_::import("operator").attr("index")(index).cast<std::int64_t>();
+    } catch (const py::error_already_set&) {
+      throw ConfigError("selector '" + name_ + "': select() returned " + py::repr(r).cast<std::string>() +
+                        " at frame " + std::to_string(frame) + "; expected an index, (index, scores) or a dict with 'index'");
+    }
+    if (i < 0 || static_cast<std::size_t>(i) >= n) {
+      throw ConfigError("selector '" + name_ + "': select() returned index " + std::to_string(i) + " for " + std::to_string(n) +
+                        " candidates at frame " + std::to_string(frame));
+    }
+    s.index = static_cast<std::size_t>(i);
+    if (!scores.is_none()) {
+      for (auto kv : py::reinterpret_borrow<py::dict>(scores)) s.scores.emplace_back(py::str(kv.first).cast<std::string>(), kv.second.cast<double>());
+    }
+    return s;
+  }
+
+  py::object obj_;
+  std::string name_;
+  bool needs_memory_ = false;
+  std::shared_ptr<RaisedSlot> slot_;
+};
+
+/// The selector an episode gets from a Python argument: None (config.method), a registry name, or
+/// an object with select(), which leaves what it raises in `slot`.
+std::unique_ptr<ViewSelector> selectorFrom(py::handle selector, EpisodeConfig& cfg, const std::shared_ptr<RaisedSlot>& slot) {
+  if (selector.is_none()) return nullptr;
+  if (py::isinstance<py::str>(selector)) {
+    cfg.method = selector.cast<std::string>();
+    return nullptr;
+  }
+  return std::make_unique<PythonSelector>(py::reinterpret_borrow<py::object>(selector), slot);
+}
+
+/// Refuses an out_dir that holds something (unless overwrite and it is a run directory: then it
+/// is cleared). Returns whether the directory was created here (to remove it on failure).
+bool prepareOutDir(const std::string& dir, bool overwrite, const std::string& what) {
+  if (dir.empty()) return false;
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return true;
+  if (!fs::is_directory(dir)) throw ConfigError(what + ": out_dir '" + dir + "' is a file; nothing was written");
+  if (fs::is_empty(dir)) return false;
+  const bool run_dir = fs::exists(fs::path(dir) / "config.json") || fs::exists(fs::path(dir) / "metrics.json");
+  if (!(overwrite && run_dir)) {
+    throw ConfigError(what + ": out_dir '" + dir + "' is not empty" +
+                      (run_dir ? " (a run directory; pass overwrite=True to replace it)" : " and is not a run directory; nothing was written"));
+  }
+  fs::remove_all(dir);
+  return true;
+}
+
+/// Removes what an episode that failed wrote: the directory if it was created here, else its content.
+void discardRun(const std::string& dir, bool created) {
+  if (dir.empty()) return;
+  std::error_code ec;
+  if (created) {
+    fs::remove_all(dir, ec);
+  } else {
+    for (const auto& e : fs::directory_iterator(dir, ec)) fs::remove_all(e.path(), ec);
+  }
+}
+
+/// Rethrows a failed episode's exception for Python: a Python selector's own exception becomes the
+/// cause of a RuntimeError whose message holds the traceback.
+[[noreturn]] void rethrowForPython(std::exception_ptr e, const RaisedSlot& slot) {
+  try {
+    std::rethrow_exception(e);
+  } catch (const SelectorRaised& err) {
+    if (slot.error) {
+      py::raise_from(*slot.error, PyExc_RuntimeError, err.what());
+      throw py::error_already_set();
+    }
+    throw;
+  }
+}
+
+EpisodeConfig withOverrides(py::handle config, std::optional<std::uint64_t> seed, std::optional<int> threads, const std::string& what) {
+  EpisodeConfig cfg = configFrom(config, what);
+  if (seed) cfg.seed = *seed;
+  if (threads) {
+    if (*threads < 0) throw ConfigError(what + ": threads must be >= 0, got " + std::to_string(*threads));
+    cfg.num_threads = *threads;
+  }
+  return cfg;
+}
+
+py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::optional<std::uint64_t> seed,
+                      std::optional<std::string> out_dir, py::object selector, std::optional<int> threads, bool overwrite) {
+  if (!scene) throw ConfigError("run_episode: scene is None");
+  EpisodeConfig cfg = withOverrides(config, seed, threads, "run_episode: config");
+  const auto raised = std::make_shared<RaisedSlot>();
+  std::unique_ptr<ViewSelector> own = selectorFrom(selector, cfg, raised);
+  cfg.validate();
+  const std::string dir = out_dir.value_or("");
+  const bool created = prepareOutDir(dir, overwrite, "run_episode");
+  std::atomic<bool> stop{false};
+  std::optional<py::error_already_set> interrupt;
+  EpisodeResult result;
+  std::string method;
+  std::exception_ptr failure;
+  {
+    py::gil_scoped_release nogil;
+    try {
+      std::unique_ptr<Episode> ep = own ? std::make_unique<Episode>(*scene, cfg, dir, std::string{}, std::move(own))
+                                        : std::make_unique<Episode>(*scene, cfg, dir);
+      method = ep->method();
+      result = ep->run(&stop, [&](const EpisodeProgress&) {
+        // Ctrl-C reaches Python's handler only when Python code runs: look once per frame.
+        py::gil_scoped_acquire gil;
+        if (!interrupt && PyErr_CheckSignals() != 0) {
+          interrupt.emplace();
+          stop = true;
+        }
+      });
+    } catch (...) {
+      failure = std::current_exception();
+    }
+  }
+  if (failure) {
+    discardRun(dir, created);
+    rethrowForPython(failure, *raised);
+  }
+  if (interrupt) throw std::move(*interrupt);  // KeyboardInterrupt; the completed budgets' files are intact
+  return fromJson(metricsJson(scene->name, method, cfg.seed, result.budgets, !result.interrupted));
+}
+
+// --- Env ---------------------------------------------------------------------------------------
+
+/// What the Env's worker and Python share; every field is guarded by m.
+struct EnvShared {
+  std::mutex m;
+  std::condition_variable cv;
+  enum class Phase { kRunning, kDeciding, kDone } phase = Phase::kRunning;
+  std::vector<Candidate> candidates;  // of the pending decision
+  Selection suggestion;               // what the episode's own selector chose
+  int decision_frame = -1;
+  std::optional<std::size_t> choice;
+  bool abort = false;
+  Frame latest;
+  int frames = 0;
+};
+
+/// The Env's selector: asks the configured one (a suggestion), then waits for Python's choice.
+class EnvSelector : public ViewSelector {
+ public:
+  EnvSelector(std::shared_ptr<EnvShared> shared, std::unique_ptr<ViewSelector> inner)
+      : shared_(std::move(shared)), inner_(std::move(inner)) {}
+  Selection select(const SelectionContext& ctx, std::span<const Candidate> candidates) override {
+    Selection suggestion = inner_->select(ctx, candidates);
+    std::unique_lock lk(shared_->m);
+    shared_->candidates.assign(candidates.begin(), candidates.end());
+    shared_->suggestion = suggestion;
+    shared_->decision_frame = ctx.frame_index;
+    shared_->phase = EnvShared::Phase::kDeciding;
+    shared_->cv.notify_all();
+    shared_->cv.wait(lk, [&] { return shared_->choice.has_value() || shared_->abort; });
+    shared_->phase = EnvShared::Phase::kRunning;
+    if (shared_->abort) return suggestion;  // the stop flag ends the episode after this frame
+    const std::size_t i = *shared_->choice;
+    shared_->choice.reset();
+    if (i == suggestion.index) return suggestion;  // the same log line as the selector's own run
+    Selection s;
+    s.index = i;
+    s.reason = SelectionReason::kExternal;
+    s.scores = {{"geo", candidates[i].geo_gain}};
+    return s;
+  }
+  std::string name() const override { return inner_->name(); }
+  bool needsObjectMemory() const override { return inner_->needsObjectMemory(); }
+  void setProfile(SelectionProfile* profile) override { inner_->setProfile(profile); }
+
+ private:
+  std::shared_ptr<EnvShared> shared_;
+  std::unique_ptr<ViewSelector> inner_;
+};
+
+class Env {
+ public:
+  Env(std::shared_ptr<Scene> scene, py::object config, std::optional<std::uint64_t> seed, std::optional<std::string> out_dir,
+      py::object selector, std::optional<int> threads, bool overwrite)
+      : scene_(std::move(scene)), out_dir_(out_dir.value_or("")), overwrite_(overwrite), selector_arg_(std::move(selector)) {
+    if (!scene_) throw ConfigError("Env: scene is None");
+    cfg_ = withOverrides(config, seed, threads, "Env: config");
+    if (!selector_arg_.is_none() && py::isinstance<py::str>(selector_arg_)) cfg_.method = selector_arg_.cast<std::string>();
+    cfg_.validate();
+  }
+  ~Env() { close(); }
+
+  py::dict reset() {
+    close();
+    const bool created = prepareOutDir(out_dir_, overwrite_ || created_dir_, "Env.reset");
+    created_dir_ = created_dir_ || created;
+    EpisodeConfig cfg = cfg_;
+    raised_ = std::make_shared<RaisedSlot>();
+    std::unique_ptr<ViewSelector> inner = selectorFrom(selector_arg_, cfg, raised_);
+    if (!inner) inner = makeSelector(resolvedEpisodeConfig(*scene_, cfg));
+    shared_ = std::make_shared<EnvShared>();
+    auto sel = std::make_unique<EnvSelector>(shared_, std::move(inner));
+    {
+      py::gil_scoped_release nogil;
+      episode_ = std::make_unique<Episode>(*scene_, cfg, out_dir_, std::string{}, std::move(sel));
+    }
+    std::shared_ptr<EnvShared> sh = shared_;
+    episode_->setFrameObserver([sh](const Frame& f) {
+      std::lock_guard lk(sh->m);
+      sh->latest = f;
+      ++sh->frames;
+    });
+    stop_ = false;
+    failure_ = nullptr;
+    reported_budgets_ = 0;
+    worker_ = std::thread([this, sh] {
+      try {
+        result_ = episode_->run(&stop_);
+      } catch (...) {
+        failure_ = std::current_exception();
+      }
+      std::lock_guard lk(sh->m);
+      sh->phase = EnvShared::Phase::kDone;
+      sh->cv.notify_all();
+    });
+    waitForDecision();
+    return observation();
+  }
+
+  py::tuple step(py::object choice, py::object key) {
+    requireStarted("step");
+    if (done()) throw ConfigError("Env.step: the episode is done (call reset() to start another)");
+    std::size_t i = 0;
+    {
+      std::lock_guard lk(shared_->m);
+      const std::size_t n = shared_->candidates.size();
+      if (!key.is_none()) {
+        const auto k = key.cast<std::uint64_t>();
+        auto it = std::find_if(shared_->candidates.begin(), shared_->candidates.end(), [&](const Candidate& c) { return c.key == k; });
+        if (it == shared_->candidates.end()) throw ConfigError("Env.step: key " + std::to_string(k) + " is not a candidate of this step");
+        i = static_cast<std::size_t>(it - shared_->candidates.begin());
+      } else if (choice.is_none()) {
+        i = shared_->suggestion.index;
+      } else {
+        const auto c = py::module_::import("operator").attr("index")(choice).cast<std::int64_t>();
+        if (c < 0 || static_cast<std::size_t>(c) >= n) {
+          throw ConfigError("Env.step: choice " + std::to_string(c) + " is not an index into the " + std::to_string(n) + " candidates");
+        }
+        i = static_cast<std::size_t>(c);
+      }
+      shared_->choice = i;
+    }
+    shared_->cv.notify_all();
+    const int frame_before = decisionFrame();
+    waitForDecision();
+    py::dict info;
+    info["frames"] = framesUsed();
+    info["budget_left"] = cfg_.maxBudget() - framesUsed();
+    info["same_step"] = !done() && decisionFrame() == frame_before;  // the target was unreachable: choose again
+    py::list crossed;
+    const auto& budgets = episode_->budgets();
+    const py::object all = fromJson(metricsJson(scene_->name, episode_->method(), cfg_.seed, budgets, done()))["budgets"];
+    for (std::size_t b = reported_budgets_; b < budgets.size(); ++b) crossed.append(all[py::int_(b)]);
+    reported_budgets_ = budgets.size();
+    info["metrics"] = crossed;
+    info["done"] = done();
+    return py::make_tuple(observation(), info);
+  }
+
+  py::dict candidates() const {
+    requireStarted("candidates");
+    std::lock_guard lk(shared_->m);
+    if (shared_->phase != EnvShared::Phase::kDeciding) throw ConfigError("Env.candidates: no decision is pending (the episode is done)");
+    py::dict d = candidatesToDict(shared_->candidates);
+    d["suggested"] = shared_->suggestion.index;
+    d["suggested_reason"] = toString(shared_->suggestion.reason);
+    return d;
+  }
+
+  bool done() const {
+    if (!shared_) return false;
+    std::lock_guard lk(shared_->m);
+    return shared_->phase == EnvShared::Phase::kDone;
+  }
+  int framesUsed() const {
+    if (!shared_) return 0;
+    std::lock_guard lk(shared_->m);
+    return shared_->frames;
+  }
+  int decisionFrame() const {
+    std::lock_guard lk(shared_->m);
+    return shared_->decision_frame;
+  }
+  py::dict grid() const {
+    requireStarted("grid");
+    return gridToDict(episode_->grid(), false);
+  }
+  py::list objects() const {
+    requireStarted("objects");
+    const ObjectMemory* m = episode_->objectMemory();
+    return m ? objectsToList(*m) : py::list();
+  }
+  py::dict map() const {
+    requireStarted("map");
+    return gaussiansToDict(episode_->map());
+  }
+  py::array_t<double> trajectory() const {
+    requireStarted("trajectory");
+    const auto& t = episode_->trajectory();
+    py::array_t<double> a({static_cast<py::ssize_t>(t.size()), py::ssize_t{4}, py::ssize_t{4}});
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const auto p = poseToArray(t[i]);
+      std::copy_n(p.data(), 16, a.mutable_data() + 16 * i);
+    }
+    return a;
+  }
+  py::object metrics() const {
+    requireStarted("metrics");
+    return fromJson(metricsJson(scene_->name, episode_->method(), cfg_.seed, episode_->budgets(), done() && !result_.interrupted));
+  }
+  const EpisodeConfig& config() const { return cfg_; }
+
+  /// Ends a running episode (its files are those of an interrupted run) and joins the worker.
+  void close() {
+    if (!worker_.joinable()) return;
+    {
+      std::lock_guard lk(shared_->m);
+      shared_->abort = true;
+    }
+    stop_ = true;
+    shared_->cv.notify_all();
+    {
+      py::gil_scoped_release nogil;  // a Python selector on the worker may need the GIL to finish
+      worker_.join();
+    }
+  }
+
+ private:
+  void requireStarted(const char* what) const {
+    if (!episode_) throw ConfigError(std::string("Env.") + what + ": call reset() first");
+  }
+
+  /// Waits (without the GIL, watching for Ctrl-C) until the worker asks for a decision or ends.
+  void waitForDecision() {
+    bool interrupted = false;
+    {
+      py::gil_scoped_release nogil;
+      std::unique_lock lk(shared_->m);
+      while (shared_->phase == EnvShared::Phase::kRunning || shared_->choice.has_value()) {
+        shared_->cv.wait_for(lk, std::chrono::milliseconds(100));
+        lk.unlock();
+        {
+          py::gil_scoped_acquire gil;
+          if (PyErr_CheckSignals() != 0) {
+            PyErr_Clear();
+            interrupted = true;
+          }
+        }
+        lk.lock();
+        if (interrupted) break;
+      }
+    }
+    if (interrupted) {
+      close();
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+      throw py::error_already_set();
+    }
+    if (shared_->phase == EnvShared::Phase::kDone && worker_.joinable()) {
+      {
+        py::gil_scoped_release nogil;
+        worker_.join();
+      }
+      if (failure_) {
+        episode_.reset();
+        discardRun(out_dir_, created_dir_);
+        shared_.reset();
+        rethrowForPython(failure_, *raised_);
+      }
+    }
+  }
+
+  py::dict observation() const {
+    std::lock_guard lk(shared_->m);
+    py::dict obs = frameToDict(shared_->latest);
+    obs["frame"] = shared_->frames - 1;
+    return obs;
+  }
+
+  std::shared_ptr<Scene> scene_;
+  EpisodeConfig cfg_;
+  std::string out_dir_;
+  bool overwrite_ = false, created_dir_ = false;
+  py::object selector_arg_;
+  std::shared_ptr<RaisedSlot> raised_;
+  std::shared_ptr<EnvShared> shared_;
+  std::unique_ptr<Episode> episode_;
+  std::thread worker_;
+  std::atomic<bool> stop_{false};
+  std::exception_ptr failure_;
+  EpisodeResult result_;
+  std::size_t reported_budgets_ = 0;
+};
+
+}  // namespace
+
+void bindEpisode(py::module_& m) {
+  py::class_<EpisodeConfig>(m, "Config",
+                            "Every setting of an episode, as `occamview run --config/--set` reads them. Unknown keys and "
+                            "values of the wrong type raise ValueError with the CLI's message.")
+      .def(py::init([](py::object settings, std::optional<std::string> file, std::optional<std::string> yaml,
+                       std::vector<std::string> sets) {
+             EpisodeConfig c;
+             if (file) c = loadEpisodeConfig(*file, c);
+             if (yaml) c = parseEpisodeConfig(*yaml, "Config(yaml=...)", c);
+             if (!settings.is_none()) {
+               if (!py::isinstance<py::dict>(settings)) throw ConfigError("Config: settings must be a dict");
+               c = parseEpisodeConfig(toJson(settings), "Config(dict)", c);
+             }
+             for (const auto& s : sets) c = applySetting(s, c);
+             return c;
+           }),
+           py::arg("settings") = py::none(), py::kw_only(), py::arg("file") = py::none(), py::arg("yaml") = py::none(),
+           py::arg("set") = std::vector<std::string>{},
+           "Defaults, then a YAML file, YAML text, a dict of settings (nested as in the YAML) and 'key=value' settings.")
+      .def_static(
+          "load", [](const std::string& path) { return loadEpisodeConfig(path); }, py::arg("path"), "Reads a YAML config file.")
+      .def(
+          "set", [](EpisodeConfig& c, const std::string& kv) -> EpisodeConfig& { return c = applySetting(kv, c); }, py::arg("key_value"),
+          "Applies one 'a.b=value' setting like the CLI's --set; returns self.", py::return_value_policy::reference_internal)
+      .def(
+          "update",
+          [](EpisodeConfig& c, py::dict d) -> EpisodeConfig& { return c = parseEpisodeConfig(toJson(d), "Config.update(dict)", c); },
+          py::arg("settings"), "Applies a dict of settings; returns self.", py::return_value_policy::reference_internal)
+      .def("to_dict", [](const EpisodeConfig& c) { return fromJson(episodeConfigJson(c)); },
+           "Every setting as a nested dict (what config.json records; Config(d) reads it back).")
+      .def("to_yaml", &episodeConfigYaml, "Every setting as commented YAML (what `occamview run --print-config` prints).")
+      .def("validate", &EpisodeConfig::validate, "Raises ValueError naming the field and value.")
+      .def("copy", [](const EpisodeConfig& c) { return c; })
+      .def_property_readonly("camera", &EpisodeConfig::camera, "The sensor camera (width, height, hfov_deg).")
+      .def_readwrite("method", &EpisodeConfig::method)
+      .def_readwrite("seed", &EpisodeConfig::seed)
+      .def_readwrite("budgets", &EpisodeConfig::budgets)
+      .def_readwrite("threads", &EpisodeConfig::num_threads)
+      .def("__eq__", [](const EpisodeConfig& a, const EpisodeConfig& b) { return episodeConfigJson(a) == episodeConfigJson(b); })
+      .def("__repr__", [](const EpisodeConfig& c) {
+        return "Config(method='" + c.method + "', seed=" + std::to_string(c.seed) + ", budgets=" + std::to_string(c.budgets.size()) +
+               " budgets up to " + std::to_string(c.maxBudget()) + ")";
+      });
+
+  m.def("selectors", [] { return selectorRegistry().names(); }, "The names `method` (and run_episode's selector) accepts.");
+
+  m.def("run_episode", &runEpisode, py::arg("scene"), py::arg("config") = py::none(), py::arg("seed") = py::none(),
+        py::arg("out_dir") = py::none(), py::arg("selector") = py::none(), py::arg("threads") = py::none(),
+        py::arg("overwrite") = false,
+        "Runs one episode to the largest budget and returns the metrics.json content as a dict.\n"
+        "config: a Config or a dict of settings; seed/threads override it. selector: None (config.method), a "
+        "registered name, or an object with select(context, candidates) (see occamview.ViewSelector).\n"
+        "out_dir: write the run files there like `occamview run -o` (refused when it holds anything but a run "
+        "directory, which overwrite=True replaces). The GIL is released; Ctrl-C stops after the current frame "
+        "and raises KeyboardInterrupt with the completed budgets' files intact. If the selector raises, the run "
+        "directory is removed and RuntimeError (caused by the selector's exception) carries its traceback.");
+
+  py::class_<Env>(m, "Env",
+                  "Step-wise control of one episode: the agent stops at every planning step and step(choice) picks the "
+                  "candidate to go to. Poses are 4x4 float64 T_W_C (camera-to-world, OpenCV axes, world z up).")
+      .def(py::init<std::shared_ptr<Scene>, py::object, std::optional<std::uint64_t>, std::optional<std::string>, py::object,
+                    std::optional<int>, bool>(),
+           py::arg("scene"), py::arg("config") = py::none(), py::arg("seed") = py::none(), py::arg("out_dir") = py::none(),
+           py::arg("selector") = py::none(), py::arg("threads") = py::none(), py::arg("overwrite") = false,
+           "selector: what suggests a choice at each step (None: config.method; a name; a Python selector).")
+      .def("reset", &Env::reset,
+           "Starts the episode (again) and runs it to its first planning step. Returns the latest frame "
+           "{rgb, depth, instance, T_W_C, frame}.")
+      .def("step", &Env::step, py::arg("choice") = py::none(), py::kw_only(), py::arg("key") = py::none(),
+           "Goes to candidate `choice` (an index into candidates(); None: the suggestion; or key=pool key): the path "
+           "is planned and flown, one frame per pose, until the next planning step or the end. Returns (obs, info): "
+           "info has frames, budget_left, metrics (the budgets crossed, as in metrics.json), same_step (the target "
+           "was unreachable and the same step asks again) and done.")
+      .def("candidates", &Env::candidates,
+           "The pending step's candidates {key (N,) uint64, T_W_C (N,4,4) float64, ig_geo (N,) float64, suggested, "
+           "suggested_reason} (copies).")
+      .def_property_readonly("done", &Env::done)
+      .def_property_readonly("frames", &Env::framesUsed, "Frames taken so far (each one costs one unit of budget).")
+      .def_property_readonly("budget_left", [](const Env& e) { return e.config().maxBudget() - e.framesUsed(); })
+      .def_property_readonly("config", [](const Env& e) { return e.config(); })
+      .def("grid", &Env::grid, "The occupancy grid now (a copy; see occamview.grid docs for the layout).")
+      .def("objects", &Env::objects, "The object memory now (a list of dicts; empty when the selector keeps none).")
+      .def("map", &Env::map, "The Gaussian map now as numpy arrays (copies).")
+      .def("trajectory", &Env::trajectory, "(N,4,4) float64: the pose of every frame so far.")
+      .def("metrics", &Env::metrics, "The metrics.json content so far.")
+      .def("close", &Env::close, "Ends the episode (an interrupted run) and stops its thread. Also on garbage collection.")
+      .def("__enter__", [](Env& e) -> Env& { return e; }, py::return_value_policy::reference)
+      .def("__exit__", [](Env& e, py::args) { e.close(); });
+}
+
+}  // namespace occamview::python
