@@ -13,6 +13,7 @@ option(OCCAMVIEW_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(OCCAMVIEW_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(OCCAMVIEW_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(OCCAMVIEW_BUILD_PYTHON "Build the Python module (pybind11, Debian's python3)" ON)
+option(OCCAMVIEW_FUZZ "Build the libFuzzer targets of fuzz/ (clang; everything under ASan + UBSan)" OFF)
 
 # Where scripts/setup unpacks data taken from Debian packages (Sweet Home 3D jar, CGAL meshes).
 set(OCCAMVIEW_DATA_DIR "${CMAKE_SOURCE_DIR}/.data" CACHE PATH "Directory of unpacked data packages")
@@ -56,6 +57,14 @@ if(OCCAMVIEW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(OCCAMVIEW_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OCCAMVIEW_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # The libraries get the coverage instrumentation without libFuzzer's main; the targets link it.
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings are set per target through this function.
 function(occamview_warnings target)
@@ -68,8 +77,11 @@ add_subdirectory(src)
 add_subdirectory(apps/occamview)
 # The Python module needs Debian's interpreter and pybind11; it is not built under the sanitizers
 # (the interpreter would need the ASan runtime preloaded).
-if(OCCAMVIEW_BUILD_PYTHON AND NOT OCCAMVIEW_SANITIZE)
+if(OCCAMVIEW_BUILD_PYTHON AND NOT OCCAMVIEW_SANITIZE AND NOT OCCAMVIEW_FUZZ)
   add_subdirectory(python)
+endif()
+if(OCCAMVIEW_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(OCCAMVIEW_BUILD_TESTS)

@@ -5,10 +5,21 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
 
 namespace occamview::cli {
 
 using Action = std::function<int()>;
+
+/// An integer option that must be >= 0 ("--seed -1" is an error, not seed 0).
+inline CLI::Validator nonNegativeInteger() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        if (s.empty() || s.find_first_not_of("0123456789") != std::string::npos) return "'" + s + "' is not an integer >= 0";
+        return {};
+      },
+      "INTEGER >= 0");
+}
 
 void registerSceneCommands(CLI::App& app, Action& action);
 void registerRenderCommand(CLI::App& app, Action& action);

@@ -35,16 +35,9 @@ struct SweepOptionsCli {
 };
 
 int sweep(const SweepOptionsCli& o) {
-  const Protocol p = loadProtocol(o.protocol);
   SweepOptions so;
-  const auto slash = o.shard.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(o.shard);
-    so.shard_index = std::stoi(o.shard.substr(0, slash));
-    so.shard_count = std::stoi(o.shard.substr(slash + 1));
-  } catch (const std::exception&) {
-    throw ConfigError("--shard: '" + o.shard + "' is not i/n");
-  }
+  parseShard(o.shard, so.shard_index, so.shard_count);
+  const Protocol p = loadProtocol(o.protocol);
   so.threads = o.threads;
   so.reuse = o.reuse;
 #ifdef OCCAMVIEW_HAVE_MPI
@@ -74,6 +67,7 @@ int sweep(const SweepOptionsCli& o) {
 #endif
   const auto grid = expandGrid(p);
   if (o.dry_run) {
+    checkProtocolScenes(p);
     std::size_t mine = 0;
     for (const auto& e : grid) {
       if (static_cast<int>(e.index % static_cast<std::size_t>(so.shard_count)) != so.shard_index) continue;
@@ -84,7 +78,8 @@ int sweep(const SweepOptionsCli& o) {
                 << " surface_dist=" << c.grid.surface_dist_m << " camera=" << c.width << "x" << c.height << "\n";
     }
     std::cout << p.name << ": " << grid.size() << " episodes (" << p.scenes.size() << " scenes × " << p.methods.size()
-              << " methods × " << p.seeds.size() << " seeds), " << mine << " in shard " << o.shard << "; every config validated\n";
+              << " methods × " << p.seeds.size() << " seeds), " << mine << " in shard " << o.shard
+              << "; every config validated, every scene found\n";
     return 0;
   }
   if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
@@ -116,10 +111,12 @@ int sweep(const SweepOptionsCli& o) {
 struct ReportOptionsCli {
   std::vector<std::string> dirs;
   std::string out_dir = "report";
+  bool allow_incomplete = false;
 };
 
 int report(const ReportOptionsCli& o) {
-  const ReportSummary s = writeReport(o.dirs, o.out_dir);
+  const ReportSummary s = writeReport(o.dirs, o.out_dir, o.allow_incomplete);
+  for (const auto& k : s.skipped) std::cerr << "report: left out " << k << "\n";
   std::cout << "report of " << s.episodes << " episodes: " << s.tables.size() << " tables, " << s.figures.size() << " figures; "
             << o.out_dir << "/index.html\n";
   return 0;
@@ -133,7 +130,7 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   s->add_option("protocol", o->protocol, "protocols/<name>.yaml")->required();
   s->add_option("-o,--output", o->out_dir, "Results directory");
   s->add_option("--shard", o->shard, "Run the episodes with index % n == i")->capture_default_str();
-  s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)");
+  s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)")->check(nonNegativeInteger());
   s->add_option("--reuse", o->reuse,
                  "A finished sweep whose identical episodes (same config but budgets/threads/prune, same scene, every "
                  "budget reached) are hard-linked instead of run; repeatable")
@@ -146,6 +143,8 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   CLI::App* rc = app.add_subcommand("report", "Tables (md, csv, tex), statistics, figures and index.html from sweep results");
   rc->add_option("results", r->dirs, "Results directories written by occamview sweep")->required();
   rc->add_option("-o,--output", r->out_dir, "Report directory")->capture_default_str();
+  rc->add_flag("--allow-incomplete", r->allow_incomplete,
+               "Report only the (scene, seed) pairs every method finished; list what is left out (default: fail)");
   rc->callback([&action, r] { action = [r] { return report(*r); }; });
 }
 

@@ -45,7 +45,7 @@ struct RunOptions {
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = -1;
-  bool print_config = false, quiet = false;
+  bool print_config = false, quiet = false, overwrite = false;
 };
 
 EpisodeConfig buildConfig(const RunOptions& o) {
@@ -127,7 +127,8 @@ int runEpisode(const RunOptions& o) {
   if (o.scene_dir.empty()) throw ConfigError("--scene is required");
   if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
   const Scene scene = readSceneDir(o.scene_dir);
-  Episode episode(scene, cfg, o.out_dir, o.scene_dir);
+  Episode episode(scene, cfg, o.out_dir, o.scene_dir);  // validates everything before a file is written
+  prepareRunDirectory(o.out_dir, o.overwrite);
   const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
   int last_logged_budget = 0;
   auto progress = [&](const EpisodeProgress& p) {
@@ -363,11 +364,12 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_option("--scene", o->scene_dir, "Scene directory (occamview scene import …)");
   r->add_option("--method", o->method, "View selector (geometric)");
   r->add_option("--budgets", o->budgets_text, "Comma-separated frame budgets (default 40,80,120,160,200)");
-  r->add_option("--seed", o->seed, "Episode seed (default 0)");
-  r->add_option("--threads", o->threads, "OpenMP threads (0 = default)");
+  r->add_option("--seed", o->seed, "Episode seed (default 0)")->check(nonNegativeInteger());
+  r->add_option("--threads", o->threads, "OpenMP threads (0 = default)")->check(nonNegativeInteger());
   r->add_option("--config", o->config_file, "YAML config (occamview run --print-config shows every field)");
   r->add_option("--set", o->sets, "Override one setting, e.g. --set mapper.iterations=10 (repeatable)");
-  r->add_option("-o,--output", o->out_dir, "Run directory to write");
+  r->add_option("-o,--output", o->out_dir, "Run directory to write (refused if it holds anything but a run)");
+  r->add_flag("--overwrite", o->overwrite, "Replace the run directory at -o (never a directory of other files)");
   r->add_option("--dump-planning", o->dump_dir, "Write everything each selection used, one JSON per planning step");
   r->add_flag("--print-config", o->print_config, "Print the resolved config as commented YAML and exit");
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
@@ -407,7 +409,7 @@ void registerRunCommands(CLI::App& app, Action& action) {
   ev->add_option("--scene", e->scene_dir, "Scene directory")->required();
   ev->add_option("--map", e->map_file, "3DGS PLY")->required();
   ev->add_option("--config", e->config_file, "YAML config (its eval and camera settings are used)");
-  ev->add_option("--threads", e->threads, "OpenMP threads (0 = default)");
+  ev->add_option("--threads", e->threads, "OpenMP threads (0 = default)")->check(nonNegativeInteger());
   ev->add_option("-o,--output", e->out_file, "metrics JSON to write");
   ev->add_option("--labels", e->labels_file, "PLY of per-GT-point coverage labels to write");
   ev->add_option("--render-dir", e->render_dir, "Write the held-out views (simulator vs map) as PNGs here");

@@ -1,6 +1,8 @@
 // occamview scene … and occamview render …
 
+#include <algorithm>
 #include <filesystem>
+#include <sstream>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -55,7 +57,8 @@ std::string safeName(std::string s) {
 struct SceneOptions {
   std::string jar = Sh3dLibrary::defaultJarPath();
   std::string out_dir, home, room, data_dir, scene_id, mesh_file, scene_dir, out_file;
-  bool keep_doors = false;
+  bool keep_doors = false, overwrite = false;
+  std::string up_axis = "auto";
   std::string prop_name, at_text = "0 0 0", prop_class;
   float prop_size = 0.3f, prop_yaw_deg = 0.f;
   double ppm = 50.0;
@@ -68,7 +71,7 @@ int listSh3d(const SceneOptions& o) {
     const sh3d::Home h = lib.loadHome(name);
     std::cout << name << "  (" << h.levels.size() << " levels, " << h.walls.size() << " walls, "
               << Sh3dLibrary::countShownPieces(h) << " pieces)\n    rooms:";
-    for (const auto& r : h.rooms) std::cout << " [" << (r.name.empty() ? "(unnamed)" : r.name) << "]";
+    for (const auto& r : sh3dRoomSelectors(h)) std::cout << " [" << r << "]";
     std::cout << "\n";
   }
   return 0;
@@ -88,9 +91,16 @@ int importScene(const SceneOptions& o, const std::string& kind) {
   } else if (kind == "mp3d") {
     s = loadMp3d(o.data_dir, o.scene_id);
   } else {
-    s = sceneFromMesh(loadMeshFile(o.mesh_file), fs::path(o.mesh_file).stem().string(), o.mesh_file);
+    const UpAxis up = o.up_axis == "y" ? UpAxis::kY : o.up_axis == "z" ? UpAxis::kZ : UpAxis::kAuto;
+    s = sceneFromMesh(loadMeshFile(o.mesh_file, 300.0, up), fs::path(o.mesh_file).stem().string(), o.mesh_file);
+    const Vec3f size = s.bounds_W.size();
+    if (size.z() > std::max(size.x(), size.y())) {
+      std::cerr << "occamview: warning: " << o.mesh_file << " is " << size.z() << " m tall and " << size.x() << " x " << size.y()
+                << " m wide: if it lies on its side, import it again with --up-axis "
+                << (upAxisOf(o.mesh_file) == UpAxis::kY || o.up_axis == "y" ? "z" : "y") << "\n";
+    }
   }
-  writeSceneDir(s, o.out_dir);
+  writeSceneDir(s, o.out_dir, o.overwrite);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "wrote " << o.out_dir << ": " << s.mesh.numTriangles() << " triangles, " << s.objects.size()
             << " instances (" << ms << " ms)\n";
@@ -109,13 +119,24 @@ int addProp(const SceneOptions& o) {
   pl.yaw_rad = static_cast<float>(o.prop_yaw_deg * std::numbers::pi / 180.0);
   pl.y_up = known;
   const auto id = placeProp(s, loadMeshFile(path), pl);
-  writeSceneDir(s, o.out_dir);
+  const Aabb& box = s.objects[static_cast<std::size_t>(id)].aabb_W;
+  const Vec3f slack = Vec3f::Constant(0.01f);
+  if (!((box.min.array() >= (s.bounds_W.min - slack).array()).all() && (box.max.array() <= (s.bounds_W.max + slack).array()).all())) {
+    std::ostringstream msg;
+    msg << "--at " << o.at_text << ": the prop's box (" << box.min.transpose() << ") .. (" << box.max.transpose()
+        << ") is not inside the scene bounds (" << s.bounds_W.min.transpose() << ") .. (" << s.bounds_W.max.transpose()
+        << "); nothing was written";
+    throw ConfigError(msg.str());
+  }
+  writeSceneDir(s, o.out_dir, o.overwrite);
   std::cout << "wrote " << o.out_dir << ": prop '" << pl.class_name << "' is instance " << id << "\n";
   return 0;
 }
 
 int sceneInfo(const SceneOptions& o) {
   const Scene s = readSceneDir(o.scene_dir);
+  const auto degenerate_mask = s.mesh.degenerateTriangles();
+  const auto degenerate = std::count(degenerate_mask.begin(), degenerate_mask.end(), std::uint8_t{1});
   int n_obj = 0;
   std::map<std::string, int> classes;
   for (const auto& ob : s.objects) {
@@ -124,7 +145,7 @@ int sceneInfo(const SceneOptions& o) {
   }
   std::cout << "name: " << s.name << "\nsource: " << s.source << "\nlicence: " << s.licence
             << "\ntriangles: " << s.mesh.numTriangles() << "\nvertices: " << s.mesh.numVertices()
-            << "\narea_m2: " << s.mesh.area() << "\ninstances: " << s.objects.size() << " (" << n_obj
+            << "\narea_m2: " << s.mesh.area() << "\ndegenerate_triangles: " << degenerate << "\ninstances: " << s.objects.size() << " (" << n_obj
             << " objects, " << s.objects.size() - n_obj << " structural)"
             << "\nbounds_min: " << s.bounds_W.min.transpose() << "\nbounds_max: " << s.bounds_W.max.transpose()
             << "\nstart_pose: " << formatPoseTum(s.start_T_W_C) << "\nrooms:";
@@ -170,6 +191,7 @@ int render(const RenderOptions& o) {
       std::snprintf(name, sizeof(name), "frame_%05d", k++);
       poses.emplace_back(name, p.T_W_C);
     }
+    if (poses.empty()) throw ConfigError("--poses " + o.poses_file + ": no poses in the file (TUM lines: t x y z qx qy qz qw)");
   } else if (o.all_cameras) {
     for (const auto& c : s.cameras) poses.emplace_back(safeName(c.name), c.T_W_C);
     poses.emplace_back("start", s.start_T_W_C);
@@ -211,10 +233,12 @@ void registerSceneCommands(CLI::App& app, Action& action) {
   sh->add_flag("--keep-doors", o->keep_doors, "Keep door models (doors are open by default)");
   sh->add_option("--jar", o->jar, "sweethome3d.jar")->capture_default_str();
   sh->add_option("-o,--output", o->out_dir, "Scene directory to write")->required();
+  sh->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
   sh->callback([&action, o] { action = [o] { return importScene(*o, "sh3d"); }; });
   CLI::App* rep = imp->add_subcommand("replica", "A Replica scene directory (Habitat layout)");
   rep->add_option("--dir", o->data_dir, "Replica scene directory")->required()->check(CLI::ExistingDirectory);
   rep->add_option("-o,--output", o->out_dir, "Scene directory to write")->required();
+  rep->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
   rep->callback([&action, o] { action = [o] { return importScene(*o, "replica"); }; });
   CLI::App* mp = imp->add_subcommand("mp3d", "An MP3D scene (Habitat layout)");
   mp->add_option("--dir", o->data_dir, "Directory with {scene}_semantic.ply and {scene}.house")
@@ -222,10 +246,15 @@ void registerSceneCommands(CLI::App& app, Action& action) {
       ->check(CLI::ExistingDirectory);
   mp->add_option("--scene", o->scene_id, "Scene id, e.g. 2azQ1b91cZZ")->required();
   mp->add_option("-o,--output", o->out_dir, "Scene directory to write")->required();
+  mp->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
   mp->callback([&action, o] { action = [o] { return importScene(*o, "mp3d"); }; });
   CLI::App* me = imp->add_subcommand("mesh", "An unlabelled mesh file (PLY, OBJ, GLB, OFF, ...)");
   me->add_option("--file", o->mesh_file, "Mesh file")->required()->check(CLI::ExistingFile);
   me->add_option("-o,--output", o->out_dir, "Scene directory to write")->required();
+  me->add_option("--up-axis", o->up_axis, "The file's up axis: auto (glTF/GLB, FBX, COLLADA, IFC: y; others: z), y or z")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->capture_default_str();
+  me->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
   me->callback([&action, o] { action = [o] { return importScene(*o, "mesh"); }; });
 
   CLI::App* prop = scene->add_subcommand(
@@ -237,6 +266,7 @@ void registerSceneCommands(CLI::App& app, Action& action) {
   prop->add_option("--size", o->prop_size, "Largest side in metres")->capture_default_str();
   prop->add_option("--yaw-deg", o->prop_yaw_deg, "Rotation about +z in degrees")->capture_default_str();
   prop->add_option("-o,--output", o->out_dir, "Scene directory to write")->required();
+  prop->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
   prop->callback([&action, o] { action = [o] { return addProp(*o); }; });
 
   CLI::App* info = scene->add_subcommand("info", "Summarise a scene directory");

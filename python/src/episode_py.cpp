@@ -146,23 +146,6 @@ std::unique_ptr<ViewSelector> selectorFrom(py::handle selector, EpisodeConfig& c
   return std::make_unique<PythonSelector>(py::reinterpret_borrow<py::object>(selector), slot);
 }
 
-/// Refuses an out_dir that holds something (unless overwrite and it is a run directory: then it
-/// is cleared). Returns whether the directory was created here (to remove it on failure).
-bool prepareOutDir(const std::string& dir, bool overwrite, const std::string& what) {
-  if (dir.empty()) return false;
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) return true;
-  if (!fs::is_directory(dir)) throw ConfigError(what + ": out_dir '" + dir + "' is a file; nothing was written");
-  if (fs::is_empty(dir)) return false;
-  const bool run_dir = fs::exists(fs::path(dir) / "config.json") || fs::exists(fs::path(dir) / "metrics.json");
-  if (!(overwrite && run_dir)) {
-    throw ConfigError(what + ": out_dir '" + dir + "' is not empty" +
-                      (run_dir ? " (a run directory; pass overwrite=True to replace it)" : " and is not a run directory; nothing was written"));
-  }
-  fs::remove_all(dir);
-  return true;
-}
-
 /// Removes what an episode that failed wrote: the directory if it was created here, else its content.
 void discardRun(const std::string& dir, bool created) {
   if (dir.empty()) return;
@@ -206,7 +189,7 @@ py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::opti
   std::unique_ptr<ViewSelector> own = selectorFrom(selector, cfg, raised);
   cfg.validate();
   const std::string dir = out_dir.value_or("");
-  const bool created = prepareOutDir(dir, overwrite, "run_episode");
+  const bool created = !dir.empty() && prepareRunDirectory(dir, overwrite);
   std::atomic<bool> stop{false};
   std::optional<py::error_already_set> interrupt;
   EpisodeResult result;
@@ -302,7 +285,7 @@ class Env {
 
   py::dict reset() {
     close();
-    const bool created = prepareOutDir(out_dir_, overwrite_ || created_dir_, "Env.reset");
+    const bool created = !out_dir_.empty() && prepareRunDirectory(out_dir_, overwrite_ || created_dir_);
     created_dir_ = created_dir_ || created;
     EpisodeConfig cfg = cfg_;
     raised_ = std::make_shared<RaisedSlot>();

@@ -35,17 +35,8 @@ struct PySimulator {
 };
 
 void saveScene(const Scene& s, const std::string& dir, bool overwrite) {
-  std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    const bool is_scene = fs::is_directory(dir) && fs::exists(fs::path(dir) / "scene.json");
-    const bool empty = fs::is_directory(dir) && fs::is_empty(dir);
-    if (!empty && !(overwrite && is_scene)) {
-      throw ConfigError("Scene.save: '" + dir + "' exists" +
-                        (is_scene ? " (a scene directory; pass overwrite=True to replace it)"
-                                  : " and is not a scene directory; nothing was written"));
-    }
-  }
-  writeSceneDir(s, dir);
+  py::gil_scoped_release nogil;
+  writeSceneDir(s, dir, overwrite);
 }
 
 template <typename Img, typename T>

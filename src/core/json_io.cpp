@@ -11,7 +11,7 @@ nlohmann::json readJsonFile(const std::string& path) {
   if (!in) throw IoError("cannot read " + path);
   try {
     return nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // a syntax error, or a number out of range
     throw FormatError(path + ": not valid JSON: " + e.what());
   }
 }

@@ -1,5 +1,6 @@
 #include "occamview/core/ply_io.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -132,7 +133,11 @@ const PlyElement& PlyData::require(const std::string& element, const std::string
 PlyData readPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open " + path);
-  std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parsePly(content, path);
+}
+
+PlyData parsePly(const std::string& content, const std::string& path) {
   std::size_t pos = 0;
   auto nextLine = [&](std::string& line) {
     if (pos >= content.size()) return false;
@@ -195,12 +200,24 @@ PlyData readPly(const std::string& path) {
     }
   }
   if (!have_format || !end_header) throw FormatError(path + ": PLY header incomplete");
+  pos = std::min(pos, content.size());  // "end_header" on the last line, without its newline
+  // Every row takes at least one byte: a count beyond the bytes left, or rows without properties,
+  // promise data that cannot be there (and would only spin).
+  for (const auto& e : data.elements) {
+    if (e.count > 0 && e.properties.empty()) {
+      throw FormatError(path + ": element '" + e.name + "' has " + std::to_string(e.count) + " rows and no properties");
+    }
+    if (e.count > content.size() - pos) {
+      throw FormatError(path + ": truncated: element '" + e.name + "' has " + std::to_string(e.count) + " rows, " +
+                        std::to_string(content.size() - pos) + " bytes left");
+    }
+  }
 
   if (format == kAscii) {
     std::istringstream body(content.substr(pos));
     for (auto& e : data.elements) {
       for (auto& p : e.properties) {
-        p.values.reserve(e.count);
+        p.values.reserve(std::min<std::size_t>(e.count, content.size()));  // a count is no promise of data
         if (p.is_list) p.list_offsets.assign(1, 0);
       }
       for (std::size_t r = 0; r < e.count; ++r) {
@@ -208,7 +225,7 @@ PlyData readPly(const std::string& path) {
           double v;
           if (p.is_list) {
             double n;
-            if (!(body >> n) || n < 0) {
+            if (!(body >> n) || !(n >= 0 && n <= static_cast<double>(content.size()))) {
               throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
                                 ": bad list count for '" + p.name + "'");
             }
@@ -230,6 +247,11 @@ PlyData readPly(const std::string& path) {
         }
       }
     }
+    std::string rest;
+    if (body >> rest) {
+      throw FormatError(path + ": data after the last element ('" + rest.substr(0, 20) +
+                        "…': an element count smaller than the data?)");
+    }
     return data;
   }
 
@@ -242,10 +264,10 @@ PlyData readPly(const std::string& path) {
     for (auto& p : e.properties) {
       if (p.is_list) all_scalar = false;
       row_bytes += plyTypeSize(p.type);
-      p.values.reserve(e.count);
+      p.values.reserve(std::min<std::size_t>(e.count, content.size()));
       if (p.is_list) p.list_offsets.assign(1, 0);
     }
-    if (all_scalar && e.count * row_bytes > end - pos) {
+    if (all_scalar && (e.count > end || e.count * row_bytes > end - pos)) {
       throw FormatError(path + ": truncated: element '" + e.name + "' needs " +
                         std::to_string(e.count * row_bytes) + " bytes, " +
                         std::to_string(end - pos) + " left");
@@ -260,9 +282,8 @@ PlyData readPly(const std::string& path) {
           }
           const double nd = decode(p.count_type, buf + pos, be);
           pos += cs;
-          if (nd < 0) {
-            throw FormatError(path + ": negative list count in element '" + e.name + "' row " +
-                              std::to_string(r));
+          if (!(nd >= 0 && nd <= static_cast<double>(end))) {  // negative, NaN, or more items than bytes
+            throw FormatError(path + ": bad list count in element '" + e.name + "' row " + std::to_string(r));
           }
           const auto n = static_cast<std::size_t>(nd);
           const std::size_t is = plyTypeSize(p.type);
@@ -286,6 +307,10 @@ PlyData readPly(const std::string& path) {
         }
       }
     }
+  }
+  if (pos != end) {
+    throw FormatError(path + ": " + std::to_string(end - pos) +
+                      " bytes after the last element (an element count smaller than the data?)");
   }
   return data;
 }

@@ -56,6 +56,23 @@ EpisodeConfig resolvedEpisodeConfig(const Scene& scene, EpisodeConfig c) {
   return c;
 }
 
+bool prepareRunDirectory(const std::string& dir, bool overwrite) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(dir, ec))) return true;
+  if (!fs::is_directory(dir, ec)) throw ConfigError(dir + " is a file, not a run directory; nothing was written");
+  if (fs::is_empty(dir, ec)) return false;
+  const bool run_dir = fs::exists(fs::path(dir) / "config.json", ec) || fs::exists(fs::path(dir) / "metrics.json", ec);
+  if (!run_dir) {
+    throw ConfigError(dir + " holds files and is not a run directory; nothing was written (choose another output path)");
+  }
+  if (!overwrite) {
+    throw ConfigError(dir + " is a run directory already; --overwrite (overwrite=True in Python) replaces it");
+  }
+  for (const auto& e : fs::directory_iterator(dir)) fs::remove_all(e.path());
+  return false;
+}
+
 std::vector<double> floorLevels(const Scene& scene) {
   std::set<double> levels;
   for (const auto& r : scene.rooms) levels.insert(std::round(r.floor_z_m * 1000.0) / 1000.0);
@@ -627,6 +644,8 @@ const std::string& Episode::method() const { return s_->method; }
 EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
   State& s = *s_;
   const auto t_start = Clock::now();
+  // The evaluator first: a scene it cannot sample (no area) fails before any file is written.
+  s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
   if (s.writing()) {
     std::filesystem::create_directories(s.out_dir);
     nlohmann::json j;
@@ -637,7 +656,6 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
     if (s.external_selector) j["selector"] = s.method;
     writeFileAtomically(s.path("config.json"), j.dump(2) + "\n");
   }
-  s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
   s.times.setup += since(t_start);
 
   std::vector<int> budgets = s.cfg.budgets;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -172,8 +173,17 @@ std::vector<std::string> splitPath(const std::string& key) {
 std::string yamlQuoted(const std::string& s) {  // a YAML double-quoted scalar
   std::string q = "\"";
   for (char ch : s) {
-    if (ch == '"' || ch == '\\') q += '\\';
-    q += ch;
+    const auto u = static_cast<unsigned char>(ch);
+    if (ch == '"' || ch == '\\') {
+      q += '\\';
+      q += ch;
+    } else if (u < 0x20 || u == 0x7f) {  // control characters escaped: a raw newline would fold to a space
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\x%02x", u);
+      q += esc;
+    } else {
+      q += ch;
+    }
   }
   return q + "\"";
 }
@@ -220,7 +230,16 @@ struct YamlReader {
   T scalar(const std::string& key, const YAML::Node& n, const char* expected) const {
     if (!n.IsScalar()) bad(key, n, expected);
     try {
-      return n.as<T>();
+      T v = n.as<T>();
+      if constexpr (std::is_same_v<T, std::string>) {
+        // config.json and the planning log are JSON: a string must be UTF-8 (the test is JSON's own).
+        try {
+          (void)nlohmann::json(v).dump();
+        } catch (const nlohmann::json::exception&) {
+          throw ConfigError(what + ": " + key + ": not valid UTF-8 text");
+        }
+      }
+      return v;
     } catch (const YAML::Exception&) {
       bad(key, n, expected);
     }
@@ -396,6 +415,10 @@ void EpisodeConfig::validate() const {
   proxyLocalisationRegistry().check(proxy_variant);
   const bool detects = selectorRegistry().create(method, SelectorSetup{})->needsObjectMemory();
   if (detection_every < 1) throw ConfigError("detection_every: " + std::to_string(detection_every) + " is not >= 1");
+  if (!(smoother.max_step_m > 0)) throw ConfigError("smoother.max_step_m: " + std::to_string(smoother.max_step_m) + " is not > 0");
+  if (!(smoother.max_rotation_deg > 0)) {
+    throw ConfigError("smoother.max_rotation_deg: " + std::to_string(smoother.max_rotation_deg) + " is not > 0");
+  }
   occamview.validate();
   auto oneOf = [](const std::string& v, const std::vector<std::string>& ok, const char* key) {
     if (std::find(ok.begin(), ok.end(), v) != ok.end()) return;

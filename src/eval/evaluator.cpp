@@ -345,9 +345,19 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
 }
 
 EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) const {
+  for (std::size_t i = 0; i < map.size(); ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const float c = map.means[3 * i + static_cast<std::size_t>(a)];
+      if (!(std::abs(c) <= kMaxMeanM)) {
+        throw FormatError("evaluate: Gaussian " + std::to_string(i) + " has a mean coordinate " + std::to_string(c) +
+                          " (beyond " + std::to_string(kMaxMeanM) + " m: the map is broken)");
+      }
+    }
+  }
   EvalMetrics m = evaluatePoints(thinnedCenters(map, config_.thin_voxel_m), labels);
   m.gaussians = map.size();
-  if (views_.empty() || map.size() == 0) return m;
+  m.render_views = static_cast<int>(views_.size());
+  if (views_.empty() || map.size() == 0) return m;  // no rendering metrics (NaN)
   RasterConfig rc;
   rc.num_threads = config_.num_threads;
   const Rasterizer<float> raster(rc);

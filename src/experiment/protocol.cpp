@@ -44,9 +44,13 @@ Protocol loadProtocol(const std::string& path) {
   Protocol p;
   p.path = path;
   const std::set<std::string> known = {"name", "description", "scenes", "budgets", "seeds", "config", "methods"};
-  for (const auto& kv : root) {
-    const auto k = kv.first.as<std::string>();
-    if (!known.count(k)) throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
+  try {
+    for (const auto& kv : root) {
+      const auto k = kv.first.as<std::string>();
+      if (!known.count(k)) throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
+    }
+  } catch (const YAML::Exception& e) {
+    throw FormatError(path + ": " + e.what());
   }
   auto need = [&](const char* key) {
     const YAML::Node& cr = root;
@@ -88,6 +92,22 @@ Protocol loadProtocol(const std::string& path) {
     }
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": " + e.what());
+  }
+  // Scene and method names become path components of the results (episodes/SCENE/METHOD/sSEED).
+  auto safeName = [&](const std::string& what, const std::string& n) {
+    const bool ok = !n.empty() && n.size() <= 100 && n[0] != '.' && n[0] != '-' &&
+                    n.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") == std::string::npos;
+    if (!ok) {
+      throw ConfigError(path + ": " + what + ": name '" + n +
+                        "' may hold only letters, digits, '.', '_' and '-' (not first: '.', '-'); it names a results directory");
+    }
+  };
+  if (p.name.empty()) throw ConfigError(path + ": name: empty");
+  for (const auto& s : p.scenes) safeName("scenes", s.name);
+  for (const auto& m : p.methods) safeName("methods", m.name);
+  std::set<std::uint64_t> seen_seeds;
+  for (const auto seed : p.seeds) {
+    if (!seen_seeds.insert(seed).second) throw ConfigError(path + ": seeds: " + std::to_string(seed) + " twice");
   }
   std::set<std::string> names;
   for (const auto& s : p.scenes)

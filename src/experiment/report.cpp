@@ -147,7 +147,7 @@ struct ResultSet {
 };
 
 
-ResultSet loadResults(const std::string& dir) {
+ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector<std::string>& skipped) {
   ResultSet rs;
   rs.dir = dir;
   std::string proto;
@@ -159,9 +159,30 @@ ResultSet loadResults(const std::string& dir) {
   if (proto.empty()) throw NotFoundError("report: " + dir + " has no protocol_*.yaml (was it written by occamview sweep?)");
   rs.protocol = loadProtocol(proto);
   const int max_budget = *std::max_element(rs.protocol.budgets.begin(), rs.protocol.budgets.end());
+  // Methods are compared on paired (scene, seed) runs: a missing or unfinished episode is an error,
+  // or, when allowed, drops its (scene, seed) pair for every method.
+  std::set<std::pair<std::size_t, std::uint64_t>> incomplete;
+  std::vector<std::string> missing;
   for (const auto& e : expandGrid(rs.protocol)) {
     const fs::path ed = fs::path(dir) / e.relativeDir(rs.protocol);
-    if (!episodeComplete(ed.string())) continue;
+    if (episodeComplete(ed.string())) continue;
+    incomplete.insert({e.scene, e.seed});
+    missing.push_back(ed.string() + (fs::exists(ed / "metrics.json") ? " (metrics.json incomplete or unreadable)" : " (no metrics.json)"));
+  }
+  if (!missing.empty() && !allow_incomplete) {
+    std::string list;
+    for (std::size_t i = 0; i < missing.size() && i < 10; ++i) list += "\n  " + missing[i];
+    if (missing.size() > 10) list += "\n  … and " + std::to_string(missing.size() - 10) + " more";
+    throw NotFoundError("report: " + std::to_string(missing.size()) + " episodes of " + dir +
+                        " are not finished (run the sweep to the end, or pass --allow-incomplete to report the complete "
+                        "(scene, seed) pairs only):" + list);
+  }
+  for (const auto& e : expandGrid(rs.protocol)) {
+    const fs::path ed = fs::path(dir) / e.relativeDir(rs.protocol);
+    if (incomplete.count({e.scene, e.seed})) {
+      if (episodeComplete(ed.string())) skipped.push_back(ed.string() + " (its pair is incomplete)");
+      continue;
+    }
     EpisodeRecord r;
     r.scene = rs.protocol.scenes[e.scene].name;
     r.method = rs.protocol.methods[e.method].name;
@@ -523,10 +544,12 @@ const Rgb kCovered{0.16, 0.67, 0.24}, kMissing{0.82, 0.16, 0.16}, kBoth{0.62, 0.
 
 // ---------------------------------------------------------------------------------------------
 
-ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir) {
+ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir, bool allow_incomplete) {
+  std::vector<std::string> skipped;
   ReportSummary sum;
   std::vector<ResultSet> sets;
-  for (const auto& d : dirs) sets.push_back(loadResults(d));
+  for (const auto& d : dirs) sets.push_back(loadResults(d, allow_incomplete, skipped));
+  sum.skipped = skipped;
   const fs::path out(out_dir), tables_dir = out / "tables", fig_dir = out / "figures";
   fs::create_directories(tables_dir);
   fs::create_directories(fig_dir);

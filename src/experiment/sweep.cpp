@@ -1,5 +1,6 @@
 #include "occamview/experiment/sweep.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +40,31 @@ std::string ensureScene(const ProtocolScene& s, const std::string& out_dir) {
     if (!fs::exists(dir / "scene.json")) throw IoError("cannot create the scene directory " + dir.string());
   }
   return dir.string();
+}
+
+void checkProtocolScenes(const Protocol& p) {
+  std::unique_ptr<Sh3dLibrary> lib;
+  std::vector<std::string> homes;
+  for (const auto& s : p.scenes) {
+    if (!s.dir.empty()) {
+      if (!isSceneDir(s.dir)) throw NotFoundError(p.path + ": scenes: " + s.name + ": dir '" + s.dir + "' is not a scene directory");
+      continue;
+    }
+    if (!lib) {
+      lib = std::make_unique<Sh3dLibrary>(Sh3dLibrary::defaultJarPath());
+      homes = lib->homeNames();
+    }
+    if (std::find(homes.begin(), homes.end(), s.home) == homes.end()) {
+      throw NotFoundError(p.path + ": scenes: " + s.name + ": no Sweet Home 3D home '" + s.home + "' (occamview scene list-sh3d)");
+    }
+    if (!s.room.empty()) {
+      try {
+        findSh3dRoom(lib->loadHome(s.home), s.room);
+      } catch (const NotFoundError& e) {
+        throw NotFoundError(p.path + ": scenes: " + s.name + ": " + e.what());
+      }
+    }
+  }
 }
 
 namespace {
@@ -150,6 +176,20 @@ class ReuseIndex {
 };
 
 }  // namespace
+
+void parseShard(const std::string& text, int& index, int& count) {
+  const auto bad = [&] { return ConfigError("--shard: '" + text + "' is not i/n with integers 0 <= i < n (e.g. 0/4)"); };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size()) throw bad();
+  const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+  if (a.size() > 9 || b.size() > 9 || a.find_first_not_of("0123456789") != std::string::npos ||
+      b.find_first_not_of("0123456789") != std::string::npos) {
+    throw bad();
+  }
+  index = std::stoi(a);
+  count = std::stoi(b);
+  if (count < 1 || index >= count) throw bad();
+}
 
 bool episodeComplete(const std::string& dir) {
   std::ifstream in((fs::path(dir) / "metrics.json").string());

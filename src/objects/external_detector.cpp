@@ -6,11 +6,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cmath>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -37,6 +42,8 @@ void ExternalDetector::start() {
   const pid_t pid = fork();
   if (pid < 0) throw IoError("detector.command: cannot fork");
   if (pid == 0) {
+    // Its own process group, so that stop() reaches whatever the command starts (sh -c's children).
+    setpgid(0, 0);
     dup2(in[0], 0);
     dup2(out[1], 1);
     close(in[0]);
@@ -46,6 +53,7 @@ void ExternalDetector::start() {
     execl("/bin/sh", "sh", "-c", config_.command.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
+  setpgid(pid, pid);  // also here: whichever of parent and child runs first, the group exists
   close(in[0]);
   close(out[1]);
   pid_ = pid;
@@ -54,18 +62,79 @@ void ExternalDetector::start() {
   buffer_.clear();
 }
 
+namespace {
+
+std::string shorten(const std::string& s) { return s.size() > 200 ? s.substr(0, 200) + "…" : s; }
+
+/// Reaps `pid` if it has exited, waiting up to `wait_s`. True once it is reaped.
+bool reapWithin(pid_t pid, double wait_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_s);
+  while (true) {
+    int status = 0;
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid || (r < 0 && errno == ECHILD)) return true;
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+/// Whether a process of group `pgid` is still running. Zombies count as gone: a child reparented
+/// to an init that is slow to reap (or never does, in a bare container) cannot run any more.
+bool groupAlive(pid_t pgid) {
+  if (kill(-pgid, 0) != 0 && errno != EPERM) return false;  // the fast answer: nothing in the group
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat;
+    if (!std::getline(in, stat)) continue;
+    const auto paren = stat.rfind(')');
+    if (paren == std::string::npos) continue;
+    std::istringstream rest(stat.substr(paren + 2));
+    char state = 0;
+    long ppid = 0, pgrp = 0;
+    if (rest >> state >> ppid >> pgrp && pgrp == pgid && state != 'Z' && state != 'X') return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 void ExternalDetector::stop() {
+  // Closing stdin asks a well-behaved detector to finish; then SIGTERM to its whole process group,
+  // a bounded wait, and SIGKILL for whatever is left. Nothing the command started outlives this.
   if (to_child_ >= 0) close(to_child_);
   if (from_child_ >= 0) close(from_child_);
   to_child_ = from_child_ = -1;
-  if (pid_ > 0) {
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) == 0) {
-      kill(pid_, SIGTERM);
-      waitpid(pid_, &status, 0);
+  if (pid_ <= 0) return;
+  const pid_t pgid = pid_;
+  bool reaped = reapWithin(pid_, kStopGraceS);
+  if (groupAlive(pgid)) {
+    kill(-pgid, SIGTERM);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kStopTermS);
+    while (std::chrono::steady_clock::now() < deadline) {
+      reaped = reaped || reapWithin(pid_, 0);
+      if (reaped && !groupAlive(pgid)) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    if (groupAlive(pgid)) {
+      kill(-pgid, SIGKILL);
+      // SIGKILL takes effect when each process is next scheduled: wait (bounded) until none runs.
+      const auto kill_deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kStopTermS);
+      while (groupAlive(pgid) && std::chrono::steady_clock::now() < kill_deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      }
     }
   }
+  if (!reaped) waitpid(pid_, nullptr, 0);  // SIGKILL cannot be ignored
   pid_ = -1;
+}
+
+void ExternalDetector::warn(int frame_index, const std::string& what) {
+  const std::string msg = "detector '" + config_.command + "' at frame " + std::to_string(frame_index) + ": " + what;
+  std::cerr << "occamview: warning: " << msg << "\n";
+  errors_.push_back(msg);
 }
 
 std::vector<std::string> ExternalDetector::takeErrors() {
@@ -88,6 +157,18 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   std::snprintf(name, sizeof name, "frame_%06d.png", frame_index);
   const std::string png = (std::filesystem::path(config_.image_dir) / name).string();
   writePng8(png, frame.rgb);
+  // Lines that arrived since the last update answer no pending request (a late reply, an extra
+  // line): drop them now, or every later update would read the previous one's reply.
+  for (char buf[4096];;) {
+    pollfd pfd{from_child_, POLLIN, 0};
+    if (poll(&pfd, 1, 0) <= 0 || !(pfd.revents & POLLIN)) break;
+    const ssize_t n = read(from_child_, buf, sizeof buf);
+    if (n <= 0) break;
+    buffer_.append(buf, static_cast<std::size_t>(n));
+  }
+  for (std::size_t nl; (nl = buffer_.find('\n')) != std::string::npos; buffer_.erase(0, nl + 1)) {
+    warn(frame_index, "discarded a stale reply line '" + shorten(buffer_.substr(0, nl)) + "'");
+  }
   const nlohmann::json req = {{"frame", frame_index}, {"image", png}, {"width", frame.rgb.width()},
                               {"height", frame.rgb.height()}, {"queries", config_.queries}};
   const std::string line = req.dump() + "\n";
@@ -97,43 +178,75 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
     off += static_cast<std::size_t>(n);
   }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(config_.timeout_s);
-  std::size_t nl;
-  while ((nl = buffer_.find('\n')) == std::string::npos) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
-    if (left <= 0) return fail("no reply within " + std::to_string(config_.timeout_s) + " s");
-    pollfd pfd{from_child_, POLLIN, 0};
-    const int r = poll(&pfd, 1, static_cast<int>(left));
-    if (r == 0) continue;
-    if (r < 0) return fail("poll failed");
-    char buf[4096];
-    const ssize_t n = read(from_child_, buf, sizeof buf);
-    if (n <= 0) return fail("the process exited without a reply");
-    buffer_.append(buf, static_cast<std::size_t>(n));
+  std::string reply;
+  while (true) {
+    std::size_t nl;
+    while ((nl = buffer_.find('\n')) == std::string::npos) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+      if (left <= 0) return fail("no reply within " + std::to_string(config_.timeout_s) + " s");
+      pollfd pfd{from_child_, POLLIN, 0};
+      const int r = poll(&pfd, 1, static_cast<int>(left));
+      if (r == 0) continue;
+      if (r < 0) return fail("poll failed");
+      char buf[4096];
+      const ssize_t n = read(from_child_, buf, sizeof buf);
+      if (n <= 0) return fail("the process exited without a reply");
+      buffer_.append(buf, static_cast<std::size_t>(n));
+    }
+    reply = buffer_.substr(0, nl);
+    buffer_.erase(0, nl + 1);
+    // A reply that names its frame must name this one; one without (the older protocol) is taken
+    // as the answer, which is unambiguous now that stale lines are gone.
+    const auto j = nlohmann::json::parse(reply, nullptr, false);
+    if (!j.is_discarded() && j.is_object() && j.contains("frame") &&
+        !(j["frame"].is_number_integer() && j["frame"].get<std::int64_t>() == frame_index)) {
+      warn(frame_index, "discarded a reply for frame " + j["frame"].dump() + " (stale)");
+      continue;
+    }
+    break;
   }
-  const std::string reply = buffer_.substr(0, nl);
-  buffer_.erase(0, nl + 1);
+  try {
+    std::vector<std::string> dropped;
+    auto out = parseDetectorReply(reply, config_.score_threshold, &dropped);
+    for (const auto& d : dropped) warn(frame_index, d);
+    return out;
+  } catch (const FormatError& e) {
+    warn(frame_index, "malformed reply '" + shorten(reply) + "': " + e.what() + " (no detections for this update)");
+    return {};
+  }
+}
+
+std::vector<Detection> parseDetectorReply(const std::string& line, double score_threshold, std::vector<std::string>* dropped) {
   std::vector<Detection> out;
   try {
-    const auto j = nlohmann::json::parse(reply);
+    const auto j = nlohmann::json::parse(line);
     for (const auto& d : j.at("detections")) {
       const auto& b = d.at("box");
-      if (!b.is_array() || b.size() != 4) throw std::runtime_error("box is not [x0, y0, x1, y1]");
+      if (!b.is_array() || b.size() != 4) throw FormatError("box is not [x0, y0, x1, y1]");
+      double v[4];
+      for (std::size_t k = 0; k < 4; ++k) {
+        v[k] = b[k].get<double>();
+        if (!(std::abs(v[k]) < 1e9)) throw FormatError("box coordinate " + b[k].dump() + " is not a pixel position");
+      }
       Detection det;
-      det.x0 = b[0].get<float>();
-      det.y0 = b[1].get<float>();
-      det.x1 = b[2].get<float>();
-      det.y1 = b[3].get<float>();
+      det.x0 = static_cast<float>(v[0]);
+      det.y0 = static_cast<float>(v[1]);
+      det.x1 = static_cast<float>(v[2]);
+      det.y1 = static_cast<float>(v[3]);
       det.label = d.at("label").get<std::string>();
-      det.score = d.at("score").get<float>();
-      if (!(det.x1 > det.x0 && det.y1 > det.y0)) throw std::runtime_error("empty box");
-      if (det.score >= config_.score_threshold) out.push_back(det);
+      const double score = d.at("score").get<double>();
+      if (!(det.x1 > det.x0 && det.y1 > det.y0)) throw FormatError("empty box");
+      // A score is a confidence in [0, 1]: it becomes the object's weight w_j (eq. 9), so 7 would
+      // count seven times and 1e308 swamp every other object. Such a detection is dropped.
+      if (!(score >= 0.0 && score <= 1.0)) {
+        if (dropped) dropped->push_back("detection '" + det.label + "' with score " + d.at("score").dump() + " (not in [0, 1]) dropped");
+        continue;
+      }
+      det.score = static_cast<float>(score);
+      if (det.score >= score_threshold) out.push_back(det);
     }
-  } catch (const std::exception& e) {
-    const std::string shown = reply.size() > 200 ? reply.substr(0, 200) + "…" : reply;
-    std::cerr << "occamview: warning: detector at frame " << frame_index << ": malformed reply '" << shown << "': " << e.what()
-              << " (no detections for this update)\n";
-    errors_.push_back("malformed reply at frame " + std::to_string(frame_index) + ": " + e.what());
-    return {};
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(e.what());
   }
   return out;
 }

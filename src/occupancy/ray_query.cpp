@@ -539,8 +539,14 @@ void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const 
 // 2 × 8 walks.
 OCCAMVIEW_TARGET_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
                                         std::uint8_t* visible) {
+#if defined(__clang__)
+  // Clang (the fuzz build only; the product is built with GCC) rejects AVX-512 values in the
+  // always-inline walkAll, which carries no target attribute: the AVX2 walks give the same answers.
+  visibleFromAvx2(grid, a, targets, visible);
+#else
   WalkPacket8::Shared sh{WalkContext(grid, a, targets, visible)};
   walkAll<WalkPacket8>(sh);
+#endif
 }
 #pragma GCC diagnostic pop
 

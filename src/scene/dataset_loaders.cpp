@@ -51,6 +51,15 @@ Scene loadReplica(const std::string& dir) {
   s.name = d.filename().string();
   std::vector<std::int64_t> raw;
   s.mesh = meshFromPly(sem, sem_path, &raw);  // quads → (0,1,2), (0,2,3), both keep the id
+  // Replica writes some triangles as quads (a, b, c, c): their second half has no area. Dropped.
+  const std::vector<std::uint8_t> degenerate = s.mesh.degenerateTriangles();
+  s.mesh.removeTriangles(degenerate);
+  {
+    std::size_t w = 0;
+    for (std::size_t t = 0; t < raw.size(); ++t)
+      if (!degenerate[t]) raw[w++] = raw[t];
+    raw.resize(w);
+  }
   // Colours from mesh.ply when it matches vertex for vertex.
   const PlyData rgb = readPly(rgb_path);
   const PlyElement& rv = rgb.require("vertex", rgb_path);

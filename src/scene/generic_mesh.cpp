@@ -2,13 +2,23 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
 #include "occamview/core/error.h"
 #include "occamview/scene/dataset_loaders.h"
+#include "occamview/scene/scene_io.h"
+#include "occamview/core/ply_io.h"
 
 #ifndef OCCAMVIEW_DATA_DIR
 #define OCCAMVIEW_DATA_DIR ".data"
@@ -17,6 +27,8 @@
 namespace occamview {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 void addNode(const aiScene* sc, const aiNode* node, const aiMatrix4x4& parent, Mesh& out) {
   const aiMatrix4x4 T = parent * node->mTransformation;
@@ -49,6 +61,12 @@ void addNode(const aiScene* sc, const aiNode* node, const aiMatrix4x4& parent, M
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
+      for (unsigned k = 0; k < 3; ++k) {
+        if (face.mIndices[k] >= am->mNumVertices) {
+          throw FormatError("face " + std::to_string(f) + " of mesh " + std::to_string(node->mMeshes[0]) + " has vertex index " +
+                            std::to_string(face.mIndices[k]) + " >= vertex count " + std::to_string(am->mNumVertices));
+        }
+      }
       out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
       out.face_colors.push_back(vc ? out.vertex_colors[base + face.mIndices[0]] : mat_color);
       out.face_instance.push_back(0);
@@ -57,23 +75,149 @@ void addNode(const aiScene* sc, const aiNode* node, const aiMatrix4x4& parent, M
   for (unsigned c = 0; c < node->mNumChildren; ++c) addNode(sc, node->mChildren[c], T, out);
 }
 
-}  // namespace
-
-Mesh loadMeshFile(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw IoError("mesh file " + path + " does not exist");
+/// assimp in this process. Its errors are exceptions; a crash or a hang would take the caller with
+/// it, so loadMeshFile runs this in a child process.
+Mesh importWithAssimp(const std::string& path) {
   Assimp::Importer importer;
-  const aiScene* sc = importer.ReadFile(
-      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
+  const aiScene* sc = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
+                                                  aiProcess_ValidateDataStructure);
   if (!sc || !sc->mRootNode || (sc->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
     throw FormatError("cannot read mesh " + path + ": " + importer.GetErrorString());
   }
   Mesh m;
-  addNode(sc, sc->mRootNode, aiMatrix4x4(), m);
+  try {
+    addNode(sc, sc->mRootNode, aiMatrix4x4(), m);
+  } catch (const FormatError& e) {
+    throw FormatError(path + ": " + e.what());
+  }
   if (m.numTriangles() == 0) throw FormatError("mesh " + path + " has no triangles");
   bool any_color = false;
   for (const auto& c : m.vertex_colors) any_color |= (c != Rgb8{200, 200, 200});
   if (!any_color) m.vertex_colors.clear();
+  return m;
+}
+
+/// importWithAssimp in a forked child that hands the mesh back as a native PLY: a crash (a
+/// segfault, an assertion's abort) or a hang of the third-party importer becomes a FormatError
+/// naming the file, and the import is stopped after `timeout_s`.
+Mesh importInChild(const std::string& path, double timeout_s) {
+  static std::atomic<int> counter{0};
+  const fs::path out = fs::temp_directory_path() /
+                       ("occamview-import-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".ply");
+  int err[2];
+  if (pipe(err) != 0) throw IoError("cannot create a pipe to import " + path);
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(err[0]);
+    close(err[1]);
+    throw IoError("cannot fork to import " + path);
+  }
+  if (pid == 0) {
+    close(err[0]);
+    int code = 0;
+    std::string msg;
+    try {
+      writeMeshPly(importWithAssimp(path), out.string());
+    } catch (const std::exception& e) {
+      msg = e.what();
+      code = 2;
+    }
+    for (std::size_t off = 0; off < msg.size();) {
+      const ssize_t n = write(err[1], msg.data() + off, msg.size() - off);
+      if (n <= 0) break;
+      off += static_cast<std::size_t>(n);
+    }
+    _exit(code);  // no atexit handlers, no destructors of the parent's objects
+  }
+  close(err[1]);
+  std::string msg;
+  int status = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  bool timed_out = false;
+  while (true) {
+    pollfd pfd{err[0], POLLIN, 0};
+    if (poll(&pfd, 1, 5) > 0) {
+      char buf[1024];
+      const ssize_t n = read(err[0], buf, sizeof buf);
+      if (n > 0) msg.append(buf, static_cast<std::size_t>(n));
+    }
+    const pid_t r = waitpid(pid, &status, WNOHANG);
+    if (r == pid) break;
+    if (std::chrono::steady_clock::now() >= deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      timed_out = true;
+      break;
+    }
+  }
+  for (char buf[1024];;) {
+    const ssize_t n = read(err[0], buf, sizeof buf);
+    if (n <= 0) break;
+    msg.append(buf, static_cast<std::size_t>(n));
+  }
+  close(err[0]);
+  std::error_code ec;
+  const auto cleanup = [&] { fs::remove(out, ec); };
+  if (timed_out) {
+    cleanup();
+    throw FormatError("importing mesh " + path + " took more than " + std::to_string(timeout_s) +
+                      " s and was stopped (a malformed file?)");
+  }
+  if (WIFSIGNALED(status)) {
+    cleanup();
+    throw FormatError("the mesh importer (assimp) crashed reading " + path + " (" + strsignal(WTERMSIG(status)) +
+                      "): the file is malformed or not supported");
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    cleanup();
+    throw FormatError(msg.empty() ? "cannot read mesh " + path : msg);
+  }
+  Mesh m = readMeshPly(out.string());
+  cleanup();
+  return m;
+}
+
+}  // namespace
+
+namespace {
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+UpAxis upAxisOf(const std::string& path) {
+  const std::string ext = lowerExtension(path);
+  for (const char* y_up : {".gltf", ".glb", ".fbx", ".dae", ".ifc", ".ifczip"}) {
+    if (ext == y_up) return UpAxis::kY;
+  }
+  return UpAxis::kZ;
+}
+
+Mesh loadMeshFile(const std::string& path, double timeout_s, UpAxis up) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw IoError("mesh file " + path + " does not exist or is not a file");
+  // PLY through the project's own reader (strict: counts, indices, truncation); the rest through assimp.
+  Mesh m = lowerExtension(path) == ".ply" ? meshFromPly(readPly(path), path, nullptr) : importInChild(path, timeout_s);
+  if (up == UpAxis::kAuto) up = upAxisOf(path);
+  if (up == UpAxis::kY) {
+    Eigen::Affine3f T = Eigen::Affine3f::Identity();
+    T.linear() = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Vec3f::UnitX()).toRotationMatrix();  // +y → +z
+    m.transform(T);
+  }
+  if (m.numTriangles() == 0) throw FormatError("mesh " + path + " has no triangles");
   m.validate(path);
+  for (std::size_t i = 0; i < m.positions_W.size(); ++i) {
+    if (!(m.positions_W[i].cwiseAbs().maxCoeff() <= kMaxCoordinateM)) {
+      throw FormatError(path + ": vertex " + std::to_string(i) + " lies " + std::to_string(m.positions_W[i].cwiseAbs().maxCoeff()) +
+                        " m from the origin (more than " + std::to_string(kMaxCoordinateM) + " m: wrong units, or garbage)");
+    }
+  }
+  if (!(m.area() > 0)) throw FormatError("mesh " + path + " has no area (every triangle is degenerate)");
   return m;
 }
 

@@ -101,4 +101,34 @@ void Mesh::validate(const std::string& what) const {
   }
 }
 
+std::vector<std::uint8_t> Mesh::degenerateTriangles() const {
+  std::vector<std::uint8_t> out(triangles.size(), 0);
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const auto& [a, b, c] = triangles[t];
+    if (a == b || b == c || a == c) {
+      out[t] = 1;
+      continue;
+    }
+    const Vec3d pa = positions_W[a].cast<double>(), pb = positions_W[b].cast<double>(), pc = positions_W[c].cast<double>();
+    out[t] = (pb - pa).cross(pc - pa).squaredNorm() == 0.0 ? 1 : 0;
+  }
+  return out;
+}
+
+std::size_t Mesh::removeTriangles(const std::vector<std::uint8_t>& drop) {
+  std::size_t w = 0;
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    if (t < drop.size() && drop[t]) continue;
+    triangles[w] = triangles[t];
+    face_colors[w] = face_colors[t];
+    face_instance[w] = face_instance[t];
+    ++w;
+  }
+  const std::size_t removed = triangles.size() - w;
+  triangles.resize(w);
+  face_colors.resize(w);
+  face_instance.resize(w);
+  return removed;
+}
+
 }  // namespace occamview

@@ -1,5 +1,6 @@
 #include "occamview/scene/scene_io.h"
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -90,6 +91,17 @@ void writeMeshPly(const Mesh& mesh, const std::string& path) {
   writePly(path, d);
 }
 
+namespace {
+
+/// A colour channel as stored: integers 0..255, floats 0..1 (scaled); clamped, NaN as 0.
+std::uint8_t channel(double v, const PlyProperty& p) {
+  if (p.type == PlyType::kFloat32 || p.type == PlyType::kFloat64) v *= 255.0;
+  if (!(v > 0)) return 0;
+  return v >= 255 ? 255 : static_cast<std::uint8_t>(v + 0.5 * (p.type == PlyType::kFloat32 || p.type == PlyType::kFloat64));
+}
+
+}  // namespace
+
 Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int64_t>* face_ids) {
   const PlyElement& v = d.require("vertex", path);
   const PlyElement& f = d.require("face", path);
@@ -103,15 +115,15 @@ Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int
                              static_cast<float>(z[i]));
   }
   if (v.find("red") && v.find("green") && v.find("blue")) {
-    const auto &r = v.find("red")->values, &g = v.find("green")->values,
-               &b = v.find("blue")->values;
+    const PlyProperty &r = *v.find("red"), &g = *v.find("green"), &b = *v.find("blue");
     m.vertex_colors.resize(v.count);
     for (std::size_t i = 0; i < v.count; ++i) {
-      m.vertex_colors[i] = {static_cast<std::uint8_t>(r[i]), static_cast<std::uint8_t>(g[i]),
-                            static_cast<std::uint8_t>(b[i])};
+      m.vertex_colors[i] = {channel(r.values[i], r), channel(g.values[i], g), channel(b.values[i], b)};
     }
   }
-  const PlyProperty& idx = f.require("vertex_indices", path);
+  // "vertex_indices" (this project, most writers) or "vertex_index" (the PLY paper's name).
+  const PlyProperty& idx = f.find("vertex_indices") || !f.find("vertex_index") ? f.require("vertex_indices", path)
+                                                                                : *f.find("vertex_index");
   if (!idx.is_list) throw FormatError(path + ": face property 'vertex_indices' is not a list");
   const PlyProperty* oid = f.find("object_id");
   const PlyProperty *fr = f.find("red"), *fg = f.find("green"), *fb = f.find("blue");
@@ -124,21 +136,23 @@ Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int
     }
     Rgb8 c{200, 200, 200};
     if (fr && fg && fb) {
-      c = {static_cast<std::uint8_t>(fr->values[r]), static_cast<std::uint8_t>(fg->values[r]),
-           static_cast<std::uint8_t>(fb->values[r])};
+      c = {channel(fr->values[r], *fr), channel(fg->values[r], *fg), channel(fb->values[r], *fb)};
     }
-    const auto id = oid ? static_cast<std::int64_t>(oid->values[r]) : 0;
+    const double raw_id = oid ? oid->values[r] : 0.0;
+    if (!(std::abs(raw_id) < 9e15)) throw FormatError(path + ": face " + std::to_string(r) + " has object_id " + std::to_string(raw_id));
+    const auto id = static_cast<std::int64_t>(raw_id);
     // Fan triangulation: quads (0,1,2,3) become (0,1,2) and (0,2,3), as Replica requires.
+    for (auto k = b; k < e; ++k) {  // checked as read (a double), before any conversion
+      const double i = idx.values[k];
+      if (!(i >= 0 && i < static_cast<double>(v.count)) || i != std::floor(i)) {
+        throw FormatError(path + ": face " + std::to_string(r) + " has vertex index " + std::to_string(i) +
+                          ", not in 0.." + std::to_string(v.count) + " - 1");
+      }
+    }
     for (auto k = b + 1; k + 1 < e; ++k) {
       std::array<std::uint32_t, 3> t{static_cast<std::uint32_t>(idx.values[b]),
                                      static_cast<std::uint32_t>(idx.values[k]),
                                      static_cast<std::uint32_t>(idx.values[k + 1])};
-      for (auto i : t) {
-        if (i >= v.count) {
-          throw FormatError(path + ": face " + std::to_string(r) + " has vertex index " +
-                            std::to_string(i) + " >= vertex count " + std::to_string(v.count));
-        }
-      }
       m.triangles.push_back(t);
       m.face_colors.push_back(c);
       m.face_instance.push_back(0);
@@ -164,11 +178,33 @@ Mesh readMeshPly(const std::string& path) {
   return m;
 }
 
-void writeSceneDir(const Scene& scene, const std::string& dir) {
+bool isSceneDir(const std::string& dir) {
+  std::error_code ec;
+  const fs::path sj = fs::path(dir) / "scene.json";
+  if (!fs::is_regular_file(sj, ec)) return false;
+  try {
+    const json j = readJsonFile(sj.string());
+    return j.is_object() && j.value("format", "") == "occamview-scene";
+  } catch (const Error&) {
+    return false;
+  }
+}
+
+void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(dir, ec))) {
+    const bool empty_dir = fs::is_directory(dir, ec) && fs::is_empty(dir, ec);
+    if (!empty_dir) {
+      if (!isSceneDir(dir)) {
+        throw ConfigError(dir + " exists and is not a scene directory written by occamview; nothing was written "
+                          "(choose another output path)");
+      }
+      if (!overwrite) throw ConfigError(dir + " is a scene directory already; --overwrite (overwrite=True in Python) replaces it");
+    }
+  }
   scene.validate("scene '" + scene.name + "'");
   const fs::path target = fs::absolute(dir);
   const fs::path parent = target.parent_path();
-  std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) throw IoError("cannot create " + parent.string() + ": " + ec.message());
   std::random_device rd;

@@ -2,6 +2,8 @@
 
 #include "occamview/scene/sh3d_importer.h"
 
+#include <map>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -104,6 +106,42 @@ std::string idSuffix(const std::string& id) {
 }
 
 }  // namespace
+
+std::vector<std::string> sh3dRoomSelectors(const sh3d::Home& home) {
+  std::vector<std::string> out;
+  std::map<std::string, int> seen;
+  for (const auto& r : home.rooms) {
+    const std::string name = r.name.empty() ? std::string(kUnnamedRoom) : r.name;
+    const int k = ++seen[name];
+    out.push_back(k == 1 ? name : name + "#" + std::to_string(k));
+  }
+  return out;
+}
+
+const sh3d::Room& findSh3dRoom(const sh3d::Home& home, const std::string& selector, std::string* name, int* index) {
+  std::string want = selector;
+  int k = 1;
+  // An exact room name wins ("Bedroom #2" is a name in some homes); otherwise "Name#k" is the
+  // k-th room called Name; "(unnamed)" stands for a room without a name.
+  const auto named = [&](const sh3d::Room& r, const std::string& n) { return r.name == n || (r.name.empty() && n == kUnnamedRoom); };
+  const bool exact = std::any_of(home.rooms.begin(), home.rooms.end(), [&](const sh3d::Room& r) { return named(r, want); });
+  if (const auto h = want.rfind('#'); !exact && h != std::string::npos && h + 1 < want.size() && h + 1 + 6 > want.size() &&
+                                      std::all_of(want.begin() + static_cast<long>(h) + 1, want.end(), ::isdigit)) {
+    k = std::stoi(want.substr(h + 1));
+    want = want.substr(0, h);
+  }
+  int seen = 0;
+  for (const auto& r : home.rooms) {
+    if (named(r, want) && ++seen == k) {
+      if (name) *name = want;
+      if (index) *index = k;
+      return r;
+    }
+  }
+  std::string names;
+  for (const auto& n : sh3dRoomSelectors(home)) names += (names.empty() ? "" : ", ") + n;
+  throw NotFoundError("home '" + home.name + "' has no room '" + selector + "' (rooms: " + names + ")");
+}
 
 Sh3dLibrary::Sh3dLibrary(const std::string& jar_path) : zip_([&] {
   if (!std::filesystem::exists(jar_path)) {
@@ -521,26 +559,9 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
   const Room* cut = nullptr;
   poly2d::Polygon cut_poly;
   if (!options.room.empty()) {
-    std::string want = options.room;
     int k = 1;
-    // An exact room name wins ("Bedroom #2" is a name in some homes); otherwise "Name#k" is the
-    // k-th room called Name.
-    const bool exact = std::any_of(home.rooms.begin(), home.rooms.end(), [&](const Room& r) { return r.name == want; });
-    if (const auto h = want.rfind('#'); !exact && h != std::string::npos && h + 1 < want.size() &&
-                                        std::all_of(want.begin() + static_cast<long>(h) + 1, want.end(), ::isdigit)) {
-      k = std::stoi(want.substr(h + 1));
-      want = want.substr(0, h);
-    }
-    int seen = 0;
-    std::string names;
-    for (const auto& r : home.rooms) {
-      names += (names.empty() ? "" : ", ") + (r.name.empty() ? std::string("(unnamed)") : r.name);
-      if (r.name == want && ++seen == k) cut = &r;
-    }
-    if (!cut) {
-      throw NotFoundError("home '" + scene.name + "' has no room '" + options.room +
-                          "' (rooms: " + names + ")");
-    }
+    std::string want;
+    cut = &findSh3dRoom(home, options.room, &want, &k);
     for (const auto& p : cut->points) cut_poly.emplace_back(p[0], p[1]);
     cut_poly = poly2d::cleaned(cut_poly, 1e-6);
     scene.name += "_" + want;

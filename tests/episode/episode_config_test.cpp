@@ -151,3 +151,77 @@ TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) {
 
 }  // namespace
 }  // namespace occamview
+
+#include <filesystem>
+#include <fstream>
+
+#include "occamview/episode/episode.h"
+#include "occamview/episode/planning_dump.h"
+#include "test_utils.h"
+
+namespace occamview {
+namespace {
+
+namespace fs = std::filesystem;
+
+// `run -o` and run_episode(out_dir=): a directory of the user's files is never touched; a run
+// directory is replaced only when asked; never a mix of an old run and a new one.
+TEST(RunDirectory, RefusesOtherFilesAndReplacesARunOnlyWhenAsked) {
+  test::TempDir tmp;
+  EXPECT_TRUE(prepareRunDirectory(tmp.str("new"), false));
+  fs::create_directories(tmp.path() / "empty");
+  EXPECT_FALSE(prepareRunDirectory(tmp.str("empty"), false));
+  fs::create_directories(tmp.path() / "mine");
+  std::ofstream(tmp.str("mine/data.csv")) << "1,2\n";
+  EXPECT_THROW(prepareRunDirectory(tmp.str("mine"), true), ConfigError);
+  EXPECT_TRUE(fs::exists(tmp.path() / "mine/data.csv"));
+  std::ofstream(tmp.str("file")) << "x";
+  EXPECT_THROW(prepareRunDirectory(tmp.str("file"), true), ConfigError);
+  fs::create_directories(tmp.path() / "run");
+  for (const char* f : {"config.json", "metrics.json", "map_f40.ply", "objects.json", "proxies.ply"}) {
+    std::ofstream(tmp.str(std::string("run/") + f)) << "old";
+  }
+  EXPECT_THROW(prepareRunDirectory(tmp.str("run"), false), ConfigError);
+  EXPECT_TRUE(fs::exists(tmp.path() / "run/objects.json"));
+  EXPECT_FALSE(prepareRunDirectory(tmp.str("run"), true));
+  EXPECT_TRUE(fs::is_directory(tmp.path() / "run"));
+  EXPECT_TRUE(fs::is_empty(tmp.path() / "run"));  // nothing of the old run is left to mix in
+}
+
+// select --dump on broken dumps: clear errors naming the file and field, never a crash.
+TEST(PlanningDump, MalformedDumpsNameTheFileAndField) {
+  test::TempDir tmp;
+  const std::string good =
+      R"({"schema": "occamview-planning-dump/1", "frame": 3, "method": "occamview", "config": {},
+          "camera": {"width": 8, "height": 6, "fx": 4, "fy": 4, "cx": 3.5, "cy": 2.5},
+          "candidates": [{"key": 1, "pose_tum": "0.5 0.5 0.5 0 0 0 1", "ig_geo": 1.0}],
+          "objects": [{"label": "chair", "weight": 0.9, "centroid": [1, 1, 1], "extent_min": [0.9, 0.9, 0.9], "extent_max": [1.1, 1.1, 1.1]}],
+          "grid": {"dims": [2, 2, 2], "origin": [0, 0, 0], "voxel_size": 1.0, "states_rle": [[0, 8]]},
+          "ac": [null], "floor": [], "chosen": 0})";
+  std::ofstream(tmp.str("good.json")) << good;
+  EXPECT_EQ(loadPlanningDump(tmp.str("good.json")).candidates.size(), 1u);
+  const std::vector<std::pair<std::string, std::string>> edits = {
+      {R"("dims": [2, 2, 2])", R"("dims": [])"},
+      {R"("centroid": [1, 1, 1])", R"("centroid": [])"},
+      {R"("width": 8)", R"("width": 0)"},
+      {R"("fx": 4)", R"("fx": -4)"},
+      {R"(occamview-planning-dump/1)", R"(something-else)"},
+      {R"("method": "occamview")", R"("method": 7)"},
+      {R"("chosen": 0)", R"("chosen": 5)"},
+      {R"("origin": [0, 0, 0])", R"("origin": [0, 0])"},
+  };
+  for (const auto& [from, to] : edits) {
+    std::string text = good;
+    text.replace(text.find(from), from.size(), to);
+    std::ofstream(tmp.str("bad.json"), std::ios::trunc) << text;
+    try {
+      loadPlanningDump(tmp.str("bad.json"));
+      ADD_FAILURE() << to << ": accepted";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace occamview

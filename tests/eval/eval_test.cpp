@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "occamview/core/error.h"
 #include "occamview/eval/evaluator.h"
+#include "occamview/splat/gaussian_map.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/sim/simulator.h"
 
@@ -147,6 +149,35 @@ TEST(Evaluator, GroundTruthScoresPerfectAndLabelsCoverage) {
   // The mesh area fractions: the floor is 12 of 12 + 12 + 2·(4 + 3)·2.5 + cube.
   const double floor_share = static_cast<double>(floor.size()) / ev.gt().points.size();
   EXPECT_NEAR(floor_share, 12.0 / (24 + 35 + 1.5), 0.01);
+}
+
+}  // namespace
+}  // namespace occamview
+
+namespace occamview {
+namespace {
+
+// Without held-out views or without Gaussians there is no rendering measurement: null in JSON,
+// never 0 (a depth L1 of 0 reads as perfect). A mean at 1e30 m is an error, not a 2^64 m distance.
+TEST(Evaluator, NoViewsOrNoGaussiansGiveNoRenderingMetricsAndBrokenMapsAnError) {
+  const Scene scene = makeBoxRoom();
+  const Simulator sim(scene);
+  EvalConfig cfg;
+  cfg.gt_points = 5000;
+  cfg.render_views = 1;
+  const Evaluator ev(scene, sim, cfg);
+  const GaussianMap empty;
+  const EvalMetrics m = ev.evaluate(empty);
+  EXPECT_TRUE(std::isnan(m.psnr_db) && std::isnan(m.ssim) && std::isnan(m.depth_l1_cm));
+  EXPECT_NE(evaluationJson("box", "empty", m).find("\"depth_l1_cm\": null"), std::string::npos);
+  cfg.render_views = 0;
+  const Evaluator no_views(scene, sim, cfg);
+  GaussianMap one;
+  one.add(Vec3f(1, 1, 1), -3.f, 2.f, Vec3f(0.5f, 0.5f, 0.5f));
+  EXPECT_TRUE(std::isnan(no_views.evaluate(one).psnr_db));
+  EXPECT_FALSE(std::isnan(ev.evaluate(one).psnr_db));
+  one.add(Vec3f(1e30f, 0, 0), -3.f, 2.f, Vec3f(0.5f, 0.5f, 0.5f));
+  EXPECT_THROW(ev.evaluate(one), FormatError);
 }
 
 }  // namespace

@@ -173,6 +173,26 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
   EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
 }
 
+// A missing or corrupt metrics.json is an error, not a silently smaller seed set; allowed, the
+// whole (scene, seed) pair is left out for every method and listed.
+TEST_F(SweepFixture, ReportFailsOnIncompleteResultsUnlessAllowedThenPairsOnlyCompleteRuns) {
+  const Protocol p = loadProtocol(proto);
+  runSweep(p, dir.str("res"), {});
+  const auto broken = fs::path(dir.str("res")) / "episodes/box" / p.methods[1].name / "s500" / "metrics.json";
+  std::ofstream(broken, std::ios::trunc) << "{\"complete\": tru";
+  try {
+    writeReport({dir.str("res")}, dir.str("report"));
+    ADD_FAILURE() << "a corrupt metrics.json was skipped silently";
+  } catch (const NotFoundError& e) {
+    EXPECT_NE(std::string(e.what()).find("s500"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--allow-incomplete"), std::string::npos) << e.what();
+  }
+  const ReportSummary r = writeReport({dir.str("res")}, dir.str("report"), /*allow_incomplete=*/true);
+  EXPECT_EQ(r.episodes, 2u);  // seed 0 of both methods; seed 500 of geometric left out with its pair
+  ASSERT_EQ(r.skipped.size(), 1u);
+  EXPECT_NE(r.skipped[0].find("geometric/s500"), std::string::npos) << r.skipped[0];
+}
+
 }  // namespace
 }  // namespace occamview
 

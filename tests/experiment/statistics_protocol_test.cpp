@@ -78,10 +78,29 @@ TEST(Protocol, BadFilesNameTheKey) {
   expectBad(ok + "methods: [{name: g}, {name: o, baseline: h}]\n", "methods.o.baseline: 'h'");
   expectBad(ok + "methods: [{name: g}, {name: o, baseline: o}]\n", "methods.o.baseline: 'o'");
   expectBad("name: x\nscenes: [{name: a}]\nbudgets: [40]\nseeds: [0]\nmethods: [{name: g}]\n", "exactly one of home, dir");
+  // Names become directories of the results: nothing that leaves them.
+  expectBad("name: x\nscenes: [{name: ../../etc, home: Studio}]\nbudgets: [40]\nseeds: [0]\nmethods: [{name: g}]\n",
+            "name '../../etc' may hold only");
+  expectBad(ok + "methods: [{name: a/b}]\n", "name 'a/b' may hold only");
+  expectBad(ok + "methods: [{name: .hidden}]\n", "name '.hidden'");
+  expectBad("name: x\nscenes: [{name: a, home: Studio}]\nbudgets: [40]\nseeds: [0, 1, 0]\nmethods: [{name: g}]\n", "seeds: 0 twice");
+  expectBad(ok + "methods: [{name: g}]\nmethods: [{name: h}]\n", "line 6: duplicate key 'methods'");
   // Every shipped protocol parses and validates.
   for (const auto& e : fs::directory_iterator(fs::path(OCCAMVIEW_SOURCE_DIR) / "protocols")) {
     const Protocol p = loadProtocol(e.path().string());
     EXPECT_FALSE(expandGrid(p).empty()) << e.path();
+  }
+}
+
+TEST(Sweep, ShardTextIsIOverNWithIBelowN) {
+  int i = -1, n = -1;
+  parseShard("3/4", i, n);
+  EXPECT_EQ(i, 3);
+  EXPECT_EQ(n, 4);
+  parseShard("0/1", i, n);
+  EXPECT_EQ(n, 1);
+  for (const char* bad : {"0/0", "5/4", "4/4", "-1/2", "1/-2", "1/2/3", "1/", "/2", "a/b", "1 /2", "", "12", "1/99999999999"}) {
+    EXPECT_THROW(parseShard(bad, i, n), ConfigError) << bad;
   }
 }
 

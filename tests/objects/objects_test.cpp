@@ -3,9 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <future>
 #include <random>
 #include <set>
+#include <thread>
 
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
@@ -425,6 +429,120 @@ TEST(ExternalDetector, JsonLinesTimeoutsCrashesAndMalformedReplies) {
     const auto e = d.takeErrors();
     ASSERT_EQ(e.size(), 1u);
     EXPECT_NE(e[0].find("no reply"), std::string::npos);
+  }
+}
+
+// A process is gone when /proc has no entry for it or it is a zombie nobody reaped yet.
+bool processAlive(int pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat;
+  if (!std::getline(in, stat)) return false;
+  const auto close_paren = stat.rfind(')');
+  return close_paren == std::string::npos || close_paren + 2 >= stat.size() || stat[close_paren + 2] != 'Z';
+}
+
+int readPid(const std::string& path) {
+  for (int i = 0; i < 400; ++i) {  // the command writes it right after starting
+    std::ifstream in(path);
+    int pid = 0;
+    if (in >> pid && pid > 0) return pid;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return -1;
+}
+
+/// Runs `body` on another thread; fails (instead of hanging the suite) if it takes more than 30 s.
+template <typename F>
+void finishesWithin30s(F body, const std::string& what) {
+  auto done = std::async(std::launch::async, body);
+  if (done.wait_for(std::chrono::seconds(30)) != std::future_status::ready) {
+    ADD_FAILURE() << what << " did not finish within 30 s";
+    std::abort();  // the detector would hang the test process forever
+  }
+  done.get();
+}
+
+TEST(ExternalDetector, StopReachesTheWholeProcessGroupWhateverItIgnores) {
+  test::TempDir dir;
+  Frame f;
+  f.rgb = ImageRgb8(32, 24, 3, 100);
+  ExternalDetectorConfig cfg;
+  cfg.image_dir = dir.str("img");
+  cfg.timeout_s = 0.3;
+  const std::string pid_file = dir.str("pid"), child_file = dir.str("child");
+  struct Case {
+    std::string name, command;
+  };
+  const std::vector<Case> cases = {
+      {"hangs and ignores SIGTERM", "echo $$ > " + pid_file + "; trap '' TERM; while :; do sleep 0.05; done"},
+      {"spawns a child that ignores SIGTERM", "(trap '' TERM; exec sleep 1000) & echo $! > " + child_file + "; echo $$ > " +
+                                                   pid_file + "; while read -r l; do echo '{\"detections\": []}'; done"},
+      {"closes stdout and stays", "echo $$ > " + pid_file + "; exec 1>&-; trap '' TERM; sleep 1000"},
+  };
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.name);
+    std::filesystem::remove(pid_file);
+    std::filesystem::remove(child_file);
+    cfg.command = c.command;
+    int pid = -1, child = -1;
+    finishesWithin30s(
+        [&] {
+          ExternalDetector d(cfg);
+          d.detect(f, 0);
+          pid = readPid(pid_file);
+          if (std::filesystem::exists(child_file)) child = readPid(child_file);
+          d.detect(f, 1);  // after a failure: restarted, fails again
+        },
+        c.name);
+    ASSERT_GT(pid, 0);
+    EXPECT_FALSE(processAlive(pid)) << "the command (pid " << pid << ") outlived the detector";
+    if (child > 0) EXPECT_FALSE(processAlive(child)) << "its child (pid " << child << ") outlived the detector";
+  }
+}
+
+TEST(ExternalDetector, StaleAndExtraReplyLinesAreSkipped) {
+  test::TempDir dir;
+  Frame f;
+  f.rgb = ImageRgb8(32, 24, 3, 100);
+  ExternalDetectorConfig cfg;
+  cfg.image_dir = dir.str("img");
+  cfg.timeout_s = 2.0;
+  const std::string box = R"({"box": [1, 2, 10, 12], "label": "chair", "score": 0.9})";
+  // A reply for the previous frame (with a box) before the right one (empty).
+  cfg.command = "while read -r line; do f=$(echo \"$line\" | sed 's/.*\"frame\":\\([0-9]*\\).*/\\1/'); "
+                "printf '{\"frame\": %d, \"detections\": [" + box + "]}\\n' $((f - 1)); "
+                "printf '{\"frame\": %d, \"detections\": []}\\n' $f; done";
+  {
+    ExternalDetector d(cfg);
+    for (int t = 1; t < 4; ++t) EXPECT_TRUE(d.detect(f, t).empty()) << t;
+    const auto e = d.takeErrors();
+    std::string all;
+    for (const auto& x : e) all += x + "\n";
+    ASSERT_EQ(e.size(), 3u) << all;
+    EXPECT_NE(e[0].find("stale"), std::string::npos) << e[0];
+  }
+  // The older protocol (no frame) with an extra line after each reply: the extra line is dropped
+  // before the next request instead of being read as its reply.
+  cfg.command = "while read -r line; do echo '{\"detections\": []}'; echo '{\"detections\": [" + box + "]}'; done";
+  {
+    ExternalDetector d(cfg);
+    for (int t = 0; t < 3; ++t) {
+      EXPECT_TRUE(d.detect(f, t).empty()) << t;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the extra line arrives
+    }
+    const auto e = d.takeErrors();
+    EXPECT_GE(e.size(), 2u);
+  }
+  // Scores are confidences: 7 or 1e308 would become the object's weight. Dropped, and logged.
+  cfg.command = "while read -r line; do echo '{\"detections\": [{\"box\": [1, 2, 10, 12], \"label\": \"chair\", \"score\": 7}, "
+                "{\"box\": [1, 2, 10, 12], \"label\": \"bed\", \"score\": 1e308}, {\"box\": [1, 2, 10, 12], \"label\": \"tv\", "
+                "\"score\": 0.6}]}'; done";
+  {
+    ExternalDetector d(cfg);
+    const auto r = d.detect(f, 0);
+    ASSERT_EQ(r.size(), 1u);
+    EXPECT_EQ(r[0].label, "tv");
+    EXPECT_EQ(d.takeErrors().size(), 2u);
   }
 }
 

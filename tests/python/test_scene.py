@@ -33,7 +33,7 @@ def test_save_refuses_to_replace_other_files(room, tmp_path):
     assert (d / "notes.txt").read_text() == "mine"
     s = tmp_path / "scene"
     room.save(str(s))
-    with pytest.raises(ValueError, match="overwrite=True"):
+    with pytest.raises(ValueError, match="--overwrite"):
         room.save(str(s))
     room.save(str(s), overwrite=True)
     assert occamview.Scene.load(str(s)).num_triangles == room.num_triangles

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -149,6 +151,28 @@ TEST(Mp3d, LoadsIdsThroughTheHouseFile) {
   EXPECT_THROW(loadMp3d(tmp.str(), "bad"), FormatError);
 }
 
+// Replica writes some triangles as quads (a, b, c, c): the zero-area half is dropped on import.
+TEST(Replica, DegenerateHalvesOfQuadsAreDropped) {
+  test::TempDir tmp;
+  writeReplica(tmp.path() / "room0", PlyType::kInt32);
+  const std::string sem = tmp.str("room0/habitat/mesh_semantic.ply");
+  PlyData d = readPly(sem);
+  PlyProperty& idx = d.elements[1].properties[0];
+  ASSERT_TRUE(idx.is_list);
+  idx.values[idx.list_offsets[0] + 3] = idx.values[idx.list_offsets[0] + 2];  // (a, b, c, d) → (a, b, c, c)
+  writePly(sem, d);
+  const Scene s = loadReplica(tmp.str("room0"));
+  ASSERT_EQ(s.mesh.numTriangles(), 3u);
+  EXPECT_EQ(s.mesh.face_instance, (std::vector<std::int32_t>{1, 0, 0}));  // ids stay with their triangles
+  const auto deg = s.mesh.degenerateTriangles();
+  EXPECT_EQ(std::count(deg.begin(), deg.end(), 1), 0);
+  Mesh m = s.mesh;
+  m.triangles.push_back({0, 1, 1});
+  m.face_colors.push_back({});
+  m.face_instance.push_back(0);
+  EXPECT_EQ(m.removeTriangles(m.degenerateTriangles()), 1u);
+}
+
 TEST(GenericMesh, ObjThroughAssimpAndPropPlacement) {
   test::TempDir tmp;
   std::ofstream(tmp.str("t.obj")) << "v 0 0 0\nv 2 0 0\nv 2 0 1\nv 0 0 1\nf 1 2 3 4\n";
@@ -173,6 +197,73 @@ TEST(GenericMesh, ObjThroughAssimpAndPropPlacement) {
   EXPECT_THROW(loadMeshFile(tmp.str("none.obj")), IoError);
   std::ofstream(tmp.str("junk.ply")) << "ply\ngarbage\n";
   EXPECT_THROW(loadMeshFile(tmp.str("junk.ply")), FormatError);
+}
+
+// Malformed meshes are FormatErrors naming the file: never a crash, an abort or a hang (assimp
+// crashed, asserted or spun on several of these before the PLY path went through the own reader).
+TEST(GenericMesh, MalformedMeshesAreCleanErrors) {
+  test::TempDir tmp;
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  const std::string face_head = "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string verts = "0 0 0\n1 0 0\n0 1 0\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"truncated", head + face_head + verts + "3 0 1"},
+      {"index_out_of_range", head + face_head + verts + "3 0 1 7\n"},
+      {"negative_index", head + face_head + verts + "3 0 -1 2\n"},
+      {"count_smaller_than_data", head + face_head + verts + "3 0 1 2\n3 0 2 1\n"},
+      {"count_larger_than_data", head + "element face 3\nproperty list uchar int vertex_indices\nend_header\n" + verts + "3 0 1 2\n"},
+      {"header_cut_in_end_header", head + "element face 1\nproperty list uchar int vertex_indices\nend_hea"},
+      {"huge_count", "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
+                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"},
+      {"far_vertex", head + face_head + "0 0 0\n1 0 0\n0 1e30 0\n3 0 1 2\n"},
+      {"no_area", head + face_head + "0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n"},
+  };
+  for (const auto& [name, text] : cases) {
+    const std::string path = tmp.str(name + ".ply");
+    std::ofstream(path, std::ios::binary) << text;
+    try {
+      loadMeshFile(path);
+      ADD_FAILURE() << name << ": accepted";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << name << ": " << e.what();
+    }
+  }
+  // A well-formed file with the PLY paper's "vertex_index" reads.
+  std::ofstream(tmp.str("ok.ply")) << head << "element face 1\nproperty list uchar int vertex_index\nend_header\n" << verts << "3 0 1 2\n";
+  EXPECT_EQ(loadMeshFile(tmp.str("ok.ply")).numTriangles(), 1u);
+  // Through assimp (OBJ): an index out of range and a file that is not a mesh are FormatErrors.
+  std::ofstream(tmp.str("bad.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
+  EXPECT_THROW(loadMeshFile(tmp.str("bad.obj")), FormatError);
+  std::ofstream(tmp.str("noise.glb"), std::ios::binary) << std::string("glTF\x02\0\0\0\xff\xff\xff\x7f", 12) << std::string(64, '\x7f');
+  EXPECT_THROW(loadMeshFile(tmp.str("noise.glb")), FormatError);
+  // A foreign import that takes too long is stopped.
+  {
+    std::ofstream big(tmp.str("big.obj"));
+    for (int i = 0; i < 20000; ++i) big << "v " << i << " 0 0\nv " << i << " 1 0\nv " << i << " 0 1\n";
+    for (int i = 0; i < 20000; ++i) big << "f " << 3 * i + 1 << " " << 3 * i + 2 << " " << 3 * i + 3 << "\n";
+  }
+  try {
+    loadMeshFile(tmp.str("big.obj"), 1e-6);
+    ADD_FAILURE() << "no timeout";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("was stopped"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(loadMeshFile(tmp.str("big.obj")).numTriangles(), 20000u);
+}
+
+// glTF is y-up by its specification: a 1 m wide, 3 m tall, 2 m deep box in glTF axes imports
+// 3 m tall along world z.
+TEST(GenericMesh, UpAxisOfTheFormat) {
+  test::TempDir tmp;
+  std::ofstream(tmp.str("box.obj")) << "v 0 0 0\nv 1 0 0\nv 1 3 0\nv 0 3 2\nf 1 2 3\nf 1 3 4\n";
+  EXPECT_EQ(upAxisOf("a.GLB"), UpAxis::kY);
+  EXPECT_EQ(upAxisOf("a.obj"), UpAxis::kZ);
+  const Aabb as_is = loadMeshFile(tmp.str("box.obj")).bounds();
+  EXPECT_NEAR(as_is.size().y(), 3.f, 1e-5f);
+  const Aabb turned = loadMeshFile(tmp.str("box.obj"), 300.0, UpAxis::kY).bounds();
+  EXPECT_NEAR(turned.size().z(), 3.f, 1e-5f);
+  EXPECT_NEAR(turned.size().y(), 2.f, 1e-5f);
+  EXPECT_NEAR(turned.min.z(), 0.f, 1e-5f);  // +y → +z: nothing goes below the floor
 }
 
 TEST(GenericMesh, CgalBunnyIsAPlaceableProp) {

@@ -50,7 +50,8 @@ TEST(SceneIo, WriteReadIsLossless) {
   ASSERT_EQ(r.cameras.size(), 1u);
   EXPECT_EQ(r.cameras[0].name, "cam");
   // Overwriting replaces the directory whole and leaves no temporaries.
-  writeSceneDir(s, tmp.str("scene"));
+  EXPECT_THROW(writeSceneDir(s, tmp.str("scene")), ConfigError);  // only when asked to
+  writeSceneDir(s, tmp.str("scene"), /*overwrite=*/true);
   int entries = 0;
   for (const auto& e : fs::directory_iterator(tmp.path())) {
     (void)e;
@@ -85,7 +86,7 @@ TEST(SceneIo, BadInputIsAClearErrorAndLeavesNothing) {
     EXPECT_NE(std::string(e.what()).find("mesh.ply"), std::string::npos);
   }
   // A bad field in scene.json names the file and the field.
-  writeSceneDir(s, tmp.str("s"));
+  writeSceneDir(s, tmp.str("s"), /*overwrite=*/true);
   {
     std::ifstream f(tmp.str("s/scene.json"));
     std::string txt((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -109,4 +110,35 @@ TEST(SceneIo, BadInputIsAClearErrorAndLeavesNothing) {
   for (const auto& e : fs::directory_iterator(tmp.path())) {
     EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }
+}
+
+TEST(SceneIo, WritingNeverReplacesWhatIsNotASceneDirectory) {
+  test::TempDir tmp;
+  const Scene s = makeBoxRoom();
+  // A directory of the user's files: refused, untouched.
+  fs::create_directories(tmp.path() / "mine");
+  std::ofstream(tmp.str("mine/notes.txt")) << "keep me";
+  for (bool overwrite : {false, true}) {
+    try {
+      writeSceneDir(s, tmp.str("mine"), overwrite);
+      ADD_FAILURE() << "wrote over a directory of other files";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a scene directory"), std::string::npos) << e.what();
+    }
+  }
+  std::ifstream in(tmp.str("mine/notes.txt"));
+  std::string text;
+  std::getline(in, text);
+  EXPECT_EQ(text, "keep me");
+  // A file: refused, untouched.
+  std::ofstream(tmp.str("file.txt")) << "x";
+  EXPECT_THROW(writeSceneDir(s, tmp.str("file.txt"), true), ConfigError);
+  EXPECT_TRUE(fs::is_regular_file(tmp.path() / "file.txt"));
+  // An empty directory is filled; a scene directory replaced only with overwrite.
+  fs::create_directories(tmp.path() / "empty");
+  writeSceneDir(s, tmp.str("empty"));
+  EXPECT_TRUE(isSceneDir(tmp.str("empty")));
+  EXPECT_THROW(writeSceneDir(s, tmp.str("empty")), ConfigError);
+  EXPECT_NO_THROW(writeSceneDir(s, tmp.str("empty"), true));
+  EXPECT_FALSE(isSceneDir(tmp.str("mine")));
 }

@@ -43,6 +43,8 @@ struct PlyData {
 /// Reads a whole PLY file. Throws IoError / FormatError naming the file, the element and the row
 /// at fault on a bad header, unknown types, truncated payloads or malformed ascii numbers.
 PlyData readPly(const std::string& path);
+/// The same from the bytes of a PLY file; `path` names it in errors.
+PlyData parsePly(const std::string& content, const std::string& path);
 
 /// Writes binary little-endian PLY, atomically (temporary file, then rename). Scalar properties
 /// are written in their declared type (values are rounded for integer types).

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -83,7 +84,10 @@ struct EvalMetrics {
   PointMetrics all, observable;
   PointMetrics objects_all, objects_observable;   ///< Object Completion = completion_cm of these
   std::map<std::string, PointMetrics> objects_by_class;  ///< observable object points per class
-  double psnr_db = 0, ssim = 0, depth_l1_cm = 0;  ///< at the held-out views (0 when none)
+  /// At the held-out views; NaN (null in JSON) when there are none or the map is empty: 0 would read
+  /// as a measurement (a depth L1 of 0 as perfect).
+  double psnr_db = std::numeric_limits<double>::quiet_NaN(), ssim = std::numeric_limits<double>::quiet_NaN(),
+         depth_l1_cm = std::numeric_limits<double>::quiet_NaN();
   int render_views = 0;
 };
 
@@ -94,6 +98,10 @@ struct CoverageLabels {
 };
 
 class Simulator;
+
+/// evaluate() refuses maps with a Gaussian mean farther than this from the origin (100 km): its
+/// distances would overflow the voxel keys and report nonsense instead of an error.
+constexpr double kMaxMeanM = 1e5;
 
 class Evaluator {
  public:

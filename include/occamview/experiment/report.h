@@ -21,10 +21,14 @@ struct ReportSummary {
   std::vector<Table> tables;
   std::vector<std::string> figures;  ///< paths relative to the report directory
   std::size_t episodes = 0;
+  std::vector<std::string> skipped;  ///< with allow_incomplete: finished episodes left out (their pair is not)
 };
 
-/// Reads every finished episode of the results directories (each written by `occamview sweep`)
-/// and writes tables/<id>.{md,csv,tex}, figures/*.{png,svg} and index.html into out_dir.
-ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir);
+/// Reads every episode of the results directories (each written by `occamview sweep`) and writes
+/// tables/<id>.{md,csv,tex}, figures/*.{png,svg} and index.html into out_dir. An episode of the grid
+/// that is missing or unfinished is a NotFoundError listing them; with `allow_incomplete` the
+/// (scene, seed) pairs it belongs to are left out for every method (listed in `skipped`).
+ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir,
+                          bool allow_incomplete = false);
 
 }  // namespace occamview

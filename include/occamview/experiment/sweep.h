@@ -32,7 +32,8 @@ struct SweepProgress {
 };
 
 struct SweepOptions {
-  int shard_index = 0, shard_count = 1;
+  int shard_index = 0, shard_count = 1;  ///< parseShard
+
   int threads = 0;                       ///< per episode; 0 = default
   std::vector<std::string> reuse;        ///< finished sweeps whose identical episodes stand in (see above)
   const std::atomic<bool>* stop = nullptr;
@@ -45,8 +46,15 @@ struct SweepSummary {
   double wall_s = 0;
 };
 
+/// "i/n" (--shard): two decimal integers with 0 <= i < n, nothing else; ConfigError naming the text.
+void parseShard(const std::string& text, int& index, int& count);
+
 /// The scene directory of a protocol scene: imported on first use into <out>/scenes/<name>.
 std::string ensureScene(const ProtocolScene& s, const std::string& out_dir);
+/// Checks that every scene of the protocol exists without importing it: a `dir` is a scene
+/// directory, a `home` is in the Sweet Home 3D jar and its `room` in that home. NotFoundError
+/// naming the protocol scene otherwise (what `sweep --dry-run` runs).
+void checkProtocolScenes(const Protocol& p);
 bool episodeComplete(const std::string& dir);
 SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const SweepOptions& options);
 

@@ -4,9 +4,15 @@
 //   {"frame": 12, "image": "/run/detector/frame_000012.png", "width": 300, "height": 170,
 //    "queries": ["chair", "bed"]}
 // Reply, one line:
-//   {"detections": [{"box": [x0, y0, x1, y1], "label": "chair", "score": 0.81}, ...]}
+//   {"frame": 12, "detections": [{"box": [x0, y0, x1, y1], "label": "chair", "score": 0.81}, ...]}
+// "frame" repeats the request's; a reply naming another frame is stale and skipped, and lines that
+// arrive between updates are dropped (both logged). A reply without "frame" (the first version of
+// this protocol) is taken as the answer to the pending request.
 // Boxes in pixels of the PNG. A reply slower than the timeout, a crash (EOF) or a malformed line
 // is logged and counts as no detections for that update; the process is restarted at the next one.
+// The command runs in its own process group; stopping it (after a failure, and at the end) closes
+// its stdin, waits kStopGraceS, sends SIGTERM to the whole group, waits kStopTermS, then SIGKILL:
+// nothing it started outlives the run.
 
 #include <string>
 #include <vector>
@@ -23,8 +29,16 @@ struct ExternalDetectorConfig {
   double score_threshold = 0.0; ///< η_det applied to the replies
 };
 
+/// The detections of one reply line: boxes with finite pixel coordinates and x1 > x0, y1 > y0,
+/// a label and a score; detections scoring below `score_threshold` are left out, those whose
+/// score is not in [0, 1] too (described in *dropped). FormatError on a malformed line.
+std::vector<Detection> parseDetectorReply(const std::string& line, double score_threshold,
+                                          std::vector<std::string>* dropped = nullptr);
+
 class ExternalDetector : public Detector {
  public:
+  static constexpr double kStopGraceS = 0.5;  ///< after closing stdin, before SIGTERM
+  static constexpr double kStopTermS = 1.0;   ///< after SIGTERM, before SIGKILL
   explicit ExternalDetector(ExternalDetectorConfig config);
   ~ExternalDetector() override;
   ExternalDetector(const ExternalDetector&) = delete;
@@ -32,10 +46,13 @@ class ExternalDetector : public Detector {
   std::vector<Detection> detect(const Frame& frame, int frame_index) override;
   std::string name() const override { return "external"; }
   std::vector<std::string> takeErrors() override;
+  /// The detector's process group (= its pid), -1 when it is not running (for tests).
+  int processGroup() const { return pid_; }
 
  private:
   void start();
   void stop();
+  void warn(int frame_index, const std::string& what);  ///< logged and kept for takeErrors()
   ExternalDetectorConfig config_;
   int pid_ = -1, to_child_ = -1, from_child_ = -1;
   std::string buffer_;

@@ -22,9 +22,21 @@ Scene loadReplica(const std::string& dir);
 /// index → C record → mpcat40 name. The .glb render asset is not needed for geometry.
 Scene loadMp3d(const std::string& dir, const std::string& scene_id);
 
-/// Any mesh file assimp reads (PLY, OBJ, GLB/glTF, OFF, STL, ...), node transforms applied,
-/// vertex colours kept, otherwise the material's diffuse colour per face.
-Mesh loadMeshFile(const std::string& path);
+/// Any mesh file: PLY through the project's own reader, everything else (OBJ, GLB/glTF, OFF, STL,
+/// ...) through assimp in a child process stopped after `timeout_s` (node transforms applied,
+/// vertex colours kept, otherwise the material's diffuse colour per face). A malformed file, a
+/// crash or hang of the importer, a vertex beyond kMaxCoordinateM or a mesh without area is a
+/// FormatError naming the file.
+/// `up`: which axis of the file points up. kAuto takes the format's convention: y for glTF/GLB (by
+/// its specification), FBX, COLLADA and IFC (assimp hands those over y-up), z for the rest (PLY,
+/// OBJ, OFF, STL carry none; most scans and CAD exports are z-up). A y-up file is turned +90°
+/// about x so that its up becomes the world's +z.
+enum class UpAxis { kAuto, kY, kZ };
+Mesh loadMeshFile(const std::string& path, double timeout_s = 300.0, UpAxis up = UpAxis::kAuto);
+/// The axis kAuto picks for a file name (by its extension).
+UpAxis upAxisOf(const std::string& path);
+/// Coordinates farther than this from the origin are taken for wrong units or garbage (100 km).
+constexpr double kMaxCoordinateM = 1e5;
 
 /// A scene made of one unlabelled mesh: a single instance of class "unlabeled" (structural, so it
 /// never counts as an object). Bounds = the mesh box.

@@ -38,6 +38,12 @@ struct Mesh {
                std::int32_t instance);
   /// Applies a rigid or affine transform to every vertex (reverses winding if det < 0).
   void transform(const Eigen::Affine3f& T);
+  /// 1 for each triangle of zero area (a repeated index, as a quad written (a, b, c, c), or
+  /// collinear corners), 0 otherwise.
+  std::vector<std::uint8_t> degenerateTriangles() const;
+  /// Removes the triangles with drop[t] != 0 (and their face colours and instances), keeping the
+  /// order of the rest; vertices stay. Returns how many were removed.
+  std::size_t removeTriangles(const std::vector<std::uint8_t>& drop);
   /// Throws FormatError naming `what` when an invariant is broken.
   void validate(const std::string& what) const;
 };

@@ -16,7 +16,12 @@ namespace occamview {
 
 constexpr int kSceneFormatVersion = 1;
 
-void writeSceneDir(const Scene& scene, const std::string& dir);
+/// Writes `scene` to `dir`. An existing `dir` is replaced only when it is a scene directory (its
+/// scene.json says "occamview-scene") and `overwrite` is set; an empty directory is filled; anything
+/// else at `dir` (a file, a directory of other files) is refused with ConfigError and left as it is.
+void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite = false);
+/// Whether `dir` holds a scene directory this program wrote (scene.json with format occamview-scene).
+bool isSceneDir(const std::string& dir);
 /// Throws IoError / FormatError naming the file and field at fault.
 Scene readSceneDir(const std::string& dir);
 

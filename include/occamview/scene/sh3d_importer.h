@@ -29,6 +29,16 @@ struct Sh3dImportOptions {
   double closure_wall_thickness_m = 0.10;
 };
 
+/// What a room without a name is called in listings and in Sh3dImportOptions::room.
+constexpr const char* kUnnamedRoom = "(unnamed)";
+/// How each room of `home` is selected by Sh3dImportOptions::room, in order: its name, "Name#k"
+/// for the k-th room of a name that occurs more than once, kUnnamedRoom for rooms without a name.
+std::vector<std::string> sh3dRoomSelectors(const sh3d::Home& home);
+/// The room a selector names ("Name", "Name#k", kUnnamedRoom[#k]); NotFoundError listing the
+/// selectors otherwise. `name` and `index` receive the name part and k.
+const sh3d::Room& findSh3dRoom(const sh3d::Home& home, const std::string& selector, std::string* name = nullptr,
+                               int* index = nullptr);
+
 /// A catalogue entry of DefaultFurnitureCatalog.properties.
 struct Sh3dCatalogEntry {
   std::string id, name, category;
