@@ -85,6 +85,29 @@ OnnxDetector::OnnxDetector(OnnxDetectorConfig config) : impl_(std::make_unique<I
   if (impl_->net.empty()) throw FormatError("detector.model: " + config_.model_path + " loaded as an empty network");
   impl_->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   impl_->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
+  // What the decoder needs, checked now (one pass on a grey image) rather than at the first
+  // detection after the whole setup: an input "images" of 3×S×S and an output [1, rows, 85] with one
+  // row per anchor point of the strides 8, 16, 32 (80 COCO classes + box + objectness).
+  const int S = config_.input_size;
+  if (S <= 0 || S % 32 != 0) throw ConfigError("yolox: input_size " + std::to_string(S) + " is not a positive multiple of 32");
+  int rows_needed = 0;
+  for (int stride : {8, 16, 32}) rows_needed += (S / stride) * (S / stride);
+  const int cols_needed = 5 + static_cast<int>(names.size());
+  cv::Mat pred;
+  try {
+    const cv::Mat grey(S, S, CV_8UC3, cv::Scalar(114, 114, 114));
+    impl_->net.setInput(cv::dnn::blobFromImage(grey, 1.0, cv::Size(S, S), cv::Scalar(), false, false, CV_32F), "images");
+    pred = impl_->net.forward();
+  } catch (const cv::Exception& e) {
+    throw FormatError("detector.model: " + config_.model_path + ": a 3x" + std::to_string(S) + "x" + std::to_string(S) +
+                      " input 'images' does not run through it (is it YOLOX?): " + e.what());
+  }
+  std::string shape;
+  for (int d = 0; d < pred.dims; ++d) shape += (d ? "x" : "") + std::to_string(pred.size[d]);
+  if (pred.dims != 3 || pred.size[0] != 1 || pred.size[1] != rows_needed || pred.size[2] != cols_needed) {
+    throw FormatError("detector.model: " + config_.model_path + ": output is " + shape + ", the YOLOX decoder needs 1x" +
+                      std::to_string(rows_needed) + "x" + std::to_string(cols_needed) + " at input size " + std::to_string(S));
+  }
 #endif
 }
 

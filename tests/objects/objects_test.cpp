@@ -391,6 +391,22 @@ TEST(OnnxDetector, MissingModelIsAClearError) {
   }
 }
 
+// A model whose graph the YOLOX decoder cannot read is refused when the detector is made (naming
+// the file and the shapes), not at the first detection after the whole setup.
+TEST(OnnxDetector, AModelOfAnotherShapeIsRefusedAtStartUp) {
+  const std::string yolov8 = test::sharedDir() + "/models/yolov8n_coco_fp32_cv46.onnx";
+  if (!std::filesystem::exists(yolov8) || !OnnxDetector::available()) GTEST_SKIP() << "no YOLOv8n model or OpenCV DNN";
+  try {
+    OnnxDetector det({yolov8});
+    ADD_FAILURE() << "YOLOv8n's [1, 84, N] output accepted by the YOLOX decoder";
+  } catch (const FormatError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find(yolov8), std::string::npos) << msg;
+    EXPECT_NE(msg.find("YOLOX"), std::string::npos) << msg;  // a graph fixed at 640 px fails to run at 416
+  }
+  if (std::filesystem::exists(modelPath())) EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 400, {}}), ConfigError);
+}
+
 TEST(ExternalDetector, JsonLinesTimeoutsCrashesAndMalformedReplies) {
   test::TempDir dir;
   Frame f;
