@@ -462,6 +462,10 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& what, const 
   if (node.IsMap()) {
     std::set<std::string> seen;
     for (const auto& kv : node) {
+      if (!kv.first.IsScalar()) {
+        throw FormatError(what + ": line " + std::to_string(kv.first.Mark().line + 1) + ": a key under '" + path +
+                          "' is not a name (a list or a map used as a key)");
+      }
       const std::string key = kv.first.Scalar();
       if (!seen.insert(key).second) {
         throw FormatError(what + ": line " + std::to_string(kv.first.Mark().line + 1) + ": duplicate key '" + path + key +
@@ -498,9 +502,13 @@ EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& wha
   if (!root.IsMap()) throw FormatError(what + ": the top level is not a map of settings");
   std::set<std::string> known;
   YamlReader reader{root, what, known};
-  visitFields(base, reader);
   std::vector<std::string> leaves;
-  collectLeaves(root, "", leaves);
+  try {
+    visitFields(base, reader);
+    collectLeaves(root, "", leaves);
+  } catch (const YAML::Exception& e) {  // anything the checks above did not name
+    throw FormatError(what + ": " + e.what());
+  }
   for (const auto& k : leaves) {
     if (!known.count(k)) throw ConfigError(what + ": " + k + ": unknown setting (occamview run --print-config lists them)");
   }

@@ -254,7 +254,21 @@ void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
   }
 }
 
+namespace {
+Scene readSceneDirFields(const std::string& dir);
+}  // namespace
+
 Scene readSceneDir(const std::string& dir) {
+  try {
+    return readSceneDirFields(dir);
+  } catch (const nlohmann::json::exception& e) {  // a field of the wrong JSON type the checks above missed
+    throw FormatError(dir + ": a field of scene.json or objects.json has the wrong type: " + e.what());
+  }
+}
+
+namespace {
+
+Scene readSceneDirFields(const std::string& dir) {
   const fs::path d(dir);
   if (!fs::is_directory(d)) throw IoError("scene directory " + dir + " does not exist");
   Scene s;
@@ -310,9 +324,12 @@ Scene readSceneDir(const std::string& dir) {
     oi.class_name = field<std::string>(o, "class", oj_path, ctx);
     oi.structural = field<bool>(o, "structural", oj_path, ctx);
     oi.source_name = o.value("source_name", "");
+    if (o.contains("aabb_min") != o.contains("aabb_max")) {
+      throw FormatError(oj_path + ": " + ctx + ": give both aabb_min and aabb_max, or neither");
+    }
     if (o.contains("aabb_min")) {
       oi.aabb_W.min = readVec3(o["aabb_min"], oj_path, ctx + " aabb_min");
-      oi.aabb_W.max = readVec3(o.at("aabb_max"), oj_path, ctx + " aabb_max");
+      oi.aabb_W.max = readVec3(o["aabb_max"], oj_path, ctx + " aabb_max");
     }
     s.objects.push_back(oi);
   }
@@ -320,5 +337,7 @@ Scene readSceneDir(const std::string& dir) {
   s.validate(dir);
   return s;
 }
+
+}  // namespace
 
 }  // namespace occamview

@@ -44,6 +44,13 @@ std::string ZipArchive::read(const std::string& entry) const {
   if (zip_stat(impl_->archive, entry.c_str(), 0, &st) != 0 || !(st.valid & ZIP_STAT_SIZE)) {
     throw NotFoundError(path_ + ": no entry '" + entry + "'");
   }
+  // The declared size is allocated up front: it must be one the stored bytes can produce (deflate
+  // expands at most ~1032:1) and below 1 GiB, or a few bytes of header could claim gigabytes.
+  const zip_uint64_t stored = (st.valid & ZIP_STAT_COMP_SIZE) ? st.comp_size : st.size;
+  if (st.size > (zip_uint64_t{1} << 30) || st.size > 1100 * stored + (zip_uint64_t{1} << 20)) {
+    throw FormatError(path_ + ": entry '" + entry + "' claims " + std::to_string(st.size) + " bytes from " + std::to_string(stored) +
+                      " stored (a corrupt or hostile archive)");
+  }
   zip_file_t* f = zip_fopen(impl_->archive, entry.c_str(), 0);
   if (!f) throw IoError(path_ + ": cannot open entry '" + entry + "'");
   std::string out(st.size, '\0');
