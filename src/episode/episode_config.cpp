@@ -478,9 +478,8 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& what, const 
   }
 }
 
-}  // namespace
-
-void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& what) {
+/// The YAML text parsed, its keys checked (rejectDuplicateKeys); FormatError naming `what`.
+YAML::Node loadCheckedYaml(const std::string& yaml_text, const std::string& what) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -488,16 +487,15 @@ void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& wh
     throw FormatError(what + ": not valid YAML: " + e.what());
   }
   rejectDuplicateKeys(root, what, "");
+  return root;
 }
 
+}  // namespace
+
+void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& what) { loadCheckedYaml(yaml_text, what); }
+
 EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& what, EpisodeConfig base) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw FormatError(what + ": not valid YAML: " + e.what());
-  }
-  rejectDuplicateKeys(root, what, "");
+  const YAML::Node root = loadCheckedYaml(text, what);
   if (root.IsNull()) return base;
   if (!root.IsMap()) throw FormatError(what + ": the top level is not a map of settings");
   std::set<std::string> known;
