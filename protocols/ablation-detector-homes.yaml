@@ -1,4 +1,6 @@
-# Detectors at f160 on the homes set.
+# Detectors at f160 on the homes set: a perfect detector with every class and with COCO's
+# vocabulary only, and the two real COCO detectors on anti-aliased frames at the sensor size and
+# at the paper's 1200x680 (η_det per model from occamview detect --score, docs/detectors.md).
 name: ablation-detector-homes
 scenes:
   - {name: studio, home: Studio}
@@ -13,9 +15,15 @@ config:
 methods:
   - name: geometric
     config: {method: geometric}
-  - name: oracle-exact
-    config: {method: occamview, detector: {type: oracle, noise: none}}
   - name: oracle-realistic
     config: {method: occamview, detector: {type: oracle, noise: realistic}}
+  - name: oracle-realistic-coco
+    config: {method: occamview, detector: {type: oracle, noise: realistic, vocabulary: coco}}
   - name: yolox
-    config: {method: occamview, detector: {type: yolox, model: ../shared/models/yolox_nano.onnx}}
+    config: {method: occamview, detector: {type: yolox, model: ../shared/models/yolox_nano.onnx, score_threshold: 0.3}}
+  - name: yolox-1200
+    config: {method: occamview, detector: {type: yolox, model: ../shared/models/yolox_nano.onnx, score_threshold: 0.3, resolution: 1200x680}}
+  - name: yolov8
+    config: {method: occamview, detector: {type: yolov8, model: ../shared/models/yolov8n_coco_fp32_cv46.onnx, score_threshold: 0.35}}
+  - name: yolov8-1200
+    config: {method: occamview, detector: {type: yolov8, model: ../shared/models/yolov8n_coco_fp32_cv46.onnx, score_threshold: 0.35, resolution: 1200x680}}

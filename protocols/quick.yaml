@@ -8,7 +8,7 @@ budgets: [40, 80]
 seeds: [0]
 config:
   grid: {surface_dist_m: 0.5}
-  eval: {gt_points: 100000}
+  eval: {gt_density_per_m2: 500}  # half the default: CI-sized
 methods:
   - name: geometric
     config: {method: geometric}

@@ -20,4 +20,4 @@ methods:
     # the oracle with the realistic noise preset stands in for an open-vocabulary detector
     config: {method: occamview, detector: {type: oracle, noise: realistic}}
   - name: occamview-yolox
-    config: {method: occamview, detector: {type: yolox, model: ../shared/models/yolox_nano.onnx}}
+    config: {method: occamview, detector: {type: yolox, model: ../shared/models/yolox_nano.onnx, score_threshold: 0.3}}

@@ -80,6 +80,7 @@ occamview_warnings(occamview_nbv)
 
 add_library(occamview_objects
   objects/detector.cpp
+  objects/detection_score.cpp
   objects/detector_registry.cpp
   objects/external_detector.cpp
   objects/object_memory.cpp

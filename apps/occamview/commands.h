@@ -26,6 +26,7 @@ void registerRenderCommand(CLI::App& app, Action& action);
 void registerGridCommands(CLI::App& app, Action& action);
 void registerPlanCommand(CLI::App& app, Action& action);
 void registerRunCommands(CLI::App& app, Action& action);
+void registerDetectCommand(CLI::App& app, Action& action);
 void registerExperimentCommands(CLI::App& app, Action& action);
 
 }  // namespace occamview::cli

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   occamview::cli::registerGridCommands(app, action);
   occamview::cli::registerPlanCommand(app, action);
   occamview::cli::registerRunCommands(app, action);
+  occamview::cli::registerDetectCommand(app, action);
   occamview::cli::registerExperimentCommands(app, action);
   try {
     app.parse(argc, argv);

@@ -175,9 +175,7 @@ int evalMap(const EvalOptions& o) {
   cfg.eval.num_threads = o.threads;
   const Scene scene = readSceneDir(o.scene_dir);
   const GaussianMap map = loadGaussianPly(o.map_file);
-  SimulatorConfig sc;
-  sc.camera = cfg.camera();
-  const Simulator sim(scene, sc);
+  const Simulator sim(scene, cfg.simulatorConfig());
   const Evaluator ev(scene, sim, cfg.eval);
   CoverageLabels labels;
   const EvalMetrics m = ev.evaluate(map, o.labels_file.empty() ? nullptr : &labels);
@@ -259,82 +257,6 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir) {
   return 0;
 }
 
-struct DetectOptions {
-  std::string scene_dir, out_dir, config_file, pose_text, poses_file;
-  std::vector<std::string> sets;
-  int every = 1;
-};
-
-// Box outlines (2 px, one colour per label) on a copy of the RGB image.
-ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
-  ImageRgb8 out = rgb;
-  for (const auto& d : dets) {
-    const std::size_t h = std::hash<std::string>{}(d.label);
-    const std::uint8_t c[3] = {static_cast<std::uint8_t>(80 + h % 176), static_cast<std::uint8_t>(80 + (h >> 8) % 176),
-                               static_cast<std::uint8_t>(80 + (h >> 16) % 176)};
-    const int x0 = std::clamp(static_cast<int>(d.x0), 0, out.width() - 1), x1 = std::clamp(static_cast<int>(d.x1) - 1, 0, out.width() - 1);
-    const int y0 = std::clamp(static_cast<int>(d.y0), 0, out.height() - 1), y1 = std::clamp(static_cast<int>(d.y1) - 1, 0, out.height() - 1);
-    for (int t = 0; t < 2; ++t) {
-      for (int x = x0; x <= x1; ++x)
-        for (int k = 0; k < 3; ++k) out.at(x, std::min(y0 + t, y1), k) = out.at(x, std::max(y1 - t, y0), k) = c[k];
-      for (int y = y0; y <= y1; ++y)
-        for (int k = 0; k < 3; ++k) out.at(std::min(x0 + t, x1), y, k) = out.at(std::max(x1 - t, x0), y, k) = c[k];
-    }
-  }
-  return out;
-}
-
-// Runs the run config's detector on rendered views: what the OccamView memory would be fed.
-int detectViews(const DetectOptions& o) {
-  RunOptions ro;
-  ro.config_file = o.config_file;
-  ro.sets = o.sets;
-  EpisodeConfig cfg = buildConfig(ro);
-  const Scene scene = readSceneDir(o.scene_dir);
-  if (o.every < 1) throw ConfigError("--every: " + std::to_string(o.every) + " is not >= 1");
-  std::vector<Pose> poses;
-  if (!o.pose_text.empty()) {
-    poses.push_back(parsePoseTum(o.pose_text, "--pose"));
-  } else if (!o.poses_file.empty()) {
-    const auto traj = readTumTrajectory(o.poses_file);
-    for (std::size_t i = 0; i < traj.size(); i += static_cast<std::size_t>(o.every)) poses.push_back(traj[i].T_W_C);
-  } else {
-    poses.push_back(scene.start_T_W_C);
-  }
-  std::filesystem::create_directories(o.out_dir);
-  auto detector = makeDetector(cfg, scene, (std::filesystem::path(o.out_dir) / "detector_frames").string());
-  Simulator sim(scene, SimulatorConfig{cfg.camera(), 0.35f, 0.65f, {0.3f, 0.2f, 1.0f}, 1e9f, cfg.num_threads});
-  std::string lines;
-  std::map<std::string, int> labels;
-  std::size_t total = 0, kept = 0;
-  double score_sum = 0;
-  for (std::size_t i = 0; i < poses.size(); ++i) {
-    const Frame f = sim.render(poses[i]);
-    const auto dets = detector->detect(f, static_cast<int>(i));
-    nlohmann::json j = {{"view", i}, {"detections", nlohmann::json::array()}};
-    for (const auto& d : dets) {
-      j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
-      ++labels[d.label];
-      score_sum += d.score;
-      kept += d.score >= cfg.occamview.tau_conf;
-    }
-    total += dets.size();
-    lines += j.dump() + "\n";
-    char name[32];
-    std::snprintf(name, sizeof name, "boxes_%05zu.png", i);
-    writePng8((std::filesystem::path(o.out_dir) / name).string(), drawBoxes(f.rgb, dets));
-  }
-  writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), lines);
-  const double n = static_cast<double>(poses.size());
-  std::cout << detector->name() << " on " << poses.size() << " views of " << cfg.width << "×" << cfg.height << ": " << total
-            << " detections (" << fmt(static_cast<double>(total) / n) << " per view, " << fmt(static_cast<double>(kept) / n)
-            << " per view at score ≥ τ_conf " << fmt(cfg.occamview.tau_conf) << ", mean score "
-            << (total ? fmt(score_sum / static_cast<double>(total)) : std::string("-")) << ")\n";
-  for (const auto& [label, count] : labels) std::cout << "  " << label << ": " << count << "\n";
-  std::cout << "wrote " << o.out_dir << "/detections.jsonl and boxes_*.png\n";
-  return 0;
-}
-
 // Recomputes an OccamView selection from a --dump-planning file alone and compares.
 int selectFromDump(const std::string& file) {
   PlanningDump d = loadPlanningDump(file);
@@ -379,18 +301,6 @@ void registerRunCommands(CLI::App& app, Action& action) {
   CLI::App* cp = app.add_subcommand("compare", "Two run directories side by side per budget");
   cp->add_option("runs", *pair, "RUN_A RUN_B")->required()->expected(2);
   cp->callback([&action, pair] { action = [pair] { return compareRuns((*pair)[0], (*pair)[1]); }; });
-
-  auto d = std::make_shared<DetectOptions>();
-  CLI::App* dc = app.add_subcommand("detect", "Run the run config's detector on rendered views of a scene (boxes PNG, detections.jsonl)");
-  dc->add_option("--scene", d->scene_dir, "Scene directory")->required();
-  auto* dpose = dc->add_option("--pose", d->pose_text, "Camera-to-world pose \"x y z qx qy qz qw\" (default: the scene's start)");
-  auto* dposes = dc->add_option("--poses", d->poses_file, "A TUM trajectory (e.g. a run's trajectory.txt)");
-  dpose->excludes(dposes);
-  dc->add_option("--every", d->every, "With --poses: every n-th pose")->capture_default_str();
-  dc->add_option("--config", d->config_file, "YAML run config (detector.*, queries, width, height, occamview.tau_conf)");
-  dc->add_option("--set", d->sets, "Override one setting, e.g. --set detector.type=yolox (repeatable)");
-  dc->add_option("-o,--output", d->out_dir, "Output directory")->required();
-  dc->callback([&action, d] { action = [d] { return detectViews(*d); }; });
 
   auto dump_file = std::make_shared<std::string>();
   CLI::App* sd = app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");

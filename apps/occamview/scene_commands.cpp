@@ -174,12 +174,14 @@ struct RenderOptions {
   bool all_cameras = false;
   int width = 300, height = 170;
   double hfov_deg = 90.0;
+  int supersample = SimulatorConfig{}.supersample;
 };
 
 int render(const RenderOptions& o) {
   const Scene s = readSceneDir(o.scene_dir);
   SimulatorConfig cfg;
   cfg.camera = PinholeCamera::fromHfov(o.width, o.height, o.hfov_deg * std::numbers::pi / 180.0);
+  cfg.supersample = o.supersample;
   Simulator sim(s, cfg);
   std::vector<std::pair<std::string, Pose>> poses;
   if (!o.pose_text.empty()) {
@@ -296,6 +298,8 @@ void registerRenderCommand(CLI::App& app, Action& action) {
   r->add_option("--width", o->width, "Image width")->capture_default_str();
   r->add_option("--height", o->height, "Image height")->capture_default_str();
   r->add_option("--hfov-deg", o->hfov_deg, "Horizontal field of view")->capture_default_str();
+  r->add_option("--supersample", o->supersample, "Colour rays per pixel per axis (sim.supersample; 1 = point-sampled)")
+      ->capture_default_str();
   r->add_option("-o,--output", o->out_dir, "Output directory")->required();
   r->callback([&action, o] { action = [o] { return render(*o); }; });
 }

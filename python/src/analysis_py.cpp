@@ -141,9 +141,7 @@ void bindAnalysis(py::module_& m) {
         std::string text;
         {
           py::gil_scoped_release nogil;
-          SimulatorConfig sc;
-          sc.camera = cfg.camera();
-          const Simulator sim(*scene, sc);
+          const Simulator sim(*scene, cfg.simulatorConfig());
           const Evaluator ev(*scene, sim, cfg.eval);
           text = evaluationJson(scene->name, label, ev.evaluate(gm));
         }

@@ -176,18 +176,20 @@ void bindScene(py::module_& m) {
       });
 
   py::class_<PySimulator>(m, "Simulator", "The RGB-D simulator of the episodes (ray cast, headlight + key light shading).")
-      .def(py::init([](std::shared_ptr<Scene> scene, py::object camera, int threads) {
+      .def(py::init([](std::shared_ptr<Scene> scene, py::object camera, int threads, int supersample) {
              if (!scene) throw ConfigError("Simulator: scene is None");
              SimulatorConfig cfg;
              cfg.camera = cameraFrom(camera);
              cfg.camera.validate("Simulator camera");
              cfg.num_threads = threads;
+             cfg.supersample = supersample;
              PySimulator s{scene, nullptr};
              s.sim = std::make_unique<Simulator>(*scene, cfg);
              return s;
            }),
-           py::arg("scene"), py::arg("camera") = py::none(), py::arg("threads") = 0,
-           "camera: an occamview.Camera, or None for the episode's default (300x170, 90 degrees horizontal).")
+           py::arg("scene"), py::arg("camera") = py::none(), py::arg("threads") = 0, py::arg("supersample") = SimulatorConfig{}.supersample,
+           "camera: an occamview.Camera, or None for the episode's default (300x170, 90 degrees horizontal). "
+           "supersample: colour rays per pixel per axis (sim.supersample; depth and instance at the pixel centre).")
       .def_property_readonly("camera", [](const PySimulator& s) { return s.sim->config().camera; })
       .def(
           "render",

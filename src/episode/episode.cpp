@@ -20,6 +20,7 @@
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/objects/detector_registry.h"
+#include "occamview/objects/onnx_detector.h"
 #include "occamview/objects/proxy_localisation.h"
 #include "occamview/planning/planner_registry.h"
 #include "occamview/selection/selector_registry.h"
@@ -34,6 +35,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
   nlohmann::json j;
   if (accuracy) j["accuracy_cm"] = p.accuracy_cm;
+  if (accuracy) j["accuracy_samples_cm"] = p.accuracy_samples_cm;
   j["completion_cm"] = p.completion_cm;
   j["completion_ratio_pct"] = p.completion_ratio_pct;
   j["gt_points"] = p.gt_points;
@@ -84,13 +86,35 @@ std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config) {
   return selectorRegistry().create(config.method, SelectorSetup{config.occamview, config.seed, config.num_threads});
 }
 
+std::vector<Detection> detectAtResolution(Detector& detector, const Simulator& sim, const Frame& frame,
+                                          const PinholeCamera& detector_camera, int frame_index, double* render_s) {
+  if (detector_camera.width == frame.camera.width && detector_camera.height == frame.camera.height) {
+    return detector.detect(frame, frame_index);
+  }
+  const auto t0 = Clock::now();
+  const Frame big = sim.render(frame.T_W_C, detector_camera);
+  if (render_s) *render_s += since(t0);
+  std::vector<Detection> dets = detector.detect(big, frame_index);
+  const float sx = static_cast<float>(frame.camera.width) / static_cast<float>(big.camera.width);
+  const float sy = static_cast<float>(frame.camera.height) / static_cast<float>(big.camera.height);
+  for (auto& d : dets) {
+    d.x0 *= sx;
+    d.x1 *= sx;
+    d.y0 *= sy;
+    d.y1 *= sy;
+  }
+  return dets;
+}
+
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& scene, const std::string& image_dir) {
   DetectorSetup d;
   for (const auto& o : scene.objects) {
     d.classes.push_back(o.class_name);
-    // Not in the vocabulary Q (when one is given): never detected, like structure.
+    // Not in the vocabulary Q (when one is given), or (detector.vocabulary coco) a class no COCO
+    // detector can name: never detected, like structure.
     const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
-    d.structural.push_back(o.structural || !queried ? 1 : 0);
+    const bool nameable = cfg.detector_vocabulary != "coco" || cocoNameable(o.class_name);
+    d.structural.push_back(o.structural || !queried || !nameable ? 1 : 0);
   }
   d.queries = cfg.queries;
   d.score_threshold = cfg.detector.score_threshold;
@@ -124,7 +148,8 @@ struct Episode::State {
         out_dir(std::move(out)),
         scene_dir(std::move(sdir)),
         camera(cfg.camera()),
-        sim(sc, SimulatorConfig{camera, 0.35f, 0.65f, {0.3f, 0.2f, 1.0f}, 1e9f, cfg.num_threads}),
+        sim(sc, cfg.simulatorConfig()),
+        detector_camera(cfg.detectorCamera()),
         grid(sc.bounds_W, cfg.grid),
         mapper(camera, cfg.mapper),
         pool(cfg.candidates),
@@ -154,6 +179,7 @@ struct Episode::State {
   std::string out_dir, scene_dir;
   PinholeCamera camera;
   Simulator sim;
+  PinholeCamera detector_camera;  // detector.resolution
   OccupancyGrid grid;
   Mapper mapper;
   CandidatePool pool;
@@ -188,9 +214,18 @@ struct Episode::State {
   bool writing() const { return !out_dir.empty(); }
 
   void planStep(int t, const Frame& latest);
+  /// The schedule of eq. 3 (EpisodeConfig: detection_every, detect_first_frame,
+  /// detect_along_path): is frame t, just rendered, a detection frame?
+  bool detectionDue(int t, bool planning) const {
+    if (!detector) return false;
+    if (t == 0 && cfg.detect_first_frame) return true;
+    if (!planning && !cfg.detect_along_path) return false;
+    return frames_since_detection >= cfg.detection_every;
+  }
   nlohmann::json detectOn(const Frame& f, int t) {
     const auto t_det = Clock::now();
-    const auto dets = detector->detect(f, t);
+    // Boxes in the sensor frame, whose depth lifts them into the memory.
+    const std::vector<Detection> dets = detectAtResolution(*detector, sim, f, detector_camera, t, &times.render);
     times.detector += since(t_det);
     const int used = memory.update(dets, f);
     frames_since_detection = 0;
@@ -213,10 +248,10 @@ void Episode::State::planStep(int t, const Frame& latest) {
   nlohmann::json log;
   log["frame"] = t;
   if (detector) {
-    // eq. 3: detect on the latest frame once K frames arrived since the last update; otherwise
-    // the memory is carried over.
+    // eq. 3: detect on the latest frame when the schedule says so; otherwise the memory is
+    // carried over.
     const auto t_det = Clock::now();
-    if (frames_since_detection >= cfg.detection_every) log["detection"] = detectOn(latest, t);
+    if (detectionDue(t, true)) log["detection"] = detectOn(latest, t);
     if (!path_detections.empty()) {
       nlohmann::json a = nlohmann::json::array();
       for (const auto& d : path_detections) a.push_back(nlohmann::json::parse(d));
@@ -698,7 +733,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       prog.last_budget = t + 1;
     }
     ++s.frames_since_detection;
-    if (s.detector && s.cfg.detect_along_path && !planning && s.frames_since_detection >= s.cfg.detection_every) {
+    if (!planning && s.detectionDue(t, false)) {
       const auto t_det = Clock::now();
       s.path_detections.push_back(s.detectOn(f, t).dump());
       const double dt = since(t_det);

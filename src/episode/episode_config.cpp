@@ -14,6 +14,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/objects/detector_registry.h"
+#include "occamview/objects/onnx_detector.h"
 #include "occamview/objects/proxy_localisation.h"
 #include "occamview/planning/planner_registry.h"
 #include "occamview/selection/selector_registry.h"
@@ -57,6 +58,8 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("width", c.width, "sensor width, px (docs/backbone.md §1 CPU deviation: 300 = a quarter of ActiveGAMER's 1200)");
   v("height", c.height, "sensor height, px (170; ActiveGAMER 680)");
   v("hfov_deg", c.hfov_deg, "horizontal field of view, degrees (ActiveGAMER 90)");
+  v("sim.supersample", c.supersample,
+    "colour = box-filtered mean of n×n rays per pixel (1: one ray); depth and instance stay at the pixel centre");
   v("mapping_every", c.mapping_every, "map and grid update at frame 0, when (t+1) % this == 0, and at planning frames");
   v("keyframe_every", c.keyframe_every, "a keyframe every this many frames (frame 0 included, planning frames never)");
   v("post_refine_iterations", c.post_refine_iterations,
@@ -113,7 +116,9 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("smoother.max_rotation_deg", c.smoother.max_rotation_deg, "≤ this rotation per frame");
   v("smoother.long_path_positions", c.smoother.long_path_positions, "longer paths turn to travel, follow, turn to goal");
   v("smoother.turn_steps", c.smoother.turn_steps, "frames of each of those turns");
-  v("eval.gt_points", c.eval.gt_points, "GT points sampled evenly over the mesh area");
+  v("eval.gt_density_per_m2", c.eval.gt_density_per_m2, "GT points per m² of mesh area for Completion and C.R. (0: eval.gt_points of them)");
+  v("eval.gt_points", c.eval.gt_points, "GT points sampled evenly over the mesh area when gt_density_per_m2 is 0");
+  v("eval.accuracy", c.eval.accuracy, "surface (map point → GT mesh, exact) | samples (→ nearest GT sample, NICE-SLAM's)");
   v("eval.gt_seed", c.eval.gt_seed, "seed of the GT sampling and nothing else (same GT for every run)");
   v("eval.completion_threshold_m", c.eval.completion_threshold_m, "Completion Ratio threshold");
   v("eval.thin_voxel_m", c.eval.thin_voxel_m, "reconstruction points: Gaussian centres, one per voxel of this");
@@ -123,11 +128,14 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("eval.viewpoint_tests", c.eval.viewpoint_tests, "nearest lattice viewpoints tried per GT point");
   v("eval.render_views", c.eval.render_views, "held-out views for PSNR / SSIM / depth L1");
   v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
-  v("detection_every", c.detection_every, "K (eq. 3): detect at a planning step when this many frames arrived since the last detection");
-  v("detect_along_path", c.detect_along_path, "also detect every K frames along a path (the paper detects at planning steps only)");
+  v("detection_every", c.detection_every, "K (eq. 3): detect on a frame when this many frames arrived since the last detection");
+  v("detect_first_frame", c.detect_first_frame, "detect on frame 0, before the first planning step (false: the first step's memory is empty)");
+  v("detect_along_path", c.detect_along_path, "detect every K frames along paths too (false: only at planning steps)");
+  v("detector.resolution", c.detector_resolution, "frames the detector sees: sensor | WxH (rendered for it alone, same pose and fov; e.g. 1200x680)");
+  v("detector.vocabulary", c.detector_vocabulary, "oracle: all (every object class) | coco (only classes a COCO detector can name)");
   v("detector.type", c.detector_type, detector_doc.c_str());
   v("detector.noise", c.detector_noise, "oracle noise: none | realistic (preset) | custom (the fields below)");
-  v("detector.model", c.detector_model, "yolox: path of the ONNX model (required for it; e.g. ../shared/models/yolox_nano.onnx)");
+  v("detector.model", c.detector_model, "yolox, yolov8: path of the ONNX model (required for them; e.g. ../shared/models/yolox_nano.onnx)");
   v("detector.command", c.detector_command, "external: command started with /bin/sh -c, JSON lines on stdin/stdout");
   v("detector.timeout_s", c.detector_timeout_s, "external: a reply slower than this is logged and counts as no detections");
   v("detector.queries", c.queries, "vocabulary Q: query words (empty: every non-structural class the detector knows)");
@@ -407,6 +415,35 @@ PinholeCamera EpisodeConfig::camera() const {
   return PinholeCamera::fromHfov(width, height, hfov_deg * 3.14159265358979323846 / 180.0);
 }
 
+SimulatorConfig EpisodeConfig::simulatorConfig() const {
+  SimulatorConfig s;
+  s.camera = camera();
+  s.num_threads = num_threads;
+  s.supersample = supersample;
+  return s;
+}
+
+namespace {
+// "WxH" → {W, H}; nullopt when the text is not of that form.
+std::optional<std::pair<int, int>> parseResolution(const std::string& text) {
+  const auto x = text.find('x');
+  if (x == std::string::npos || x == 0 || x + 1 >= text.size()) return std::nullopt;
+  int w = 0, h = 0;
+  const char* b = text.data();
+  const auto rw = std::from_chars(b, b + x, w);
+  const auto rh = std::from_chars(b + x + 1, b + text.size(), h);
+  if (rw.ec != std::errc{} || rw.ptr != b + x || rh.ec != std::errc{} || rh.ptr != b + text.size()) return std::nullopt;
+  return std::make_pair(w, h);
+}
+}  // namespace
+
+PinholeCamera EpisodeConfig::detectorCamera() const {
+  if (detector_resolution == "sensor") return camera();
+  const auto wh = parseResolution(detector_resolution);
+  if (!wh) throw ConfigError("detector.resolution: '" + detector_resolution + "' is not sensor or WxH (e.g. 1200x680)");
+  return PinholeCamera::fromHfov(wh->first, wh->second, hfov_deg * 3.14159265358979323846 / 180.0);
+}
+
 void EpisodeConfig::validate() const {
   // Strategy names: each checked against its registry, whose error lists the registered names.
   selectorRegistry().check(method);
@@ -427,11 +464,19 @@ void EpisodeConfig::validate() const {
     throw ConfigError(std::string(key) + ": '" + v + "' is not one of " + all);
   };
   oneOf(detector_noise, {"none", "realistic", "custom"}, "detector.noise");
+  oneOf(detector_vocabulary, {"all", "coco"}, "detector.vocabulary");
+  if (supersample < 1 || supersample > 8) throw ConfigError("sim.supersample: " + std::to_string(supersample) + " is not in 1..8");
+  if (detector_resolution != "sensor") {
+    const auto wh = parseResolution(detector_resolution);
+    if (!wh || wh->first < 8 || wh->second < 8 || wh->first > 8192 || wh->second > 8192) {
+      throw ConfigError("detector.resolution: '" + detector_resolution + "' is not sensor or WxH with 8..8192 pixels a side");
+    }
+  }
   if (detects && detector_type == "external" && detector_command.empty()) {
     throw ConfigError("detector.command: required for detector.type external");
   }
-  if (detects && detector_type == "yolox" && detector_model.empty()) {
-    throw ConfigError("detector.model: required for detector.type yolox (the path of the ONNX model)");
+  if (detects && (detector_type == "yolox" || detector_type == "yolov8") && detector_model.empty()) {
+    throw ConfigError("detector.model: required for detector.type " + detector_type + " (the path of the ONNX model)");
   }
   if (!(detector_timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(detector_timeout_s) + " is not > 0");
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
@@ -559,6 +604,15 @@ std::string episodeConfigYaml(const EpisodeConfig& c) {
   out << "# OccamView episode config: every setting with its default and meaning.\n";
   YamlWriter w;
   visitFields(copy, w);
+  // The licence of an ONNX model, next to its path: what its file's metadata states.
+  if (!c.detector_model.empty() && (c.detector_type == "yolox" || c.detector_type == "yolov8")) {
+    const std::string licence = onnxModelLicence(c.detector_model);
+    for (auto& e : w.entries) {
+      if (e.parts == std::vector<std::string>{"detector", "model"}) {
+        e.doc += ". Licence (the model file's metadata): " + (licence.empty() ? std::string("not stated in the file") : licence);
+      }
+    }
+  }
   w.write(out, {});
   return out.str();
 }

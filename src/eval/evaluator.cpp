@@ -93,6 +93,12 @@ void EvalConfig::validate() const {
     if (!(v > 0)) throw ConfigError(std::string("eval.") + name + ": " + std::to_string(v) + " is not > 0");
   };
   if (gt_points < 1) throw ConfigError("eval.gt_points: " + std::to_string(gt_points) + " is not >= 1");
+  if (!(gt_density_per_m2 >= 0 && gt_density_per_m2 <= 1e6)) {
+    throw ConfigError("eval.gt_density_per_m2: " + std::to_string(gt_density_per_m2) + " is not in [0, 1e6]");
+  }
+  if (accuracy != "surface" && accuracy != "samples") {
+    throw ConfigError("eval.accuracy: '" + accuracy + "' is not surface or samples");
+  }
   positive(completion_threshold_m, "completion_threshold_m");
   positive(thin_voxel_m, "thin_voxel_m");
   positive(observable_voxel_m, "observable_voxel_m");
@@ -269,10 +275,21 @@ PointMetrics pointMetrics(const std::vector<Vec3f>& recon, const std::vector<Vec
   return m;
 }
 
-Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config) : scene_(scene), config_(config) {
+int gtSampleCount(const Mesh& mesh, const EvalConfig& config) {
+  if (!(config.gt_density_per_m2 > 0)) return config.gt_points;
+  const double n = std::ceil(config.gt_density_per_m2 * mesh.area());
+  if (!(n <= 5e7)) {
+    throw ConfigError("eval.gt_density_per_m2: " + std::to_string(config.gt_density_per_m2) + " per m² of a " +
+                      std::to_string(mesh.area()) + " m² mesh is over 50 million GT points");
+  }
+  return std::max(1000, static_cast<int>(n));
+}
+
+Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config)
+    : scene_(scene), rays_(sim.raycaster()), config_(config) {
   config_.validate();
   if (&sim.scene() != &scene) throw ConfigError("Evaluator: the simulator renders another scene");
-  gt_ = sampleSurface(scene.mesh, config_.gt_points, config_.gt_seed);
+  gt_ = sampleSurface(scene.mesh, gtSampleCount(scene.mesh, config_), config_.gt_seed);
   const Vec3d start = scene.start_T_W_C.translation().cast<double>();
   space_ = reachableSpace(sim.raycaster(), scene.bounds_W, start, config_.observable_voxel_m, config_.num_threads);
   observable_ = observableMask(sim.raycaster(), space_, gt_, config_);
@@ -284,13 +301,16 @@ Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config
   for (std::size_t i = 0; i < gt_.points.size(); ++i)
     if (observable_[i]) obs_points_.push_back(gt_.points[i]);
 
-  // Held-out views: reachable voxels whose 26 neighbours are reachable too (≥ one voxel of
-  // clearance), drawn with the render seed; random heading, forward z in [−0.4, 0.2].
+  std::mt19937_64 rng = rngStream(config_.render_seed, RngStream::kEvalRenderViews);
+  for (const Pose& T : randomViewPoses(space_, config_.render_views, rng)) views_.push_back(sim.render(T));
+}
+
+std::vector<Pose> randomViewPoses(const ReachableSpace& space, int n, std::mt19937_64& rng) {
   std::vector<Vec3f> sites;
-  const Vec3i d = space_.dims;
+  const Vec3i d = space.dims;
   auto reach = [&](int x, int y, int z) {
     return x >= 0 && y >= 0 && z >= 0 && x < d.x() && y < d.y() && z < d.z() &&
-           space_.reachable[(static_cast<std::size_t>(z) * d.y() + y) * d.x() + x];
+           space.reachable[(static_cast<std::size_t>(z) * d.y() + y) * d.x() + x];
   };
   for (int z = 0; z < d.z(); ++z)
     for (int y = 0; y < d.y(); ++y)
@@ -299,18 +319,18 @@ Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config
         for (int dz = -1; dz <= 1 && ok; ++dz)
           for (int dy = -1; dy <= 1 && ok; ++dy)
             for (int dx = -1; dx <= 1 && ok; ++dx) ok = reach(x + dx, y + dy, z + dz);
-        if (ok) sites.push_back(space_.center(x, y, z).cast<float>());
+        if (ok) sites.push_back(space.center(x, y, z).cast<float>());
       }
-  if (!sites.empty()) {
-    std::mt19937_64 rng = rngStream(config_.render_seed, RngStream::kEvalRenderViews);
-    for (int v = 0; v < config_.render_views; ++v) {
-      const Vec3f c = sites[static_cast<std::size_t>(rng() % sites.size())];
-      const double yaw = 2 * std::numbers::pi * uniform01(rng);
-      const double fz = -0.4 + 0.6 * uniform01(rng);
-      const Vec3f fwd(static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)), static_cast<float>(fz));
-      views_.push_back(sim.render(lookAt(c, fwd.normalized())));
-    }
+  std::vector<Pose> out;
+  if (sites.empty()) return out;
+  for (int v = 0; v < n; ++v) {
+    const Vec3f c = sites[static_cast<std::size_t>(rng() % sites.size())];
+    const double yaw = 2 * std::numbers::pi * uniform01(rng);
+    const double fz = -0.4 + 0.6 * uniform01(rng);
+    const Vec3f fwd(static_cast<float>(std::cos(yaw)), static_cast<float>(std::sin(yaw)), static_cast<float>(fz));
+    out.push_back(lookAt(c, fwd.normalized()));
   }
+  return out;
 }
 
 Evaluator::~Evaluator() = default;
@@ -322,8 +342,22 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   const std::vector<float> r2g = nnDistances(recon, gt_.points, config_.num_threads);
   const std::vector<float> r2obs = nnDistances(recon, obs_points_, config_.num_threads);
   const double thr = config_.completion_threshold_m;
-  m.all = subsetMetrics(g2r, nullptr, thr, 100.0 * meanOf(r2g));
-  m.observable = subsetMetrics(g2r, &observable_, thr, 100.0 * meanOf(r2obs));
+  const double acc_samples = 100.0 * meanOf(r2g), acc_obs_samples = 100.0 * meanOf(r2obs);
+  // Accuracy to the surface: every reconstruction point's exact distance to the GT mesh (one
+  // value for both subsets: a map point is accurate when it lies on the scene, observable or not).
+  double acc_surface = acc_samples;
+  if (config_.accuracy == "surface") {
+    std::vector<float> r2s(recon.size());
+    const int threads = config_.num_threads > 0 ? config_.num_threads : omp_get_max_threads();
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::size_t i = 0; i < recon.size(); ++i) r2s[i] = rays_.surfaceDistance(recon[i]);
+    acc_surface = 100.0 * meanOf(r2s);
+  }
+  const bool surface = config_.accuracy == "surface";
+  m.all = subsetMetrics(g2r, nullptr, thr, surface ? acc_surface : acc_samples);
+  m.all.accuracy_samples_cm = acc_samples;
+  m.observable = subsetMetrics(g2r, &observable_, thr, surface ? acc_surface : acc_obs_samples);
+  m.observable.accuracy_samples_cm = acc_obs_samples;
   m.objects_all = subsetMetrics(g2r, &is_object_, thr, kNaN);
   std::vector<std::uint8_t> obs_obj(g2r.size());
   for (std::size_t i = 0; i < obs_obj.size(); ++i) obs_obj[i] = observable_[i] && is_object_[i];
@@ -428,6 +462,7 @@ std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m) {
   std::vector<std::pair<std::string, double>> t;
   auto put = [&](const std::string& prefix, const PointMetrics& p, bool acc) {
     if (acc) t.emplace_back(prefix + "accuracy_cm", p.accuracy_cm);
+    if (acc) t.emplace_back(prefix + "accuracy_samples_cm", p.accuracy_samples_cm);
     t.emplace_back(prefix + "completion_cm", p.completion_cm);
     t.emplace_back(prefix + "completion_ratio_pct", p.completion_ratio_pct);
     t.emplace_back(prefix + "gt_points", static_cast<double>(p.gt_points));

@@ -95,6 +95,17 @@ const std::map<std::string, std::string>& cocoMap() {
   return m;
 }
 
+// Natural names where splitting the camel-case id does not give one (docs/scenes.md, "Classes").
+// None may contain a structural word (isStructuralClass: "wall", "door", …).
+const std::map<std::string, std::string>& naturalNames() {
+  static const std::map<std::string, std::string> m = {
+      {"clothesWasher", "washing machine"}, {"electricRadiator", "radiator"},
+      {"hotWaterRadiator", "radiator"},     {"fittedBath", "bath"},
+      {"workLamp", "desk lamp"},            {"kitchenUpperCabinet", "kitchen upper cabinet"},
+      {"tvUnit", "tv stand"}};
+  return m;
+}
+
 bool isTexturablePrimitive(const std::string& id) {
   return id == "eTeks#texturableBox" || id == "eTeks#texturableCylinder" ||
          id == "eTeks#texturableTriangle";
@@ -106,6 +117,32 @@ std::string idSuffix(const std::string& id) {
 }
 
 }  // namespace
+
+std::string sh3dClassName(const std::string& catalog_id, const std::string& piece_name) {
+  const std::string suffix = idSuffix(catalog_id);
+  if (const auto it = cocoMap().find(suffix); it != cocoMap().end()) return it->second;
+  if (const auto it = naturalNames().find(suffix); it != naturalNames().end()) return it->second;
+  // Generic: "kitchenCabinet" → "kitchen cabinet", "bed140x190" → "bed", "shelf_2" → "shelf";
+  // a piece without an id takes its name, the same way.
+  const std::string& text = suffix.empty() ? piece_name : suffix;
+  std::string words;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char ch = static_cast<unsigned char>(text[i]);
+    if (std::isalpha(ch)) {
+      const bool boundary = std::isupper(ch) && i > 0 && std::islower(static_cast<unsigned char>(text[i - 1]));
+      if (boundary && !words.empty() && words.back() != ' ') words += ' ';
+      words += static_cast<char>(std::tolower(ch));
+    } else if (!words.empty() && words.back() != ' ') {
+      words += ' ';  // digits, punctuation and spaces separate words and are dropped
+    }
+  }
+  // Drop one-letter leftovers of dimensions ("140x190" leaves "x").
+  std::string out;
+  std::stringstream ss(words);
+  for (std::string w; ss >> w;)
+    if (w.size() > 1) out += (out.empty() ? "" : " ") + w;
+  return out.empty() ? "object" : out;
+}
 
 std::vector<std::string> sh3dRoomSelectors(const sh3d::Home& home) {
   std::vector<std::string> out;
@@ -249,14 +286,8 @@ std::string Sh3dLibrary::pieceClass(const sh3d::Piece& p) const {
     return "stairs";
   }
   if (std::abs(p.pitch) > 1e-6 || std::abs(p.roll) > 1e-6) return "roof";
-  if (isTexturablePrimitive(p.catalog_id)) {
-    std::string n = lower(p.name);
-    return n.empty() ? "box" : n;
-  }
-  const std::string suffix = idSuffix(p.catalog_id);
-  if (const auto it = cocoMap().find(suffix); it != cocoMap().end()) return it->second;
-  if (!suffix.empty()) return suffix;
-  return p.name.empty() ? "object" : lower(p.name);
+  if (isTexturablePrimitive(p.catalog_id)) return p.name.empty() ? "box" : sh3dClassName("", p.name);
+  return sh3dClassName(p.catalog_id, p.name);
 }
 
 int Sh3dLibrary::countShownPieces(const sh3d::Home& home) {

@@ -2,6 +2,8 @@
 
 #include <embree3/rtcore.h>
 
+#include <cmath>
+#include <limits>
 #include <string>
 
 #include "occamview/core/error.h"
@@ -20,6 +22,8 @@ struct Raycaster::Impl {
   RTCScene scene = nullptr;
   std::string last_error;
   std::vector<Vec3f> normals;  // per-triangle unit normals (front = counter-clockwise side)
+  const float* vertices = nullptr;     // Embree's vertex buffer (the scene keeps it alive)
+  const unsigned* indices = nullptr;   // Embree's index buffer
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -46,6 +50,8 @@ Raycaster::Raycaster(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
       geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
       std::max<std::size_t>(mesh.numTriangles(), 1)));
   impl_->check("buffer allocation");
+  impl_->vertices = vb;
+  impl_->indices = ib;
   for (std::size_t i = 0; i < mesh.numVertices(); ++i) {
     vb[3 * i] = mesh.positions_W[i].x();
     vb[3 * i + 1] = mesh.positions_W[i].y();
@@ -120,6 +126,68 @@ bool Raycaster::occluded(const Vec3f& o, const Vec3f& d, float t_near, float t_f
   r.flags = 0;
   rtcOccluded1(impl_->scene, &ctx, &r);
   return r.tfar < 0.f;  // Embree sets tfar = -inf on a hit
+}
+
+Vec3d closestPointOnTriangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
+  const Vec3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;  // vertex region a
+  const Vec3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;  // vertex region b
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));  // edge ab
+  const Vec3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;  // vertex region c
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));  // edge ac
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));  // edge bc
+  const double denom = va + vb + vc;
+  if (!(std::abs(denom) > 0)) return a;  // degenerate triangle: any vertex (its edges were tested)
+  const double v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;  // inside the face
+}
+
+namespace {
+struct PointQueryState {
+  const float* vertices;
+  const unsigned* indices;
+  Vec3d p;
+  double best2;  // squared distance of the best triangle so far (starts at max_distance²)
+  bool found;
+};
+bool closestTriangle(RTCPointQueryFunctionArguments* args) {
+  auto* s = static_cast<PointQueryState*>(args->userPtr);
+  const unsigned* t = s->indices + 3 * static_cast<std::size_t>(args->primID);
+  auto vert = [&](unsigned i) { return Vec3d(s->vertices[3 * i], s->vertices[3 * i + 1], s->vertices[3 * i + 2]); };
+  const Vec3d q = closestPointOnTriangle(s->p, vert(t[0]), vert(t[1]), vert(t[2]));
+  const double d2 = (q - s->p).squaredNorm();
+  if (d2 <= s->best2) {
+    s->best2 = d2;
+    s->found = true;
+    args->query->radius = static_cast<float>(std::sqrt(d2));  // shrink the search
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+float Raycaster::surfaceDistance(const Vec3f& p, float max_distance) const {
+  if (!impl_->indices || impl_->normals.empty()) return std::numeric_limits<float>::infinity();
+  RTCPointQuery q;
+  q.x = p.x();
+  q.y = p.y();
+  q.z = p.z();
+  q.time = 0.f;
+  q.radius = max_distance;
+  RTCPointQueryContext ctx;
+  rtcInitPointQueryContext(&ctx);
+  const double r = max_distance;
+  PointQueryState s{impl_->vertices, impl_->indices, p.cast<double>(), std::isfinite(r) ? r * r : std::numeric_limits<double>::infinity(), false};
+  rtcPointQuery(impl_->scene, &q, &ctx, closestTriangle, &s);
+  return s.found ? static_cast<float>(std::sqrt(s.best2)) : std::numeric_limits<float>::infinity();
 }
 
 void Raycaster::intersect8(const Vec3f* o, const Vec3f* d, const bool* valid,

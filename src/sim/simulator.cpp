@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "occamview/core/error.h"
 
 namespace occamview {
 
@@ -11,6 +14,9 @@ Simulator::Simulator(const Scene& scene, SimulatorConfig config)
     : scene_(scene), config_(std::move(config)),
       raycaster_(std::make_unique<Raycaster>(scene.mesh)) {
   config_.camera.validate("simulator camera");
+  if (config_.supersample < 1 || config_.supersample > 8) {
+    throw ConfigError("sim.supersample: " + std::to_string(config_.supersample) + " is not in 1..8");
+  }
 }
 
 Simulator::~Simulator() = default;
@@ -30,6 +36,29 @@ Frame Simulator::render(const Pose& T_W_C, const PinholeCamera& cam) const {
   const Vec3f key = config_.key_light_dir_W.normalized();
   const Mesh& mesh = scene_.mesh;
   const bool vcol = !mesh.vertex_colors.empty();
+  const int n = config_.supersample;
+  const float inv_samples = 1.f / static_cast<float>(n * n);
+  // Shaded colour of one hit in 0..255, before rounding.
+  auto shade = [&](const RayHit& h, const Vec3f& dir) {
+    Vec3f albedo;
+    if (vcol) {
+      const auto& t = mesh.triangles[h.triangle];
+      const float w0 = 1.f - h.u - h.v;
+      albedo = Vec3f::Zero();
+      const float w[3] = {w0, h.u, h.v};
+      for (int j = 0; j < 3; ++j) {
+        const auto& c = mesh.vertex_colors[t[j]];
+        albedo += w[j] * Vec3f(c[0], c[1], c[2]);
+      }
+    } else {
+      const auto& c = mesh.face_colors[h.triangle];
+      albedo = Vec3f(c[0], c[1], c[2]);
+    }
+    const Vec3f view = -dir.normalized();
+    const float head = std::abs(h.normal_W.dot(view));
+    const float keyl = std::abs(h.normal_W.dot(key));
+    return Vec3f(albedo * (config_.ambient + config_.diffuse * (0.5f * head + 0.5f * keyl)));
+  };
   // Packets of 8 rays: 4 columns x 2 rows.
   const int tiles_x = (cam.width + 3) / 4, tiles_y = (cam.height + 1) / 2;
   const int n_tiles = tiles_x * tiles_y;
@@ -47,6 +76,8 @@ Frame Simulator::render(const Pose& T_W_C, const PinholeCamera& cam) const {
       origins[k] = o;
       dirs[k] = R * cam.rayDirection(static_cast<float>(us[k]), static_cast<float>(vs[k]));
     }
+    // The pixel centre: depth and instance (a depth sensor does not average across edges), and
+    // the colour when n = 1.
     RayHit hits[8];
     raycaster_->intersect8(origins, dirs, valid, hits);
     for (int k = 0; k < 8; ++k) {
@@ -56,28 +87,35 @@ Frame Simulator::render(const Pose& T_W_C, const PinholeCamera& cam) const {
       const int u = us[k], v = vs[k];
       f.depth.at(u, v) = h.t;  // direction has unit camera-z, so t is z-depth
       f.instance.at(u, v) = mesh.face_instance[h.triangle];
-      Vec3f albedo;
-      if (vcol) {
-        const auto& t = mesh.triangles[h.triangle];
-        const float w0 = 1.f - h.u - h.v;
-        albedo = Vec3f::Zero();
-        const float w[3] = {w0, h.u, h.v};
-        for (int j = 0; j < 3; ++j) {
-          const auto& c = mesh.vertex_colors[t[j]];
-          albedo += w[j] * Vec3f(c[0], c[1], c[2]);
+      if (n == 1) {
+        const Vec3f c = shade(h, dirs[k]);
+        for (int ch = 0; ch < 3; ++ch) f.rgb.at(u, v, ch) = static_cast<std::uint8_t>(std::clamp(c[ch] + 0.5f, 0.f, 255.f));
+      }
+    }
+    if (n == 1) continue;
+    // The colour integrates over the pixel: the mean of n × n samples on a fixed stratified grid
+    // (offsets (i + 1/2) / n − 1/2 of a pixel), a box filter. Misses add black, like the centre.
+    Vec3f sum[8];
+    for (auto& s : sum) s = Vec3f::Zero();
+    for (int sy = 0; sy < n; ++sy) {
+      for (int sx = 0; sx < n; ++sx) {
+        const float du = (static_cast<float>(sx) + 0.5f) / static_cast<float>(n) - 0.5f;
+        const float dv = (static_cast<float>(sy) + 0.5f) / static_cast<float>(n) - 0.5f;
+        Vec3f sdirs[8];
+        for (int k = 0; k < 8; ++k)
+          sdirs[k] = R * cam.rayDirection(static_cast<float>(us[k]) + du, static_cast<float>(vs[k]) + dv);
+        RayHit sh[8];
+        raycaster_->intersect8(origins, sdirs, valid, sh);
+        for (int k = 0; k < 8; ++k) {
+          if (!valid[k] || !sh[k].hit() || sh[k].t > config_.max_depth_m) continue;
+          sum[k] += shade(sh[k], sdirs[k]).cwiseMax(0.f).cwiseMin(255.f);
         }
-      } else {
-        const auto& c = mesh.face_colors[h.triangle];
-        albedo = Vec3f(c[0], c[1], c[2]);
       }
-      const Vec3f view = -dirs[k].normalized();
-      const float head = std::abs(h.normal_W.dot(view));
-      const float keyl = std::abs(h.normal_W.dot(key));
-      const float shade = config_.ambient + config_.diffuse * (0.5f * head + 0.5f * keyl);
-      for (int c = 0; c < 3; ++c) {
-        f.rgb.at(u, v, c) =
-            static_cast<std::uint8_t>(std::clamp(albedo[c] * shade + 0.5f, 0.f, 255.f));
-      }
+    }
+    for (int k = 0; k < 8; ++k) {
+      if (!valid[k]) continue;
+      for (int ch = 0; ch < 3; ++ch)
+        f.rgb.at(us[k], vs[k], ch) = static_cast<std::uint8_t>(std::clamp(sum[k][ch] * inv_samples + 0.5f, 0.f, 255.f));
     }
   }
   return f;

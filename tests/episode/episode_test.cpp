@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "occamview/core/error.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/planning_dump.h"
@@ -27,6 +29,7 @@ EpisodeConfig smallConfig(std::uint64_t seed, int threads, std::vector<int> budg
   c.seed = seed;
   c.num_threads = threads;
   c.budgets = std::move(budgets);
+  c.eval.gt_density_per_m2 = 0;
   c.eval.gt_points = 20000;
   c.eval.render_views = 2;
   return c;
@@ -194,6 +197,103 @@ TEST(Episode, ProxyVariantsAndTheExternalDetector) {
   const RunFiles crashed = runBox(dir, "ext_crash", ext);
   EXPECT_TRUE(crashed.json["complete"].get<bool>());
   EXPECT_NE(slurp(dir.str("ext_crash/planning.jsonl")).find("errors"), std::string::npos);
+}
+
+std::vector<nlohmann::json> planningLines(const std::string& file) {
+  std::vector<nlohmann::json> out;
+  std::istringstream in(slurp(file));
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+// The frames the detector ran on, from planning.jsonl (planning-step detections and the path
+// detections logged at the next step).
+std::vector<int> detectionFrames(const std::string& file) {
+  std::vector<int> frames;
+  for (const auto& j : planningLines(file)) {
+    if (j.contains("path_detections"))
+      for (const auto& d : j["path_detections"]) frames.push_back(d["frame"].get<int>());
+    if (j.contains("detection")) frames.push_back(j["detection"]["frame"].get<int>());
+  }
+  std::sort(frames.begin(), frames.end());
+  return frames;
+}
+
+// Eq. 3 as the paper states it: frame 0, then every K frames, on paths as at planning steps; the
+// earlier rule (planning steps once K frames arrived) stays selectable.
+TEST(Episode, DetectionScheduleFrameZeroThenEveryKFramesAndTheEarlierRule) {
+  test::TempDir dir;
+  EpisodeConfig c = smallConfig(0, 0, {40});
+  c.method = "occamview";
+  c.detection_every = 5;
+  runBox(dir, "paper", c);
+  const auto frames = detectionFrames(dir.str("paper/planning.jsonl"));
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.front(), 0);
+  // Every K frames: consecutive detections exactly K apart (the last planning step of the run is
+  // at most K before the end, and later path detections are logged at no step).
+  for (std::size_t i = 1; i < frames.size(); ++i) EXPECT_EQ(frames[i] - frames[i - 1], 5) << i;
+  EXPECT_GE(frames.size(), 6u);
+  const auto lines = planningLines(dir.str("paper/planning.jsonl"));
+  ASSERT_TRUE(lines[0].contains("detection")) << lines[0].dump();
+  EXPECT_GE(lines[0]["objects"].get<int>(), 1) << "the first decision sees the cube";
+
+  EpisodeConfig old = c;
+  old.detect_first_frame = false;
+  old.detect_along_path = false;
+  runBox(dir, "old", old);
+  const auto old_lines = planningLines(dir.str("old/planning.jsonl"));
+  EXPECT_FALSE(old_lines[0].contains("detection"));
+  EXPECT_EQ(old_lines[0]["objects"].get<int>(), 0) << "the earlier rule's first step is blind";
+  for (const auto& j : old_lines) EXPECT_FALSE(j.contains("path_detections"));
+  int prev = 0;
+  for (const auto& j : old_lines) {
+    if (!j.contains("detection")) continue;
+    const int f = j["detection"]["frame"].get<int>();
+    EXPECT_GE(f - prev, prev == 0 ? 4 : 5) << "at least K frames apart";
+    prev = f;
+  }
+}
+
+// detector.vocabulary coco: the oracle keeps only classes a COCO detector can name; the box room's
+// cube ("box") is not one of them.
+TEST(Episode, OracleWithCocoVocabularySeesNoBox) {
+  test::TempDir dir;
+  EpisodeConfig c = smallConfig(0, 0, {20});
+  c.method = "occamview";
+  c.detector_vocabulary = "coco";
+  runBox(dir, "coco", c);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir.str("coco/objects.json")))["objects"].size(), 0u);
+  c.detector_vocabulary = "all";
+  runBox(dir, "all", c);
+  EXPECT_GE(nlohmann::json::parse(slurp(dir.str("all/objects.json")))["objects"].size(), 1u);
+}
+
+// detector.resolution: the detector sees the view rendered at its size; its boxes come back in
+// the sensor frame's pixels (the oracle's box of the cube agrees with the sensor-size one to the
+// pixel rounding of the finer image).
+TEST(Episode, DetectorResolutionBoxesComeBackInSensorPixels) {
+  const Scene scene = boxScene();
+  EpisodeConfig c;
+  c.method = "occamview";
+  c.detector_resolution = "1200x680";
+  c.validate();
+  const Simulator sim(scene, c.simulatorConfig());
+  auto det = makeDetector(c, scene, "");
+  const Frame f = sim.render(scene.start_T_W_C);
+  double render_small = 0, render_big = 0;
+  const auto small = detectAtResolution(*det, sim, f, c.camera(), 0, &render_small);
+  const auto big = detectAtResolution(*det, sim, f, c.detectorCamera(), 0, &render_big);
+  EXPECT_EQ(render_small, 0.0) << "the sensor frame itself";
+  EXPECT_GT(render_big, 0.0) << "a view rendered for the detector";
+  ASSERT_EQ(small.size(), 1u);
+  ASSERT_EQ(big.size(), 1u);
+  EXPECT_NEAR(big[0].x0, small[0].x0, 1.0);
+  EXPECT_NEAR(big[0].x1, small[0].x1, 1.0);
+  EXPECT_NEAR(big[0].y0, small[0].y0, 1.0);
+  EXPECT_NEAR(big[0].y1, small[0].y1, 1.0);
+  c.detector_resolution = "1200by680";
+  EXPECT_THROW(c.validate(), ConfigError);
 }
 
 TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "occamview/core/error.h"
 #include "occamview/eval/evaluator.h"
 #include "occamview/splat/gaussian_map.h"
 #include "occamview/scene/primitives.h"
+#include "occamview/sim/raycaster.h"
 #include "occamview/sim/simulator.h"
 
 namespace occamview {
@@ -106,6 +108,7 @@ TEST(Observable, BoxRoomWithACubeOnTheFloor) {
   EXPECT_TRUE(space.at(Vec3d(2.75, 1.25, 0.75)));
 
   EvalConfig cfg;
+  cfg.gt_density_per_m2 = 0;
   cfg.gt_points = 20000;
   cfg.render_views = 0;
   const SurfaceSamples gt = sampleSurface(scene.mesh, cfg.gt_points, 1);
@@ -126,6 +129,7 @@ TEST(Evaluator, GroundTruthScoresPerfectAndLabelsCoverage) {
   const Scene scene = makeBoxRoom();
   const Simulator sim(scene);
   EvalConfig cfg;
+  cfg.gt_density_per_m2 = 0;
   cfg.gt_points = 20000;
   cfg.render_views = 2;
   const Evaluator ev(scene, sim, cfg);
@@ -134,7 +138,7 @@ TEST(Evaluator, GroundTruthScoresPerfectAndLabelsCoverage) {
   const EvalMetrics m = ev.evaluatePoints(ev.gt().points, &labels);
   EXPECT_DOUBLE_EQ(m.observable.completion_ratio_pct, 100.0);
   EXPECT_DOUBLE_EQ(m.all.completion_cm, 0.0);
-  EXPECT_DOUBLE_EQ(m.all.accuracy_cm, 0.0);
+  EXPECT_NEAR(m.all.accuracy_cm, 0.0, 1e-9);
   EXPECT_GT(m.objects_all.gt_points, 0u);
   EXPECT_EQ(m.objects_by_class.count("box"), 1u);
   EXPECT_EQ(labels.covered, std::vector<std::uint8_t>(ev.gt().points.size(), 1));
@@ -143,7 +147,7 @@ TEST(Evaluator, GroundTruthScoresPerfectAndLabelsCoverage) {
   for (std::size_t i = 0; i < ev.gt().points.size(); ++i)
     if (ev.gt().instance[i] == 0) floor.push_back(ev.gt().points[i]);
   const EvalMetrics f = ev.evaluatePoints(floor);
-  EXPECT_DOUBLE_EQ(f.all.accuracy_cm, 0.0);
+  EXPECT_NEAR(f.all.accuracy_cm, 0.0, 1e-9);
   EXPECT_LT(f.all.completion_ratio_pct, 60.0);
   EXPECT_GT(f.objects_observable.completion_cm, 5.0);
   // The mesh area fractions: the floor is 12 of 12 + 12 + 2·(4 + 3)·2.5 + cube.
@@ -163,6 +167,7 @@ TEST(Evaluator, NoViewsOrNoGaussiansGiveNoRenderingMetricsAndBrokenMapsAnError) 
   const Scene scene = makeBoxRoom();
   const Simulator sim(scene);
   EvalConfig cfg;
+  cfg.gt_density_per_m2 = 0;
   cfg.gt_points = 5000;
   cfg.render_views = 1;
   const Evaluator ev(scene, sim, cfg);
@@ -178,6 +183,88 @@ TEST(Evaluator, NoViewsOrNoGaussiansGiveNoRenderingMetricsAndBrokenMapsAnError) 
   EXPECT_FALSE(std::isnan(ev.evaluate(one).psnr_db));
   one.add(Vec3f(1e30f, 0, 0), -3.f, 2.f, Vec3f(0.5f, 0.5f, 0.5f));
   EXPECT_THROW(ev.evaluate(one), FormatError);
+}
+
+}  // namespace
+}  // namespace occamview
+
+namespace occamview {
+namespace {
+
+// Accuracy to the GT surface: exact surface points of the analytic box room score 0 whatever
+// the GT sampling, points 2 cm off the floor score 2 cm; the earlier definition (to the nearest
+// GT sample) measures the spacing of the samples instead.
+TEST(Evaluator, AccuracyToTheSurfaceIsZeroForExactSurfacePoints) {
+  const Scene scene = makeBoxRoom();
+  const Simulator sim(scene);
+  EvalConfig cfg;
+  cfg.gt_density_per_m2 = 0;
+  cfg.gt_points = 5000;
+  cfg.render_views = 0;
+  const Evaluator ev(scene, sim, cfg);
+  std::vector<Vec3f> on, off;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 0; j < 40; ++j) {
+      const float x = 0.05f + 0.061f * i, y = 0.05f + 0.0707f * j;  // the room is [0, 4] × [0, 3] × [0, 2.5]
+      if (x > 2.4f && x < 3.1f && y > 0.9f && y < 1.6f) continue;   // the cube stands at [2.5, 3] × [1, 1.5]
+      on.emplace_back(x, y, 0.f);      // floor
+      on.emplace_back(x, y, 2.5f);     // ceiling
+      off.emplace_back(x, y, 0.02f);   // 2 cm above the floor
+    }
+  for (int i = 0; i < 40; ++i)
+    for (int k = 0; k < 25; ++k) on.emplace_back(0.f, 0.05f + 0.0725f * i, 0.05f + 0.096f * k);  // the x = 0 wall
+  const EvalMetrics m = ev.evaluatePoints(on);
+  EXPECT_NEAR(m.all.accuracy_cm, 0.0, 1e-9);  // 0 up to the rounding of the point–triangle arithmetic
+  EXPECT_NEAR(m.observable.accuracy_cm, 0.0, 1e-9);
+  EXPECT_GT(m.all.accuracy_samples_cm, 0.5) << "5000 samples over 61.5 m² lie about 11 cm apart";
+  EXPECT_NEAR(ev.evaluatePoints(off).all.accuracy_cm, 2.0, 1e-4);
+  cfg.accuracy = "samples";
+  const Evaluator old(scene, sim, cfg);
+  EXPECT_EQ(old.evaluatePoints(on).all.accuracy_cm, m.all.accuracy_samples_cm);
+  cfg.accuracy = "mesh";
+  EXPECT_THROW(cfg.validate(), ConfigError);
+}
+
+// GT samples at a density per m² of mesh area (eval.gt_density_per_m2).
+TEST(Evaluator, GroundTruthSamplesAtAFixedDensity) {
+  const Scene scene = makeBoxRoom();
+  EvalConfig cfg;
+  cfg.gt_density_per_m2 = 1000;
+  EXPECT_EQ(gtSampleCount(scene.mesh, cfg), static_cast<int>(std::ceil(1000 * scene.mesh.area())));
+  cfg.gt_density_per_m2 = 0;
+  cfg.gt_points = 1234;
+  EXPECT_EQ(gtSampleCount(scene.mesh, cfg), 1234);
+}
+
+// The closest point of a triangle against a slow reference (a dense barycentric grid), and the
+// BVH query against all triangles, on random input.
+TEST(SurfaceDistance, ClosestPointOnTriangleAndTheBvhQueryMatchReferences) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    const Vec3d a(U(rng), U(rng), U(rng)), b(U(rng), U(rng), U(rng)), c(U(rng), U(rng), U(rng)), p(2 * U(rng), 2 * U(rng), 2 * U(rng));
+    const double fast = (closestPointOnTriangle(p, a, b, c) - p).norm();
+    double slow = 1e300;
+    const int n = 300;
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; i + j <= n; ++j) slow = std::min(slow, (a + (b - a) * (i / double(n)) + (c - a) * (j / double(n)) - p).norm());
+    EXPECT_LE(fast, slow + 1e-12) << trial;
+    EXPECT_NEAR(fast, slow, 0.01) << trial;  // the grid's resolution
+  }
+  const Scene scene = makeBoxRoom();
+  const Raycaster rays(scene.mesh);
+  std::uniform_real_distribution<float> V(-1.f, 5.f);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Vec3f p(V(rng), V(rng), V(rng));
+    double brute = 1e300;
+    for (const auto& t : scene.mesh.triangles) {
+      const Vec3d q = closestPointOnTriangle(p.cast<double>(), scene.mesh.positions_W[t[0]].cast<double>(),
+                                             scene.mesh.positions_W[t[1]].cast<double>(), scene.mesh.positions_W[t[2]].cast<double>());
+      brute = std::min(brute, (q - p.cast<double>()).norm());
+    }
+    EXPECT_NEAR(rays.surfaceDistance(p), brute, 1e-6) << trial;
+  }
+  EXPECT_TRUE(std::isinf(rays.surfaceDistance(Vec3f(100, 100, 100), 1.f)));
 }
 
 }  // namespace

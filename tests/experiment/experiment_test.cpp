@@ -40,7 +40,7 @@ struct SweepFixture : ::testing::Test {
     writeSceneDir(s, dir.str("box"));
     proto = dir.str("tiny.yaml");
     std::ofstream(proto) << "name: tiny\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
-                         << "budgets: [6, 12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_points: 5000, render_views: 1}\n"
+                         << "budgets: [6, 12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
                             "  save_maps: false\n  save_labels: true\n"
                             "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                             "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
@@ -203,7 +203,7 @@ TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
   // An ablation-style protocol (one budget, variants of one method) gets the per-method table.
   const std::string abl = dir.str("abl.yaml");
   std::ofstream(abl) << "name: tinyabl\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
-                     << "budgets: [12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_points: 5000, render_views: 1}\n"
+                     << "budgets: [12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
                         "  save_maps: false\n  save_labels: true\n"
                         "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: detected\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n"
@@ -278,7 +278,7 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
     return s;
   };
   writeSceneDir(raised(Vec3f(3.f, 1.5f, 0.f)), dir.str("boxf"));
-  const std::string cfg = "config:\n  eval: {gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
+  const std::string cfg = "config:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
   const std::string src = dir.str("src.yaml");
   std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\nbudgets: [6, 30]\nseeds: [0]\n" << cfg
                      << "methods:\n  - name: geometric\n    config: {method: geometric}\n"

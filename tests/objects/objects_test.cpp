@@ -13,6 +13,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
+#include "occamview/objects/detection_score.h"
 #include "occamview/objects/external_detector.h"
 #include "occamview/objects/object_memory.h"
 #include "occamview/objects/onnx_detector.h"
@@ -405,6 +406,151 @@ TEST(OnnxDetector, AModelOfAnotherShapeIsRefusedAtStartUp) {
     EXPECT_NE(msg.find("YOLOX"), std::string::npos) << msg;  // a graph fixed at 640 px fails to run at 416
   }
   if (std::filesystem::exists(modelPath())) EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 400, {}}), ConfigError);
+}
+
+std::string yolov8Path() { return test::sharedDir() + "/models/yolov8n_coco_fp32_cv46.onnx"; }
+
+// YOLOv8n (anchor-free head, centred RGB letterbox) finds the two chairs of the real TUM frame.
+TEST(OnnxDetector, Yolov8FindsTheChairsOfTheTumFrame) {
+  if (!haveTum()) GTEST_SKIP() << "no ../shared/data/rgbd";
+  if (!std::filesystem::exists(yolov8Path()) || !OnnxDetector::available()) GTEST_SKIP() << "no YOLOv8n model or OpenCV DNN";
+  OnnxDetectorConfig c;
+  c.model_path = yolov8Path();
+  c.family = OnnxFamily::kYolov8;
+  OnnxDetector det(c);
+  EXPECT_EQ(det.name(), "yolov8");
+  const Frame f = tumFrame();
+  int chairs = 0;
+  for (const auto& d : det.detect(f, 0)) {
+    if (d.label != "chair" || d.score < 0.5f) continue;
+    ++chairs;
+    // Inside the image, a chair-sized box (not a sliver, not the whole frame).
+    EXPECT_GE(d.x0, 0.f);
+    EXPECT_LE(d.x1, 640.f);
+    EXPECT_GT((d.x1 - d.x0) * (d.y1 - d.y0), 0.01f * 640 * 480);
+    EXPECT_LT((d.x1 - d.x0) * (d.y1 - d.y0), 0.5f * 640 * 480);
+  }
+  EXPECT_EQ(chairs, 2);
+  EXPECT_EQ(onnxModelLicence(yolov8Path()).rfind("AGPL-3.0", 0), 0u) << onnxModelLicence(yolov8Path());
+}
+
+// A YOLOX graph offered as YOLOv8 is refused when the detector is made, naming what is missing.
+TEST(OnnxDetector, AYoloxGraphIsNotAYolov8) {
+  if (!std::filesystem::exists(modelPath()) || !OnnxDetector::available()) GTEST_SKIP() << "no YOLOX model or OpenCV DNN";
+  OnnxDetectorConfig c;
+  c.model_path = modelPath();
+  c.family = OnnxFamily::kYolov8;
+  try {
+    OnnxDetector det(c);
+    ADD_FAILURE() << "YOLOX accepted as YOLOv8";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("'dist' and 'scores'"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(onnxModelLicence("/nonexistent.onnx"), "");
+}
+
+TEST(DetectionScore, GroundTruthBoxesAreThePixelBoundsOfEligibleInstances) {
+  InstanceImage img(10, 8, 1, -1);
+  for (int y = 2; y < 5; ++y)
+    for (int x = 1; x < 4; ++x) img.at(x, y) = 0;  // 9 px of instance 0
+  img.at(7, 7) = 1;                                 // 1 px of instance 1
+  for (int x = 0; x < 10; ++x) img.at(x, 0) = 2;    // a wall
+  const std::vector<std::string> cls = {"chair", "sofa", "wall"};
+  const auto g = groundTruthBoxes(img, cls, {1, 1, 0}, 1);
+  ASSERT_EQ(g.size(), 2u);
+  EXPECT_EQ(g[0].x0, 1.f);
+  EXPECT_EQ(g[0].x1, 4.f);
+  EXPECT_EQ(g[0].y0, 2.f);
+  EXPECT_EQ(g[0].y1, 5.f);
+  EXPECT_EQ(g[0].area_px, 9);
+  EXPECT_EQ(g[1].label, "sofa");
+  EXPECT_EQ(groundTruthBoxes(img, cls, {1, 1, 0}, 2).size(), 1u);  // the 1-px sofa is below the area
+  EXPECT_TRUE(labelMatches("couch", "sofa"));
+  EXPECT_TRUE(labelMatches("sofa", "sofa"));
+  EXPECT_FALSE(labelMatches("chair", "sofa"));
+}
+
+// A hand-built case: 2 views, 3 GT boxes; ranked detections TP (0.9), FP wrong label (0.8),
+// TP (0.7), duplicate of a matched box = FP (0.6), FP no overlap (0.5). GT 3 → recall 2/3.
+TEST(DetectionScore, KnownTruePositivesFalsePositivesAndAp) {
+  auto gt = [](float x0, float y0, float x1, float y1, const char* label) {
+    GroundTruthBox b;
+    b.x0 = x0, b.y0 = y0, b.x1 = x1, b.y1 = y1, b.label = label;
+    return b;
+  };
+  auto det = [](float x0, float y0, float x1, float y1, const char* label, float score) {
+    Detection d;
+    d.x0 = x0, d.y0 = y0, d.x1 = x1, d.y1 = y1, d.label = label, d.score = score;
+    return d;
+  };
+  std::vector<ScoredView> v(2);
+  v[0].gt = {gt(0, 0, 10, 10, "chair"), gt(20, 20, 30, 30, "sofa")};
+  v[0].detections = {det(1, 1, 10, 10, "chair", 0.9f), det(20, 20, 30, 30, "bed", 0.8f), det(0, 0, 10, 9, "chair", 0.6f)};
+  v[1].gt = {gt(5, 5, 15, 15, "bed")};
+  v[1].detections = {det(5, 6, 15, 15, "bed", 0.7f), det(50, 50, 60, 60, "bed", 0.5f)};
+  const DetectionScore s = scoreDetections(v, {0.5, 1.0}, {0.65, 0.4});
+  EXPECT_EQ(s.gt_boxes, 3u);
+  EXPECT_EQ(s.detections, 5u);
+  // Precision at the two TPs: 1/1 (recall 1/3), 2/3 (recall 2/3): AP = 1/3 · 1 + 1/3 · 2/3.
+  EXPECT_NEAR(s.ap50, 1.0 / 3 + 2.0 / 9, 1e-12);
+  ASSERT_EQ(s.thresholds.size(), 2u);
+  EXPECT_EQ(s.thresholds[0].true_positives, 2u);   // score ≥ 0.65: 0.9, 0.8, 0.7
+  EXPECT_EQ(s.thresholds[0].false_positives, 1u);
+  EXPECT_NEAR(s.thresholds[0].precision, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(s.thresholds[0].false_positives_per_view, 0.5, 1e-12);
+  EXPECT_EQ(s.thresholds[1].false_positives, 3u);
+  // ≤ 0.5 FP per view = 1 FP over 2 views: the ranking up to the 0.7 TP → recall 2/3.
+  EXPECT_NEAR(s.recall_at_fp_per_view[0].second, 2.0 / 3, 1e-12);
+  EXPECT_NEAR(s.recall_at_fp_per_view[1].second, 2.0 / 3, 1e-12);
+  EXPECT_EQ(s.per_class.at("chair"), std::make_pair(std::size_t{1}, std::size_t{1}));
+  EXPECT_EQ(s.per_class.at("sofa"), std::make_pair(std::size_t{0}, std::size_t{1}));
+  EXPECT_EQ(s.per_class.at("bed"), std::make_pair(std::size_t{1}, std::size_t{1}));
+  EXPECT_TRUE(std::isnan(scoreDetections({}).ap50));
+}
+
+// A property: on random views the score of the GT boxes themselves is perfect, and dropping
+// each box with probability p leaves recall = the share kept (AP too: every kept box is a TP).
+TEST(DetectionScore, GroundTruthAsDetectionsIsPerfectAndDropsLowerRecallExactly) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<float> U(0.f, 200.f);
+  std::vector<ScoredView> perfect, dropped;
+  std::size_t kept = 0, total = 0;
+  for (int v = 0; v < 20; ++v) {
+    ScoredView a;
+    for (int k = 0; k < 5; ++k) {
+      GroundTruthBox g;
+      g.x0 = U(rng), g.y0 = U(rng);
+      g.x1 = g.x0 + 5 + U(rng) / 4, g.y1 = g.y0 + 5 + U(rng) / 4;
+      g.label = k % 2 ? "chair" : "bed";
+      a.gt.push_back(g);
+      Detection d;
+      d.x0 = g.x0, d.y0 = g.y0, d.x1 = g.x1, d.y1 = g.y1, d.label = g.label, d.score = 0.5f + U(rng) / 400;
+      a.detections.push_back(d);
+    }
+    perfect.push_back(a);
+    ScoredView b = a;
+    b.detections.clear();
+    for (const auto& d : a.detections)
+      if (rng() % 3) b.detections.push_back(d);
+    kept += b.detections.size();
+    total += a.gt.size();
+    dropped.push_back(b);
+  }
+  const auto p = scoreDetections(perfect);
+  EXPECT_NEAR(p.ap50, 1.0, 1e-12);
+  const auto d = scoreDetections(dropped);
+  EXPECT_NEAR(d.ap50, static_cast<double>(kept) / total, 1e-12);
+  EXPECT_NEAR(d.thresholds.front().recall, static_cast<double>(kept) / total, 1e-12);
+  EXPECT_EQ(d.thresholds.front().false_positives, 0u);
+}
+
+TEST(Vocabulary, CocoNameableClasses) {
+  EXPECT_TRUE(cocoNameable("chair"));
+  EXPECT_TRUE(cocoNameable("sofa"));
+  EXPECT_TRUE(cocoNameable("potted plant"));
+  EXPECT_FALSE(cocoNameable("wardrobe"));
+  EXPECT_FALSE(cocoNameable("kitchen cabinet"));
+  EXPECT_FALSE(cocoNameable("box"));
 }
 
 TEST(ExternalDetector, JsonLinesTimeoutsCrashesAndMalformedReplies) {

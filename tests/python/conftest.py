@@ -19,7 +19,7 @@ CLI = BUILD / "apps" / "occamview" / "occamview"
 SHORT_CONFIG = """\
 budgets: [12, 25]
 grid: {surface_dist_m: 0.5}
-eval: {gt_points: 20000, render_views: 2}
+eval: {gt_density_per_m2: 0, gt_points: 20000, render_views: 2}
 """
 
 

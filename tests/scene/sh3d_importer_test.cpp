@@ -8,6 +8,7 @@
 #include <numbers>
 #include <random>
 #include <regex>
+#include <set>
 
 #include "occamview/core/error.h"
 #include "occamview/scene/sh3d_importer.h"
@@ -254,4 +255,42 @@ TEST_F(Sh3dTest, BadInputIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("com/none.obj"), std::string::npos);
   }
   EXPECT_THROW(Sh3dLibrary("/nonexistent/sweethome3d.jar"), IoError);
+}
+
+namespace {
+// One vocabulary: every piece of the nine homes gets a lower-case natural-language class (words of
+// letters), never a catalogue id ("bedsideTable", "bed140x190") — what detector queries, the COCO
+// mapping and per-class metrics all read.
+TEST_F(Sh3dTest, EveryPieceOfTheNineHomesHasANaturalLanguageClass) {
+  const std::regex natural("[a-z]+( [a-z]+)*");
+  std::set<std::string> classes;
+  int homes = 0;
+  for (const auto& name : lib_->homeNames()) {
+    const sh3d::Home home = lib_->loadHome(name);
+    ++homes;
+    for (const auto& p : home.pieces) {
+      const std::string c = lib_->pieceClass(p);
+      EXPECT_TRUE(std::regex_match(c, natural)) << name << ": " << p.catalog_id << " '" << p.name << "' → '" << c << "'";
+      classes.insert(c);
+    }
+  }
+  EXPECT_EQ(homes, 9);
+  for (const char* expected : {"bedside table", "kitchen cabinet", "washing machine", "radiator", "bath", "desk lamp", "chair"}) {
+    EXPECT_TRUE(classes.count(expected)) << expected;
+  }
+  for (const char* id : {"bedsideTable", "kitchenCabinet", "clothesWasher", "electricRadiator", "fittedBath", "workLamp"}) {
+    EXPECT_FALSE(classes.count(id)) << id;
+  }
+}
+}  // namespace
+
+TEST(Sh3dClassName, CocoNamesTableAndTheIdsWords) {
+  EXPECT_EQ(sh3dClassName("eTeks#sofa", ""), "couch");
+  EXPECT_EQ(sh3dClassName("eTeks#bed140x190", ""), "bed");
+  EXPECT_EQ(sh3dClassName("eTeks#clothesWasher", ""), "washing machine");
+  EXPECT_EQ(sh3dClassName("eTeks#kitchenCabinet", ""), "kitchen cabinet");
+  EXPECT_EQ(sh3dClassName("Contributions#roundCoffeeTable2", ""), "round coffee table");
+  EXPECT_EQ(sh3dClassName("", "Bedside table"), "bedside table");
+  EXPECT_EQ(sh3dClassName("", "Shelf_2"), "shelf");
+  EXPECT_EQ(sh3dClassName("", "42"), "object");
 }

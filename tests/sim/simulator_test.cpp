@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "occamview/core/error.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/sim/simulator.h"
 
@@ -109,4 +110,62 @@ TEST(Simulator, MaxDepthInvalidatesFarPixels) {
   Simulator sim(s, c);
   const Frame f = sim.render(s.start_T_W_C);
   for (float d : f.depth.values()) EXPECT_TRUE(d == 0.f || d <= 1.0f);
+}
+
+// sim.supersample: with flat colours (ambient 1, no diffuse term) the anti-aliased colour equals
+// the point-sampled one inside a face and is a convex mix of the colours around it at an edge;
+// depth and instance stay those of the pixel centre.
+TEST(Simulator, SupersampledColourIsTheFaceColourInsideAndAConvexMixAtEdges) {
+  const Scene s = makeBoxRoom();
+  SimulatorConfig point, aa;
+  point.ambient = aa.ambient = 1.f;
+  point.diffuse = aa.diffuse = 0.f;
+  point.supersample = 1;
+  aa.supersample = 3;
+  const Simulator sp(s, point), sa(s, aa);
+  const Pose T = lookAt(Vec3f(1.f, 1.f, 1.2f), (Vec3f(2.75f, 1.25f, 0.25f) - Vec3f(1.f, 1.f, 1.2f)).normalized());
+  const Frame fp = sp.render(T), fa = sa.render(T);
+  EXPECT_EQ(fp.depth.values(), fa.depth.values());
+  EXPECT_EQ(fp.instance.values(), fa.instance.values());
+  int inside = 0, edges = 0, mixed = 0;
+  for (int v = 1; v + 1 < fp.camera.height; ++v) {
+    for (int u = 1; u + 1 < fp.camera.width; ++u) {
+      bool uniform = true;
+      int lo[3] = {255, 255, 255}, hi[3] = {0, 0, 0};
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          uniform = uniform && fp.instance.at(u + du, v + dv) == fp.instance.at(u, v);
+          for (int c = 0; c < 3; ++c) {
+            lo[c] = std::min<int>(lo[c], fp.rgb.at(u + du, v + dv, c));
+            hi[c] = std::max<int>(hi[c], fp.rgb.at(u + du, v + dv, c));
+          }
+        }
+      bool differs = false;
+      for (int c = 0; c < 3; ++c) {
+        const int a = fa.rgb.at(u, v, c);
+        if (uniform) {
+          ASSERT_EQ(a, fp.rgb.at(u, v, c)) << u << "," << v;
+        } else {
+          ASSERT_GE(a, lo[c] - 1) << u << "," << v;  // ±1: rounding of the mean
+          ASSERT_LE(a, hi[c] + 1) << u << "," << v;
+        }
+        differs = differs || a != fp.rgb.at(u, v, c);
+      }
+      inside += uniform;
+      edges += !uniform;
+      mixed += !uniform && differs;
+    }
+  }
+  EXPECT_GT(inside, 30000);
+  EXPECT_GT(edges, 300);
+  EXPECT_GT(mixed, edges / 4) << "edge pixels are mixes, not one side's colour";
+}
+
+TEST(Simulator, SupersampleOutsideOneToEightIsRefused) {
+  const Scene s = makeBoxRoom();
+  SimulatorConfig c;
+  c.supersample = 0;
+  EXPECT_THROW(Simulator(s, c), ConfigError);
+  c.supersample = 9;
+  EXPECT_THROW(Simulator(s, c), ConfigError);
 }

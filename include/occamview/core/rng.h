@@ -17,6 +17,7 @@ enum class RngStream : std::uint64_t {
   kMapperWindow = 17,           ///< the mapper's random keyframes
   kRandomCenter = 0xC0FFEE,     ///< ablation-proxy random-center: the proxies' centres
   kRandomSelector = 0x5E1EC7ED, ///< the `random` view selector
+  kDetectViews = 0xDE7EC7,      ///< `occamview detect --random-views`
 };
 
 inline constexpr std::uint64_t kRngSeedMultiplier = 0x9E3779B97F4A7C15ull;  // 2^64 / golden ratio

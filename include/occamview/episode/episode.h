@@ -67,6 +67,11 @@ std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& co
 /// The detector an episode whose selector needs an object memory uses (detectorRegistry(): the
 /// detector.type, the oracle's noise preset, the vocabulary Q). image_dir: where the external detector
 /// writes its PNGs (empty: a temporary directory).
+/// The detector on the view of `frame` at `detector_camera` (detector.resolution): the frame
+/// itself when the sizes agree, else the same pose rendered by `sim` at that camera for the
+/// detector alone. Boxes are returned in the frame's pixels. `render_s` adds the render time.
+std::vector<Detection> detectAtResolution(Detector& detector, const Simulator& sim, const Frame& frame,
+                                          const PinholeCamera& detector_camera, int frame_index, double* render_s = nullptr);
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& config, const Scene& scene, const std::string& image_dir);
 
 /// The metrics.json text of a run: scene, method, seed, whether it completed, one entry per budget.

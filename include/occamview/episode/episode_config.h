@@ -16,6 +16,7 @@
 #include "occamview/occupancy/occupancy_grid.h"
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
+#include "occamview/sim/simulator.h"
 #include "occamview/splat/mapper.h"
 
 namespace occamview {
@@ -29,6 +30,7 @@ struct EpisodeConfig {
   // Sensor (docs/backbone.md §1 deviation: the ActiveGAMER field of view at a quarter resolution).
   int width = 300, height = 170;
   double hfov_deg = 90.0;
+  int supersample = 2;            ///< sim.supersample: colour rays per pixel per axis (SimulatorConfig)
   // Schedules (docs/backbone.md §2).
   int mapping_every = 5;          ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
   int keyframe_every = 5;         ///< keyframe every this many frames (never a planning frame but frame 0)
@@ -49,8 +51,21 @@ struct EpisodeConfig {
   SmootherConfig smoother;
   EvalConfig eval;
   // OccamView (paper eq. 3–15); used when method = occamview.
-  int detection_every = 10;       ///< K of eq. 3: detect at a planning step once this many frames arrived since the last update
-  bool detect_along_path = false; ///< option: also detect every K frames along a path (the paper: planning steps only)
+  // Detection schedule (eq. 3; the paper: "every K newly acquired RGB-D frames"): detect on frame 0
+  // and then on every frame that comes K frames after the last detection, on paths and at planning
+  // steps alike. Selection happens at planning steps, on the memory as it is then.
+  // detect_first_frame = detect_along_path = false is the earlier rule (planning steps only, once K
+  // frames arrived; the first planning step runs with an empty memory).
+  int detection_every = 10;       ///< K of eq. 3
+  bool detect_first_frame = true; ///< detect on frame 0, before the first planning step
+  bool detect_along_path = true;  ///< also detect along paths (false: at planning steps only)
+  /// Size of the frames the detector sees: "sensor" (the episode's colour frame) or "WxH", a
+  /// colour image rendered for the detector only at the same pose and field of view (the paper's
+  /// camera is 1200x680); the mapper keeps its frames.
+  std::string detector_resolution = "sensor";
+  /// Oracle only: all (every non-structural class) | coco (only classes a COCO detector can name,
+  /// the ONNX detectors' mapping): a perfect detector with COCO's vocabulary.
+  std::string detector_vocabulary = "all";
   std::string detector_type = "oracle";   ///< detectorRegistry(): oracle | yolox | external
   std::string detector_noise = "none";    ///< oracle noise: none | realistic | custom (the detector.* noise fields)
   std::string detector_model;             ///< ONNX detectors: the model file (required for them)
@@ -65,6 +80,10 @@ struct EpisodeConfig {
 
   int maxBudget() const;
   PinholeCamera camera() const;
+  /// The simulator of the episode: its camera, sim.supersample and num_threads.
+  SimulatorConfig simulatorConfig() const;
+  /// detector.resolution as a camera (the sensor's camera for "sensor"); same field of view.
+  PinholeCamera detectorCamera() const;
   /// Throws ConfigError naming the field and value.
   void validate() const;
 };

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <random>
 #include <limits>
 #include <string>
 #include <vector>
@@ -17,7 +18,16 @@
 namespace occamview {
 
 struct EvalConfig {
-  int gt_points = 200000;                ///< GT samples over the mesh area
+  /// GT samples per m² of mesh area for Completion and C.R. (0: gt_points samples whatever the
+  /// area). 1000/m² (≈ 3 cm apart) is what 200,000 samples give on a 200 m² single room
+  /// (docs/episode.md, "Evaluation"); a fixed count made a large house's metrics measure its
+  /// sampling.
+  double gt_density_per_m2 = 1000;
+  int gt_points = 200000;                ///< GT samples when gt_density_per_m2 is 0
+  /// Accuracy: surface (mean distance of each reconstruction point to the GT mesh surface, exact
+  /// point–triangle distance) | samples (to the nearest GT sample, ActiveGAMER/NICE-SLAM's
+  /// evaluation; it grows with the spacing of the samples). Both are always in metrics.json.
+  std::string accuracy = "surface";
   std::uint64_t gt_seed = 0;             ///< fixed per scene (not the episode seed): every run scores against the same GT
   double completion_threshold_m = 0.05;  ///< Completion Ratio @5 cm
   double thin_voxel_m = 0.01;            ///< reconstruction points: Gaussian centres, one per 1 cm voxel
@@ -58,6 +68,11 @@ class Raycaster;
 ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const Vec3d& start_W, double voxel_m,
                               int num_threads = 0);
 
+/// n camera poses at reachable voxels whose 26 neighbours are reachable too (≥ one voxel of
+/// clearance), random heading, forward z in [−0.4, 0.2], drawn from `rng`: the held-out views'
+/// rule (empty when no voxel qualifies).
+std::vector<Pose> randomViewPoses(const ReachableSpace& space, int n, std::mt19937_64& rng);
+
 /// Observable GT: a point is observable when, from at least one point of the reachable GT free space
 /// within `observable_range_m`, the segment to it hits nothing else. Tested first from the reachable
 /// voxels on its normal line on either side (0.05, 0.15, 0.25 m away), then from the
@@ -69,7 +84,8 @@ std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableS
 
 struct PointMetrics {
   std::size_t gt_points = 0;
-  double accuracy_cm = 0;          ///< mean NN distance reconstruction → GT subset
+  double accuracy_cm = 0;          ///< eval.accuracy: to the GT surface, or to the GT samples of the subset
+  double accuracy_samples_cm = 0;  ///< mean NN distance reconstruction → GT samples of the subset (the earlier definition)
   double completion_cm = 0;        ///< mean NN distance GT subset → reconstruction
   double completion_ratio_pct = 0; ///< share of the GT subset within the threshold
 };
@@ -103,6 +119,11 @@ class Simulator;
 /// distances would overflow the voxel keys and report nonsense instead of an error.
 constexpr double kMaxMeanM = 1e5;
 
+/// The number of GT samples of `mesh` under `config` (density × area, or gt_points), at least 1000.
+int gtSampleCount(const Mesh& mesh, const EvalConfig& config);
+
+class Raycaster;
+
 class Evaluator {
  public:
   /// Samples the GT, computes the observable subset from the scene's start pose and renders the
@@ -122,6 +143,7 @@ class Evaluator {
 
  private:
   const Scene& scene_;
+  const Raycaster& rays_;
   EvalConfig config_;
   SurfaceSamples gt_;
   ReachableSpace space_;

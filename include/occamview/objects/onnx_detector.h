@@ -1,7 +1,11 @@
 #pragma once
-// YOLOX-Nano through OpenCV DNN (../shared/models/README.md): letterboxed BGR 416×416 input in
-// 0..255, the raw head decoded over strides 8/16/32, score = objectness × class probability,
-// class-wise NMS. COCO-80 names; the vocabulary Q is a list of query words mapped to them.
+// COCO detectors through OpenCV DNN (docs/detectors.md), two model families:
+// - YOLOX (YOLOX-Nano): BGR 0..255 letterboxed at the top-left into S×S (416), the raw head
+//   [1, rows, 85] decoded over strides 8/16/32, score = objectness × class probability;
+// - YOLOv8 (YOLOv8n, anchor-free): RGB / 255 letterboxed centred into S×S (640), outputs `dist`
+//   [1, 4, A] (l, t, r, b in grid units) and `scores` [1, 80, A] (sigmoid; score = best class).
+// Both: every resize uses area filtering (INTER_AREA), class-wise NMS at nms_iou. COCO-80 names;
+// the vocabulary Q is a list of query words mapped to them.
 
 #include <memory>
 #include <string>
@@ -19,14 +23,25 @@ std::vector<std::string> cocoClassesForQuery(const std::string& query);
 /// The default vocabulary: the indoor object and furniture classes of COCO (no people, animals,
 /// vehicles or outdoor things; COCO has no structural class).
 const std::vector<std::string>& defaultIndoorQueries();
+/// Whether the ONNX detectors' default vocabulary can name a scene class: it maps to a COCO class
+/// of defaultIndoorQueries() (detector.vocabulary coco).
+bool cocoNameable(const std::string& class_name);
+
+enum class OnnxFamily { kYolox, kYolov8 };
+std::string toString(OnnxFamily family);
 
 struct OnnxDetectorConfig {
   std::string model_path;
-  double score_threshold = 0.3;  ///< η_det: YOLOX's own demo threshold range (0.25–0.35); the README's chairs score 0.87
+  double score_threshold = 0.3;  ///< η_det (the registry passes detector.score_threshold)
   double nms_iou = 0.45;
-  int input_size = 416;
+  int input_size = 0;  ///< S; 0 = the family's (416 YOLOX, 640 YOLOv8)
   std::vector<std::string> queries;  ///< Q; empty = defaultIndoorQueries()
+  OnnxFamily family = OnnxFamily::kYolox;
 };
+
+/// The `license` entry of an ONNX file's metadata (ModelProto.metadata_props), or "" when the
+/// file states none or cannot be read. Reads the top level of the protobuf only.
+std::string onnxModelLicence(const std::string& path);
 
 class OnnxDetector : public Detector {
  public:
@@ -34,13 +49,16 @@ class OnnxDetector : public Detector {
   explicit OnnxDetector(OnnxDetectorConfig config);
   ~OnnxDetector() override;
   std::vector<Detection> detect(const Frame& frame, int frame_index) override;
-  std::string name() const override { return "yolox"; }
+  std::string name() const override { return config_.family == OnnxFamily::kYolox ? "yolox" : "yolov8"; }
   /// Available in this build (OpenCV DNN found at configure time).
   static bool available();
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::vector<Detection> decodeYolox(const Frame& frame);
+  std::vector<Detection> decodeYolov8(const Frame& frame);
+
   OnnxDetectorConfig config_;
   std::vector<std::uint8_t> wanted_;  // per COCO class: in Q
 };

@@ -46,6 +46,12 @@ struct Sh3dCatalogEntry {
   bool staircase = false;  ///< has a staircaseCutOutShape
 };
 
+/// The class of a piece as one lower-case natural-language name (docs/scenes.md, "Classes"):
+/// the COCO name where COCO has the object (sofa → couch), a table of natural names
+/// (clothesWasher → washing machine), else the id's words ("kitchenCabinet" → "kitchen cabinet",
+/// dimensions dropped). An empty id takes the piece's name the same way. Never empty ("object").
+std::string sh3dClassName(const std::string& catalog_id, const std::string& piece_name);
+
 class Sh3dLibrary {
  public:
   /// Opens the jar. Throws IoError naming the path (and how to get it) when it is missing.

@@ -11,6 +11,9 @@
 
 namespace occamview {
 
+/// The point of triangle (a, b, c) closest to p (Ericson, Real-Time Collision Detection §5.1.5).
+Vec3d closestPointOnTriangle(const Vec3d& p, const Vec3d& a, const Vec3d& b, const Vec3d& c);
+
 /// Result of one ray. If nothing was hit, t = +inf and triangle = -1.
 struct RayHit {
   float t = std::numeric_limits<float>::infinity();  ///< distance in units of |direction|
@@ -33,6 +36,9 @@ class Raycaster {
                    float t_far = std::numeric_limits<float>::infinity()) const;
   /// True if anything is hit in [t_near, t_far].
   bool occluded(const Vec3f& origin_W, const Vec3f& direction_W, float t_near, float t_far) const;
+  /// Distance from p to the nearest point of the mesh surface (exact point–triangle distance
+  /// through Embree's BVH), searched within max_distance; +inf when nothing is that close.
+  float surfaceDistance(const Vec3f& p_W, float max_distance = std::numeric_limits<float>::infinity()) const;
   /// 8 coherent rays at once (AVX2 packet). valid[i] = false lanes are ignored.
   void intersect8(const Vec3f* origins_W, const Vec3f* directions_W, const bool* valid,
                   RayHit* hits) const;

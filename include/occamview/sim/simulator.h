@@ -22,6 +22,11 @@ struct SimulatorConfig {
   /// simulator has no limit; the default keeps every hit.
   float max_depth_m = 1e9f;
   int num_threads = 0;  ///< OpenMP threads for render(); 0 = the OpenMP default
+  /// The colour image integrates over each pixel, as a real sensor does: the box-filtered mean of
+  /// supersample × supersample rays on a fixed stratified grid (1 = one ray at the pixel centre).
+  /// Depth and instance stay point-sampled at the centre. 2 (docs/method.md, "The sensor"): it
+  /// gives real detectors most of what 4 gives, at about 5 rays per pixel instead of 17.
+  int supersample = 2;
 };
 
 class Simulator {
@@ -31,7 +36,8 @@ class Simulator {
   ~Simulator();
 
   /// Renders one frame at T_W_C (camera-to-world, OpenCV camera axes). Depth is z-depth in
-  /// metres (0 = no hit), instance = -1 where no hit. Deterministic; safe to call concurrently.
+  /// metres (0 = no hit), instance = -1 where no hit. Deterministic at any thread count; safe to
+  /// call concurrently. Throws ConfigError for a supersample outside 1..8.
   Frame render(const Pose& T_W_C) const;
   /// Same, with another camera.
   Frame render(const Pose& T_W_C, const PinholeCamera& camera) const;

@@ -1,0 +1,246 @@
+// occamview detect … : run a detector on rendered views of a scene, and with --score compare its
+// boxes with the ground truth of the instance image (docs/detectors.md).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
+#include "occamview/core/png_io.h"
+#include "occamview/core/rng.h"
+#include "occamview/core/trajectory_io.h"
+#include "occamview/episode/episode.h"
+#include "occamview/eval/evaluator.h"
+#include "occamview/objects/detection_score.h"
+#include "occamview/objects/onnx_detector.h"
+#include "occamview/scene/scene_io.h"
+#include "occamview/sim/simulator.h"
+
+namespace occamview::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string fmt(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << v;
+  return s.str();
+}
+
+struct DetectOptions {
+  std::vector<std::string> scene_dirs;
+  std::string out_dir, config_file, pose_text, poses_file, gt_vocabulary = "coco";
+  std::vector<std::string> sets;
+  int every = 1, random_views = 0, min_area_px = 100;
+  std::uint64_t seed = 0;
+  bool score = false, no_images = false;
+};
+
+// Box outlines (2 px, one colour per label) on a copy of the RGB image.
+ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
+  ImageRgb8 out = rgb;
+  for (const auto& d : dets) {
+    const std::size_t h = std::hash<std::string>{}(d.label);
+    const std::uint8_t c[3] = {static_cast<std::uint8_t>(80 + h % 176), static_cast<std::uint8_t>(80 + (h >> 8) % 176),
+                               static_cast<std::uint8_t>(80 + (h >> 16) % 176)};
+    const int x0 = std::clamp(static_cast<int>(d.x0), 0, out.width() - 1), x1 = std::clamp(static_cast<int>(d.x1) - 1, 0, out.width() - 1);
+    const int y0 = std::clamp(static_cast<int>(d.y0), 0, out.height() - 1), y1 = std::clamp(static_cast<int>(d.y1) - 1, 0, out.height() - 1);
+    for (int t = 0; t < 2; ++t) {
+      for (int x = x0; x <= x1; ++x)
+        for (int k = 0; k < 3; ++k) out.at(x, std::min(y0 + t, y1), k) = out.at(x, std::max(y1 - t, y0), k) = c[k];
+      for (int y = y0; y <= y1; ++y)
+        for (int k = 0; k < 3; ++k) out.at(std::min(x0 + t, x1), y, k) = out.at(std::max(x1 - t, x0), y, k) = c[k];
+    }
+  }
+  return out;
+}
+
+std::vector<Pose> viewPoses(const DetectOptions& o, const std::string& scene_dir, const Scene& scene, const Simulator& sim) {
+  std::vector<Pose> poses;
+  if (!o.pose_text.empty()) {
+    poses.push_back(parsePoseTum(o.pose_text, "--pose"));
+  } else if (!o.poses_file.empty()) {
+    const auto traj = readTumTrajectory(o.poses_file);
+    for (std::size_t i = 0; i < traj.size(); i += static_cast<std::size_t>(o.every)) poses.push_back(traj[i].T_W_C);
+  } else if (o.random_views > 0) {
+    // The held-out views' rule over the free space reachable from the scene's start.
+    const ReachableSpace space = reachableSpace(sim.raycaster(), scene.bounds_W, scene.start_T_W_C.translation().cast<double>(),
+                                                EvalConfig{}.observable_voxel_m);
+    std::mt19937_64 rng = rngStream(o.seed, RngStream::kDetectViews);
+    poses = randomViewPoses(space, o.random_views, rng);
+    if (poses.empty()) throw ConfigError("--random-views: " + scene_dir + " has no free space reachable from its start pose");
+  } else {
+    poses.push_back(scene.start_T_W_C);
+  }
+  return poses;
+}
+
+nlohmann::json scoreJson(const DetectionScore& s) {
+  nlohmann::json j = {{"views", s.views}, {"gt_boxes", s.gt_boxes}, {"detections", s.detections}};
+  j["ap50"] = std::isfinite(s.ap50) ? nlohmann::json(s.ap50) : nlohmann::json(nullptr);
+  for (const auto& [f, r] : s.recall_at_fp_per_view) j["recall_at_fp_per_view"].push_back({{"fp_per_view", f}, {"recall", r}});
+  for (const auto& t : s.thresholds) {
+    j["thresholds"].push_back({{"score", t.score},
+                               {"recall", t.recall},
+                               {"precision", std::isfinite(t.precision) ? nlohmann::json(t.precision) : nlohmann::json(nullptr)},
+                               {"fp_per_view", t.false_positives_per_view},
+                               {"true_positives", t.true_positives},
+                               {"false_positives", t.false_positives}});
+  }
+  for (const auto& [c, ft] : s.per_class) j["per_class"][c] = {{"found", ft.first}, {"total", ft.second}};
+  return j;
+}
+
+// Runs the run config's detector on rendered views: what the OccamView memory would be fed; with
+// --score, against the instance image's boxes.
+int detectViews(const DetectOptions& o) {
+  EpisodeConfig cfg;
+  if (!o.config_file.empty()) cfg = loadEpisodeConfig(o.config_file, cfg);
+  for (const auto& s : o.sets) cfg = applySetting(s, cfg);
+  cfg.validate();
+  if (o.every < 1) throw ConfigError("--every: " + std::to_string(o.every) + " is not >= 1");
+  if (o.min_area_px < 1) throw ConfigError("--min-area: " + std::to_string(o.min_area_px) + " is not >= 1");
+  if (o.gt_vocabulary != "coco" && o.gt_vocabulary != "all") {
+    throw ConfigError("--gt-vocabulary: '" + o.gt_vocabulary + "' is not coco or all");
+  }
+  if (o.scene_dirs.size() > 1 && (!o.pose_text.empty() || !o.poses_file.empty())) {
+    throw ConfigError("--pose/--poses: one --scene only (several scenes take --random-views)");
+  }
+  const PinholeCamera det_cam = cfg.detectorCamera();
+  std::filesystem::create_directories(o.out_dir);
+  std::string lines, detector_name;
+  std::map<std::string, int> labels;
+  std::size_t total = 0, kept = 0, n_views = 0;
+  double score_sum = 0, render_s = 0, detect_s = 0;
+  std::vector<ScoredView> scored;
+  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) {
+    const std::string& scene_dir = o.scene_dirs[si];
+    const Scene scene = readSceneDir(scene_dir);
+    const Simulator sim(scene, cfg.simulatorConfig());
+    const std::vector<Pose> poses = viewPoses(o, scene_dir, scene, sim);
+    const std::string frames = (std::filesystem::path(o.out_dir) / "detector_frames").string();
+    auto detector = makeDetector(cfg, scene, o.scene_dirs.size() > 1 ? frames + "/" + std::to_string(si) : frames);
+    detector_name = detector->name();
+    // GT: visible non-structural instances; with --gt-vocabulary coco only those a COCO detector can name.
+    std::vector<std::string> classes;
+    std::vector<std::uint8_t> eligible;
+    for (const auto& ob : scene.objects) {
+      classes.push_back(ob.class_name);
+      eligible.push_back(!ob.structural && (o.gt_vocabulary == "all" || cocoNameable(ob.class_name)));
+    }
+    for (std::size_t i = 0; i < poses.size(); ++i, ++n_views) {
+      auto t0 = Clock::now();
+      const Frame f = sim.render(poses[i]);
+      render_s += since(t0);
+      t0 = Clock::now();
+      double big_render_s = 0;
+      const auto dets = detectAtResolution(*detector, sim, f, det_cam, static_cast<int>(i), &big_render_s);
+      detect_s += since(t0) - big_render_s;
+      render_s += big_render_s;
+      nlohmann::json j = {{"view", n_views}, {"scene", scene_dir}, {"pose_tum", formatPoseTum(poses[i])},
+                          {"detections", nlohmann::json::array()}};
+      for (const auto& d : dets) {
+        j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
+        ++labels[d.label];
+        score_sum += d.score;
+        kept += d.score >= cfg.occamview.tau_conf;
+      }
+      if (o.score) {
+        ScoredView v{groundTruthBoxes(f.instance, classes, eligible, o.min_area_px), dets};
+        for (const auto& g : v.gt) j["gt"].push_back({{"box", {g.x0, g.y0, g.x1, g.y1}}, {"label", g.label}, {"area_px", g.area_px}});
+        scored.push_back(std::move(v));
+      }
+      total += dets.size();
+      lines += j.dump() + "\n";
+      if (!o.no_images) {
+        char name[32];
+        std::snprintf(name, sizeof name, "boxes_%05zu.png", n_views);
+        writePng8((std::filesystem::path(o.out_dir) / name).string(), drawBoxes(f.rgb, dets));
+      }
+    }
+  }
+  writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), lines);
+  const double n = static_cast<double>(n_views);
+  const std::string size = std::to_string(cfg.width) + "×" + std::to_string(cfg.height);
+  const std::string det_size = std::to_string(det_cam.width) + "×" + std::to_string(det_cam.height);
+  std::cout << detector_name << " on " << n_views << " views of " << size << " (detector frames " << det_size
+            << ", sim.supersample " << cfg.supersample << "): " << total << " detections (" << fmt(static_cast<double>(total) / n)
+            << " per view, " << fmt(static_cast<double>(kept) / n) << " per view at score ≥ τ_conf " << fmt(cfg.occamview.tau_conf)
+            << ", mean score " << (total ? fmt(score_sum / static_cast<double>(total)) : std::string("-")) << ")\n";
+  if (!o.score) {
+    for (const auto& [label, count] : labels) std::cout << "  " << label << ": " << count << "\n";
+    std::cout << "wrote " << o.out_dir << "/detections.jsonl" << (o.no_images ? "" : " and boxes_*.png") << "\n";
+    return 0;
+  }
+  const DetectionScore s = scoreDetections(scored);
+  std::cout << "ground truth: " << s.gt_boxes << " objects (≥ " << o.min_area_px << " visible px, " << o.gt_vocabulary
+            << " vocabulary, structure out)\n";
+  std::cout << "AP50 (label match) " << fmt(s.ap50, 3) << "\n";
+  std::cout << "recall at ≤";
+  for (const auto& [f, r] : s.recall_at_fp_per_view) std::cout << " " << fmt(f) << ":" << fmt(r, 3);
+  std::cout << " false positives per view\n";
+  std::cout << "score ≥   recall  precision  FP/view\n";
+  for (const auto& t : s.thresholds) {
+    std::cout << "  " << fmt(t.score) << "    " << fmt(t.recall, 3) << "   " << fmt(t.precision, 3) << "      "
+              << fmt(t.false_positives_per_view, 2) << "\n";
+  }
+  std::cout << "recall per class (every returned box):";
+  for (const auto& [c, ft] : s.per_class) std::cout << " " << c << " " << ft.first << "/" << ft.second << ";";
+  std::cout << "\n";
+  std::cout << "time per frame: detector " << fmt(detect_s / n, 3) << " s, render " << fmt(render_s / n, 3) << " s\n";
+  nlohmann::json j = scoreJson(s);
+  j["scenes"] = o.scene_dirs;
+  j["detector"] = detector_name;
+  j["config"] = nlohmann::json::parse(episodeConfigJson(cfg))["detector"];
+  j["supersample"] = cfg.supersample;
+  j["sensor"] = {cfg.width, cfg.height};
+  j["detector_resolution"] = {det_cam.width, det_cam.height};
+  j["min_area_px"] = o.min_area_px;
+  j["gt_vocabulary"] = o.gt_vocabulary;
+  j["seconds_per_frame"] = {{"detector", detect_s / n}, {"render", render_s / n}};
+  writeFileAtomically((std::filesystem::path(o.out_dir) / "score.json").string(), j.dump(2) + "\n");
+  std::cout << "wrote " << o.out_dir << "/score.json and detections.jsonl" << (o.no_images ? "" : ", boxes_*.png") << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void registerDetectCommand(CLI::App& app, Action& action) {
+  auto d = std::make_shared<DetectOptions>();
+  CLI::App* dc = app.add_subcommand("detect", "Run a detector on rendered views of a scene; --score compares it with the ground truth");
+  dc->add_option("--scene", d->scene_dirs, "Scene directory (repeatable with --random-views: the views of all are pooled)")
+      ->required();
+  auto* dpose = dc->add_option("--pose", d->pose_text, "Camera-to-world pose \"x y z qx qy qz qw\" (default: the scene's start)");
+  auto* dposes = dc->add_option("--poses", d->poses_file, "A TUM trajectory (e.g. a run's trajectory.txt)");
+  auto* drandom = dc->add_option("--random-views", d->random_views, "N random views in the free space reachable from the start")
+                      ->check(nonNegativeInteger());
+  dpose->excludes(dposes)->excludes(drandom);
+  dposes->excludes(drandom);
+  dc->add_option("--seed", d->seed, "Seed of --random-views")->check(nonNegativeInteger())->capture_default_str();
+  dc->add_option("--every", d->every, "With --poses: every n-th pose")->capture_default_str();
+  dc->add_flag("--score", d->score, "Compare with the instance image's boxes: AP50, recall at FP per view, per class (score.json)");
+  dc->add_option("--min-area", d->min_area_px, "--score: a GT object needs this many visible pixels")->capture_default_str();
+  dc->add_option("--gt-vocabulary", d->gt_vocabulary, "--score: GT objects of coco (classes a COCO detector names) | all")
+      ->capture_default_str();
+  dc->add_flag("--no-images", d->no_images, "Do not write boxes_*.png");
+  dc->add_option("--config", d->config_file, "YAML run config (detector.*, sim.supersample, width, height, occamview.tau_conf)");
+  dc->add_option("--set", d->sets, "Override one setting, e.g. --set detector.type=yolov8 (repeatable)");
+  dc->add_option("-o,--output", d->out_dir, "Output directory")->required();
+  dc->callback([&action, d] { action = [d] { return detectViews(*d); }; });
+}
+
+}  // namespace occamview::cli
