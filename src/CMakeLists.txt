@@ -140,6 +140,8 @@ occamview_warnings(occamview_episode)
 
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)
 add_library(occamview_experiment
+  experiment/figures.cpp
+  experiment/floor_analysis.cpp
   experiment/protocol.cpp
   experiment/report.cpp
   experiment/statistics.cpp

@@ -235,6 +235,30 @@ struct Episode::State {
     if (!errs.empty()) j["errors"] = errs;
     return j;
   }
+  /// Analysis (info_gain.compare_downscales): the geo-floor of the pool at the episode's IG
+  /// resolution and at each other one, for the same pool and map. Changes nothing.
+  nlohmann::json compareIgResolutions(const std::vector<double>& igs, const std::vector<Vec3d>& positions, const Vec3d& here) const {
+    const double tau = cfg.occamview.tau;
+    auto floorOf = [&](const std::vector<double>& g) {
+      const double best = *std::max_element(g.begin(), g.end());
+      const auto arg = static_cast<std::size_t>(std::max_element(g.begin(), g.end()) - g.begin());
+      return std::make_pair(static_cast<int>(std::count_if(g.begin(), g.end(), [&](double v) { return best > 0 && v >= tau * best; })), arg);
+    };
+    const auto [main_floor, main_best] = floorOf(geometricGain(igs, positions, here));
+    nlohmann::json out = nlohmann::json::array();
+    out.push_back({{"downscale", cfg.info_gain.downscale}, {"pixels", ig.pixels()}, {"floor_size", main_floor}});
+    std::vector<Pose> poses;
+    for (const auto& [k, c] : pool.candidates()) poses.push_back(c.T_W_C);
+    for (int f : cfg.compare_ig_downscales) {
+      InfoGainConfig ic = cfg.info_gain;
+      ic.downscale = f;
+      const InfoGain other(camera, ic);
+      const std::vector<int> un = other.uncoveredPixels(mapper.map(), poses);
+      const auto [floor, best] = floorOf(geometricGain(std::vector<double>(un.begin(), un.end()), positions, here));
+      out.push_back({{"downscale", f}, {"pixels", other.pixels()}, {"floor_size", floor}, {"same_best", best == main_best}});
+    }
+    return out;
+  }
   void dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
                     const Selection& sel, const ObjectMemory* mem) const;
   void writeObjects() const;
@@ -301,6 +325,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
     }
     const auto t_plan = Clock::now();
     const Vec3d here = current.translation().cast<double>();
+    if (!cfg.compare_ig_downscales.empty()) log["ig_resolution"] = compareIgResolutions(igs, positions, here);
     bool planned = false, start_blocked = false;
     while (!keys.empty()) {
       const std::vector<double> geo = geometricGain(igs, positions, here);

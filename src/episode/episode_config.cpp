@@ -106,6 +106,8 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("candidates.prune_fraction", c.candidates.prune_fraction, "drop candidates with IG below this share of the IG render's pixels");
   v("floor_levels_from_scene", c.floor_levels_from_scene, "take the floor levels from the scene's rooms (bounds' z-min without rooms)");
   v("info_gain.downscale", c.info_gain.downscale, "IG render = sensor / this in each axis (4: 43×75)");
+  v("info_gain.compare_downscales", c.compare_ig_downscales,
+    "analysis: also log the geo-floor IG at these downscales would give, same pool and map (planning.jsonl ig_resolution)");
   v("rrt.node_step_voxels", c.rrt.node_step_voxels, "RRT nodes every this many voxels along an extension");
   v("rrt.max_extension_voxels", c.rrt.max_extension_voxels, "one extension goes at most this far");
   v("rrt.max_iterations", c.rrt.max_iterations, "then the target is unreachable and leaves the pool");
@@ -494,6 +496,8 @@ void EpisodeConfig::validate() const {
   if (!(look_around_deg > 0 && look_around_deg <= 360)) throw ConfigError("look_around_deg: " + std::to_string(look_around_deg) + " is not in (0, 360]");
   if (num_threads < 0) throw ConfigError("num_threads: " + std::to_string(num_threads) + " is < 0");
   if (info_gain.downscale < 1) throw ConfigError("info_gain.downscale: " + std::to_string(info_gain.downscale) + " is not >= 1");
+  for (int f : compare_ig_downscales)
+    if (f < 1 || f > 64) throw ConfigError("info_gain.compare_downscales: " + std::to_string(f) + " is not in 1..64");
   if (rrt.max_iterations < 1) throw ConfigError("rrt.max_iterations: " + std::to_string(rrt.max_iterations) + " is not >= 1");
   grid.validate();
   mapper.raster.validate("mapper.raster.");

@@ -1,6 +1,5 @@
 #include "occamview/experiment/report.h"
 
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -22,10 +21,13 @@
 #include "occamview/experiment/statistics.h"
 #include "occamview/experiment/sweep.h"
 #include "occamview/scene/scene_io.h"
+#include "figures.h"
+#include "occamview/experiment/floor_analysis.h"
 
 namespace occamview {
 
 namespace fs = std::filesystem;
+using namespace figures;  // NOLINT: the report draws with these helpers throughout
 
 // ---------------------------------------------------------------------------------------------
 // Tables
@@ -261,15 +263,6 @@ std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const st
   return d;
 }
 
-std::string f2(double v) {
-  if (!std::isfinite(v)) return "n/a";
-  std::ostringstream o;
-  o.setf(std::ios::fixed);
-  o.precision(2);
-  o << v;
-  return o.str();
-}
-
 std::string pText(double p) {
   if (!std::isfinite(p)) return "n/a";
   if (p < 0.001) return "<0.001";
@@ -289,84 +282,6 @@ std::string meanCi(const std::vector<double>& v) {
 
 // ---------------------------------------------------------------------------------------------
 // Figures (Cairo: every figure drawn once as PNG and once as SVG by the same code)
-
-using Draw = std::function<void(cairo_t*, double w, double h)>;
-
-void saveFigure(const fs::path& base, double w, double h, const Draw& draw, bool svg = true) {
-  cairo_surface_t* png = cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(w), static_cast<int>(h));
-  cairo_t* cr = cairo_create(png);
-  draw(cr, w, h);
-  cairo_destroy(cr);
-  const std::string tmp = base.string() + ".png.tmp";
-  if (cairo_surface_write_to_png(png, tmp.c_str()) != CAIRO_STATUS_SUCCESS) {
-    cairo_surface_destroy(png);
-    throw IoError("cannot write " + tmp);
-  }
-  cairo_surface_destroy(png);
-  fs::rename(tmp, base.string() + ".png");
-  if (!svg) return;
-  const std::string stmp = base.string() + ".svg.tmp";
-  cairo_surface_t* s = cairo_svg_surface_create(stmp.c_str(), w, h);
-  cr = cairo_create(s);
-  draw(cr, w, h);
-  cairo_destroy(cr);
-  cairo_surface_finish(s);
-  const bool ok = cairo_surface_status(s) == CAIRO_STATUS_SUCCESS;
-  cairo_surface_destroy(s);
-  if (!ok) throw IoError("cannot write " + stmp);
-  fs::rename(stmp, base.string() + ".svg");
-}
-
-struct Rgb {
-  double r, g, b;
-};
-const Rgb kPalette[] = {{0.20, 0.40, 0.80}, {0.85, 0.20, 0.55}, {0.95, 0.55, 0.10}, {0.20, 0.65, 0.30},
-                        {0.50, 0.30, 0.75}, {0.40, 0.40, 0.40}};
-
-void text(cairo_t* cr, double x, double y, const std::string& s, double size = 12, bool centre = false) {
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, size);
-  cairo_text_extents_t e;
-  cairo_text_extents(cr, s.c_str(), &e);
-  cairo_move_to(cr, centre ? x - e.width / 2 - e.x_bearing : x, y);
-  cairo_show_text(cr, s.c_str());
-}
-
-struct Axes {
-  double x0, y0, x1, y1;        // plot rectangle in pixels
-  double xmin, xmax, ymin, ymax;
-  double px(double x) const { return x0 + (x - xmin) / (xmax - xmin) * (x1 - x0); }
-  double py(double y) const { return y1 - (y - ymin) / (ymax - ymin) * (y1 - y0); }
-};
-
-void drawAxes(cairo_t* cr, const Axes& a, const std::string& title, const std::string& xl, const std::string& yl,
-              const std::vector<double>& xticks) {
-  cairo_set_source_rgb(cr, 1, 1, 1);
-  cairo_paint(cr);
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, a.x0, a.y0, a.x1 - a.x0, a.y1 - a.y0);
-  cairo_stroke(cr);
-  for (double x : xticks) {
-    text(cr, a.px(x), a.y1 + 16, f2(x).substr(0, f2(x).find('.')), 11, true);
-  }
-  for (int k = 0; k <= 5; ++k) {
-    const double y = a.ymin + (a.ymax - a.ymin) * k / 5;
-    cairo_set_source_rgb(cr, 0.9, 0.9, 0.9);
-    cairo_move_to(cr, a.x0, a.py(y));
-    cairo_line_to(cr, a.x1, a.py(y));
-    cairo_stroke(cr);
-    cairo_set_source_rgb(cr, 0, 0, 0);
-    text(cr, a.x0 - 44, a.py(y) + 4, f2(y), 10);
-  }
-  text(cr, (a.x0 + a.x1) / 2, a.y0 - 10, title, 13, true);
-  text(cr, (a.x0 + a.x1) / 2, a.y1 + 34, xl, 11, true);
-  cairo_save(cr);
-  cairo_translate(cr, 14, (a.y0 + a.y1) / 2);
-  cairo_rotate(cr, -M_PI / 2);
-  text(cr, 0, 0, yl, 11, true);
-  cairo_restore(cr);
-}
 
 // Mean over scenes ± t-CI per budget, one line and band per method.
 void lineFigure(const fs::path& base, const ResultSet& rs, const std::string& key, const std::string& ylabel) {
@@ -651,6 +566,25 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
         }
       }
       if (!st.rows.empty()) sum.tables.push_back(st);
+    }
+    // The geo-floor per planning step (why it is as small as it is), for the methods that have one.
+    {
+      std::vector<std::pair<std::string, std::vector<FloorStep>>> by_method;
+      double tau = 0.85;
+      for (const auto& m : rs.protocol.methods) {
+        std::vector<FloorStep> steps;
+        for (const auto& r : rs.episodes) {
+          if (r.method != m.name) continue;
+          const auto more = readFloorSteps(fs::path(r.dir) / "planning.jsonl", budgets.back());
+          if (!more.empty() && steps.empty()) {
+            const auto cfg = readJsonFile((fs::path(r.dir) / "config.json").string());
+            tau = cfg["config"]["occamview"].value("tau", tau);
+          }
+          steps.insert(steps.end(), more.begin(), more.end());
+        }
+        if (!steps.empty()) by_method.emplace_back(m.name, std::move(steps));
+      }
+      floorReport(set, by_method, tau, fig_dir, sum);
     }
     if (ablation) {
       // One row per method at the (last) budget: scene C.R., Completion, Accuracy, Object Completion.

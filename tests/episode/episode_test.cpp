@@ -296,6 +296,28 @@ TEST(Episode, DetectorResolutionBoxesComeBackInSensorPixels) {
   EXPECT_THROW(c.validate(), ConfigError);
 }
 
+// info_gain.compare_downscales logs the floor IG at other resolutions would give and changes
+// nothing else.
+TEST(Episode, IgResolutionComparisonIsLoggedAndChangesNothing) {
+  test::TempDir dir;
+  EpisodeConfig c = smallConfig(0, 0, {25});
+  c.method = "occamview";
+  const RunFiles a = runBox(dir, "plain", c);
+  c.compare_ig_downscales = {2, 1};
+  const RunFiles b = runBox(dir, "compare", c);
+  EXPECT_EQ(a.trajectory, b.trajectory);
+  int logged = 0;
+  for (const auto& j : planningLines(dir.str("compare/planning.jsonl"))) {
+    if (!j.contains("ig_resolution")) continue;
+    ++logged;
+    ASSERT_EQ(j["ig_resolution"].size(), 3u);
+    EXPECT_EQ(j["ig_resolution"][0]["downscale"], 4);
+    EXPECT_EQ(j["ig_resolution"][2]["pixels"], 300 * 170);
+    for (const auto& r : j["ig_resolution"]) EXPECT_GE(r["floor_size"].get<int>(), 1);
+  }
+  EXPECT_GT(logged, 0);
+}
+
 TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {
   test::TempDir dir;
   static const Scene scene = makeBoxRoom();

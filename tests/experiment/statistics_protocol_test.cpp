@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
+#include "occamview/experiment/floor_analysis.h"
 #include "occamview/experiment/protocol.h"
 #include "occamview/experiment/report.h"
 #include "occamview/experiment/statistics.h"
@@ -102,6 +103,38 @@ TEST(Sweep, ShardTextIsIOverNWithIBelowN) {
   for (const char* bad : {"0/0", "5/4", "4/4", "-1/2", "1/-2", "1/2/3", "1/", "/2", "a/b", "1 /2", "", "12", "1/99999999999"}) {
     EXPECT_THROW(parseShard(bad, i, n), ConfigError) << bad;
   }
+}
+
+}  // namespace
+}  // namespace occamview
+
+namespace occamview {
+namespace {
+
+// The floor analysis of planning.jsonl by hand: two steps with a floor, one without a selection.
+// Step 1: best IG_geo 0.02 (count 100), 2nd 0.018 (count 100: the whole gap from distance),
+// 3rd 0.01 (50), 5th 0.004 (20); floor 2. Step 2: 2nd at half the best by count alone; floor 1.
+TEST(FloorAnalysis, RatiosCountsAndTheDistanceShareByHand) {
+  test::TempDir dir;
+  const std::string f = dir.str("planning.jsonl");
+  std::ofstream(f) << R"({"frame": 0, "status": "look_around"})" "\n"
+                   << R"({"frame": 10, "selection": {"floor_size": 2.0}, "chosen": {"reason": "geometric"}, "top_ig_geo": [)"
+                      R"({"ig": 100, "ig_geo": 0.02}, {"ig": 100, "ig_geo": 0.018}, {"ig": 50, "ig_geo": 0.01},)"
+                      R"({"ig": 30, "ig_geo": 0.006}, {"ig": 20, "ig_geo": 0.004}]})" "\n"
+                   << R"({"frame": 20, "selection": {"floor_size": 1.0}, "top_ig_geo": [{"ig": 80, "ig_geo": 0.04}, {"ig": 40, "ig_geo": 0.02}]})" "\n";
+  const auto steps = readFloorSteps(f);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_DOUBLE_EQ(steps[0].ratio[0], 0.9);
+  EXPECT_DOUBLE_EQ(steps[0].count_ratio[0], 1.0);
+  EXPECT_DOUBLE_EQ(steps[0].ratio[2], 0.2);
+  EXPECT_EQ(steps[0].reason, "geometric");
+  EXPECT_TRUE(std::isnan(steps[1].ratio[1]));  // no 3rd candidate
+  const FloorSummary s = summariseFloor(steps);
+  EXPECT_DOUBLE_EQ(s.mean_floor, 1.5);
+  EXPECT_DOUBLE_EQ(s.share_floor_one, 50.0);
+  EXPECT_DOUBLE_EQ(s.median_ratio[0], 0.7);  // (0.9 + 0.5) / 2
+  // Distance shares: step 1 all of the gap (1), step 2 none (0): median 0.5.
+  EXPECT_NEAR(s.median_distance_share, 0.5, 1e-12);
 }
 
 }  // namespace

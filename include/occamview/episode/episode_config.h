@@ -47,6 +47,10 @@ struct EpisodeConfig {
   CandidatePoolConfig candidates;
   bool floor_levels_from_scene = true;  ///< fill candidates.floor_levels_z_m from the scene's rooms
   InfoGainConfig info_gain;
+  /// Analysis only: at each planning step also render IG at these downscales for the same pool and
+  /// map, and log the geo-floor each would give (planning.jsonl `ig_resolution`); the episode uses
+  /// info_gain.downscale alone.
+  std::vector<int> compare_ig_downscales;
   RrtConfig rrt;
   SmootherConfig smoother;
   EvalConfig eval;
