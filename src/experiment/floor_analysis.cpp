@@ -86,7 +86,9 @@ void floorReport(const std::string& set, const std::vector<std::pair<std::string
           {"method", "steps", "mean |C_floor|", "|C_floor| = 1 (%)", "IG^ 2nd", "IG^ 3rd", "IG^ 5th", "count 2nd", "count 3rd", "count 5th",
            "distance share"},
           {}};
-  for (const auto& [m, steps] : by_method) {
+  for (const auto& entry : by_method) {
+    const std::string& m = entry.first;  // not a structured binding: lambdas below capture it
+    const std::vector<FloorStep>& steps = entry.second;
     if (steps.empty()) continue;
     const FloorSummary f = summariseFloor(steps);
     t.rows.push_back({m, std::to_string(f.steps), f2(f.mean_floor), f2(f.share_floor_one), f2(f.median_ratio[0]), f2(f.median_ratio[1]),
