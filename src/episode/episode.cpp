@@ -238,11 +238,10 @@ struct Episode::State {
   /// Analysis (info_gain.compare_downscales): the geo-floor of the pool at the episode's IG
   /// resolution and at each other one, for the same pool and map. Changes nothing.
   nlohmann::json compareIgResolutions(const std::vector<double>& igs, const std::vector<Vec3d>& positions, const Vec3d& here) const {
-    const double tau = cfg.occamview.tau;
+    // The selector's own floor rule (normalisation and τ of the config); the best = the argmax.
     auto floorOf = [&](const std::vector<double>& g) {
-      const double best = *std::max_element(g.begin(), g.end());
-      const auto arg = static_cast<std::size_t>(std::max_element(g.begin(), g.end()) - g.begin());
-      return std::make_pair(static_cast<int>(std::count_if(g.begin(), g.end(), [&](double v) { return best > 0 && v >= tau * best; })), arg);
+      const auto best = static_cast<std::size_t>(std::max_element(g.begin(), g.end()) - g.begin());
+      return std::make_pair(static_cast<int>(geoFloor(normaliseScores(g, cfg.occamview.normalisation), cfg.occamview.tau).size()), best);
     };
     const auto [main_floor, main_best] = floorOf(geometricGain(igs, positions, here));
     nlohmann::json out = nlohmann::json::array();

@@ -438,6 +438,14 @@ std::vector<double> proxyCoverageBound(const std::vector<ObjectProxy>& proxies, 
   return coverage(StepProxies(proxies, cfg), grid, camera, candidates, cfg, num_threads, true);
 }
 
+std::vector<std::size_t> geoFloor(const std::vector<double>& geo_hat, double tau) {
+  const double g_star = *std::max_element(geo_hat.begin(), geo_hat.end());  // eq. 11
+  std::vector<std::size_t> floor;
+  for (std::size_t i = 0; i < geo_hat.size(); ++i)
+    if (geo_hat[i] >= tau * g_star) floor.push_back(i);  // eq. 12
+  return floor;
+}
+
 std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode) {
   std::vector<double> out(x.size(), 0.0);
   if (x.empty()) return out;
@@ -531,10 +539,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   std::vector<double> geo(candidates.size());
   for (std::size_t i = 0; i < geo.size(); ++i) geo[i] = candidates[i].geo_gain;
   const std::vector<double> geo_hat = normaliseScores(geo, config_.normalisation);
-  const double g_star = *std::max_element(geo_hat.begin(), geo_hat.end());  // eq. 11
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (geo_hat[i] >= config_.tau * g_star) s.floor_set.push_back(i);  // eq. 12
-  }
+  s.floor_set = geoFloor(geo_hat, config_.tau);
 
   // AC (eq. 9): whole walks give the exact value; the same count without the visibility indicator
   // (vis ∈ {0, 1}) is an upper bound that costs no ray. With division by the maximum the pruned

@@ -64,6 +64,9 @@ std::vector<double> proxyCoverageReference(const std::vector<ObjectProxy>& proxi
 
 /// Normalised to [0, 1] over the set as `mode` says (all zero when the set is constant at 0).
 std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisation mode);
+/// C_floor (eq. 11–12): the indices whose normalised IG_geo (normaliseScores) is ≥ τ · the best
+/// of them, in index order. `geo_hat` must not be empty.
+std::vector<std::size_t> geoFloor(const std::vector<double>& geo_hat, double tau);
 /// Whether one member of `floor` wins eq. 13 (ĝeo + λ·AC/M, first index on ties) for every
 /// normaliser M in [m_lo, m_hi] (division by the maximum, M > 0), ahead of every other member by a
 /// relative margin of 1e-9. Pruning uses it to stop before the exact maximum AC is known.
