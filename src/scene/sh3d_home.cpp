@@ -51,6 +51,19 @@ struct Ctx {
     }
     return v;
   }
+  /// An integer attribute (Sweet Home 3D writes `elevationIndex` as an int): a decimal integer
+  /// within int's range, so a value such as 1e30 is an error instead of an undefined cast.
+  int integer(const pugi::xml_node& n, const char* attr, int dflt) const {
+    const pugi::xml_attribute a = n.attribute(attr);
+    if (!a) return dflt;
+    const std::string s = a.value();
+    int v = 0;
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || p != s.data() + s.size()) {
+      fail(n, attr, "not an integer: '" + s + "'");
+    }
+    return v;
+  }
   bool flag(const pugi::xml_node& n, const char* attr, bool dflt) const {
     const pugi::xml_attribute a = n.attribute(attr);
     if (!a) return dflt;
@@ -169,7 +182,7 @@ Home parseHomeXml(const std::string& xml_text, const std::string& what) {
       l.elevation = c.num(n, "elevation");
       l.floor_thickness = c.num(n, "floorThickness");
       l.height = c.num(n, "height");
-      l.elevation_index = static_cast<int>(c.num(n, "elevationIndex", 0.0));
+      l.elevation_index = c.integer(n, "elevationIndex", 0);
       l.viewable = c.flag(n, "viewable", true);
       h.levels.push_back(l);
     } else if (tag == "wall") {

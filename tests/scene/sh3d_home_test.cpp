@@ -65,4 +65,12 @@ TEST(Sh3dHome, BadInputNamesTheElementAndAttribute) {
                FormatError);
   EXPECT_THROW(sh3d::parseHomeXml("<home><pieceOfFurniture name='p' x='0' y='0' width='1' depth='1' height='1'/></home>", "x.xml"),
                FormatError);  // no model
+  // An elevationIndex beyond int's range (a fuzz finding: it was cast from double unchecked).
+  for (const char* idx : {"1e30", "0.5", "99999999999", "x"}) {
+    EXPECT_THROW(sh3d::parseHomeXml(std::string("<home><level id='l' name='L' elevation='0' floorThickness='1' "
+                                                "height='1' elevationIndex='") + idx + "'/></home>",
+                                    "x.xml"),
+                 FormatError)
+        << idx;
+  }
 }
