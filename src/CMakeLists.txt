@@ -145,6 +145,26 @@ add_library(occamview_experiment
   experiment/protocol.cpp
   experiment/report.cpp
   experiment/statistics.cpp
-  experiment/sweep.cpp)
+  experiment/sweep.cpp
+  experiment/viewer_export.cpp)
 target_link_libraries(occamview_experiment PUBLIC occamview_episode PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 occamview_warnings(occamview_experiment)
+
+# The browser viewer's script (viewer/src, three.js + Spark, versions in viewer/package-lock.json),
+# bundled by esbuild into the build tree when viewer/node_modules is there (scripts/setup runs
+# npm ci). Without it `occamview view` says how to get it; nothing else depends on it.
+set(OCCAMVIEW_VIEWER_DIR ${PROJECT_SOURCE_DIR}/viewer)
+if(EXISTS ${OCCAMVIEW_VIEWER_DIR}/node_modules/.bin/esbuild)
+  file(GLOB OCCAMVIEW_VIEWER_SOURCES CONFIGURE_DEPENDS ${OCCAMVIEW_VIEWER_DIR}/src/*.js)
+  set(OCCAMVIEW_VIEWER_BUNDLE ${CMAKE_BINARY_DIR}/viewer/viewer.js)
+  add_custom_command(OUTPUT ${OCCAMVIEW_VIEWER_BUNDLE}
+    COMMAND ${OCCAMVIEW_VIEWER_DIR}/node_modules/.bin/esbuild ${OCCAMVIEW_VIEWER_DIR}/src/main.js --bundle --minify
+            --format=iife --target=es2020 --log-level=warning --outfile=${OCCAMVIEW_VIEWER_BUNDLE}
+    DEPENDS ${OCCAMVIEW_VIEWER_SOURCES} ${OCCAMVIEW_VIEWER_DIR}/package-lock.json
+    COMMENT "Bundling the episode viewer (esbuild)")
+  add_custom_target(occamview_viewer_bundle ALL DEPENDS ${OCCAMVIEW_VIEWER_BUNDLE})
+  set_source_files_properties(experiment/viewer_export.cpp PROPERTIES
+    COMPILE_DEFINITIONS "OCCAMVIEW_VIEWER_BUNDLE_PATH=\"${OCCAMVIEW_VIEWER_BUNDLE}\"")
+else()
+  message(STATUS "viewer/node_modules not found (scripts/setup installs it): occamview view is built without its script")
+endif()

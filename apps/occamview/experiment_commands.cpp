@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <iomanip>
 #include <iostream>
 
 #ifdef OCCAMVIEW_HAVE_MPI
@@ -15,6 +16,7 @@
 #include "commands.h"
 #include "occamview/core/error.h"
 #include "occamview/experiment/report.h"
+#include "occamview/experiment/viewer_export.h"
 #include "occamview/experiment/sweep.h"
 
 namespace occamview::cli {
@@ -112,13 +114,36 @@ struct ReportOptionsCli {
   std::vector<std::string> dirs;
   std::string out_dir = "report";
   bool allow_incomplete = false;
+  bool viewers = false;
 };
 
 int report(const ReportOptionsCli& o) {
-  const ReportSummary s = writeReport(o.dirs, o.out_dir, o.allow_incomplete);
+  const ReportSummary s = writeReport(o.dirs, o.out_dir, o.allow_incomplete, o.viewers);
   for (const auto& k : s.skipped) std::cerr << "report: left out " << k << "\n";
-  std::cout << "report of " << s.episodes << " episodes: " << s.tables.size() << " tables, " << s.figures.size() << " figures; "
-            << o.out_dir << "/index.html\n";
+  std::cout << "report of " << s.episodes << " episodes: " << s.tables.size() << " tables, " << s.figures.size() << " figures"
+            << (o.viewers ? ", " + std::to_string(s.viewers.size()) + " episode viewers" : std::string()) << "; " << o.out_dir
+            << "/index.html\n";
+  return 0;
+}
+
+struct ViewOptionsCli {
+  std::vector<std::string> runs;
+  std::string out_dir = "viewer";
+  std::string scene_dir;
+  std::size_t max_triangles = ViewerOptions{}.max_mesh_triangles;
+  bool quiet = false;
+};
+
+int view(const ViewOptionsCli& o) {
+  ViewerOptions vo;
+  vo.scene_dir = o.scene_dir;
+  vo.max_mesh_triangles = o.max_triangles;
+  const ViewerSummary s = writeViewer(o.runs, o.out_dir, vo);
+  for (const auto& w : s.warnings) std::cerr << "view: " << w << "\n";
+  if (!o.quiet) {
+    std::cout << "viewer of " << o.runs.size() << " run" << (o.runs.size() == 1 ? "" : "s") << ": " << s.files.size() << " files, "
+              << std::fixed << std::setprecision(1) << static_cast<double>(s.bytes) / 1e6 << " MB; open " << s.index_html << "\n";
+  }
   return 0;
 }
 
@@ -145,7 +170,23 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   rc->add_option("-o,--output", r->out_dir, "Report directory")->capture_default_str();
   rc->add_flag("--allow-incomplete", r->allow_incomplete,
                "Report only the (scene, seed) pairs every method finished; list what is left out (default: fail)");
+  rc->add_flag("--viewer", r->viewers, "Also write the episode viewer of every scene and seed (viewer/) and link it");
   rc->callback([&action, r] { action = [r] { return report(*r); }; });
+
+  auto v = std::make_shared<ViewOptionsCli>();
+  CLI::App* vc = app.add_subcommand("view", "A web page (file://, no server) that replays episodes side by side: map, path, "
+                                            "candidates, floor, choices, boxes, proxies, coverage");
+  vc->add_option("runs", v->runs, "Episode run directories (two runs of one scene and seed: geometric and OccamView)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  vc->add_option("-o,--output", v->out_dir, "Viewer directory (a viewer written earlier is replaced)")->capture_default_str();
+  vc->add_option("--scene", v->scene_dir, "GT scene directory (default: the one each run's config.json names)")
+      ->check(CLI::ExistingDirectory);
+  vc->add_option("--max-triangles", v->max_triangles, "Simplify larger GT meshes by vertex clustering")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  vc->add_flag("-q,--quiet", v->quiet, "Print nothing but warnings");
+  vc->callback([&action, v] { action = [v] { return view(*v); }; });
 }
 
 }  // namespace occamview::cli

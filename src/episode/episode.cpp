@@ -206,6 +206,7 @@ struct Episode::State {
   int planning_steps = 0;
   double travelled_m = 0, turned_deg = 0;
   std::vector<std::string> planning_log;
+  std::vector<std::string> planning_scene;  ///< planning_scene.jsonl: what the viewer draws per planned step
   std::vector<std::pair<Vec3f, Vec3f>> targets;  // chosen candidates: position, view direction
   PhaseTimes times;
   EpisodeResult result;
@@ -258,6 +259,8 @@ struct Episode::State {
     }
     return out;
   }
+  std::string planningSceneLine(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
+                                const Selection& sel, const ObjectMemory* mem) const;
   void dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,
                     const Selection& sel, const ObjectMemory* mem) const;
   void writeObjects() const;
@@ -382,6 +385,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
       log["path_length_m"] = r.length_m();
       log["path_frames"] = path.size();
       log["rrt_iterations"] = r.iterations;
+      planning_scene.push_back(planningSceneLine(t, cands, keys, sel, mem));
       targets.emplace_back(p, dir);
       status = "planned";
       planned = true;
@@ -436,6 +440,9 @@ void Episode::State::writeTrajectory() const {
   std::string lines;
   for (const auto& l : planning_log) lines += l + "\n";
   writeFileAtomically(path("planning.jsonl"), lines);
+  lines.clear();
+  for (const auto& l : planning_scene) lines += l + "\n";
+  writeFileAtomically(path("planning_scene.jsonl"), lines);
 }
 
 std::string metricsJson(const std::string& scene, const std::string& method, std::uint64_t seed,
@@ -630,6 +637,48 @@ void Episode::State::writeObjects() const {
     for (const auto& c : p.centers_W) paint(c, {220, 0, 220}, 1);
   for (const auto& o : sel_mem.objects()) paint(o.centroid_W, {255, 230, 0}, 3);
   writePng8(path("occupancy_proxies.png"), img);
+}
+
+// One line of planning_scene.jsonl (docs/formats.md): the scored pool with poses, IG_geo and AC,
+// the floor set, both choices, the selection memory's boxes and its proxy voxels, as the planned
+// selection of planning step `planning_steps` saw them. Read by `occamview view`.
+std::string Episode::State::planningSceneLine(int t, const std::vector<Candidate>& cands,
+                                              const std::vector<std::uint64_t>& keys, const Selection& sel,
+                                              const ObjectMemory* mem) const {
+  nlohmann::json j;
+  j["step"] = planning_steps;
+  j["frame"] = t;
+  nlohmann::json cj = nlohmann::json::array();
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    const bool has_ac = i < sel.candidate_ac.size() && !std::isnan(sel.candidate_ac[i]);
+    cj.push_back({{"key", keys[i]}, {"pose_tum", formatPoseTum(cands[i].T_W_C)}, {"ig_geo", cands[i].geo_gain},
+                  {"ac", has_ac ? nlohmann::json(sel.candidate_ac[i]) : nlohmann::json(nullptr)}});
+  }
+  j["candidates"] = cj;
+  j["floor"] = sel.floor_set;
+  j["chosen"] = sel.index;
+  j["geometric_choice"] = argmaxGeoGain(cands);
+  nlohmann::json oj = nlohmann::json::array();
+  nlohmann::json pj = nlohmann::json::array();
+  if (mem) {
+    for (const auto& o : mem->objects()) {
+      oj.push_back({{"label", o.label}, {"weight", o.weight},
+                    {"extent_min", {o.extent_min_W.x(), o.extent_min_W.y(), o.extent_min_W.z()}},
+                    {"extent_max", {o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z()}}});
+    }
+    for (const auto& p : extractProxies(*mem, grid, cfg.occamview.proxy)) {
+      std::vector<std::size_t> lin;
+      lin.reserve(p.voxels.size());
+      for (const auto& v : p.voxels) lin.push_back(grid.linear(v));
+      pj.push_back({{"object", p.object}, {"voxels", lin}});
+    }
+  }
+  j["objects"] = oj;
+  j["proxies"] = pj;
+  j["grid"] = {{"dims", {grid.dims().x(), grid.dims().y(), grid.dims().z()}},
+               {"origin", {grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z()}},
+               {"voxel_size", grid.voxelSize()}};
+  return j.dump();
 }
 
 void Episode::State::dumpPlanning(int t, const std::vector<Candidate>& cands, const std::vector<std::uint64_t>& keys,

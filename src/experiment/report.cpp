@@ -1,4 +1,5 @@
 #include "occamview/experiment/report.h"
+#include "occamview/experiment/viewer_export.h"
 
 #include <cairo.h>
 
@@ -459,7 +460,8 @@ const Rgb kCovered{0.16, 0.67, 0.24}, kMissing{0.82, 0.16, 0.16}, kBoth{0.62, 0.
 
 // ---------------------------------------------------------------------------------------------
 
-ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir, bool allow_incomplete) {
+ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir, bool allow_incomplete,
+                          bool viewers) {
   std::vector<std::string> skipped;
   ReportSummary sum;
   std::vector<ResultSet> sets;
@@ -696,6 +698,31 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
     const std::string svg = f.substr(0, f.size() - 4) + ".svg";
     const bool has_svg = fs::exists(out / svg);
     html << "<a href=\"" << (has_svg ? svg : f) << "\"><img src=\"" << f << "\" alt=\"" << htmlEscape(f) << "\"></a>\n";
+  }
+  // Episode viewers: the methods of one (scene, seed) side by side, the baseline first.
+  html << "<h2>Episode viewers</h2>\n";
+  if (viewers) {
+    html << "<ul>\n";
+    for (const auto& rs : sets) {
+      std::map<std::pair<std::string, std::uint64_t>, std::vector<const EpisodeRecord*>> groups;
+      for (const auto& e : rs.episodes) groups[{e.scene, e.seed}].push_back(&e);
+      for (auto& [k, eps] : groups) {
+        std::stable_sort(eps.begin(), eps.end(), [&](const EpisodeRecord* a, const EpisodeRecord* b) {
+          return (a->method == rs.baseline()) > (b->method == rs.baseline());
+        });
+        std::vector<std::string> run_dirs;
+        for (const auto* e : eps) run_dirs.push_back(e->dir);
+        const std::string rel = "viewer/" + rs.protocol.name + "_" + k.first + "_s" + std::to_string(k.second);
+        writeViewer(run_dirs, (out / rel).string());
+        sum.viewers.push_back(rel + "/index.html");
+        html << "<li><a href=\"" << htmlEscape(rel) << "/index.html\">" << htmlEscape(rs.protocol.name + ": " + k.first) << ", seed "
+             << k.second << "</a></li>\n";
+      }
+    }
+    html << "</ul>\n";
+  } else {
+    html << "<p>Not written: <code>occamview report --viewer</code> writes one per scene and seed "
+            "(or <code>occamview view RUN_DIR&hellip; -o DIR</code> for chosen episodes).</p>\n";
   }
   html << "</body></html>\n";
   writeFileAtomically((out / "index.html").string(), html.str());

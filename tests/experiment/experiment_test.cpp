@@ -171,6 +171,21 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
   expect.precision(2);
   expect << sum / 2;
   EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
+  // Without --viewer the page says how to get them; with it, one viewer per (scene, seed), the
+  // baseline's pane first, each linked from index.html.
+  EXPECT_NE(slurp(dir.str("report/index.html")).find("report --viewer"), std::string::npos);
+  std::ofstream(dir.str("bundle.js")) << "/* stand-in */\n";
+  setenv("OCCAMVIEW_VIEWER_BUNDLE", dir.str("bundle.js").c_str(), 1);
+  const ReportSummary v = writeReport({dir.str("res")}, dir.str("report"), false, /*viewers=*/true);
+  unsetenv("OCCAMVIEW_VIEWER_BUNDLE");
+  ASSERT_EQ(v.viewers.size(), 2u);
+  const std::string index = slurp(dir.str("report/index.html"));
+  for (const auto& rel : v.viewers) {
+    EXPECT_TRUE(fs::exists(dir.str("report/" + rel))) << rel;
+    EXPECT_NE(index.find("href=\"" + rel + "\""), std::string::npos) << rel;
+    const std::string data = slurp(fs::path(dir.str("report/" + rel)).parent_path() / "data" / "viewer_data.js");
+    EXPECT_LT(data.find("\"method\":\"geometric\""), data.find("\"method\":\"occamview\"")) << rel;
+  }
 }
 
 // A missing or corrupt metrics.json is an error, not a silently smaller seed set; allowed, the
