@@ -1,7 +1,9 @@
 #include "occamview/scene/polygon2d.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 
 namespace occamview::poly2d {
 
@@ -133,6 +135,117 @@ Polygon clipConvex(const Polygon& subject, const Polygon& clip_in) {
       }
     }
   }
+  return out;
+}
+
+Polygon clipHalfPlane(const Polygon& in, const Vec2d& a, const Vec2d& b) {
+  Polygon out;
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const Vec2d& p = in[k];
+    const Vec2d& q = in[(k + 1) % in.size()];
+    const double cp = cross(a, b, p), cq = cross(a, b, q);
+    if (cp >= 0) out.push_back(p);
+    if ((cp >= 0) != (cq >= 0)) out.push_back(p + cp / (cp - cq) * (q - p));
+  }
+  return out;
+}
+
+std::vector<Polygon> subtractConvex(const Polygon& subject, const Polygon& hole_in, double eps) {
+  Polygon hole = hole_in;
+  if (signedArea(hole) < 0) hole = Polygon(hole.rbegin(), hole.rend());
+  std::vector<Polygon> out;
+  Polygon rest = subject;
+  for (std::size_t i = 0; i < hole.size() && rest.size() >= 3; ++i) {
+    const Vec2d& a = hole[i];
+    const Vec2d& b = hole[(i + 1) % hole.size()];
+    Polygon outside = cleaned(clipHalfPlane(rest, b, a), 1e-12);
+    if (outside.size() >= 3 && std::abs(signedArea(outside)) > eps) out.push_back(std::move(outside));
+    rest = cleaned(clipHalfPlane(rest, a, b), 1e-12);
+  }
+  // Nothing of the subject inside the hole: it stays whole rather than in pieces.
+  if (rest.size() < 3 || std::abs(signedArea(rest)) <= eps) return {subject};
+  return out;
+}
+
+std::vector<Polygon> subtract(const std::vector<Polygon>& pieces, const Polygon& hole, std::vector<std::size_t>* source,
+                              double eps) {
+  std::vector<Polygon> cur = pieces;
+  std::vector<std::size_t> src = source ? *source : std::vector<std::size_t>(pieces.size(), 0);
+  for (const auto& t : triangulate(hole)) {
+    const Polygon tri{hole[t[0]], hole[t[1]], hole[t[2]]};
+    std::vector<Polygon> next;
+    std::vector<std::size_t> next_src;
+    for (std::size_t i = 0; i < cur.size(); ++i) {
+      for (auto& p : subtractConvex(cur[i], tri, eps)) {
+        next.push_back(std::move(p));
+        next_src.push_back(src[i]);
+      }
+    }
+    cur = std::move(next);
+    src = std::move(next_src);
+  }
+  if (source) *source = std::move(src);
+  return cur;
+}
+
+std::optional<Polygon> parseSvgPolyline(const std::string& path) {
+  Polygon out;
+  Vec2d cur(0, 0), start(0, 0);
+  std::size_t i = 0;
+  auto skip = [&] {
+    while (i < path.size() && (path[i] == ' ' || path[i] == ',' || path[i] == '\t' || path[i] == '\n')) ++i;
+  };
+  auto number = [&](double& v) -> bool {
+    skip();
+    const char* b = path.c_str() + i;
+    char* e = nullptr;
+    v = std::strtod(b, &e);
+    if (e == b || !std::isfinite(v)) return false;
+    i += static_cast<std::size_t>(e - b);
+    return true;
+  };
+  char cmd = 0;
+  while (true) {
+    skip();
+    if (i >= path.size()) break;
+    if (std::isalpha(static_cast<unsigned char>(path[i]))) cmd = path[i++];
+    else if (cmd == 0) return std::nullopt;
+    const bool rel = std::islower(static_cast<unsigned char>(cmd));
+    double x = 0, y = 0;
+    switch (std::tolower(static_cast<unsigned char>(cmd))) {
+      case 'm':
+      case 'l':
+        if (!number(x) || !number(y)) return std::nullopt;
+        cur = rel ? cur + Vec2d(x, y) : Vec2d(x, y);
+        if (std::tolower(static_cast<unsigned char>(cmd)) == 'm') {
+          if (!out.empty()) return std::nullopt;  // one closed outline only
+          start = cur;
+          cmd = rel ? 'l' : 'L';  // further pairs after M are line-tos
+        }
+        out.push_back(cur);
+        break;
+      case 'h':
+        if (!number(x)) return std::nullopt;
+        cur.x() = rel ? cur.x() + x : x;
+        out.push_back(cur);
+        break;
+      case 'v':
+        if (!number(y)) return std::nullopt;
+        cur.y() = rel ? cur.y() + y : y;
+        out.push_back(cur);
+        break;
+      case 'z':
+        cur = start;
+        cmd = 0;
+        skip();
+        if (i < path.size()) return std::nullopt;
+        break;
+      default:
+        return std::nullopt;
+    }
+  }
+  out = cleaned(out, 1e-12);
+  if (out.size() < 3) return std::nullopt;
   return out;
 }
 

@@ -115,6 +115,7 @@ void parsePiece(const Ctx& c, const pugi::xml_node& n, const std::string& group_
   p.visible = group_visible && c.flag(n, "visible", true);
   p.color = c.color(n, "color");
   p.wall_cut_out_on_both_sides = c.flag(n, "wallCutOutOnBothSides", false);
+  p.staircase_cut_out = n.attribute("staircaseCutOutShape").value();
   if (const auto a = n.attribute("modelRotation")) {
     std::istringstream in(a.value());
     in.imbue(std::locale::classic());

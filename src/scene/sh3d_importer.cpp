@@ -219,6 +219,7 @@ Sh3dLibrary::Sh3dLibrary(const std::string& jar_path) : zip_([&] {
     e.category = kv["category"];
     e.door_or_window = kv["doorOrWindow"] == "true";
     e.staircase = kv.count("staircaseCutOutShape") > 0;
+    if (e.staircase) e.staircase_cut_out = kv["staircaseCutOutShape"];
     catalog_[e.id] = e;
   }
 }
@@ -483,9 +484,18 @@ Mesh buildPieceMesh(const PieceMeshInput& in) {
   return mesh;
 }
 
-// Floor (facing up), ceiling (facing down) and, above the lowest level, the slab under the floor.
-void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene,
-                   const std::string& label) {
+// A staircase's hole (§5): its cut-out outline in world xy (cm, counter-clockwise seen from +z)
+// and the heights it spans. It cuts every floor whose level elevation lies in (bottom, top] and
+// every ceiling whose height lies in (bottom, top].
+struct StairHole {
+  poly2d::Polygon outline;
+  double bottom = 0, top = 0;
+};
+
+// Floor (facing up), ceiling (facing down) and, above the lowest level, the slab under the floor,
+// with the holes of the staircases that cross them.
+void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene, const std::string& label,
+                   const std::vector<StairHole>& holes) {
   using namespace sh3d;
   poly2d::Polygon poly;
   for (const auto& pt : room.points) poly.emplace_back(pt[0], pt[1]);
@@ -499,29 +509,49 @@ void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene,
   poly2d::Polygon wpoly;
   for (const auto& q : poly) wpoly.emplace_back(q.x(), -q.y());
   const auto tris = poly2d::triangulate(wpoly);
+  // The room's surface as convex pieces in world xy, each with the triangle it came from, minus
+  // the holes crossing height z.
+  auto surface = [&](double z, std::vector<std::size_t>& src) {
+    std::vector<poly2d::Polygon> pieces;
+    src.clear();
+    for (std::size_t k = 0; k < tris.size(); ++k) {
+      pieces.push_back({wpoly[tris[k][0]], wpoly[tris[k][1]], wpoly[tris[k][2]]});
+      src.push_back(k);
+    }
+    for (const auto& h : holes)
+      if (h.bottom < z - 1e-6 && z <= h.top + 1e-6) pieces = poly2d::subtract(pieces, h.outline, &src, 1e-6);
+    return pieces;
+  };
+  auto at = [](const Vec2d& w, double z) { return planToWorld(w.x(), -w.y(), z); };
   const Rgb8 white{255, 255, 255};
   if (room.floor_visible) {
     Mesh m;
     const Rgb8 c = room.floor_color ? colorFromArgb(*room.floor_color) : white;
-    for (const auto& t : tris) {
-      m.addTriangle(planToWorld(poly[t[0]].x(), poly[t[0]].y(), elev),
-                    planToWorld(poly[t[1]].x(), poly[t[1]].y(), elev),
-                    planToWorld(poly[t[2]].x(), poly[t[2]].y(), elev), c, 0);
-    }
+    std::vector<std::size_t> src;
+    const auto pieces = surface(elev, src);
+    for (const auto& p : pieces)
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) m.addTriangle(at(p[0], elev), at(p[i], elev), at(p[i + 1], elev), c, 0);
     if (!lowest) {
       // The slab bottom lies in the plane of the ceiling below; lift it by 1 mm so the lower
       // room's ceiling colour shows from below instead of z-fighting with it.
       const double bot = elev - lvl->floor_thickness + 0.1;
-      for (const auto& t : tris) {  // slab bottom faces down: reversed order
-        m.addTriangle(planToWorld(poly[t[0]].x(), poly[t[0]].y(), bot),
-                      planToWorld(poly[t[2]].x(), poly[t[2]].y(), bot),
-                      planToWorld(poly[t[1]].x(), poly[t[1]].y(), bot), c, 0);
-      }
+      for (const auto& p : pieces)  // slab bottom faces down: reversed order
+        for (std::size_t i = 1; i + 1 < p.size(); ++i) m.addTriangle(at(p[0], bot), at(p[i + 1], bot), at(p[i], bot), c, 0);
       for (std::size_t i = 0; i < poly.size(); ++i) {
         const Vec2d& a = poly[i];
         const Vec2d& b = poly[(i + 1) % poly.size()];
         m.addQuad(planToWorld(a.x(), a.y(), bot), planToWorld(b.x(), b.y(), bot),
                   planToWorld(b.x(), b.y(), elev), planToWorld(a.x(), a.y(), elev), c, 0);
+      }
+      // The slab's edge around each hole, where the hole's side lies over this room.
+      for (const auto& h : holes) {
+        if (!(h.bottom < elev - 1e-6 && elev <= h.top + 1e-6)) continue;
+        for (std::size_t i = 0; i < h.outline.size(); ++i) {
+          const Vec2d& a = h.outline[i];
+          const Vec2d& b = h.outline[(i + 1) % h.outline.size()];
+          if (!poly2d::contains(wpoly, 0.5 * (a + b))) continue;
+          m.addQuad(at(a, bot), at(b, bot), at(b, elev), at(a, elev), c, 0);
+        }
       }
     }
     scene.addLabelledMesh(std::move(m), "floor", true, label);
@@ -550,13 +580,55 @@ void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene,
         z[i] = top;
       }
     }
-    for (const auto& t : tris) {  // facing down: reversed order
-      m.addTriangle(planToWorld(poly[t[0]].x(), poly[t[0]].y(), z[t[0]]),
-                    planToWorld(poly[t[2]].x(), poly[t[2]].y(), z[t[2]]),
-                    planToWorld(poly[t[1]].x(), poly[t[1]].y(), z[t[1]]), c, 0);
+    // Height at a point of source triangle k: barycentric in that triangle's corner heights.
+    auto zAt = [&](const Vec2d& q, std::size_t k) {
+      const Vec2d &a = wpoly[tris[k][0]], &b = wpoly[tris[k][1]], &cc = wpoly[tris[k][2]];
+      const double d = (b - a).x() * (cc - a).y() - (b - a).y() * (cc - a).x();
+      if (std::abs(d) < 1e-12) return z[tris[k][0]];
+      const double u = ((q - a).x() * (cc - a).y() - (q - a).y() * (cc - a).x()) / d;
+      const double v = ((b - a).x() * (q - a).y() - (b - a).y() * (q - a).x()) / d;
+      return (1 - u - v) * z[tris[k][0]] + u * z[tris[k][1]] + v * z[tris[k][2]];
+    };
+    // A hole cuts the ceiling where the staircase reaches it; the ceiling's lowest corner decides.
+    std::vector<std::size_t> src;
+    const auto pieces = surface(*std::min_element(z.begin(), z.end()), src);
+    for (std::size_t j = 0; j < pieces.size(); ++j) {  // facing down: reversed order
+      const auto& p = pieces[j];
+      for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+        m.addTriangle(at(p[0], zAt(p[0], src[j])), at(p[i + 1], zAt(p[i + 1], src[j])), at(p[i], zAt(p[i], src[j])), c, 0);
+      }
     }
     scene.addLabelledMesh(std::move(m), "ceiling", true, label);
   }
+}
+
+// The holes of every shown staircase: the piece's staircaseCutOutShape (or its catalogue
+// entry's), an outline of straight segments in the unit square of the footprint; a shape with
+// arcs is cut as the footprint's rectangle.
+std::vector<StairHole> stairHoles(const sh3d::Home& home, const Sh3dLibrary& lib) {
+  using namespace sh3d;
+  std::vector<StairHole> out;
+  for (const auto& p : home.pieces) {
+    std::string shape = p.staircase_cut_out;
+    if (shape.empty()) {
+      if (const auto* c = lib.catalog(p.catalog_id)) shape = c->staircase_cut_out;
+    }
+    if (shape.empty() || !p.visible || !home.levelViewable(p.level)) continue;
+    const poly2d::Polygon unit = poly2d::parseSvgPolyline(shape).value_or(poly2d::Polygon{{0, 0}, {1, 0}, {1, 1}, {0, 1}});
+    const double w = p.width_in_plan.value_or(p.width), d = p.depth_in_plan.value_or(p.depth);
+    const double c = std::cos(p.angle), s = std::sin(p.angle);
+    StairHole h;
+    for (const auto& q : unit) {
+      const double u = p.model_mirrored ? 1.0 - q.x() : q.x();
+      const double lx = (u - 0.5) * w, ly = (q.y() - 0.5) * d;
+      h.outline.emplace_back(p.x + lx * c - ly * s, -(p.y + lx * s + ly * c));  // plan → world xy
+    }
+    if (poly2d::signedArea(h.outline) < 0) h.outline = poly2d::Polygon(h.outline.rbegin(), h.outline.rend());
+    h.bottom = home.levelElevation(p.level) + p.elevation;
+    h.top = h.bottom + p.height;
+    out.push_back(std::move(h));
+  }
+  return out;
 }
 
 NamedPose cameraPose(const sh3d::Camera& c) {
@@ -629,6 +701,8 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
     return false;
   };
 
+  // Staircase holes join the levels of a whole home; a cut room stays closed (none).
+  const std::vector<StairHole> holes = cut ? std::vector<StairHole>{} : stairHoles(home, *this);
   Aabb building;
   std::vector<const Wall*> walls_used;
   for (const auto& w : home.walls) {
@@ -643,7 +717,7 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
     if (!home.levelViewable(r.level)) continue;
     if (cut && &r != cut) continue;
     const std::size_t before = scene.objects.size();
-    addRoomMeshes(home, r, scene, r.name);
+    addRoomMeshes(home, r, scene, r.name, holes);
     for (std::size_t i = before; i < scene.objects.size(); ++i) building.extend(scene.objects[i].aabb_W);
     RoomInfo ri;
     ri.name = r.name;

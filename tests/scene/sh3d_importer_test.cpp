@@ -294,3 +294,44 @@ TEST(Sh3dClassName, CocoNamesTableAndTheIdsWords) {
   EXPECT_EQ(sh3dClassName("", "Shelf_2"), "shelf");
   EXPECT_EQ(sh3dClassName("", "42"), "object");
 }
+
+// Staircases cut their outline out of the floors and ceilings they cross, so a whole multi-storey
+// home is one space: straight up through the middle of each cut-out, from just under the slab it
+// crosses, no floor or ceiling is hit for 0.4 m. A cut room stays closed (no hole).
+TEST_F(Sh3dTest, StaircasesCutTheFloorsAndCeilingsTheyCross) {
+  int holes = 0;
+  for (const char* home : {"3BedroomHouseWithAttic", "2BedroomHouseWithBasement", "3BedroomHouseWithMezzanine"}) {
+    SCOPED_TRACE(home);
+    const sh3d::Home h = lib_->loadHome(home);
+    const Scene s = lib_->importHome(home);
+    Raycaster rc(s.mesh);
+    for (const auto& p : h.pieces) {
+      if (p.staircase_cut_out.empty() || !p.visible || !h.levelViewable(p.level)) continue;
+      const double bottom = h.levelElevation(p.level) + p.elevation, top = bottom + p.height;
+      for (const auto& l : h.levels) {
+        if (!(bottom < l.elevation && l.elevation <= top) || !l.viewable) continue;
+        ++holes;
+        // The cut-out's centre is the footprint's centre for these rectangles.
+        const Vec3f from(static_cast<float>(p.x / 100), static_cast<float>(-p.y / 100),
+                         static_cast<float>((l.elevation - l.floor_thickness) / 100 - 0.2));
+        // Every surface within 0.6 m above (the first hit, then on past it).
+        float t0 = 0.f;
+        for (int k = 0; k < 8; ++k) {
+          const RayHit hit = rc.intersect(from, Vec3f(0.f, 0.f, 1.f), t0, 0.6f);
+          if (!hit.hit()) break;
+          const std::string& cls =
+              s.objects[static_cast<std::size_t>(s.mesh.face_instance[static_cast<std::size_t>(hit.triangle)])].class_name;
+          EXPECT_TRUE(cls != "floor" && cls != "ceiling") << p.name << " under level " << l.name << ": " << cls << " at "
+                                                          << hit.t << " m";
+          t0 = hit.t + 1e-4f;
+        }
+      }
+    }
+  }
+  EXPECT_GE(holes, 3);
+  // The mesh is still valid and a single room keeps its ceiling whole.
+  Sh3dImportOptions one;
+  one.room = "Bedroom #1";
+  const Scene room = lib_->importHome("3BedroomHouseWithAttic", one);
+  EXPECT_NO_THROW(room.mesh.validate("room"));
+}

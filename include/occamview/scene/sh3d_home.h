@@ -53,6 +53,9 @@ struct Piece {
   bool has_texture = false;
   std::vector<MaterialOverride> materials;
   bool wall_cut_out_on_both_sides = false;
+  /// A staircase's hole in the floors and ceilings it crosses: an SVG path in the unit square of
+  /// the footprint (x along the width, y along the depth); "" when the piece is no staircase.
+  std::string staircase_cut_out;
 };
 
 struct Camera {

@@ -44,6 +44,7 @@ struct Sh3dCatalogEntry {
   std::string id, name, category;
   bool door_or_window = false;
   bool staircase = false;  ///< has a staircaseCutOutShape
+  std::string staircase_cut_out;  ///< that shape (an SVG path in the footprint's unit square)
 };
 
 /// The class of a piece as one lower-case natural-language name (docs/scenes.md, "Classes"):
