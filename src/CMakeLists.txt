@@ -140,11 +140,13 @@ occamview_warnings(occamview_episode)
 
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)
 add_library(occamview_experiment
+  experiment/behaviour_analysis.cpp
   experiment/figures.cpp
   experiment/floor_analysis.cpp
   experiment/protocol.cpp
   experiment/report.cpp
   experiment/statistics.cpp
+  experiment/step_figure.cpp
   experiment/sweep.cpp
   experiment/viewer_export.cpp)
 target_link_libraries(occamview_experiment PUBLIC occamview_episode PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO)

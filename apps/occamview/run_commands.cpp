@@ -26,6 +26,7 @@
 #include "occamview/nbv/info_gain.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/planning_dump.h"
+#include "occamview/experiment/step_figure.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/selection/occamview_selector.h"
@@ -219,7 +220,43 @@ int evalMap(const EvalOptions& o) {
 
 // Two runs side by side per budget (the demo's geometric vs occamview), and how often the second
 // changed the geometric choice.
-int compareRuns(const std::string& a_dir, const std::string& b_dir) {
+// The changed planning steps of run B from its planning_scene.jsonl: frame, the geometric choice
+// and B's choice with IG_geo and AC; with `figures_dir`, a top-down figure of each.
+void listChangedSteps(const std::string& b_dir, const std::string& method, const std::string& figures_dir) {
+  namespace fs = std::filesystem;
+  const fs::path scene_log = fs::path(b_dir) / "planning_scene.jsonl";
+  if (!fs::exists(scene_log)) return;
+  const auto cfg = readJsonFile((fs::path(b_dir) / "config.json").string());
+  const double hfov = cfg.contains("config") ? cfg["config"].value("hfov_deg", 90.0) : 90.0;
+  auto acText = [](const nlohmann::json& c) { return c["ac"].is_number() ? fmt(c["ac"].get<double>(), 1) : std::string("-"); };
+  std::ifstream in(scene_log);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    const auto st = nlohmann::json::parse(line, nullptr, false);
+    if (st.is_discarded() || !st.contains("chosen")) continue;
+    const std::size_t ci = st["chosen"].get<std::size_t>(), gi = st["geometric_choice"].get<std::size_t>();
+    if (ci == gi) continue;
+    const auto& c = st["candidates"][ci];
+    const auto& g = st["candidates"][gi];
+    const int frame = st["frame"].get<int>();
+    std::cout << "  frame " << frame << ": geometric " << g["key"] << " (IG_geo " << fmt(g["ig_geo"].get<double>(), 4) << ", AC "
+              << acText(g) << ") -> " << method << " " << c["key"] << " (IG_geo " << fmt(c["ig_geo"].get<double>(), 4) << ", AC "
+              << acText(c) << "), |C_floor| " << st["floor"].size() << ", " << st["objects"].size() << " objects";
+    if (!figures_dir.empty()) {
+      fs::create_directories(figures_dir);
+      char name[32];
+      std::snprintf(name, sizeof name, "step_f%04d", frame);
+      stepFigure(st, hfov, "frame " + std::to_string(frame) + ": geometric (blue) vs " + method + " (orange)",
+                 fs::path(figures_dir) / name, scene_log.string());
+      std::cout << " -> " << (fs::path(figures_dir) / name).string() << ".png";
+    }
+    std::cout << "\n";
+    ++n;
+  }
+  if (n == 0) std::cout << "  (no changed step)\n";
+}
+
+int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::string& figures_dir) {
   const auto a = readJsonFile((std::filesystem::path(a_dir) / "metrics.json").string());
   const auto b = readJsonFile((std::filesystem::path(b_dir) / "metrics.json").string());
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
@@ -254,6 +291,7 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir) {
   }
   std::cout << bn << " changed the geometric choice at " << changed << " of " << steps << " planning steps (fell back at "
             << fallbacks << "; mean |C_floor| " << (floor_n ? fmt(floor_sum / floor_n, 1) : std::string("-")) << ")\n";
+  if (changed > 0) listChangedSteps(b_dir, bn, figures_dir);
   return 0;
 }
 
@@ -298,9 +336,11 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
 
   auto pair = std::make_shared<std::vector<std::string>>();
-  CLI::App* cp = app.add_subcommand("compare", "Two run directories side by side per budget");
+  auto figs = std::make_shared<std::string>();
+  CLI::App* cp = app.add_subcommand("compare", "Two run directories side by side per budget, and the steps where B changed the geometric choice");
   cp->add_option("runs", *pair, "RUN_A RUN_B")->required()->expected(2);
-  cp->callback([&action, pair] { action = [pair] { return compareRuns((*pair)[0], (*pair)[1]); }; });
+  cp->add_option("--figures", *figs, "Write a top-down figure of each changed step here (step_fNNNN.png/.svg)");
+  cp->callback([&action, pair, figs] { action = [pair, figs] { return compareRuns((*pair)[0], (*pair)[1], *figs); }; });
 
   auto dump_file = std::make_shared<std::string>();
   CLI::App* sd = app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");

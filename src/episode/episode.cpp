@@ -678,6 +678,26 @@ std::string Episode::State::planningSceneLine(int t, const std::vector<Candidate
   j["grid"] = {{"dims", {grid.dims().x(), grid.dims().y(), grid.dims().z()}},
                {"origin", {grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z()}},
                {"voxel_size", grid.voxelSize()}};
+  // The grid's horizontal layer at the chosen view's height, run-length encoded over x fastest,
+  // then y: the occupancy a top-down figure of the step draws.
+  const int layer = std::clamp(grid.voxelAt(Vec3f(cands[sel.index].T_W_C.translation())).z, 0, grid.dims().z() - 1);
+  nlohmann::json rle = nlohmann::json::array();
+  int prev = -1, run = 0;
+  for (int y = 0; y < grid.dims().y(); ++y) {
+    for (int x = 0; x < grid.dims().x(); ++x) {
+      const int st = static_cast<int>(grid.state({x, y, layer}));
+      if (st == prev) {
+        ++run;
+        continue;
+      }
+      if (run > 0) rle.push_back({prev, run});
+      prev = st;
+      run = 1;
+    }
+  }
+  if (run > 0) rle.push_back({prev, run});
+  j["slice"] = {{"z_index", layer}, {"z_m", grid.origin_W().z() + (layer + 0.5) * grid.voxelSize()},
+                {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"}, {"states_rle", rle}};
   return j.dump();
 }
 

@@ -23,6 +23,7 @@
 #include "occamview/experiment/sweep.h"
 #include "occamview/scene/scene_io.h"
 #include "figures.h"
+#include "occamview/experiment/behaviour_analysis.h"
 #include "occamview/experiment/floor_analysis.h"
 
 namespace occamview {
@@ -587,6 +588,20 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
         if (!steps.empty()) by_method.emplace_back(m.name, std::move(steps));
       }
       floorReport(set, by_method, tau, fig_dir, sum);
+    }
+    // What the frames went to: planning steps, paths, look-arounds, proxies in view, levels.
+    {
+      std::vector<BehaviourInput> in;
+      for (const auto& sc : rs.protocol.scenes)
+        for (const auto& m : rs.protocol.methods)
+          for (const auto& r : rs.episodes) {
+            if (r.scene != sc.name || r.method != m.name) continue;
+            const auto cfg = readJsonFile((fs::path(r.dir) / "config.json").string());
+            fs::path sd = cfg["scene"].value("dir", std::string());
+            if (!fs::exists(sd / "scene.json")) sd = fs::path(rs.dir) / "scenes" / r.scene;
+            in.push_back({r.scene, r.method, r.dir, sd});
+          }
+      behaviourReport(set, in, budgets.back(), sum);
     }
     if (ablation) {
       // One row per method at the (last) budget: scene C.R., Completion, Accuracy, Object Completion.

@@ -171,6 +171,28 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
   expect.precision(2);
   expect << sum / 2;
   EXPECT_EQ(cell.substr(0, cell.find(' ')), expect.str());
+  // The behaviour table: planning steps per episode = the planning.jsonl lines before f12 (seed mean),
+  // and every frame is on the box room's one level.
+  const Table* beh = nullptr;
+  for (const auto& t : r.tables)
+    if (t.id == "behaviour_tiny") beh = &t;
+  ASSERT_NE(beh, nullptr);
+  ASSERT_EQ(beh->rows.size(), 2u);
+  for (const auto& row : beh->rows) {
+    double lines = 0;
+    for (const char* s : {"s0", "s500"}) {
+      std::ifstream in(fs::path(dir.str("res")) / "episodes/box" / row[1] / s / "planning.jsonl");
+      for (std::string l; std::getline(in, l);)
+        if (nlohmann::json::parse(l)["frame"].get<int>() < 12) lines += 0.5;
+    }
+    std::ostringstream want;
+    want.setf(std::ios::fixed);
+    want.precision(2);
+    want << lines;
+    EXPECT_EQ(row[2], want.str()) << row[1];
+    EXPECT_EQ(row[10], "100.00") << row[1];
+    EXPECT_EQ(row[9], "1.00 of 1") << row[1];
+  }
   // Without --viewer the page says how to get them; with it, one viewer per (scene, seed), the
   // baseline's pane first, each linked from index.html.
   EXPECT_NE(slurp(dir.str("report/index.html")).find("report --viewer"), std::string::npos);

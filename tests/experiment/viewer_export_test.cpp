@@ -13,7 +13,9 @@
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
+#include "occamview/core/pose.h"
 #include "occamview/episode/episode.h"
+#include "occamview/experiment/step_figure.h"
 #include "occamview/experiment/viewer_export.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/scene/scene_io.h"
@@ -194,6 +196,19 @@ TEST_F(ViewerFixture, PlanningSceneAgreesWithThePlanningLog) {
     any_voxels += voxels;
     EXPECT_EQ(static_cast<double>(voxels), p["selection"]["proxy_voxels"].get<double>()) << s["step"];
     EXPECT_EQ(s["objects"].size(), p["selection"]["objects_used"].get<std::size_t>());
+    // The occupancy layer covers the grid's x·y cells once, in valid states, at the chosen height.
+    std::size_t cells = 0;
+    for (const auto& r : s["slice"]["states_rle"]) {
+      EXPECT_GE(r[0].get<int>(), 0);
+      EXPECT_LE(r[0].get<int>(), 3);
+      cells += r[1].get<std::size_t>();
+    }
+    EXPECT_EQ(cells, s["grid"]["dims"][0].get<std::size_t>() * s["grid"]["dims"][1].get<std::size_t>());
+    const Pose T = parsePoseTum(cands[chosen]["pose_tum"].get<std::string>(), "test");
+    EXPECT_NEAR(s["slice"]["z_m"].get<double>(), T.translation().z(), s["grid"]["voxel_size"].get<double>());
+    // Its top-down figure is drawn.
+    stepFigure(s, 90.0, "test", dir.str("fig_" + std::to_string(s["step"].get<int>())), "test");
+    EXPECT_GT(fs::file_size(dir.str("fig_" + std::to_string(s["step"].get<int>()) + ".png")), 2000u);
   }
   EXPECT_GT(any_voxels, 0u) << "the oracle saw the cube: some step has proxies";
 }

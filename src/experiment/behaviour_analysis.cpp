@@ -1,0 +1,143 @@
+#include "occamview/experiment/behaviour_analysis.h"
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "occamview/core/json_io.h"
+#include "occamview/core/trajectory_io.h"
+#include "figures.h"
+
+namespace occamview {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::vector<double> sceneLevels(const fs::path& scene_dir) {
+  if (!fs::exists(scene_dir / "scene.json")) return {0.0};
+  const json s = readJsonFile((scene_dir / "scene.json").string());
+  std::vector<double> z;
+  if (s.contains("rooms"))
+    for (const auto& r : s["rooms"]) z.push_back(r.value("floor_z_m", 0.0));
+  std::sort(z.begin(), z.end());
+  std::vector<double> levels;
+  for (double v : z)
+    if (levels.empty() || v - levels.back() > 0.01) levels.push_back(v);
+  if (levels.empty()) levels.push_back(s.contains("bounds_min") ? s["bounds_min"][2].get<double>() : 0.0);
+  return levels;
+}
+
+namespace {
+
+std::vector<json> jsonLines(const fs::path& p) {
+  std::vector<json> out;
+  std::ifstream in(p);
+  for (std::string l; std::getline(in, l);)
+    if (!l.empty()) out.push_back(json::parse(l));
+  return out;
+}
+
+}  // namespace
+
+EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double>& levels, int budget) {
+  EpisodeBehaviour b;
+  b.level_frames.assign(levels.size(), 0);
+  const auto traj = readTumTrajectory((run_dir / "trajectory.txt").string());
+  for (std::size_t i = 0; i < traj.size() && static_cast<int>(i) < budget; ++i) {
+    const double z = traj[i].T_W_C.translation().z();
+    std::size_t l = 0;
+    while (l + 1 < levels.size() && levels[l + 1] < z) ++l;
+    ++b.level_frames[l];
+    ++b.frames;
+  }
+  std::map<int, json> scene_steps;
+  if (fs::exists(run_dir / "planning_scene.jsonl")) {
+    for (auto& s : jsonLines(run_dir / "planning_scene.jsonl")) {
+      const int k = s.at("step").get<int>();
+      scene_steps[k] = std::move(s);
+    }
+  }
+  const auto plan = jsonLines(run_dir / "planning.jsonl");
+  for (std::size_t k = 0; k < plan.size(); ++k) {
+    const json& p = plan[k];
+    if (p.value("frame", 0) >= budget) continue;
+    ++b.steps;
+    const std::string status = p.value("status", "");
+    if (status == "planned") {
+      ++b.planned;
+      b.path_frames += p.value("path_frames", 0);
+    } else if (status == "look_around") {
+      ++b.look_arounds;
+      b.look_around_frames += p.value("look_around_frames", 0);
+    }
+    if (status != "planned" || !p.contains("selection") || !p["selection"].contains("floor_size")) continue;
+    ++b.floor_steps;
+    b.floor_sum += p["selection"]["floor_size"].get<double>();
+    bool seen = false;
+    const auto it = scene_steps.find(static_cast<int>(k));
+    if (it != scene_steps.end()) {
+      for (const auto& c : it->second.at("candidates"))
+        if (c.contains("ac") && c["ac"].is_number() && c["ac"].get<double>() > 0) seen = true;
+    } else if (p.contains("top_ig_geo")) {
+      for (const auto& c : p["top_ig_geo"])
+        if (c.contains("ac") && c["ac"].is_number() && c["ac"].get<double>() > 0) seen = true;
+    }
+    b.proxy_steps += seen;
+  }
+  return b;
+}
+
+void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& episodes, int budget, ReportSummary& sum) {
+  using figures::f2;
+  std::map<std::pair<std::string, std::string>, std::vector<EpisodeBehaviour>> groups;
+  std::map<std::pair<std::string, std::string>, std::size_t> nlevels;
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<fs::path, std::vector<double>> levels_of;
+  for (const auto& e : episodes) {
+    if (!levels_of.count(e.scene_dir)) levels_of[e.scene_dir] = sceneLevels(e.scene_dir);
+    const auto key = std::make_pair(e.scene, e.method);
+    if (!groups.count(key)) order.push_back(key);
+    groups[key].push_back(readBehaviour(e.dir, levels_of[e.scene_dir], budget));
+    nlevels[key] = levels_of[e.scene_dir].size();
+  }
+  Table t{"behaviour_" + set,
+          set + " at f" + std::to_string(budget) + ": what the frames went to, per scene and method (mean over seeds). "
+                "Proxies in view: share of the floor's planning steps where a candidate saw proxy voxels (AC > 0). "
+                "Frames per level: lowest level first.",
+          {"scene", "method", "steps", "planned", "look-arounds", "frames / path", "look-around frames (%)", "mean |C_floor|",
+           "proxies in view (%)", "levels visited", "frames per level (%)"},
+          {}};
+  for (const auto& key : order) {
+    const auto& g = groups[key];
+    const double n = static_cast<double>(g.size());
+    double steps = 0, planned = 0, looks = 0, path = 0, look_frames = 0, frames = 0, floor_sum = 0, floor_n = 0, proxy = 0, visited = 0;
+    std::vector<double> per_level(nlevels[key], 0.0);
+    for (const auto& b : g) {
+      steps += b.steps;
+      planned += b.planned;
+      looks += b.look_arounds;
+      path += b.path_frames;
+      look_frames += b.look_around_frames;
+      frames += b.frames;
+      floor_sum += b.floor_sum;
+      floor_n += b.floor_steps;
+      proxy += b.proxy_steps;
+      for (std::size_t l = 0; l < b.level_frames.size(); ++l) {
+        per_level[l] += b.level_frames[l];
+        visited += b.level_frames[l] >= 5;  // a level counts as visited from five frames on
+      }
+    }
+    std::string levels;
+    for (std::size_t l = 0; l < per_level.size(); ++l) levels += (l ? " / " : "") + f2(frames > 0 ? 100.0 * per_level[l] / frames : 0.0);
+    t.rows.push_back({key.first, key.second, f2(steps / n), f2(planned / n), f2(looks / n), planned > 0 ? f2(path / planned) : "-",
+                      frames > 0 ? f2(100.0 * look_frames / frames) : "-", floor_n > 0 ? f2(floor_sum / floor_n) : "-",
+                      floor_n > 0 ? f2(100.0 * proxy / floor_n) : "-", f2(visited / n) + " of " + std::to_string(per_level.size()),
+                      levels});
+  }
+  if (!t.rows.empty()) sum.tables.push_back(t);
+}
+
+}  // namespace occamview
