@@ -14,4 +14,5 @@ methods:
   - name: geometric
     config: {method: geometric}
   - name: occamview
-    config: {method: occamview, detector: {type: oracle, noise: realistic}}
+    # prune: false scores every candidate's AC exactly (the same choices; the demo prints the ACs)
+    config: {method: occamview, detector: {type: oracle, noise: realistic}, occamview: {prune: false}}

@@ -10,3 +10,7 @@ if(MPI_CXX_FOUND)
 else()
   message(STATUS "MPI not found: occamview sweep has no MPI mode")
 endif()
+# `occamview view` copies the viewer script: building the CLI builds it.
+if(TARGET occamview_viewer_bundle)
+  add_dependencies(occamview occamview_viewer_bundle)
+endif()

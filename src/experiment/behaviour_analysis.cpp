@@ -53,13 +53,6 @@ EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double
     ++b.level_frames[l];
     ++b.frames;
   }
-  std::map<int, json> scene_steps;
-  if (fs::exists(run_dir / "planning_scene.jsonl")) {
-    for (auto& s : jsonLines(run_dir / "planning_scene.jsonl")) {
-      const int k = s.at("step").get<int>();
-      scene_steps[k] = std::move(s);
-    }
-  }
   const auto plan = jsonLines(run_dir / "planning.jsonl");
   for (std::size_t k = 0; k < plan.size(); ++k) {
     const json& p = plan[k];
@@ -76,16 +69,13 @@ EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double
     if (status != "planned" || !p.contains("selection") || !p["selection"].contains("floor_size")) continue;
     ++b.floor_steps;
     b.floor_sum += p["selection"]["floor_size"].get<double>();
-    bool seen = false;
-    const auto it = scene_steps.find(static_cast<int>(k));
-    if (it != scene_steps.end()) {
-      for (const auto& c : it->second.at("candidates"))
-        if (c.contains("ac") && c["ac"].is_number() && c["ac"].get<double>() > 0) seen = true;
-    } else if (p.contains("top_ig_geo")) {
-      for (const auto& c : p["top_ig_geo"])
-        if (c.contains("ac") && c["ac"].is_number() && c["ac"].get<double>() > 0) seen = true;
+    // Proxies in view, over the steps with a choice to make (|C_floor| >= 2): the selection did not
+    // fall back, i.e. some floor candidate's AC was > 0 (zero_coverage otherwise). Reasons, unlike
+    // the logged ACs, are the same with and without occamview.prune.
+    if (p["selection"]["floor_size"].get<double>() >= 2) {
+      ++b.choice_steps;
+      b.proxy_steps += p.contains("chosen") && p["chosen"].value("reason", std::string()) != "fallback";
     }
-    b.proxy_steps += seen;
   }
   return b;
 }
@@ -105,7 +95,8 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
   }
   Table t{"behaviour_" + set,
           set + " at f" + std::to_string(budget) + ": what the frames went to, per scene and method (mean over seeds). "
-                "Proxies in view: share of the floor's planning steps where a candidate saw proxy voxels (AC > 0). "
+                "Proxies in view: of the planning steps with |C_floor| >= 2, the share where some floor candidate saw proxy voxels "
+                "(AC > 0: the selection did not fall back). "
                 "Frames per level: lowest level first.",
           {"scene", "method", "steps", "planned", "look-arounds", "frames / path", "look-around frames (%)", "mean |C_floor|",
            "proxies in view (%)", "levels visited", "frames per level (%)"},
@@ -113,7 +104,8 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
   for (const auto& key : order) {
     const auto& g = groups[key];
     const double n = static_cast<double>(g.size());
-    double steps = 0, planned = 0, looks = 0, path = 0, look_frames = 0, frames = 0, floor_sum = 0, floor_n = 0, proxy = 0, visited = 0;
+    double steps = 0, planned = 0, looks = 0, path = 0, look_frames = 0, frames = 0, floor_sum = 0, floor_n = 0, proxy = 0, choice = 0,
+           visited = 0;
     std::vector<double> per_level(nlevels[key], 0.0);
     for (const auto& b : g) {
       steps += b.steps;
@@ -125,6 +117,7 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
       floor_sum += b.floor_sum;
       floor_n += b.floor_steps;
       proxy += b.proxy_steps;
+      choice += b.choice_steps;
       for (std::size_t l = 0; l < b.level_frames.size(); ++l) {
         per_level[l] += b.level_frames[l];
         visited += b.level_frames[l] >= 5;  // a level counts as visited from five frames on
@@ -134,7 +127,7 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
     for (std::size_t l = 0; l < per_level.size(); ++l) levels += (l ? " / " : "") + f2(frames > 0 ? 100.0 * per_level[l] / frames : 0.0);
     t.rows.push_back({key.first, key.second, f2(steps / n), f2(planned / n), f2(looks / n), planned > 0 ? f2(path / planned) : "-",
                       frames > 0 ? f2(100.0 * look_frames / frames) : "-", floor_n > 0 ? f2(floor_sum / floor_n) : "-",
-                      floor_n > 0 ? f2(100.0 * proxy / floor_n) : "-", f2(visited / n) + " of " + std::to_string(per_level.size()),
+                      choice > 0 ? f2(100.0 * proxy / choice) : "-", f2(visited / n) + " of " + std::to_string(per_level.size()),
                       levels});
   }
   if (!t.rows.empty()) sum.tables.push_back(t);

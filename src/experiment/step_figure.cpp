@@ -34,12 +34,48 @@ void stepFigure(const nlohmann::json& st, double hfov_deg, const std::string& ti
       lo = std::min(lo, c.at("ig_geo").get<double>());
       hi = std::max(hi, c.at("ig_geo").get<double>());
     }
-    const double scale = std::clamp(900.0 / (std::max(nx, ny) * vs), 20.0, 400.0);  // pixels per metre
-    const double W = nx * vs * scale + 40, H = ny * vs * scale + 90;
+    // The picture covers what is known of the layer, the candidates and the boxes, 0.3 m around.
+    double bx0 = 1e300, by0 = 1e300, bx1 = -1e300, by1 = -1e300;
+    auto grow = [&](double x, double y) {
+      bx0 = std::min(bx0, x), by0 = std::min(by0, y), bx1 = std::max(bx1, x), by1 = std::max(by1, y);
+    };
+    for (int y = 0; y < ny; ++y)
+      for (int x = 0; x < nx; ++x)
+        if (layer[static_cast<std::size_t>(y) * nx + x] != 0) grow(ox + (x + 0.5) * vs, oy + (y + 0.5) * vs);
+    for (const auto& c : cands) {
+      const Pose T = parsePoseTum(c.at("pose_tum").get<std::string>(), what + ": pose_tum");
+      grow(T.translation().x(), T.translation().y());
+    }
+    for (const auto& b : st.at("objects")) {
+      grow(b.at("extent_min")[0].get<double>(), b.at("extent_min")[1].get<double>());
+      grow(b.at("extent_max")[0].get<double>(), b.at("extent_max")[1].get<double>());
+    }
+    bx0 -= 0.3, by0 -= 0.3, bx1 += 0.3, by1 += 0.3;
+    const double scale = std::clamp(800.0 / std::max(bx1 - bx0, by1 - by0), 20.0, 400.0);  // pixels per metre
+    const double W = std::max(560.0, (bx1 - bx0) * scale + 40), H = (by1 - by0) * scale + 100;
+    // Proxy voxels seen from above: the (x, y) columns of each object, once each.
+    std::vector<std::vector<std::pair<long, long>>> columns;
+    for (const auto& p : st.at("proxies")) {
+      std::vector<std::pair<long, long>> cols;
+      for (const auto& l : p.at("voxels")) {
+        const long i = l.get<long>();
+        cols.emplace_back(i % nx, (i / nx) % ny);
+      }
+      std::sort(cols.begin(), cols.end());
+      cols.erase(std::unique(cols.begin(), cols.end()), cols.end());
+      columns.push_back(std::move(cols));
+    }
+    auto hue = [](std::size_t k) {  // distinct colours per object (golden-angle hues)
+      const double h = std::fmod(k * 0.618034, 1.0) * 6.0;
+      const double f = h - std::floor(h), q = 1 - f;
+      const Rgb table[6] = {{1, f, 0}, {q, 1, 0}, {0, 1, f}, {0, q, 1}, {f, 0, 1}, {1, 0, q}};
+      const Rgb c = table[static_cast<int>(h) % 6];
+      return Rgb{0.15 + 0.7 * c.r, 0.15 + 0.7 * c.g, 0.15 + 0.7 * c.b};
+    };
     figures::saveFigure(base, W, H, [&](cairo_t* cr, double, double) {
       // World x right, world y up in the picture.
-      auto px = [&](double x) { return 20 + (x - ox) * scale; };
-      auto py = [&](double y) { return 60 + (ny * vs - (y - oy)) * scale; };
+      auto px = [&](double x) { return 20 + (x - bx0) * scale; };
+      auto py = [&](double y) { return 70 + (by1 - y) * scale; };
       cairo_set_source_rgb(cr, 1, 1, 1);
       cairo_paint(cr);
       const Rgb colours[4] = {{0.62, 0.62, 0.62}, {0.97, 0.97, 0.95}, {0.86, 0.92, 0.98}, {0.45, 0.12, 0.12}};
@@ -50,21 +86,21 @@ void stepFigure(const nlohmann::json& st, double hfov_deg, const std::string& ti
           cairo_rectangle(cr, px(ox + x * vs), py(oy + (y + 1) * vs), vs * scale + 0.5, vs * scale + 0.5);
           cairo_fill(cr);
         }
-      // Proxy voxels (all heights, seen from above), coloured by their object.
+      // Proxy columns, coloured by their object.
+      std::size_t pi = 0;
       for (const auto& p : st.at("proxies")) {
-        const auto c = figures::kPalette[static_cast<std::size_t>(p.at("object").get<int>()) % 6];
-        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25);
-        for (const auto& l : p.at("voxels")) {
-          const long i = l.get<long>();
-          const long x = i % nx, y = (i / nx) % ny;
+        const Rgb c = hue(static_cast<std::size_t>(p.at("object").get<int>()));
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.35);
+        for (const auto& [x, y] : columns[pi]) {
           cairo_rectangle(cr, px(ox + x * vs), py(oy + (y + 1) * vs), vs * scale, vs * scale);
           cairo_fill(cr);
         }
+        ++pi;
       }
       // Object boxes and labels.
-      int k = 0;
+      std::size_t k = 0;
       for (const auto& b : st.at("objects")) {
-        const auto c = figures::kPalette[static_cast<std::size_t>(k++) % 6];
+        const Rgb c = hue(k++);
         const double x0 = b.at("extent_min")[0].get<double>(), y0 = b.at("extent_min")[1].get<double>();
         const double x1 = b.at("extent_max")[0].get<double>(), y1 = b.at("extent_max")[1].get<double>();
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
@@ -103,10 +139,13 @@ void stepFigure(const nlohmann::json& st, double hfov_deg, const std::string& ti
       }
       cairo_set_source_rgb(cr, 0, 0, 0);
       figures::text(cr, 20, 20, title, 13);
-      figures::text(cr, 20, 40,
-                    "layer z " + figures::f2(st.contains("slice") ? st["slice"].value("z_m", oz) : oz) +
-                        " m: grey unknown, white free, red occupied; tinted: proxies; wedges: candidates by IG_geo "
-                        "(black edge: floor set); blue: geometric choice; orange: chosen",
+      figures::text(cr, 20, 38,
+                    "occupancy at z " + figures::f2(st.contains("slice") ? st["slice"].value("z_m", oz) : oz) +
+                        " m: grey unknown, white free, red occupied; tinted columns: proxy voxels, boxes: objects",
+                    10);
+      figures::text(cr, 20, 54,
+                    "wedges: candidates, violet (low IG_geo) to yellow (high), black edge: floor set; blue: geometric "
+                    "choice, orange: chosen",
                     10);
       (void)nz;
     });

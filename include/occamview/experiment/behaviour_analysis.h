@@ -20,7 +20,8 @@ struct EpisodeBehaviour {
   int look_around_frames = 0;   ///< frames of the look-around turns
   int floor_steps = 0;          ///< planned steps with a geo-floor (selectors that have one)
   double floor_sum = 0;         ///< their |C_floor|, summed
-  int proxy_steps = 0;          ///< floor steps where some candidate saw proxy voxels (AC > 0)
+  int choice_steps = 0;         ///< floor steps with |C_floor| >= 2 (a choice to make)
+  int proxy_steps = 0;          ///< of them, the ones where some floor candidate's AC > 0 (no fallback)
   std::vector<int> level_frames;  ///< frames per level, lowest first (levels: the rooms' floor heights)
 };
 
@@ -28,9 +29,8 @@ struct EpisodeBehaviour {
 /// at least). One level at the bounds' bottom when it has no rooms.
 std::vector<double> sceneLevels(const std::filesystem::path& scene_dir);
 
-/// Reads a run directory's planning.jsonl (and planning_scene.jsonl where present for the AC of
-/// every floor candidate; else the top_ig_geo list's) and trajectory.txt up to `budget` frames. A
-/// frame is on the highest level whose floor lies below the camera.
+/// Reads a run directory's planning.jsonl and trajectory.txt up to `budget` frames. A frame is on
+/// the highest level whose floor lies below the camera.
 EpisodeBehaviour readBehaviour(const std::filesystem::path& run_dir, const std::vector<double>& levels, int budget);
 
 /// One row per (scene, method) at `budget`, averaged over seeds. `episodes` pairs a scene name
