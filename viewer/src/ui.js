@@ -122,6 +122,8 @@ export function renderPanel(dom, data, panes, state) {
         ["pool size", s.pool_size],
         ["|C_floor|", s.floor_size],
         ["reason", s.reason],
+        ["S of the chosen view", s.selection ? s.selection.s : null],
+        ["AC of the chosen view", s.selection ? s.selection.ac : null],
         ["fallback", s.fallback || "none"],
         ["changed the geometric choice", s.changed_choice ? "yes" : "no"],
         ["chosen key", s.chosen_key],
