@@ -4,6 +4,7 @@
 #include <cairo.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -588,6 +589,56 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
         if (!steps.empty()) by_method.emplace_back(m.name, std::move(steps));
       }
       floorReport(set, by_method, tau, fig_dir, sum);
+    }
+    // Object Completion per class (the paper's object-level claim): each method against the
+    // baseline, paired over (scene, seed) where both runs observed the class, at f160 (or the last
+    // budget). Completion is lower-is-better; the C.R. columns are the class's completion ratio.
+    {
+      const int b = std::count(budgets.begin(), budgets.end(), 160) ? 160 : budgets.back();
+      auto classes = [&](const EpisodeRecord& r) -> nlohmann::json {
+        for (const auto& e : r.metrics["budgets"])
+          if (e.value("budget", -1) == b && e.contains("object_observable_by_class")) return e["object_observable_by_class"];
+        return nlohmann::json::object();
+      };
+      Table oc{"objclass_" + set + "_f" + std::to_string(b),
+               set + " at f" + std::to_string(b) + ": Object Completion per class (observable GT points of the class), each method − " +
+                   base + ", paired over (scene, seed); 95 % bootstrap CI, Wilcoxon p; classes seen in at least 3 pairs",
+               {"method", "class", "pairs", "Obj. Comp. " + base + " (cm)", "Obj. Comp. method (cm)", "Δ (cm)", "95 % CI", "p",
+                "ΔC.R. (%)"},
+               {}};
+      for (const auto& m : others) {
+        std::map<std::string, std::vector<std::array<double, 4>>> per;  // class → (comp base, comp m, cr base, cr m)
+        for (const auto& ra : rs.episodes) {
+          if (ra.method != base) continue;
+          for (const auto& rb : rs.episodes) {
+            if (rb.method != m || rb.scene != ra.scene || rb.seed != ra.seed) continue;
+            const nlohmann::json ca = classes(ra), cb = classes(rb);
+            for (const auto& [cls, va] : ca.items()) {
+              if (!cb.contains(cls)) continue;
+              const auto& vb = cb[cls];
+              if (!va["completion_cm"].is_number() || !vb["completion_cm"].is_number()) continue;
+              per[cls].push_back({va["completion_cm"].get<double>(), vb["completion_cm"].get<double>(),
+                                  va.value("completion_ratio_pct", 0.0), vb.value("completion_ratio_pct", 0.0)});
+            }
+          }
+        }
+        std::vector<std::pair<std::string, std::vector<std::array<double, 4>>>> rows(per.begin(), per.end());
+        std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.second.size() > y.second.size(); });
+        for (const auto& [cls, v] : rows) {
+          if (v.size() < 3) continue;
+          std::vector<double> ba, bm, d, dcr;
+          for (const auto& x : v) {
+            ba.push_back(x[0]);
+            bm.push_back(x[1]);
+            d.push_back(x[1] - x[0]);
+            dcr.push_back(x[3] - x[2]);
+          }
+          const Interval ci = bootstrapMeanCi(d);
+          oc.rows.push_back({m, cls, std::to_string(v.size()), f2(mean(ba)), f2(mean(bm)), signedF2(mean(d)),
+                             "[" + f2(ci.lo) + ", " + f2(ci.hi) + "]", pText(wilcoxonSignedRankP(d)), signedF2(mean(dcr))});
+        }
+      }
+      if (!oc.rows.empty()) sum.tables.push_back(oc);
     }
     // What the frames went to: planning steps, paths, look-arounds, proxies in view, levels.
     {
