@@ -1,7 +1,6 @@
 #include "occamview/experiment/behaviour_analysis.h"
 
 #include <algorithm>
-#include <fstream>
 #include <map>
 #include <set>
 
@@ -30,17 +29,6 @@ std::vector<double> sceneLevels(const fs::path& scene_dir) {
   return levels;
 }
 
-namespace {
-
-std::vector<json> jsonLines(const fs::path& p) {
-  std::vector<json> out;
-  std::ifstream in(p);
-  for (std::string l; std::getline(in, l);)
-    if (!l.empty()) out.push_back(json::parse(l));
-  return out;
-}
-
-}  // namespace
 
 EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double>& levels, int budget) {
   EpisodeBehaviour b;
@@ -53,7 +41,7 @@ EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double
     ++b.level_frames[l];
     ++b.frames;
   }
-  const auto plan = jsonLines(run_dir / "planning.jsonl");
+  const auto plan = readJsonLines((run_dir / "planning.jsonl").string());
   for (std::size_t k = 0; k < plan.size(); ++k) {
     const json& p = plan[k];
     if (p.value("frame", 0) >= budget) continue;

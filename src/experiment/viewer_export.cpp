@@ -8,10 +8,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <random>
-#include <sstream>
 #include <unordered_map>
 
 #include <nlohmann/json.hpp>
@@ -41,31 +39,6 @@ void appendRaw(std::string& out, T v) {
 }
 
 std::uint8_t toByte(double v) { return static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L)); }
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw IoError("cannot read " + p.string());
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::vector<json> readJsonLines(const fs::path& p) {
-  std::vector<json> out;
-  std::istringstream in(readText(p));
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    try {
-      out.push_back(json::parse(line));
-    } catch (const json::exception& e) {
-      throw FormatError(p.string() + ": line " + std::to_string(n) + " is not JSON: " + e.what());
-    }
-  }
-  return out;
-}
 
 /// Bit i of the result (LSB first within each byte) = bits[i] != 0.
 std::string packBits(const std::vector<double>& bits) {
@@ -123,11 +96,11 @@ RunFiles openRun(const std::string& dir, const ViewerOptions& o) {
 
 json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
   std::vector<json> plan;
-  if (fs::exists(r.dir / "planning.jsonl")) plan = readJsonLines(r.dir / "planning.jsonl");
+  if (fs::exists(r.dir / "planning.jsonl")) plan = readJsonLines((r.dir / "planning.jsonl").string());
   else warnings.push_back(r.dir.string() + ": no planning.jsonl: the timeline has no planning steps");
   std::map<int, json> scene_by_step;
   if (fs::exists(r.dir / "planning_scene.jsonl")) {
-    for (auto& s : readJsonLines(r.dir / "planning_scene.jsonl")) {
+    for (auto& s : readJsonLines((r.dir / "planning_scene.jsonl").string())) {
       const int step = s.at("step").get<int>();
       scene_by_step[step] = std::move(s);
     }

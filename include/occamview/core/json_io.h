@@ -2,6 +2,7 @@
 // Reading a JSON file, with errors that name it.
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -10,5 +11,9 @@ namespace occamview {
 /// Throws IoError when the file cannot be opened and FormatError (with the parser's message and
 /// position) when it is not valid JSON.
 nlohmann::json readJsonFile(const std::string& path);
+
+/// A JSON-lines file (planning.jsonl, planning_scene.jsonl): one value per non-empty line.
+/// Throws IoError when it cannot be opened and FormatError naming the file and line otherwise.
+std::vector<nlohmann::json> readJsonLines(const std::string& path);
 
 }  // namespace occamview
