@@ -106,8 +106,10 @@ endif()
 
 add_library(occamview_selection
   selection/ac_only_selector.cpp
+  selection/floor_rule.cpp
   selection/nearest_selector.cpp
   selection/occamview_selector.cpp
+  selection/proxy_coverage.cpp
   selection/random_selector.cpp
   selection/selector_registry.cpp
   selection/view_selector.cpp)
@@ -131,6 +133,7 @@ find_package(yaml-cpp REQUIRED)
 add_library(occamview_episode
   episode/episode.cpp
   episode/episode_config.cpp
+  episode/run_outputs.cpp
   episode/planning_dump.cpp
   ${OCCAMVIEW_REVISION_CPP})
 add_dependencies(occamview_episode occamview_git_revision)

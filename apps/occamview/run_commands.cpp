@@ -303,17 +303,17 @@ int selectFromDump(const std::string& file) {
   // Compared where both computed AC (NaN: pruned, see occamview.prune).
   double max_diff = 0;
   std::size_t both = 0;
-  if (d.ac.size() == r.candidate_ac.size())
+  if (d.ac.size() == sel.diagnostics().candidate_ac.size())
     for (std::size_t k = 0; k < d.ac.size(); ++k) {
-      if (std::isnan(d.ac[k]) || std::isnan(r.candidate_ac[k])) continue;
+      if (std::isnan(d.ac[k]) || std::isnan(sel.diagnostics().candidate_ac[k])) continue;
       ++both;
-      max_diff = std::max(max_diff, std::abs(d.ac[k] - r.candidate_ac[k]));
+      max_diff = std::max(max_diff, std::abs(d.ac[k] - sel.diagnostics().candidate_ac[k]));
     }
   std::cout << file << ": " << d.candidates.size() << " candidates, " << d.memory.objects().size() << " objects; recomputed choice "
             << r.index << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note) << "), dumped " << d.chosen
-            << "; |C_floor| " << r.floor_set.size() << "; max |ΔAC| " << max_diff << " over the " << both
+            << "; |C_floor| " << sel.diagnostics().floor_set.size() << "; max |ΔAC| " << max_diff << " over the " << both
             << " candidates scored in both\n";
-  return r.index == d.chosen && max_diff == 0 && d.ac.size() == r.candidate_ac.size() ? 0 : 3;
+  return r.index == d.chosen && max_diff == 0 && d.ac.size() == sel.diagnostics().candidate_ac.size() ? 0 : 3;
 }
 
 }  // namespace

@@ -80,8 +80,8 @@ void bindAnalysis(py::module_& m) {
         d["index"] = s.index;
         d["reason"] = toString(s.reason);
         d["fallback"] = s.note;
-        d["floor"] = s.floor_set;
-        d["ac"] = doubles(s.candidate_ac);
+        d["floor"] = sel.diagnostics().floor_set;
+        d["ac"] = doubles(sel.diagnostics().candidate_ac);
         py::dict sc;
         for (const auto& [k, v] : s.scores) sc[py::str(k)] = v;
         d["scores"] = sc;

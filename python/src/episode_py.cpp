@@ -244,6 +244,7 @@ class EnvSelector : public ViewSelector {
       : shared_(std::move(shared)), inner_(std::move(inner)) {}
   Selection select(const SelectionContext& ctx, std::span<const Candidate> candidates) override {
     Selection suggestion = inner_->select(ctx, candidates);
+    kept_suggestion_ = true;
     std::unique_lock lk(shared_->m);
     shared_->candidates.assign(candidates.begin(), candidates.end());
     shared_->suggestion = suggestion;
@@ -256,6 +257,7 @@ class EnvSelector : public ViewSelector {
     const std::size_t i = *shared_->choice;
     shared_->choice.reset();
     if (i == suggestion.index) return suggestion;  // the same log line as the selector's own run
+    kept_suggestion_ = false;  // Python's choice: the inner selector's diagnostics are not about it
     Selection s;
     s.index = i;
     s.reason = SelectionReason::kExternal;
@@ -265,8 +267,12 @@ class EnvSelector : public ViewSelector {
   std::string name() const override { return inner_->name(); }
   bool needsObjectMemory() const override { return inner_->needsObjectMemory(); }
   void setProfile(SelectionProfile* profile) override { inner_->setProfile(profile); }
+  const SelectionDiagnostics& diagnostics() const override {
+    return kept_suggestion_ ? inner_->diagnostics() : ViewSelector::diagnostics();
+  }
 
  private:
+  bool kept_suggestion_ = true;
   std::shared_ptr<EnvShared> shared_;
   std::unique_ptr<ViewSelector> inner_;
 };

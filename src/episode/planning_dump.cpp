@@ -39,10 +39,10 @@ OccupancyGrid readGrid(const nlohmann::json& g, const std::string& file) {
   std::size_t i = 0;
   for (const auto& run : g.at("states_rle")) {
     const int state = run[0].get<int>();
-    const auto n = run[1].get<std::size_t>();
+    const auto count = run[1].get<std::size_t>();
     if (state < 0 || state > 3) throw FormatError(file + ": grid.states_rle: state " + std::to_string(state) + " is not 0..3");
-    if (i + n > grid.numVoxels()) throw FormatError(file + ": grid.states_rle: more voxels than dims");
-    for (std::size_t k = 0; k < n; ++k, ++i) grid.set(grid.fromLinear(i), static_cast<VoxelState>(state));
+    if (i + count > grid.numVoxels()) throw FormatError(file + ": grid.states_rle: more voxels than dims");
+    for (std::size_t k = 0; k < count; ++k, ++i) grid.set(grid.fromLinear(i), static_cast<VoxelState>(state));
   }
   if (i != grid.numVoxels()) {
     throw FormatError(file + ": grid.states_rle: " + std::to_string(i) + " voxels, dims say " + std::to_string(grid.numVoxels()));

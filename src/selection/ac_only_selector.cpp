@@ -18,6 +18,7 @@ class AcOnlySelector : public ViewSelector {
 
   Selection select(const SelectionContext& ctx, std::span<const Candidate> candidates) override {
     Selection s;
+    diag_ = {};
     const std::size_t geo_choice = argmaxGeoGain(candidates);
     auto fallback = [&](const char* why) {
       s.index = geo_choice;
@@ -36,20 +37,22 @@ class AcOnlySelector : public ViewSelector {
     const std::size_t best = static_cast<std::size_t>(std::max_element(ac.begin(), ac.end()) - ac.begin());  // first max
     if (ac[best] == 0) {
       fallback("zero_coverage");
-      s.candidate_ac = ac;
+      diag_.candidate_ac = ac;
       return s;
     }
     s.index = best;
     s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
-    s.candidate_ac = ac;
+    diag_.candidate_ac = ac;
     s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"geo_choice", static_cast<double>(geo_choice)},
                 {"geo_choice_ac", ac[geo_choice]}, {"proxy_voxels", voxels}};
     return s;
   }
   std::string name() const override { return "ac-only"; }
   bool needsObjectMemory() const override { return true; }
+  const SelectionDiagnostics& diagnostics() const override { return diag_; }
 
  private:
+  SelectionDiagnostics diag_;
   OccamViewConfig config_;
   int num_threads_ = 0;
   ProxyExtractor extractor_;

@@ -17,6 +17,11 @@ const char* toString(SelectionReason r) {
   return "?";
 }
 
+const SelectionDiagnostics& ViewSelector::diagnostics() const {
+  static const SelectionDiagnostics none;
+  return none;
+}
+
 std::size_t argmaxGeoGain(std::span<const Candidate> candidates) {
   if (candidates.empty()) throw ConfigError("view selection: no candidates to choose from");
   std::size_t best = 0;

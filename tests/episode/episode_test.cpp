@@ -158,11 +158,11 @@ TEST(Episode, ProxyVariantsAndTheExternalDetector) {
     OccamViewSelector sel(d.config);
     const Selection r = sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
     EXPECT_EQ(r.index, d.chosen) << f.path();
-    ASSERT_EQ(r.candidate_ac.size(), d.ac.size()) << f.path();
+    ASSERT_EQ(sel.diagnostics().candidate_ac.size(), d.ac.size()) << f.path();
     for (std::size_t i = 0; i < d.ac.size(); ++i) {
-      EXPECT_EQ(std::isnan(r.candidate_ac[i]), std::isnan(d.ac[i])) << f.path() << " " << i;
+      EXPECT_EQ(std::isnan(sel.diagnostics().candidate_ac[i]), std::isnan(d.ac[i])) << f.path() << " " << i;
       if (!std::isnan(d.ac[i])) {
-        EXPECT_EQ(r.candidate_ac[i], d.ac[i]) << f.path() << " " << i;
+        EXPECT_EQ(sel.diagnostics().candidate_ac[i], d.ac[i]) << f.path() << " " << i;
       }
     }
   }

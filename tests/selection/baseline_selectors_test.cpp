@@ -154,8 +154,8 @@ TEST(AcOnlySelector, ArgmaxOfAcOverThePoolWithOccamViewsFallbacks) {
     } else {
       EXPECT_EQ(s.index, best) << trial;
       EXPECT_NE(s.reason, SelectionReason::kFallback);
-      ASSERT_EQ(s.candidate_ac.size(), pool.size());
-      for (std::size_t i = 0; i < pool.size(); ++i) EXPECT_NEAR(s.candidate_ac[i], ac[i], 1e-9 * (1 + ac[i])) << trial;
+      ASSERT_EQ(sel->diagnostics().candidate_ac.size(), pool.size());
+      for (std::size_t i = 0; i < pool.size(); ++i) EXPECT_NEAR(sel->diagnostics().candidate_ac[i], ac[i], 1e-9 * (1 + ac[i])) << trial;
       object_choices += s.index != argmaxGeoGain(pool);
     }
   }

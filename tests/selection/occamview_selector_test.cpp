@@ -318,9 +318,11 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     full_cfg.prune = false;
     OccamViewSelector full(full_cfg);
     const Selection f = full.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
+    const SelectionDiagnostics& sd = sel.diagnostics();
+    const SelectionDiagnostics& fd = full.diagnostics();
     EXPECT_EQ(s.index, f.index) << trial;
     EXPECT_EQ(s.reason, f.reason) << trial;
-    EXPECT_EQ(s.floor_set, f.floor_set) << trial;
+    EXPECT_EQ(sd.floor_set, fd.floor_set) << trial;
     for (const auto& [name, value] : f.scores) {
       const auto it = std::find_if(s.scores.begin(), s.scores.end(), [&](const auto& kv) { return kv.first == name; });
       ASSERT_NE(it, s.scores.end()) << name;
@@ -335,20 +337,20 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     if (upper != s.scores.end()) {
       ++bracketed;
       double exact_max = 0;
-      for (double v : f.candidate_ac) exact_max = std::max(exact_max, v);
+      for (double v : fd.candidate_ac) exact_max = std::max(exact_max, v);
       double walked_max = 0;
-      for (double v : s.candidate_ac) walked_max = std::isnan(v) ? walked_max : std::max(walked_max, v);
+      for (double v : sd.candidate_ac) walked_max = std::isnan(v) ? walked_max : std::max(walked_max, v);
       EXPECT_LT(walked_max, exact_max + 1e-12) << trial;
       EXPECT_GE(upper->second, exact_max) << trial;  // the bracket holds the true maximum
     }
-    ASSERT_EQ(s.candidate_ac.size(), f.candidate_ac.size());
+    ASSERT_EQ(sd.candidate_ac.size(), fd.candidate_ac.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
-      if (!std::isnan(s.candidate_ac[i])) {
-        EXPECT_EQ(s.candidate_ac[i], f.candidate_ac[i]) << trial << " " << i;
+      if (!std::isnan(sd.candidate_ac[i])) {
+        EXPECT_EQ(sd.candidate_ac[i], fd.candidate_ac[i]) << trial << " " << i;
       }
-      EXPECT_FALSE(std::isnan(f.candidate_ac[i]));
+      EXPECT_FALSE(std::isnan(fd.candidate_ac[i]));
     }
-    pruned += std::count_if(s.candidate_ac.begin(), s.candidate_ac.end(), [](double v) { return std::isnan(v); });
+    pruned += std::count_if(sd.candidate_ac.begin(), sd.candidate_ac.end(), [](double v) { return std::isnan(v); });
     std::vector<double> geo;
     for (const auto& cc : c) geo.push_back(cc.geo_gain);
     const auto gh = normaliseScores(geo, cfg.normalisation);
@@ -359,8 +361,8 @@ TEST_F(SelectFixture, FloorGuaranteeAndLambdaZeroIsGeometric) {
     }
     object_choices += s.reason == SelectionReason::kObjectCoverage;
     if (s.reason != SelectionReason::kFallback) {
-      for (std::size_t i : s.floor_set) EXPECT_GE(gh[i], cfg.tau * gstar);
-      EXPECT_EQ(std::count(s.floor_set.begin(), s.floor_set.end(), s.index), 1);
+      for (std::size_t i : sd.floor_set) EXPECT_GE(gh[i], cfg.tau * gstar);
+      EXPECT_EQ(std::count(sd.floor_set.begin(), sd.floor_set.end(), s.index), 1);
     }
   }
   EXPECT_GT(object_choices, 0) << "the test never exercised a re-ranked choice";
@@ -404,15 +406,17 @@ TEST_F(SelectFixture, OneSelectorAcrossStepsEqualsAFreshOneEachStep) {
     const Selection a = carried.select(ctx, c);
     OccamViewSelector fresh(cfg);
     const Selection b = fresh.select(ctx, c);
+    const SelectionDiagnostics& ad = carried.diagnostics();
+    const SelectionDiagnostics& bd = fresh.diagnostics();
     EXPECT_EQ(a.index, b.index) << step;
     EXPECT_EQ(a.reason, b.reason) << step;
-    EXPECT_EQ(a.floor_set, b.floor_set) << step;
-    ASSERT_EQ(a.candidate_ac.size(), b.candidate_ac.size());
+    EXPECT_EQ(ad.floor_set, bd.floor_set) << step;
+    ASSERT_EQ(ad.candidate_ac.size(), bd.candidate_ac.size());
     for (std::size_t i = 0; i < c.size(); ++i) {
-      if (std::isnan(b.candidate_ac[i])) {
-        EXPECT_TRUE(std::isnan(a.candidate_ac[i])) << step << " " << i;
+      if (std::isnan(bd.candidate_ac[i])) {
+        EXPECT_TRUE(std::isnan(ad.candidate_ac[i])) << step << " " << i;
       } else {
-        EXPECT_EQ(a.candidate_ac[i], b.candidate_ac[i]) << step << " " << i;
+        EXPECT_EQ(ad.candidate_ac[i], bd.candidate_ac[i]) << step << " " << i;
       }
     }
     ASSERT_EQ(a.scores.size(), b.scores.size()) << step;

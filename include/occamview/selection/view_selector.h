@@ -47,8 +47,14 @@ struct Selection {
   /// Named scores of the chosen candidate for the planning log (e.g. {"geo", 0.12}).
   std::vector<std::pair<std::string, double>> scores;
   std::string note;  ///< e.g. the fallback reason
-  std::vector<double> candidate_ac;   ///< OccamView: AC per candidate (empty when not computed)
-  std::vector<std::size_t> floor_set; ///< OccamView: indices of C_floor (empty on fallback)
+};
+
+/// What a selector found out about the whole candidate set beyond its choice (OccamView, ac-only).
+/// The selector keeps the record of its last select(); the planning log, the planning dumps and the
+/// viewer's planning_scene.jsonl serialise it.
+struct SelectionDiagnostics {
+  std::vector<double> candidate_ac;    ///< AC per candidate (NaN where pruning left it out); empty: none
+  std::vector<std::size_t> floor_set;  ///< indices of C_floor (empty on fallback)
 };
 
 /// Wall time of select()'s parts, summed over calls (for benchmarks and timings.json; outputs do
@@ -74,6 +80,8 @@ class ViewSelector {
   virtual bool needsObjectMemory() const { return false; }
   /// Accumulate the time of select()'s parts into `profile` (nullptr: off). Default: nothing to time.
   virtual void setProfile(SelectionProfile* /*profile*/) {}
+  /// The diagnostics of the last select(), valid until the next call. Default: an empty record.
+  virtual const SelectionDiagnostics& diagnostics() const;
 };
 
 /// argmax geo_gain, ties by the lowest index (= lowest pool key).
