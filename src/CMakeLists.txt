@@ -62,7 +62,11 @@ add_library(occamview_splat
   splat/gaussian_map.cpp
   splat/loss.cpp
   splat/mapper.cpp
-  splat/rasterizer.cpp)
+  splat/raster_backward.cpp
+  splat/raster_coverage.cpp
+  splat/raster_forward.cpp
+  splat/raster_projection.cpp
+  splat/raster_reference.cpp)
 target_link_libraries(occamview_splat PUBLIC occamview_core PRIVATE OpenMP::OpenMP_CXX)
 # Lets GCC vectorise the loops over Gaussians and pixels (float->int conversions count as trapping otherwise);
 # nothing here relies on floating-point exceptions or errno.
@@ -70,7 +74,7 @@ target_compile_options(occamview_splat PRIVATE -fno-trapping-math -fno-math-errn
 occamview_warnings(occamview_splat)
 # The pixel kernels' 16-lane vector values live only inside always-inlined code of AVX-512
 # functions; GCC's note that passing them by value without AVX-512 would change the ABI is moot.
-set_source_files_properties(splat/rasterizer.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
+set_source_files_properties(splat/raster_forward.cpp splat/raster_backward.cpp splat/raster_coverage.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
 
 add_library(occamview_nbv
   nbv/candidate_pool.cpp

@@ -17,7 +17,10 @@ function(occamview_test name)
   target_link_libraries(${name} PRIVATE occamview_sim occamview_test_utils GTest::gtest_main
                         nlohmann_json::nlohmann_json)
   occamview_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
+  # A GTEST_SKIP is reported by ctest as skipped, not passed (scripts/test fails on one where
+  # the data is present).
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label}
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endfunction()
 
 occamview_test(core_test core/ply_io_test.cpp core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
