@@ -39,8 +39,11 @@ add_compile_options(-mavx2 -mfma)
 # Results must not depend on where code sits: with GCC's default -ffp-contract=fast, a multiply and
 # an add may or may not be fused depending on inlining, so moving a function could change a
 # trajectory. Contraction is off everywhere; a fused multiply-add is written as std::fma (or an FMA
-# intrinsic) where it is wanted.
-add_compile_options(-ffp-contract=off)
+# intrinsic) where it is wanted. (OCCAMVIEW_FP_CONTRACT=fast builds GCC's default, to measure what
+# this costs: docs/performance.md.)
+set(OCCAMVIEW_FP_CONTRACT off CACHE STRING "-ffp-contract= for every target (off: results independent of inlining)")
+set_property(CACHE OCCAMVIEW_FP_CONTRACT PROPERTY STRINGS off fast)
+add_compile_options(-ffp-contract=${OCCAMVIEW_FP_CONTRACT})
 # The libraries are static and also linked into the Python module (a shared object).
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
@@ -70,7 +73,7 @@ endif()
 function(occamview_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
                                            -Wold-style-cast -Wcast-align -Woverloaded-virtual
-                                           -Wno-missing-field-initializers)
+                                           -Wmissing-declarations -Wno-missing-field-initializers)
 endfunction()
 
 add_subdirectory(src)

@@ -11,10 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.h"
 #include "occamview/core/memory.h"
 #include "occamview/episode/episode.h"
 #include "occamview/scene/sh3d_importer.h"
-#include "bench_stats.h"
 
 using namespace occamview;
 
@@ -31,12 +31,18 @@ int main(int argc, char** argv) {
   std::vector<std::string> scenes;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--repetitions" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--scene" && i + 1 < argc) scenes.push_back(argv[++i]);
-    else if (a == "--method" && i + 1 < argc) method = argv[++i];
+    if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--repetitions" && i + 1 < argc)
+      reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--scene" && i + 1 < argc)
+      scenes.push_back(argv[++i]);
+    else if (a == "--method" && i + 1 < argc)
+      method = argv[++i];
     else {
-      std::fprintf(stderr, "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--scene home[/room]]...\n");
+      std::fprintf(
+          stderr,
+          "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--scene home[/room]]...\n");
       return 2;
     }
   }
@@ -48,10 +54,11 @@ int main(int argc, char** argv) {
   }
   const Sh3dLibrary lib(jar);
   std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
-  std::printf("| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
-              " steps | selection ms/step | of it: detection + memory | of that: the detector's run | proxies | AC bounds | exact AC |"
-              " backbone step ms (candidates + IG + path) |"
-              " selection / backbone %% | selection less the detector's run / backbone %% | + planning-frame mapping ms |\n");
+  std::printf(
+      "| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
+      " steps | selection ms/step | of it: detection + memory | of that: the detector's run | proxies | AC bounds | exact AC |"
+      " backbone step ms (candidates + IG + path) |"
+      " selection / backbone %% | selection less the detector's run / backbone %% | + planning-frame mapping ms |\n");
   std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   for (const auto& spec : scenes) {
     const auto slash = spec.find('/');
@@ -59,7 +66,8 @@ int main(int argc, char** argv) {
     const std::string home = spec.substr(0, slash);
     if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
     const Scene scene = lib.importHome(home, opt);
-    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, prox, bounds, exact, backbone, ratio, ratio_nd, with_map;
+    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, prox, bounds, exact, backbone, ratio,
+        ratio_nd, with_map;
     int steps = 0;
     double cr = 0;
     for (int r = 0; r < reps; ++r) {
@@ -96,11 +104,12 @@ int main(int argc, char** argv) {
       with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
       cr = res.budgets.back().metrics.observable.completion_ratio_pct;
     }
-    std::printf("| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.1f | %.1f | %.1f |\n",
-                spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan),
-                median(ev), median(out), cr, steps, median(sel), median(det), median(detector), median(prox), median(bounds), median(exact),
-                median(backbone), median(ratio),
-                median(ratio_nd), median(with_map));
+    std::printf(
+        "| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f | "
+        "%.2f | %.2f | %.1f | %.1f | %.1f |\n",
+        spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan), median(ev),
+        median(out), cr, steps, median(sel), median(det), median(detector), median(prox), median(bounds), median(exact),
+        median(backbone), median(ratio), median(ratio_nd), median(with_map));
     std::fflush(stdout);
   }
   return 0;

@@ -15,13 +15,13 @@
 #include <numbers>
 #include <random>
 
+#include "bench_stats.h"
 #include "occamview/occupancy/integrator.h"
 #include "occamview/occupancy/ray_query.h"
 #include "occamview/planning/astar_planner.h"
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/scene/sh3d_importer.h"
 #include "occamview/sim/simulator.h"
-#include "bench_stats.h"
 
 #ifdef OCCAMVIEW_HAVE_OCTOMAP
 #include <octomap/octomap.h>
@@ -31,8 +31,8 @@ using namespace occamview;
 
 namespace {
 
-using bench::median;
 using bench::mean;
+using bench::median;
 
 struct Fixture {
   Scene scene;
@@ -176,8 +176,7 @@ void BM_VisibleFromBatch(benchmark::State& state) {
     visible += vis[0];
   }
   benchmark::DoNotOptimize(visible);
-  state.counters["queries/s"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * 4096.0, benchmark::Counter::kIsRate);
+  state.counters["queries/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * 4096.0, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_VisibleFromBatch)->Arg(0)->Arg(1);
 

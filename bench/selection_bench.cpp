@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.h"
 #include "occamview/core/error.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/occupancy/ray_query.h"
-#include "bench_stats.h"
 
 using namespace occamview;
 
@@ -40,10 +40,14 @@ int main(int argc, char** argv) {
   std::vector<std::string> files;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--repetitions" && i + 1 < argc) reps = std::max(1, std::atoi(argv[++i]));
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--sequential-only") sequential_only = true;
-    else if (!a.empty() && a[0] != '-') files.push_back(a);
+    if (a == "--repetitions" && i + 1 < argc)
+      reps = std::max(1, std::atoi(argv[++i]));
+    else if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--sequential-only")
+      sequential_only = true;
+    else if (!a.empty() && a[0] != '-')
+      files.push_back(a);
     else {
       std::fprintf(stderr, "usage: selection_bench [--repetitions R] [--threads N] [--sequential-only] step_*.json...\n");
       return 2;
@@ -54,10 +58,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::printf("OccamView selection per planning step, %d thread(s), median of %d\n", threads, reps);
-  if (!sequential_only) std::printf("| step | candidates | floor | positions | positions walked | voxels walked / in the walks | proxy voxels |"
-              " select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
-              " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
-              "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  if (!sequential_only)
+    std::printf(
+        "| step | candidates | floor | positions | positions walked | voxels walked / in the walks | proxy voxels |"
+        " select ms (prune) | of it: proxies ms | bounds ms | select ms (exhaustive) | ratio |"
+        " ray queries | blocked %% | median ray m | median hit-to-target m |\n"
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   try {
     for (const auto& file : sequential_only ? std::vector<std::string>{} : files) {
       PlanningDump d = loadPlanningDump(file);
@@ -111,12 +117,12 @@ int main(int argc, char** argv) {
           }
       }
       const std::string name = file.substr(file.find_last_of('/') + 1);
-      std::printf("| %s | %zu | %.0f | %zu | %.0f | %.0f / %.0f | %zu | %.2f | %.2f | %.2f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n",
-                  name.c_str(), d.candidates.size(), floor_size, positions.size(), walked, items_walked, items, voxels,
-                  median(t_select), median(t_proxies), median(t_bound), median(t_exhaustive),
-                  median(t_exhaustive) / std::max(1e-9, median(t_select)), queries,
-                  100.0 * static_cast<double>(blocked) / std::max<double>(1, static_cast<double>(queries)),
-                  length.empty() ? 0.0 : median(length), hit_from_target.empty() ? 0.0 : median(hit_from_target));
+      std::printf(
+          "| %s | %zu | %.0f | %zu | %.0f | %.0f / %.0f | %zu | %.2f | %.2f | %.2f | %.1f | %.2f | %zu | %.1f | %.2f | %.2f |\n",
+          name.c_str(), d.candidates.size(), floor_size, positions.size(), walked, items_walked, items, voxels, median(t_select),
+          median(t_proxies), median(t_bound), median(t_exhaustive), median(t_exhaustive) / std::max(1e-9, median(t_select)),
+          queries, 100.0 * static_cast<double>(blocked) / std::max<double>(1, static_cast<double>(queries)),
+          length.empty() ? 0.0 : median(length), hit_from_target.empty() ? 0.0 : median(hit_from_target));
     }
     // The steps in order through one selector, as in an episode (proxies of unchanged objects
     // carried over), with the time of each part of select() per step.
@@ -127,7 +133,8 @@ int main(int argc, char** argv) {
       SelectionProfile prof;
       OccamViewSelector sel(dumps.front().config, threads);
       sel.setProfile(&prof);
-      for (const auto& d : dumps) sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
+      for (const auto& d : dumps)
+        sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
       const double n = std::max(1, prof.calls);
       total.push_back(1e3 * prof.total_s / n);
       hash.push_back(1e3 * prof.hash_s / n);
@@ -135,10 +142,11 @@ int main(int argc, char** argv) {
       bounds.push_back(1e3 * prof.bounds_s / n);
       exact.push_back(1e3 * prof.exact_s / n);
     }
-    std::printf("\nThe %zu steps in order through one selector, ms per step (median of %d): total %.2f = cache key %.2f + proxies %.2f"
-                " + bounds %.2f + exact AC %.2f + the rest %.2f\n",
-                dumps.size(), reps, median(total), median(hash), median(proxies), median(bounds), median(exact),
-                median(total) - median(hash) - median(proxies) - median(bounds) - median(exact));
+    std::printf(
+        "\nThe %zu steps in order through one selector, ms per step (median of %d): total %.2f = cache key %.2f + proxies %.2f"
+        " + bounds %.2f + exact AC %.2f + the rest %.2f\n",
+        dumps.size(), reps, median(total), median(hash), median(proxies), median(bounds), median(exact),
+        median(total) - median(hash) - median(proxies) - median(bounds) - median(exact));
   } catch (const Error& e) {
     std::fprintf(stderr, "selection_bench: %s\n", e.what());
     return 1;

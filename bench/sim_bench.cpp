@@ -47,9 +47,8 @@ void BM_RenderStudio(benchmark::State& state) {
     Frame f = sim.render(cams[k++ % cams.size()].T_W_C);
     benchmark::DoNotOptimize(f.depth.data());
   }
-  state.counters["rays/s"] = benchmark::Counter(
-      static_cast<double>(state.iterations()) * cfg.camera.width * cfg.camera.height,
-      benchmark::Counter::kIsRate);
+  state.counters["rays/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * cfg.camera.width * cfg.camera.height,
+                                                benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderStudio)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
 
@@ -97,16 +96,13 @@ void BM_ImportHomeWarm(benchmark::State& state, const std::string& home) {
 }
 
 const int kRegistered = [] {
-  for (const char* h : {"Studio", "1BedroomApartmentWithRoundWall", "2BedroomApartment",
-                        "2BedroomApartmentWithBowWindow", "3BedroomApartment",
-                        "2BedroomHouseWithBasement", "3BedroomHouseWithAttic",
-                        "3BedroomHouseWithMezzanine", "4BedroomHouse"}) {
-    benchmark::RegisterBenchmark((std::string("BM_ImportHomeCold/") + h).c_str(), BM_ImportHomeCold,
-                                 std::string(h))
+  for (const char* h :
+       {"Studio", "1BedroomApartmentWithRoundWall", "2BedroomApartment", "2BedroomApartmentWithBowWindow", "3BedroomApartment",
+        "2BedroomHouseWithBasement", "3BedroomHouseWithAttic", "3BedroomHouseWithMezzanine", "4BedroomHouse"}) {
+    benchmark::RegisterBenchmark((std::string("BM_ImportHomeCold/") + h).c_str(), BM_ImportHomeCold, std::string(h))
         ->Unit(benchmark::kMillisecond)
         ->Iterations(3);
-    benchmark::RegisterBenchmark((std::string("BM_ImportHomeWarm/") + h).c_str(), BM_ImportHomeWarm,
-                                 std::string(h))
+    benchmark::RegisterBenchmark((std::string("BM_ImportHomeWarm/") + h).c_str(), BM_ImportHomeWarm, std::string(h))
         ->Unit(benchmark::kMillisecond)
         ->Iterations(5);
   }

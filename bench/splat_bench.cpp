@@ -48,7 +48,8 @@ const Fixture& fixture() {
         const float d = fr.depth.at(u, v);
         if (!(d > 0)) continue;
         const Vec3f p = T * cam.unproject(Vec2f(static_cast<float>(u), static_cast<float>(v)), d);
-        fx.map.add(p, std::log(d / 75.f), 0.f, Vec3f(fr.rgb.at(u, v, 0) / 255.f, fr.rgb.at(u, v, 1) / 255.f, fr.rgb.at(u, v, 2) / 255.f));
+        fx.map.add(p, std::log(d / 75.f), 0.f,
+                   Vec3f(fr.rgb.at(u, v, 0) / 255.f, fr.rgb.at(u, v, 1) / 255.f, fr.rgb.at(u, v, 2) / 255.f));
       }
     }
     fx.view = sim.render(lookAt(Vec3f(1.2f, 1.0f, 1.4f), Vec3f(1, 0.6f, -0.3f)));
@@ -92,8 +93,8 @@ void BM_Backward(benchmark::State& state) {
   const Rasterizer<float> r(threads(static_cast<int>(state.range(0))));
   const auto g = paramsOf(fx.map);
   const auto out = r.forward(g, fx.view.camera, fx.view.T_W_C);
-  const auto loss = mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width,
-                                fx.view.camera.height);
+  const auto loss =
+      mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width, fx.view.camera.height);
   std::uint64_t pairs = 0, listed = 0;
   for (auto _ : state) {
     std::uint64_t p = 0, l = 0;
@@ -111,8 +112,8 @@ void BM_Loss(benchmark::State& state) {
   const Fixture& fx = fixture();
   const auto out = Rasterizer<float>().forward(paramsOf(fx.map), fx.view.camera, fx.view.T_W_C);
   for (auto _ : state) {
-    const auto loss = mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width,
-                                  fx.view.camera.height);
+    const auto loss =
+        mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width, fx.view.camera.height);
     benchmark::DoNotOptimize(loss.total);
   }
 }
@@ -131,8 +132,8 @@ void BM_MappingCall(benchmark::State& state) {
     for (int it = 0; it < 15; ++it) {
       const auto g = paramsOf(m);
       const auto out = r.forward(g, fx.view.camera, fx.view.T_W_C);
-      const auto loss = mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width,
-                                    fx.view.camera.height);
+      const auto loss =
+          mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width, fx.view.camera.height);
       const auto gr = r.backward(g, fx.view.camera, fx.view.T_W_C, out, loss.d_color, loss.d_depth, {});
       adam.step({&gr.means, &gr.rgb, &gr.opacity_logits, &gr.log_scales});
     }

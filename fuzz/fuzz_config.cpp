@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   const EpisodeConfig back = parseEpisodeConfig(episodeConfigYaml(c), "printed");
   if (episodeConfigJson(back) != episodeConfigJson(c)) {  // print → load lost or changed a setting
-    std::fprintf(stderr, "parsed:\n%s\nprinted and loaded back:\n%s\n", episodeConfigJson(c).c_str(), episodeConfigJson(back).c_str());
+    std::fprintf(stderr, "parsed:\n%s\nprinted and loaded back:\n%s\n", episodeConfigJson(c).c_str(),
+                 episodeConfigJson(back).c_str());
     std::abort();
   }
   try {

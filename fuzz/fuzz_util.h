@@ -26,7 +26,8 @@ inline const std::filesystem::path& scratchDir() {
 /// Writes `size` bytes to scratchDir()/name and returns the path.
 inline std::string writeScratch(const std::string& name, const std::uint8_t* data, std::size_t size) {
   const auto p = scratchDir() / name;
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  std::ofstream(p, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return p.string();
 }
 

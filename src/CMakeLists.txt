@@ -152,6 +152,9 @@ add_library(occamview_experiment
   experiment/floor_analysis.cpp
   experiment/protocol.cpp
   experiment/report.cpp
+  experiment/report_data.cpp
+  experiment/report_figures.cpp
+  experiment/report_table.cpp
   experiment/statistics.cpp
   experiment/step_figure.cpp
   experiment/sweep.cpp

@@ -3,7 +3,6 @@
 // parsed, its callback stores the work to do in `action` (run by main, which reports errors).
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 

@@ -10,9 +10,8 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.h"
 #include "occamview/core/error.h"
@@ -57,8 +56,10 @@ ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
     const std::size_t h = std::hash<std::string>{}(d.label);
     const std::uint8_t c[3] = {static_cast<std::uint8_t>(80 + h % 176), static_cast<std::uint8_t>(80 + (h >> 8) % 176),
                                static_cast<std::uint8_t>(80 + (h >> 16) % 176)};
-    const int x0 = std::clamp(static_cast<int>(d.x0), 0, out.width() - 1), x1 = std::clamp(static_cast<int>(d.x1) - 1, 0, out.width() - 1);
-    const int y0 = std::clamp(static_cast<int>(d.y0), 0, out.height() - 1), y1 = std::clamp(static_cast<int>(d.y1) - 1, 0, out.height() - 1);
+    const int x0 = std::clamp(static_cast<int>(d.x0), 0, out.width() - 1),
+              x1 = std::clamp(static_cast<int>(d.x1) - 1, 0, out.width() - 1);
+    const int y0 = std::clamp(static_cast<int>(d.y0), 0, out.height() - 1),
+              y1 = std::clamp(static_cast<int>(d.y1) - 1, 0, out.height() - 1);
     for (int t = 0; t < 2; ++t) {
       for (int x = x0; x <= x1; ++x)
         for (int k = 0; k < 3; ++k) out.at(x, std::min(y0 + t, y1), k) = out.at(x, std::max(y1 - t, y0), k) = c[k];
@@ -151,7 +152,9 @@ int detectViews(const DetectOptions& o) {
       const auto dets = detectAtResolution(*detector, sim, f, det_cam, static_cast<int>(i), &big_render_s);
       detect_s += since(t0) - big_render_s;
       render_s += big_render_s;
-      nlohmann::json j = {{"view", n_views}, {"scene", scene_dir}, {"pose_tum", formatPoseTum(poses[i])},
+      nlohmann::json j = {{"view", n_views},
+                          {"scene", scene_dir},
+                          {"pose_tum", formatPoseTum(poses[i])},
                           {"detections", nlohmann::json::array()}};
       for (const auto& d : dets) {
         j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
@@ -161,7 +164,8 @@ int detectViews(const DetectOptions& o) {
       }
       if (o.score) {
         ScoredView v{groundTruthBoxes(f.instance, classes, eligible, o.min_area_px), dets};
-        for (const auto& g : v.gt) j["gt"].push_back({{"box", {g.x0, g.y0, g.x1, g.y1}}, {"label", g.label}, {"area_px", g.area_px}});
+        for (const auto& g : v.gt)
+          j["gt"].push_back({{"box", {g.x0, g.y0, g.x1, g.y1}}, {"label", g.label}, {"area_px", g.area_px}});
         scored.push_back(std::move(v));
       }
       total += dets.size();
@@ -179,8 +183,9 @@ int detectViews(const DetectOptions& o) {
   const std::string det_size = std::to_string(det_cam.width) + "×" + std::to_string(det_cam.height);
   std::cout << detector_name << " on " << n_views << " views of " << size << " (detector frames " << det_size
             << ", sim.supersample " << cfg.supersample << "): " << total << " detections (" << fmt(static_cast<double>(total) / n)
-            << " per view, " << fmt(static_cast<double>(kept) / n) << " per view at score ≥ τ_conf " << fmt(cfg.occamview.tau_conf)
-            << ", mean score " << (total ? fmt(score_sum / static_cast<double>(total)) : std::string("-")) << ")\n";
+            << " per view, " << fmt(static_cast<double>(kept) / n) << " per view at score ≥ τ_conf "
+            << fmt(cfg.occamview.tau_conf) << ", mean score "
+            << (total ? fmt(score_sum / static_cast<double>(total)) : std::string("-")) << ")\n";
   if (!o.score) {
     for (const auto& [label, count] : labels) std::cout << "  " << label << ": " << count << "\n";
     std::cout << "wrote " << o.out_dir << "/detections.jsonl" << (o.no_images ? "" : " and boxes_*.png") << "\n";
@@ -221,7 +226,8 @@ int detectViews(const DetectOptions& o) {
 
 void registerDetectCommand(CLI::App& app, Action& action) {
   auto d = std::make_shared<DetectOptions>();
-  CLI::App* dc = app.add_subcommand("detect", "Run a detector on rendered views of a scene; --score compares it with the ground truth");
+  CLI::App* dc =
+      app.add_subcommand("detect", "Run a detector on rendered views of a scene; --score compares it with the ground truth");
   dc->add_option("--scene", d->scene_dirs, "Scene directory (repeatable with --random-views: the views of all are pooled)")
       ->required();
   auto* dpose = dc->add_option("--pose", d->pose_text, "Camera-to-world pose \"x y z qx qy qz qw\" (default: the scene's start)");
@@ -232,7 +238,8 @@ void registerDetectCommand(CLI::App& app, Action& action) {
   dposes->excludes(drandom);
   dc->add_option("--seed", d->seed, "Seed of --random-views")->check(nonNegativeInteger())->capture_default_str();
   dc->add_option("--every", d->every, "With --poses: every n-th pose")->capture_default_str();
-  dc->add_flag("--score", d->score, "Compare with the instance image's boxes: AP50, recall at FP per view, per class (score.json)");
+  dc->add_flag("--score", d->score,
+               "Compare with the instance image's boxes: AP50, recall at FP per view, per class (score.json)");
   dc->add_option("--min-area", d->min_area_px, "--score: a GT object needs this many visible pixels")->capture_default_str();
   dc->add_option("--gt-vocabulary", d->gt_vocabulary, "--score: GT objects of coco (classes a COCO detector names) | all")
       ->capture_default_str();

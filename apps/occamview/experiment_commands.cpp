@@ -16,8 +16,8 @@
 #include "commands.h"
 #include "occamview/core/error.h"
 #include "occamview/experiment/report.h"
-#include "occamview/experiment/viewer_export.h"
 #include "occamview/experiment/sweep.h"
+#include "occamview/experiment/viewer_export.h"
 
 namespace occamview::cli {
 
@@ -93,8 +93,9 @@ int sweep(const SweepOptionsCli& o) {
     std::fprintf(stderr, "sweep: %s\n", pr.last.c_str());
     if (tty) {
       const int width = 30, filled = pr.shard_total ? static_cast<int>(width * finished / pr.shard_total) : 0;
-      std::fprintf(stderr, "[%s%s] %zu/%zu episodes | %.0f s, ETA %.0f s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), finished, pr.shard_total, pr.elapsed_s, pr.eta_s);
+      std::fprintf(
+          stderr, "[%s%s] %zu/%zu episodes | %.0f s, ETA %.0f s", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+          std::string(static_cast<std::size_t>(width - filled), '.').c_str(), finished, pr.shard_total, pr.elapsed_s, pr.eta_s);
       std::fflush(stderr);
     }
   };
@@ -104,9 +105,10 @@ int sweep(const SweepOptionsCli& o) {
   const SweepSummary s = runSweep(p, o.out_dir, so);
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
-  std::cout << p.name << " shard " << so.shard_index << "/" << so.shard_count << ": " << s.shard << " of " << s.grid << " episodes; " << s.skipped
-            << " already finished, " << s.reused << " reused, " << s.ran << " run in " << static_cast<long>(s.wall_s) << " s"
-            << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "") << "; results in " << o.out_dir << "\n";
+  std::cout << p.name << " shard " << so.shard_index << "/" << so.shard_count << ": " << s.shard << " of " << s.grid
+            << " episodes; " << s.skipped << " already finished, " << s.reused << " reused, " << s.ran << " run in "
+            << static_cast<long>(s.wall_s) << " s" << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "")
+            << "; results in " << o.out_dir << "\n";
   return s.interrupted ? 130 : 0;
 }
 
@@ -141,8 +143,9 @@ int view(const ViewOptionsCli& o) {
   const ViewerSummary s = writeViewer(o.runs, o.out_dir, vo);
   for (const auto& w : s.warnings) std::cerr << "view: " << w << "\n";
   if (!o.quiet) {
-    std::cout << "viewer of " << o.runs.size() << " run" << (o.runs.size() == 1 ? "" : "s") << ": " << s.files.size() << " files, "
-              << std::fixed << std::setprecision(1) << static_cast<double>(s.bytes) / 1e6 << " MB; open " << s.index_html << "\n";
+    std::cout << "viewer of " << o.runs.size() << " run" << (o.runs.size() == 1 ? "" : "s") << ": " << s.files.size()
+              << " files, " << std::fixed << std::setprecision(1) << static_cast<double>(s.bytes) / 1e6 << " MB; open "
+              << s.index_html << "\n";
   }
   return 0;
 }
@@ -157,8 +160,8 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   s->add_option("--shard", o->shard, "Run the episodes with index % n == i")->capture_default_str();
   s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)")->check(nonNegativeInteger());
   s->add_option("--reuse", o->reuse,
-                 "A finished sweep whose identical episodes (same config but budgets/threads/prune, same scene, every "
-                 "budget reached) are hard-linked instead of run; repeatable")
+                "A finished sweep whose identical episodes (same config but budgets/threads/prune, same scene, every "
+                "budget reached) are hard-linked instead of run; repeatable")
       ->check(CLI::ExistingDirectory);
   s->add_flag("--dry-run", o->dry_run, "List the episodes and validate every config, run nothing");
   s->add_flag("-q,--quiet", o->quiet, "No progress output");
@@ -174,8 +177,9 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   rc->callback([&action, r] { action = [r] { return report(*r); }; });
 
   auto v = std::make_shared<ViewOptionsCli>();
-  CLI::App* vc = app.add_subcommand("view", "A web page (file://, no server) that replays episodes side by side: map, path, "
-                                            "candidates, floor, choices, boxes, proxies, coverage");
+  CLI::App* vc = app.add_subcommand("view",
+                                    "A web page (file://, no server) that replays episodes side by side: map, path, "
+                                    "candidates, floor, choices, boxes, proxies, coverage");
   vc->add_option("runs", v->runs, "Episode run directories (two runs of one scene and seed: geometric and OccamView)")
       ->required()
       ->check(CLI::ExistingDirectory);

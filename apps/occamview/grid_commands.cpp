@@ -33,12 +33,18 @@ OccupancyGridConfig gridConfig(const GridOptions& o) {
   c.voxel_size_m = o.voxel;
   c.margin_m = o.margin;
   c.surface_dist_m = o.surface_dist;
-  if (o.shell == "activegamer") c.shell = ShellRule::kActiveGamer;
-  else if (o.shell == "resolve") c.shell = ShellRule::kResolve;
-  else throw ConfigError("--shell: '" + o.shell + "' is not activegamer or resolve");
-  if (o.integrator == "projective") c.integrator = IntegratorType::kProjective;
-  else if (o.integrator == "raycast") c.integrator = IntegratorType::kRaycast;
-  else throw ConfigError("--integrator: '" + o.integrator + "' is not projective or raycast");
+  if (o.shell == "activegamer")
+    c.shell = ShellRule::kActiveGamer;
+  else if (o.shell == "resolve")
+    c.shell = ShellRule::kResolve;
+  else
+    throw ConfigError("--shell: '" + o.shell + "' is not activegamer or resolve");
+  if (o.integrator == "projective")
+    c.integrator = IntegratorType::kProjective;
+  else if (o.integrator == "raycast")
+    c.integrator = IntegratorType::kRaycast;
+  else
+    throw ConfigError("--integrator: '" + o.integrator + "' is not projective or raycast");
   c.validate();
   return c;
 }
@@ -65,8 +71,8 @@ int gridBuild(const GridOptions& o) {
   grid.save(o.out_file);
   const VoxelCounts c = grid.counts();
   std::cout << "wrote " << o.out_file << ": " << grid.dims().transpose() << " voxels, " << poses.size()
-            << " frames integrated in " << ms << " ms; occupied " << c.occupied << ", free " << c.free
-            << ", free-near-surface " << c.free_near_surface << ", unknown " << c.unknown << "\n";
+            << " frames integrated in " << ms << " ms; occupied " << c.occupied << ", free " << c.free << ", free-near-surface "
+            << c.free_near_surface << ", unknown " << c.unknown << "\n";
   return 0;
 }
 
@@ -80,8 +86,8 @@ int gridSlice(const GridOptions& o) {
 int gridInfo(const GridOptions& o) {
   const OccupancyGrid g = OccupancyGrid::load(o.grid_file);
   const VoxelCounts c = g.counts();
-  std::cout << "dims: " << g.dims().transpose() << "\norigin_m: " << g.origin_W().transpose()
-            << "\nvoxel_m: " << g.voxelSize() << "\nsurface_dist_m: " << g.config().surface_dist_m
+  std::cout << "dims: " << g.dims().transpose() << "\norigin_m: " << g.origin_W().transpose() << "\nvoxel_m: " << g.voxelSize()
+            << "\nsurface_dist_m: " << g.config().surface_dist_m
             << "\nshell: " << (g.config().shell == ShellRule::kResolve ? "resolve" : "activegamer")
             << "\noccupied: " << c.occupied << "\nfree: " << c.free << "\nfree_near_surface: " << c.free_near_surface
             << "\nunknown: " << c.unknown << "\n";
@@ -121,18 +127,18 @@ int plan(const PlanOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = planner->plan(a, b);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << "plan " << a.transpose() << " -> " << b.transpose() << ": " << toString(r.status) << " after "
-            << r.iterations << " iterations, " << ms << " ms";
+  std::cout << "plan " << a.transpose() << " -> " << b.transpose() << ": " << toString(r.status) << " after " << r.iterations
+            << " iterations, " << ms << " ms";
   if (!r.ok()) {
     std::cout << "\n";
     return 3;
   }
   auto yawQ = [](double deg) {
     const double a_rad = deg * std::numbers::pi / 180.0;
-    return Eigen::Quaterniond(lookAt(Vec3f::Zero(), Vec3f(static_cast<float>(std::cos(a_rad)),
-                                                          static_cast<float>(std::sin(a_rad)), 0.f))
-                                  .linear()
-                                  .cast<double>());
+    return Eigen::Quaterniond(
+        lookAt(Vec3f::Zero(), Vec3f(static_cast<float>(std::cos(a_rad)), static_cast<float>(std::sin(a_rad)), 0.f))
+            .linear()
+            .cast<double>());
   };
   const auto poses = smoothTrajectory(r.path_W, yawQ(o.yaw_from_deg), yawQ(o.yaw_to_deg));
   std::vector<StampedPose> out;

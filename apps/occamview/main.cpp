@@ -10,8 +10,9 @@
 
 int main(int argc, char** argv) {
   occamview::keepLargeAllocationsInHeap();
-  CLI::App app{"OccamView: frame-budgeted active 3D Gaussian reconstruction with object-conditioned "
-               "view selection"};
+  CLI::App app{
+      "OccamView: frame-budgeted active 3D Gaussian reconstruction with object-conditioned "
+      "view selection"};
   app.set_version_flag("--version", occamview::gitRevision());
   app.require_subcommand(1);
   occamview::cli::Action action;

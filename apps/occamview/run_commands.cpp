@@ -2,20 +2,19 @@
 
 #include <unistd.h>
 
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <csignal>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
 #include <map>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.h"
 #include "occamview/core/error.h"
@@ -23,13 +22,13 @@
 #include "occamview/core/json_io.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
-#include "occamview/nbv/info_gain.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/experiment/step_figure.h"
+#include "occamview/nbv/info_gain.h"
 #include "occamview/scene/scene_io.h"
-#include "occamview/sim/simulator.h"
 #include "occamview/selection/occamview_selector.h"
+#include "occamview/sim/simulator.h"
 
 namespace occamview::cli {
 
@@ -84,7 +83,8 @@ std::string fmt(double v, int prec = 2) {
 // The metrics table of a run directory's metrics.json (what `run` prints and `summary` shows).
 void printTable(const nlohmann::json& m) {
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
-  std::cout << "\n" << m.value("scene", "?") << ", " << m.value("method", "?") << ", seed " << m.value("seed", 0)
+  std::cout << "\n"
+            << m.value("scene", "?") << ", " << m.value("method", "?") << ", seed " << m.value("seed", 0)
             << (m.value("complete", false) ? "" : " (incomplete run)") << "\n"
             << "| budget | Comp. obs (cm) | C.R. obs (%) | Acc. obs (cm) | Comp. all (cm) | C.R. all (%) | "
                "Obj. Comp. obs (cm) | PSNR (dB) | depth L1 (cm) | path (m) | Gaussians |\n"
@@ -138,13 +138,13 @@ int runEpisode(const RunOptions& o) {
       const int width = 30, filled = p.max_frames ? width * p.frame / p.max_frames : 0;
       std::fprintf(stderr, "\r[%s%s] %d/%d frames | f%d done | stage %d, pool %zu | %zu Gaussians | %.0f s, ETA %.0f s ",
                    std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), p.frame, p.max_frames,
-                   p.last_budget, p.stage, p.pool, p.gaussians, p.elapsed_s, eta);
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), p.frame, p.max_frames, p.last_budget,
+                   p.stage, p.pool, p.gaussians, p.elapsed_s, eta);
       std::fflush(stderr);
     } else if (!o.quiet && p.last_budget != last_logged_budget) {
       last_logged_budget = p.last_budget;
-      std::fprintf(stderr, "run: f%d evaluated (%d/%d frames, %zu Gaussians, %.1f s, ETA %.0f s)\n", p.last_budget,
-                   p.frame, p.max_frames, p.gaussians, p.elapsed_s, eta);
+      std::fprintf(stderr, "run: f%d evaluated (%d/%d frames, %zu Gaussians, %.1f s, ETA %.0f s)\n", p.last_budget, p.frame,
+                   p.max_frames, p.gaussians, p.elapsed_s, eta);
     }
   };
   g_stop = false;
@@ -155,9 +155,10 @@ int runEpisode(const RunOptions& o) {
   printTable(readJsonFile((std::filesystem::path(o.out_dir) / "metrics.json").string()));
   const auto& t = r.times;
   std::cout << "\ntime " << fmt(t.total(), 1) << " s: render " << fmt(t.render, 1) << ", occupancy " << fmt(t.occupancy, 1)
-            << ", mapping " << fmt(t.mapping, 1) << ", candidates " << fmt(t.candidates, 1) << ", IG " << fmt(t.info_gain, 1) << ", planning " << fmt(t.planning, 1)
-            << ", evaluation " << fmt(t.evaluation, 1) << ", setup " << fmt(t.setup, 1) << ", output " << fmt(t.output, 1)
-            << "\nresults in " << o.out_dir << " (metrics.json, trajectory.txt, planning.jsonl, map_fB.ply, ...)\n";
+            << ", mapping " << fmt(t.mapping, 1) << ", candidates " << fmt(t.candidates, 1) << ", IG " << fmt(t.info_gain, 1)
+            << ", planning " << fmt(t.planning, 1) << ", evaluation " << fmt(t.evaluation, 1) << ", setup " << fmt(t.setup, 1)
+            << ", output " << fmt(t.output, 1) << "\nresults in " << o.out_dir
+            << " (metrics.json, trajectory.txt, planning.jsonl, map_fB.ply, ...)\n";
   if (r.interrupted) {
     std::cerr << "run: interrupted after " << r.frames << " frames; the files of completed budgets are intact\n";
     return 130;
@@ -261,7 +262,8 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::s
   const auto b = readJsonFile((std::filesystem::path(b_dir) / "metrics.json").string());
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
   const std::string an = a.value("method", "A"), bn = b.value("method", "B");
-  std::cout << "\n" << a.value("scene", "?") << ", seed " << a.value("seed", 0) << ": " << an << " vs " << bn << "\n"
+  std::cout << "\n"
+            << a.value("scene", "?") << ", seed " << a.value("seed", 0) << ": " << an << " vs " << bn << "\n"
             << "| budget | C.R. obs " << an << " | C.R. obs " << bn << " | Δ | Comp. obs " << an << " | Comp. obs " << bn
             << " | Δ | Obj. Comp. " << an << " | Obj. Comp. " << bn << " |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& ba : a["budgets"]) {
@@ -270,8 +272,9 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::s
       const double ca = num(ba["observable"]["completion_ratio_pct"]), cb = num(bb["observable"]["completion_ratio_pct"]);
       const double pa = num(ba["observable"]["completion_cm"]), pb = num(bb["observable"]["completion_cm"]);
       std::cout << "| f" << ba["budget"].get<int>() << " | " << fmt(ca) << " | " << fmt(cb) << " | " << fmt(cb - ca) << " | "
-                << fmt(pa) << " | " << fmt(pb) << " | " << fmt(pb - pa) << " | " << fmt(num(ba["object_observable"]["completion_cm"]))
-                << " | " << fmt(num(bb["object_observable"]["completion_cm"])) << " |\n";
+                << fmt(pa) << " | " << fmt(pb) << " | " << fmt(pb - pa) << " | "
+                << fmt(num(ba["object_observable"]["completion_cm"])) << " | "
+                << fmt(num(bb["object_observable"]["completion_cm"])) << " |\n";
     }
   }
   std::ifstream log((std::filesystem::path(b_dir) / "planning.jsonl").string());
@@ -309,10 +312,10 @@ int selectFromDump(const std::string& file) {
       ++both;
       max_diff = std::max(max_diff, std::abs(d.ac[k] - sel.diagnostics().candidate_ac[k]));
     }
-  std::cout << file << ": " << d.candidates.size() << " candidates, " << d.memory.objects().size() << " objects; recomputed choice "
-            << r.index << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note) << "), dumped " << d.chosen
-            << "; |C_floor| " << sel.diagnostics().floor_set.size() << "; max |ΔAC| " << max_diff << " over the " << both
-            << " candidates scored in both\n";
+  std::cout << file << ": " << d.candidates.size() << " candidates, " << d.memory.objects().size()
+            << " objects; recomputed choice " << r.index << " (" << toString(r.reason) << (r.note.empty() ? "" : ", " + r.note)
+            << "), dumped " << d.chosen << "; |C_floor| " << sel.diagnostics().floor_set.size() << "; max |ΔAC| " << max_diff
+            << " over the " << both << " candidates scored in both\n";
   return r.index == d.chosen && max_diff == 0 && d.ac.size() == sel.diagnostics().candidate_ac.size() ? 0 : 3;
 }
 
@@ -337,13 +340,15 @@ void registerRunCommands(CLI::App& app, Action& action) {
 
   auto pair = std::make_shared<std::vector<std::string>>();
   auto figs = std::make_shared<std::string>();
-  CLI::App* cp = app.add_subcommand("compare", "Two run directories side by side per budget, and the steps where B changed the geometric choice");
+  CLI::App* cp = app.add_subcommand(
+      "compare", "Two run directories side by side per budget, and the steps where B changed the geometric choice");
   cp->add_option("runs", *pair, "RUN_A RUN_B")->required()->expected(2);
   cp->add_option("--figures", *figs, "Write a top-down figure of each changed step here (step_fNNNN.png/.svg)");
   cp->callback([&action, pair, figs] { action = [pair, figs] { return compareRuns((*pair)[0], (*pair)[1], *figs); }; });
 
   auto dump_file = std::make_shared<std::string>();
-  CLI::App* sd = app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");
+  CLI::App* sd =
+      app.add_subcommand("select", "Recompute an OccamView selection from a planning dump alone (exit 3 if it differs)");
   sd->add_option("--dump", *dump_file, "step_*.json written by run --dump-planning")->required();
   sd->callback([&action, dump_file] { action = [dump_file] { return selectFromDump(*dump_file); }; });
 
@@ -351,7 +356,8 @@ void registerRunCommands(CLI::App& app, Action& action) {
   auto csv = std::make_shared<bool>(false);
   CLI::App* su = app.add_subcommand("summary", "Print the metrics table of a run directory");
   su->add_option("run", *run_dir, "Run directory (occamview run -o …)")->required();
-  su->add_flag("--csv", *csv, "One CSV line per budget: run,budget,cr_obs,comp_obs,acc_obs,objcomp_obs,cr_all,comp_all,travelled_m");
+  su->add_flag("--csv", *csv,
+               "One CSV line per budget: run,budget,cr_obs,comp_obs,acc_obs,objcomp_obs,cr_all,comp_all,travelled_m");
   su->callback([&action, run_dir, csv] { action = [run_dir, csv] { return summary(*run_dir, *csv); }; });
 
   auto e = std::make_shared<EvalOptions>();

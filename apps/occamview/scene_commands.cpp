@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <sstream>
 #include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <sstream>
 
 #include "commands.h"
 #include "occamview/core/error.h"
@@ -41,8 +41,13 @@ void writeFrame(const Frame& f, const fs::path& dir) {
   writePng8((dir / "instance_vis.png").string(), colorizeInstances(f.instance));
   std::ofstream((dir / "pose.txt").string()) << formatPoseTum(f.T_W_C) << "\n";
   const PinholeCamera& c = f.camera;
-  nlohmann::json cam{{"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy},
-                     {"cx", c.cx}, {"cy", c.cy}, {"depth_scale", 1000.0},
+  nlohmann::json cam{{"width", c.width},
+                     {"height", c.height},
+                     {"fx", c.fx},
+                     {"fy", c.fy},
+                     {"cx", c.cx},
+                     {"cy", c.cy},
+                     {"depth_scale", 1000.0},
                      {"instance_png", "value = instance id + 1, 0 = no hit"}};
   std::ofstream((dir / "camera.json").string()) << cam.dump(1) << "\n";
 }
@@ -102,15 +107,14 @@ int importScene(const SceneOptions& o, const std::string& kind) {
   }
   writeSceneDir(s, o.out_dir, o.overwrite);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << "wrote " << o.out_dir << ": " << s.mesh.numTriangles() << " triangles, " << s.objects.size()
-            << " instances (" << ms << " ms)\n";
+  std::cout << "wrote " << o.out_dir << ": " << s.mesh.numTriangles() << " triangles, " << s.objects.size() << " instances ("
+            << ms << " ms)\n";
   return 0;
 }
 
 int addProp(const SceneOptions& o) {
   Scene s = readSceneDir(o.scene_dir);
-  const bool known = o.prop_name == "bunny" || o.prop_name == "armadillo" || o.prop_name == "dragon" ||
-                     o.prop_name == "elephant";
+  const bool known = o.prop_name == "bunny" || o.prop_name == "armadillo" || o.prop_name == "dragon" || o.prop_name == "elephant";
   const std::string path = known ? cgalPropPath(o.prop_name) : o.prop_name;
   PropPlacement pl;
   pl.class_name = o.prop_class.empty() ? (known ? o.prop_name : fs::path(path).stem().string()) : o.prop_class;
@@ -121,7 +125,8 @@ int addProp(const SceneOptions& o) {
   const auto id = placeProp(s, loadMeshFile(path), pl);
   const Aabb& box = s.objects[static_cast<std::size_t>(id)].aabb_W;
   const Vec3f slack = Vec3f::Constant(0.01f);
-  if (!((box.min.array() >= (s.bounds_W.min - slack).array()).all() && (box.max.array() <= (s.bounds_W.max + slack).array()).all())) {
+  if (!((box.min.array() >= (s.bounds_W.min - slack).array()).all() &&
+        (box.max.array() <= (s.bounds_W.max + slack).array()).all())) {
     std::ostringstream msg;
     msg << "--at " << o.at_text << ": the prop's box (" << box.min.transpose() << ") .. (" << box.max.transpose()
         << ") is not inside the scene bounds (" << s.bounds_W.min.transpose() << ") .. (" << s.bounds_W.max.transpose()
@@ -145,8 +150,8 @@ int sceneInfo(const SceneOptions& o) {
   }
   std::cout << "name: " << s.name << "\nsource: " << s.source << "\nlicence: " << s.licence
             << "\ntriangles: " << s.mesh.numTriangles() << "\nvertices: " << s.mesh.numVertices()
-            << "\narea_m2: " << s.mesh.area() << "\ndegenerate_triangles: " << degenerate << "\ninstances: " << s.objects.size() << " (" << n_obj
-            << " objects, " << s.objects.size() - n_obj << " structural)"
+            << "\narea_m2: " << s.mesh.area() << "\ndegenerate_triangles: " << degenerate << "\ninstances: " << s.objects.size()
+            << " (" << n_obj << " objects, " << s.objects.size() - n_obj << " structural)"
             << "\nbounds_min: " << s.bounds_W.min.transpose() << "\nbounds_max: " << s.bounds_W.max.transpose()
             << "\nstart_pose: " << formatPoseTum(s.start_T_W_C) << "\nrooms:";
   for (const auto& r : s.rooms) std::cout << " [" << r.name << " " << r.area_m2() << " m2]";

@@ -1,11 +1,12 @@
 // Scoring outside an episode: the proxy coverage AC (eq. 9), the OccamView choice, planning dumps,
 // Gaussian maps (Inria PLY) and the evaluation of any map.
 
+#include <pybind11/stl.h>
+
 #include <cmath>
 #include <limits>
 
-#include <pybind11/stl.h>
-
+#include "bindings.h"
 #include "convert.h"
 #include "occamview/core/error.h"
 #include "occamview/episode/planning_dump.h"
@@ -119,7 +120,9 @@ void bindAnalysis(py::module_& m) {
       "scales (N,3) metres, opacities (N,)}, float32.");
   m.def(
       "save_gaussians",
-      [](const std::string& path, py::handle gaussians) { saveGaussianPly(gaussiansFromDict(gaussians, "save_gaussians"), path); },
+      [](const std::string& path, py::handle gaussians) {
+        saveGaussianPly(gaussiansFromDict(gaussians, "save_gaussians"), path);
+      },
       py::arg("path"), py::arg("gaussians"),
       "Writes {means, log_scales, opacity_logits, rgb[, rotations]} (float32, as load_gaussians gives) as an Inria "
       "PLY, atomically.");

@@ -59,8 +59,8 @@ std::string describeArray(py::handle obj) {
   }
 }
 
-py::array checkedArray(py::handle obj, const std::string& what, const std::string& dtype,
-                       const std::vector<py::ssize_t>& shape, const std::string& expected) {
+py::array checkedArray(py::handle obj, const std::string& what, const std::string& dtype, const std::vector<py::ssize_t>& shape,
+                       const std::string& expected) {
   py::array a;
   try {
     a = numpy().attr("asarray")(obj);
@@ -69,7 +69,8 @@ py::array checkedArray(py::handle obj, const std::string& what, const std::strin
   }
   bool ok = py::str(a.dtype()).cast<std::string>() == dtype && a.ndim() == static_cast<py::ssize_t>(shape.size());
   for (std::size_t i = 0; ok && i < shape.size(); ++i) ok = shape[i] < 0 || a.shape(static_cast<py::ssize_t>(i)) == shape[i];
-  if (!ok) throw ConfigError(what + ": expected " + expected + ", got " + shapeText(a) + " " + py::str(a.dtype()).cast<std::string>());
+  if (!ok)
+    throw ConfigError(what + ": expected " + expected + ", got " + shapeText(a) + " " + py::str(a.dtype()).cast<std::string>());
   return numpy().attr("ascontiguousarray")(a);
 }
 
@@ -109,7 +110,8 @@ Pose poseFromArray(py::handle obj, const std::string& what) {
 std::vector<Pose> posesFromArray(py::handle obj, const std::string& what) {
   const auto a = checkedArray(obj, what, "float64", {-1, 4, 4}, "(N,4,4) float64").cast<py::array_t<double>>();
   std::vector<Pose> out;
-  for (py::ssize_t i = 0; i < a.shape(0); ++i) out.push_back(poseFromValues(a.data() + 16 * i, what + "[" + std::to_string(i) + "]"));
+  for (py::ssize_t i = 0; i < a.shape(0); ++i)
+    out.push_back(poseFromValues(a.data() + 16 * i, what + "[" + std::to_string(i) + "]"));
   return out;
 }
 
@@ -131,9 +133,7 @@ py::dict frameToDict(const Frame& f) {
 
 py::object fromJson(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
-std::string toJson(py::handle obj) {
-  return py::module_::import("json").attr("dumps")(obj).cast<std::string>();
-}
+std::string toJson(py::handle obj) { return py::module_::import("json").attr("dumps")(obj).cast<std::string>(); }
 
 py::dict gridToDict(const OccupancyGrid& grid, bool view, py::handle base) {
   const Vec3i n = grid.dims();
@@ -143,8 +143,7 @@ py::dict gridToDict(const OccupancyGrid& grid, bool view, py::handle base) {
   py::array states;
   if (view) {
     // A base object makes numpy keep the pointer instead of copying; the caller's, or a no-op capsule.
-    const py::object owner = base ? py::reinterpret_borrow<py::object>(base)
-                                  : py::capsule(grid.raw().data(), [](void*) {});
+    const py::object owner = base ? py::reinterpret_borrow<py::object>(base) : py::capsule(grid.raw().data(), [](void*) {});
     states = py::array_t<std::uint8_t>(shape, strides, grid.raw().data(), owner);
     py::detail::array_proxy(states.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   } else {
@@ -257,7 +256,8 @@ std::vector<Candidate> candidatesFromDict(py::handle obj, const std::string& wha
   for (py::ssize_t i = 0; i < n; ++i) {
     out[static_cast<std::size_t>(i)].T_W_C = poses[static_cast<std::size_t>(i)];
     out[static_cast<std::size_t>(i)].geo_gain = static_cast<const double*>(geo.data())[i];
-    out[static_cast<std::size_t>(i)].key = keys ? static_cast<const std::uint64_t*>(keys.data())[i] : static_cast<std::uint64_t>(i);
+    out[static_cast<std::size_t>(i)].key =
+        keys ? static_cast<const std::uint64_t*>(keys.data())[i] : static_cast<std::uint64_t>(i);
   }
   return out;
 }
@@ -281,7 +281,8 @@ py::dict gaussiansToDict(const GaussianMap& map) {
       log_scales.mutable_data()[3 * i + a] = ls;
       scales.mutable_data()[3 * i + a] = std::exp(ls);
     }
-    for (int a = 0; a < 4; ++a) rot.mutable_data()[4 * i + a] = map.anisotropic() ? map.rotations[4 * u + a] : (a == 0 ? 1.f : 0.f);
+    for (int a = 0; a < 4; ++a)
+      rot.mutable_data()[4 * i + a] = map.anisotropic() ? map.rotations[4 * u + a] : (a == 0 ? 1.f : 0.f);
     logits.mutable_data()[i] = map.opacity_logits[u];
     opac.mutable_data()[i] = 1.f / (1.f + std::exp(-map.opacity_logits[u]));
   }
@@ -307,7 +308,8 @@ GaussianMap gaussiansFromDict(py::handle obj, const std::string& what) {
   const auto lo = checkedArray(obj["opacity_logits"], what + ".opacity_logits", "float32", {n}, "(" + nt + ",) float32");
   const auto rgb = checkedArray(obj["rgb"], what + ".rgb", "float32", {n, 3}, "(" + nt + ",3) float32");
   py::array rot;
-  if (obj.contains("rotations")) rot = checkedArray(obj["rotations"], what + ".rotations", "float32", {n, 4}, "(" + nt + ",4) float32");
+  if (obj.contains("rotations"))
+    rot = checkedArray(obj["rotations"], what + ".rotations", "float32", {n, 4}, "(" + nt + ",4) float32");
   const auto* m = static_cast<const float*>(means.data());
   const auto* s = static_cast<const float*>(ls.data());
   const auto* q = rot ? static_cast<const float*>(rot.data()) : nullptr;

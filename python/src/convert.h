@@ -7,14 +7,14 @@
 // camera axes (x right, y down, z forward), world z up, metres. Arrays handed out are copies unless
 // a docstring says "view".
 
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
 #include <vector>
-
-#include <pybind11/numpy.h>
-#include <pybind11/pybind11.h>
 
 #include "occamview/core/camera.h"
 #include "occamview/core/frame.h"

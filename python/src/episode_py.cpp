@@ -6,14 +6,15 @@
 // runs the episode on a worker thread that blocks inside the selection of every planning step
 // until step() hands it a choice, so Python only ever looks at the episode while it stands still.
 
+#include <pybind11/stl.h>
+
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
 #include <optional>
 #include <thread>
 
-#include <pybind11/stl.h>
-
+#include "bindings.h"
 #include "convert.h"
 #include "occamview/core/error.h"
 #include "occamview/episode/episode.h"
@@ -44,8 +45,8 @@ std::string formatPythonError(const py::error_already_set& e) {
 }
 
 SelectionReason reasonFromString(const std::string& s) {
-  for (auto r : {SelectionReason::kGeometric, SelectionReason::kObjectCoverage, SelectionReason::kFallback, SelectionReason::kRandom,
-                 SelectionReason::kNearest, SelectionReason::kExternal}) {
+  for (auto r : {SelectionReason::kGeometric, SelectionReason::kObjectCoverage, SelectionReason::kFallback,
+                 SelectionReason::kRandom, SelectionReason::kNearest, SelectionReason::kExternal}) {
     if (s == toString(r)) return r;
   }
   throw ConfigError("selector: reason '" + s + "' is not one of geometric, object_coverage, fallback, random, nearest, external");
@@ -64,8 +65,9 @@ class PythonSelector : public ViewSelector {
  public:
   PythonSelector(py::object obj, std::shared_ptr<RaisedSlot> slot) : obj_(std::move(obj)), slot_(std::move(slot)) {
     if (!py::hasattr(obj_, "select")) throw ConfigError("selector: the object has no select(context, candidates) method");
-    name_ = py::hasattr(obj_, "name") && !obj_.attr("name").is_none() ? py::str(obj_.attr("name")).cast<std::string>()
-                                                                       : py::str(py::type::of(obj_).attr("__name__")).cast<std::string>();
+    name_ = py::hasattr(obj_, "name") && !obj_.attr("name").is_none()
+                ? py::str(obj_.attr("name")).cast<std::string>()
+                : py::str(py::type::of(obj_).attr("__name__")).cast<std::string>();
     needs_memory_ = py::hasattr(obj_, "needs_object_memory") && obj_.attr("needs_object_memory").cast<bool>();
   }
   ~PythonSelector() override {
@@ -115,8 +117,8 @@ class PythonSelector : public ViewSelector {
     try {
       i = py::module_::import("operator").attr("index")(index).cast<std::int64_t>();
     } catch (const py::error_already_set&) {
-      throw ConfigError("selector '" + name_ + "': select() returned " + py::repr(r).cast<std::string>() +
-                        " at frame " + std::to_string(frame) + "; expected an index, (index, scores) or a dict with 'index'");
+      throw ConfigError("selector '" + name_ + "': select() returned " + py::repr(r).cast<std::string>() + " at frame " +
+                        std::to_string(frame) + "; expected an index, (index, scores) or a dict with 'index'");
     }
     if (i < 0 || static_cast<std::size_t>(i) >= n) {
       throw ConfigError("selector '" + name_ + "': select() returned index " + std::to_string(i) + " for " + std::to_string(n) +
@@ -124,7 +126,8 @@ class PythonSelector : public ViewSelector {
     }
     s.index = static_cast<std::size_t>(i);
     if (!scores.is_none()) {
-      for (auto kv : py::reinterpret_borrow<py::dict>(scores)) s.scores.emplace_back(py::str(kv.first).cast<std::string>(), kv.second.cast<double>());
+      for (auto kv : py::reinterpret_borrow<py::dict>(scores))
+        s.scores.emplace_back(py::str(kv.first).cast<std::string>(), kv.second.cast<double>());
     }
     return s;
   }
@@ -171,7 +174,8 @@ void discardRun(const std::string& dir, bool created) {
   }
 }
 
-EpisodeConfig withOverrides(py::handle config, std::optional<std::uint64_t> seed, std::optional<int> threads, const std::string& what) {
+EpisodeConfig withOverrides(py::handle config, std::optional<std::uint64_t> seed, std::optional<int> threads,
+                            const std::string& what) {
   EpisodeConfig cfg = configFrom(config, what);
   if (seed) cfg.seed = *seed;
   if (threads) {
@@ -257,7 +261,7 @@ class EnvSelector : public ViewSelector {
     const std::size_t i = *shared_->choice;
     shared_->choice.reset();
     if (i == suggestion.index) return suggestion;  // the same log line as the selector's own run
-    kept_suggestion_ = false;  // Python's choice: the inner selector's diagnostics are not about it
+    kept_suggestion_ = false;                      // Python's choice: the inner selector's diagnostics are not about it
     Selection s;
     s.index = i;
     s.reason = SelectionReason::kExternal;
@@ -335,15 +339,18 @@ class Env {
       const std::size_t n = shared_->candidates.size();
       if (!key.is_none()) {
         const auto k = key.cast<std::uint64_t>();
-        auto it = std::find_if(shared_->candidates.begin(), shared_->candidates.end(), [&](const Candidate& c) { return c.key == k; });
-        if (it == shared_->candidates.end()) throw ConfigError("Env.step: key " + std::to_string(k) + " is not a candidate of this step");
+        auto it =
+            std::find_if(shared_->candidates.begin(), shared_->candidates.end(), [&](const Candidate& c) { return c.key == k; });
+        if (it == shared_->candidates.end())
+          throw ConfigError("Env.step: key " + std::to_string(k) + " is not a candidate of this step");
         i = static_cast<std::size_t>(it - shared_->candidates.begin());
       } else if (choice.is_none()) {
         i = shared_->suggestion.index;
       } else {
         const auto c = py::module_::import("operator").attr("index")(choice).cast<std::int64_t>();
         if (c < 0 || static_cast<std::size_t>(c) >= n) {
-          throw ConfigError("Env.step: choice " + std::to_string(c) + " is not an index into the " + std::to_string(n) + " candidates");
+          throw ConfigError("Env.step: choice " + std::to_string(c) + " is not an index into the " + std::to_string(n) +
+                            " candidates");
         }
         i = static_cast<std::size_t>(c);
       }
@@ -369,7 +376,8 @@ class Env {
   py::dict candidates() const {
     requireStarted("candidates");
     std::lock_guard lk(shared_->m);
-    if (shared_->phase != EnvShared::Phase::kDeciding) throw ConfigError("Env.candidates: no decision is pending (the episode is done)");
+    if (shared_->phase != EnvShared::Phase::kDeciding)
+      throw ConfigError("Env.candidates: no decision is pending (the episode is done)");
     py::dict d = candidatesToDict(shared_->candidates);
     d["suggested"] = shared_->suggestion.index;
     d["suggested_reason"] = toString(shared_->suggestion.reason);
@@ -415,7 +423,8 @@ class Env {
   }
   py::object metrics() const {
     requireStarted("metrics");
-    return fromJson(metricsJson(scene_->name, episode_->method(), cfg_.seed, episode_->budgets(), done() && !result_.interrupted));
+    return fromJson(
+        metricsJson(scene_->name, episode_->method(), cfg_.seed, episode_->budgets(), done() && !result_.interrupted));
   }
   const EpisodeConfig& config() const { return cfg_; }
 
@@ -524,14 +533,18 @@ void bindEpisode(py::module_& m) {
       .def_static(
           "load", [](const std::string& path) { return loadEpisodeConfig(path); }, py::arg("path"), "Reads a YAML config file.")
       .def(
-          "set", [](EpisodeConfig& c, const std::string& kv) -> EpisodeConfig& { return c = applySetting(kv, c); }, py::arg("key_value"),
-          "Applies one 'a.b=value' setting like the CLI's --set; returns self.", py::return_value_policy::reference_internal)
+          "set", [](EpisodeConfig& c, const std::string& kv) -> EpisodeConfig& { return c = applySetting(kv, c); },
+          py::arg("key_value"), "Applies one 'a.b=value' setting like the CLI's --set; returns self.",
+          py::return_value_policy::reference_internal)
       .def(
           "update",
-          [](EpisodeConfig& c, py::dict d) -> EpisodeConfig& { return c = parseEpisodeConfig(toJson(d), "Config.update(dict)", c); },
+          [](EpisodeConfig& c, py::dict d) -> EpisodeConfig& {
+            return c = parseEpisodeConfig(toJson(d), "Config.update(dict)", c);
+          },
           py::arg("settings"), "Applies a dict of settings; returns self.", py::return_value_policy::reference_internal)
-      .def("to_dict", [](const EpisodeConfig& c) { return fromJson(episodeConfigJson(c)); },
-           "Every setting as a nested dict (what config.json records; Config(d) reads it back).")
+      .def(
+          "to_dict", [](const EpisodeConfig& c) { return fromJson(episodeConfigJson(c)); },
+          "Every setting as a nested dict (what config.json records; Config(d) reads it back).")
       .def("to_yaml", &episodeConfigYaml, "Every setting as commented YAML (what `occamview run --print-config` prints).")
       .def("validate", &EpisodeConfig::validate, "Raises ValueError naming the field and value.")
       .def("copy", [](const EpisodeConfig& c) { return c; })
@@ -542,11 +555,12 @@ void bindEpisode(py::module_& m) {
       .def_readwrite("threads", &EpisodeConfig::num_threads)
       .def("__eq__", [](const EpisodeConfig& a, const EpisodeConfig& b) { return episodeConfigJson(a) == episodeConfigJson(b); })
       .def("__repr__", [](const EpisodeConfig& c) {
-        return "Config(method='" + c.method + "', seed=" + std::to_string(c.seed) + ", budgets=" + std::to_string(c.budgets.size()) +
-               " budgets up to " + std::to_string(c.maxBudget()) + ")";
+        return "Config(method='" + c.method + "', seed=" + std::to_string(c.seed) +
+               ", budgets=" + std::to_string(c.budgets.size()) + " budgets up to " + std::to_string(c.maxBudget()) + ")";
       });
 
-  m.def("selectors", [] { return selectorRegistry().names(); }, "The names `method` (and run_episode's selector) accepts.");
+  m.def(
+      "selectors", [] { return selectorRegistry().names(); }, "The names `method` (and run_episode's selector) accepts.");
 
   m.def("run_episode", &runEpisode, py::arg("scene"), py::arg("config") = py::none(), py::arg("seed") = py::none(),
         py::arg("out_dir") = py::none(), py::arg("selector") = py::none(), py::arg("threads") = py::none(),
@@ -588,7 +602,8 @@ void bindEpisode(py::module_& m) {
       .def("trajectory", &Env::trajectory, "(N,4,4) float64: the pose of every frame so far.")
       .def("metrics", &Env::metrics, "The metrics.json content so far.")
       .def("close", &Env::close, "Ends the episode (an interrupted run) and stops its thread. Also on garbage collection.")
-      .def("__enter__", [](Env& e) -> Env& { return e; }, py::return_value_policy::reference)
+      .def(
+          "__enter__", [](Env& e) -> Env& { return e; }, py::return_value_policy::reference)
       .def("__exit__", [](Env& e, py::args) { e.close(); });
 }
 

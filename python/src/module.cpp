@@ -2,21 +2,16 @@
 
 #include <pybind11/pybind11.h>
 
+#include "bindings.h"
 #include "occamview/core/error.h"
 #include "occamview/episode/episode.h"
-
-namespace occamview::python {
-namespace py = pybind11;
-void bindScene(py::module_& m);
-void bindEpisode(py::module_& m);
-void bindAnalysis(py::module_& m);
-}  // namespace occamview::python
 
 PYBIND11_MODULE(_occamview, m) {
   namespace py = pybind11;
   using namespace occamview;
-  m.doc() = "OccamView: frame-budgeted active 3D Gaussian reconstruction (C++ core). Poses are 4x4 float64 "
-            "camera-to-world matrices T_W_C, OpenCV camera axes (x right, y down, z forward), world z up, metres.";
+  m.doc() =
+      "OccamView: frame-budgeted active 3D Gaussian reconstruction (C++ core). Poses are 4x4 float64 "
+      "camera-to-world matrices T_W_C, OpenCV camera axes (x right, y down, z forward), world z up, metres.";
   // Translators are tried from the last registered to the first: the base class goes first.
   py::register_exception<Error>(m, "Error", PyExc_RuntimeError);
   py::register_exception<ConfigError>(m, "ConfigError", PyExc_ValueError);

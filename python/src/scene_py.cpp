@@ -1,10 +1,11 @@
 // occamview.Camera, occamview.Scene, occamview.Simulator, PNG and pose helpers.
 
+#include <pybind11/stl.h>
+
 #include <filesystem>
 #include <numbers>
 
-#include <pybind11/stl.h>
-
+#include "bindings.h"
 #include "convert.h"
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
@@ -74,12 +75,14 @@ void bindScene(py::module_& m) {
       .def_readwrite("cx", &PinholeCamera::cx)
       .def_readwrite("cy", &PinholeCamera::cy)
       .def_property_readonly("hfov_deg", [](const PinholeCamera& c) { return c.hfovRad() * 180.0 / std::numbers::pi; })
-      .def("__eq__", [](const PinholeCamera& a, const PinholeCamera& b) {
-        return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
-      })
+      .def("__eq__",
+           [](const PinholeCamera& a, const PinholeCamera& b) {
+             return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
+           })
       .def("__repr__", [](const PinholeCamera& c) {
-        return "Camera(width=" + std::to_string(c.width) + ", height=" + std::to_string(c.height) + ", fx=" + std::to_string(c.fx) +
-               ", fy=" + std::to_string(c.fy) + ", cx=" + std::to_string(c.cx) + ", cy=" + std::to_string(c.cy) + ")";
+        return "Camera(width=" + std::to_string(c.width) + ", height=" + std::to_string(c.height) +
+               ", fx=" + std::to_string(c.fx) + ", fy=" + std::to_string(c.fy) + ", cx=" + std::to_string(c.cx) +
+               ", cy=" + std::to_string(c.cy) + ")";
       });
 
   py::class_<Scene, std::shared_ptr<Scene>>(m, "Scene",
@@ -90,7 +93,8 @@ void bindScene(py::module_& m) {
           "Reads a native scene directory (mesh.ply, objects.json, scene.json), as `occamview run --scene` does.")
       .def_static(
           "import_sh3d",
-          [](const std::string& home, const std::optional<std::string>& room, bool keep_doors, const std::optional<std::string>& jar) {
+          [](const std::string& home, const std::optional<std::string>& room, bool keep_doors,
+             const std::optional<std::string>& jar) {
             py::gil_scoped_release nogil;
             const Sh3dLibrary lib(jar ? *jar : Sh3dLibrary::defaultJarPath());
             Sh3dImportOptions opt;
@@ -104,17 +108,20 @@ void bindScene(py::module_& m) {
           "import_mesh",
           [](const std::string& path, const std::optional<std::string>& name) {
             py::gil_scoped_release nogil;
-            return std::make_shared<Scene>(sceneFromMesh(loadMeshFile(path), name ? *name : fs::path(path).stem().string(), path));
+            return std::make_shared<Scene>(
+                sceneFromMesh(loadMeshFile(path), name ? *name : fs::path(path).stem().string(), path));
           },
-          py::arg("path"), py::arg("name") = py::none(), "Imports any mesh file (PLY, OBJ, glTF, ...), as `occamview scene import mesh`.")
+          py::arg("path"), py::arg("name") = py::none(),
+          "Imports any mesh file (PLY, OBJ, glTF, ...), as `occamview scene import mesh`.")
       .def("save", &saveScene, py::arg("dir"), py::arg("overwrite") = false,
            "Writes a native scene directory. An existing path is refused unless it is an empty directory, or a scene "
            "directory and overwrite=True.")
       .def_readonly("name", &Scene::name)
       .def_readonly("source", &Scene::source)
       .def_readonly("licence", &Scene::licence)
-      .def_property_readonly("bounds", [](const Scene& s) { return boxArray(s.bounds_W); },
-                             "(2,3) float64: the region to explore, [min, max] corners in world metres.")
+      .def_property_readonly(
+          "bounds", [](const Scene& s) { return boxArray(s.bounds_W); },
+          "(2,3) float64: the region to explore, [min, max] corners in world metres.")
       .def_property(
           "start_pose", [](const Scene& s) { return poseToArray(s.start_T_W_C); },
           [](Scene& s, py::handle T) { s.start_T_W_C = poseFromArray(T, "Scene.start_pose"); },
@@ -171,8 +178,8 @@ void bindScene(py::module_& m) {
       .def_property_readonly("num_triangles", [](const Scene& s) { return s.mesh.numTriangles(); })
       .def_property_readonly("num_vertices", [](const Scene& s) { return s.mesh.numVertices(); })
       .def("__repr__", [](const Scene& s) {
-        return "Scene('" + s.name + "', " + std::to_string(s.mesh.numTriangles()) + " triangles, " + std::to_string(s.objects.size()) +
-               " instances)";
+        return "Scene('" + s.name + "', " + std::to_string(s.mesh.numTriangles()) + " triangles, " +
+               std::to_string(s.objects.size()) + " instances)";
       });
 
   py::class_<PySimulator>(m, "Simulator", "The RGB-D simulator of the episodes (ray cast, headlight + key light shading).")
@@ -187,7 +194,8 @@ void bindScene(py::module_& m) {
              s.sim = std::make_unique<Simulator>(*scene, cfg);
              return s;
            }),
-           py::arg("scene"), py::arg("camera") = py::none(), py::arg("threads") = 0, py::arg("supersample") = SimulatorConfig{}.supersample,
+           py::arg("scene"), py::arg("camera") = py::none(), py::arg("threads") = 0,
+           py::arg("supersample") = SimulatorConfig{}.supersample,
            "camera: an occamview.Camera, or None for the episode's default (300x170, 90 degrees horizontal). "
            "supersample: colour rays per pixel per axis (sim.supersample; depth and instance at the pixel centre).")
       .def_property_readonly("camera", [](const PySimulator& s) { return s.sim->config().camera; })
@@ -234,8 +242,7 @@ void bindScene(py::module_& m) {
           "(-1 = none), 'T_W_C'}; a batch stacks them along a first axis N. Arrays are copies.");
 
   m.def(
-      "pose_from_tum",
-      [](const std::string& text) { return poseToArray(parsePoseTum(text, "pose_from_tum")); }, py::arg("text"),
+      "pose_from_tum", [](const std::string& text) { return poseToArray(parsePoseTum(text, "pose_from_tum")); }, py::arg("text"),
       "'x y z qx qy qz qw' (TUM order) -> (4,4) float64 T_W_C, exactly as the CLI's --pose parses it.");
   m.def(
       "pose_to_tum", [](py::handle T) { return formatPoseTum(poseFromArray(T, "pose_to_tum")); }, py::arg("T_W_C"),

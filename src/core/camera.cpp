@@ -20,12 +20,10 @@ PinholeCamera PinholeCamera::fromHfov(int width, int height, double hfov_rad) {
 
 void PinholeCamera::validate(const std::string& what) const {
   if (width <= 0 || height <= 0) {
-    throw ConfigError(what + ": image size " + std::to_string(width) + "x" +
-                      std::to_string(height) + " must be positive");
+    throw ConfigError(what + ": image size " + std::to_string(width) + "x" + std::to_string(height) + " must be positive");
   }
   if (!(fx > 0.f && fy > 0.f)) {
-    throw ConfigError(what + ": focal lengths fx=" + std::to_string(fx) +
-                      " fy=" + std::to_string(fy) + " must be positive");
+    throw ConfigError(what + ": focal lengths fx=" + std::to_string(fx) + " fy=" + std::to_string(fy) + " must be positive");
   }
 }
 

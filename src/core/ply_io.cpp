@@ -28,14 +28,22 @@ PlyType parseType(const std::string& s, const std::string& file) {
 
 const char* typeName(PlyType t) {
   switch (t) {
-    case PlyType::kInt8: return "char";
-    case PlyType::kUint8: return "uchar";
-    case PlyType::kInt16: return "short";
-    case PlyType::kUint16: return "ushort";
-    case PlyType::kInt32: return "int";
-    case PlyType::kUint32: return "uint";
-    case PlyType::kFloat32: return "float";
-    case PlyType::kFloat64: return "double";
+    case PlyType::kInt8:
+      return "char";
+    case PlyType::kUint8:
+      return "uchar";
+    case PlyType::kInt16:
+      return "short";
+    case PlyType::kUint16:
+      return "ushort";
+    case PlyType::kInt32:
+      return "int";
+    case PlyType::kUint32:
+      return "uint";
+    case PlyType::kFloat32:
+      return "float";
+    case PlyType::kFloat64:
+      return "double";
   }
   return "?";
 }
@@ -54,14 +62,22 @@ T loadLe(const char* p, bool big_endian) {
 
 double decode(PlyType t, const char* p, bool be) {
   switch (t) {
-    case PlyType::kInt8: return static_cast<double>(static_cast<std::int8_t>(*p));
-    case PlyType::kUint8: return static_cast<double>(static_cast<std::uint8_t>(*p));
-    case PlyType::kInt16: return loadLe<std::int16_t>(p, be);
-    case PlyType::kUint16: return loadLe<std::uint16_t>(p, be);
-    case PlyType::kInt32: return loadLe<std::int32_t>(p, be);
-    case PlyType::kUint32: return loadLe<std::uint32_t>(p, be);
-    case PlyType::kFloat32: return loadLe<float>(p, be);
-    case PlyType::kFloat64: return loadLe<double>(p, be);
+    case PlyType::kInt8:
+      return static_cast<double>(static_cast<std::int8_t>(*p));
+    case PlyType::kUint8:
+      return static_cast<double>(static_cast<std::uint8_t>(*p));
+    case PlyType::kInt16:
+      return loadLe<std::int16_t>(p, be);
+    case PlyType::kUint16:
+      return loadLe<std::uint16_t>(p, be);
+    case PlyType::kInt32:
+      return loadLe<std::int32_t>(p, be);
+    case PlyType::kUint32:
+      return loadLe<std::uint32_t>(p, be);
+    case PlyType::kFloat32:
+      return loadLe<float>(p, be);
+    case PlyType::kFloat64:
+      return loadLe<double>(p, be);
   }
   return 0.0;
 }
@@ -75,14 +91,30 @@ void storeLe(std::string& out, T v) {
 
 void encode(std::string& out, PlyType t, double v) {
   switch (t) {
-    case PlyType::kInt8: storeLe(out, static_cast<std::int8_t>(std::lround(v))); break;
-    case PlyType::kUint8: storeLe(out, static_cast<std::uint8_t>(std::lround(v))); break;
-    case PlyType::kInt16: storeLe(out, static_cast<std::int16_t>(std::lround(v))); break;
-    case PlyType::kUint16: storeLe(out, static_cast<std::uint16_t>(std::lround(v))); break;
-    case PlyType::kInt32: storeLe(out, static_cast<std::int32_t>(std::llround(v))); break;
-    case PlyType::kUint32: storeLe(out, static_cast<std::uint32_t>(std::llround(v))); break;
-    case PlyType::kFloat32: storeLe(out, static_cast<float>(v)); break;
-    case PlyType::kFloat64: storeLe(out, v); break;
+    case PlyType::kInt8:
+      storeLe(out, static_cast<std::int8_t>(std::lround(v)));
+      break;
+    case PlyType::kUint8:
+      storeLe(out, static_cast<std::uint8_t>(std::lround(v)));
+      break;
+    case PlyType::kInt16:
+      storeLe(out, static_cast<std::int16_t>(std::lround(v)));
+      break;
+    case PlyType::kUint16:
+      storeLe(out, static_cast<std::uint16_t>(std::lround(v)));
+      break;
+    case PlyType::kInt32:
+      storeLe(out, static_cast<std::int32_t>(std::llround(v)));
+      break;
+    case PlyType::kUint32:
+      storeLe(out, static_cast<std::uint32_t>(std::llround(v)));
+      break;
+    case PlyType::kFloat32:
+      storeLe(out, static_cast<float>(v));
+      break;
+    case PlyType::kFloat64:
+      storeLe(out, v);
+      break;
   }
 }
 
@@ -93,13 +125,17 @@ static_assert(std::endian::native == std::endian::little, "OccamView assumes a l
 std::size_t plyTypeSize(PlyType t) {
   switch (t) {
     case PlyType::kInt8:
-    case PlyType::kUint8: return 1;
+    case PlyType::kUint8:
+      return 1;
     case PlyType::kInt16:
-    case PlyType::kUint16: return 2;
+    case PlyType::kUint16:
+      return 2;
     case PlyType::kInt32:
     case PlyType::kUint32:
-    case PlyType::kFloat32: return 4;
-    case PlyType::kFloat64: return 8;
+    case PlyType::kFloat32:
+      return 4;
+    case PlyType::kFloat64:
+      return 8;
   }
   return 0;
 }
@@ -161,10 +197,14 @@ PlyData parsePly(const std::string& content, const std::string& path) {
     if (kw == "format") {
       std::string f;
       ls >> f;
-      if (f == "ascii") format = kAscii;
-      else if (f == "binary_little_endian") format = kLe;
-      else if (f == "binary_big_endian") format = kBe;
-      else throw FormatError(path + ": unknown PLY format '" + f + "'");
+      if (f == "ascii")
+        format = kAscii;
+      else if (f == "binary_little_endian")
+        format = kLe;
+      else if (f == "binary_big_endian")
+        format = kBe;
+      else
+        throw FormatError(path + ": unknown PLY format '" + f + "'");
       have_format = true;
     } else if (kw == "comment" || kw == "obj_info") {
       data.comments.push_back(line.size() > kw.size() + 1 ? line.substr(kw.size() + 1) : "");
@@ -226,13 +266,13 @@ PlyData parsePly(const std::string& content, const std::string& path) {
           if (p.is_list) {
             double n;
             if (!(body >> n) || !(n >= 0 && n <= static_cast<double>(content.size()))) {
-              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
-                                ": bad list count for '" + p.name + "'");
+              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": bad list count for '" + p.name +
+                                "'");
             }
             for (long k = 0; k < static_cast<long>(n); ++k) {
               if (!(body >> v)) {
-                throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
-                                  ": truncated list '" + p.name + "'");
+                throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": truncated list '" + p.name +
+                                  "'");
               }
               p.values.push_back(v);
             }
@@ -268,8 +308,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
       if (p.is_list) p.list_offsets.assign(1, 0);
     }
     if (all_scalar && (e.count > end || e.count * row_bytes > end - pos)) {
-      throw FormatError(path + ": truncated: element '" + e.name + "' needs " +
-                        std::to_string(e.count * row_bytes) + " bytes, " +
+      throw FormatError(path + ": truncated: element '" + e.name + "' needs " + std::to_string(e.count * row_bytes) + " bytes, " +
                         std::to_string(end - pos) + " left");
     }
     for (std::size_t r = 0; r < e.count; ++r) {
@@ -277,8 +316,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
         if (p.is_list) {
           const std::size_t cs = plyTypeSize(p.count_type);
           if (pos + cs > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
-                              std::to_string(r));
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
           }
           const double nd = decode(p.count_type, buf + pos, be);
           pos += cs;
@@ -288,8 +326,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
           const auto n = static_cast<std::size_t>(nd);
           const std::size_t is = plyTypeSize(p.type);
           if (pos + n * is > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
-                              std::to_string(r));
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
           }
           for (std::size_t k = 0; k < n; ++k) {
             p.values.push_back(decode(p.type, buf + pos, be));
@@ -299,8 +336,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
         } else {
           const std::size_t s = plyTypeSize(p.type);
           if (pos + s > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " +
-                              std::to_string(r));
+            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
           }
           p.values.push_back(decode(p.type, buf + pos, be));
           pos += s;
@@ -322,19 +358,16 @@ void writePly(const std::string& path, const PlyData& data) {
     out += "element " + e.name + " " + std::to_string(e.count) + "\n";
     for (const auto& p : e.properties) {
       if (p.is_list) {
-        out += std::string("property list ") + typeName(p.count_type) + " " + typeName(p.type) +
-               " " + p.name + "\n";
+        out += std::string("property list ") + typeName(p.count_type) + " " + typeName(p.type) + " " + p.name + "\n";
         if (p.list_offsets.size() != e.count + 1) {
-          throw ConfigError("writePly " + path + ": list '" + p.name + "' has " +
-                            std::to_string(p.list_offsets.size()) + " offsets for " +
-                            std::to_string(e.count) + " rows");
+          throw ConfigError("writePly " + path + ": list '" + p.name + "' has " + std::to_string(p.list_offsets.size()) +
+                            " offsets for " + std::to_string(e.count) + " rows");
         }
       } else {
         out += std::string("property ") + typeName(p.type) + " " + p.name + "\n";
         if (p.values.size() != e.count) {
-          throw ConfigError("writePly " + path + ": property '" + p.name + "' has " +
-                            std::to_string(p.values.size()) + " values for " +
-                            std::to_string(e.count) + " rows");
+          throw ConfigError("writePly " + path + ": property '" + p.name + "' has " + std::to_string(p.values.size()) +
+                            " values for " + std::to_string(e.count) + " rows");
         }
       }
     }

@@ -28,8 +28,8 @@ using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
 }
 void pngWarnFn(png_structp, png_const_charp) {}
 
-void writePngRaw(const std::string& path, int width, int height, int channels, int bit_depth,
-                 const std::uint8_t* rows_be, std::size_t row_bytes) {
+void writePngRaw(const std::string& path, int width, int height, int channels, int bit_depth, const std::uint8_t* rows_be,
+                 std::size_t row_bytes) {
   const std::string tmp = uniqueTempPath(path);
   {
     FilePtr f(std::fopen(tmp.c_str(), "wb"));
@@ -46,9 +46,8 @@ void writePngRaw(const std::string& path, int width, int height, int channels, i
       throw IoError("writing " + path + ": " + err);
     }
     png_init_io(png, f.get());
-    png_set_IHDR(png, info, width, height, bit_depth,
-                 channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_set_IHDR(png, info, width, height, bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
+                 PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_set_compression_level(png, 3);
     png_write_info(png, info);
     png_write_image(png, rows.data());
@@ -117,8 +116,7 @@ Decoded readPngRaw(const std::string& path) {
 
 void writePng8(const std::string& path, const Image<std::uint8_t>& image) {
   if (image.channels() != 1 && image.channels() != 3) {
-    throw ConfigError("writePng8 " + path + ": channels " + std::to_string(image.channels()) +
-                      " must be 1 or 3");
+    throw ConfigError("writePng8 " + path + ": channels " + std::to_string(image.channels()) + " must be 1 or 3");
   }
   writePngRaw(path, image.width(), image.height(), image.channels(), 8, image.data(),
               static_cast<std::size_t>(image.width()) * image.channels());
@@ -131,8 +129,7 @@ void writePng16(const std::string& path, const Image<std::uint16_t>& image) {
     be[2 * i] = static_cast<std::uint8_t>(image.data()[i] >> 8);
     be[2 * i + 1] = static_cast<std::uint8_t>(image.data()[i] & 0xff);
   }
-  writePngRaw(path, image.width(), image.height(), 1, 16, be.data(),
-              static_cast<std::size_t>(image.width()) * 2);
+  writePngRaw(path, image.width(), image.height(), 1, 16, be.data(), static_cast<std::size_t>(image.width()) * 2);
 }
 
 Image<std::uint8_t> readPng8(const std::string& path) {
@@ -148,8 +145,8 @@ Image<std::uint8_t> readPng8(const std::string& path) {
 Image<std::uint16_t> readPng16(const std::string& path) {
   Decoded d = readPngRaw(path);
   if (d.bit_depth != 16 || d.channels != 1) {
-    throw FormatError(path + ": " + std::to_string(d.channels) + " channel(s) of " +
-                      std::to_string(d.bit_depth) + " bit, expected 1 channel of 16 bit");
+    throw FormatError(path + ": " + std::to_string(d.channels) + " channel(s) of " + std::to_string(d.bit_depth) +
+                      " bit, expected 1 channel of 16 bit");
   }
   Image<std::uint16_t> img(d.width, d.height, 1);
   for (std::size_t i = 0; i < img.size(); ++i) {

@@ -29,21 +29,19 @@ Pose parsePoseTum(const std::string& text, const std::string& what) {
   }
   const double n = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
   if (!(std::abs(n - 1.0) < 1e-3)) {
-    throw ConfigError(what + ": quaternion norm " + std::to_string(n) + " is not 1 in \"" + text +
-                      "\"");
+    throw ConfigError(what + ": quaternion norm " + std::to_string(n) + " is not 1 in \"" + text + "\"");
   }
-  const Eigen::Quaternionf q(static_cast<float>(v[6]), static_cast<float>(v[3]),
-                             static_cast<float>(v[4]), static_cast<float>(v[5]));
-  return poseFromTranslationQuaternion(
-      Vec3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])), q);
+  const Eigen::Quaternionf q(static_cast<float>(v[6]), static_cast<float>(v[3]), static_cast<float>(v[4]),
+                             static_cast<float>(v[5]));
+  return poseFromTranslationQuaternion(Vec3f(static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])), q);
 }
 
 std::string formatPoseTum(const Pose& T_W_C) {
   const Eigen::Quaternionf q(T_W_C.linear());
   const Vec3f t = T_W_C.translation();
   std::ostringstream out;
-  out << std::setprecision(9) << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' '
-      << q.y() << ' ' << q.z() << ' ' << q.w();
+  out << std::setprecision(9) << t.x() << ' ' << t.y() << ' ' << t.z() << ' ' << q.x() << ' ' << q.y() << ' ' << q.z() << ' '
+      << q.w();
   return out.str();
 }
 

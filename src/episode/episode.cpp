@@ -1,27 +1,27 @@
 #include "occamview/episode/episode.h"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <filesystem>
-#include <set>
-
 #include <nlohmann/json.hpp>
-#include <omp.h>
+#include <set>
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
 #include "occamview/core/trajectory_io.h"
-#include "occamview/occupancy/integrator.h"
-#include "occamview/planning/rrt_planner.h"
-#include "occamview/planning/trajectory_smoother.h"
-#include "occamview/sim/simulator.h"
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/onnx_detector.h"
 #include "occamview/objects/proxy_localisation.h"
+#include "occamview/occupancy/integrator.h"
 #include "occamview/planning/planner_registry.h"
+#include "occamview/planning/rrt_planner.h"
+#include "occamview/planning/trajectory_smoother.h"
 #include "occamview/selection/selector_registry.h"
+#include "occamview/sim/simulator.h"
 #include "run_outputs.h"
 
 namespace occamview {
@@ -101,7 +101,8 @@ std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& sc
     d.classes.push_back(o.class_name);
     // Not in the vocabulary Q (when one is given), or (detector.vocabulary coco) a class no COCO
     // detector can name: never detected, like structure.
-    const bool queried = cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
+    const bool queried =
+        cfg.queries.empty() || std::find(cfg.queries.begin(), cfg.queries.end(), o.class_name) != cfg.queries.end();
     const bool nameable = cfg.detector_vocabulary != "coco" || cocoNameable(o.class_name);
     d.structural.push_back(o.structural || !queried || !nameable ? 1 : 0);
   }
@@ -161,7 +162,6 @@ struct Episode::State {
     times.select_exact = select_profile.exact_s;
   }
 
-
   bool external_selector;  // the caller's selector, not the one cfg.method names
   const Scene& scene;
   EpisodeConfig cfg;
@@ -179,11 +179,11 @@ struct Episode::State {
   std::function<void(const Frame&)> frame_observer;
   std::unique_ptr<Evaluator> evaluator;
   ObjectMemory memory;
-  std::unique_ptr<Detector> detector;  // null when the selector needs no object memory
+  std::unique_ptr<Detector> detector;               // null when the selector needs no object memory
   std::unique_ptr<ProxyLocalisation> localisation;  // with the detector: what the selector reads
-  SelectionProfile select_profile;     // the selector's select() parts
-  std::vector<DetectionRecord> path_detections;  // detect_along_path runs since the last planning step
-  mutable std::size_t dump_counter = 0;  // --dump-planning files written
+  SelectionProfile select_profile;                  // the selector's select() parts
+  std::vector<DetectionRecord> path_detections;     // detect_along_path runs since the last planning step
+  mutable std::size_t dump_counter = 0;             // --dump-planning files written
   int frames_since_detection = 0;
   int detections_run = 0;
 
@@ -195,7 +195,7 @@ struct Episode::State {
   int planning_steps = 0;
   double travelled_m = 0, turned_deg = 0;
   std::vector<std::string> planning_log;
-  std::vector<std::string> planning_scene;  ///< planning_scene.jsonl: what the viewer draws per planned step
+  std::vector<std::string> planning_scene;       ///< planning_scene.jsonl: what the viewer draws per planned step
   std::vector<std::pair<Vec3f, Vec3f>> targets;  // chosen candidates: position, view direction
   PhaseTimes times;
   EpisodeResult result;
@@ -235,11 +235,13 @@ struct Episode::State {
   }
   /// Analysis (info_gain.compare_downscales): the geo-floor of the pool at the episode's IG
   /// resolution and at each other one, for the same pool and map. Changes nothing.
-  nlohmann::json compareIgResolutions(const std::vector<double>& igs, const std::vector<Vec3d>& positions, const Vec3d& here) const {
+  nlohmann::json compareIgResolutions(const std::vector<double>& igs, const std::vector<Vec3d>& positions,
+                                      const Vec3d& here) const {
     // The selector's own floor rule (normalisation and τ of the config); the best = the argmax.
     auto floorOf = [&](const std::vector<double>& g) {
       const auto best = static_cast<std::size_t>(std::max_element(g.begin(), g.end()) - g.begin());
-      return std::make_pair(static_cast<int>(geoFloor(normaliseScores(g, cfg.occamview.normalisation), cfg.occamview.tau).size()), best);
+      return std::make_pair(static_cast<int>(geoFloor(normaliseScores(g, cfg.occamview.normalisation), cfg.occamview.tau).size()),
+                            best);
     };
     const auto [main_floor, main_best] = floorOf(geometricGain(igs, positions, here));
     nlohmann::json out = nlohmann::json::array();

@@ -1,16 +1,16 @@
 #include "occamview/episode/episode_config.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <sstream>
-
-#include <nlohmann/json.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "occamview/core/error.h"
 #include "occamview/objects/detector_registry.h"
@@ -73,13 +73,17 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("grid.margin_m", c.grid.margin_m, "grid margin around the scene bounds");
   v("grid.surface_dist_m", c.grid.surface_dist_m, "free when d − z > this (0.5 rooms, 0.3 large homes)");
   v("grid.occupied_band_m", c.grid.occupied_band_m, "occupied when |d − z| < this");
-  v("grid.shell", EnumField<ShellRule>{c.grid.shell, {{"activegamer", ShellRule::kActiveGamer}, {"resolve", ShellRule::kResolve}}},
+  v("grid.shell",
+    EnumField<ShellRule>{c.grid.shell, {{"activegamer", ShellRule::kActiveGamer}, {"resolve", ShellRule::kResolve}}},
     "the layer in front of surfaces: activegamer (stays unknown) | resolve (free-near-surface)");
-  v("grid.integrator", EnumField<IntegratorType>{c.grid.integrator, {{"projective", IntegratorType::kProjective}, {"raycast", IntegratorType::kRaycast}}},
+  v("grid.integrator",
+    EnumField<IntegratorType>{c.grid.integrator,
+                              {{"projective", IntegratorType::kProjective}, {"raycast", IntegratorType::kRaycast}}},
     "projective (ActiveGAMER's voxel projection) | raycast (3D DDA, same labels)");
   v("mapper.iterations", c.mapper.iterations, "optimisation iterations per mapping call");
   v("mapper.window_pixels", c.mapper.window_pixels, "valid-depth pixels sampled for the keyframe overlap test");
-  v("mapper.window_random_keyframes", c.mapper.window_random_keyframes, "overlapping keyframes kept at random (+ last + current)");
+  v("mapper.window_random_keyframes", c.mapper.window_random_keyframes,
+    "overlapping keyframes kept at random (+ last + current)");
   v("mapper.overlap_border_px", c.mapper.overlap_border_px, "border of a keyframe ignored in the overlap test");
   v("mapper.densify_downscale", c.mapper.densify_downscale, "densification image = every n-th pixel (2: half resolution)");
   v("mapper.densify_silhouette", c.mapper.densify_silhouette, "add Gaussians where S < this");
@@ -102,9 +106,12 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("mapper.raster.dilation_px2", c.mapper.raster.dilation_px2, "EWA low-pass added to the 2D covariance, px²");
   v("candidates.stages", c.candidates.stages,
     "coarse-to-fine lattice stages: lattice_m, heights_m above each floor, views per location");
-  v("candidates.floor_levels_z_m", c.candidates.floor_levels_z_m, "floor heights of the levels (used when floor_levels_from_scene is false)");
-  v("candidates.prune_fraction", c.candidates.prune_fraction, "drop candidates with IG below this share of the IG render's pixels");
-  v("floor_levels_from_scene", c.floor_levels_from_scene, "take the floor levels from the scene's rooms (bounds' z-min without rooms)");
+  v("candidates.floor_levels_z_m", c.candidates.floor_levels_z_m,
+    "floor heights of the levels (used when floor_levels_from_scene is false)");
+  v("candidates.prune_fraction", c.candidates.prune_fraction,
+    "drop candidates with IG below this share of the IG render's pixels");
+  v("floor_levels_from_scene", c.floor_levels_from_scene,
+    "take the floor levels from the scene's rooms (bounds' z-min without rooms)");
   v("info_gain.downscale", c.info_gain.downscale, "IG render = sensor / this in each axis (4: 43×75)");
   v("info_gain.compare_downscales", c.compare_ig_downscales,
     "analysis: also log the geo-floor IG at these downscales would give, same pool and map (planning.jsonl ig_resolution)");
@@ -118,7 +125,8 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("smoother.max_rotation_deg", c.smoother.max_rotation_deg, "≤ this rotation per frame");
   v("smoother.long_path_positions", c.smoother.long_path_positions, "longer paths turn to travel, follow, turn to goal");
   v("smoother.turn_steps", c.smoother.turn_steps, "frames of each of those turns");
-  v("eval.gt_density_per_m2", c.eval.gt_density_per_m2, "GT points per m² of mesh area for Completion and C.R. (0: eval.gt_points of them)");
+  v("eval.gt_density_per_m2", c.eval.gt_density_per_m2,
+    "GT points per m² of mesh area for Completion and C.R. (0: eval.gt_points of them)");
   v("eval.gt_points", c.eval.gt_points, "GT points sampled evenly over the mesh area when gt_density_per_m2 is 0");
   v("eval.accuracy", c.eval.accuracy, "surface (map point → GT mesh, exact) | samples (→ nearest GT sample, NICE-SLAM's)");
   v("eval.gt_seed", c.eval.gt_seed, "seed of the GT sampling and nothing else (same GT for every run)");
@@ -131,25 +139,32 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("eval.render_views", c.eval.render_views, "held-out views for PSNR / SSIM / depth L1");
   v("eval.render_seed", c.eval.render_seed, "seed of the held-out views (same for every run)");
   v("detection_every", c.detection_every, "K (eq. 3): detect on a frame when this many frames arrived since the last detection");
-  v("detect_first_frame", c.detect_first_frame, "detect on frame 0, before the first planning step (false: the first step's memory is empty)");
+  v("detect_first_frame", c.detect_first_frame,
+    "detect on frame 0, before the first planning step (false: the first step's memory is empty)");
   v("detect_along_path", c.detect_along_path, "detect every K frames along paths too (false: only at planning steps)");
-  v("detector.resolution", c.detector_resolution, "frames the detector sees: sensor | WxH (rendered for it alone, same pose and fov; e.g. 1200x680)");
-  v("detector.vocabulary", c.detector_vocabulary, "oracle: all (every object class) | coco (only classes a COCO detector can name)");
+  v("detector.resolution", c.detector_resolution,
+    "frames the detector sees: sensor | WxH (rendered for it alone, same pose and fov; e.g. 1200x680)");
+  v("detector.vocabulary", c.detector_vocabulary,
+    "oracle: all (every object class) | coco (only classes a COCO detector can name)");
   v("detector.type", c.detector_type, detector_doc.c_str());
   v("detector.noise", c.detector_noise, "oracle noise: none | realistic (preset) | custom (the fields below)");
-  v("detector.model", c.detector_model, "yolox, yolov8: path of the ONNX model (required for them; e.g. ../shared/models/yolox_nano.onnx)");
+  v("detector.model", c.detector_model,
+    "yolox, yolov8: path of the ONNX model (required for them; e.g. ../shared/models/yolox_nano.onnx)");
   v("detector.command", c.detector_command, "external: command started with /bin/sh -c, JSON lines on stdin/stdout");
   v("detector.timeout_s", c.detector_timeout_s, "external: a reply slower than this is logged and counts as no detections");
   v("detector.queries", c.queries, "vocabulary Q: query words (empty: every non-structural class the detector knows)");
   v("detector.miss_probability", c.detector.miss_probability, "custom noise: a true box is missed with this probability");
   v("detector.box_jitter", c.detector.box_jitter, "custom noise: box edges move by N(0, this · box size)");
   v("detector.score_noise", c.detector.score_noise, "custom noise: score += N(0, this)");
-  v("detector.label_confusion", c.detector.label_confusion, "custom noise: the label becomes another object class with this probability");
+  v("detector.label_confusion", c.detector.label_confusion,
+    "custom noise: the label becomes another object class with this probability");
   v("detector.false_positives", c.detector.false_positives, "custom noise: mean spurious boxes per frame");
-  v("dump_planning_dir", c.dump_planning_dir, "non-empty: write everything each selection used, one JSON per planning step (README: schema)");
+  v("dump_planning_dir", c.dump_planning_dir,
+    "non-empty: write everything each selection used, one JSON per planning step (README: schema)");
   v("occamview.proxy_variant", c.proxy_variant, proxy_doc.c_str());
   v("detector.min_area_px", c.detector.min_area_px, "oracle: an instance needs this many visible pixels");
-  v("detector.area_scale_px", c.detector.area_scale_px, "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
+  v("detector.area_scale_px", c.detector.area_scale_px,
+    "oracle score = (1 − exp(−area / this)) · (1 − truncation_penalty · border sides / 4)");
   v("detector.truncation_penalty", c.detector.truncation_penalty, "oracle: score loss of a box touching all four image borders");
   v("detector.score_threshold", c.detector.score_threshold, "η_det (eq. 3): detections below this are dropped");
   v("memory.min_valid_pixels", c.memory.min_valid_pixels, "a detection needs this many valid depth pixels in its box");
@@ -160,7 +175,9 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("occamview.lambda", c.occamview.lambda, "λ (eq. 10): weight of the normalised proxy coverage");
   v("occamview.tau", c.occamview.tau, "τ (eq. 12): geo-floor, share of the best normalised IG_geo");
   v("occamview.tau_conf", c.occamview.tau_conf, "τ_conf (eq. 9): objects with a lower weight are not used");
-  v("occamview.normalisation", EnumField<ScoreNormalisation>{c.occamview.normalisation, {{"max", ScoreNormalisation::kMax}, {"minmax", ScoreNormalisation::kMinMax}}},
+  v("occamview.normalisation",
+    EnumField<ScoreNormalisation>{c.occamview.normalisation,
+                                  {{"max", ScoreNormalisation::kMax}, {"minmax", ScoreNormalisation::kMinMax}}},
     "normalisation of IG_geo and AC over the candidates: max (x / max) | minmax");
   v("occamview.near_m", c.occamview.near_m, "frustum near plane of eq. 9");
   v("occamview.far_m", c.occamview.far_m, "frustum far plane of eq. 9");
@@ -254,14 +271,26 @@ struct YamlReader {
       bad(key, n, expected);
     }
   }
-  void operator()(const std::string& key, int& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<int>(key, *n, "an integer"); }
-  void operator()(const std::string& key, double& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<double>(key, *n, "a number"); }
+  void operator()(const std::string& key, int& f, const char*) {
+    known.insert(key);
+    if (auto n = find(key)) f = scalar<int>(key, *n, "an integer");
+  }
+  void operator()(const std::string& key, double& f, const char*) {
+    known.insert(key);
+    if (auto n = find(key)) f = scalar<double>(key, *n, "a number");
+  }
   void operator()(const std::string& key, std::uint64_t& f, const char*) {
     known.insert(key);
     if (auto n = find(key)) f = scalar<std::uint64_t>(key, *n, "a non-negative integer");
   }
-  void operator()(const std::string& key, bool& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<bool>(key, *n, "true or false"); }
-  void operator()(const std::string& key, std::string& f, const char*) { known.insert(key); if (auto n = find(key)) f = scalar<std::string>(key, *n, "a string"); }
+  void operator()(const std::string& key, bool& f, const char*) {
+    known.insert(key);
+    if (auto n = find(key)) f = scalar<bool>(key, *n, "true or false");
+  }
+  void operator()(const std::string& key, std::string& f, const char*) {
+    known.insert(key);
+    if (auto n = find(key)) f = scalar<std::string>(key, *n, "a string");
+  }
   template <typename T>
   void list(const std::string& key, std::vector<T>& f, const char* expected) {
     known.insert(key);
@@ -284,7 +313,10 @@ struct YamlReader {
     const auto s = scalar<std::string>(key, *n, "a string");
     std::string choices;
     for (const auto& [name, e] : f.names) {
-      if (name == s) { f.value = e; return; }
+      if (name == s) {
+        f.value = e;
+        return;
+      }
       choices += (choices.empty() ? "" : " | ") + name;
     }
     throw ConfigError(what + ": " + key + ": '" + s + "' is not one of " + choices);
@@ -303,8 +335,10 @@ struct YamlReader {
       CandidateStage st;
       for (const auto& kv : s) {
         const auto k = kv.first.as<std::string>();
-        if (k == "lattice_m") st.lattice_m = scalar<double>(at + ".lattice_m", kv.second, "a number");
-        else if (k == "views") st.views = scalar<int>(at + ".views", kv.second, "an integer");
+        if (k == "lattice_m")
+          st.lattice_m = scalar<double>(at + ".lattice_m", kv.second, "a number");
+        else if (k == "views")
+          st.views = scalar<int>(at + ".views", kv.second, "an integer");
         else if (k == "heights_m") {
           if (!kv.second.IsSequence()) bad(at + ".heights_m", kv.second, "a list of numbers");
           st.heights_m.clear();
@@ -340,9 +374,13 @@ struct JsonWriter {
     return nlohmann::json::json_pointer(p);
   }
   template <typename T>
-  void operator()(const std::string& key, T& f, const char*) { j[ptr(key)] = f; }
+  void operator()(const std::string& key, T& f, const char*) {
+    j[ptr(key)] = f;
+  }
   template <typename E>
-  void operator()(const std::string& key, EnumField<E> f, const char*) { j[ptr(key)] = f.name(); }
+  void operator()(const std::string& key, EnumField<E> f, const char*) {
+    j[ptr(key)] = f.name();
+  }
   void operator()(const std::string& key, std::vector<CandidateStage>& f, const char*) {
     nlohmann::json a = nlohmann::json::array();
     for (const auto& s : f) a.push_back({{"lattice_m", s.lattice_m}, {"heights_m", s.heights_m}, {"views", s.views}});
@@ -359,7 +397,9 @@ struct YamlWriter {
     std::string value, doc;
   };
   std::vector<Entry> entries;
-  void line(const std::string& key, const std::string& value, const char* doc) { entries.push_back({splitPath(key), value, doc}); }
+  void line(const std::string& key, const std::string& value, const char* doc) {
+    entries.push_back({splitPath(key), value, doc});
+  }
   /// The entries whose path starts with `prefix`, grouped by their next component.
   void write(std::ostream& out, const std::vector<std::string>& prefix) const {
     std::vector<std::string> done;  // sub-sections already written at this level
@@ -389,14 +429,19 @@ struct YamlWriter {
   void operator()(const std::string& key, std::vector<T>& f, const char* doc) {
     std::string s = "[";
     for (std::size_t i = 0; i < f.size(); ++i) {
-      if constexpr (std::is_same_v<T, double>) s += (i ? ", " : "") + numberText(f[i]);
-      else if constexpr (std::is_same_v<T, std::string>) s += (i ? ", " : "") + yamlQuoted(f[i]);
-      else s += (i ? ", " : "") + std::to_string(f[i]);
+      if constexpr (std::is_same_v<T, double>)
+        s += (i ? ", " : "") + numberText(f[i]);
+      else if constexpr (std::is_same_v<T, std::string>)
+        s += (i ? ", " : "") + yamlQuoted(f[i]);
+      else
+        s += (i ? ", " : "") + std::to_string(f[i]);
     }
     line(key, s + "]", doc);
   }
   template <typename E>
-  void operator()(const std::string& key, EnumField<E> f, const char* doc) { line(key, f.name(), doc); }
+  void operator()(const std::string& key, EnumField<E> f, const char* doc) {
+    line(key, f.name(), doc);
+  }
   void operator()(const std::string& key, std::vector<CandidateStage>& f, const char* doc) {
     std::string s = "[";
     for (std::size_t i = 0; i < f.size(); ++i) {
@@ -454,7 +499,8 @@ void EpisodeConfig::validate() const {
   proxyLocalisationRegistry().check(proxy_variant);
   const bool detects = selectorRegistry().create(method, SelectorSetup{})->needsObjectMemory();
   if (detection_every < 1) throw ConfigError("detection_every: " + std::to_string(detection_every) + " is not >= 1");
-  if (!(smoother.max_step_m > 0)) throw ConfigError("smoother.max_step_m: " + std::to_string(smoother.max_step_m) + " is not > 0");
+  if (!(smoother.max_step_m > 0))
+    throw ConfigError("smoother.max_step_m: " + std::to_string(smoother.max_step_m) + " is not > 0");
   if (!(smoother.max_rotation_deg > 0)) {
     throw ConfigError("smoother.max_rotation_deg: " + std::to_string(smoother.max_rotation_deg) + " is not > 0");
   }
@@ -467,7 +513,8 @@ void EpisodeConfig::validate() const {
   };
   oneOf(detector_noise, {"none", "realistic", "custom"}, "detector.noise");
   oneOf(detector_vocabulary, {"all", "coco"}, "detector.vocabulary");
-  if (supersample < 1 || supersample > 8) throw ConfigError("sim.supersample: " + std::to_string(supersample) + " is not in 1..8");
+  if (supersample < 1 || supersample > 8)
+    throw ConfigError("sim.supersample: " + std::to_string(supersample) + " is not in 1..8");
   if (detector_resolution != "sensor") {
     const auto wh = parseResolution(detector_resolution);
     if (!wh || wh->first < 8 || wh->second < 8 || wh->first > 8192 || wh->second > 8192) {
@@ -487,13 +534,16 @@ void EpisodeConfig::validate() const {
   std::vector<int> sorted = budgets;
   std::sort(sorted.begin(), sorted.end());
   if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) throw ConfigError("budgets: a budget is repeated");
-  if (width < 8 || height < 8) throw ConfigError("width/height: " + std::to_string(width) + "x" + std::to_string(height) + " is too small");
+  if (width < 8 || height < 8)
+    throw ConfigError("width/height: " + std::to_string(width) + "x" + std::to_string(height) + " is too small");
   if (!(hfov_deg > 1 && hfov_deg < 179)) throw ConfigError("hfov_deg: " + std::to_string(hfov_deg) + " is not in (1, 179)");
   if (mapping_every < 1) throw ConfigError("mapping_every: " + std::to_string(mapping_every) + " is not >= 1");
   if (keyframe_every < 1) throw ConfigError("keyframe_every: " + std::to_string(keyframe_every) + " is not >= 1");
-  if (post_refine_iterations < 0) throw ConfigError("post_refine_iterations: " + std::to_string(post_refine_iterations) + " is < 0");
+  if (post_refine_iterations < 0)
+    throw ConfigError("post_refine_iterations: " + std::to_string(post_refine_iterations) + " is < 0");
   if (look_around_turns < 0) throw ConfigError("look_around_turns: " + std::to_string(look_around_turns) + " is < 0");
-  if (!(look_around_deg > 0 && look_around_deg <= 360)) throw ConfigError("look_around_deg: " + std::to_string(look_around_deg) + " is not in (0, 360]");
+  if (!(look_around_deg > 0 && look_around_deg <= 360))
+    throw ConfigError("look_around_deg: " + std::to_string(look_around_deg) + " is not in (0, 360]");
   if (num_threads < 0) throw ConfigError("num_threads: " + std::to_string(num_threads) + " is < 0");
   if (info_gain.downscale < 1) throw ConfigError("info_gain.downscale: " + std::to_string(info_gain.downscale) + " is not >= 1");
   for (int f : compare_ig_downscales)

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
@@ -60,12 +59,12 @@ PlanningDump loadPlanningDump(const std::string& file) {
     }
     if (!j.at("method").is_string()) throw FormatError(file + ": method: not a string");
     const EpisodeConfig cfg = parseEpisodeConfig(nlohmann::json{{"occamview", j.at("config")}}.dump(), file + " config");
-    PlanningDump d{readGrid(j.at("grid"), file), {}, ObjectMemory{}, {}, cfg.occamview, j.at("frame").get<int>(),
+    PlanningDump d{readGrid(j.at("grid"), file),      {}, ObjectMemory{}, {}, cfg.occamview, j.at("frame").get<int>(),
                    j.at("chosen").get<std::size_t>(), {}};
     for (const auto& v : j.at("ac")) d.ac.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>());
     const auto& c = j.at("camera");
     d.camera = PinholeCamera{c.at("width").get<int>(), c.at("height").get<int>(), c.at("fx").get<float>(),
-                             c.at("fy").get<float>(), c.at("cx").get<float>(), c.at("cy").get<float>()};
+                             c.at("fy").get<float>(),  c.at("cx").get<float>(),   c.at("cy").get<float>()};
     try {
       d.camera.validate(file + ": camera");
     } catch (const ConfigError& e) {
@@ -94,9 +93,11 @@ PlanningDump loadPlanningDump(const std::string& file) {
                               cj.value("key", std::uint64_t{0})});
     }
     if (d.candidates.empty()) throw FormatError(file + ": candidates: none");
-    if (d.chosen >= d.candidates.size()) throw FormatError(file + ": chosen: " + std::to_string(d.chosen) + " is not a candidate index");
+    if (d.chosen >= d.candidates.size())
+      throw FormatError(file + ": chosen: " + std::to_string(d.chosen) + " is not a candidate index");
     if (d.ac.size() != d.candidates.size() && !d.ac.empty()) {
-      throw FormatError(file + ": ac: " + std::to_string(d.ac.size()) + " values for " + std::to_string(d.candidates.size()) + " candidates");
+      throw FormatError(file + ": ac: " + std::to_string(d.ac.size()) + " values for " + std::to_string(d.candidates.size()) +
+                        " candidates");
     }
     return d;
   } catch (const nlohmann::json::exception& e) {

@@ -47,9 +47,15 @@ std::string planningLogLine(const PlanStepRecord& r) {
     const PoolCandidate& target = c.target;
     const Vec3f p = target.T_W_C.translation();
     const Vec3f dir = target.T_W_C.linear().col(2);
-    log["chosen"] = {{"key", target.key}, {"voxel", {target.voxel.x, target.voxel.y, target.voxel.z}}, {"view", target.view},
-                     {"stage", target.stage}, {"position", {p.x(), p.y(), p.z()}}, {"direction", {dir.x(), dir.y(), dir.z()}},
-                     {"ig", target.ig}, {"ig_geo", c.ig_geo}, {"reason", toString(c.reason)}};
+    log["chosen"] = {{"key", target.key},
+                     {"voxel", {target.voxel.x, target.voxel.y, target.voxel.z}},
+                     {"view", target.view},
+                     {"stage", target.stage},
+                     {"position", {p.x(), p.y(), p.z()}},
+                     {"direction", {dir.x(), dir.y(), dir.z()}},
+                     {"ig", target.ig},
+                     {"ig_geo", c.ig_geo},
+                     {"reason", toString(c.reason)}};
     nlohmann::json sc = nlohmann::json::object();
     for (const auto& [name, value] : c.scores) sc[name] = value;
     log["selection"] = sc;
@@ -118,7 +124,9 @@ std::string metricsJson(const std::string& scene, const std::string& method, std
     nlohmann::json cls = nlohmann::json::object();
     for (const auto& [name, m] : b.metrics.objects_by_class) cls[name] = pointJson(m, false);
     e["object_observable_by_class"] = cls;
-    e["render"] = {{"views", b.metrics.render_views}, {"psnr_db", b.metrics.psnr_db}, {"ssim", b.metrics.ssim},
+    e["render"] = {{"views", b.metrics.render_views},
+                   {"psnr_db", b.metrics.psnr_db},
+                   {"ssim", b.metrics.ssim},
                    {"depth_l1_cm", b.metrics.depth_l1_cm}};
     j["budgets"].push_back(e);
   }
@@ -150,27 +158,32 @@ std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile
 nlohmann::json memoryJson(const ObjectMemory& m) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& o : m.objects()) {
-    a.push_back({{"label", o.label}, {"weight", o.weight}, {"centroid", {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z()}},
+    a.push_back({{"label", o.label},
+                 {"weight", o.weight},
+                 {"centroid", {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z()}},
                  {"extent_min", {o.extent_min_W.x(), o.extent_min_W.y(), o.extent_min_W.z()}},
                  {"extent_max", {o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z()}},
-                 {"points", o.points}, {"observations", o.observations}, {"instances", o.instances}});
+                 {"points", o.points},
+                 {"observations", o.observations},
+                 {"instances", o.instances}});
   }
   return a;
 }
 
-void writeEndOfRunFiles(const std::string& dir, const Scene& scene, const OccupancyGrid& grid, const std::vector<Pose>& trajectory,
-                        const CandidatePool& pool, const std::vector<std::pair<Vec3f, Vec3f>>& targets) {
+void writeEndOfRunFiles(const std::string& dir, const Scene& scene, const OccupancyGrid& grid,
+                        const std::vector<Pose>& trajectory, const CandidatePool& pool,
+                        const std::vector<std::pair<Vec3f, Vec3f>>& targets) {
   auto at = [&dir](const std::string& name) { return (std::filesystem::path(dir) / name).string(); };
   // Occupancy at the end: a slice at the start height and a top-down summary.
   writePng8(at("occupancy_slice.png"), grid.sliceImage(scene.start_T_W_C.translation().z()));
   writePng8(at("occupancy_top.png"), grid.topDownImage());
-  auto cloud = [](const std::vector<std::pair<Vec3f, Vec3f>>& pts, const std::vector<double>& extra,
-                  const char* extra_name) {
+  auto cloud = [](const std::vector<std::pair<Vec3f, Vec3f>>& pts, const std::vector<double>& extra, const char* extra_name) {
     PlyData ply;
     PlyElement v;
     v.name = "vertex";
     v.count = pts.size();
-    for (const char* n : {"x", "y", "z", "nx", "ny", "nz"}) v.properties.push_back(PlyProperty{n, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
+    for (const char* n : {"x", "y", "z", "nx", "ny", "nz"})
+      v.properties.push_back(PlyProperty{n, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
     v.properties.push_back(PlyProperty{extra_name, PlyType::kFloat32, false, PlyType::kUint8, {}, {}});
     for (std::size_t i = 0; i < pts.size(); ++i) {
       for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(a)].values.push_back(pts[i].first[a]);
@@ -275,7 +288,9 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
   nlohmann::json cj = nlohmann::json::array();
   for (std::size_t i = 0; i < sv.cands.size(); ++i) {
     const bool has_ac = i < sv.diagnostics.candidate_ac.size() && !std::isnan(sv.diagnostics.candidate_ac[i]);
-    cj.push_back({{"key", sv.keys[i]}, {"pose_tum", formatPoseTum(sv.cands[i].T_W_C)}, {"ig_geo", sv.cands[i].geo_gain},
+    cj.push_back({{"key", sv.keys[i]},
+                  {"pose_tum", formatPoseTum(sv.cands[i].T_W_C)},
+                  {"ig_geo", sv.cands[i].geo_gain},
                   {"ac", has_ac ? nlohmann::json(sv.diagnostics.candidate_ac[i]) : nlohmann::json(nullptr)}});
   }
   j["candidates"] = cj;
@@ -286,7 +301,8 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
   nlohmann::json pj = nlohmann::json::array();
   if (sv.memory) {
     for (const auto& o : sv.memory->objects()) {
-      oj.push_back({{"label", o.label}, {"weight", o.weight},
+      oj.push_back({{"label", o.label},
+                    {"weight", o.weight},
                     {"extent_min", {o.extent_min_W.x(), o.extent_min_W.y(), o.extent_min_W.z()}},
                     {"extent_max", {o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z()}}});
     }
@@ -304,7 +320,8 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
                {"voxel_size", sv.grid.voxelSize()}};
   // The grid's horizontal layer at the chosen view's height, run-length encoded over x fastest,
   // then y: the occupancy a top-down figure of the step draws.
-  const int layer = std::clamp(sv.grid.voxelAt(Vec3f(sv.cands[sv.selection.index].T_W_C.translation())).z, 0, sv.grid.dims().z() - 1);
+  const int layer =
+      std::clamp(sv.grid.voxelAt(Vec3f(sv.cands[sv.selection.index].T_W_C.translation())).z, 0, sv.grid.dims().z() - 1);
   nlohmann::json rle = nlohmann::json::array();
   int prev = -1, run = 0;
   for (int y = 0; y < sv.grid.dims().y(); ++y) {
@@ -320,8 +337,10 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
     }
   }
   if (run > 0) rle.push_back({prev, run});
-  j["slice"] = {{"z_index", layer}, {"z_m", sv.grid.origin_W().z() + (layer + 0.5) * sv.grid.voxelSize()},
-                {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"}, {"states_rle", rle}};
+  j["slice"] = {{"z_index", layer},
+                {"z_m", sv.grid.origin_W().z() + (layer + 0.5) * sv.grid.voxelSize()},
+                {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
+                {"states_rle", rle}};
   return j.dump();
 }
 
@@ -330,11 +349,13 @@ std::string planningDumpJson(const SelectionView& sv, const PinholeCamera& camer
   nlohmann::json j;
   j["schema"] = "occamview-planning-dump/1";
   j["frame"] = sv.frame;
-  j["camera"] = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy}};
+  j["camera"] = {{"width", camera.width}, {"height", camera.height}, {"fx", camera.fx},
+                 {"fy", camera.fy},       {"cx", camera.cx},         {"cy", camera.cy}};
   j["method"] = method;
   j["config"] = occamview_config;
   nlohmann::json cj = nlohmann::json::array();
-  for (std::size_t i = 0; i < sv.cands.size(); ++i) cj.push_back({{"key", sv.keys[i]}, {"pose_tum", formatPoseTum(sv.cands[i].T_W_C)}, {"ig_geo", sv.cands[i].geo_gain}});
+  for (std::size_t i = 0; i < sv.cands.size(); ++i)
+    cj.push_back({{"key", sv.keys[i]}, {"pose_tum", formatPoseTum(sv.cands[i].T_W_C)}, {"ig_geo", sv.cands[i].geo_gain}});
   j["candidates"] = cj;
   j["objects"] = sv.memory ? memoryJson(*sv.memory) : nlohmann::json::array();
   nlohmann::json pj = nlohmann::json::array();
@@ -357,7 +378,8 @@ std::string planningDumpJson(const SelectionView& sv, const PinholeCamera& camer
   }
   j["grid"] = {{"dims", {sv.grid.dims().x(), sv.grid.dims().y(), sv.grid.dims().z()}},
                {"origin", {sv.grid.origin_W().x(), sv.grid.origin_W().y(), sv.grid.origin_W().z()}},
-               {"voxel_size", sv.grid.voxelSize()}, {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
+               {"voxel_size", sv.grid.voxelSize()},
+               {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
                {"states_rle", rle}};
   nlohmann::json acj = nlohmann::json::array();  // null where pruning left AC uncomputed
   for (double a : sv.diagnostics.candidate_ac) acj.push_back(std::isnan(a) ? nlohmann::json(nullptr) : nlohmann::json(a));

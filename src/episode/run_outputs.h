@@ -5,12 +5,11 @@
 // what it writes as arguments; none reads the episode's state.
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "occamview/episode/episode.h"
 #include "occamview/nbv/candidate_pool.h"
@@ -52,11 +51,11 @@ struct ChosenRecord {
 /// One line of planning.jsonl (planningLogLine).
 struct PlanStepRecord {
   int frame = 0;
-  std::optional<DetectionRecord> detection;     ///< at this step's frame
+  std::optional<DetectionRecord> detection;      ///< at this step's frame
   std::vector<DetectionRecord> path_detections;  ///< along the path since the last step
-  std::optional<std::size_t> objects;           ///< the memory's size (when there is a memory)
-  nlohmann::json ig_resolution;                 ///< info_gain.compare_downscales analysis (null: off)
-  std::optional<ChosenRecord> chosen;           ///< status "planned"
+  std::optional<std::size_t> objects;            ///< the memory's size (when there is a memory)
+  nlohmann::json ig_resolution;                  ///< info_gain.compare_downscales analysis (null: off)
+  std::optional<ChosenRecord> chosen;            ///< status "planned"
   int stage = 0;
   std::size_t pool_added = 0, pool_size = 0;
   int unreachable_dropped = 0;
@@ -81,8 +80,9 @@ nlohmann::json memoryJson(const ObjectMemory& memory);
 /// The end of a run: occupancy_slice.png and occupancy_top.png (at the start height),
 /// trajectory.ply (every frame's pose), candidates.ply (the pool left, with IG), targets.ply (the
 /// chosen views in order).
-void writeEndOfRunFiles(const std::string& dir, const Scene& scene, const OccupancyGrid& grid, const std::vector<Pose>& trajectory,
-                        const CandidatePool& pool, const std::vector<std::pair<Vec3f, Vec3f>>& targets);
+void writeEndOfRunFiles(const std::string& dir, const Scene& scene, const OccupancyGrid& grid,
+                        const std::vector<Pose>& trajectory, const CandidatePool& pool,
+                        const std::vector<std::pair<Vec3f, Vec3f>>& targets);
 
 /// objects.json (the memory and, when the proxy variant replaces it, the selection's memory),
 /// proxies.ply (proxy voxels and box edges) and occupancy_proxies.png.

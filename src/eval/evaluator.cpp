@@ -1,19 +1,19 @@
 #include "occamview/eval/evaluator.h"
-#include "occamview/core/rng.h"
+
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <limits>
+#include <nanoflann.hpp>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
 
-#include <nanoflann.hpp>
-#include <nlohmann/json.hpp>
-#include <omp.h>
-
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
+#include "occamview/core/rng.h"
 #include "occamview/sim/raycaster.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/splat/loss.h"
@@ -32,10 +32,12 @@ struct CloudAdaptor {
   std::size_t kdtree_get_point_count() const { return pts->size(); }
   float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
   template <class B>
-  bool kdtree_get_bbox(B&) const { return false; }
+  bool kdtree_get_bbox(B&) const {
+    return false;
+  }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
-                                                   std::uint32_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3, std::uint32_t>;
 
 struct Index {
   explicit Index(const std::vector<Vec3f>& p) : adaptor{&p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
@@ -71,8 +73,8 @@ double meanOf(const std::vector<float>& v, const std::vector<std::uint8_t>* mask
   return n ? s / static_cast<double>(n) : kNaN;
 }
 
-PointMetrics subsetMetrics(const std::vector<float>& gt_to_recon, const std::vector<std::uint8_t>* mask,
-                           double threshold_m, double accuracy_cm) {
+PointMetrics subsetMetrics(const std::vector<float>& gt_to_recon, const std::vector<std::uint8_t>* mask, double threshold_m,
+                           double accuracy_cm) {
   PointMetrics m;
   std::size_t covered = 0;
   for (std::size_t i = 0; i < gt_to_recon.size(); ++i) {
@@ -125,7 +127,8 @@ SurfaceSamples sampleSurface(const Mesh& mesh, int n, std::uint64_t seed) {
   s.points.reserve(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     const double r = uniform01(rng) * total;
-    const std::size_t t = std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), r) - cum.begin()), nt - 1);
+    const std::size_t t =
+        std::min<std::size_t>(static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), r) - cum.begin()), nt - 1);
     const double sq = std::sqrt(uniform01(rng)), u2 = uniform01(rng);
     const double wa = 1.0 - sq, wb = sq * (1.0 - u2), wc = sq * u2;
     const auto& tri = mesh.triangles[t];
@@ -175,8 +178,7 @@ ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const
     open[i] = bits;
   }
   const Vec3d q = (start_W - s.origin_W) / voxel_m;
-  const Vec3i sv(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-                 static_cast<int>(std::floor(q.z())));
+  const Vec3i sv(static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())), static_cast<int>(std::floor(q.z())));
   if ((sv.array() < 0).any() || (sv.array() >= s.dims.array()).any()) {
     throw ConfigError("evaluation: the start position lies outside the scene bounds");
   }
@@ -194,11 +196,17 @@ ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const
     for (int a = 0; a < 3; ++a) {
       if ((open[i] >> a) & 1u) {  // +a
         const std::size_t j = i + stride[a];
-        if (!s.reachable[j]) { s.reachable[j] = 1; queue.push_back(j); }
+        if (!s.reachable[j]) {
+          s.reachable[j] = 1;
+          queue.push_back(j);
+        }
       }
       if (coord[a] > 0) {  // −a: the neighbour's +a face
         const std::size_t j = i - stride[a];
-        if (((open[j] >> a) & 1u) && !s.reachable[j]) { s.reachable[j] = 1; queue.push_back(j); }
+        if (((open[j] >> a) & 1u) && !s.reachable[j]) {
+          s.reachable[j] = 1;
+          queue.push_back(j);
+        }
       }
     }
   }
@@ -248,9 +256,14 @@ std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableS
           const Vec3d q = (p + static_cast<float>(side * off) * nrm).cast<double>();
           if (!space.at(q)) continue;
           const Vec3d qq = (q - space.origin_W) / space.voxel_m;
-          const Vec3f c = space.center(static_cast<int>(std::floor(qq.x())), static_cast<int>(std::floor(qq.y())),
-                                       static_cast<int>(std::floor(qq.z()))).cast<float>();
-          if (sees(c, p)) { seen = true; break; }
+          const Vec3f c = space
+                              .center(static_cast<int>(std::floor(qq.x())), static_cast<int>(std::floor(qq.y())),
+                                      static_cast<int>(std::floor(qq.z())))
+                              .cast<float>();
+          if (sees(c, p)) {
+            seen = true;
+            break;
+          }
         }
       }
       if (!seen && kn > 0) {
@@ -486,7 +499,8 @@ std::string evaluationJson(const std::string& scene_name, const std::string& map
   for (const auto& [k, v] : metricsTable(m)) j[k] = v;
   nlohmann::json cls = nlohmann::json::object();
   for (const auto& [name, pm] : m.objects_by_class) {
-    cls[name] = {{"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
+    cls[name] = {
+        {"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
   }
   j["object_observable_by_class"] = cls;
   return j.dump(2) + "\n";

@@ -2,13 +2,12 @@
 
 #include <algorithm>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
-#include <nlohmann/json.hpp>
-
+#include "figures.h"
 #include "occamview/core/json_io.h"
 #include "occamview/core/trajectory_io.h"
-#include "figures.h"
 
 namespace occamview {
 
@@ -28,7 +27,6 @@ std::vector<double> sceneLevels(const fs::path& scene_dir) {
   if (levels.empty()) levels.push_back(s.contains("bounds_min") ? s["bounds_min"][2].get<double>() : 0.0);
   return levels;
 }
-
 
 EpisodeBehaviour readBehaviour(const fs::path& run_dir, const std::vector<double>& levels, int budget) {
   EpisodeBehaviour b;
@@ -82,18 +80,19 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
     nlevels[key] = levels_of[e.scene_dir].size();
   }
   Table t{"behaviour_" + set,
-          set + " at f" + std::to_string(budget) + ": what the frames went to, per scene and method (mean over seeds). "
-                "Proxies in view: of the planning steps with |C_floor| >= 2, the share where some floor candidate saw proxy voxels "
-                "(AC > 0: the selection did not fall back). "
-                "Frames per level: lowest level first.",
+          set + " at f" + std::to_string(budget) +
+              ": what the frames went to, per scene and method (mean over seeds). "
+              "Proxies in view: of the planning steps with |C_floor| >= 2, the share where some floor candidate saw proxy voxels "
+              "(AC > 0: the selection did not fall back). "
+              "Frames per level: lowest level first.",
           {"scene", "method", "steps", "planned", "look-arounds", "frames / path", "look-around frames (%)", "mean |C_floor|",
            "proxies in view (%)", "levels visited", "frames per level (%)"},
           {}};
   for (const auto& key : order) {
     const auto& g = groups[key];
     const double n = static_cast<double>(g.size());
-    double steps = 0, planned = 0, looks = 0, path = 0, look_frames = 0, frames = 0, floor_sum = 0, floor_n = 0, proxy = 0, choice = 0,
-           visited = 0;
+    double steps = 0, planned = 0, looks = 0, path = 0, look_frames = 0, frames = 0, floor_sum = 0, floor_n = 0, proxy = 0,
+           choice = 0, visited = 0;
     std::vector<double> per_level(nlevels[key], 0.0);
     for (const auto& b : g) {
       steps += b.steps;
@@ -112,11 +111,12 @@ void behaviourReport(const std::string& set, const std::vector<BehaviourInput>& 
       }
     }
     std::string levels;
-    for (std::size_t l = 0; l < per_level.size(); ++l) levels += (l ? " / " : "") + f2(frames > 0 ? 100.0 * per_level[l] / frames : 0.0);
-    t.rows.push_back({key.first, key.second, f2(steps / n), f2(planned / n), f2(looks / n), planned > 0 ? f2(path / planned) : "-",
-                      frames > 0 ? f2(100.0 * look_frames / frames) : "-", floor_n > 0 ? f2(floor_sum / floor_n) : "-",
-                      choice > 0 ? f2(100.0 * proxy / choice) : "-", f2(visited / n) + " of " + std::to_string(per_level.size()),
-                      levels});
+    for (std::size_t l = 0; l < per_level.size(); ++l)
+      levels += (l ? " / " : "") + f2(frames > 0 ? 100.0 * per_level[l] / frames : 0.0);
+    t.rows.push_back({key.first, key.second, f2(steps / n), f2(planned / n), f2(looks / n),
+                      planned > 0 ? f2(path / planned) : "-", frames > 0 ? f2(100.0 * look_frames / frames) : "-",
+                      floor_n > 0 ? f2(floor_sum / floor_n) : "-", choice > 0 ? f2(100.0 * proxy / choice) : "-",
+                      f2(visited / n) + " of " + std::to_string(per_level.size()), levels});
   }
   if (!t.rows.empty()) sum.tables.push_back(t);
 }

@@ -63,7 +63,8 @@ void drawAxes(cairo_t* cr, const Axes& a, const std::string& title, const std::s
   cairo_rectangle(cr, a.x0, a.y0, a.x1 - a.x0, a.y1 - a.y0);
   cairo_stroke(cr);
   for (double x : xticks) {
-    const std::string label = xdecimals == 0 ? f2(x).substr(0, f2(x).find('.')) : f2(x).substr(0, f2(x).find('.') + 1 + static_cast<std::size_t>(xdecimals));
+    const std::string label = xdecimals == 0 ? f2(x).substr(0, f2(x).find('.'))
+                                             : f2(x).substr(0, f2(x).find('.') + 1 + static_cast<std::size_t>(xdecimals));
     text(cr, a.px(x), a.y1 + 16, label, 11, true);
   }
   for (int k = 0; k <= 5; ++k) {

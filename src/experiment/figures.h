@@ -19,15 +19,15 @@ void saveFigure(const std::filesystem::path& base, double w, double h, const Dra
 struct Rgb {
   double r, g, b;
 };
-inline constexpr Rgb kPalette[] = {{0.20, 0.40, 0.80}, {0.85, 0.20, 0.55}, {0.95, 0.55, 0.10}, {0.20, 0.65, 0.30},
-                                   {0.50, 0.30, 0.75}, {0.40, 0.40, 0.40}};
+inline constexpr Rgb kPalette[] = {{0.20, 0.40, 0.80}, {0.85, 0.20, 0.55}, {0.95, 0.55, 0.10},
+                                   {0.20, 0.65, 0.30}, {0.50, 0.30, 0.75}, {0.40, 0.40, 0.40}};
 
 /// Two decimals ("n/a" when not finite).
 std::string f2(double v);
 void text(cairo_t* cr, double x, double y, const std::string& s, double size = 12, bool centre = false);
 
 struct Axes {
-  double x0, y0, x1, y1;        // plot rectangle in pixels
+  double x0, y0, x1, y1;  // plot rectangle in pixels
   double xmin, xmax, ymin, ymax;
   double px(double x) const { return x0 + (x - xmin) / (xmax - xmin) * (x1 - x0); }
   double py(double y) const { return y1 - (y - ymin) / (ymax - ymin) * (y1 - y0); }

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-
 #include <nlohmann/json.hpp>
 
 #include "figures.h"
@@ -29,7 +28,8 @@ std::vector<FloorStep> readFloorSteps(const std::filesystem::path& planning_json
   std::ifstream in(planning_jsonl);
   for (std::string line; std::getline(in, line);) {
     const auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("selection") || !j["selection"].contains("floor_size") || !j.contains("top_ig_geo")) continue;
+    if (j.is_discarded() || !j.contains("selection") || !j["selection"].contains("floor_size") || !j.contains("top_ig_geo"))
+      continue;
     if (j.contains("frame") && j["frame"].get<int>() + 1 >= max_budget) continue;
     const auto& top = j["top_ig_geo"];
     if (!top.is_array() || top.empty()) continue;
@@ -80,20 +80,22 @@ FloorSummary summariseFloor(const std::vector<FloorStep>& steps) {
 void floorReport(const std::string& set, const std::vector<std::pair<std::string, std::vector<FloorStep>>>& by_method, double tau,
                  const std::filesystem::path& fig_dir, ReportSummary& sum) {
   using figures::f2;
-  Table t{"floor_" + set,
-          set + ": the geo-floor per planning step (IG^_geo of the k-th best = IG_geo / best; count = its coverage count / the best's; "
-                "distance share = median share of the best–2nd gap made by the (1 − softmax(d)) factor)",
-          {"method", "steps", "mean |C_floor|", "|C_floor| = 1 (%)", "IG^ 2nd", "IG^ 3rd", "IG^ 5th", "count 2nd", "count 3rd", "count 5th",
-           "distance share"},
-          {}};
+  Table t{
+      "floor_" + set,
+      set +
+          ": the geo-floor per planning step (IG^_geo of the k-th best = IG_geo / best; count = its coverage count / the best's; "
+          "distance share = median share of the best–2nd gap made by the (1 − softmax(d)) factor)",
+      {"method", "steps", "mean |C_floor|", "|C_floor| = 1 (%)", "IG^ 2nd", "IG^ 3rd", "IG^ 5th", "count 2nd", "count 3rd",
+       "count 5th", "distance share"},
+      {}};
   for (const auto& entry : by_method) {
     const std::string& m = entry.first;  // not a structured binding: lambdas below capture it
     const std::vector<FloorStep>& steps = entry.second;
     if (steps.empty()) continue;
     const FloorSummary f = summariseFloor(steps);
-    t.rows.push_back({m, std::to_string(f.steps), f2(f.mean_floor), f2(f.share_floor_one), f2(f.median_ratio[0]), f2(f.median_ratio[1]),
-                      f2(f.median_ratio[2]), f2(f.median_count_ratio[0]), f2(f.median_count_ratio[1]), f2(f.median_count_ratio[2]),
-                      f2(f.median_distance_share)});
+    t.rows.push_back({m, std::to_string(f.steps), f2(f.mean_floor), f2(f.share_floor_one), f2(f.median_ratio[0]),
+                      f2(f.median_ratio[1]), f2(f.median_ratio[2]), f2(f.median_count_ratio[0]), f2(f.median_count_ratio[1]),
+                      f2(f.median_count_ratio[2]), f2(f.median_distance_share)});
     // Histogram: share of steps per 0.05 bin of IG^_geo, for the 2nd, 3rd and 5th best.
     constexpr int kBins = 20;
     double hist[3][kBins] = {};
@@ -122,9 +124,12 @@ void floorReport(const std::string& set, const std::vector<std::pair<std::string
         cairo_set_source_rgb(cr, c.r, c.g, c.b);
         cairo_set_line_width(cr, 2);
         for (int b = 0; b < kBins; ++b) {
-          const double x0 = a.px(static_cast<double>(b) / kBins), x1 = a.px(static_cast<double>(b + 1) / kBins), y = a.py(hist[k][b]);
-          if (b == 0) cairo_move_to(cr, x0, y);
-          else cairo_line_to(cr, x0, y);
+          const double x0 = a.px(static_cast<double>(b) / kBins), x1 = a.px(static_cast<double>(b + 1) / kBins),
+                       y = a.py(hist[k][b]);
+          if (b == 0)
+            cairo_move_to(cr, x0, y);
+          else
+            cairo_line_to(cr, x0, y);
           cairo_line_to(cr, x1, y);
         }
         cairo_stroke(cr);

@@ -1,11 +1,11 @@
 #include "occamview/experiment/protocol.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
-
-#include <yaml-cpp/yaml.h>
 
 #include "occamview/core/error.h"
 #include "occamview/episode/episode_config.h"
@@ -47,7 +47,8 @@ Protocol loadProtocol(const std::string& path) {
   try {
     for (const auto& kv : root) {
       const auto k = kv.first.as<std::string>();
-      if (!known.count(k)) throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
+      if (!known.count(k))
+        throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
     }
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": " + e.what());
@@ -64,11 +65,16 @@ Protocol loadProtocol(const std::string& path) {
       ProtocolScene sc;
       for (const auto& kv : s) {
         const auto k = kv.first.as<std::string>();
-        if (k == "name") sc.name = kv.second.as<std::string>();
-        else if (k == "home") sc.home = kv.second.as<std::string>();
-        else if (k == "room") sc.room = kv.second.as<std::string>();
-        else if (k == "dir") sc.dir = kv.second.as<std::string>();
-        else throw ConfigError(path + ": scenes: " + k + ": unknown key (name, home, room, dir)");
+        if (k == "name")
+          sc.name = kv.second.as<std::string>();
+        else if (k == "home")
+          sc.home = kv.second.as<std::string>();
+        else if (k == "room")
+          sc.room = kv.second.as<std::string>();
+        else if (k == "dir")
+          sc.dir = kv.second.as<std::string>();
+        else
+          throw ConfigError(path + ": scenes: " + k + ": unknown key (name, home, room, dir)");
       }
       if (sc.name.empty()) throw ConfigError(path + ": scenes: every scene needs a name");
       if (sc.home.empty() == sc.dir.empty()) throw ConfigError(path + ": scenes: " + sc.name + ": give exactly one of home, dir");
@@ -83,10 +89,14 @@ Protocol loadProtocol(const std::string& path) {
       if (!m.IsMap() || !m["name"].IsDefined()) throw ConfigError(path + ": methods: every method needs a name");
       for (const auto& kv : m) {
         const auto k = kv.first.as<std::string>();
-        if (k == "name") pm.name = kv.second.as<std::string>();
-        else if (k == "config") pm.config_yaml = dumpYaml(kv.second);
-        else if (k == "baseline") pm.baseline = kv.second.as<std::string>();
-        else throw ConfigError(path + ": methods: " + k + ": unknown key (name, config, baseline)");
+        if (k == "name")
+          pm.name = kv.second.as<std::string>();
+        else if (k == "config")
+          pm.config_yaml = dumpYaml(kv.second);
+        else if (k == "baseline")
+          pm.baseline = kv.second.as<std::string>();
+        else
+          throw ConfigError(path + ": methods: " + k + ": unknown key (name, config, baseline)");
       }
       p.methods.push_back(pm);
     }

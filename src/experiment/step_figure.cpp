@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "figures.h"
 #include "occamview/core/error.h"
 #include "occamview/core/pose.h"
-#include "figures.h"
 
 namespace occamview {
 

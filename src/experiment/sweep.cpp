@@ -7,9 +7,8 @@
 #include <fstream>
 #include <map>
 #include <memory>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
@@ -47,7 +46,8 @@ void checkProtocolScenes(const Protocol& p) {
   std::vector<std::string> homes;
   for (const auto& s : p.scenes) {
     if (!s.dir.empty()) {
-      if (!isSceneDir(s.dir)) throw NotFoundError(p.path + ": scenes: " + s.name + ": dir '" + s.dir + "' is not a scene directory");
+      if (!isSceneDir(s.dir))
+        throw NotFoundError(p.path + ": scenes: " + s.name + ": dir '" + s.dir + "' is not a scene directory");
       continue;
     }
     if (!lib) {
@@ -55,7 +55,8 @@ void checkProtocolScenes(const Protocol& p) {
       homes = lib->homeNames();
     }
     if (std::find(homes.begin(), homes.end(), s.home) == homes.end()) {
-      throw NotFoundError(p.path + ": scenes: " + s.name + ": no Sweet Home 3D home '" + s.home + "' (occamview scene list-sh3d)");
+      throw NotFoundError(p.path + ": scenes: " + s.name + ": no Sweet Home 3D home '" + s.home +
+                          "' (occamview scene list-sh3d)");
     }
     if (!s.room.empty()) {
       try {
@@ -127,7 +128,8 @@ class ReuseIndex {
   explicit ReuseIndex(const std::vector<std::string>& roots) {
     for (const auto& root : roots) {
       const fs::path eps = fs::path(root) / "episodes";
-      if (!fs::is_directory(eps)) throw NotFoundError("--reuse: " + root + " has no episodes/ (is it a sweep's results directory?)");
+      if (!fs::is_directory(eps))
+        throw NotFoundError("--reuse: " + root + " has no episodes/ (is it a sweep's results directory?)");
       for (const auto& e : fs::recursive_directory_iterator(eps)) {
         if (!e.is_directory() || e.path().extension() == ".partial" || !fs::exists(e.path() / "config.json")) continue;
         if (!episodeComplete(e.path().string())) continue;
@@ -200,7 +202,8 @@ bool episodeComplete(const std::string& dir) {
 
 SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const SweepOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
-    throw ConfigError("--shard: " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) + " is not i/n with 0 <= i < n");
+    throw ConfigError("--shard: " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) +
+                      " is not i/n with 0 <= i < n");
   }
   const auto t0 = std::chrono::steady_clock::now();
   fs::create_directories(out_dir);

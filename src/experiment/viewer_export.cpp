@@ -9,10 +9,9 @@
 #include <cstring>
 #include <filesystem>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <unordered_map>
-
-#include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
@@ -96,8 +95,10 @@ RunFiles openRun(const std::string& dir, const ViewerOptions& o) {
 
 json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
   std::vector<json> plan;
-  if (fs::exists(r.dir / "planning.jsonl")) plan = readJsonLines((r.dir / "planning.jsonl").string());
-  else warnings.push_back(r.dir.string() + ": no planning.jsonl: the timeline has no planning steps");
+  if (fs::exists(r.dir / "planning.jsonl"))
+    plan = readJsonLines((r.dir / "planning.jsonl").string());
+  else
+    warnings.push_back(r.dir.string() + ": no planning.jsonl: the timeline has no planning steps");
   std::map<int, json> scene_by_step;
   if (fs::exists(r.dir / "planning_scene.jsonl")) {
     for (auto& s : readJsonLines((r.dir / "planning_scene.jsonl").string())) {
@@ -105,7 +106,8 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
       scene_by_step[step] = std::move(s);
     }
   } else if (!plan.empty()) {
-    warnings.push_back(r.dir.string() + ": no planning_scene.jsonl (a run of an earlier version): candidates, "
+    warnings.push_back(r.dir.string() +
+                       ": no planning_scene.jsonl (a run of an earlier version): candidates, "
                        "boxes and proxies are not shown");
   }
   json steps = json::array();
@@ -139,8 +141,11 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
         const Pose T = parsePoseTum(c.at("pose_tum").get<std::string>(), "planning_scene.jsonl: pose_tum");
         const Vec3f t = T.translation();
         const Eigen::Quaternionf q(T.linear());
-        cands.push_back({{"key", c.at("key")}, {"p", {t.x(), t.y(), t.z()}}, {"q", {q.x(), q.y(), q.z(), q.w()}},
-                         {"ig_geo", c.at("ig_geo")}, {"ac", c.at("ac")}});
+        cands.push_back({{"key", c.at("key")},
+                         {"p", {t.x(), t.y(), t.z()}},
+                         {"q", {q.x(), q.y(), q.z(), q.w()}},
+                         {"ig_geo", c.at("ig_geo")},
+                         {"ac", c.at("ac")}});
       }
       s["candidates"] = cands;
       s["floor"] = sc.at("floor");
@@ -158,7 +163,8 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
         const int object = p2.at("object").get<int>();
         for (const auto& l : p2.at("voxels")) {
           const long i = l.get<long>();
-          for (long c : {i % dx, (i / dx) % dy, i / (dx * dy)}) appendRaw(coords, static_cast<std::uint16_t>(std::clamp(c, 0L, 65535L)));
+          for (long c : {i % dx, (i / dx) % dy, i / (dx * dy)})
+            appendRaw(coords, static_cast<std::uint16_t>(std::clamp(c, 0L, 65535L)));
           appendRaw(owner, static_cast<std::uint16_t>(std::clamp(object, 0, 65535)));
           ++count;
         }
@@ -166,10 +172,12 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
       if (count > 0) {
         const std::string key = std::to_string(run_index) + "_" + std::to_string(k);
         const std::string name = "proxies" + key + ".js";
-        const json pj = {{"voxel_size", g.at("voxel_size")}, {"origin", g.at("origin")},
-                         {"coords", base64Encode(coords)}, {"objects", base64Encode(owner)}};
-        writeFileAtomically((data_dir / name).string(),
-                            "(window.OCCAMVIEW_PROXIES = window.OCCAMVIEW_PROXIES || {})[\"" + key + "\"] = " + pj.dump() + ";\n");
+        const json pj = {{"voxel_size", g.at("voxel_size")},
+                         {"origin", g.at("origin")},
+                         {"coords", base64Encode(coords)},
+                         {"objects", base64Encode(owner)}};
+        writeFileAtomically((data_dir / name).string(), "(window.OCCAMVIEW_PROXIES = window.OCCAMVIEW_PROXIES || {})[\"" + key +
+                                                            "\"] = " + pj.dump() + ";\n");
         s["proxies"] = {{"file", "data/" + name}, {"key", key}, {"count", count}};
       }
     }
@@ -219,10 +227,14 @@ json sceneJson(const fs::path& scene_dir, const RunFiles& first, const ViewerOpt
     }
     for (const auto& t : mesh.triangles)
       for (auto v : t) appendRaw(idx, v);
-    s["mesh"] = {{"triangles", mesh.numTriangles()}, {"original_triangles", original},
-                 {"positions", base64Encode(pos)}, {"colors", base64Encode(col)}, {"indices", base64Encode(idx)}};
+    s["mesh"] = {{"triangles", mesh.numTriangles()},
+                 {"original_triangles", original},
+                 {"positions", base64Encode(pos)},
+                 {"colors", base64Encode(col)},
+                 {"indices", base64Encode(idx)}};
   } else {
-    warnings.push_back(first.dir.string() + ": the scene directory of config.json was not found: no GT mesh "
+    warnings.push_back(first.dir.string() +
+                       ": the scene directory of config.json was not found: no GT mesh "
                        "(--scene DIR names it)");
   }
   // GT points, from the first budget's coverage file: positions quantised to uint16 over their
@@ -245,9 +257,12 @@ json sceneJson(const fs::path& scene_dir, const RunFiles& first, const ViewerOpt
     std::string q;
     for (std::size_t i = 0; i < v.count; ++i) {
       const Eigen::Vector3d p(x[i], y[i], z[i]);
-      for (int a = 0; a < 3; ++a) appendRaw(q, static_cast<std::uint16_t>(std::clamp(std::lround((p[a] - lo[a]) / step[a]), 0L, 65535L)));
+      for (int a = 0; a < 3; ++a)
+        appendRaw(q, static_cast<std::uint16_t>(std::clamp(std::lround((p[a] - lo[a]) / step[a]), 0L, 65535L)));
     }
-    s["gt_points"] = {{"count", v.count}, {"origin", {lo.x(), lo.y(), lo.z()}}, {"step", {step.x(), step.y(), step.z()}},
+    s["gt_points"] = {{"count", v.count},
+                      {"origin", {lo.x(), lo.y(), lo.z()}},
+                      {"step", {step.x(), step.y(), step.z()}},
                       {"positions", base64Encode(q)},
                       {"observable", base64Encode(packBits(v.require("observable", cov.string()).values))}};
     break;
@@ -292,13 +307,15 @@ std::string splatBytes(const GaussianMap& map) {
   const int sd = map.scaleDims();
   for (std::size_t i = 0; i < map.size(); ++i) {
     for (int a = 0; a < 3; ++a) appendRaw(out, map.means[3 * i + static_cast<std::size_t>(a)]);
-    for (int a = 0; a < 3; ++a) appendRaw(out, std::exp(map.log_scales[static_cast<std::size_t>(sd) * i + static_cast<std::size_t>(sd == 3 ? a : 0)]));
+    for (int a = 0; a < 3; ++a)
+      appendRaw(out, std::exp(map.log_scales[static_cast<std::size_t>(sd) * i + static_cast<std::size_t>(sd == 3 ? a : 0)]));
     for (int a = 0; a < 3; ++a) out.push_back(static_cast<char>(toByte(255.0 * map.rgb[3 * i + static_cast<std::size_t>(a)])));
     out.push_back(static_cast<char>(toByte(255.0 / (1.0 + std::exp(-static_cast<double>(map.opacity_logits[i]))))));
     double q[4] = {1, 0, 0, 0};
     if (map.anisotropic() && map.rotations.size() == 4 * map.size()) {
       double n = 0;
-      for (int a = 0; a < 4; ++a) n += map.rotations[4 * i + static_cast<std::size_t>(a)] * map.rotations[4 * i + static_cast<std::size_t>(a)];
+      for (int a = 0; a < 4; ++a)
+        n += map.rotations[4 * i + static_cast<std::size_t>(a)] * map.rotations[4 * i + static_cast<std::size_t>(a)];
       n = std::sqrt(n);
       if (n > 0)
         for (int a = 0; a < 4; ++a) q[a] = map.rotations[4 * i + static_cast<std::size_t>(a)] / n;
@@ -323,7 +340,8 @@ Mesh simplifyByClustering(const Mesh& mesh, double cell_m) {
       vrgb[v] = {double(mesh.vertex_colors[v][0]), double(mesh.vertex_colors[v][1]), double(mesh.vertex_colors[v][2])};
   } else {
     for (std::size_t f = 0; f < mesh.numTriangles(); ++f)
-      for (auto v : mesh.triangles[f]) vrgb[v] = {double(mesh.face_colors[f][0]), double(mesh.face_colors[f][1]), double(mesh.face_colors[f][2])};
+      for (auto v : mesh.triangles[f])
+        vrgb[v] = {double(mesh.face_colors[f][0]), double(mesh.face_colors[f][1]), double(mesh.face_colors[f][2])};
   }
   // Cells keyed by their integer coordinates, numbered in order of first appearance (deterministic).
   std::unordered_map<std::uint64_t, std::uint32_t> cell_of;
@@ -387,7 +405,8 @@ ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::strin
   if (fs::exists(fs::symlink_status(target, ec))) {
     const bool empty_dir = fs::is_directory(target, ec) && fs::is_empty(target, ec);
     if (!empty_dir && !fs::exists(target / kMarker)) {
-      throw ConfigError(out_dir + " exists and is not a viewer written by occamview view; nothing was written "
+      throw ConfigError(out_dir +
+                        " exists and is not a viewer written by occamview view; nothing was written "
                         "(choose another output directory)");
     }
   }
@@ -422,7 +441,8 @@ ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::strin
       jr["seed"] = r.metrics.value("seed", 0);
       jr["scene_index"] = it->second;
       const json c = r.config.contains("config") ? r.config["config"] : json::object();
-      jr["camera"] = {{"width", c.value("width", 160)}, {"height", c.value("height", 120)}, {"hfov_deg", c.value("hfov_deg", 90.0)}};
+      jr["camera"] = {
+          {"width", c.value("width", 160)}, {"height", c.value("height", 120)}, {"hfov_deg", c.value("hfov_deg", 90.0)}};
       std::vector<float> traj;
       for (const auto& sp : readTumTrajectory((r.dir / "trajectory.txt").string())) {
         const Vec3f t = sp.T_W_C.translation();
@@ -440,9 +460,8 @@ ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::strin
           const GaussianMap g = loadGaussianPly(map.string());
           const std::string name = "map" + std::to_string(i) + "_f" + std::to_string(B) + ".js";
           const std::string key = std::to_string(i) + "_" + std::to_string(B);
-          writeFileAtomically((tmp / "data" / name).string(),
-                              "(window.OCCAMVIEW_SPLATS = window.OCCAMVIEW_SPLATS || {})[\"" + key + "\"] = \"" +
-                                  base64Encode(splatBytes(g)) + "\";\n");
+          writeFileAtomically((tmp / "data" / name).string(), "(window.OCCAMVIEW_SPLATS = window.OCCAMVIEW_SPLATS || {})[\"" +
+                                                                  key + "\"] = \"" + base64Encode(splatBytes(g)) + "\";\n");
           jb["map"] = "data/" + name;
           jb["map_key"] = key;
           jb["splats"] = g.size();

@@ -52,8 +52,7 @@ std::vector<int> InfoGain::uncoveredPixels(const GaussianMap& map, const std::ve
   return out;
 }
 
-std::vector<double> geometricGain(const std::vector<double>& ig, const std::vector<Vec3d>& positions_W,
-                                  const Vec3d& current_W) {
+std::vector<double> geometricGain(const std::vector<double>& ig, const std::vector<Vec3d>& positions_W, const Vec3d& current_W) {
   if (ig.size() != positions_W.size()) throw ConfigError("geometricGain: ig and positions differ in length");
   std::vector<double> out(ig.size(), 0.0);
   double sum_ig = 0;

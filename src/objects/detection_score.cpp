@@ -140,7 +140,8 @@ DetectionScore scoreDetections(const std::vector<ScoredView>& views, const std::
     }
     row.recall = n_gt > 0 ? row.true_positives / n_gt : 0.0;
     const std::size_t kept = row.true_positives + row.false_positives;
-    row.precision = kept ? static_cast<double>(row.true_positives) / static_cast<double>(kept) : std::numeric_limits<double>::quiet_NaN();
+    row.precision =
+        kept ? static_cast<double>(row.true_positives) / static_cast<double>(kept) : std::numeric_limits<double>::quiet_NaN();
     row.false_positives_per_view = row.false_positives / n_views;
     s.thresholds.push_back(row);
   }

@@ -1,15 +1,15 @@
 #include "occamview/objects/detector.h"
-#include "occamview/core/rng.h"
-#include "occamview/objects/detector_registry.h"
+
+#include <immintrin.h>
 
 #include <algorithm>
 #include <bit>
 #include <cmath>
 #include <random>
 
-#include <immintrin.h>
-
 #include "occamview/core/error.h"
+#include "occamview/core/rng.h"
+#include "occamview/objects/detector_registry.h"
 
 namespace occamview {
 
@@ -75,11 +75,11 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
     const Box& b = boxes[id];
     if (b.area < config_.min_area_px) continue;
     const int sides = (b.x0 == 0) + (b.y0 == 0) + (b.x1 == w - 1) + (b.y1 == h - 1);
-    const double score = (1.0 - std::exp(-static_cast<double>(b.area) / config_.area_scale_px)) *
-                         (1.0 - config_.truncation_penalty * sides / 4.0);
+    const double score =
+        (1.0 - std::exp(-static_cast<double>(b.area) / config_.area_scale_px)) * (1.0 - config_.truncation_penalty * sides / 4.0);
     if (score < config_.score_threshold) continue;
-    out.push_back({static_cast<float>(b.x0), static_cast<float>(b.y0), static_cast<float>(b.x1 + 1),
-                   static_cast<float>(b.y1 + 1), classes_[id], static_cast<float>(score), static_cast<std::int32_t>(id)});
+    out.push_back({static_cast<float>(b.x0), static_cast<float>(b.y0), static_cast<float>(b.x1 + 1), static_cast<float>(b.y1 + 1),
+                   classes_[id], static_cast<float>(score), static_cast<std::int32_t>(id)});
   }
   const bool noisy = config_.miss_probability > 0 || config_.box_jitter > 0 || config_.score_noise > 0 ||
                      config_.label_confusion > 0 || config_.false_positives > 0;

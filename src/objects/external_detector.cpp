@@ -1,5 +1,4 @@
 #include "occamview/objects/external_detector.h"
-#include "occamview/objects/detector_registry.h"
 
 #include <poll.h>
 #include <signal.h>
@@ -7,20 +6,20 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
-#include <nlohmann/json.hpp>
-
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
+#include "occamview/objects/detector_registry.h"
 
 namespace occamview {
 
@@ -169,8 +168,11 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   for (std::size_t nl; (nl = buffer_.find('\n')) != std::string::npos; buffer_.erase(0, nl + 1)) {
     warn(frame_index, "discarded a stale reply line '" + shorten(buffer_.substr(0, nl)) + "'");
   }
-  const nlohmann::json req = {{"frame", frame_index}, {"image", png}, {"width", frame.rgb.width()},
-                              {"height", frame.rgb.height()}, {"queries", config_.queries}};
+  const nlohmann::json req = {{"frame", frame_index},
+                              {"image", png},
+                              {"width", frame.rgb.width()},
+                              {"height", frame.rgb.height()},
+                              {"queries", config_.queries}};
   const std::string line = req.dump() + "\n";
   for (std::size_t off = 0; off < line.size();) {
     const ssize_t n = write(to_child_, line.data() + off, line.size() - off);
@@ -182,7 +184,8 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   while (true) {
     std::size_t nl;
     while ((nl = buffer_.find('\n')) == std::string::npos) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
       if (left <= 0) return fail("no reply within " + std::to_string(config_.timeout_s) + " s");
       pollfd pfd{from_child_, POLLIN, 0};
       const int r = poll(&pfd, 1, static_cast<int>(left));
@@ -239,7 +242,8 @@ std::vector<Detection> parseDetectorReply(const std::string& line, double score_
       // A score is a confidence in [0, 1]: it becomes the object's weight w_j (eq. 9), so 7 would
       // count seven times and 1e308 swamp every other object. Such a detection is dropped.
       if (!(score >= 0.0 && score <= 1.0)) {
-        if (dropped) dropped->push_back("detection '" + det.label + "' with score " + d.at("score").dump() + " (not in [0, 1]) dropped");
+        if (dropped)
+          dropped->push_back("detection '" + det.label + "' with score " + d.at("score").dump() + " (not in [0, 1]) dropped");
         continue;
       }
       det.score = static_cast<float>(score);

@@ -1,12 +1,12 @@
 #include "occamview/objects/object_memory.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <array>
 #include <bit>
 #include <cmath>
 #include <limits>
-
-#include <immintrin.h>
 
 namespace occamview {
 
@@ -18,9 +18,13 @@ namespace occamview {
 namespace {
 
 template <typename T>
-T minOf(T a, T b) { return b < a ? b : a; }
+T minOf(T a, T b) {
+  return b < a ? b : a;
+}
 template <typename T>
-T maxOf(T a, T b) { return a < b ? b : a; }
+T maxOf(T a, T b) {
+  return a < b ? b : a;
+}
 
 // The elements of sorted ranks ranks[0] ≤ … ≤ ranks[m − 1] of v[0, n), by selections one after
 // the other: after the one at r, every element past r is ≥ v[r], so the next rank's element is
@@ -115,8 +119,10 @@ void orderStatistics(std::vector<T>& v, const std::size_t* ranks, std::size_t m,
     std::vector<T>& g = gathered[slot[static_cast<std::size_t>(of[k])]];
     // A bucket that holds much of v (points on a plane across the axis) is split again on its
     // own range.
-    if (g.size() * 4 > n) orderStatistics(g, local.data() + k, e - k, out + k);
-    else selectRanks(g.data(), g.size(), local.data() + k, e - k, out + k);
+    if (g.size() * 4 > n)
+      orderStatistics(g, local.data() + k, e - k, out + k);
+    else
+      selectRanks(g.data(), g.size(), local.data() + k, e - k, out + k);
     k = e;
   }
 }
@@ -137,7 +143,8 @@ std::array<double, 3> percentilesOf(std::vector<T>& v, const std::array<double, 
   std::array<T, 6> value{};
   orderStatistics(v, sorted.data(), sorted.size(), value.data());
   const auto at = [&](std::size_t r) {
-    return static_cast<double>(value[static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), r) - sorted.begin())]);
+    return static_cast<double>(
+        value[static_cast<std::size_t>(std::lower_bound(sorted.begin(), sorted.end(), r) - sorted.begin())]);
   };
   std::array<double, 3> out{};
   for (std::size_t k = 0; k < 3; ++k) {
@@ -166,7 +173,9 @@ std::size_t ObjectMemory::cluster(const Detection& d, const Frame& f, Keep&& kee
   // An integer x satisfies x ≥ a ⇔ x ≥ ⌈a⌉ and x < b ⇔ x < ⌈b⌉, so the central part is a range of
   // columns and rows.
   const double bw = d.x1 - d.x0, bh = d.y1 - d.y0, m = (1.0 - config_.center_fraction) / 2;
-  const auto ceilInt = [](double a, int lo, int hi) { return static_cast<int>(std::clamp(std::ceil(a), double(lo), double(hi))); };
+  const auto ceilInt = [](double a, int lo, int hi) {
+    return static_cast<int>(std::clamp(std::ceil(a), double(lo), double(hi)));
+  };
   const int cx0 = ceilInt(d.x0 + m * bw, x0, x1), cx1 = ceilInt(d.x1 - m * bw, x0, x1);
   const int cy0 = ceilInt(d.y0 + m * bh, y0, y1), cy1 = ceilInt(d.y1 - m * bh, y0, y1);
   std::vector<float> central;
@@ -283,7 +292,8 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
   ProxyBox b;
   for (int a = 0; a < 3; ++a) {
     b.lo[a] = std::max(0, static_cast<int>(std::ceil((o.centroid_W[a] - hx[a] - grid.origin_W()[a]) / vs - 0.5)));
-    b.hi[a] = std::min(grid.dims()[a] - 1, static_cast<int>(std::floor((o.centroid_W[a] + hx[a] - grid.origin_W()[a]) / vs - 0.5)));
+    b.hi[a] =
+        std::min(grid.dims()[a] - 1, static_cast<int>(std::floor((o.centroid_W[a] + hx[a] - grid.origin_W()[a]) / vs - 0.5)));
   }
   return b;
 }
@@ -302,7 +312,8 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
                                                       const std::uint8_t* end) {
   if (labels + 32 <= end) [[likely]] {
     const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels));
-    const auto bits = static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, _mm256_set1_epi8(static_cast<char>(value)))));
+    const auto bits =
+        static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, _mm256_set1_epi8(static_cast<char>(value)))));
     return n >= 32 ? bits : bits & ((1u << n) - 1u);
   }
   return equalBitsTail(labels, n, value);
@@ -410,16 +421,20 @@ const std::vector<ObjectProxy>& ProxyExtractor::extract(const ObjectMemory& memo
   std::vector<Key> keys;
   std::vector<ObjectProxy> out;
   std::vector<std::int64_t> previous;
-  const std::array<double, 7> geometry{grid.origin_W().x(), grid.origin_W().y(), grid.origin_W().z(), grid.voxelSize(),
-                                       static_cast<double>(grid.dims().x()), static_cast<double>(grid.dims().y()),
+  const std::array<double, 7> geometry{grid.origin_W().x(),
+                                       grid.origin_W().y(),
+                                       grid.origin_W().z(),
+                                       grid.voxelSize(),
+                                       static_cast<double>(grid.dims().x()),
+                                       static_cast<double>(grid.dims().y()),
                                        static_cast<double>(grid.dims().z())};
   const std::uint8_t* labels = grid.raw().data();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
   for (std::size_t j = 0; j < memory.objects().size(); ++j) {
     const ObjectEntry& o = memory.objects()[j];
-    const Key key{o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z(), o.extent_min_W.x(), o.extent_min_W.y(),
-                  o.extent_min_W.z(), o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z(), cfg.padding_m,
-                  cfg.h_min_m, cfg.h_max_m};
+    const Key key{o.centroid_W.x(),   o.centroid_W.y(),   o.centroid_W.z(),   o.extent_min_W.x(),
+                  o.extent_min_W.y(), o.extent_min_W.z(), o.extent_max_W.x(), o.extent_max_W.y(),
+                  o.extent_max_W.z(), cfg.padding_m,      cfg.h_min_m,        cfg.h_max_m};
     const ProxyBox b = proxyBox(o, grid, cfg);
     const std::size_t n = countUnknown(grid, b);
     // The same object and grid geometry as at the last call: keep the voxels of its proxy that are

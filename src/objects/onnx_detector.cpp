@@ -1,5 +1,4 @@
 #include "occamview/objects/onnx_detector.h"
-#include "occamview/objects/detector_registry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,6 +8,7 @@
 #include <map>
 
 #include "occamview/core/error.h"
+#include "occamview/objects/detector_registry.h"
 
 #ifdef OCCAMVIEW_HAVE_OPENCV_DNN
 #include <opencv2/core.hpp>
@@ -20,24 +20,27 @@ namespace occamview {
 
 const std::vector<std::string>& cocoClassNames() {
   static const std::vector<std::string> names = {
-      "person", "bicycle", "car", "motorcycle", "airplane", "bus", "train", "truck", "boat", "traffic light",
-      "fire hydrant", "stop sign", "parking meter", "bench", "bird", "cat", "dog", "horse", "sheep", "cow",
-      "elephant", "bear", "zebra", "giraffe", "backpack", "umbrella", "handbag", "tie", "suitcase", "frisbee",
-      "skis", "snowboard", "sports ball", "kite", "baseball bat", "baseball glove", "skateboard", "surfboard",
-      "tennis racket", "bottle", "wine glass", "cup", "fork", "knife", "spoon", "bowl", "banana", "apple",
-      "sandwich", "orange", "broccoli", "carrot", "hot dog", "pizza", "donut", "cake", "chair", "couch",
-      "potted plant", "bed", "dining table", "toilet", "tv", "laptop", "mouse", "remote", "keyboard", "cell phone",
-      "microwave", "oven", "toaster", "sink", "refrigerator", "book", "clock", "vase", "scissors", "teddy bear",
-      "hair drier", "toothbrush"};
+      "person",         "bicycle",    "car",           "motorcycle",    "airplane",     "bus",           "train",
+      "truck",          "boat",       "traffic light", "fire hydrant",  "stop sign",    "parking meter", "bench",
+      "bird",           "cat",        "dog",           "horse",         "sheep",        "cow",           "elephant",
+      "bear",           "zebra",      "giraffe",       "backpack",      "umbrella",     "handbag",       "tie",
+      "suitcase",       "frisbee",    "skis",          "snowboard",     "sports ball",  "kite",          "baseball bat",
+      "baseball glove", "skateboard", "surfboard",     "tennis racket", "bottle",       "wine glass",    "cup",
+      "fork",           "knife",      "spoon",         "bowl",          "banana",       "apple",         "sandwich",
+      "orange",         "broccoli",   "carrot",        "hot dog",       "pizza",        "donut",         "cake",
+      "chair",          "couch",      "potted plant",  "bed",           "dining table", "toilet",        "tv",
+      "laptop",         "mouse",      "remote",        "keyboard",      "cell phone",   "microwave",     "oven",
+      "toaster",        "sink",       "refrigerator",  "book",          "clock",        "vase",          "scissors",
+      "teddy bear",     "hair drier", "toothbrush"};
   return names;
 }
 
 const std::vector<std::string>& defaultIndoorQueries() {
   static const std::vector<std::string> q = {
-      "bench", "backpack", "umbrella", "handbag", "suitcase", "bottle", "wine glass", "cup", "bowl", "chair",
-      "couch", "potted plant", "bed", "dining table", "toilet", "tv", "laptop", "mouse", "remote", "keyboard",
-      "cell phone", "microwave", "oven", "toaster", "sink", "refrigerator", "book", "clock", "vase", "scissors",
-      "teddy bear", "hair drier", "toothbrush"};
+      "bench",  "backpack", "umbrella",     "handbag",    "suitcase",     "bottle",    "wine glass", "cup",          "bowl",
+      "chair",  "couch",    "potted plant", "bed",        "dining table", "toilet",    "tv",         "laptop",       "mouse",
+      "remote", "keyboard", "cell phone",   "microwave",  "oven",         "toaster",   "sink",       "refrigerator", "book",
+      "clock",  "vase",     "scissors",     "teddy bear", "hair drier",   "toothbrush"};
   return q;
 }
 
@@ -46,10 +49,18 @@ std::vector<std::string> cocoClassesForQuery(const std::string& query) {
   std::transform(q.begin(), q.end(), q.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   for (const auto& n : cocoClassNames())
     if (n == q) return {n};
-  static const std::map<std::string, std::vector<std::string>> synonyms = {
-      {"sofa", {"couch"}}, {"armchair", {"chair", "couch"}}, {"table", {"dining table"}}, {"desk", {"dining table"}},
-      {"plant", {"potted plant"}}, {"television", {"tv"}}, {"monitor", {"tv"}}, {"fridge", {"refrigerator"}},
-      {"washbasin", {"sink"}}, {"stool", {"chair"}}, {"lamp", {}}, {"computer", {"laptop", "keyboard", "mouse"}}};
+  static const std::map<std::string, std::vector<std::string>> synonyms = {{"sofa", {"couch"}},
+                                                                           {"armchair", {"chair", "couch"}},
+                                                                           {"table", {"dining table"}},
+                                                                           {"desk", {"dining table"}},
+                                                                           {"plant", {"potted plant"}},
+                                                                           {"television", {"tv"}},
+                                                                           {"monitor", {"tv"}},
+                                                                           {"fridge", {"refrigerator"}},
+                                                                           {"washbasin", {"sink"}},
+                                                                           {"stool", {"chair"}},
+                                                                           {"lamp", {}},
+                                                                           {"computer", {"laptop", "keyboard", "mouse"}}};
   const auto it = synonyms.find(q);
   return it == synonyms.end() ? std::vector<std::string>{} : it->second;
 }
@@ -178,7 +189,8 @@ Letterbox letterbox(const Frame& frame, int S, bool centred) {
 
 OnnxDetector::OnnxDetector(OnnxDetectorConfig config) : impl_(std::make_unique<Impl>()), config_(std::move(config)) {
   const std::string fam = toString(config_.family);
-  if (!available()) throw ConfigError("detector.type " + fam + ": this build has no OpenCV DNN (install libopencv-dnn-dev and rebuild)");
+  if (!available())
+    throw ConfigError("detector.type " + fam + ": this build has no OpenCV DNN (install libopencv-dnn-dev and rebuild)");
   if (!std::filesystem::exists(config_.model_path)) {
     throw NotFoundError("detector.model: " + config_.model_path + " does not exist (" +
                         (config_.family == OnnxFamily::kYolox ? "YOLOX-Nano ONNX, see the YOLOX releases"
@@ -223,19 +235,23 @@ OnnxDetector::OnnxDetector(OnnxDetectorConfig config) : impl_(std::make_unique<I
                         " input 'images' does not run through it (is it YOLOX?): " + e.what());
     }
     if (pred.dims != 3 || pred.size[0] != 1 || pred.size[1] != rows || pred.size[2] != 5 + ncls) {
-      throw FormatError("detector.model: " + config_.model_path + ": output is " + shapeText(pred) + ", the YOLOX decoder needs 1x" +
-                        std::to_string(rows) + "x" + std::to_string(5 + ncls) + " at input size " + std::to_string(S) +
+      throw FormatError("detector.model: " + config_.model_path + ": output is " + shapeText(pred) +
+                        ", the YOLOX decoder needs 1x" + std::to_string(rows) + "x" + std::to_string(5 + ncls) +
+                        " at input size " + std::to_string(S) +
                         (outs.size() == 2 ? " (two outputs: a YOLOv8 graph? detector.type yolov8)" : ""));
     }
   } else {
     // Outputs "dist" [1, 4, A] and "scores" [1, 80, A], A = the anchor points of S.
-    if (std::find(outs.begin(), outs.end(), "dist") == outs.end() || std::find(outs.begin(), outs.end(), "scores") == outs.end()) {
-      throw FormatError("detector.model: " + config_.model_path + ": outputs are " + out_names +
-                        "; the YOLOv8 decoder needs 'dist' and 'scores' (a graph cut before the anchor decode, docs/detectors.md)");
+    if (std::find(outs.begin(), outs.end(), "dist") == outs.end() ||
+        std::find(outs.begin(), outs.end(), "scores") == outs.end()) {
+      throw FormatError(
+          "detector.model: " + config_.model_path + ": outputs are " + out_names +
+          "; the YOLOv8 decoder needs 'dist' and 'scores' (a graph cut before the anchor decode, docs/detectors.md)");
     }
     std::vector<cv::Mat> pred;
     try {
-      impl_->net.setInput(cv::dnn::blobFromImage(grey, 1.0 / 255.0, cv::Size(S, S), cv::Scalar(), false, false, CV_32F), "images");
+      impl_->net.setInput(cv::dnn::blobFromImage(grey, 1.0 / 255.0, cv::Size(S, S), cv::Scalar(), false, false, CV_32F),
+                          "images");
       impl_->net.forward(pred, std::vector<std::string>{"dist", "scores"});
     } catch (const cv::Exception& e) {
       throw FormatError("detector.model: " + config_.model_path + ": a 3x" + std::to_string(S) + "x" + std::to_string(S) +
@@ -243,10 +259,10 @@ OnnxDetector::OnnxDetector(OnnxDetectorConfig config) : impl_(std::make_unique<I
     }
     auto is = [](const cv::Mat& m, int a, int b) { return m.dims == 3 && m.size[0] == 1 && m.size[1] == a && m.size[2] == b; };
     if (pred.size() != 2 || !is(pred[0], 4, rows) || !is(pred[1], ncls, rows)) {
-      throw FormatError("detector.model: " + config_.model_path + ": outputs are dist " + (pred.empty() ? "?" : shapeText(pred[0])) +
-                        ", scores " + (pred.size() < 2 ? "?" : shapeText(pred[1])) + "; the YOLOv8 decoder needs 1x4x" +
-                        std::to_string(rows) + " and 1x" + std::to_string(ncls) + "x" + std::to_string(rows) + " at input size " +
-                        std::to_string(S));
+      throw FormatError("detector.model: " + config_.model_path + ": outputs are dist " +
+                        (pred.empty() ? "?" : shapeText(pred[0])) + ", scores " + (pred.size() < 2 ? "?" : shapeText(pred[1])) +
+                        "; the YOLOv8 decoder needs 1x4x" + std::to_string(rows) + " and 1x" + std::to_string(ncls) + "x" +
+                        std::to_string(rows) + " at input size " + std::to_string(S));
     }
   }
 #endif
@@ -263,8 +279,9 @@ namespace {
 #ifdef OCCAMVIEW_HAVE_OPENCV_DNN
 // Class-wise NMS over boxes in network-input pixels; boxes are mapped back to the frame
 // ((x − pad) / r) and clipped to it. Output in class order, then NMS order sorted by index.
-std::vector<Detection> classwiseNms(const std::vector<std::vector<cv::Rect2d>>& boxes, const std::vector<std::vector<float>>& scores,
-                                    double score_threshold, double nms_iou, double r, int pad_x, int pad_y, int w, int h) {
+std::vector<Detection> classwiseNms(const std::vector<std::vector<cv::Rect2d>>& boxes,
+                                    const std::vector<std::vector<float>>& scores, double score_threshold, double nms_iou,
+                                    double r, int pad_x, int pad_y, int w, int h) {
   std::vector<Detection> out;
   for (std::size_t c = 0; c < boxes.size(); ++c) {
     const auto& b = boxes[c];
@@ -330,7 +347,8 @@ std::vector<Detection> OnnxDetector::decodeYolov8(const Frame& frame) {
 #ifdef OCCAMVIEW_HAVE_OPENCV_DNN
   const int S = config_.input_size;
   const Letterbox lb = letterbox(frame, S, true);
-  impl_->net.setInput(cv::dnn::blobFromImage(lb.image, 1.0 / 255.0, cv::Size(S, S), cv::Scalar(), false, false, CV_32F), "images");
+  impl_->net.setInput(cv::dnn::blobFromImage(lb.image, 1.0 / 255.0, cv::Size(S, S), cv::Scalar(), false, false, CV_32F),
+                      "images");
   std::vector<cv::Mat> pred;
   impl_->net.forward(pred, std::vector<std::string>{"dist", "scores"});
   const int A = pred[0].size[2], nclass = pred[1].size[1];

@@ -90,13 +90,16 @@ class RandomCenterLocalisation : public ProxyLocalisation {
 
 // One line a variant: its config name, how it is made, what it is.
 #define OCCAMVIEW_PROXY_VARIANT(name, type, doc) \
-  r.add(name, doc, [](const ProxyLocalisationSetup& s) -> std::unique_ptr<ProxyLocalisation> { return std::make_unique<type>(s); })
+  r.add(name, doc,                               \
+        [](const ProxyLocalisationSetup& s) -> std::unique_ptr<ProxyLocalisation> { return std::make_unique<type>(s); })
 
 const ProxyLocalisationRegistry& proxyLocalisationRegistry() {
   static const ProxyLocalisationRegistry registry = [] {
     ProxyLocalisationRegistry r("occamview.proxy_variant", "");
     r.add("detected", "the object memory as detected (the method)",
-          [](const ProxyLocalisationSetup&) -> std::unique_ptr<ProxyLocalisation> { return std::make_unique<DetectedLocalisation>(); });
+          [](const ProxyLocalisationSetup&) -> std::unique_ptr<ProxyLocalisation> {
+            return std::make_unique<DetectedLocalisation>();
+          });
     OCCAMVIEW_PROXY_VARIANT("random-center", RandomCenterLocalisation, "each box moved to a random observed OCC voxel");
     OCCAMVIEW_PROXY_VARIANT("gt-box", GtBoxLocalisation, "the ground-truth boxes of the detected instances");
     return r;

@@ -10,8 +10,8 @@ namespace {
 constexpr float kInf = 1e20f;
 
 // 1D squared distance transform of f (lower envelope of parabolas), in place over a strided line.
-void dt1d(float* f, int n, std::size_t stride, std::vector<float>& d, std::vector<int>& v,
-          std::vector<float>& z, std::vector<float>& line) {
+void dt1d(float* f, int n, std::size_t stride, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z,
+          std::vector<float>& line) {
   line.resize(n);
   for (int i = 0; i < n; ++i) line[i] = f[i * stride];
   d.resize(n);

@@ -15,9 +15,8 @@ namespace {
 void checkInputs(const DepthImage& depth, const PinholeCamera& camera) {
   camera.validate("occupancy integrate");
   if (depth.width() != camera.width || depth.height() != camera.height || depth.channels() != 1) {
-    throw ConfigError("occupancy integrate: depth image " + std::to_string(depth.width()) + "x" +
-                      std::to_string(depth.height()) + " does not match the camera " +
-                      std::to_string(camera.width) + "x" + std::to_string(camera.height));
+    throw ConfigError("occupancy integrate: depth image " + std::to_string(depth.width()) + "x" + std::to_string(depth.height()) +
+                      " does not match the camera " + std::to_string(camera.width) + "x" + std::to_string(camera.height));
   }
 }
 
@@ -38,10 +37,17 @@ struct LabelLists {
   std::vector<std::size_t> occupied, free_candidates, shell;
   void add(Label label, std::size_t li) {
     switch (label) {
-      case Label::kOccupied: occupied.push_back(li); break;
-      case Label::kFreeCandidate: free_candidates.push_back(li); break;
-      case Label::kShell: shell.push_back(li); break;
-      case Label::kNone: break;
+      case Label::kOccupied:
+        occupied.push_back(li);
+        break;
+      case Label::kFreeCandidate:
+        free_candidates.push_back(li);
+        break;
+      case Label::kShell:
+        shell.push_back(li);
+        break;
+      case Label::kNone:
+        break;
     }
   }
 };
@@ -80,21 +86,16 @@ void apply(OccupancyGrid& grid, const std::vector<LabelLists>& chunks, Integrati
   }
 }
 
-int threadsFor(const OccupancyGridConfig& c) {
-  return c.num_threads > 0 ? c.num_threads : omp_get_max_threads();
-}
+int threadsFor(const OccupancyGridConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
 
 }  // namespace
 
-IntegrationStats integrateDepth(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& camera,
-                                const Pose& T_W_C) {
-  return grid.config().integrator == IntegratorType::kRaycast
-             ? integrateRaycast(grid, depth, camera, T_W_C)
-             : integrateProjective(grid, depth, camera, T_W_C);
+IntegrationStats integrateDepth(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& camera, const Pose& T_W_C) {
+  return grid.config().integrator == IntegratorType::kRaycast ? integrateRaycast(grid, depth, camera, T_W_C)
+                                                              : integrateProjective(grid, depth, camera, T_W_C);
 }
 
-IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& depth,
-                                     const PinholeCamera& cam, const Pose& T_W_C) {
+IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& cam, const Pose& T_W_C) {
   checkInputs(depth, cam);
   IntegrationStats st;
   const OccupancyGridConfig& cfg = grid.config();
@@ -107,8 +108,8 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
   const Vec3d t = T_W_C.translation().cast<double>();
   const double reach = d_max + cfg.occupied_band_m + grid.voxelSize();
   Vec3d lo = t, hi = t;
-  for (const auto& [u, v] : {std::pair{-0.5, -0.5}, {cam.width - 0.5, -0.5}, {-0.5, cam.height - 0.5},
-                             {cam.width - 0.5, cam.height - 0.5}}) {
+  for (const auto& [u, v] :
+       {std::pair{-0.5, -0.5}, {cam.width - 0.5, -0.5}, {-0.5, cam.height - 0.5}, {cam.width - 0.5, cam.height - 0.5}}) {
     const Vec3d p = t + R * (Vec3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0) * reach);
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
@@ -146,15 +147,17 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
           return;
         }
         const double r = -ca / cb;
-        if (cb > 0) lo_x = std::max(lo_x, std::ceil(r - 1e-9));
-        else hi_x = std::min(hi_x, std::floor(r + 1e-9));
+        if (cb > 0)
+          lo_x = std::max(lo_x, std::ceil(r - 1e-9));
+        else
+          hi_x = std::min(hi_x, std::floor(r + 1e-9));
       };
       const Vec3d& B = step_x;
-      clip(A.z() - 1e-9, B.z());                                     // z > 0
-      clip(zmax - A.z(), -B.z());                                    // z ≤ reach
-      clip(fx * A.x() + (cx - ul) * A.z(), fx * B.x() + (cx - ul) * B.z());    // u ≥ −0.5
+      clip(A.z() - 1e-9, B.z());                                                   // z > 0
+      clip(zmax - A.z(), -B.z());                                                  // z ≤ reach
+      clip(fx * A.x() + (cx - ul) * A.z(), fx * B.x() + (cx - ul) * B.z());        // u ≥ −0.5
       clip(-(fx * A.x() + (cx - ur) * A.z()), -(fx * B.x() + (cx - ur) * B.z()));  // u ≤ W − 0.5
-      clip(fy * A.y() + (cy - vt) * A.z(), fy * B.y() + (cy - vt) * B.z());    // v ≥ −0.5
+      clip(fy * A.y() + (cy - vt) * A.z(), fy * B.y() + (cy - vt) * B.z());        // v ≥ −0.5
       clip(-(fy * A.y() + (cy - vb) * A.z()), -(fy * B.y() + (cy - vb) * B.z()));  // v ≤ H − 0.5
       if (lo_x > hi_x) continue;
       const int xa = x0 + static_cast<int>(lo_x), xb = x0 + static_cast<int>(hi_x);
@@ -177,8 +180,7 @@ IntegrationStats integrateProjective(OccupancyGrid& grid, const DepthImage& dept
   return st;
 }
 
-IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& cam,
-                                  const Pose& T_W_C) {
+IntegrationStats integrateRaycast(OccupancyGrid& grid, const DepthImage& depth, const PinholeCamera& cam, const Pose& T_W_C) {
   checkInputs(depth, cam);
   IntegrationStats st;
   const OccupancyGridConfig& cfg = grid.config();

@@ -21,8 +21,7 @@ void OccupancyGridConfig::validate() const {
   }
   if (!(margin_m >= 0.0)) throw ConfigError("occupancy: margin_m " + std::to_string(margin_m) + " must be >= 0");
   if (!(surface_dist_m > 0.0) || surface_dist_m / voxel_size_m > 250.0) {
-    throw ConfigError("occupancy: surface_dist_m " + std::to_string(surface_dist_m) +
-                      " must be positive and at most 250 voxels");
+    throw ConfigError("occupancy: surface_dist_m " + std::to_string(surface_dist_m) + " must be positive and at most 250 voxels");
   }
   if (!(occupied_band_m > 0.0)) {
     throw ConfigError("occupancy: occupied_band_m " + std::to_string(occupied_band_m) + " must be positive");
@@ -41,8 +40,7 @@ OccupancyGrid::OccupancyGrid(const Aabb& bounds_W, OccupancyGridConfig config) :
   init(lo, dims);
 }
 
-OccupancyGrid::OccupancyGrid(const Vec3d& origin_W, const Vec3i& dims, OccupancyGridConfig config)
-    : config_(config) {
+OccupancyGrid::OccupancyGrid(const Vec3d& origin_W, const Vec3i& dims, OccupancyGridConfig config) : config_(config) {
   config_.validate();
   if ((dims.array() <= 0).any()) throw ConfigError("occupancy: grid dimensions must be positive");
   init(origin_W, dims);
@@ -90,18 +88,15 @@ VoxelIndex OccupancyGrid::fromLinear(std::size_t i) const {
 
 VoxelIndex OccupancyGrid::voxelAt(const Vec3d& p) const {
   const Vec3d q = (p - origin_W_) / config_.voxel_size_m;
-  return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())),
-          static_cast<int>(std::floor(q.z()))};
+  return {static_cast<int>(std::floor(q.x())), static_cast<int>(std::floor(q.y())), static_cast<int>(std::floor(q.z()))};
 }
 
-Vec3d OccupancyGrid::corner(const VoxelIndex& v) const {
-  return origin_W_ + Vec3d(v.x, v.y, v.z) * config_.voxel_size_m;
-}
+Vec3d OccupancyGrid::corner(const VoxelIndex& v) const { return origin_W_ + Vec3d(v.x, v.y, v.z) * config_.voxel_size_m; }
 
 void OccupancyGrid::set(const VoxelIndex& v, VoxelState s) {
   if (!inBounds(v)) {
-    throw ConfigError("occupancy: voxel (" + std::to_string(v.x) + ", " + std::to_string(v.y) + ", " +
-                      std::to_string(v.z) + ") is outside the grid");
+    throw ConfigError("occupancy: voxel (" + std::to_string(v.x) + ", " + std::to_string(v.y) + ", " + std::to_string(v.z) +
+                      ") is outside the grid");
   }
   revision_.value = 0;
   if (s == VoxelState::kOccupied) {
@@ -115,10 +110,18 @@ VoxelCounts OccupancyGrid::counts() const {
   VoxelCounts c;
   for (auto s : states_) {
     switch (static_cast<VoxelState>(s)) {
-      case VoxelState::kUnknown: ++c.unknown; break;
-      case VoxelState::kFree: ++c.free; break;
-      case VoxelState::kFreeNearSurface: ++c.free_near_surface; break;
-      case VoxelState::kOccupied: ++c.occupied; break;
+      case VoxelState::kUnknown:
+        ++c.unknown;
+        break;
+      case VoxelState::kFree:
+        ++c.free;
+        break;
+      case VoxelState::kFreeNearSurface:
+        ++c.free_near_surface;
+        break;
+      case VoxelState::kOccupied:
+        ++c.occupied;
+        break;
     }
   }
   return c;
@@ -143,8 +146,8 @@ void OccupancyGrid::markOccupied(const std::vector<std::size_t>& idx) {
       occ_dist_sq_[i] = 0;
       const VoxelIndex v = fromLinear(i);
       occ_site_[i] = {static_cast<std::int16_t>(v.x), static_cast<std::int16_t>(v.y), static_cast<std::int16_t>(v.z)};
-      queue.push_back({static_cast<std::uint32_t>(i), static_cast<std::int16_t>(v.x),
-                       static_cast<std::int16_t>(v.y), static_cast<std::int16_t>(v.z)});
+      queue.push_back({static_cast<std::uint32_t>(i), static_cast<std::int16_t>(v.x), static_cast<std::int16_t>(v.y),
+                       static_cast<std::int16_t>(v.z)});
     }
   }
   const long sx = 1, sy = dims_.x(), sz = static_cast<long>(dims_.x()) * dims_.y();
@@ -166,17 +169,15 @@ void OccupancyGrid::markOccupied(const std::vector<std::size_t>& idx) {
           if (d >= dist_cap_sq_ || d >= occ_dist_sq_[ni]) continue;
           occ_dist_sq_[ni] = static_cast<std::uint16_t>(d);
           occ_site_[ni] = site;
-          queue.push_back({static_cast<std::uint32_t>(ni), static_cast<std::int16_t>(x),
-                           static_cast<std::int16_t>(y), static_cast<std::int16_t>(z)});
+          queue.push_back({static_cast<std::uint32_t>(ni), static_cast<std::int16_t>(x), static_cast<std::int16_t>(y),
+                           static_cast<std::int16_t>(z)});
         }
       }
     }
   }
 }
 
-bool OccupancyGrid::nearOccupied(std::size_t i) const {
-  return occ_dist_sq_[i] <= surface_r_sq_vox_;
-}
+bool OccupancyGrid::nearOccupied(std::size_t i) const { return occ_dist_sq_[i] <= surface_r_sq_vox_; }
 
 namespace {
 constexpr char kMagic[16] = "OCCAMVIEW-GRID1";
@@ -206,8 +207,7 @@ void OccupancyGrid::save(const std::string& path) const {
   put(out, static_cast<std::uint8_t>(config_.integrator));
   uLongf clen = compressBound(static_cast<uLong>(states_.size()));
   std::string comp(clen, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(comp.data()), &clen, states_.data(),
-                static_cast<uLong>(states_.size()), 6) != Z_OK) {
+  if (compress2(reinterpret_cast<Bytef*>(comp.data()), &clen, states_.data(), static_cast<uLong>(states_.size()), 6) != Z_OK) {
     throw IoError("saving grid " + path + ": compression failed");
   }
   comp.resize(clen);
@@ -242,14 +242,14 @@ OccupancyGrid OccupancyGrid::load(const std::string& path) {
   if ((dims.array() <= 0).any()) throw FormatError(path + ": field 'dims' is not positive");
   const std::uint64_t clen = get<std::uint64_t>(s, pos, path, "compressed_size");
   if (pos + clen != s.size()) {
-    throw FormatError(path + ": field 'compressed_size' is " + std::to_string(clen) + " but " +
-                      std::to_string(s.size() - pos) + " bytes follow");
+    throw FormatError(path + ": field 'compressed_size' is " + std::to_string(clen) + " but " + std::to_string(s.size() - pos) +
+                      " bytes follow");
   }
   OccupancyGrid g(origin, dims, cfg);
   const std::size_t n = g.numVoxels();
   uLongf dlen = static_cast<uLongf>(n);
-  if (uncompress(g.states_.data(), &dlen, reinterpret_cast<const Bytef*>(s.data() + pos),
-                 static_cast<uLong>(clen)) != Z_OK || dlen != n) {
+  if (uncompress(g.states_.data(), &dlen, reinterpret_cast<const Bytef*>(s.data() + pos), static_cast<uLong>(clen)) != Z_OK ||
+      dlen != n) {
     throw FormatError(path + ": voxel labels are corrupt (decompression failed)");
   }
   std::vector<std::size_t> occ;
@@ -274,9 +274,8 @@ void stateColor(VoxelState s, std::uint8_t* rgb) {
 ImageRgb8 OccupancyGrid::sliceImage(double z_m, int ppv) const {
   const int iz = static_cast<int>(std::floor((z_m - origin_W_.z()) / config_.voxel_size_m));
   if (iz < 0 || iz >= dims_.z()) {
-    throw ConfigError("occupancy slice: z " + std::to_string(z_m) + " m is outside the grid [" +
-                      std::to_string(origin_W_.z()) + ", " +
-                      std::to_string(origin_W_.z() + dims_.z() * config_.voxel_size_m) + ")");
+    throw ConfigError("occupancy slice: z " + std::to_string(z_m) + " m is outside the grid [" + std::to_string(origin_W_.z()) +
+                      ", " + std::to_string(origin_W_.z() + dims_.z() * config_.voxel_size_m) + ")");
   }
   ppv = std::max(1, ppv);
   ImageRgb8 img(dims_.x() * ppv, dims_.y() * ppv, 3);

@@ -1,10 +1,10 @@
 #include "occamview/occupancy/ray_query.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
-#include <immintrin.h>
 
 #include "occamview/core/simd.h"
 
@@ -174,8 +174,8 @@ class WalkPacket {
   int step(const std::uint8_t* labels, std::uint8_t occ, Own own4) {
     alignas(32) std::int64_t at[4];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), lin_);
-    const int occ_bits = (labels[at[0]] == occ) | (labels[at[1]] == occ) << 1 | (labels[at[2]] == occ) << 2 |
-                         (labels[at[3]] == occ) << 3;
+    const int occ_bits =
+        (labels[at[0]] == occ) | (labels[at[1]] == occ) << 1 | (labels[at[2]] == occ) << 2 | (labels[at[3]] == occ) << 3;
     tgt_bits_ = _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(lin_, tgt_)));
     const int own_bits = _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(lin_, own4)));
     blocked_ = occ_bits & ~own_bits & ~tgt_bits_;
@@ -299,7 +299,7 @@ struct StartChunk {
   static constexpr std::int64_t kMany = std::numeric_limits<std::int64_t>::max() / 2;
   alignas(64) double t_max[3][kChunk], t_delta[3][kChunk], t1[kChunk];
   alignas(64) std::int64_t lin_step[3][kChunk], left[3][kChunk], lin[kChunk], tgt[kChunk];
-  std::uint8_t hits[kChunk];  // 0: the segment misses the grid
+  std::uint8_t hits[kChunk];                  // 0: the segment misses the grid
   std::size_t first = 0, size = 0, next = 0;  // targets [first, first + size); next: the one to take
 
   // User-provided, so that `StartChunk{}` does not zero the 30 KB of arrays: compute() writes every
@@ -308,7 +308,7 @@ struct StartChunk {
 
   // Starts of targets [first, first + count) from a.
   OCCAMVIEW_TARGET_AVX512 void compute(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
-                                std::size_t from, const std::int64_t stride[3]) {
+                                       std::size_t from, const std::int64_t stride[3]) {
     first = from;
     size = std::min(kChunk, targets.size() - from);
     next = 0;
@@ -359,14 +359,18 @@ struct StartChunk {
         const __mmask8 neg = _mm512_cmp_pd_mask(d[k], zero, _CMP_LT_OQ);
         const __m512d fidx = _mm512_cvtepi64_pd(idx);
         const __m512d edge = _mm512_mask_add_pd(fidx, pos, fidx, _mm512_set1_pd(1.0));  // idx + 1 or idx (exact)
-        const __m512d tmax = _mm512_div_pd(_mm512_sub_pd(_mm512_fmadd_pd(edge, vs, _mm512_set1_pd(lo[k])), _mm512_set1_pd(a[k])), d[k]);
+        const __m512d tmax =
+            _mm512_div_pd(_mm512_sub_pd(_mm512_fmadd_pd(edge, vs, _mm512_set1_pd(lo[k])), _mm512_set1_pd(a[k])), d[k]);
         const __m512d tdp = _mm512_div_pd(vs, d[k]), tdn = _mm512_div_pd(_mm512_set1_pd(-s), d[k]);
         _mm512_store_pd(t_max[k] + i, _mm512_mask_blend_pd(pos | neg, inf, tmax));
         _mm512_store_pd(t_delta[k] + i, _mm512_mask_blend_pd(pos, _mm512_mask_blend_pd(neg, inf, tdn), tdp));
         const __m512i st = _mm512_set1_epi64(stride[k]);
-        _mm512_store_si512(lin_step[k] + i, _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, vlin_zero, _mm512_sub_epi64(vlin_zero, st)), st));
+        _mm512_store_si512(
+            lin_step[k] + i,
+            _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, vlin_zero, _mm512_sub_epi64(vlin_zero, st)), st));
         const __m512i up = _mm512_sub_epi64(_mm512_set1_epi64(n[k] - 1), idx);
-        _mm512_store_si512(left[k] + i, _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, _mm512_set1_epi64(kMany), idx), up));
+        _mm512_store_si512(left[k] + i,
+                           _mm512_mask_blend_epi64(pos, _mm512_mask_blend_epi64(neg, _mm512_set1_epi64(kMany), idx), up));
         vlin = _mm512_add_epi64(vlin, _mm512_mullo_epi64(idx, st));
       }
       _mm512_store_pd(t1 + i, t1v);
@@ -448,7 +452,9 @@ class WalkPacket8 {
 
  private:
   static constexpr std::int64_t kMany = StartChunk::kMany;
-  OCCAMVIEW_TARGET_AVX512 static void setd(__m512d& r, __mmask8 m, double v) { r = _mm512_mask_broadcastsd_pd(r, m, _mm_set_sd(v)); }
+  OCCAMVIEW_TARGET_AVX512 static void setd(__m512d& r, __mmask8 m, double v) {
+    r = _mm512_mask_broadcastsd_pd(r, m, _mm_set_sd(v));
+  }
   OCCAMVIEW_TARGET_AVX512 static void seti(__m512i& r, __mmask8 m, std::int64_t v) { r = _mm512_mask_set1_epi64(r, m, v); }
 
   // Lane l takes the next target that needs a walk, or becomes inert (no motion, reading voxel 0,
@@ -528,8 +534,7 @@ template <typename Packet>
 #pragma GCC diagnostic pop
 
 // 2 × 4 walks.
-void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
-                     std::uint8_t* visible) {
+void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets, std::uint8_t* visible) {
   WalkPacket::Shared sh{WalkContext(grid, a, targets, visible)};
   walkAll<WalkPacket>(sh);
 }
@@ -538,7 +543,7 @@ void visibleFromAvx2(const OccupancyGrid& grid, const Vec3d& a, std::span<const 
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 // 2 × 8 walks.
 OCCAMVIEW_TARGET_AVX512 void visibleFromAvx512(const OccupancyGrid& grid, const Vec3d& a, std::span<const VoxelIndex> targets,
-                                        std::uint8_t* visible) {
+                                               std::uint8_t* visible) {
 #if defined(__clang__)
   // Clang (the fuzz build only; the product is built with GCC) rejects AVX-512 values in the
   // always-inline walkAll, which carries no target attribute: the AVX2 walks give the same answers.

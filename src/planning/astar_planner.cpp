@@ -1,5 +1,4 @@
 #include "occamview/planning/astar_planner.h"
-#include "occamview/planning/planner_registry.h"
 
 #include <cmath>
 #include <limits>
@@ -7,6 +6,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/occupancy/distance_field.h"
+#include "occamview/planning/planner_registry.h"
 
 namespace occamview {
 
@@ -36,9 +36,7 @@ PlanResult AstarPlanner::plan(const Vec3d& start, const Vec3d& goal) {
     return passable[i] == 1;
   };
   const double s = grid_.voxelSize();
-  auto h = [&](const VoxelIndex& v) {
-    return static_cast<float>((grid_.center(v) - grid_.center(gv)).norm());
-  };
+  auto h = [&](const VoxelIndex& v) { return static_cast<float>((grid_.center(v) - grid_.center(gv)).norm()); };
   using Entry = std::pair<float, std::uint32_t>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<>> open;
   const std::size_t si = grid_.linear(sv), gi = grid_.linear(gv);
@@ -66,8 +64,7 @@ PlanResult AstarPlanner::plan(const Vec3d& start, const Vec3d& goal) {
           if (ni != gi && !ok(ni)) continue;
           const double len = s * std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
           const double clr = field.values()[ni];
-          const double pen = 1.0 + config_.clearance_weight *
-                                       std::max(0.0, 1.0 - clr / config_.preferred_clearance_m);
+          const double pen = 1.0 + config_.clearance_weight * std::max(0.0, 1.0 - clr / config_.preferred_clearance_m);
           const float ng = g[ci] + static_cast<float>(len * pen);
           if (ng < g[ni]) {
             g[ni] = ng;

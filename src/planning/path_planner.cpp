@@ -4,10 +4,14 @@ namespace occamview {
 
 const char* toString(PlanStatus s) {
   switch (s) {
-    case PlanStatus::kSuccess: return "success";
-    case PlanStatus::kUnreachable: return "unreachable";
-    case PlanStatus::kStartBlocked: return "start_blocked";
-    case PlanStatus::kGoalBlocked: return "goal_blocked";
+    case PlanStatus::kSuccess:
+      return "success";
+    case PlanStatus::kUnreachable:
+      return "unreachable";
+    case PlanStatus::kStartBlocked:
+      return "start_blocked";
+    case PlanStatus::kGoalBlocked:
+      return "goal_blocked";
   }
   return "?";
 }

@@ -1,11 +1,11 @@
 #include "occamview/planning/rrt_planner.h"
-#include "occamview/core/rng.h"
-#include "occamview/planning/planner_registry.h"
 
 #include <cmath>
 #include <limits>
 
 #include "occamview/core/error.h"
+#include "occamview/core/rng.h"
+#include "occamview/planning/planner_registry.h"
 
 namespace occamview {
 

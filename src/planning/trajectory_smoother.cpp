@@ -12,9 +12,7 @@ Eigen::Quaterniond shorter(const Eigen::Quaterniond& from, Eigen::Quaterniond to
   if (from.dot(to) < 0) to.coeffs() = -to.coeffs();
   return to;
 }
-double angleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return a.angularDistance(b);
-}
+double angleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) { return a.angularDistance(b); }
 }  // namespace
 
 std::vector<Pose> smoothTrajectory(const std::vector<Vec3d>& path, const Eigen::Quaterniond& q_start_in,
@@ -51,9 +49,12 @@ std::vector<Pose> smoothTrajectory(const std::vector<Vec3d>& path, const Eigen::
     const int T = cfg.turn_steps;
     const int N = static_cast<int>(pos.size());
     for (int i = 0; i < N; ++i) {
-      if (i < T) rot.push_back(q0.slerp(static_cast<double>(i + 1) / T, qt));
-      else if (i >= N - T) rot.push_back(qt.slerp(static_cast<double>(i - (N - T) + 1) / T, q1t));
-      else rot.push_back(qt);
+      if (i < T)
+        rot.push_back(q0.slerp(static_cast<double>(i + 1) / T, qt));
+      else if (i >= N - T)
+        rot.push_back(qt.slerp(static_cast<double>(i - (N - T) + 1) / T, q1t));
+      else
+        rot.push_back(qt);
     }
   } else {
     const double theta = angleBetween(q0, q1);
@@ -66,11 +67,14 @@ std::vector<Pose> smoothTrajectory(const std::vector<Vec3d>& path, const Eigen::
     const int N = static_cast<int>(pos.size());
     const Eigen::Quaterniond qm = q0.slerp(0.5, q1);
     for (int i = 0; i < N; ++i) {
-      if (n_rot == 0) rot.push_back(q1);
-      else if (i < ha) rot.push_back(hb == 0 ? q0.slerp(static_cast<double>(i + 1) / ha, q1)
-                                             : q0.slerp(static_cast<double>(i + 1) / ha, qm));
-      else if (hb > 0 && i >= N - hb) rot.push_back(qm.slerp(static_cast<double>(i - (N - hb) + 1) / hb, q1));
-      else rot.push_back(hb == 0 ? q1 : qm);
+      if (n_rot == 0)
+        rot.push_back(q1);
+      else if (i < ha)
+        rot.push_back(hb == 0 ? q0.slerp(static_cast<double>(i + 1) / ha, q1) : q0.slerp(static_cast<double>(i + 1) / ha, qm));
+      else if (hb > 0 && i >= N - hb)
+        rot.push_back(qm.slerp(static_cast<double>(i - (N - hb) + 1) / hb, q1));
+      else
+        rot.push_back(hb == 0 ? q1 : qm);
     }
   }
   std::vector<Pose> out;

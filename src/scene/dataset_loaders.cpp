@@ -1,13 +1,14 @@
+#include "occamview/scene/dataset_loaders.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <sstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/dataset_loaders.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/scene/scene_io.h"
 
@@ -18,8 +19,7 @@ namespace {
 
 // Builds the object table from raw per-face ids and a class lookup; remaps face ids in place.
 void buildObjectTable(Scene& s, const std::vector<std::int64_t>& raw_ids,
-                      const std::function<std::string(std::int64_t)>& class_of,
-                      const std::string& prefix) {
+                      const std::function<std::string(std::int64_t)>& class_of, const std::string& prefix) {
   std::vector<std::int64_t> uniq(raw_ids);
   std::sort(uniq.begin(), uniq.end());
   uniq.erase(std::unique(uniq.begin(), uniq.end()), uniq.end());
@@ -28,8 +28,7 @@ void buildObjectTable(Scene& s, const std::vector<std::int64_t>& raw_ids,
     std::string cls = class_of(id);
     const bool unlabeled = cls.empty();
     if (unlabeled) cls = "unlabeled";
-    const std::int32_t k = s.addObject(cls, unlabeled || isStructuralClass(cls),
-                                       prefix + std::to_string(id));
+    const std::int32_t k = s.addObject(cls, unlabeled || isStructuralClass(cls), prefix + std::to_string(id));
     remap[id] = k;
   }
   for (std::size_t f = 0; f < raw_ids.size(); ++f) s.mesh.face_instance[f] = remap[raw_ids[f]];

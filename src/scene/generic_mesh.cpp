@@ -1,24 +1,23 @@
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
-
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <assimp/Importer.hpp>
 #include <atomic>
 #include <chrono>
-#include <cstring>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "occamview/core/error.h"
+#include "occamview/core/ply_io.h"
 #include "occamview/scene/dataset_loaders.h"
 #include "occamview/scene/scene_io.h"
-#include "occamview/core/ply_io.h"
 
 #ifndef OCCAMVIEW_DATA_DIR
 #define OCCAMVIEW_DATA_DIR ".data"
@@ -61,10 +60,10 @@ void addNode(const aiScene* sc, const aiNode* node, const aiMatrix4x4& parent, M
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& face = am->mFaces[f];
       if (face.mNumIndices != 3) continue;
-      for (unsigned k = 0; k < 3; ++k) {
-        if (face.mIndices[k] >= am->mNumVertices) {
+      for (unsigned c = 0; c < 3; ++c) {
+        if (face.mIndices[c] >= am->mNumVertices) {
           throw FormatError("face " + std::to_string(f) + " of mesh " + std::to_string(node->mMeshes[0]) + " has vertex index " +
-                            std::to_string(face.mIndices[k]) + " >= vertex count " + std::to_string(am->mNumVertices));
+                            std::to_string(face.mIndices[c]) + " >= vertex count " + std::to_string(am->mNumVertices));
         }
       }
       out.triangles.push_back({base + face.mIndices[0], base + face.mIndices[1], base + face.mIndices[2]});
@@ -79,8 +78,8 @@ void addNode(const aiScene* sc, const aiNode* node, const aiMatrix4x4& parent, M
 /// it, so loadMeshFile runs this in a child process.
 Mesh importWithAssimp(const std::string& path) {
   Assimp::Importer importer;
-  const aiScene* sc = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType |
-                                                  aiProcess_ValidateDataStructure);
+  const aiScene* sc = importer.ReadFile(
+      path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType | aiProcess_ValidateDataStructure);
   if (!sc || !sc->mRootNode || (sc->mFlags & AI_SCENE_FLAGS_INCOMPLETE)) {
     throw FormatError("cannot read mesh " + path + ": " + importer.GetErrorString());
   }
@@ -102,8 +101,8 @@ Mesh importWithAssimp(const std::string& path) {
 /// naming the file, and the import is stopped after `timeout_s`.
 Mesh importInChild(const std::string& path, double timeout_s) {
   static std::atomic<int> counter{0};
-  const fs::path out = fs::temp_directory_path() /
-                       ("occamview-import-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".ply");
+  const fs::path out =
+      fs::temp_directory_path() / ("occamview-import-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".ply");
   int err[2];
   if (pipe(err) != 0) throw IoError("cannot create a pipe to import " + path);
   std::fflush(nullptr);
@@ -213,8 +212,9 @@ Mesh loadMeshFile(const std::string& path, double timeout_s, UpAxis up) {
   m.validate(path);
   for (std::size_t i = 0; i < m.positions_W.size(); ++i) {
     if (!(m.positions_W[i].cwiseAbs().maxCoeff() <= kMaxCoordinateM)) {
-      throw FormatError(path + ": vertex " + std::to_string(i) + " lies " + std::to_string(m.positions_W[i].cwiseAbs().maxCoeff()) +
-                        " m from the origin (more than " + std::to_string(kMaxCoordinateM) + " m: wrong units, or garbage)");
+      throw FormatError(path + ": vertex " + std::to_string(i) + " lies " +
+                        std::to_string(m.positions_W[i].cwiseAbs().maxCoeff()) + " m from the origin (more than " +
+                        std::to_string(kMaxCoordinateM) + " m: wrong units, or garbage)");
     }
   }
   if (!(m.area() > 0)) throw FormatError("mesh " + path + " has no area (every triangle is degenerate)");
@@ -256,17 +256,17 @@ std::int32_t placeProp(Scene& scene, Mesh prop, const PropPlacement& pl) {
   if (!prop.vertex_colors.empty() && scene.mesh.vertex_colors.empty() && scene.mesh.numVertices() > 0) {
     prop.vertex_colors.clear();
   }
-  return scene.addLabelledMesh(std::move(prop), pl.class_name, isStructuralClass(pl.class_name),
-                               pl.class_name);
+  return scene.addLabelledMesh(std::move(prop), pl.class_name, isStructuralClass(pl.class_name), pl.class_name);
 }
 
 std::string cgalPropPath(const std::string& name) {
   std::string dir = OCCAMVIEW_DATA_DIR;
   if (const char* env = std::getenv("OCCAMVIEW_DATA_DIR"); env && *env) dir = env;
   dir += "/cgal-meshes/";
-  static const std::pair<const char*, const char*> kProps[] = {
-      {"bunny", "bunny00.off"}, {"armadillo", "armadillo.off"},
-      {"dragon", "ChineseDragon-10kv.off"}, {"elephant", "elephant.off"}};
+  static const std::pair<const char*, const char*> kProps[] = {{"bunny", "bunny00.off"},
+                                                               {"armadillo", "armadillo.off"},
+                                                               {"dragon", "ChineseDragon-10kv.off"},
+                                                               {"elephant", "elephant.off"}};
   for (const auto& [n, f] : kProps) {
     if (name == n) {
       const std::string p = dir + f;

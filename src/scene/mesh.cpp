@@ -24,8 +24,7 @@ double Mesh::area() const {
 }
 
 void Mesh::append(const Mesh& other) {
-  const bool keep_vertex_colors =
-      (positions_W.empty() || !vertex_colors.empty()) && !other.vertex_colors.empty();
+  const bool keep_vertex_colors = (positions_W.empty() || !vertex_colors.empty()) && !other.vertex_colors.empty();
   const auto offset = static_cast<std::uint32_t>(positions_W.size());
   positions_W.insert(positions_W.end(), other.positions_W.begin(), other.positions_W.end());
   for (const auto& t : other.triangles) {
@@ -34,15 +33,13 @@ void Mesh::append(const Mesh& other) {
   face_colors.insert(face_colors.end(), other.face_colors.begin(), other.face_colors.end());
   face_instance.insert(face_instance.end(), other.face_instance.begin(), other.face_instance.end());
   if (keep_vertex_colors) {
-    vertex_colors.insert(vertex_colors.end(), other.vertex_colors.begin(),
-                         other.vertex_colors.end());
+    vertex_colors.insert(vertex_colors.end(), other.vertex_colors.begin(), other.vertex_colors.end());
   } else {
     vertex_colors.clear();
   }
 }
 
-void Mesh::addTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, Rgb8 color,
-                       std::int32_t instance) {
+void Mesh::addTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, Rgb8 color, std::int32_t instance) {
   const auto i = static_cast<std::uint32_t>(positions_W.size());
   positions_W.push_back(a);
   positions_W.push_back(b);
@@ -53,8 +50,7 @@ void Mesh::addTriangle(const Vec3f& a, const Vec3f& b, const Vec3f& c, Rgb8 colo
   vertex_colors.clear();
 }
 
-void Mesh::addQuad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, Rgb8 color,
-                   std::int32_t instance) {
+void Mesh::addQuad(const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, Rgb8 color, std::int32_t instance) {
   const auto i = static_cast<std::uint32_t>(positions_W.size());
   positions_W.insert(positions_W.end(), {a, b, c, d});
   triangles.push_back({i, i + 1, i + 2});
@@ -74,19 +70,18 @@ void Mesh::transform(const Eigen::Affine3f& T) {
 void Mesh::validate(const std::string& what) const {
   const std::size_t nv = positions_W.size();
   if (face_colors.size() != triangles.size() || face_instance.size() != triangles.size()) {
-    throw FormatError(what + ": " + std::to_string(triangles.size()) + " triangles but " +
-                      std::to_string(face_colors.size()) + " face colours and " +
-                      std::to_string(face_instance.size()) + " face instance ids");
+    throw FormatError(what + ": " + std::to_string(triangles.size()) + " triangles but " + std::to_string(face_colors.size()) +
+                      " face colours and " + std::to_string(face_instance.size()) + " face instance ids");
   }
   if (!vertex_colors.empty() && vertex_colors.size() != nv) {
-    throw FormatError(what + ": " + std::to_string(vertex_colors.size()) +
-                      " vertex colours for " + std::to_string(nv) + " vertices");
+    throw FormatError(what + ": " + std::to_string(vertex_colors.size()) + " vertex colours for " + std::to_string(nv) +
+                      " vertices");
   }
   for (std::size_t f = 0; f < triangles.size(); ++f) {
     for (auto i : triangles[f]) {
       if (i >= nv) {
-        throw FormatError(what + ": triangle " + std::to_string(f) + " has vertex index " +
-                          std::to_string(i) + " >= vertex count " + std::to_string(nv));
+        throw FormatError(what + ": triangle " + std::to_string(f) + " has vertex index " + std::to_string(i) +
+                          " >= vertex count " + std::to_string(nv));
       }
     }
     if (face_instance[f] < 0) {

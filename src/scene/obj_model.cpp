@@ -46,15 +46,14 @@ std::uint32_t internName(std::vector<std::string>& names, const std::string& n) 
 // Triangulates one polygonal face. Triangles and convex faces fan; other polygons (SH3D models
 // have non-convex frame outlines, where a fan would fill the hole) are ear-clipped in the plane of
 // their Newell normal, keeping the face's winding.
-std::vector<std::array<std::uint32_t, 3>> triangulateFace(const std::vector<Vec3f>& v,
-                                                          const std::vector<long>& idx) {
+std::vector<std::array<std::uint32_t, 3>> triangulateFace(const std::vector<Vec3f>& v, const std::vector<long>& idx) {
   std::vector<std::array<std::uint32_t, 3>> out;
   const std::size_t n = idx.size();
   if (n < 3) return out;
   auto fan = [&]() {
     for (std::size_t k = 1; k + 1 < n; ++k) {
-      out.push_back({static_cast<std::uint32_t>(idx[0]), static_cast<std::uint32_t>(idx[k]),
-                     static_cast<std::uint32_t>(idx[k + 1])});
+      out.push_back(
+          {static_cast<std::uint32_t>(idx[0]), static_cast<std::uint32_t>(idx[k]), static_cast<std::uint32_t>(idx[k + 1])});
     }
     return out;
   };
@@ -62,8 +61,7 @@ std::vector<std::array<std::uint32_t, 3>> triangulateFace(const std::vector<Vec3
   Vec3d normal = Vec3d::Zero();
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3d a = v[idx[i]].cast<double>(), b = v[idx[(i + 1) % n]].cast<double>();
-    normal += Vec3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
-                    (a.x() - b.x()) * (a.y() + b.y()));
+    normal += Vec3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()), (a.x() - b.x()) * (a.y() + b.y()));
   }
   if (normal.norm() < 1e-20) return fan();
   normal.normalize();
@@ -81,8 +79,8 @@ std::vector<std::array<std::uint32_t, 3>> triangulateFace(const std::vector<Vec3
   }
   if (convex) return fan();
   for (const auto& t : poly2d::triangulate(p)) {
-    out.push_back({static_cast<std::uint32_t>(idx[t[0]]), static_cast<std::uint32_t>(idx[t[1]]),
-                   static_cast<std::uint32_t>(idx[t[2]])});
+    out.push_back(
+        {static_cast<std::uint32_t>(idx[t[0]]), static_cast<std::uint32_t>(idx[t[1]]), static_cast<std::uint32_t>(idx[t[2]])});
   }
   return out;
 }
@@ -134,15 +132,13 @@ ObjModel parseObj(const std::string& text, const std::string& what) {
         const std::string vs = tok.substr(0, slash);
         auto [p, ec] = std::from_chars(vs.data(), vs.data() + vs.size(), vi);
         if (ec != std::errc() || vi == 0) {
-          throw FormatError(what + ":" + std::to_string(line_no) + ": malformed face index '" +
-                            tok + "'");
+          throw FormatError(what + ":" + std::to_string(line_no) + ": malformed face index '" + tok + "'");
         }
         const long n = static_cast<long>(m.vertices.size());
         const long abs = vi > 0 ? vi - 1 : n + vi;
         if (abs < 0 || abs >= n) {
-          throw FormatError(what + ":" + std::to_string(line_no) + ": face index " +
-                            std::to_string(vi) + " out of range (" + std::to_string(n) +
-                            " vertices so far)");
+          throw FormatError(what + ":" + std::to_string(line_no) + ": face index " + std::to_string(vi) + " out of range (" +
+                            std::to_string(n) + " vertices so far)");
         }
         idx.push_back(abs);
       }
@@ -157,9 +153,12 @@ ObjModel parseObj(const std::string& text, const std::string& what) {
       ls >> kw;
       std::getline(ls >> std::ws, arg);
       while (!arg.empty() && (arg.back() == ' ' || arg.back() == '\t')) arg.pop_back();
-      if (kw == "usemtl") mat = internName(m.material_names, arg);
-      else if (kw == "g" || kw == "o") grp = internName(m.group_names, arg);
-      else if (kw == "mtllib") m.mtllibs.push_back(arg);
+      if (kw == "usemtl")
+        mat = internName(m.material_names, arg);
+      else if (kw == "g" || kw == "o")
+        grp = internName(m.group_names, arg);
+      else if (kw == "mtllib")
+        m.mtllibs.push_back(arg);
     }
   }
   return m;

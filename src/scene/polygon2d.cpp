@@ -22,16 +22,14 @@ bool contains(const Polygon& p, const Vec2d& q) {
   for (std::size_t i = 0, j = p.size() - 1; i < p.size(); j = i++) {
     const Vec2d& a = p[i];
     const Vec2d& b = p[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) &&
-        q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       inside = !inside;
     }
   }
   return inside;
 }
 
-std::optional<Vec2d> lineIntersection(const Vec2d& a0, const Vec2d& a1, const Vec2d& b0,
-                                      const Vec2d& b1) {
+std::optional<Vec2d> lineIntersection(const Vec2d& a0, const Vec2d& a1, const Vec2d& b0, const Vec2d& b1) {
   const Vec2d r = a1 - a0, s = b1 - b0;
   const double den = r.x() * s.y() - r.y() * s.x();
   if (std::abs(den) < 1e-9 * r.norm() * s.norm() || std::abs(den) < 1e-12) return std::nullopt;
@@ -208,8 +206,10 @@ std::optional<Polygon> parseSvgPolyline(const std::string& path) {
   while (true) {
     skip();
     if (i >= path.size()) break;
-    if (std::isalpha(static_cast<unsigned char>(path[i]))) cmd = path[i++];
-    else if (cmd == 0) return std::nullopt;
+    if (std::isalpha(static_cast<unsigned char>(path[i])))
+      cmd = path[i++];
+    else if (cmd == 0)
+      return std::nullopt;
     const bool rel = std::islower(static_cast<unsigned char>(cmd));
     double x = 0, y = 0;
     switch (std::tolower(static_cast<unsigned char>(cmd))) {

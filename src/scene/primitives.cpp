@@ -8,9 +8,7 @@ namespace occamview {
 Mesh makeCube(const Vec3f& mn, float s, Rgb8 c) {
   Mesh m;
   const Vec3f mx = mn + Vec3f::Constant(s);
-  auto P = [&](int x, int y, int z) {
-    return Vec3f(x ? mx.x() : mn.x(), y ? mx.y() : mn.y(), z ? mx.z() : mn.z());
-  };
+  auto P = [&](int x, int y, int z) { return Vec3f(x ? mx.x() : mn.x(), y ? mx.y() : mn.y(), z ? mx.z() : mn.z()); };
   m.addQuad(P(0, 0, 0), P(0, 1, 0), P(1, 1, 0), P(1, 0, 0), c, 0);  // -z
   m.addQuad(P(0, 0, 1), P(1, 0, 1), P(1, 1, 1), P(0, 1, 1), c, 0);  // +z
   m.addQuad(P(0, 0, 0), P(1, 0, 0), P(1, 0, 1), P(0, 0, 1), c, 0);  // -y
@@ -25,8 +23,7 @@ Mesh makeSphere(const Vec3f& center, float r, int stacks, int slices, Rgb8 c) {
   auto P = [&](int i, int j) {
     const double th = std::numbers::pi * i / stacks, ph = 2 * std::numbers::pi * j / slices;
     return Vec3f(center + r * Vec3f(static_cast<float>(std::sin(th) * std::cos(ph)),
-                                    static_cast<float>(std::sin(th) * std::sin(ph)),
-                                    static_cast<float>(std::cos(th))));
+                                    static_cast<float>(std::sin(th) * std::sin(ph)), static_cast<float>(std::cos(th))));
   };
   for (int i = 0; i < stacks; ++i) {
     for (int j = 0; j < slices; ++j) {
@@ -48,12 +45,9 @@ Scene makeBoxRoom(const BoxRoomConfig& cfg) {
   Scene s;
   s.name = "box_room";
   const Vec3f S = cfg.size_m;
-  auto P = [&](int x, int y, int z) {
-    return Vec3f(x ? S.x() : 0.f, y ? S.y() : 0.f, z ? S.z() : 0.f);
-  };
+  auto P = [&](int x, int y, int z) { return Vec3f(x ? S.x() : 0.f, y ? S.y() : 0.f, z ? S.z() : 0.f); };
   Mesh q;
-  auto part = [&](const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, Rgb8 col,
-                  const char* cls) {
+  auto part = [&](const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, Rgb8 col, const char* cls) {
     Mesh m;
     m.addQuad(a, b, c, d, col, 0);
     s.addLabelledMesh(m, cls, true, cls);
@@ -61,13 +55,12 @@ Scene makeBoxRoom(const BoxRoomConfig& cfg) {
   // Inward-facing: the floor faces +z, the ceiling -z, each wall towards the centre.
   part(P(0, 0, 0), P(1, 0, 0), P(1, 1, 0), P(0, 1, 0), {180, 160, 140}, "floor");
   part(P(0, 0, 1), P(0, 1, 1), P(1, 1, 1), P(1, 0, 1), {240, 240, 240}, "ceiling");
-  part(P(0, 0, 0), P(0, 0, 1), P(1, 0, 1), P(1, 0, 0), {200, 90, 90}, "wall");    // y = 0
-  part(P(0, 1, 0), P(1, 1, 0), P(1, 1, 1), P(0, 1, 1), {90, 200, 90}, "wall");    // y = Sy
-  part(P(0, 0, 0), P(0, 1, 0), P(0, 1, 1), P(0, 0, 1), {90, 90, 200}, "wall");    // x = 0
-  part(P(1, 0, 0), P(1, 0, 1), P(1, 1, 1), P(1, 1, 0), {200, 200, 90}, "wall");   // x = Sx
+  part(P(0, 0, 0), P(0, 0, 1), P(1, 0, 1), P(1, 0, 0), {200, 90, 90}, "wall");   // y = 0
+  part(P(0, 1, 0), P(1, 1, 0), P(1, 1, 1), P(0, 1, 1), {90, 200, 90}, "wall");   // y = Sy
+  part(P(0, 0, 0), P(0, 1, 0), P(0, 1, 1), P(0, 0, 1), {90, 90, 200}, "wall");   // x = 0
+  part(P(1, 0, 0), P(1, 0, 1), P(1, 1, 1), P(1, 1, 0), {200, 200, 90}, "wall");  // x = Sx
   if (cfg.with_object) {
-    s.addLabelledMesh(makeCube(cfg.object_min_m, cfg.object_size_m, {160, 60, 160}), "box", false,
-                      "box");
+    s.addLabelledMesh(makeCube(cfg.object_min_m, cfg.object_size_m, {160, 60, 160}), "box", false, "box");
   }
   s.bounds_W.min = Vec3f::Zero();
   s.bounds_W.max = S;

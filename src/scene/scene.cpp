@@ -24,8 +24,7 @@ bool RoomInfo::containsXy(const Vec2f& p) const {
   for (std::size_t i = 0, j = polygon_W.size() - 1; i < polygon_W.size(); j = i++) {
     const Vec2f& a = polygon_W[i];
     const Vec2f& b = polygon_W[j];
-    if ((a.y() > p.y()) != (b.y() > p.y()) &&
-        p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x()) {
       inside = !inside;
     }
   }
@@ -47,8 +46,7 @@ void Scene::recomputeObjectBoxes() {
   }
 }
 
-std::int32_t Scene::addObject(const std::string& class_name, bool structural,
-                              const std::string& source_name) {
+std::int32_t Scene::addObject(const std::string& class_name, bool structural, const std::string& source_name) {
   ObjectInfo o;
   o.id = static_cast<std::int32_t>(objects.size());
   o.class_name = class_name;
@@ -58,8 +56,7 @@ std::int32_t Scene::addObject(const std::string& class_name, bool structural,
   return o.id;
 }
 
-std::int32_t Scene::addLabelledMesh(Mesh part, const std::string& class_name, bool structural,
-                                    const std::string& source_name) {
+std::int32_t Scene::addLabelledMesh(Mesh part, const std::string& class_name, bool structural, const std::string& source_name) {
   const std::int32_t id = addObject(class_name, structural, source_name);
   std::fill(part.face_instance.begin(), part.face_instance.end(), id);
   for (std::size_t f = 0; f < part.triangles.size(); ++f) {
@@ -73,8 +70,8 @@ void Scene::validate(const std::string& what) const {
   mesh.validate(what);
   for (std::size_t i = 0; i < objects.size(); ++i) {
     if (objects[i].id != static_cast<std::int32_t>(i)) {
-      throw FormatError(what + ": object table entry " + std::to_string(i) + " has id " +
-                        std::to_string(objects[i].id) + " (ids must be 0..N-1 in order)");
+      throw FormatError(what + ": object table entry " + std::to_string(i) + " has id " + std::to_string(objects[i].id) +
+                        " (ids must be 0..N-1 in order)");
     }
     if (objects[i].class_name.empty()) {
       throw FormatError(what + ": object " + std::to_string(i) + " has an empty class name");
@@ -82,9 +79,8 @@ void Scene::validate(const std::string& what) const {
   }
   for (std::size_t f = 0; f < mesh.face_instance.size(); ++f) {
     if (static_cast<std::size_t>(mesh.face_instance[f]) >= objects.size()) {
-      throw FormatError(what + ": triangle " + std::to_string(f) + " has instance id " +
-                        std::to_string(mesh.face_instance[f]) + " not in the object table (" +
-                        std::to_string(objects.size()) + " objects)");
+      throw FormatError(what + ": triangle " + std::to_string(f) + " has instance id " + std::to_string(mesh.face_instance[f]) +
+                        " not in the object table (" + std::to_string(objects.size()) + " objects)");
     }
   }
   if (bounds_W.empty()) throw FormatError(what + ": scene bounds are empty");
@@ -93,8 +89,7 @@ void Scene::validate(const std::string& what) const {
 bool isStructuralClass(const std::string& class_name) {
   std::string s = class_name;
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  for (const char* w : {"wall", "floor", "ceiling", "door", "window", "stair", "railing", "roof",
-                        "beam", "column"}) {
+  for (const char* w : {"wall", "floor", "ceiling", "door", "window", "stair", "railing", "roof", "beam", "column"}) {
     if (s.find(w) != std::string::npos) return true;
   }
   return false;

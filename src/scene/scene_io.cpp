@@ -3,8 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <random>
 
 #include "occamview/core/error.h"
@@ -20,10 +20,8 @@ namespace {
 json vec3(const Vec3f& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 Vec3f readVec3(const json& j, const std::string& file, const std::string& field) {
-  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() ||
-      !j[2].is_number()) {
-    throw FormatError(file + ": field '" + field + "' must be an array of 3 numbers, got " +
-                      j.dump());
+  if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number()) {
+    throw FormatError(file + ": field '" + field + "' must be an array of 3 numbers, got " + j.dump());
   }
   return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
 }
@@ -34,8 +32,7 @@ T field(const json& j, const char* name, const std::string& file, const std::str
   try {
     return j.at(name).get<T>();
   } catch (const json::exception& e) {
-    throw FormatError(file + ": " + ctx + " field '" + name + "' has the wrong type: " +
-                      j.at(name).dump());
+    throw FormatError(file + ": " + ctx + " field '" + name + "' has the wrong type: " + j.at(name).dump());
   }
 }
 
@@ -45,7 +42,6 @@ void writeText(const std::string& path, const std::string& text) {
   f << text;
   if (!f) throw IoError("writing " + path + " failed");
 }
-
 
 }  // namespace
 
@@ -111,8 +107,7 @@ Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int
   const auto& z = v.require("z", path).values;
   m.positions_W.resize(v.count);
   for (std::size_t i = 0; i < v.count; ++i) {
-    m.positions_W[i] = Vec3f(static_cast<float>(x[i]), static_cast<float>(y[i]),
-                             static_cast<float>(z[i]));
+    m.positions_W[i] = Vec3f(static_cast<float>(x[i]), static_cast<float>(y[i]), static_cast<float>(z[i]));
   }
   if (v.find("red") && v.find("green") && v.find("blue")) {
     const PlyProperty &r = *v.find("red"), &g = *v.find("green"), &b = *v.find("blue");
@@ -122,8 +117,8 @@ Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int
     }
   }
   // "vertex_indices" (this project, most writers) or "vertex_index" (the PLY paper's name).
-  const PlyProperty& idx = f.find("vertex_indices") || !f.find("vertex_index") ? f.require("vertex_indices", path)
-                                                                                : *f.find("vertex_index");
+  const PlyProperty& idx =
+      f.find("vertex_indices") || !f.find("vertex_index") ? f.require("vertex_indices", path) : *f.find("vertex_index");
   if (!idx.is_list) throw FormatError(path + ": face property 'vertex_indices' is not a list");
   const PlyProperty* oid = f.find("object_id");
   const PlyProperty *fr = f.find("red"), *fg = f.find("green"), *fb = f.find("blue");
@@ -131,27 +126,26 @@ Mesh meshFromPly(const PlyData& d, const std::string& path, std::vector<std::int
   for (std::size_t r = 0; r < f.count; ++r) {
     const auto b = idx.list_offsets[r], e = idx.list_offsets[r + 1];
     if (e - b < 3) {
-      throw FormatError(path + ": face " + std::to_string(r) + " has " + std::to_string(e - b) +
-                        " vertices (needs at least 3)");
+      throw FormatError(path + ": face " + std::to_string(r) + " has " + std::to_string(e - b) + " vertices (needs at least 3)");
     }
     Rgb8 c{200, 200, 200};
     if (fr && fg && fb) {
       c = {channel(fr->values[r], *fr), channel(fg->values[r], *fg), channel(fb->values[r], *fb)};
     }
     const double raw_id = oid ? oid->values[r] : 0.0;
-    if (!(std::abs(raw_id) < 9e15)) throw FormatError(path + ": face " + std::to_string(r) + " has object_id " + std::to_string(raw_id));
+    if (!(std::abs(raw_id) < 9e15))
+      throw FormatError(path + ": face " + std::to_string(r) + " has object_id " + std::to_string(raw_id));
     const auto id = static_cast<std::int64_t>(raw_id);
     // Fan triangulation: quads (0,1,2,3) become (0,1,2) and (0,2,3), as Replica requires.
     for (auto k = b; k < e; ++k) {  // checked as read (a double), before any conversion
       const double i = idx.values[k];
       if (!(i >= 0 && i < static_cast<double>(v.count)) || i != std::floor(i)) {
-        throw FormatError(path + ": face " + std::to_string(r) + " has vertex index " + std::to_string(i) +
-                          ", not in 0.." + std::to_string(v.count) + " - 1");
+        throw FormatError(path + ": face " + std::to_string(r) + " has vertex index " + std::to_string(i) + ", not in 0.." +
+                          std::to_string(v.count) + " - 1");
       }
     }
     for (auto k = b + 1; k + 1 < e; ++k) {
-      std::array<std::uint32_t, 3> t{static_cast<std::uint32_t>(idx.values[b]),
-                                     static_cast<std::uint32_t>(idx.values[k]),
+      std::array<std::uint32_t, 3> t{static_cast<std::uint32_t>(idx.values[b]), static_cast<std::uint32_t>(idx.values[k]),
                                      static_cast<std::uint32_t>(idx.values[k + 1])};
       m.triangles.push_back(t);
       m.face_colors.push_back(c);
@@ -196,10 +190,12 @@ void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
     const bool empty_dir = fs::is_directory(dir, ec) && fs::is_empty(dir, ec);
     if (!empty_dir) {
       if (!isSceneDir(dir)) {
-        throw ConfigError(dir + " exists and is not a scene directory written by occamview; nothing was written "
+        throw ConfigError(dir +
+                          " exists and is not a scene directory written by occamview; nothing was written "
                           "(choose another output path)");
       }
-      if (!overwrite) throw ConfigError(dir + " is a scene directory already; --overwrite (overwrite=True in Python) replaces it");
+      if (!overwrite)
+        throw ConfigError(dir + " is a scene directory already; --overwrite (overwrite=True in Python) replaces it");
     }
   }
   scene.validate("scene '" + scene.name + "'");
@@ -215,8 +211,7 @@ void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
     writeMeshPly(scene.mesh, (tmp / "mesh.ply").string());
     json objs = json::array();
     for (const auto& o : scene.objects) {
-      json jo{{"id", o.id}, {"class", o.class_name}, {"structural", o.structural},
-              {"source_name", o.source_name}};
+      json jo{{"id", o.id}, {"class", o.class_name}, {"structural", o.structural}, {"source_name", o.source_name}};
       if (!o.aabb_W.empty()) {
         jo["aabb_min"] = vec3(o.aabb_W.min);
         jo["aabb_max"] = vec3(o.aabb_W.max);
@@ -232,15 +227,18 @@ void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
     for (const auto& r : scene.rooms) {
       json poly = json::array();
       for (const auto& p : r.polygon_W) poly.push_back({p.x(), p.y()});
-      rooms.push_back({{"name", r.name}, {"floor_z_m", r.floor_z_m},
-                       {"ceiling_z_m", r.ceiling_z_m}, {"polygon", poly}});
+      rooms.push_back({{"name", r.name}, {"floor_z_m", r.floor_z_m}, {"ceiling_z_m", r.ceiling_z_m}, {"polygon", poly}});
     }
-    json sj{{"format", "occamview-scene"},    {"version", kSceneFormatVersion},
-            {"name", scene.name},             {"bounds_min", vec3(scene.bounds_W.min)},
+    json sj{{"format", "occamview-scene"},
+            {"version", kSceneFormatVersion},
+            {"name", scene.name},
+            {"bounds_min", vec3(scene.bounds_W.min)},
             {"bounds_max", vec3(scene.bounds_W.max)},
             {"start_pose", formatPoseTum(scene.start_T_W_C)},
-            {"cameras", cams},                {"rooms", rooms},
-            {"source", scene.source},         {"licence", scene.licence}};
+            {"cameras", cams},
+            {"rooms", rooms},
+            {"source", scene.source},
+            {"licence", scene.licence}};
     writeText((tmp / "scene.json").string(), sj.dump(1));
     // Swap into place: an existing directory is moved aside first and removed after.
     const fs::path old = parent / (target.filename().string() + ".old-" + std::to_string(rd()));
@@ -279,8 +277,8 @@ Scene readSceneDirFields(const std::string& dir) {
   }
   const int version = field<int>(sj, "version", sj_path, "scene");
   if (version != kSceneFormatVersion) {
-    throw FormatError(sj_path + ": field 'version' is " + std::to_string(version) +
-                      ", this build reads " + std::to_string(kSceneFormatVersion));
+    throw FormatError(sj_path + ": field 'version' is " + std::to_string(version) + ", this build reads " +
+                      std::to_string(kSceneFormatVersion));
   }
   s.name = field<std::string>(sj, "name", sj_path, "scene");
   if (!sj.contains("bounds_min") || !sj.contains("bounds_max")) {
@@ -288,8 +286,7 @@ Scene readSceneDirFields(const std::string& dir) {
   }
   s.bounds_W.min = readVec3(sj["bounds_min"], sj_path, "bounds_min");
   s.bounds_W.max = readVec3(sj["bounds_max"], sj_path, "bounds_max");
-  s.start_T_W_C = parsePoseTum(field<std::string>(sj, "start_pose", sj_path, "scene"),
-                               sj_path + ": field 'start_pose'");
+  s.start_T_W_C = parsePoseTum(field<std::string>(sj, "start_pose", sj_path, "scene"), sj_path + ": field 'start_pose'");
   s.source = sj.value("source", "");
   s.licence = sj.value("licence", "");
   for (const auto& c : sj.value("cameras", json::array())) {
@@ -307,8 +304,7 @@ Scene readSceneDirFields(const std::string& dir) {
     ri.ceiling_z_m = field<float>(r, "ceiling_z_m", sj_path, "room '" + ri.name + "'");
     for (const auto& p : field<json>(r, "polygon", sj_path, "room '" + ri.name + "'")) {
       if (!p.is_array() || p.size() != 2) {
-        throw FormatError(sj_path + ": room '" + ri.name + "' polygon point " + p.dump() +
-                          " is not [x, y]");
+        throw FormatError(sj_path + ": room '" + ri.name + "' polygon point " + p.dump() + " is not [x, y]");
       }
       ri.polygon_W.emplace_back(p[0].get<float>(), p[1].get<float>());
     }

@@ -18,8 +18,7 @@ struct Opening {
 
 /// Plan → world: p_W = (x, −y, elevation) / 100 (sh3d.md §1).
 inline Vec3f planToWorld(double x, double y, double elevation_cm) {
-  return {static_cast<float>(x / 100.0), static_cast<float>(-y / 100.0),
-          static_cast<float>(elevation_cm / 100.0)};
+  return {static_cast<float>(x / 100.0), static_cast<float>(-y / 100.0), static_cast<float>(elevation_cm / 100.0)};
 }
 Rgb8 colorFromArgb(std::uint32_t argb);
 

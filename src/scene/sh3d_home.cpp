@@ -1,11 +1,10 @@
 #include "occamview/scene/sh3d_home.h"
 
-#include <pugixml.hpp>
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <pugixml.hpp>
 #include <sstream>
 
 #include "occamview/core/error.h"
@@ -15,8 +14,7 @@ namespace {
 
 struct Ctx {
   std::string what;
-  [[noreturn]] void fail(const pugi::xml_node& n, const std::string& attr,
-                         const std::string& msg) const {
+  [[noreturn]] void fail(const pugi::xml_node& n, const std::string& attr, const std::string& msg) const {
     throw FormatError(what + ": <" + std::string(n.name()) + "> attribute '" + attr + "': " + msg);
   }
   double num(const pugi::xml_node& n, const char* attr) const {
@@ -74,8 +72,8 @@ struct Ctx {
   }
 };
 
-void parsePiece(const Ctx& c, const pugi::xml_node& n, const std::string& group_level,
-                bool group_visible, const std::string& group_name, std::vector<Piece>& out) {
+void parsePiece(const Ctx& c, const pugi::xml_node& n, const std::string& group_level, bool group_visible,
+                const std::string& group_name, std::vector<Piece>& out) {
   const std::string tag = n.name();
   if (tag == "furnitureGroup") {
     const std::string lvl = n.attribute("level") ? n.attribute("level").value() : group_level;
@@ -85,10 +83,14 @@ void parsePiece(const Ctx& c, const pugi::xml_node& n, const std::string& group_
     return;
   }
   PieceKind kind;
-  if (tag == "pieceOfFurniture") kind = PieceKind::kFurniture;
-  else if (tag == "light") kind = PieceKind::kLight;
-  else if (tag == "doorOrWindow") kind = PieceKind::kDoorOrWindow;
-  else return;
+  if (tag == "pieceOfFurniture")
+    kind = PieceKind::kFurniture;
+  else if (tag == "light")
+    kind = PieceKind::kLight;
+  else if (tag == "doorOrWindow")
+    kind = PieceKind::kDoorOrWindow;
+  else
+    return;
   Piece p;
   p.index = static_cast<int>(out.size());
   p.kind = kind;
@@ -163,8 +165,7 @@ Home parseHomeXml(const std::string& xml_text, const std::string& what) {
   pugi::xml_document doc;
   const pugi::xml_parse_result r = doc.load_buffer(xml_text.data(), xml_text.size());
   if (!r) {
-    throw FormatError(what + ": malformed XML at byte " + std::to_string(r.offset) + ": " +
-                      r.description());
+    throw FormatError(what + ": malformed XML at byte " + std::to_string(r.offset) + ": " + r.description());
   }
   const pugi::xml_node root = doc.child("home");
   if (!root) throw FormatError(what + ": no <home> root element");
@@ -232,8 +233,7 @@ Home parseHomeXml(const std::string& xml_text, const std::string& what) {
     }
   }
   std::stable_sort(h.levels.begin(), h.levels.end(), [](const Level& a, const Level& b) {
-    return a.elevation != b.elevation ? a.elevation < b.elevation
-                                      : a.elevation_index < b.elevation_index;
+    return a.elevation != b.elevation ? a.elevation < b.elevation : a.elevation_index < b.elevation_index;
   });
   // Every level reference must resolve.
   auto checkLevel = [&](const std::string& id, const std::string& who) {

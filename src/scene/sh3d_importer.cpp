@@ -2,13 +2,12 @@
 
 #include "occamview/scene/sh3d_importer.h"
 
-#include <map>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -80,35 +79,46 @@ std::string dirOf(const std::string& path) {
 
 // COCO-compatible classes of SH3D catalogue ids (sh3d.md §7).
 const std::map<std::string, std::string>& cocoMap() {
-  static const std::map<std::string, std::string> m = {
-      {"chair", "chair"},           {"armchair", "chair"},
-      {"stool", "chair"},           {"sofa", "couch"},
-      {"cornerSofa", "couch"},      {"bed", "bed"},
-      {"bed140x190", "bed"},        {"bed90x190", "bed"},
-      {"bunkBed90x190", "bed"},     {"cornerBunkBed90x190", "bed"},
-      {"loftBed140x190", "bed"},    {"squareTable", "dining table"},
-      {"roundTable", "dining table"}, {"toiletUnit", "toilet"},
-      {"sink", "sink"},             {"washbasin", "sink"},
-      {"washbasinWithCabinet", "sink"}, {"fridgeFreezer", "refrigerator"},
-      {"cooker", "oven"},           {"flatTV", "tv"},
-      {"plant", "potted plant"},    {"flowers", "vase"}};
+  static const std::map<std::string, std::string> m = {{"chair", "chair"},
+                                                       {"armchair", "chair"},
+                                                       {"stool", "chair"},
+                                                       {"sofa", "couch"},
+                                                       {"cornerSofa", "couch"},
+                                                       {"bed", "bed"},
+                                                       {"bed140x190", "bed"},
+                                                       {"bed90x190", "bed"},
+                                                       {"bunkBed90x190", "bed"},
+                                                       {"cornerBunkBed90x190", "bed"},
+                                                       {"loftBed140x190", "bed"},
+                                                       {"squareTable", "dining table"},
+                                                       {"roundTable", "dining table"},
+                                                       {"toiletUnit", "toilet"},
+                                                       {"sink", "sink"},
+                                                       {"washbasin", "sink"},
+                                                       {"washbasinWithCabinet", "sink"},
+                                                       {"fridgeFreezer", "refrigerator"},
+                                                       {"cooker", "oven"},
+                                                       {"flatTV", "tv"},
+                                                       {"plant", "potted plant"},
+                                                       {"flowers", "vase"}};
   return m;
 }
 
 // Natural names where splitting the camel-case id does not give one (docs/scenes.md, "Classes").
 // None may contain a structural word (isStructuralClass: "wall", "door", …).
 const std::map<std::string, std::string>& naturalNames() {
-  static const std::map<std::string, std::string> m = {
-      {"clothesWasher", "washing machine"}, {"electricRadiator", "radiator"},
-      {"hotWaterRadiator", "radiator"},     {"fittedBath", "bath"},
-      {"workLamp", "desk lamp"},            {"kitchenUpperCabinet", "kitchen upper cabinet"},
-      {"tvUnit", "tv stand"}};
+  static const std::map<std::string, std::string> m = {{"clothesWasher", "washing machine"},
+                                                       {"electricRadiator", "radiator"},
+                                                       {"hotWaterRadiator", "radiator"},
+                                                       {"fittedBath", "bath"},
+                                                       {"workLamp", "desk lamp"},
+                                                       {"kitchenUpperCabinet", "kitchen upper cabinet"},
+                                                       {"tvUnit", "tv stand"}};
   return m;
 }
 
 bool isTexturablePrimitive(const std::string& id) {
-  return id == "eTeks#texturableBox" || id == "eTeks#texturableCylinder" ||
-         id == "eTeks#texturableTriangle";
+  return id == "eTeks#texturableBox" || id == "eTeks#texturableCylinder" || id == "eTeks#texturableTriangle";
 }
 
 std::string idSuffix(const std::string& id) {
@@ -160,7 +170,9 @@ const sh3d::Room& findSh3dRoom(const sh3d::Home& home, const std::string& select
   int k = 1;
   // An exact room name wins ("Bedroom #2" is a name in some homes); otherwise "Name#k" is the
   // k-th room called Name; "(unnamed)" stands for a room without a name.
-  const auto named = [&](const sh3d::Room& r, const std::string& n) { return r.name == n || (r.name.empty() && n == kUnnamedRoom); };
+  const auto named = [&](const sh3d::Room& r, const std::string& n) {
+    return r.name == n || (r.name.empty() && n == kUnnamedRoom);
+  };
   const bool exact = std::any_of(home.rooms.begin(), home.rooms.end(), [&](const sh3d::Room& r) { return named(r, want); });
   if (const auto h = want.rfind('#'); !exact && h != std::string::npos && h + 1 < want.size() && h + 1 + 6 > want.size() &&
                                       std::all_of(want.begin() + static_cast<long>(h) + 1, want.end(), ::isdigit)) {
@@ -180,19 +192,19 @@ const sh3d::Room& findSh3dRoom(const sh3d::Home& home, const std::string& select
   throw NotFoundError("home '" + home.name + "' has no room '" + selector + "' (rooms: " + names + ")");
 }
 
-Sh3dLibrary::Sh3dLibrary(const std::string& jar_path) : zip_([&] {
-  if (!std::filesystem::exists(jar_path)) {
-    throw IoError("Sweet Home 3D jar not found at " + jar_path +
-                  " (run scripts/setup, or set OCCAMVIEW_SH3D_JAR to sweethome3d.jar of the "
-                  "Debian package sweethome3d)");
-  }
-  return jar_path;
-}()) {
+Sh3dLibrary::Sh3dLibrary(const std::string& jar_path)
+    : zip_([&] {
+        if (!std::filesystem::exists(jar_path)) {
+          throw IoError("Sweet Home 3D jar not found at " + jar_path +
+                        " (run scripts/setup, or set OCCAMVIEW_SH3D_JAR to sweethome3d.jar of the "
+                        "Debian package sweethome3d)");
+        }
+        return jar_path;
+      }()) {
   // The built-in material table: one CONSTANT_Utf8 of OBJLoader.class beginning "newmtl amber".
   const auto consts = javaClassUtf8Constants(zip_.read(kObjLoaderClass), jar_path + "!" + kObjLoaderClass);
   for (const auto& s : consts) {
-    if (s.starts_with("newmtl ") && s.find("newmtl amber") != std::string::npos &&
-        s.size() > 1000) {
+    if (s.starts_with("newmtl ") && s.find("newmtl amber") != std::string::npos && s.size() > 1000) {
       builtin_materials_ = parseMtl(s);
       break;
     }
@@ -208,8 +220,7 @@ Sh3dLibrary::Sh3dLibrary(const std::string& jar_path) : zip_([&] {
     const auto eq = line.find('=');
     const auto hash = line.find('#');
     if (eq == std::string::npos || hash == std::string::npos || hash > eq) continue;
-    by_index[line.substr(hash + 1, eq - hash - 1)][line.substr(0, hash)] =
-        unescapeProperty(line.substr(eq + 1));
+    by_index[line.substr(hash + 1, eq - hash - 1)][line.substr(0, hash)] = unescapeProperty(line.substr(eq + 1));
   }
   for (auto& [idx, kv] : by_index) {
     if (!kv.count("id")) continue;
@@ -236,7 +247,8 @@ std::string Sh3dLibrary::defaultJarPath() {
 std::vector<std::string> Sh3dLibrary::homeNames() const {
   std::vector<std::string> out;
   for (const auto& e : zip_.list(kExamplesDir)) {
-    if (e.ends_with(".xml")) out.push_back(e.substr(std::string(kExamplesDir).size(), e.size() - std::string(kExamplesDir).size() - 4));
+    if (e.ends_with(".xml"))
+      out.push_back(e.substr(std::string(kExamplesDir).size(), e.size() - std::string(kExamplesDir).size() - 4));
   }
   return out;
 }
@@ -246,8 +258,7 @@ sh3d::Home Sh3dLibrary::loadHome(const std::string& name) const {
   if (!zip_.contains(entry)) {
     std::string names;
     for (const auto& n : homeNames()) names += (names.empty() ? "" : ", ") + n;
-    throw NotFoundError("unknown Sweet Home 3D home '" + name + "' in " + zip_.path() +
-                        " (available: " + names + ")");
+    throw NotFoundError("unknown Sweet Home 3D home '" + name + "' in " + zip_.path() + " (available: " + names + ")");
   }
   sh3d::Home h = sh3d::parseHomeXml(zip_.read(entry), zip_.path() + "!" + entry);
   if (h.name.empty()) h.name = name;
@@ -263,14 +274,12 @@ bool Sh3dLibrary::pieceIsDoor(const sh3d::Piece& p) const {
   if (p.kind != sh3d::PieceKind::kDoorOrWindow) return false;
   // A door by its catalogue id or by the name the author gave it ("Double door" drawn with a
   // French window model stands between two rooms and must open).
-  return lower(idSuffix(p.catalog_id)).find("door") != std::string::npos ||
-         lower(p.name).find("door") != std::string::npos;
+  return lower(idSuffix(p.catalog_id)).find("door") != std::string::npos || lower(p.name).find("door") != std::string::npos;
 }
 
 bool Sh3dLibrary::pieceStructural(const sh3d::Piece& p) const {
   if (p.kind == sh3d::PieceKind::kDoorOrWindow) return true;
-  if (const auto* c = catalog(p.catalog_id); c && (c->door_or_window || c->staircase ||
-                                                   c->category == "Staircases")) {
+  if (const auto* c = catalog(p.catalog_id); c && (c->door_or_window || c->staircase || c->category == "Staircases")) {
     return true;
   }
   if (std::abs(p.pitch) > 1e-6 || std::abs(p.roll) > 1e-6) return true;  // roofs, slopes
@@ -282,8 +291,7 @@ std::string Sh3dLibrary::pieceClass(const sh3d::Piece& p) const {
   if (p.kind == sh3d::PieceKind::kDoorOrWindow || (c && c->door_or_window)) {
     return pieceIsDoor(p) ? "door" : "window";
   }
-  if ((c && (c->staircase || c->category == "Staircases")) ||
-      lower(p.catalog_id).find("staircase") != std::string::npos) {
+  if ((c && (c->staircase || c->category == "Staircases")) || lower(p.catalog_id).find("staircase") != std::string::npos) {
     return "stairs";
   }
   if (std::abs(p.pitch) > 1e-6 || std::abs(p.roll) > 1e-6) return "roof";
@@ -462,8 +470,7 @@ Mesh buildPieceMesh(const PieceMeshInput& in) {
     }
     Rgb8 c = kdToRgb(*kd);
     for (const auto& mo : p.materials) {
-      if ((mo.name == name || (!mo.key.empty() && mo.key == name)) && mo.color &&
-          ((*mo.color >> 24) & 0xff) != 0) {
+      if ((mo.name == name || (!mo.key.empty() && mo.key == name)) && mo.color && ((*mo.color >> 24) & 0xff) != 0) {
         c = sh3d::colorFromArgb(*mo.color);
       }
     }
@@ -540,8 +547,8 @@ void addRoomMeshes(const sh3d::Home& home, const sh3d::Room& room, Scene& scene,
       for (std::size_t i = 0; i < poly.size(); ++i) {
         const Vec2d& a = poly[i];
         const Vec2d& b = poly[(i + 1) % poly.size()];
-        m.addQuad(planToWorld(a.x(), a.y(), bot), planToWorld(b.x(), b.y(), bot),
-                  planToWorld(b.x(), b.y(), elev), planToWorld(a.x(), a.y(), elev), c, 0);
+        m.addQuad(planToWorld(a.x(), a.y(), bot), planToWorld(b.x(), b.y(), bot), planToWorld(b.x(), b.y(), elev),
+                  planToWorld(a.x(), a.y(), elev), c, 0);
       }
       // The slab's edge around each hole, where the hole's side lies over this room.
       for (const auto& h : holes) {
@@ -634,8 +641,7 @@ std::vector<StairHole> stairHoles(const sh3d::Home& home, const Sh3dLibrary& lib
 NamedPose cameraPose(const sh3d::Camera& c) {
   const Vec3f eye = sh3d::planToWorld(c.x, c.y, c.z);
   const Vec3f fwd(static_cast<float>(-std::sin(c.yaw) * std::cos(c.pitch)),
-                  static_cast<float>(-std::cos(c.yaw) * std::cos(c.pitch)),
-                  static_cast<float>(-std::sin(c.pitch)));
+                  static_cast<float>(-std::cos(c.yaw) * std::cos(c.pitch)), static_cast<float>(-std::sin(c.pitch)));
   NamedPose np;
   np.name = c.name.empty() ? c.attribute : c.name;
   np.T_W_C = lookAt(eye, fwd);
@@ -649,8 +655,7 @@ Scene Sh3dLibrary::importHome(const std::string& name, const Sh3dImportOptions& 
   return importHome(loadHome(name), "sweethome3d 7.0.2 (Debian): " + name + ".xml", options);
 }
 
-Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
-                              const Sh3dImportOptions& options) const {
+Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source, const Sh3dImportOptions& options) const {
   using namespace sh3d;
   Scene scene;
   scene.name = home.name;
@@ -799,8 +804,7 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
     for (const auto& lib : m.mtllibs) in.libs.push_back(&mtllib(dirOf(p.model) + lib));
     Mesh mesh = buildPieceMesh(in);
     mesh.validate(jarPath() + "!" + p.model);
-    scene.addLabelledMesh(std::move(mesh), pieceClass(p), pieceStructural(p),
-                          p.name + " [" + p.catalog_id + "]");
+    scene.addLabelledMesh(std::move(mesh), pieceClass(p), pieceStructural(p), p.name + " [" + p.catalog_id + "]");
   }
 
   // Bounds: the building (walls, floors, ceilings), raised to any structural piece (roofs)
@@ -810,8 +814,7 @@ Scene Sh3dLibrary::importHome(const sh3d::Home& home, const std::string& source,
   for (const auto& o : scene.objects) {
     if (!o.structural || o.aabb_W.empty()) continue;
     const Vec3f c = o.aabb_W.center();
-    if (c.x() >= building.min.x() && c.x() <= building.max.x() && c.y() >= building.min.y() &&
-        c.y() <= building.max.y()) {
+    if (c.x() >= building.min.x() && c.x() <= building.max.x() && c.y() >= building.min.y() && c.y() <= building.max.y()) {
       scene.bounds_W.max.z() = std::max(scene.bounds_W.max.z(), o.aabb_W.max.z());
     }
   }

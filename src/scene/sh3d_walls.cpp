@@ -42,8 +42,7 @@ struct Outline {
 Outline straightOutline(const Wall& w) {
   const double th = std::atan2(w.y_end - w.y_start, w.x_end - w.x_start);
   const double s = std::sin(th) * w.thickness / 2, c = std::cos(th) * w.thickness / 2;
-  return {{w.x_start + s, w.y_start - c}, {w.x_end + s, w.y_end - c},
-          {w.x_end - s, w.y_end + c}, {w.x_start - s, w.y_start + c}};
+  return {{w.x_start + s, w.y_start - c}, {w.x_end + s, w.y_end - c}, {w.x_end - s, w.y_end + c}, {w.x_start - s, w.y_start + c}};
 }
 
 const Wall* findWall(const Home& h, const std::string& id) {
@@ -56,8 +55,7 @@ const Wall* findWall(const Home& h, const std::string& id) {
 
 // Moves `corner` to the intersection of line (a0,a1) with line (b0,b1), unless the lines are
 // (nearly) parallel or the intersection is more than 2·thickness away.
-void miter(Vec2d& corner, const Vec2d& a0, const Vec2d& a1, const Vec2d& b0, const Vec2d& b1,
-           double thickness) {
+void miter(Vec2d& corner, const Vec2d& a0, const Vec2d& a1, const Vec2d& b0, const Vec2d& b1, double thickness) {
   const auto x = poly2d::lineIntersection(a0, a1, b0, b1);
   if (x && (*x - corner).norm() <= 2 * thickness) corner = *x;
 }
@@ -69,15 +67,14 @@ std::vector<std::array<Vec2d, 4>> wallQuads(const Home& home, const Wall& w) {
   const double len = std::hypot(w.x_end - w.x_start, w.y_end - w.y_start);
   if (w.arc_extent && std::abs(*w.arc_extent) > 1e-6 && len > 1e-6) {
     const double a = *w.arc_extent;
-    const double beta = std::abs(a) > std::numbers::pi ? -(std::numbers::pi + a) / 2
-                                                        : (std::numbers::pi - a) / 2;
+    const double beta = std::abs(a) > std::numbers::pi ? -(std::numbers::pi + a) / 2 : (std::numbers::pi - a) / 2;
     const double k = -std::tan(beta) * len / 2;
     const double phi = std::atan2(w.x_start - w.x_end, w.y_end - w.y_start);
     const Vec2d mid((w.x_start + w.x_end) / 2, (w.y_start + w.y_end) / 2);
     const Vec2d ctr = mid + k * Vec2d(std::cos(phi), std::sin(phi));
     const double r = (ctr - Vec2d(w.x_start, w.y_start)).norm();
-    const double a0 = std::atan2(ctr.y() - w.y_start, ctr.x() - w.x_start) +
-                      2 * std::atan2(w.y_start - w.y_end, w.x_end - w.x_start);
+    const double a0 =
+        std::atan2(ctr.y() - w.y_start, ctr.x() - w.x_start) + 2 * std::atan2(w.y_start - w.y_end, w.x_end - w.x_start);
     double delta = a / std::sqrt((r + w.thickness / 2) * std::abs(a));
     int n = static_cast<int>(std::trunc(a / delta));
     if (n * delta != a) {
@@ -97,8 +94,10 @@ std::vector<std::array<Vec2d, 4>> wallQuads(const Home& home, const Wall& w) {
       const Vec2d toE = (e0 + e1) / 2 - (c0 + c1) / 2;
       // In plan coordinates (y down) "left of dir" is (dir.y, -dir.x).
       const bool e_left = toE.dot(Vec2d(dir.y(), -dir.x())) > 0;
-      if (e_left) quads.push_back({e0, e1, i1, i0});
-      else quads.push_back({i0, i1, e1, e0});
+      if (e_left)
+        quads.push_back({e0, e1, i1, i0});
+      else
+        quads.push_back({i0, i1, e1, e0});
     }
     return quads;
   }
@@ -141,12 +140,13 @@ poly2d::Polygon pieceFootprint(const Piece& p, double extra_depth) {
 namespace {
 
 // Adds a planar quad oriented so its normal points away from `inside` (a point in the solid).
-void addOutwardQuad(Mesh& m, const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d,
-                    const Vec3f& inside, Rgb8 color) {
+void addOutwardQuad(Mesh& m, const Vec3f& a, const Vec3f& b, const Vec3f& c, const Vec3f& d, const Vec3f& inside, Rgb8 color) {
   const Vec3f n = (b - a).cross(c - a) + (c - a).cross(d - a);
   if (n.norm() < 1e-10f) return;  // degenerate (mitre zone, zero-height sliver)
-  if (n.dot((a + b + c + d) / 4.f - inside) >= 0.f) m.addQuad(a, b, c, d, color, 0);
-  else m.addQuad(a, d, c, b, color, 0);
+  if (n.dot((a + b + c + d) / 4.f - inside) >= 0.f)
+    m.addQuad(a, b, c, d, color, 0);
+  else
+    m.addQuad(a, d, c, b, color, 0);
 }
 
 }  // namespace
@@ -175,8 +175,10 @@ Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& 
     const double seg_len = (b - a).norm();
     auto topAt = [&](double u) {
       double frac;
-      if (quads.size() == 1) frac = total_len > 0 ? std::clamp(u / total_len, 0.0, 1.0) : 0.0;
-      else frac = (qi + std::clamp(u / seg_len, 0.0, 1.0)) / quads.size();
+      if (quads.size() == 1)
+        frac = total_len > 0 ? std::clamp(u / total_len, 0.0, 1.0) : 0.0;
+      else
+        frac = (qi + std::clamp(u / seg_len, 0.0, 1.0)) / quads.size();
       return span.top_start + (span.top_end - span.top_start) * frac;
     };
     auto edgeAt = [](const Vec2d& s, const Vec2d& t, double us, double ut, double u) {
@@ -184,7 +186,9 @@ Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& 
       return Vec2d(s + std::clamp((u - us) / (ut - us), 0.0, 1.0) * (t - s));
     };
     const poly2d::Polygon quad_poly{ls, le, re, rs};
-    struct Rect { double u0, u1, z0, z1; };
+    struct Rect {
+      double u0, u1, z0, z1;
+    };
     std::vector<Rect> holes;
     std::vector<double> ub{umin, umax, uls, ule, urs, ure};
     const double top_max = std::max(span.top_start, span.top_end);
@@ -194,8 +198,7 @@ Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& 
       // §4.2: a piece parallel to the wall (1°; round walls 10° of the local tangent) that cuts
       // on both sides is widened to depth + 4·thickness so it cuts through.
       const double seg_angle = std::atan2(e.y(), e.x());
-      const double diff = std::remainder((quads.size() == 1 ? wall_angle : seg_angle) - op.piece->angle,
-                                         std::numbers::pi);
+      const double diff = std::remainder((quads.size() == 1 ? wall_angle : seg_angle) - op.piece->angle, std::numbers::pi);
       const double tol = (quads.size() == 1 ? 1.0 : 10.0) * std::numbers::pi / 180.0;
       const bool widen = std::abs(diff) <= tol && op.piece->wall_cut_out_on_both_sides;
       const poly2d::Polygon fp = pieceFootprint(*op.piece, widen ? 4 * w.thickness : 0.0);
@@ -219,8 +222,7 @@ Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& 
     auto uniq = [](std::vector<double>& v, double lo, double hi) {
       for (auto& x : v) x = std::clamp(x, lo, hi);
       std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end(), [](double x, double y) { return std::abs(x - y) < 1e-7; }),
-              v.end());
+      v.erase(std::unique(v.begin(), v.end(), [](double x, double y) { return std::abs(x - y) < 1e-7; }), v.end());
     };
     uniq(ub, umin, umax);
     uniq(zb, span.bottom, top_max);

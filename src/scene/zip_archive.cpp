@@ -48,8 +48,8 @@ std::string ZipArchive::read(const std::string& entry) const {
   // expands at most ~1032:1) and below 1 GiB, or a few bytes of header could claim gigabytes.
   const zip_uint64_t stored = (st.valid & ZIP_STAT_COMP_SIZE) ? st.comp_size : st.size;
   if (st.size > (zip_uint64_t{1} << 30) || st.size > 1100 * stored + (zip_uint64_t{1} << 20)) {
-    throw FormatError(path_ + ": entry '" + entry + "' claims " + std::to_string(st.size) + " bytes from " + std::to_string(stored) +
-                      " stored (a corrupt or hostile archive)");
+    throw FormatError(path_ + ": entry '" + entry + "' claims " + std::to_string(st.size) + " bytes from " +
+                      std::to_string(stored) + " stored (a corrupt or hostile archive)");
   }
   zip_file_t* f = zip_fopen(impl_->archive, entry.c_str(), 0);
   if (!f) throw IoError(path_ + ": cannot open entry '" + entry + "'");
@@ -117,14 +117,40 @@ std::vector<std::string> javaClassUtf8Constants(const std::string& b, const std:
         out.push_back(std::move(s));
         break;
       }
-      case 3: case 4: need(4); pos += 4; break;               // int, float
-      case 5: case 6: need(8); pos += 8; ++i; break;          // long, double take two slots
-      case 7: case 8: case 16: case 19: case 20: need(2); pos += 2; break;
-      case 9: case 10: case 11: case 12: case 17: case 18: need(4); pos += 4; break;
-      case 15: need(3); pos += 3; break;
+      case 3:
+      case 4:
+        need(4);
+        pos += 4;
+        break;  // int, float
+      case 5:
+      case 6:
+        need(8);
+        pos += 8;
+        ++i;
+        break;  // long, double take two slots
+      case 7:
+      case 8:
+      case 16:
+      case 19:
+      case 20:
+        need(2);
+        pos += 2;
+        break;
+      case 9:
+      case 10:
+      case 11:
+      case 12:
+      case 17:
+      case 18:
+        need(4);
+        pos += 4;
+        break;
+      case 15:
+        need(3);
+        pos += 3;
+        break;
       default:
-        throw FormatError(what + ": unknown constant pool tag " + std::to_string(tag) +
-                          " at entry " + std::to_string(i));
+        throw FormatError(what + ": unknown constant pool tag " + std::to_string(tag) + " at entry " + std::to_string(i));
     }
   }
   return out;

@@ -43,8 +43,11 @@ class AcOnlySelector : public ViewSelector {
     s.index = best;
     s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
     diag_.candidate_ac = ac;
-    s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"geo_choice", static_cast<double>(geo_choice)},
-                {"geo_choice_ac", ac[geo_choice]}, {"proxy_voxels", voxels}};
+    s.scores = {{"geo", candidates[best].geo_gain},
+                {"ac", ac[best]},
+                {"geo_choice", static_cast<double>(geo_choice)},
+                {"geo_choice_ac", ac[geo_choice]},
+                {"proxy_voxels", voxels}};
     return s;
   }
   std::string name() const override { return "ac-only"; }

@@ -11,8 +11,10 @@ std::vector<double> normaliseScores(const std::vector<double>& x, ScoreNormalisa
   if (x.empty()) return out;
   const auto [mn, mx] = std::minmax_element(x.begin(), x.end());
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (mode == ScoreNormalisation::kMax) out[i] = *mx > 0 ? x[i] / *mx : 0.0;
-    else out[i] = *mx > *mn ? (x[i] - *mn) / (*mx - *mn) : 0.0;
+    if (mode == ScoreNormalisation::kMax)
+      out[i] = *mx > 0 ? x[i] / *mx : 0.0;
+    else
+      out[i] = *mx > *mn ? (x[i] - *mn) / (*mx - *mn) : 0.0;
   }
   return out;
 }
@@ -31,7 +33,7 @@ std::size_t floorArgmax(const std::vector<std::size_t>& floor, const std::vector
   double best_s = -1;
   for (std::size_t i : floor) {
     const double score = geo_hat[i] + lambda * ac_hat[i];  // eq. 10
-    if (score > best_s) {  // eq. 13; strict: ties keep the lowest index
+    if (score > best_s) {                                  // eq. 13; strict: ties keep the lowest index
       best_s = score;
       best = i;
     }
@@ -70,8 +72,8 @@ std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector
   return floor[winner];
 }
 
-bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& ac,
-                          double lambda, double m_lo, double m_hi) {
+bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat,
+                          const std::vector<double>& ac, double lambda, double m_lo, double m_hi) {
   return floorWinner(floor, geo_hat, ac, ac, lambda, m_lo, m_hi) != std::numeric_limits<std::size_t>::max();
 }
 

@@ -24,8 +24,8 @@ class NearestSelector : public ViewSelector {
     Selection s;
     s.index = best;
     s.reason = SelectionReason::kNearest;
-    s.scores = {{"geo", candidates[best].geo_gain}, {"distance_m", std::sqrt(best_d2)},
-                {"geo_choice", static_cast<double>(geo_choice)}};
+    s.scores = {
+        {"geo", candidates[best].geo_gain}, {"distance_m", std::sqrt(best_d2)}, {"geo_choice", static_cast<double>(geo_choice)}};
     return s;
   }
   std::string name() const override { return "nearest"; }

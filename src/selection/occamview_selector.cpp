@@ -68,12 +68,12 @@ void OccamViewConfig::validate() const {
 }
 
 struct OccamViewSelector::Coverage {
-  std::vector<double> ac;    ///< exact AC; NaN where pruning showed it cannot matter
-  std::size_t positions = 0;  ///< distinct camera centres among the candidates
-  std::size_t walked = 0;     ///< positions whose walk started
-  double ac_max_hi = 0;       ///< > 0: the exact maximum was not needed; it lies in [max AC, ac_max_hi]
-  std::size_t decided = kNone;  ///< the winner, when decided on brackets (then max lo > 0)
-  double decided_m = 0;       ///< there: the maximum's lower end
+  std::vector<double> ac;              ///< exact AC; NaN where pruning showed it cannot matter
+  std::size_t positions = 0;           ///< distinct camera centres among the candidates
+  std::size_t walked = 0;              ///< positions whose walk started
+  double ac_max_hi = 0;                ///< > 0: the exact maximum was not needed; it lies in [max AC, ac_max_hi]
+  std::size_t decided = kNone;         ///< the winner, when decided on brackets (then max lo > 0)
+  double decided_m = 0;                ///< there: the maximum's lower end
   double items = 0, items_walked = 0;  ///< pruned: the voxels the started walks hold, and walked
   bool pruned = false;
 };
@@ -207,8 +207,8 @@ OccamViewSelector::Coverage OccamViewSelector::prunedCoverage(const SelectionCon
       bool contested = false;
       for (std::size_t i : floor) {
         if (i == w) continue;
-        const bool reaches = m > 0 ? geo_hat[i] + config_.lambda * (hi[i] / m) >= ws - margin
-                                   : hi[i] > 0 || geo_hat[i] >= ws - margin;
+        const bool reaches =
+            m > 0 ? geo_hat[i] + config_.lambda * (hi[i] / m) >= ws - margin : hi[i] > 0 || geo_hat[i] >= ws - margin;
         if (!reaches) continue;
         contested = true;
         want(i);
@@ -226,7 +226,8 @@ OccamViewSelector::Coverage OccamViewSelector::prunedCoverage(const SelectionCon
     for (long r = 0; r < nr; ++r) {
       const std::size_t p = round[static_cast<std::size_t>(r)];
       if (!walks[p]) walks[p] = std::make_unique<PositionWalk>(sp, ctx.grid, ctx.camera, candidates, at[p], config_, true);
-      walks[p]->advance(std::max<std::size_t>(kMinPieceItems, (walks[p]->items() + PositionWalk::kStride - 1) / PositionWalk::kStride));
+      walks[p]->advance(
+          std::max<std::size_t>(kMinPieceItems, (walks[p]->items() + PositionWalk::kStride - 1) / PositionWalk::kStride));
     }
     for (std::size_t p : round) {
       const PositionWalk& w = *walks[p];
@@ -264,8 +265,11 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     s.index = geo_choice;
     s.reason = SelectionReason::kFallback;
     s.note = why;
-    s.scores = {{"geo", candidates[geo_choice].geo_gain}, {"geo_choice", static_cast<double>(geo_choice)},
-                {"objects", tally.objects}, {"objects_used", tally.used}, {"proxy_voxels", tally.voxels}};
+    s.scores = {{"geo", candidates[geo_choice].geo_gain},
+                {"geo_choice", static_cast<double>(geo_choice)},
+                {"objects", tally.objects},
+                {"objects_used", tally.used},
+                {"proxy_voxels", tally.voxels}};
     return s;
   };
   if (!ctx.objects || ctx.objects->empty()) return fallback("memory_empty");
@@ -329,10 +333,17 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   Selection s;
   s.index = best;
   s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
-  s.scores = {{"geo", candidates[best].geo_gain}, {"ac", ac[best]}, {"ac_hat", best_ac_hat}, {"s", best_s},
-              {"floor_size", static_cast<double>(diag_.floor_set.size())}, {"geo_choice", static_cast<double>(geo_choice)},
-              {"geo_choice_ac", ac[geo_choice]}, {"objects", tally.objects}, {"objects_used", tally.used},
-              {"proxy_voxels", tally.voxels}, {"ac_positions", static_cast<double>(cov.walked)},
+  s.scores = {{"geo", candidates[best].geo_gain},
+              {"ac", ac[best]},
+              {"ac_hat", best_ac_hat},
+              {"s", best_s},
+              {"floor_size", static_cast<double>(diag_.floor_set.size())},
+              {"geo_choice", static_cast<double>(geo_choice)},
+              {"geo_choice_ac", ac[geo_choice]},
+              {"objects", tally.objects},
+              {"objects_used", tally.used},
+              {"proxy_voxels", tally.voxels},
+              {"ac_positions", static_cast<double>(cov.walked)},
               {"positions", static_cast<double>(cov.positions)}};
   if (cov.ac_max_hi > 0) s.scores.push_back({"ac_max_upper", cov.ac_max_hi});
   if (cov.pruned) {

@@ -103,8 +103,8 @@ OCCAMVIEW_TARGET_AVX512 int grownAvx512(const ProxyArrays& q, const GrownFrame& 
 }  // namespace
 
 PositionWalk::PositionWalk(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
-             std::span<const Candidate> candidates, std::vector<std::size_t> members, const OccamViewConfig& cfg,
-             bool items)
+                           std::span<const Candidate> candidates, std::vector<std::size_t> members, const OccamViewConfig& cfg,
+                           bool items)
     : sp_(sp), grid_(grid), camera_(camera), cfg_(cfg), members_(std::move(members)) {
   const std::size_t nm = members_.size(), np = sp.proxies.size();
   o_ = candidates[members_.front()].T_W_C.translation().cast<double>();
@@ -206,7 +206,6 @@ void PositionWalk::advance(std::size_t n) {
   next_ = end;
 }
 
-
 double PositionWalk::sum(std::size_t m, bool upper) const {
   const std::size_t np = sp_.proxies.size();
   double s = 0;
@@ -217,12 +216,12 @@ double PositionWalk::sum(std::size_t m, bool upper) const {
   return s;
 }
 
-
 // The grown tests of eq. 9's indicators for view m on the voxels of proxy j, eight float lanes:
 // the outward test on a margin of 1e-4 m² (float rounding ~1e-6·|c − o|), the frustum on 1e-4 in
 // depth and in normalised image coordinates (≈ 0.02 px; the exact test is itself in float).
 // Writes 1/0 per voxel to out (when not null); returns the count.
-long PositionWalk::grownTests(const ProxyArrays& q, std::size_t m, double ul, double ur, double vt, double vb, std::uint8_t* out) const {
+long PositionWalk::grownTests(const ProxyArrays& q, std::size_t m, double ul, double ur, double vt, double vb,
+                              std::uint8_t* out) const {
   GrownFrame f;
   const float e = f.e;
   f.zn = static_cast<float>(cfg_.near_m) - e;
@@ -235,12 +234,11 @@ long PositionWalk::grownTests(const ProxyArrays& q, std::size_t m, double ul, do
   f.oy = static_cast<float>(o_.y());
   f.oz = static_cast<float>(o_.z());
   f.wmin = cfg_.outward ? -1e-4f : -std::numeric_limits<float>::infinity();  // off: all pass
-  const Eigen::Matrix3f R = T_C_W_[m].linear().transpose();  // columns: camera axes in W
+  const Eigen::Matrix3f R = T_C_W_[m].linear().transpose();                  // columns: camera axes in W
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) f.r[3 * a + b] = R(b, a);  // row a of the rotation W → C
   return simdLevel() == SimdLevel::kAvx512 ? grownAvx512(q, f, out) : grownAvx2(q, f, out);
 }
-
 
 std::vector<std::vector<std::size_t>> byPosition(std::span<const Candidate> candidates) {
   std::map<std::array<float, 3>, std::size_t> index;
@@ -272,9 +270,8 @@ std::vector<double> coverage(const StepProxies& sp, const OccupancyGrid& grid, c
 
 }  // namespace detail
 
-std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
-                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
-                                  const OccamViewConfig& cfg, int num_threads) {
+std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid, const PinholeCamera& camera,
+                                  std::span<const Candidate> candidates, const OccamViewConfig& cfg, int num_threads) {
   return detail::coverage(detail::StepProxies(proxies, cfg), grid, camera, candidates, cfg, num_threads, false);
 }
 

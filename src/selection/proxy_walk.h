@@ -83,8 +83,7 @@ class PositionWalk {
   /// The walk for the views `members` of `candidates` (one camera centre). items = false: only
   /// the ray-free bound (hi) is wanted; nothing can be walked.
   PositionWalk(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
-               std::span<const Candidate> candidates, std::vector<std::size_t> members, const OccamViewConfig& cfg,
-               bool items);
+               std::span<const Candidate> candidates, std::vector<std::size_t> members, const OccamViewConfig& cfg, bool items);
 
   const std::vector<std::size_t>& members() const { return members_; }
   bool done() const { return next_ == order_.size(); }

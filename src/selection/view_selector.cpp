@@ -7,12 +7,18 @@ namespace occamview {
 
 const char* toString(SelectionReason r) {
   switch (r) {
-    case SelectionReason::kGeometric: return "geometric";
-    case SelectionReason::kObjectCoverage: return "object_coverage";
-    case SelectionReason::kFallback: return "fallback";
-    case SelectionReason::kRandom: return "random";
-    case SelectionReason::kNearest: return "nearest";
-    case SelectionReason::kExternal: return "external";
+    case SelectionReason::kGeometric:
+      return "geometric";
+    case SelectionReason::kObjectCoverage:
+      return "object_coverage";
+    case SelectionReason::kFallback:
+      return "fallback";
+    case SelectionReason::kRandom:
+      return "random";
+    case SelectionReason::kNearest:
+      return "nearest";
+    case SelectionReason::kExternal:
+      return "external";
   }
   return "?";
 }

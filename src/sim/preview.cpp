@@ -13,8 +13,7 @@ ImageRgb8 renderTopDownPreview(const Scene& scene, const Raycaster& rc, const Pr
   const int w = std::max(1, static_cast<int>(std::ceil(size.x() * cfg.pixels_per_m)));
   const int h = std::max(1, static_cast<int>(std::ceil(size.y() * cfg.pixels_per_m)));
   if (static_cast<long long>(w) * h > 64LL * 1024 * 1024) {
-    throw ConfigError("preview: " + std::to_string(w) + "x" + std::to_string(h) +
-                      " pixels is too large; lower pixels_per_m");
+    throw ConfigError("preview: " + std::to_string(w) + "x" + std::to_string(h) + " pixels is too large; lower pixels_per_m");
   }
   std::vector<char> skip(scene.objects.size(), 0);
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {

@@ -21,9 +21,9 @@ struct Raycaster::Impl {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
   std::string last_error;
-  std::vector<Vec3f> normals;  // per-triangle unit normals (front = counter-clockwise side)
-  const float* vertices = nullptr;     // Embree's vertex buffer (the scene keeps it alive)
-  const unsigned* indices = nullptr;   // Embree's index buffer
+  std::vector<Vec3f> normals;         // per-triangle unit normals (front = counter-clockwise side)
+  const float* vertices = nullptr;    // Embree's vertex buffer (the scene keeps it alive)
+  const unsigned* indices = nullptr;  // Embree's index buffer
 
   ~Impl() {
     if (scene) rtcReleaseScene(scene);
@@ -43,12 +43,10 @@ Raycaster::Raycaster(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
   rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
   rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_ROBUST);
   RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                         RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                         mesh.numVertices() + 1));
-  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-      geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
-      std::max<std::size_t>(mesh.numTriangles(), 1)));
+  auto* vb = static_cast<float*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.numVertices() + 1));
+  auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                            3 * sizeof(unsigned), std::max<std::size_t>(mesh.numTriangles(), 1)));
   impl_->check("buffer allocation");
   impl_->vertices = vb;
   impl_->indices = ib;
@@ -63,8 +61,7 @@ Raycaster::Raycaster(const Mesh& mesh) : impl_(std::make_unique<Impl>()) {
     ib[3 * f] = t[0];
     ib[3 * f + 1] = t[1];
     ib[3 * f + 2] = t[2];
-    const Vec3f n = (mesh.positions_W[t[1]] - mesh.positions_W[t[0]])
-                        .cross(mesh.positions_W[t[2]] - mesh.positions_W[t[0]]);
+    const Vec3f n = (mesh.positions_W[t[1]] - mesh.positions_W[t[0]]).cross(mesh.positions_W[t[2]] - mesh.positions_W[t[0]]);
     impl_->normals[f] = n.norm() > 0.f ? Vec3f(n.normalized()) : Vec3f::UnitZ();
   }
   if (mesh.numTriangles() == 0) {
@@ -185,13 +182,13 @@ float Raycaster::surfaceDistance(const Vec3f& p, float max_distance) const {
   RTCPointQueryContext ctx;
   rtcInitPointQueryContext(&ctx);
   const double r = max_distance;
-  PointQueryState s{impl_->vertices, impl_->indices, p.cast<double>(), std::isfinite(r) ? r * r : std::numeric_limits<double>::infinity(), false};
+  PointQueryState s{impl_->vertices, impl_->indices, p.cast<double>(),
+                    std::isfinite(r) ? r * r : std::numeric_limits<double>::infinity(), false};
   rtcPointQuery(impl_->scene, &q, &ctx, closestTriangle, &s);
   return s.found ? static_cast<float>(std::sqrt(s.best2)) : std::numeric_limits<float>::infinity();
 }
 
-void Raycaster::intersect8(const Vec3f* o, const Vec3f* d, const bool* valid,
-                           RayHit* hits) const {
+void Raycaster::intersect8(const Vec3f* o, const Vec3f* d, const bool* valid, RayHit* hits) const {
   alignas(32) int mask[8];
   alignas(32) RTCRayHit8 rh;
   for (int i = 0; i < 8; ++i) {

@@ -11,8 +11,7 @@
 namespace occamview {
 
 Simulator::Simulator(const Scene& scene, SimulatorConfig config)
-    : scene_(scene), config_(std::move(config)),
-      raycaster_(std::make_unique<Raycaster>(scene.mesh)) {
+    : scene_(scene), config_(std::move(config)), raycaster_(std::make_unique<Raycaster>(scene.mesh)) {
   config_.camera.validate("simulator camera");
   if (config_.supersample < 1 || config_.supersample > 8) {
     throw ConfigError("sim.supersample: " + std::to_string(config_.supersample) + " is not in 1..8");

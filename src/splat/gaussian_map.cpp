@@ -59,8 +59,8 @@ void GaussianMap::clear() {
 
 void GaussianMap::validate(const std::string& what) const {
   const std::size_t n = size();
-  if (means.size() != 3 * n || log_scales.size() != static_cast<std::size_t>(scaleDims()) * n ||
-      rgb.size() != 3 * n || rotations.size() != (anisotropic_ ? 4 * n : 0)) {
+  if (means.size() != 3 * n || log_scales.size() != static_cast<std::size_t>(scaleDims()) * n || rgb.size() != 3 * n ||
+      rotations.size() != (anisotropic_ ? 4 * n : 0)) {
     throw FormatError(what + ": Gaussian parameter arrays disagree in length");
   }
   for (const auto* v : {&means, &log_scales, &rotations, &opacity_logits, &rgb}) {
@@ -90,10 +90,14 @@ void saveGaussianPly(const GaussianMap& map, const std::string& path) {
     p.values.resize(n, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
       double x = 0.0;
-      if (name == "x" || name == "y" || name == "z") x = map.means[3 * i + (name[0] - 'x')];
-      else if (name.starts_with("f_dc_")) x = (map.rgb[3 * i + (name[5] - '0')] - 0.5) / kShC0;
-      else if (name == "opacity") x = map.opacity_logits[i];
-      else if (name.starts_with("scale_")) x = map.log_scales[sd * i + (sd == 3 ? name[6] - '0' : 0)];
+      if (name == "x" || name == "y" || name == "z")
+        x = map.means[3 * i + (name[0] - 'x')];
+      else if (name.starts_with("f_dc_"))
+        x = (map.rgb[3 * i + (name[5] - '0')] - 0.5) / kShC0;
+      else if (name == "opacity")
+        x = map.opacity_logits[i];
+      else if (name.starts_with("scale_"))
+        x = map.log_scales[sd * i + (sd == 3 ? name[6] - '0' : 0)];
       else if (name.starts_with("rot_")) {
         const int k = name[4] - '0';
         x = map.anisotropic() ? map.rotations[4 * i + k] : (k == 0 ? 1.0 : 0.0);
@@ -124,8 +128,8 @@ GaussianMap loadGaussianPly(const std::string& path) {
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3f c(static_cast<float>(dc0[i] * kShC0 + 0.5), static_cast<float>(dc1[i] * kShC0 + 0.5),
                   static_cast<float>(dc2[i] * kShC0 + 0.5));
-    m.add(Vec3f(static_cast<float>(x[i]), static_cast<float>(y[i]), static_cast<float>(z[i])),
-          static_cast<float>(s0[i]), static_cast<float>(op[i]), c);
+    m.add(Vec3f(static_cast<float>(x[i]), static_cast<float>(y[i]), static_cast<float>(z[i])), static_cast<float>(s0[i]),
+          static_cast<float>(op[i]), c);
     if (aniso) {
       m.log_scales[3 * i + 1] = static_cast<float>(s1[i]);
       m.log_scales[3 * i + 2] = static_cast<float>(s2[i]);
@@ -145,7 +149,9 @@ std::vector<Vec3f> thinnedCenters(const GaussianMap& map, double voxel_m) {
   std::vector<Vec3f> out;
   for (std::size_t i = 0; i < map.size(); ++i) {
     const Vec3f p(map.means[3 * i], map.means[3 * i + 1], map.means[3 * i + 2]);
-    const auto q = [&](float c) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(c / voxel_m)) & 0x1FFFFF); };
+    const auto q = [&](float c) {
+      return static_cast<std::uint64_t>(static_cast<std::int64_t>(std::floor(c / voxel_m)) & 0x1FFFFF);
+    };
     const std::uint64_t key = q(p.x()) | (q(p.y()) << 21) | (q(p.z()) << 42);
     if (seen.insert(key).second) out.push_back(p);
   }

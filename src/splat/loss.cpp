@@ -148,9 +148,8 @@ LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& dep
 
 template float ssim<float>(const std::vector<float>&, const std::vector<float>&, int, int, std::vector<float>*);
 template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int, std::vector<double>*);
-template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&,
-                                              const std::vector<float>&, const std::vector<float>&, int, int,
-                                              const LossWeights&);
+template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&, const std::vector<float>&,
+                                              const std::vector<float>&, int, int, const LossWeights&);
 template LossResult<double> mappingLoss<double>(const std::vector<double>&, const std::vector<double>&,
                                                 const std::vector<double>&, const std::vector<double>&, int, int,
                                                 const LossWeights&);

@@ -1,11 +1,11 @@
 #include "occamview/splat/mapper.h"
-#include "occamview/core/rng.h"
 
 #include <algorithm>
 #include <cmath>
 
 #include "occamview/core/error.h"
 #include "occamview/core/memory.h"
+#include "occamview/core/rng.h"
 #include "occamview/splat/adam.h"
 
 namespace occamview {
@@ -28,8 +28,8 @@ RenderOutput<float> Mapper::render(const Pose& T_W_C) const {
 Keyframe Mapper::toView(const Frame& f, int index) const {
   if (f.depth.width() != camera_.width || f.depth.height() != camera_.height || f.rgb.channels() != 3) {
     throw ConfigError("mapper: frame " + std::to_string(index) + " is " + std::to_string(f.depth.width()) + "x" +
-                      std::to_string(f.depth.height()) + ", the mapper's camera " + std::to_string(camera_.width) +
-                      "x" + std::to_string(camera_.height));
+                      std::to_string(f.depth.height()) + ", the mapper's camera " + std::to_string(camera_.width) + "x" +
+                      std::to_string(camera_.height));
   }
   Keyframe k;
   k.frame_index = index;

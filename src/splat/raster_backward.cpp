@@ -1,9 +1,8 @@
 // The rasteriser's backward stage: each pixel's list walked from the back, T recovered by division
 // (as the reference 3DGS rasteriser does), one gradient record per (tile, entry) reduced per
 // Gaussian in tile order (deterministic), then the chain rule through the projection.
-#include "occamview/splat/rasterizer.h"
-
 #include "occamview/core/error.h"
+#include "occamview/splat/rasterizer.h"
 #include "raster_tile.h"
 
 namespace occamview {
@@ -99,8 +98,7 @@ template <typename T, int W>
     }
     const T mx = e.mx, my = e.my, a = e.ca, b = e.cb, c = e.cc, lo2 = e.log2_o;
     const T cr = e.r, cg = e.g, cbl = e.b, zz = e.z;
-    const T qa = static_cast<T>(-0.5 * kLog2e) * a, qb = static_cast<T>(-kLog2e) * b,
-            qc = static_cast<T>(-0.5 * kLog2e) * c;
+    const T qa = static_cast<T>(-0.5 * kLog2e) * a, qb = static_cast<T>(-kLog2e) * b, qc = static_cast<T>(-0.5 * kLog2e) * c;
     const I jv = I{} + static_cast<Int>(j);
     const ColumnTerms<T, W> col(X, mx, qa, qb);
     // Σ over pixels of dL/dpower times dx, dy, dx², dx·dy and dy² give the conic and mean terms:
@@ -113,7 +111,7 @@ template <typename T, int W>
       for (int h = 0; h < kVecs; ++h) {
         const int k = row * kTileSize + h * W;
         const V t = mulAdd(col.bx[h], zero + dy, col.ax[h] + cy);
-        const V raw = Ln::exp2(Ln::max(t, lo));  // o·G
+        const V raw = Ln::exp2(Ln::max(t, lo));     // o·G
         const V alpha = Ln::min(raw, zero + amax);  // as in the forward pass
         // Pixel k is evaluated for the entries j < ncon[k]. (Integer compare, and the masks as
         // nested selects: GCC 12 splits some 16-lane float-compare masks into scalar compares.)
@@ -127,7 +125,8 @@ template <typename T, int W>
         const V ua = Ln::keep(use, alpha);  // α where used, else 0
         const V Tj = Ln::load(Tr + k) / (one - ua);
         const V g0 = Ln::load(G0 + k), g1 = Ln::load(G1 + k), g2 = Ln::load(G2 + k), gd = Ln::load(GD + k);
-        const V cgs = mulAdd(zero + zz, gd, mulAdd(zero + cbl, g2, mulAdd(zero + cg, g1, mulAdd(zero + cr, g0, Ln::load(GS + k)))));
+        const V cgs =
+            mulAdd(zero + zz, gd, mulAdd(zero + cbl, g2, mulAdd(zero + cg, g1, mulAdd(zero + cr, g0, Ln::load(GS + k)))));
         const V bk = Ln::load(B + k);
         const V diff = cgs - bk;
         // dL/dα, where α is not clamped at alpha_max (there it does not depend on o or power).
@@ -167,9 +166,7 @@ template <typename T, int W>
   return static_cast<std::uint64_t>(Ln::sum(evaluated));
 }
 
-std::uint64_t backwardTileF8(const BackwardTileInput<float>& in, PairGrad<float>* rec) {
-  return backwardTile<float, 8>(in, rec);
-}
+std::uint64_t backwardTileF8(const BackwardTileInput<float>& in, PairGrad<float>* rec) { return backwardTile<float, 8>(in, rec); }
 // (The AVX-512 build of the 8-lane kernel: its 16-lane form was not faster.)
 OCCAMVIEW_TARGET_AVX512 std::uint64_t backwardTileF16(const BackwardTileInput<float>& in, PairGrad<float>* rec) {
   return backwardTile<float, 8>(in, rec);
@@ -179,18 +176,17 @@ template <typename T>
 std::uint64_t backwardTileAny(const BackwardTileInput<T>& in, PairGrad<T>* rec) {
   if constexpr (std::is_same_v<T, float>) {
     return simdLevel() == SimdLevel::kAvx512 ? backwardTileF16(in, rec) : backwardTileF8(in, rec);
-  }
-  else return backwardTile<T, 1>(in, rec);
+  } else
+    return backwardTile<T, 1>(in, rec);
 }
 
 }  // namespace
 
 template <typename T>
-GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera,
-                                         const Pose& T_W_C, const RenderOutput<T>& fwd,
-                                         const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
-                                         const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated,
-                                         std::uint64_t* pairs_listed) const {
+GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                                         const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
+                                         const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
+                                         std::uint64_t* pairs_evaluated, std::uint64_t* pairs_listed) const {
   const CamT K = camOf(camera);
   const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
   if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
@@ -281,8 +277,8 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
     // J's dependence on the camera-frame centre.
     dL_dpc.x() += dL_dJ(0, 2) * (-fx * iz2);
     dL_dpc.y() += dL_dJ(1, 2) * (-fy * iz2);
-    dL_dpc.z() += dL_dJ(0, 0) * (-fx * iz2) + dL_dJ(0, 2) * (T(2) * fx * pc.x() * iz2 * iz) +
-                  dL_dJ(1, 1) * (-fy * iz2) + dL_dJ(1, 2) * (T(2) * fy * pc.y() * iz2 * iz);
+    dL_dpc.z() += dL_dJ(0, 0) * (-fx * iz2) + dL_dJ(0, 2) * (T(2) * fx * pc.x() * iz2 * iz) + dL_dJ(1, 1) * (-fy * iz2) +
+                  dL_dJ(1, 2) * (T(2) * fy * pc.y() * iz2 * iz);
     // mean2d and depth.
     dL_dpc.x() += a.mean2d[0] * fx * iz;
     dL_dpc.y() += a.mean2d[1] * fy * iz;

@@ -18,8 +18,8 @@ namespace occamview::raster {
 // c < n_count gives the same rectangles (an empty one is skipped), for a caller whose items are a
 // scattered order of an array it can read in sequence.
 template <typename CountRect, typename RectOf, typename IdOf>
-void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf rectOf, IdOf idOf, int tiles,
-               int tiles_x, std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
+void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf rectOf, IdOf idOf, int tiles, int tiles_x,
+               std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
   // Rectangles of at most 2 × 2 tiles (nearly all: a footprint narrower than a tile) take a
   // branch-free path that visits four cells and adds 0 or 1 to each (a cell outside the
   // rectangle gets 0; the counters are padded so that every such index exists; a fill for a
@@ -127,8 +127,8 @@ void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, std
   // Counted in index order (the rectangles in sequence), filled in depth order.
   binByRect(
       n, [&](std::size_t i) { return &p.tile_rect[4 * i]; }, order.size(),
-      [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; }, tiles,
-      tiles_x, offsets, ids);
+      [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; }, tiles, tiles_x, offsets,
+      ids);
 }
 
 }  // namespace occamview::raster

@@ -1,8 +1,7 @@
 // The rasteriser's coverage stage: which pixels of a view no Gaussian contributes to (what IG_geo
 // counts), for many views from one position at a time.
-#include "occamview/splat/rasterizer.h"
-
 #include "occamview/core/error.h"
+#include "occamview/splat/rasterizer.h"
 #include "raster_binning.h"
 #include "raster_tile.h"
 
@@ -35,8 +34,8 @@ struct CoverScratch {
 // left open. Each Gaussian is tested on the tile rows its contributing ellipse reaches (|y − my| ≤
 // ey): outside them power < min_power, so skipping them changes nothing.
 template <typename T>
-[[gnu::always_inline]] inline void coverTile(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count,
-                                             int x0, int y0, int nx, int ny, T* open) {
+[[gnu::always_inline]] inline void coverTile(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0,
+                                             int y0, int nx, int ny, T* open) {
   alignas(64) T X[kTileSize];
   T remaining = 0;
   for (int k = 0; k < kTileSize; ++k) X[k] = static_cast<T>(x0 + k);
@@ -67,23 +66,25 @@ template <typename T>
   }
 }
 
-void coverTileF2(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
-                 int ny, float* open) {
+void coverTileF2(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx, int ny,
+                 float* open) {
   coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
-OCCAMVIEW_TARGET_AVX512 void coverTileF512(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count,
-                                    int x0, int y0, int nx, int ny, float* open) {
+OCCAMVIEW_TARGET_AVX512 void coverTileF512(const CoverGaussian<float>* vis, const std::uint32_t* ids, std::size_t count, int x0,
+                                           int y0, int nx, int ny, float* open) {
   coverTile<float>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
 template <typename T>
-void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx,
-                  int ny, T* open) {
+void coverTileAny(const CoverGaussian<T>* vis, const std::uint32_t* ids, std::size_t count, int x0, int y0, int nx, int ny,
+                  T* open) {
   if constexpr (std::is_same_v<T, float>) {
-    if (simdLevel() == SimdLevel::kAvx512) coverTileF512(vis, ids, count, x0, y0, nx, ny, open);
-    else coverTileF2(vis, ids, count, x0, y0, nx, ny, open);
-  }
-  else coverTile<T>(vis, ids, count, x0, y0, nx, ny, open);
+    if (simdLevel() == SimdLevel::kAvx512)
+      coverTileF512(vis, ids, count, x0, y0, nx, ny, open);
+    else
+      coverTileF2(vis, ids, count, x0, y0, nx, ny, open);
+  } else
+    coverTile<T>(vis, ids, count, x0, y0, nx, ny, open);
 }
 
 }  // namespace
@@ -139,8 +140,7 @@ CoverageCache<T> Rasterizer<T>::prepareCoverage(const GaussianParams<T>& g) cons
 }
 
 template <typename T>
-std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const GaussianParams<T>& g,
-                                                                    const PinholeCamera& camera,
+std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const GaussianParams<T>& g, const PinholeCamera& camera,
                                                                     const std::vector<Pose>& poses,
                                                                     const CoverageCache<T>* cache) const {
   camera.validate("rasterizer camera");
@@ -190,16 +190,21 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   std::vector<std::uint32_t>& cand = scratch.cand;
   std::vector<T>& soa = scratch.soa;
   std::vector<std::int32_t>& rects = scratch.rects;
-  const ScreenK SK{static_cast<float>(K.fx), static_cast<float>(K.fy),    static_cast<float>(K.cx),
-                   static_cast<float>(K.cy), static_cast<float>(config_.dilation_px2), config_.sigma_extent,
-                   K.tiles_x,                K.tiles_y};
+  const ScreenK SK{static_cast<float>(K.fx),
+                   static_cast<float>(K.fy),
+                   static_cast<float>(K.cx),
+                   static_cast<float>(K.cy),
+                   static_cast<float>(config_.dilation_px2),
+                   config_.sigma_extent,
+                   K.tiles_x,
+                   K.tiles_y};
   std::vector<std::uint32_t>& offsets = scratch.offsets;
   std::vector<std::uint32_t>& ids = scratch.ids;
   for (const Pose& pose : poses) {
     const Eigen::Matrix3d Rd = pose.linear().cast<double>().transpose();
     const M3<T> W = Rd.cast<T>();
-    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2),
-            w20 = W(2, 0), w21 = W(2, 1), w22 = W(2, 2);
+    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
+            w21 = W(2, 1), w22 = W(2, 2);
     // Pass 1 (vectorised): a footprint bound that can only over-estimate what pass 2 computes:
     // λmax(J V Jᵀ) ≤ trace ≤ smax² (f/z)² (1 + (x² + y²)/z²), so the tile rectangle of the
     // Gaussian lies inside mean ± 3·sqrt(that + dilation) (+1 px for the ceil).
@@ -216,8 +221,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       const T u = fx * px * iz + cx, v = fy * py * iz + cy;
       const T sf = smax[i] * fmax * iz;
       const T r = ext * std::sqrt(sf * sf * (T(1) + (px * px + py * py) * iz * iz) + dil) + T(1);
-      const bool in = (pz > near) & (u + r >= T(0)) & (u - r < wmax) & (v + r >= T(0)) & (v - r < hmax) &
-                      (pmin[i] <= T(0));
+      const bool in = (pz > near) & (u + r >= T(0)) & (u - r < wmax) & (v + r >= T(0)) & (v - r < hmax) & (pmin[i] <= T(0));
       mb[i] = in ? 1 : 0;
     }
     // Pass 2: the EWA footprint of what may be visible (in lanes for isotropic maps).
@@ -262,8 +266,10 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       // The kept ones, in order, as records.
       std::size_t kept = 0;
       for (std::size_t k = 0; k < nc; ++k) {
-        vis[kept] = Vis{smean[2 * k], smean[2 * k + 1], sa[3 * k], sa[3 * k + 1], sa[3 * k + 2], gp[k], sey[k],
-                        {rc[4 * k], rc[4 * k + 1], rc[4 * k + 2], rc[4 * k + 3]}};
+        vis[kept] = Vis{smean[2 * k],  smean[2 * k + 1],
+                        sa[3 * k],     sa[3 * k + 1],
+                        sa[3 * k + 2], gp[k],
+                        sey[k],        {rc[4 * k], rc[4 * k + 1], rc[4 * k + 2], rc[4 * k + 3]}};
         kept += static_cast<std::size_t>(ko[k]);
       }
       vis.resize(kept);
@@ -281,8 +287,8 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
         const T det = A * C - B * B;
         if (!(det > T(0))) continue;
         const T mid = T(0.5) * (A + C);
-        const double r = std::ceil(config_.sigma_extent *
-                                   std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
+        const double r =
+            std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(mid + std::sqrt(std::max(T(0.1), mid * mid - det)))));
         vis[k] = Vis{mx, my, C / det, -B / det, A / det, pmin[i], rowReachOfLog(C, -pmin[i]), {0, 0, 0, 0}};
         keep[k] = tileRect(mx, my, r, K.tiles_x, K.tiles_y, vis[k].rect) ? 1 : 0;
       }
@@ -294,9 +300,8 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
     }
     // Bin (order within a tile does not matter for "any contributor").
     binByRect(
-        vis.size(), [&vis](std::size_t k) { return vis[k].rect; }, vis.size(),
-        [&vis](std::size_t k) { return vis[k].rect; }, [](std::size_t k) { return static_cast<std::uint32_t>(k); },
-        tiles, K.tiles_x, offsets, ids);
+        vis.size(), [&vis](std::size_t k) { return vis[k].rect; }, vis.size(), [&vis](std::size_t k) { return vis[k].rect; },
+        [](std::size_t k) { return static_cast<std::uint32_t>(k); }, tiles, K.tiles_x, offsets, ids);
     std::vector<std::uint8_t> covered(static_cast<std::size_t>(K.W) * K.H, 0);
     const std::vector<Vis>& vis_a = vis;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threadsFor(config_))
@@ -304,8 +309,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
       const int x0 = (tile % K.tiles_x) * kTileSize, y0 = (tile / K.tiles_x) * kTileSize;
       const int nx = std::min(kTileSize, K.W - x0), ny = std::min(kTileSize, K.H - y0);
       alignas(64) T open[kRow];
-      coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny,
-                      open);
+      coverTileAny<T>(vis_a.data(), ids.data() + offsets[tile], offsets[tile + 1] - offsets[tile], x0, y0, nx, ny, open);
       for (int k = 0; k < kRow; ++k) {
         const int xx = k % kTileSize, yy = k / kTileSize;
         if (xx < nx && yy < ny) covered[static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx] = open[k] == T(0);

@@ -1,8 +1,7 @@
 // The rasteriser's forward stage (see rasterizer.h), following the reference 3DGS rasteriser
 // (diff-gaussian-rasterization): project, bin into tiles, sort by depth, composite front to back.
-#include "occamview/splat/rasterizer.h"
-
 #include "occamview/core/error.h"
+#include "occamview/splat/rasterizer.h"
 #include "raster_binning.h"
 #include "raster_tile.h"
 
@@ -32,8 +31,8 @@ struct TilePairs {
 // the entry's other rows. A pixel that has stopped keeps its transmittance with the sign flipped
 // (Tr < 0), which saves a separate "done" mask; lanes outside the image start stopped.
 template <typename T, int W>
-[[gnu::always_inline]] inline TilePairs compositeTile(const TileList<T>& L, std::size_t count, int px0, int py, int nx,
-                                                     int ny, const RasterConfig& cfg, const ImageOut<T>& img) {
+[[gnu::always_inline]] inline TilePairs compositeTile(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
+                                                      const RasterConfig& cfg, const ImageOut<T>& img) {
   using Ln = Lanes<T, W>;
   using V = typename Ln::V;
   using I = typename Ln::I;
@@ -111,29 +110,27 @@ template <typename T, int W>
 
 // The float kernels exist twice: the baseline (AVX2 + FMA, what the project is built for) and an
 // AVX-512 build of the same template, chosen at run time (simdLevel()).
-TilePairs compositeTileF8(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
-                          const RasterConfig& cfg, const ImageOut<float>& img) {
+TilePairs compositeTileF8(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny, const RasterConfig& cfg,
+                          const ImageOut<float>& img) {
   return compositeTile<float, 8>(L, count, px0, py, nx, ny, cfg, img);
 }
-OCCAMVIEW_TARGET_AVX512 TilePairs compositeTileF16(const TileList<float>& L, std::size_t count, int px0, int py,
-                                                   int nx, int ny, const RasterConfig& cfg,
-                                                   const ImageOut<float>& img) {
+OCCAMVIEW_TARGET_AVX512 TilePairs compositeTileF16(const TileList<float>& L, std::size_t count, int px0, int py, int nx, int ny,
+                                                   const RasterConfig& cfg, const ImageOut<float>& img) {
   return compositeTile<float, 16>(L, count, px0, py, nx, ny, cfg, img);
 }
 template <typename T>
-TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny,
-                          const RasterConfig& cfg, const ImageOut<T>& img) {
+TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int py, int nx, int ny, const RasterConfig& cfg,
+                          const ImageOut<T>& img) {
   if constexpr (std::is_same_v<T, float>) {
     return simdLevel() == SimdLevel::kAvx512 ? compositeTileF16(L, count, px0, py, nx, ny, cfg, img)
                                              : compositeTileF8(L, count, px0, py, nx, ny, cfg, img);
-  }
-  else return compositeTile<T, 1>(L, count, px0, py, nx, ny, cfg, img);
+  } else
+    return compositeTile<T, 1>(L, count, px0, py, nx, ny, cfg, img);
 }
 }  // namespace
 
 template <typename T>
-RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& camera,
-                                       const Pose& T_W_C) const {
+RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const {
   camera.validate("rasterizer camera");
   const CamT K = camOf(camera);
   RenderOutput<T> out;
@@ -143,8 +140,7 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
   const int threads = threadsFor(config_);
   binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids);
   std::uint64_t pairs = 0, listed = 0;
-  const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(),
-                        out.n_contrib.data(), K.W};
+  const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(), out.n_contrib.data(), K.W};
 #pragma omp parallel num_threads(threads) reduction(+ : pairs, listed)
   {
 #pragma omp for schedule(dynamic, 1)

@@ -24,7 +24,6 @@ using simd::negMulAdd;
 
 inline int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
 
-
 template <typename T>
 using M3 = Eigen::Matrix<T, 3, 3>;
 template <typename T>
@@ -60,9 +59,8 @@ M3<T> quatToMat(const T* q) {
   const T n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   const T w = q[0] / n, x = q[1] / n, y = q[2] / n, z = q[3] / n;
   M3<T> R;
-  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-      2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-      2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
+  R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y), 2 * (x * y + w * z), 1 - 2 * (x * x + z * z),
+      2 * (y * z - w * x), 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y);
   return R;
 }
 
@@ -83,8 +81,7 @@ M3<T> worldCov(const GaussianParams<T>& g, std::size_t i) {
 // 2D covariance J (W Σ Wᵀ) Jᵀ of Gaussian i, J = [[j00, 0, j02], [0, j11, j12]]. Isotropic maps take
 // the shortcut W Σ Wᵀ = s² I (W is a rotation), so the 3x3 products vanish.
 template <typename T>
-void projectCov(const GaussianParams<T>& g, std::size_t i, const M3<T>& W, T j00, T j02, T j11, T j12, T& A, T& B,
-                T& C) {
+void projectCov(const GaussianParams<T>& g, std::size_t i, const M3<T>& W, T j00, T j02, T j11, T j12, T& A, T& B, T& C) {
   if (g.scale_dims == 1) {
     const T s = std::exp(g.log_scales[i]), s2 = s * s;
     A = s2 * (j00 * j00 + j02 * j02);
@@ -160,8 +157,8 @@ struct CamT {
 };
 
 inline CamT camOf(const PinholeCamera& c) {
-  return {c.fx, c.fy, c.cx, c.cy, c.width, c.height, (c.width + kTileSize - 1) / kTileSize,
-          (c.height + kTileSize - 1) / kTileSize};
+  return {
+      c.fx, c.fy, c.cx, c.cy, c.width, c.height, (c.width + kTileSize - 1) / kTileSize, (c.height + kTileSize - 1) / kTileSize};
 }
 
 // Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.

@@ -1,8 +1,7 @@
 // The rasteriser's projection stage: every Gaussian's camera-frame centre, 2D covariance (EWA,
 // with the dilation), conic, opacity, footprint rectangle in tiles and the rows it reaches.
-#include "occamview/splat/rasterizer.h"
-
 #include "occamview/core/error.h"
+#include "occamview/splat/rasterizer.h"
 #include "raster_math.h"
 
 namespace occamview {
@@ -23,8 +22,8 @@ void RasterConfig::validate(const std::string& prefix) const {
 }
 
 template <typename T>
-Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
-                                     int tiles_x, int tiles_y) const {
+Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x,
+                                     int tiles_y) const {
   const CamT K = camOf(camera);
   Projection<T> p;
   const std::size_t n = g.n;
@@ -36,8 +35,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.log2_opacity.resize(n);
   p.tile_rect.assign(4 * n, 0);
   p.row_reach.assign(n, T(-1));
-  const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min))
-                                          : -std::numeric_limits<T>::infinity();
+  const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min)) : -std::numeric_limits<T>::infinity();
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
   const M3<T> W = Rd.cast<T>();
   const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
@@ -45,11 +43,16 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   const T near = static_cast<T>(config_.near_m);
   if (g.scale_dims == 1) {
     // Isotropic: the libm terms (opacity, scale) per chunk, then the projection in lanes.
-    const ScreenK SK{static_cast<float>(K.fx), static_cast<float>(K.fy),    static_cast<float>(K.cx),
-                     static_cast<float>(K.cy), static_cast<float>(config_.dilation_px2), config_.sigma_extent,
-                     tiles_x,                  tiles_y};
-    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2),
-            w20 = W(2, 0), w21 = W(2, 1), w22 = W(2, 2), t0 = t[0], t1 = t[1], t2 = t[2];
+    const ScreenK SK{static_cast<float>(K.fx),
+                     static_cast<float>(K.fy),
+                     static_cast<float>(K.cx),
+                     static_cast<float>(K.cy),
+                     static_cast<float>(config_.dilation_px2),
+                     config_.sigma_extent,
+                     tiles_x,
+                     tiles_y};
+    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
+            w21 = W(2, 1), w22 = W(2, 2), t0 = t[0], t1 = t[1], t2 = t[2];
     constexpr std::size_t kChunk = 512;
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
 #pragma omp parallel for schedule(static) num_threads(threadsFor(config_))

@@ -1,9 +1,8 @@
 // The rasteriser's reference: every pixel composited in double precision over the depth-sorted
 // list of the Gaussians whose tile rectangle holds it. Slow; the tests' ground truth for forward().
-#include "occamview/splat/rasterizer.h"
-
 #include <numeric>
 
+#include "occamview/splat/rasterizer.h"
 #include "raster_binning.h"
 #include "raster_tile.h"
 
@@ -32,8 +31,8 @@ RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, cons
         ++idx;
         const double dx = x - static_cast<double>(out.proj.mean2d[2 * i]);
         const double dy = y - static_cast<double>(out.proj.mean2d[2 * i + 1]);
-        const double power = -0.5 * (out.proj.conic[3 * i] * dx * dx + out.proj.conic[3 * i + 2] * dy * dy) -
-                             out.proj.conic[3 * i + 1] * dx * dy;
+        const double power =
+            -0.5 * (out.proj.conic[3 * i] * dx * dx + out.proj.conic[3 * i + 2] * dy * dy) - out.proj.conic[3 * i + 1] * dx * dy;
         // (A power above 0 comes from rounding only, the conic being positive definite. The
         // reference 3DGS rasteriser skips such a pixel; here, as in the kernels, it is used as it
         // is: the same rule up to rounding, and the kernels need no compare for it.)

@@ -33,12 +33,17 @@ struct TileList {
   const std::uint32_t* ids;
   const T *mean2d, *conic, *log2_opacity, *rgb, *p_C, *row_reach;
   TileList(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* list)
-      : ids(list), mean2d(p.mean2d.data()), conic(p.conic.data()), log2_opacity(p.log2_opacity.data()), rgb(g.rgb),
-        p_C(p.p_C.data()), row_reach(p.row_reach.data()) {}
+      : ids(list),
+        mean2d(p.mean2d.data()),
+        conic(p.conic.data()),
+        log2_opacity(p.log2_opacity.data()),
+        rgb(g.rgb),
+        p_C(p.p_C.data()),
+        row_reach(p.row_reach.data()) {}
   [[gnu::always_inline]] Entry operator[](std::size_t j) const {
     const std::size_t i = ids[j];
-    return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i], conic[3 * i + 1], conic[3 * i + 2], log2_opacity[i],
-            rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],  row_reach[i]};
+    return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i],   conic[3 * i + 1], conic[3 * i + 2], log2_opacity[i],
+            rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],   row_reach[i]};
   }
   [[gnu::always_inline]] void prefetch(std::size_t j) const {
     const std::size_t i = ids[j];

@@ -1,10 +1,11 @@
+#include "occamview/core/camera.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <random>
 
-#include "occamview/core/camera.h"
 #include "occamview/core/error.h"
 
 using namespace occamview;

@@ -1,9 +1,10 @@
+#include "occamview/core/ply_io.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "occamview/core/error.h"
-#include "occamview/core/ply_io.h"
 #include "test_utils.h"
 
 using namespace occamview;
@@ -19,7 +20,7 @@ TEST(PlyIo, BinaryRoundTripKeepsEveryTypeAndList) {
   test::TempDir tmp;
   PlyData d;
   PlyElement v{"vertex", 3, {}};
-  const PlyType types[] = {PlyType::kInt8, PlyType::kUint8, PlyType::kInt16, PlyType::kUint16,
+  const PlyType types[] = {PlyType::kInt8,  PlyType::kUint8,  PlyType::kInt16,   PlyType::kUint16,
                            PlyType::kInt32, PlyType::kUint32, PlyType::kFloat32, PlyType::kFloat64};
   int k = 0;
   for (PlyType t : types) {

@@ -1,3 +1,5 @@
+#include "occamview/core/png_io.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -5,7 +7,6 @@
 #include <random>
 
 #include "occamview/core/error.h"
-#include "occamview/core/png_io.h"
 #include "test_utils.h"
 
 using namespace occamview;

@@ -1,9 +1,10 @@
+#include "occamview/core/pose.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "occamview/core/error.h"
-#include "occamview/core/pose.h"
 
 using namespace occamview;
 

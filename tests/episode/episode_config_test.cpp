@@ -1,13 +1,13 @@
 // The episode config: YAML in, JSON and commented YAML out, errors naming the field.
 
+#include "occamview/episode/episode_config.h"
+
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
 #include <sstream>
 
-#include <nlohmann/json.hpp>
-
 #include "occamview/core/error.h"
-#include "occamview/episode/episode_config.h"
 
 namespace occamview {
 namespace {
@@ -145,9 +145,7 @@ TEST(EpisodeConfig, DuplicateKeysAreErrorsWithFileLineAndKey) {
   EXPECT_NO_THROW(rejectDuplicateYamlKeys("a: {b: 1}\nc: {b: 2}\n", "fine.yaml"));
 }
 
-TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) {
-  EXPECT_THROW(loadEpisodeConfig(::testing::TempDir()), IoError);
-}
+TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) { EXPECT_THROW(loadEpisodeConfig(::testing::TempDir()), IoError); }
 
 }  // namespace
 }  // namespace occamview

@@ -36,8 +36,8 @@ TEST_P(EpisodeScenes, CompletionRatioRisesWithTheBudget) {
   double prev = -1;
   for (const auto& b : r.budgets) {
     const double cr = b.metrics.observable.completion_ratio_pct;
-    std::printf("%s %s f%d: observable C.R. %.2f %%, Comp. %.2f cm, Acc. %.2f cm, %zu Gaussians\n", c.home, c.room,
-                b.budget, cr, b.metrics.observable.completion_cm, b.metrics.observable.accuracy_cm, b.metrics.gaussians);
+    std::printf("%s %s f%d: observable C.R. %.2f %%, Comp. %.2f cm, Acc. %.2f cm, %zu Gaussians\n", c.home, c.room, b.budget, cr,
+                b.metrics.observable.completion_cm, b.metrics.observable.accuracy_cm, b.metrics.gaussians);
     EXPECT_GT(cr, prev) << "f" << b.budget;
     prev = cr;
   }

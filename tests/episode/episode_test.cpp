@@ -1,20 +1,19 @@
 // The episode on the analytic box room: determinism across runs and thread counts, the budget
 // protocol, and the run directory.
 
+#include "occamview/episode/episode.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
-
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "occamview/core/error.h"
 #include "occamview/core/trajectory_io.h"
-#include "occamview/episode/episode.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/scene/primitives.h"
 #include "test_utils.h"
@@ -94,8 +93,8 @@ TEST(Episode, BudgetProtocol) {
   EXPECT_EQ(stopped.json["budgets"][0].dump(), fb[0].dump());
   EXPECT_EQ(full.trajectory.substr(0, stopped.trajectory.size()), stopped.trajectory);
   // The per-budget files exist and every pose moved at most 0.1 m and 10° from the previous.
-  for (const char* f : {"config.json", "map_f12.ply", "map_f30.ply", "coverage_f12.ply", "planning.jsonl",
-                        "occupancy_slice.png", "trajectory.ply", "candidates.ply", "timings.json"}) {
+  for (const char* f : {"config.json", "map_f12.ply", "map_f30.ply", "coverage_f12.ply", "planning.jsonl", "occupancy_slice.png",
+                        "trajectory.ply", "candidates.ply", "timings.json"}) {
     EXPECT_TRUE(std::filesystem::exists(dir.str(std::string("full/") + f))) << f;
   }
   const auto traj = readTumTrajectory(dir.str("full/trajectory.txt"));

@@ -7,10 +7,10 @@
 
 #include "occamview/core/error.h"
 #include "occamview/eval/evaluator.h"
-#include "occamview/splat/gaussian_map.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/sim/raycaster.h"
 #include "occamview/sim/simulator.h"
+#include "occamview/splat/gaussian_map.h"
 
 namespace occamview {
 namespace {
@@ -88,7 +88,10 @@ TEST(SampleSurface, UniformOverAreaAndSeeded) {
   Vec3d mean = Vec3d::Zero();
   int k = 0;
   for (int i = 0; i < n; ++i)
-    if (s.instance[static_cast<std::size_t>(i)] == 1) { mean += s.points[static_cast<std::size_t>(i)].cast<double>(); ++k; }
+    if (s.instance[static_cast<std::size_t>(i)] == 1) {
+      mean += s.points[static_cast<std::size_t>(i)].cast<double>();
+      ++k;
+    }
   mean /= k;
   EXPECT_NEAR(mean.x(), 1.0, 0.02);
   EXPECT_NEAR(mean.y(), 1.0 / 3.0, 0.01);
@@ -100,8 +103,8 @@ TEST(SampleSurface, UniformOverAreaAndSeeded) {
 TEST(Observable, BoxRoomWithACubeOnTheFloor) {
   const Scene scene = makeBoxRoom();  // 4 × 3 × 2.5 m, 0.5 m cube at (2.5, 1, 0)
   const Simulator sim(scene);
-  const ReachableSpace space = reachableSpace(sim.raycaster(), scene.bounds_W,
-                                              scene.start_T_W_C.translation().cast<double>(), 0.1);
+  const ReachableSpace space =
+      reachableSpace(sim.raycaster(), scene.bounds_W, scene.start_T_W_C.translation().cast<double>(), 0.1);
   // Every voxel of the room but the 5 × 5 × 5 inside the cube.
   EXPECT_EQ(space.count, 40u * 30u * 25u - 125u);
   EXPECT_FALSE(space.at(Vec3d(2.75, 1.25, 0.25)));
@@ -207,9 +210,9 @@ TEST(Evaluator, AccuracyToTheSurfaceIsZeroForExactSurfacePoints) {
     for (int j = 0; j < 40; ++j) {
       const float x = 0.05f + 0.061f * i, y = 0.05f + 0.0707f * j;  // the room is [0, 4] × [0, 3] × [0, 2.5]
       if (x > 2.4f && x < 3.1f && y > 0.9f && y < 1.6f) continue;   // the cube stands at [2.5, 3] × [1, 1.5]
-      on.emplace_back(x, y, 0.f);      // floor
-      on.emplace_back(x, y, 2.5f);     // ceiling
-      off.emplace_back(x, y, 0.02f);   // 2 cm above the floor
+      on.emplace_back(x, y, 0.f);                                   // floor
+      on.emplace_back(x, y, 2.5f);                                  // ceiling
+      off.emplace_back(x, y, 0.02f);                                // 2 cm above the floor
     }
   for (int i = 0; i < 40; ++i)
     for (int k = 0; k < 25; ++k) on.emplace_back(0.f, 0.05f + 0.0725f * i, 0.05f + 0.096f * k);  // the x = 0 wall
@@ -242,12 +245,14 @@ TEST(SurfaceDistance, ClosestPointOnTriangleAndTheBvhQueryMatchReferences) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-1, 1);
   for (int trial = 0; trial < 200; ++trial) {
-    const Vec3d a(U(rng), U(rng), U(rng)), b(U(rng), U(rng), U(rng)), c(U(rng), U(rng), U(rng)), p(2 * U(rng), 2 * U(rng), 2 * U(rng));
+    const Vec3d a(U(rng), U(rng), U(rng)), b(U(rng), U(rng), U(rng)), c(U(rng), U(rng), U(rng)),
+        p(2 * U(rng), 2 * U(rng), 2 * U(rng));
     const double fast = (closestPointOnTriangle(p, a, b, c) - p).norm();
     double slow = 1e300;
     const int n = 300;
     for (int i = 0; i <= n; ++i)
-      for (int j = 0; i + j <= n; ++j) slow = std::min(slow, (a + (b - a) * (i / double(n)) + (c - a) * (j / double(n)) - p).norm());
+      for (int j = 0; i + j <= n; ++j)
+        slow = std::min(slow, (a + (b - a) * (i / double(n)) + (c - a) * (j / double(n)) - p).norm());
     EXPECT_LE(fast, slow + 1e-12) << trial;
     EXPECT_NEAR(fast, slow, 0.01) << trial;  // the grid's resolution
   }
@@ -258,8 +263,9 @@ TEST(SurfaceDistance, ClosestPointOnTriangleAndTheBvhQueryMatchReferences) {
     const Vec3f p(V(rng), V(rng), V(rng));
     double brute = 1e300;
     for (const auto& t : scene.mesh.triangles) {
-      const Vec3d q = closestPointOnTriangle(p.cast<double>(), scene.mesh.positions_W[t[0]].cast<double>(),
-                                             scene.mesh.positions_W[t[1]].cast<double>(), scene.mesh.positions_W[t[2]].cast<double>());
+      const Vec3d q =
+          closestPointOnTriangle(p.cast<double>(), scene.mesh.positions_W[t[0]].cast<double>(),
+                                 scene.mesh.positions_W[t[1]].cast<double>(), scene.mesh.positions_W[t[2]].cast<double>());
       brute = std::min(brute, (q - p.cast<double>()).norm());
     }
     EXPECT_NEAR(rays.surfaceDistance(p), brute, 1e-6) << trial;

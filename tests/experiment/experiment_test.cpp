@@ -2,7 +2,6 @@
 // numbers against the episode files.
 
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,9 +9,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "occamview/core/error.h"
 #include "occamview/experiment/protocol.h"
@@ -39,11 +37,12 @@ struct SweepFixture : ::testing::Test {
     s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
     writeSceneDir(s, dir.str("box"));
     proto = dir.str("tiny.yaml");
-    std::ofstream(proto) << "name: tiny\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
-                         << "budgets: [6, 12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
-                            "  save_maps: false\n  save_labels: true\n"
-                            "methods:\n  - name: geometric\n    config: {method: geometric}\n"
-                            "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
+    std::ofstream(proto)
+        << "name: tiny\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
+        << "budgets: [6, 12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
+           "  save_maps: false\n  save_labels: true\n"
+           "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+           "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
   }
 };
 
@@ -79,7 +78,8 @@ TEST_F(SweepFixture, ShardsEqualOneProcessAndAKilledSweepResumesToTheSameResults
     ASSERT_FALSE(m1.empty()) << rel;
     EXPECT_EQ(slurp(fs::path(dir.str("sharded")) / rel / "metrics.json"), m1) << rel;
     EXPECT_EQ(slurp(fs::path(dir.str("resumed")) / rel / "metrics.json"), m1) << rel;
-    EXPECT_EQ(slurp(fs::path(dir.str("resumed")) / rel / "trajectory.txt"), slurp(fs::path(dir.str("one")) / rel / "trajectory.txt"));
+    EXPECT_EQ(slurp(fs::path(dir.str("resumed")) / rel / "trajectory.txt"),
+              slurp(fs::path(dir.str("one")) / rel / "trajectory.txt"));
     EXPECT_FALSE(fs::exists(fs::path(dir.str("resumed")) / (rel + ".partial")));
   }
 }
@@ -239,14 +239,15 @@ namespace {
 TEST_F(SweepFixture, SingleBudgetAblationTableIsFilledAndEqualsTheEpisodes) {
   // An ablation-style protocol (one budget, variants of one method) gets the per-method table.
   const std::string abl = dir.str("abl.yaml");
-  std::ofstream(abl) << "name: tinyabl\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
-                     << "budgets: [12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
-                        "  save_maps: false\n  save_labels: true\n"
-                        "methods:\n  - name: geometric\n    config: {method: geometric}\n"
-                        "  - name: detected\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n"
-                        "  - name: gt-box\n    baseline: detected\n"
-                        "    config: {method: occamview, detection_every: 1, detect_along_path: true,"
-                        " occamview: {proxy_variant: gt-box}}\n";
+  std::ofstream(abl)
+      << "name: tinyabl\nscenes:\n  - {name: box, dir: " << dir.str("box") << "}\n"
+      << "budgets: [12]\nseeds: [0, 500]\nconfig:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n"
+         "  save_maps: false\n  save_labels: true\n"
+         "methods:\n  - name: geometric\n    config: {method: geometric}\n"
+         "  - name: detected\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n"
+         "  - name: gt-box\n    baseline: detected\n"
+         "    config: {method: occamview, detection_every: 1, detect_along_path: true,"
+         " occamview: {proxy_variant: gt-box}}\n";
   runSweep(loadProtocol(abl), dir.str("abl"), {});
   const ReportSummary r = writeReport({dir.str("abl")}, dir.str("abl_report"));
   const Table* table = nullptr;
@@ -315,9 +316,11 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
     return s;
   };
   writeSceneDir(raised(Vec3f(3.f, 1.5f, 0.f)), dir.str("boxf"));
-  const std::string cfg = "config:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
+  const std::string cfg =
+      "config:\n  eval: {gt_density_per_m2: 0, gt_points: 5000, render_views: 1}\n  save_maps: false\n  save_labels: true\n";
   const std::string src = dir.str("src.yaml");
-  std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\nbudgets: [6, 30]\nseeds: [0]\n" << cfg
+  std::ofstream(src) << "name: tinysrc\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\nbudgets: [6, 30]\nseeds: [0]\n"
+                     << cfg
                      << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: occamview\n    config: {method: occamview, detection_every: 1, detect_along_path: true}\n";
   runSweep(loadProtocol(src), dir.str("src"), {});
@@ -329,7 +332,8 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
   ASSERT_GT(late_steps, 0);
   const std::string abl = dir.str("reuse.yaml");
   const std::string common = "budgets: [6]\nseeds: [0]\n" + cfg;
-  std::ofstream(abl) << "name: tinyreuse\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\n" << common
+  std::ofstream(abl) << "name: tinyreuse\nscenes:\n  - {name: box, dir: " << dir.str("boxf") << "}\n"
+                     << common
                      << "methods:\n  - name: geometric\n    config: {method: geometric}\n"
                         "  - name: noprune\n    config: {method: occamview, detection_every: 1, detect_along_path: true,"
                         " occamview: {prune: false}}\n"
@@ -361,7 +365,8 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
       EXPECT_EQ(a["budgets"].size(), 2u) << rel;
     }
   }
-  // The report counts only the planning steps a run to f6 makes (the source planned on to f12): reused and fresh give the same tables.
+  // The report counts only the planning steps a run to f6 makes (the source planned on to f12): reused and fresh give the same
+  // tables.
   const ReportSummary ra = writeReport({dir.str("reused")}, dir.str("report_reused"));
   const ReportSummary rb = writeReport({dir.str("fresh")}, dir.str("report_fresh"));
   ASSERT_EQ(ra.tables.size(), rb.tables.size());
@@ -369,8 +374,8 @@ TEST_F(SweepFixture, ReuseTakesOnlyIdenticalEpisodesAndItsReportEqualsARunOne) {
   // Another scene (same config, other geometry) is never taken.
   writeSceneDir(raised(Vec3f(2.5f, 1.5f, 0.f)), dir.str("box2"));
   const std::string moved = dir.str("moved.yaml");
-  std::ofstream(moved) << "name: tinymoved\nscenes:\n  - {name: box, dir: " << dir.str("box2") << "}\n" << common
-                       << "methods:\n  - name: geometric\n    config: {method: geometric}\n";
+  std::ofstream(moved) << "name: tinymoved\nscenes:\n  - {name: box, dir: " << dir.str("box2") << "}\n"
+                       << common << "methods:\n  - name: geometric\n    config: {method: geometric}\n";
   const SweepSummary m = runSweep(loadProtocol(moved), dir.str("moved"), with);
   EXPECT_EQ(m.reused, 0u);
   EXPECT_EQ(m.ran, 1u);
@@ -384,7 +389,8 @@ TEST_F(SweepFixture, DetectCommandReportsTheOracleBoxOfTheCube) {
   // The start pose looks at the cube: the oracle sees one object, detections.jsonl holds its box
   // and a boxes PNG is written; a missing --poses file is an error naming it.
   const std::string out = dir.str("det");
-  const std::string cmd = std::string(OCCAMVIEW_CLI) + " detect --scene " + dir.str("box") + " -o " + out + " > " + dir.str("det.log") + " 2>&1";
+  const std::string cmd =
+      std::string(OCCAMVIEW_CLI) + " detect --scene " + dir.str("box") + " -o " + out + " > " + dir.str("det.log") + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << slurp(dir.str("det.log"));
   const auto j = nlohmann::json::parse(slurp(out + "/detections.jsonl"));
   ASSERT_EQ(j["detections"].size(), 1u) << j.dump();

@@ -5,9 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "occamview/core/error.h"
 #include "occamview/experiment/floor_analysis.h"
@@ -84,7 +83,8 @@ TEST(Protocol, BadFilesNameTheKey) {
             "name '../../etc' may hold only");
   expectBad(ok + "methods: [{name: a/b}]\n", "name 'a/b' may hold only");
   expectBad(ok + "methods: [{name: .hidden}]\n", "name '.hidden'");
-  expectBad("name: x\nscenes: [{name: a, home: Studio}]\nbudgets: [40]\nseeds: [0, 1, 0]\nmethods: [{name: g}]\n", "seeds: 0 twice");
+  expectBad("name: x\nscenes: [{name: a, home: Studio}]\nbudgets: [40]\nseeds: [0, 1, 0]\nmethods: [{name: g}]\n",
+            "seeds: 0 twice");
   expectBad(ok + "methods: [{name: g}]\nmethods: [{name: h}]\n", "line 6: duplicate key 'methods'");
   // Every shipped protocol parses and validates.
   for (const auto& e : fs::directory_iterator(fs::path(OCCAMVIEW_SOURCE_DIR) / "protocols")) {
@@ -117,11 +117,15 @@ namespace {
 TEST(FloorAnalysis, RatiosCountsAndTheDistanceShareByHand) {
   test::TempDir dir;
   const std::string f = dir.str("planning.jsonl");
-  std::ofstream(f) << R"({"frame": 0, "status": "look_around"})" "\n"
-                   << R"({"frame": 10, "selection": {"floor_size": 2.0}, "chosen": {"reason": "geometric"}, "top_ig_geo": [)"
-                      R"({"ig": 100, "ig_geo": 0.02}, {"ig": 100, "ig_geo": 0.018}, {"ig": 50, "ig_geo": 0.01},)"
-                      R"({"ig": 30, "ig_geo": 0.006}, {"ig": 20, "ig_geo": 0.004}]})" "\n"
-                   << R"({"frame": 20, "selection": {"floor_size": 1.0}, "top_ig_geo": [{"ig": 80, "ig_geo": 0.04}, {"ig": 40, "ig_geo": 0.02}]})" "\n";
+  std::ofstream(f)
+      << R"({"frame": 0, "status": "look_around"})"
+         "\n"
+      << R"({"frame": 10, "selection": {"floor_size": 2.0}, "chosen": {"reason": "geometric"}, "top_ig_geo": [)"
+         R"({"ig": 100, "ig_geo": 0.02}, {"ig": 100, "ig_geo": 0.018}, {"ig": 50, "ig_geo": 0.01},)"
+         R"({"ig": 30, "ig_geo": 0.006}, {"ig": 20, "ig_geo": 0.004}]})"
+         "\n"
+      << R"({"frame": 20, "selection": {"floor_size": 1.0}, "top_ig_geo": [{"ig": 80, "ig_geo": 0.04}, {"ig": 40, "ig_geo": 0.02}]})"
+         "\n";
   const auto steps = readFloorSteps(f);
   ASSERT_EQ(steps.size(), 2u);
   EXPECT_DOUBLE_EQ(steps[0].ratio[0], 0.9);

@@ -36,8 +36,7 @@ std::string decodeBase64(const std::string& s) {
   };
   std::string out;
   for (std::size_t i = 0; i + 3 < s.size(); i += 4) {
-    const int v = (val(s[i]) << 18) | (val(s[i + 1]) << 12) |
-                  ((s[i + 2] == '=' ? 0 : val(s[i + 2])) << 6) |
+    const int v = (val(s[i]) << 18) | (val(s[i + 1]) << 12) | ((s[i + 2] == '=' ? 0 : val(s[i + 2])) << 6) |
                   (s[i + 3] == '=' ? 0 : val(s[i + 3]));
     out += static_cast<char>((v >> 16) & 255);
     if (s[i + 2] != '=') out += static_cast<char>((v >> 8) & 255);
@@ -73,22 +72,19 @@ T at(const std::string& b, std::size_t off) {
 TEST(ViewerExport, SplatBytesDecodeToTheMap) {
   GaussianMap iso;
   iso.add(Vec3f(1.f, -2.f, 3.5f), std::log(0.02f), 0.0f, Vec3f(1.f, 0.5f, 0.f));
-  iso.add(Vec3f(0.f, 0.f, 0.f), std::log(0.1f), 3.0f,
-          Vec3f(0.2f, 1.4f, -0.3f));  // colours outside [0, 1] clamp
+  iso.add(Vec3f(0.f, 0.f, 0.f), std::log(0.1f), 3.0f, Vec3f(0.2f, 1.4f, -0.3f));  // colours outside [0, 1] clamp
   const std::string b = splatBytes(iso);
   ASSERT_EQ(b.size(), 64u);
   EXPECT_EQ(at<float>(b, 0), 1.f);
   EXPECT_EQ(at<float>(b, 4), -2.f);
   EXPECT_EQ(at<float>(b, 8), 3.5f);
-  for (int a = 0; a < 3; ++a)
-    EXPECT_NEAR(at<float>(b, 12 + 4 * static_cast<std::size_t>(a)), 0.02f, 1e-7f);
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(at<float>(b, 12 + 4 * static_cast<std::size_t>(a)), 0.02f, 1e-7f);
   EXPECT_EQ(static_cast<unsigned char>(b[24]), 255);
   EXPECT_EQ(static_cast<unsigned char>(b[25]), 128);  // 127.5 rounds half away from zero
   EXPECT_EQ(static_cast<unsigned char>(b[26]), 0);
   EXPECT_EQ(static_cast<unsigned char>(b[27]), 128);  // sigmoid(0) = ½
   EXPECT_EQ(static_cast<unsigned char>(b[28]), 255);  // w = 1 → 1·128 + 128 clamps to 255
-  for (int a = 1; a < 4; ++a)
-    EXPECT_EQ(static_cast<unsigned char>(b[28 + static_cast<std::size_t>(a)]), 128);
+  for (int a = 1; a < 4; ++a) EXPECT_EQ(static_cast<unsigned char>(b[28 + static_cast<std::size_t>(a)]), 128);
   EXPECT_EQ(static_cast<unsigned char>(b[32 + 24]), 51);
   EXPECT_EQ(static_cast<unsigned char>(b[32 + 25]), 255);
   EXPECT_EQ(static_cast<unsigned char>(b[32 + 26]), 0);
@@ -111,8 +107,7 @@ Mesh finePlane(int n) {
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
       const float s = 1.f / static_cast<float>(n);
-      const Vec3f a(i * s, j * s, 0.f), b((i + 1) * s, j * s, 0.f),
-          c((i + 1) * s, (j + 1) * s, 0.f), d(i * s, (j + 1) * s, 0.f);
+      const Vec3f a(i * s, j * s, 0.f), b((i + 1) * s, j * s, 0.f), c((i + 1) * s, (j + 1) * s, 0.f), d(i * s, (j + 1) * s, 0.f);
       m.addQuad(a, b, c, d, Rgb8{{200, 10, 10}}, 3);
     }
   return m;
@@ -149,8 +144,7 @@ struct ViewerFixture : ::testing::Test {
     shared = std::make_unique<test::TempDir>();
     const test::TempDir& dir = *shared;
     Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
-    s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f),
-                           (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+    s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
     writeSceneDir(s, dir.str("box"));
     for (const char* method : {"geometric", "occamview"}) {
       EpisodeConfig c;
@@ -199,8 +193,7 @@ TEST_F(ViewerFixture, PlanningSceneAgreesWithTheLogAndTheViewerHoldsTheRuns) {
       const auto& p = plan.at(s["step"].get<std::size_t>());
       EXPECT_EQ(p["frame"], s["frame"]);
       const auto& cands = s["candidates"];
-      const std::size_t chosen = s["chosen"].get<std::size_t>(),
-                        geo = s["geometric_choice"].get<std::size_t>();
+      const std::size_t chosen = s["chosen"].get<std::size_t>(), geo = s["geometric_choice"].get<std::size_t>();
       ASSERT_LT(chosen, cands.size());
       EXPECT_EQ(cands[chosen]["key"], p["chosen"]["key"]);
       EXPECT_EQ(cands[geo]["key"], p["geometric_choice_key"]);
@@ -208,8 +201,7 @@ TEST_F(ViewerFixture, PlanningSceneAgreesWithTheLogAndTheViewerHoldsTheRuns) {
       std::size_t voxels = 0;
       for (const auto& x : s["proxies"]) voxels += x["voxels"].size();
       any_voxels += voxels;
-      EXPECT_EQ(static_cast<double>(voxels), p["selection"]["proxy_voxels"].get<double>())
-          << s["step"];
+      EXPECT_EQ(static_cast<double>(voxels), p["selection"]["proxy_voxels"].get<double>()) << s["step"];
       EXPECT_EQ(s["objects"].size(), p["selection"]["objects_used"].get<std::size_t>());
       // The occupancy layer covers the grid's x·y cells once, in valid states, at the chosen
       // height.
@@ -219,23 +211,19 @@ TEST_F(ViewerFixture, PlanningSceneAgreesWithTheLogAndTheViewerHoldsTheRuns) {
         EXPECT_LE(r[0].get<int>(), 3);
         cells += r[1].get<std::size_t>();
       }
-      EXPECT_EQ(cells,
-                s["grid"]["dims"][0].get<std::size_t>() * s["grid"]["dims"][1].get<std::size_t>());
+      EXPECT_EQ(cells, s["grid"]["dims"][0].get<std::size_t>() * s["grid"]["dims"][1].get<std::size_t>());
       const Pose T = parsePoseTum(cands[chosen]["pose_tum"].get<std::string>(), "test");
-      EXPECT_NEAR(s["slice"]["z_m"].get<double>(), T.translation().z(),
-                  s["grid"]["voxel_size"].get<double>());
+      EXPECT_NEAR(s["slice"]["z_m"].get<double>(), T.translation().z(), s["grid"]["voxel_size"].get<double>());
       // Its top-down figure is drawn.
       stepFigure(s, 90.0, "test", dir.str("fig_" + std::to_string(s["step"].get<int>())), "test");
-      EXPECT_GT(fs::file_size(dir.str("fig_" + std::to_string(s["step"].get<int>()) + ".png")),
-                2000u);
+      EXPECT_GT(fs::file_size(dir.str("fig_" + std::to_string(s["step"].get<int>()) + ".png")), 2000u);
     }
     EXPECT_GT(any_voxels, 0u) << "the oracle saw the cube: some step has proxies";
   }
   {
     ViewerOptions o;
     o.bundle_path = bundle;
-    const ViewerSummary s =
-        writeViewer({dir.str("geometric"), dir.str("occamview")}, dir.str("view"), o);
+    const ViewerSummary s = writeViewer({dir.str("geometric"), dir.str("occamview")}, dir.str("view"), o);
     EXPECT_TRUE(s.warnings.empty()) << s.warnings.front();
     EXPECT_TRUE(fs::exists(dir.str("view/index.html")));
     EXPECT_EQ(slurp(dir.str("view/viewer.js")), slurp(bundle));
@@ -277,8 +265,7 @@ TEST_F(ViewerFixture, PlanningSceneAgreesWithTheLogAndTheViewerHoldsTheRuns) {
         // The map script holds the map in the 32-byte layout: its size gives the Gaussian count.
         const std::string js = slurp(dir.str("view/" + jb["map"].get<std::string>()));
         const auto q1 = js.find("= \"") + 3, q2 = js.rfind('"');
-        EXPECT_EQ(decodeBase64(js.substr(q1, q2 - q1)).size(),
-                  32u * metrics["budgets"][b]["gaussians"].get<std::size_t>());
+        EXPECT_EQ(decodeBase64(js.substr(q1, q2 - q1)).size(), 32u * metrics["budgets"][b]["gaussians"].get<std::size_t>());
         EXPECT_EQ(jb["splats"], metrics["budgets"][b]["gaussians"]);
       }
     }

@@ -25,7 +25,8 @@ TEST(Fibonacci, UnitEvenAndNeverVertical) {
       EXPECT_LT(std::abs(d[static_cast<std::size_t>(i)].z()), 1.0);
       mean += d[static_cast<std::size_t>(i)];
       for (int j = 0; j < i; ++j) {
-        min_angle = std::min(min_angle, std::acos(std::clamp(d[static_cast<std::size_t>(i)].dot(d[static_cast<std::size_t>(j)]), -1.0, 1.0)));
+        min_angle = std::min(
+            min_angle, std::acos(std::clamp(d[static_cast<std::size_t>(i)].dot(d[static_cast<std::size_t>(j)]), -1.0, 1.0)));
       }
     }
     // Evenly spread: the mean is near the centre and no two directions crowd each other (a random

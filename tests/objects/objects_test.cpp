@@ -66,7 +66,11 @@ TEST(OracleDetector, OneBoxPerVisibleObjectWithAreaAndTruncationScore) {
   int x0 = 1 << 30, x1 = -1;
   for (int y = 0; y < f.instance.height(); ++y)
     for (int x = 0; x < f.instance.width(); ++x)
-      if (f.instance.at(x, y) == 6) { ++area; x0 = std::min(x0, x); x1 = std::max(x1, x); }
+      if (f.instance.at(x, y) == 6) {
+        ++area;
+        x0 = std::min(x0, x);
+        x1 = std::max(x1, x);
+      }
   EXPECT_EQ(d[0].x0, x0);
   EXPECT_EQ(d[0].x1, x1 + 1);
   EXPECT_NEAR(d[0].score, 1.0 - std::exp(-area / 1020.0), 1e-6);  // not truncated
@@ -119,7 +123,8 @@ TEST(OracleDetector, BoxesEqualAPerPixelScanOnRandomInstanceImages) {
       EXPECT_EQ(d[k].x1, b[2] + 1);
       EXPECT_EQ(d[k].y1, b[3] + 1);
       const int sides = (b[0] == 0) + (b[1] == 0) + (b[2] == w - 1) + (b[3] == h - 1);
-      EXPECT_FLOAT_EQ(d[k].score, static_cast<float>((1.0 - std::exp(-b[4] / cfg.area_scale_px)) * (1.0 - cfg.truncation_penalty * sides / 4.0)));
+      EXPECT_FLOAT_EQ(d[k].score, static_cast<float>((1.0 - std::exp(-b[4] / cfg.area_scale_px)) *
+                                                     (1.0 - cfg.truncation_penalty * sides / 4.0)));
       ++k;
     }
     EXPECT_EQ(k, d.size()) << trial;
@@ -240,11 +245,13 @@ TEST(ObjectMemory, ClusterEqualsItsPerPixelDefinition) {
       for (const Px& p : px) central.push_back(p.depth);
     std::sort(central.begin(), central.end());
     const double dc = central[central.size() / 2];
-    const double band = std::clamp(0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc, cfg.depth_band_min_m, cfg.depth_band_max_m);
+    const double band =
+        std::clamp(0.5 * std::max(bw / f.camera.fx, bh / f.camera.fy) * dc, cfg.depth_band_min_m, cfg.depth_band_max_m);
     std::vector<Vec3d> want;
     for (const Px& p : px)
       if (std::abs(p.depth - dc) <= band)
-        want.push_back((f.T_W_C * f.camera.unproject(Vec2f(static_cast<float>(p.x), static_cast<float>(p.y)), p.depth)).cast<double>());
+        want.push_back(
+            (f.T_W_C * f.camera.unproject(Vec2f(static_cast<float>(p.x), static_cast<float>(p.y)), p.depth)).cast<double>());
     ASSERT_EQ(got.cluster_W.size(), want.size()) << t;
     for (std::size_t i = 0; i < want.size(); ++i) ASSERT_EQ(got.cluster_W[i], want[i]) << t << " " << i;
     nonempty += !want.empty();
@@ -453,8 +460,8 @@ TEST(DetectionScore, GroundTruthBoxesAreThePixelBoundsOfEligibleInstances) {
   InstanceImage img(10, 8, 1, -1);
   for (int y = 2; y < 5; ++y)
     for (int x = 1; x < 4; ++x) img.at(x, y) = 0;  // 9 px of instance 0
-  img.at(7, 7) = 1;                                 // 1 px of instance 1
-  for (int x = 0; x < 10; ++x) img.at(x, 0) = 2;    // a wall
+  img.at(7, 7) = 1;                                // 1 px of instance 1
+  for (int x = 0; x < 10; ++x) img.at(x, 0) = 2;   // a wall
   const std::vector<std::string> cls = {"chair", "sofa", "wall"};
   const auto g = groundTruthBoxes(img, cls, {1, 1, 0}, 1);
   ASSERT_EQ(g.size(), 2u);
@@ -494,7 +501,7 @@ TEST(DetectionScore, KnownTruePositivesFalsePositivesAndAp) {
   // Precision at the two TPs: 1/1 (recall 1/3), 2/3 (recall 2/3): AP = 1/3 · 1 + 1/3 · 2/3.
   EXPECT_NEAR(s.ap50, 1.0 / 3 + 2.0 / 9, 1e-12);
   ASSERT_EQ(s.thresholds.size(), 2u);
-  EXPECT_EQ(s.thresholds[0].true_positives, 2u);   // score ≥ 0.65: 0.9, 0.8, 0.7
+  EXPECT_EQ(s.thresholds[0].true_positives, 2u);  // score ≥ 0.65: 0.9, 0.8, 0.7
   EXPECT_EQ(s.thresholds[0].false_positives, 1u);
   EXPECT_NEAR(s.thresholds[0].precision, 2.0 / 3, 1e-12);
   EXPECT_NEAR(s.thresholds[0].false_positives_per_view, 0.5, 1e-12);
@@ -562,7 +569,8 @@ TEST(ExternalDetector, JsonLinesTimeoutsCrashesAndMalformedReplies) {
   cfg.queries = {"chair"};
   cfg.timeout_s = 1.0;
   // A well-behaved client: one box per request, echoing the frame number into the score.
-  cfg.command = "while read -r line; do echo '{\"detections\": [{\"box\": [1, 2, 10, 12], \"label\": \"chair\", \"score\": 0.75}]}'; done";
+  cfg.command =
+      "while read -r line; do echo '{\"detections\": [{\"box\": [1, 2, 10, 12], \"label\": \"chair\", \"score\": 0.75}]}'; done";
   {
     ExternalDetector d(cfg);
     for (int t = 0; t < 3; ++t) {
@@ -638,7 +646,7 @@ TEST(ExternalDetector, StopReachesTheWholeProcessGroupWhateverItIgnores) {
   const std::vector<Case> cases = {
       {"hangs and ignores SIGTERM", "echo $$ > " + pid_file + "; trap '' TERM; while :; do sleep 0.05; done"},
       {"spawns a child that ignores SIGTERM", "(trap '' TERM; exec sleep 1000) & echo $! > " + child_file + "; echo $$ > " +
-                                                   pid_file + "; while read -r l; do echo '{\"detections\": []}'; done"},
+                                                  pid_file + "; while read -r l; do echo '{\"detections\": []}'; done"},
       {"closes stdout and stays", "echo $$ > " + pid_file + "; exec 1>&-; trap '' TERM; sleep 1000"},
   };
   for (const auto& c : cases) {
@@ -671,9 +679,12 @@ TEST(ExternalDetector, StaleAndExtraReplyLinesAreSkipped) {
   cfg.timeout_s = 2.0;
   const std::string box = R"({"box": [1, 2, 10, 12], "label": "chair", "score": 0.9})";
   // A reply for the previous frame (with a box) before the right one (empty).
-  cfg.command = "while read -r line; do f=$(echo \"$line\" | sed 's/.*\"frame\":\\([0-9]*\\).*/\\1/'); "
-                "printf '{\"frame\": %d, \"detections\": [" + box + "]}\\n' $((f - 1)); "
-                "printf '{\"frame\": %d, \"detections\": []}\\n' $f; done";
+  cfg.command =
+      "while read -r line; do f=$(echo \"$line\" | sed 's/.*\"frame\":\\([0-9]*\\).*/\\1/'); "
+      "printf '{\"frame\": %d, \"detections\": [" +
+      box +
+      "]}\\n' $((f - 1)); "
+      "printf '{\"frame\": %d, \"detections\": []}\\n' $f; done";
   {
     ExternalDetector d(cfg);
     for (int t = 1; t < 4; ++t) EXPECT_TRUE(d.detect(f, t).empty()) << t;
@@ -696,9 +707,10 @@ TEST(ExternalDetector, StaleAndExtraReplyLinesAreSkipped) {
     EXPECT_GE(e.size(), 2u);
   }
   // Scores are confidences: 7 or 1e308 would become the object's weight. Dropped, and logged.
-  cfg.command = "while read -r line; do echo '{\"detections\": [{\"box\": [1, 2, 10, 12], \"label\": \"chair\", \"score\": 7}, "
-                "{\"box\": [1, 2, 10, 12], \"label\": \"bed\", \"score\": 1e308}, {\"box\": [1, 2, 10, 12], \"label\": \"tv\", "
-                "\"score\": 0.6}]}'; done";
+  cfg.command =
+      "while read -r line; do echo '{\"detections\": [{\"box\": [1, 2, 10, 12], \"label\": \"chair\", \"score\": 7}, "
+      "{\"box\": [1, 2, 10, 12], \"label\": \"bed\", \"score\": 1e308}, {\"box\": [1, 2, 10, 12], \"label\": \"tv\", "
+      "\"score\": 0.6}]}'; done";
   {
     ExternalDetector d(cfg);
     const auto r = d.detect(f, 0);
@@ -759,7 +771,8 @@ TEST(Proxies, UnknownVoxelsInTheClampedNeighbourhood) {
         const Vec3d c = g.center({x, y, z});
         if ((c - e.centroid_W).cwiseAbs().maxCoeff() > 0.4 + 1e-9) continue;
         const Vec3d h(0.2, 0.4, 0.2);
-        if (((c - e.centroid_W).cwiseAbs() - h).maxCoeff() <= 0 && g.state({x, y, z}) == VoxelState::kUnknown) expect.push_back({x, y, z});
+        if (((c - e.centroid_W).cwiseAbs() - h).maxCoeff() <= 0 && g.state({x, y, z}) == VoxelState::kUnknown)
+          expect.push_back({x, y, z});
       }
   ASSERT_EQ(p[0].voxels, expect);
   for (std::size_t k = 0; k < expect.size(); ++k) {
@@ -799,12 +812,14 @@ TEST(ObjectMemory, PercentilesEqualReadingASortedCopy) {
     const std::array<double, 3> qs{0.05 * static_cast<double>(t % 5), 0.5, 0.9 + 0.02 * static_cast<double>(t % 6)};
     std::vector<double> w = v;
     const auto p = percentiles3(w, qs);
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(p[static_cast<std::size_t>(k)], sorted(v, qs[static_cast<std::size_t>(k)])) << t << " " << k;
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(p[static_cast<std::size_t>(k)], sorted(v, qs[static_cast<std::size_t>(k)])) << t << " " << k;
     // The float version (the memory's points are float) equals the definition on the same values.
     std::vector<float> vf(v.begin(), v.end());
     const std::vector<double> vd(vf.begin(), vf.end());
     const auto pf = percentiles3(vf, qs);
-    for (int k = 0; k < 3; ++k) ASSERT_EQ(pf[static_cast<std::size_t>(k)], sorted(vd, qs[static_cast<std::size_t>(k)])) << t << " " << k;
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(pf[static_cast<std::size_t>(k)], sorted(vd, qs[static_cast<std::size_t>(k)])) << t << " " << k;
   }
 }
 
@@ -844,7 +859,7 @@ TEST(Proxies, ExtractorAcrossStepsEqualsAFreshExtraction) {
     if (step % 11 == 5) objects.push_back(randomObject());
     if (step % 13 == 6 && objects.size() > 2) objects.erase(objects.begin() + 1);
     if (step % 5 == 2) objects[rng() % objects.size()].weight += 0.05;  // weight alone keeps the voxels
-    if (step == 17) {  // one known voxel inside object 0's box back to UNK
+    if (step == 17) {                                                   // one known voxel inside object 0's box back to UNK
       const VoxelIndex v = g.voxelAt(objects[0].centroid_W);
       bool done = false;
       for (int z = std::max(0, v.z - 2); z <= std::min(g.dims().z() - 1, v.z + 2) && !done; ++z)

@@ -87,8 +87,10 @@ TEST(ProjectiveUpdate, BoxRoomLabelsEqualTheAnalyticRule) {
       const Vec3d ray = R * Vec3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0);
       const double d = boxRayDepth(t, ray, S);
       const double diff = d - p_C.z();
-      if (std::abs(diff) < cfg.occupied_band_m) occ_now.push_back(i);
-      else if (diff > cfg.surface_dist_m) free_now.push_back(i);
+      if (std::abs(diff) < cfg.occupied_band_m)
+        occ_now.push_back(i);
+      else if (diff > cfg.surface_dist_m)
+        free_now.push_back(i);
     }
     for (auto i : occ_now) expect[i] = 3;
     // Brute force: a free candidate is near-surface when some occupied voxel centre lies within
@@ -120,7 +122,9 @@ TEST(ProjectiveUpdate, BoxRoomLabelsEqualTheAnalyticRule) {
   for (std::size_t i = 0; i < grid.numVoxels(); ++i) {
     const Vec3d p = grid.center(grid.fromLinear(i));
     const bool outside = (p.array() < -0.05).any() || (p.array() > S.array() + 0.05).any();
-    if (outside) { ASSERT_EQ(grid.stateLinear(i), VoxelState::kUnknown) << p.transpose(); }
+    if (outside) {
+      ASSERT_EQ(grid.stateLinear(i), VoxelState::kUnknown) << p.transpose();
+    }
   }
 }
 
@@ -139,12 +143,13 @@ TEST(ProjectiveUpdate, VoxelBehindAnObjectStaysUnknownAndLabelsNeverChange) {
   std::uniform_real_distribution<float> U(0.3f, 0.7f);
   for (int k = 0; k < 6; ++k) {
     const std::vector<std::uint8_t> before = grid.raw();
-    const Pose Tk = poseFromTranslationQuaternion(Vec3f(U(rng) * 4, U(rng) * 3, U(rng) * 2.5f),
-                                                  Eigen::Quaternionf::UnitRandom());
+    const Pose Tk = poseFromTranslationQuaternion(Vec3f(U(rng) * 4, U(rng) * 3, U(rng) * 2.5f), Eigen::Quaternionf::UnitRandom());
     const IntegrationStats st = integrateProjective(grid, sim.render(Tk).depth, sim.config().camera, Tk);
     std::size_t changed = 0;
     for (std::size_t i = 0; i < before.size(); ++i) {
-      if (before[i] != 0) { ASSERT_EQ(before[i], grid.raw()[i]); }
+      if (before[i] != 0) {
+        ASSERT_EQ(before[i], grid.raw()[i]);
+      }
       changed += before[i] != grid.raw()[i];
     }
     EXPECT_EQ(changed, st.new_occupied + st.new_free + st.new_free_near_surface);
@@ -168,7 +173,9 @@ TEST(ProjectiveUpdate, SameGridAtAnyThreadCountAndShellRules) {
     if (k == 0) {
       // After one frame both rules label the same voxels occupied and free; kResolve adds the shell.
       for (std::size_t i = 0; i < g1.numVoxels(); ++i) {
-        if (g1.stateLinear(i) != VoxelState::kUnknown) { ASSERT_EQ(g3.stateLinear(i), g1.stateLinear(i)); }
+        if (g1.stateLinear(i) != VoxelState::kUnknown) {
+          ASSERT_EQ(g3.stateLinear(i), g1.stateLinear(i));
+        }
       }
     }
   }
@@ -213,8 +220,12 @@ TEST(RaycastUpdate, LabelsLieWhereTheGeometryIs) {
     const Vec3d p = grid.center(grid.fromLinear(i));
     const double to_face = std::min({p.x(), p.y(), p.z(), 4 - p.x(), 3 - p.y(), 2.5 - p.z()});
     // Occupied: the ray's end voxel, or a voxel on the way within the band of the pixel's depth.
-    if (grid.stateLinear(i) == VoxelState::kOccupied) { ASSERT_LT(std::abs(to_face), cfg.occupied_band_m + s * std::sqrt(3.0) / 2) << p.transpose(); }
-    if (grid.stateLinear(i) == VoxelState::kFree) { ASSERT_GT(to_face, 0.0) << p.transpose(); }
+    if (grid.stateLinear(i) == VoxelState::kOccupied) {
+      ASSERT_LT(std::abs(to_face), cfg.occupied_band_m + s * std::sqrt(3.0) / 2) << p.transpose();
+    }
+    if (grid.stateLinear(i) == VoxelState::kFree) {
+      ASSERT_GT(to_face, 0.0) << p.transpose();
+    }
   }
 }
 
@@ -222,8 +233,8 @@ TEST(OccupiedDistance, SitePropagationMatchesBruteForce) {
   const Scene scene = makeBoxRoom();
   Simulator sim(scene);
   OccupancyGrid grid(scene.bounds_W, roomConfig());
-  for (const Pose& T : {lookAt(Vec3f(0.5f, 0.5f, 1.5f), Vec3f(1, 0.6f, -0.4f)),
-                        lookAt(Vec3f(3.5f, 2.5f, 1.0f), Vec3f(-1, -0.7f, -0.2f))}) {
+  for (const Pose& T :
+       {lookAt(Vec3f(0.5f, 0.5f, 1.5f), Vec3f(1, 0.6f, -0.4f)), lookAt(Vec3f(3.5f, 2.5f, 1.0f), Vec3f(-1, -0.7f, -0.2f))}) {
     const Frame f = sim.render(T);
     integrateProjective(grid, f.depth, f.camera, T);
   }

@@ -1,8 +1,8 @@
+#include "occamview/occupancy/ray_query.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "occamview/occupancy/ray_query.h"
 
 using namespace occamview;
 
@@ -89,8 +89,10 @@ TEST(RayQuery, AgreesWithExactSegmentBoxReferenceIncludingGrazingRays) {
       o = g.corner({X(rng), Y(rng), Z(rng)});
       for (int a = 0; a < 3; ++a) {
         const int mode = static_cast<int>(rng() % 3);
-        if (mode == 1) o[a] += 1e-7;
-        else if (mode == 2) o[a] += s / 2;
+        if (mode == 1)
+          o[a] += 1e-7;
+        else if (mode == 2)
+          o[a] += s / 2;
       }
     } else if (k % 3 == 1) {
       o = Vec3d(U(rng) * 1.2 - 0.2, U(rng) * 1.1 - 0.2, U(rng) * 1.0 - 0.2);  // may start outside
@@ -108,7 +110,10 @@ TEST(RayQuery, AgreesWithExactSegmentBoxReferenceIncludingGrazingRays) {
     }
     const auto fast = firstOccupied(g, o, t);
     const auto ref = reference(g, o, t);
-    ASSERT_EQ(fast.has_value(), ref.has_value()) << "ray " << k << " from " << o.transpose() << " to " << t.x << "," << t.y << "," << t.z << " ref " << (ref ? ref->x : -1) << "," << (ref ? ref->y : -1) << "," << (ref ? ref->z : -1) << " own " << g.voxelAt(o).x << "," << g.voxelAt(o).y << "," << g.voxelAt(o).z;
+    ASSERT_EQ(fast.has_value(), ref.has_value())
+        << "ray " << k << " from " << o.transpose() << " to " << t.x << "," << t.y << "," << t.z << " ref " << (ref ? ref->x : -1)
+        << "," << (ref ? ref->y : -1) << "," << (ref ? ref->z : -1) << " own " << g.voxelAt(o).x << "," << g.voxelAt(o).y << ","
+        << g.voxelAt(o).z;
     if (fast) {
       ASSERT_EQ(*fast, *ref) << "ray " << k;
       ++blocked;
@@ -160,7 +165,8 @@ TEST(RayQuery, SameVoxelsAsTraverseSegmentOnRoomLikeGridsAndTies) {
       } else if (mode == 2) {
         o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s;
       } else {
-        o = g.origin_W() + Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
+        o = g.origin_W() +
+            Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
       }
       VoxelIndex t{X(rng), Y(rng), Z(rng)};
       if (k % 7 == 0) {  // diagonals through voxel centres: ties on two or three axes at once
@@ -207,11 +213,18 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
     for (int trial = 0; trial < 120; ++trial) {
       Vec3d o;
       switch (trial % 4) {
-        case 0: o = g.center({X(rng), Y(rng), Z(rng)}); break;
-        case 1: o = g.corner({X(rng), Y(rng), Z(rng)}); break;
-        case 2: o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s; break;
+        case 0:
+          o = g.center({X(rng), Y(rng), Z(rng)});
+          break;
+        case 1:
+          o = g.corner({X(rng), Y(rng), Z(rng)});
+          break;
+        case 2:
+          o = g.origin_W() + Vec3d(U(rng) * dims.x(), U(rng) * dims.y(), U(rng) * dims.z()) * s;
+          break;
         default:
-          o = g.origin_W() + Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
+          o = g.origin_W() +
+              Vec3d(U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2, U(rng) * 1.4 - 0.2).cwiseProduct(dims.cast<double>()) * s;
       }
       const std::size_t n = std::vector<std::size_t>{0, 1, 3, 4, 5, 9, 257, 1000}[static_cast<std::size_t>(trial) % 8];
       std::vector<VoxelIndex> targets;
@@ -255,7 +268,9 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
     for (int trial = 0; trial < 40; ++trial) {
       for (int i = 0; i < n; ++i) {
         const auto r = rng() % 10;
-        g.set(g.fromLinear(static_cast<std::size_t>(i)), r < 5 ? VoxelState::kFree : r < 8 ? VoxelState::kOccupied : VoxelState::kUnknown);
+        g.set(g.fromLinear(static_cast<std::size_t>(i)), r < 5   ? VoxelState::kFree
+                                                         : r < 8 ? VoxelState::kOccupied
+                                                                 : VoxelState::kUnknown);
       }
       std::vector<VoxelIndex> targets;
       for (int i = std::max(0, n - 9); i < n; ++i) targets.push_back(g.fromLinear(static_cast<std::size_t>(i)));
@@ -269,7 +284,8 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
           std::vector<std::uint8_t> vis(targets.size(), 7);
           visibleFrom(g, o, targets, vis.data(), level);
           for (std::size_t i = 0; i < targets.size(); ++i)
-            ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0) << toString(level) << " dims " << dims.transpose() << " target " << i;
+            ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
+                << toString(level) << " dims " << dims.transpose() << " target " << i;
         }
       }
     }
@@ -343,7 +359,8 @@ TEST(RayQuery, HiddenBehindOccupiedLayerOnlyWhereNothingIsVisible) {
       VoxelIndex lo{static_cast<int>(rng() % dims.x()), static_cast<int>(rng() % dims.y()), static_cast<int>(rng() % dims.z())};
       int* li[3] = {&lo.x, &lo.y, &lo.z};
       const int oi = static_cast<int>(std::floor((o[axis] - g.origin_W()[axis]) / s));
-      if (k % 4 != 0) *li[axis] = oi < at ? at + 1 + static_cast<int>(rng() % 4) : std::max(0, at - 5 - static_cast<int>(rng() % 4));
+      if (k % 4 != 0)
+        *li[axis] = oi < at ? at + 1 + static_cast<int>(rng() % 4) : std::max(0, at - 5 - static_cast<int>(rng() % 4));
       VoxelIndex hi{lo.x + static_cast<int>(rng() % 8), lo.y + static_cast<int>(rng() % 8), lo.z + static_cast<int>(rng() % 8)};
       hi = {std::min(hi.x, dims.x() - 1), std::min(hi.y, dims.y() - 1), std::min(hi.z, dims.z() - 1)};
       if (!g.inBounds(lo)) continue;

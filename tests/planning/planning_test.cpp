@@ -9,8 +9,8 @@
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/scene/primitives.h"
-#include "planning_test_utils.h"
 #include "occamview/sim/simulator.h"
+#include "planning_test_utils.h"
 
 using namespace occamview;
 using occamview::test::expectClear;
@@ -53,8 +53,7 @@ OccupancyGrid observe(const Scene& s) {
   OccupancyGridConfig cfg;
   cfg.margin_m = 0.1;
   OccupancyGrid g(s.bounds_W, cfg);
-  for (const Vec3f& eye : {Vec3f(1.5f, 1.5f, 1.2f), Vec3f(4.6f, 1.5f, 1.2f), Vec3f(2.2f, 1.5f, 1.2f),
-                           Vec3f(3.9f, 1.5f, 1.2f)}) {
+  for (const Vec3f& eye : {Vec3f(1.5f, 1.5f, 1.2f), Vec3f(4.6f, 1.5f, 1.2f), Vec3f(2.2f, 1.5f, 1.2f), Vec3f(3.9f, 1.5f, 1.2f)}) {
     for (int yaw = 0; yaw < 12; ++yaw) {
       for (float pitch : {-0.5f, 0.f, 0.5f}) {
         const float a = yaw * static_cast<float>(std::numbers::pi) / 6;
@@ -129,7 +128,8 @@ TEST(TrajectorySmoother, EveryStepObeysBothLimits) {
       const Vec3d p = T.translation().cast<double>();
       const Eigen::Quaterniond q(T.linear().cast<double>());
       ASSERT_LE((p - prev_p).norm(), 0.10 + 1e-5) << "trial " << trial;
-      ASSERT_LE(prev_q.angularDistance(q) * 180 / std::numbers::pi, 10.0 + 1e-3) << "trial " << trial << " poses " << poses.size() << " path " << path.size() << " at " << (&T - &poses[0]);
+      ASSERT_LE(prev_q.angularDistance(q) * 180 / std::numbers::pi, 10.0 + 1e-3)
+          << "trial " << trial << " poses " << poses.size() << " path " << path.size() << " at " << (&T - &poses[0]);
       prev_p = p;
       prev_q = q;
     }
@@ -150,4 +150,3 @@ TEST(TrajectorySmoother, LongPathsFaceTheDirectionOfTravel) {
   EXPECT_FALSE(poses[10].linear().col(2).isApprox(Vec3f(1, 0, 0), 1e-3f));
   EXPECT_TRUE(poses[17].linear().col(2).isApprox(Vec3f(1, 0, 0), 1e-4f));
 }
-

@@ -32,12 +32,10 @@ inline void expectClear(const OccupancyGrid& g, const std::vector<Vec3d>& path) 
               const double ds = (lo - path[0]).cwiseMax(path[0] - hi).cwiseMax(Vec3d::Zero()).norm();
               if (ds <= 0.15) continue;  // the start's exemption
             }
-            ASSERT_GE(d, 0.05 - 1e-9) << "path point " << p.transpose() << " near voxel state "
-                                      << static_cast<int>(st);
+            ASSERT_GE(d, 0.05 - 1e-9) << "path point " << p.transpose() << " near voxel state " << static_cast<int>(st);
           }
     }
   }
 }
-
 
 }  // namespace occamview::test

@@ -1,16 +1,16 @@
 // Replica / MP3D loaders on small files written here in the data sets' exact binary layouts
 // (docs/backbone.md §8), and generic meshes through assimp.
 
+#include "occamview/scene/dataset_loaders.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/dataset_loaders.h"
 #include "occamview/core/ply_io.h"
 #include "test_utils.h"
 
@@ -42,7 +42,8 @@ void writeReplica(const fs::path& dir, PlyType object_id_type) {
   {  // mesh.ply: float x,y,z, nx,ny,nz, uchar rgba; quads
     PlyData d;
     PlyElement v{"vertex", 6, {}};
-    v.properties = {scalar("x", PlyType::kFloat32, q.x), scalar("y", PlyType::kFloat32, q.y),
+    v.properties = {scalar("x", PlyType::kFloat32, q.x),
+                    scalar("y", PlyType::kFloat32, q.y),
                     scalar("z", PlyType::kFloat32, q.z),
                     scalar("nx", PlyType::kFloat32, std::vector<double>(6, 0)),
                     scalar("ny", PlyType::kFloat32, std::vector<double>(6, 0)),
@@ -58,7 +59,8 @@ void writeReplica(const fs::path& dir, PlyType object_id_type) {
   {  // habitat/mesh_semantic.ply: float x,y,z, uchar rgb; quads + per-face object_id
     PlyData d;
     PlyElement v{"vertex", 6, {}};
-    v.properties = {scalar("x", PlyType::kFloat32, q.x), scalar("y", PlyType::kFloat32, q.y),
+    v.properties = {scalar("x", PlyType::kFloat32, q.x),
+                    scalar("y", PlyType::kFloat32, q.y),
                     scalar("z", PlyType::kFloat32, q.z),
                     scalar("red", PlyType::kUint8, std::vector<double>(6, 1)),
                     scalar("green", PlyType::kUint8, std::vector<double>(6, 2)),
@@ -67,14 +69,15 @@ void writeReplica(const fs::path& dir, PlyType object_id_type) {
     d.elements = {v, f};
     writePly((dir / "habitat" / "mesh_semantic.ply").string(), d);
   }
-  nlohmann::json info{
-      {"classes", {{{"id", 1}, {"name", "chair"}}, {{"id", 2}, {"name", "wall"}}}},
-      {"objects",
-       {{{"id", 3}, {"class_id", 1},
-         {"oriented_bbox", {{"abb", {{"center", {0, 0, 0}}, {"sizes", {1, 1, 1}}}},
-                            {"orientation", {{"rotation", {0, 0, 0, 1}}, {"translation", {0, 0, 0}}}}}}},
-        {{"id", 7}, {"class_id", 2}}}},
-      {"id_to_label", {-1, -1, -1, 1, -1, -1, -1, 2}}};
+  nlohmann::json info{{"classes", {{{"id", 1}, {"name", "chair"}}, {{"id", 2}, {"name", "wall"}}}},
+                      {"objects",
+                       {{{"id", 3},
+                         {"class_id", 1},
+                         {"oriented_bbox",
+                          {{"abb", {{"center", {0, 0, 0}}, {"sizes", {1, 1, 1}}}},
+                           {"orientation", {{"rotation", {0, 0, 0, 1}}, {"translation", {0, 0, 0}}}}}}},
+                        {{"id", 7}, {"class_id", 2}}}},
+                      {"id_to_label", {-1, -1, -1, 1, -1, -1, -1, 2}}};
   std::ofstream(dir / "habitat" / "info_semantic.json") << info.dump();
 }
 
@@ -120,7 +123,8 @@ TEST(Mp3d, LoadsIdsThroughTheHouseFile) {
   QuadFixture q;
   PlyData d;
   PlyElement v{"vertex", 6, {}};
-  v.properties = {scalar("x", PlyType::kFloat32, q.x), scalar("y", PlyType::kFloat32, q.y),
+  v.properties = {scalar("x", PlyType::kFloat32, q.x),
+                  scalar("y", PlyType::kFloat32, q.y),
                   scalar("z", PlyType::kFloat32, q.z),
                   scalar("red", PlyType::kUint8, std::vector<double>(6, 9)),
                   scalar("green", PlyType::kUint8, std::vector<double>(6, 9)),
@@ -131,12 +135,11 @@ TEST(Mp3d, LoadsIdsThroughTheHouseFile) {
   PlyElement f{"face", 3, {l, scalar("object_id", PlyType::kInt32, {0, 1, -1})}};
   d.elements = {v, f};
   writePly(tmp.str("abc_semantic.ply"), d);
-  std::ofstream(tmp.str("abc.house"))
-      << "ASCII 1.1\nH name 0 0 0\n"
-         "C 0 12 kitchen#chair 3 chair 0 0 0 0 0\n"
-         "C 1 4 wall 1 wall 0 0 0 0 0\n"
-         "O 0 0 0 0.5 0.5 0 1 0 0 0 1 0 0.5 0.5 0.1 0 0 0 0 0 0 0 0\n"
-         "O 1 0 1 0.5 0.5 0 1 0 0 0 1 0 0.5 0.5 0.1 0 0 0 0 0 0 0 0\n";
+  std::ofstream(tmp.str("abc.house")) << "ASCII 1.1\nH name 0 0 0\n"
+                                         "C 0 12 kitchen#chair 3 chair 0 0 0 0 0\n"
+                                         "C 1 4 wall 1 wall 0 0 0 0 0\n"
+                                         "O 0 0 0 0.5 0.5 0 1 0 0 0 1 0 0.5 0.5 0.1 0 0 0 0 0 0 0 0\n"
+                                         "O 1 0 1 0.5 0.5 0 1 0 0 0 1 0 0.5 0.5 0.1 0 0 0 0 0 0 0 0\n";
   const Scene s = loadMp3d(tmp.str(), "abc");
   ASSERT_EQ(s.objects.size(), 3u);  // -1, 0, 1
   EXPECT_EQ(s.objects[0].class_name, "unlabeled");
@@ -211,10 +214,12 @@ TEST(GenericMesh, MalformedMeshesAreCleanErrors) {
       {"index_out_of_range", head + face_head + verts + "3 0 1 7\n"},
       {"negative_index", head + face_head + verts + "3 0 -1 2\n"},
       {"count_smaller_than_data", head + face_head + verts + "3 0 1 2\n3 0 2 1\n"},
-      {"count_larger_than_data", head + "element face 3\nproperty list uchar int vertex_indices\nend_header\n" + verts + "3 0 1 2\n"},
+      {"count_larger_than_data",
+       head + "element face 3\nproperty list uchar int vertex_indices\nend_header\n" + verts + "3 0 1 2\n"},
       {"header_cut_in_end_header", head + "element face 1\nproperty list uchar int vertex_indices\nend_hea"},
-      {"huge_count", "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
-                     "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"},
+      {"huge_count",
+       "ply\nformat binary_little_endian 1.0\nelement vertex 999999999999\nproperty float x\nproperty float y\n"
+       "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"},
       {"far_vertex", head + face_head + "0 0 0\n1 0 0\n0 1e30 0\n3 0 1 2\n"},
       {"no_area", head + face_head + "0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n"},
   };
@@ -229,12 +234,14 @@ TEST(GenericMesh, MalformedMeshesAreCleanErrors) {
     }
   }
   // A well-formed file with the PLY paper's "vertex_index" reads.
-  std::ofstream(tmp.str("ok.ply")) << head << "element face 1\nproperty list uchar int vertex_index\nend_header\n" << verts << "3 0 1 2\n";
+  std::ofstream(tmp.str("ok.ply")) << head << "element face 1\nproperty list uchar int vertex_index\nend_header\n"
+                                   << verts << "3 0 1 2\n";
   EXPECT_EQ(loadMeshFile(tmp.str("ok.ply")).numTriangles(), 1u);
   // Through assimp (OBJ): an index out of range and a file that is not a mesh are FormatErrors.
   std::ofstream(tmp.str("bad.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
   EXPECT_THROW(loadMeshFile(tmp.str("bad.obj")), FormatError);
-  std::ofstream(tmp.str("noise.glb"), std::ios::binary) << std::string("glTF\x02\0\0\0\xff\xff\xff\x7f", 12) << std::string(64, '\x7f');
+  std::ofstream(tmp.str("noise.glb"), std::ios::binary)
+      << std::string("glTF\x02\0\0\0\xff\xff\xff\x7f", 12) << std::string(64, '\x7f');
   EXPECT_THROW(loadMeshFile(tmp.str("noise.glb")), FormatError);
   // A foreign import that takes too long is stopped.
   {

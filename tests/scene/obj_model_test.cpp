@@ -1,7 +1,8 @@
+#include "occamview/scene/obj_model.h"
+
 #include <gtest/gtest.h>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/obj_model.h"
 #include "occamview/scene/zip_archive.h"
 
 using namespace occamview;
@@ -55,8 +56,7 @@ TEST(JavaClass, ConstantPoolOfAHandMadeClass) {
 TEST(ObjModel, NonConvexFacesAreEarClippedNotFanned) {
   // A U-shaped frame outline (8 vertices) in the z = 0 plane; a fan from vertex 0 would cover the
   // notch between x = 1 and x = 2 above y = 1.
-  const std::string obj =
-      "v 0 0 0\nv 3 0 0\nv 3 3 0\nv 2 3 0\nv 2 1 0\nv 1 1 0\nv 1 3 0\nv 0 3 0\nf 1 2 3 4 5 6 7 8\n";
+  const std::string obj = "v 0 0 0\nv 3 0 0\nv 3 3 0\nv 2 3 0\nv 2 1 0\nv 1 1 0\nv 1 3 0\nv 0 3 0\nf 1 2 3 4 5 6 7 8\n";
   const ObjModel m = parseObj(obj, "u.obj");
   double area = 0;
   for (const auto& t : m.triangles) {

@@ -1,11 +1,11 @@
+#include "occamview/scene/polygon2d.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
-
-#include "occamview/scene/polygon2d.h"
 
 using namespace occamview;
 using namespace occamview::poly2d;

@@ -1,8 +1,8 @@
+#include "occamview/scene/primitives.h"
+
 #include <gtest/gtest.h>
 
 #include <numbers>
-
-#include "occamview/scene/primitives.h"
 
 using namespace occamview;
 
@@ -30,8 +30,7 @@ TEST(Primitives, SphereAreaConverges) {
 }
 
 TEST(StructuralClasses, Vocabulary) {
-  for (const char* c : {"wall", "floor", "ceiling", "door", "window", "stairs", "railing", "roof",
-                        "beam", "column", "Wall"}) {
+  for (const char* c : {"wall", "floor", "ceiling", "door", "window", "stairs", "railing", "roof", "beam", "column", "Wall"}) {
     EXPECT_TRUE(isStructuralClass(c)) << c;
   }
   for (const char* c : {"chair", "bed", "couch", "tv", "potted plant"}) EXPECT_FALSE(isStructuralClass(c)) << c;

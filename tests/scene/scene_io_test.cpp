@@ -1,3 +1,5 @@
+#include "occamview/scene/scene_io.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -6,7 +8,6 @@
 
 #include "occamview/core/error.h"
 #include "occamview/scene/primitives.h"
-#include "occamview/scene/scene_io.h"
 #include "test_utils.h"
 
 using namespace occamview;

@@ -1,7 +1,8 @@
+#include "occamview/scene/sh3d_home.h"
+
 #include <gtest/gtest.h>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/sh3d_home.h"
 
 using namespace occamview;
 
@@ -61,14 +62,15 @@ TEST(Sh3dHome, BadInputNamesTheElementAndAttribute) {
   }
   EXPECT_THROW(sh3d::parseHomeXml("<home><wall", "x.xml"), FormatError);
   EXPECT_THROW(sh3d::parseHomeXml("<house/>", "x.xml"), FormatError);
-  EXPECT_THROW(sh3d::parseHomeXml("<home><room level='nope'><point x='0' y='0'/></room></home>", "x.xml"),
-               FormatError);
-  EXPECT_THROW(sh3d::parseHomeXml("<home><pieceOfFurniture name='p' x='0' y='0' width='1' depth='1' height='1'/></home>", "x.xml"),
-               FormatError);  // no model
+  EXPECT_THROW(sh3d::parseHomeXml("<home><room level='nope'><point x='0' y='0'/></room></home>", "x.xml"), FormatError);
+  EXPECT_THROW(
+      sh3d::parseHomeXml("<home><pieceOfFurniture name='p' x='0' y='0' width='1' depth='1' height='1'/></home>", "x.xml"),
+      FormatError);  // no model
   // An elevationIndex beyond int's range (a fuzz finding: it was cast from double unchecked).
   for (const char* idx : {"1e30", "0.5", "99999999999", "x"}) {
     EXPECT_THROW(sh3d::parseHomeXml(std::string("<home><level id='l' name='L' elevation='0' floorThickness='1' "
-                                                "height='1' elevationIndex='") + idx + "'/></home>",
+                                                "height='1' elevationIndex='") +
+                                        idx + "'/></home>",
                                     "x.xml"),
                  FormatError)
         << idx;

@@ -1,6 +1,8 @@
 // Sweet Home 3D importer on the real example homes of the Debian package (scripts/setup unpacks
 // it). Skips with a message where the jar is absent.
 
+#include "occamview/scene/sh3d_importer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <set>
 
 #include "occamview/core/error.h"
-#include "occamview/scene/sh3d_importer.h"
 #include "occamview/scene/zip_archive.h"
 #include "occamview/sim/simulator.h"
 
@@ -72,8 +73,7 @@ TEST_F(Sh3dTest, EveryExampleHomeImports) {
     // Door leaves are left out by default; every other shown piece is an instance.
     int doors = 0;
     for (const auto& p : h.pieces) {
-      doors += p.visible && h.levelViewable(p.level) && lib_->pieceIsDoor(p) &&
-               !p.catalog_id.ends_with("Frame");
+      doors += p.visible && h.levelViewable(p.level) && lib_->pieceIsDoor(p) && !p.catalog_id.ends_with("Frame");
     }
     EXPECT_EQ(pieceInstances(s), Sh3dLibrary::countShownPieces(h) - doors);
     // Bounds hold the walls but not far beyond (no garden): under 30 m a side.
@@ -85,7 +85,10 @@ TEST_F(Sh3dTest, EveryExampleHomeImports) {
 
 TEST_F(Sh3dTest, PieceCountsEqualTheXml) {
   ZipArchive zip(lib_->jarPath());
-  struct Expect { const char* home; int furniture_lights_doors; };
+  struct Expect {
+    const char* home;
+    int furniture_lights_doors;
+  };
   for (const Expect& e : {Expect{"Studio", 36 + 7 + 5}, Expect{"2BedroomApartment", 60 + 12 + 13}}) {
     SCOPED_TRACE(e.home);
     const std::string xml = zip.read(std::string("com/eteks/sweethome3d/io/resources/examples/") + e.home + ".xml");
@@ -246,7 +249,8 @@ TEST_F(Sh3dTest, BadInputIsAClearError) {
   EXPECT_THROW(lib_->importHome("Studio", opt), NotFoundError);
   const sh3d::Home h = sh3d::parseHomeXml(
       "<home wallHeight='250'><wall id='w' xStart='0' yStart='0' xEnd='100' yEnd='0' thickness='10'/>"
-      "<pieceOfFurniture catalogId='eTeks#chair' name='Ghost' model='com/none.obj' x='10' y='10' width='1' depth='1' height='1'/></home>",
+      "<pieceOfFurniture catalogId='eTeks#chair' name='Ghost' model='com/none.obj' x='10' y='10' width='1' depth='1' "
+      "height='1'/></home>",
       "ghost.xml");
   try {
     lib_->importHome(h, "ghost.xml");
@@ -321,8 +325,8 @@ TEST_F(Sh3dTest, StaircasesCutTheFloorsAndCeilingsTheyCross) {
           if (!hit.hit()) break;
           const std::string& cls =
               s.objects[static_cast<std::size_t>(s.mesh.face_instance[static_cast<std::size_t>(hit.triangle)])].class_name;
-          EXPECT_TRUE(cls != "floor" && cls != "ceiling") << p.name << " under level " << l.name << ": " << cls << " at "
-                                                          << hit.t << " m";
+          EXPECT_TRUE(cls != "floor" && cls != "ceiling")
+              << p.name << " under level " << l.name << ": " << cls << " at " << hit.t << " m";
           t0 = hit.t + 1e-4f;
         }
       }

@@ -8,9 +8,9 @@
 #include <map>
 #include <random>
 
-#include "occamview/planning/planner_registry.h"
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/proxy_localisation.h"
+#include "occamview/planning/planner_registry.h"
 #include "occamview/selection/selector_registry.h"
 #include "selection/random_scenes.h"
 
@@ -155,7 +155,8 @@ TEST(AcOnlySelector, ArgmaxOfAcOverThePoolWithOccamViewsFallbacks) {
       EXPECT_EQ(s.index, best) << trial;
       EXPECT_NE(s.reason, SelectionReason::kFallback);
       ASSERT_EQ(sel->diagnostics().candidate_ac.size(), pool.size());
-      for (std::size_t i = 0; i < pool.size(); ++i) EXPECT_NEAR(sel->diagnostics().candidate_ac[i], ac[i], 1e-9 * (1 + ac[i])) << trial;
+      for (std::size_t i = 0; i < pool.size(); ++i)
+        EXPECT_NEAR(sel->diagnostics().candidate_ac[i], ac[i], 1e-9 * (1 + ac[i])) << trial;
       object_choices += s.index != argmaxGeoGain(pool);
     }
   }

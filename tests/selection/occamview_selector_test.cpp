@@ -1,13 +1,13 @@
 // The OccamView selector: each factor of eq. 9 on hand-built grids, the fast AC against the brute
 // force, the geo-floor guarantee (eq. 14) and the three fallbacks (eq. 15).
 
+#include "occamview/selection/occamview_selector.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <random>
 
-#include "occamview/selection/occamview_selector.h"
 #include "selection/random_scenes.h"
 
 namespace occamview {
@@ -47,10 +47,10 @@ TEST(ProxyCoverage, EachFactorOfEquationNine) {
   const std::vector<ObjectProxy> prox = {oneVoxel(g, x, v, 0.8)};
   const Vec3f vc = g.center(v).cast<float>();
   std::vector<Candidate> c = {
-      looking(Vec3f(3.5f, 2.0f, 2.0f), vc),   // 0: outward side, facing it: credit
-      looking(Vec3f(0.5f, 2.0f, 2.0f), vc),   // 1: inward side (behind the centroid): none
+      looking(Vec3f(3.5f, 2.0f, 2.0f), vc),                       // 0: outward side, facing it: credit
+      looking(Vec3f(0.5f, 2.0f, 2.0f), vc),                       // 1: inward side (behind the centroid): none
       looking(Vec3f(3.5f, 2.0f, 2.0f), Vec3f(3.5f, 3.5f, 2.0f)),  // 2: outward but looking away: none
-      looking(Vec3f(2.45f, 2.0f, 2.0f), vc),  // 3: closer than near (0.2 m)? |0.15|: none
+      looking(Vec3f(2.45f, 2.0f, 2.0f), vc),                      // 3: closer than near (0.2 m)? |0.15|: none
   };
   auto ac = proxyCoverageReference(prox, g, cam, c, cfg);
   EXPECT_DOUBLE_EQ(ac[0], 0.8);
@@ -58,7 +58,8 @@ TEST(ProxyCoverage, EachFactorOfEquationNine) {
   EXPECT_DOUBLE_EQ(ac[2], 0.0);
   EXPECT_DOUBLE_EQ(ac[3], 0.0);
   // UNK between camera and voxel does not block.
-  for (int x2 = g.voxelAt(Vec3d(2.6, 2, 2)).x; x2 < g.voxelAt(Vec3d(3.2, 2, 2)).x; ++x2) g.set({x2, v.y, v.z}, VoxelState::kUnknown);
+  for (int x2 = g.voxelAt(Vec3d(2.6, 2, 2)).x; x2 < g.voxelAt(Vec3d(3.2, 2, 2)).x; ++x2)
+    g.set({x2, v.y, v.z}, VoxelState::kUnknown);
   EXPECT_DOUBLE_EQ(proxyCoverageReference(prox, g, cam, c, cfg)[0], 0.8);
   // An OCC wall between them does.
   g.set({g.voxelAt(Vec3d(3.0, 2, 2)).x, v.y, v.z}, VoxelState::kOccupied);
@@ -437,8 +438,10 @@ TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
     for (int y = 0; y < g.dims().y(); ++y)
       for (int xx = 0; xx < g.dims().x(); ++xx) {
         const Vec3d c = g.center({xx, y, z});
-        if ((c - x).cwiseAbs().maxCoeff() < 0.25) g.set({xx, y, z}, c.x() < x.x() - 0.2 ? VoxelState::kOccupied : VoxelState::kUnknown);
-        else if (c.x() > x.x() && (c - x).cwiseAbs().maxCoeff() < 0.6) g.set({xx, y, z}, VoxelState::kUnknown);
+        if ((c - x).cwiseAbs().maxCoeff() < 0.25)
+          g.set({xx, y, z}, c.x() < x.x() - 0.2 ? VoxelState::kOccupied : VoxelState::kUnknown);
+        else if (c.x() > x.x() && (c - x).cwiseAbs().maxCoeff() < 0.6)
+          g.set({xx, y, z}, VoxelState::kUnknown);
       }
   ObjectMemory mem;
   Frame f;
@@ -452,8 +455,8 @@ TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
   ASSERT_EQ(mem.objects().size(), 1u);
   // Four candidates at equal geometric gain around the chair, all looking at it.
   const Vec3f xc = x.cast<float>();
-  std::vector<Candidate> c = {looking({0.8f, 2.f, 1.2f}, xc), looking({2.f, 0.8f, 1.2f}, xc),
-                              looking({3.2f, 2.f, 1.2f}, xc), looking({2.f, 3.2f, 1.2f}, xc)};
+  std::vector<Candidate> c = {looking({0.8f, 2.f, 1.2f}, xc), looking({2.f, 0.8f, 1.2f}, xc), looking({3.2f, 2.f, 1.2f}, xc),
+                              looking({2.f, 3.2f, 1.2f}, xc)};
   OccamViewSelector sel;
   const Selection s = sel.select(SelectionContext{g, cam, &mem, Pose::Identity(), 0}, c);
   EXPECT_EQ(s.index, 2u) << "the view of the chair's back wins";

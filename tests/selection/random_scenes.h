@@ -35,7 +35,9 @@ inline std::vector<Candidate> randomCandidates(std::mt19937_64& rng, int n, int 
 inline void randomLabels(OccupancyGrid& grid, std::mt19937_64& rng, double p_free, double p_unknown) {
   std::uniform_real_distribution<double> u(0, 1);
   for (std::size_t i = 0; i < grid.numVoxels(); ++i)
-    grid.set(grid.fromLinear(i), u(rng) < p_free ? VoxelState::kFree : u(rng) < p_unknown ? VoxelState::kUnknown : VoxelState::kOccupied);
+    grid.set(grid.fromLinear(i), u(rng) < p_free      ? VoxelState::kFree
+                                 : u(rng) < p_unknown ? VoxelState::kUnknown
+                                                      : VoxelState::kOccupied);
 }
 
 // An object labelled "thing" with its centroid in [0.5, 1.5]³ and its box from centroid − below

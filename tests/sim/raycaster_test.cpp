@@ -1,8 +1,8 @@
+#include "occamview/sim/raycaster.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "occamview/sim/raycaster.h"
 
 using namespace occamview;
 

@@ -1,10 +1,11 @@
+#include "occamview/sim/simulator.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "occamview/core/error.h"
 #include "occamview/scene/primitives.h"
-#include "occamview/sim/simulator.h"
 
 using namespace occamview;
 
@@ -61,15 +62,21 @@ TEST(Simulator, InstanceIdsMatchTheFacesHit) {
       int expect;
       const float e = 1e-3f;
       const Vec3f cmin(2.5f, 1.f, 0.f), cmax(3.f, 1.5f, 0.5f);
-      const bool on_cube = (p_W.array() >= (cmin.array() - e)).all() && (p_W.array() <= (cmax.array() + e)).all() &&
-                           p_W.z() > e;
-      if (on_cube) expect = 6;
-      else if (p_W.z() < e) expect = 0;
-      else if (p_W.z() > 2.5f - e) expect = 1;
-      else if (p_W.y() < e) expect = 2;
-      else if (p_W.y() > 3.f - e) expect = 3;
-      else if (p_W.x() < e) expect = 4;
-      else expect = 5;
+      const bool on_cube = (p_W.array() >= (cmin.array() - e)).all() && (p_W.array() <= (cmax.array() + e)).all() && p_W.z() > e;
+      if (on_cube)
+        expect = 6;
+      else if (p_W.z() < e)
+        expect = 0;
+      else if (p_W.z() > 2.5f - e)
+        expect = 1;
+      else if (p_W.y() < e)
+        expect = 2;
+      else if (p_W.y() > 3.f - e)
+        expect = 3;
+      else if (p_W.x() < e)
+        expect = 4;
+      else
+        expect = 5;
       cube += expect == 6;
       mismatches += f.instance.at(u, v) != expect;
     }

@@ -1,8 +1,8 @@
+#include "occamview/splat/adam.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
-#include "occamview/splat/adam.h"
 
 using namespace occamview;
 

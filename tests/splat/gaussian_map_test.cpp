@@ -1,10 +1,11 @@
+#include "occamview/splat/gaussian_map.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
-#include "occamview/splat/gaussian_map.h"
 #include "test_utils.h"
 
 using namespace occamview;
@@ -30,7 +31,8 @@ TEST(GaussianMap, InriaPlyRoundTripIsLosslessAndHasTheStandardLayout) {
   std::uniform_real_distribution<float> U(-1, 1);
   for (bool aniso : {false, true}) {
     GaussianMap m(aniso);
-    for (int i = 0; i < 50; ++i) m.add(Vec3f(U(rng), U(rng), U(rng)), -3 + U(rng), U(rng), Vec3f(0.5f + 0.4f * U(rng), 0.5f, 0.2f));
+    for (int i = 0; i < 50; ++i)
+      m.add(Vec3f(U(rng), U(rng), U(rng)), -3 + U(rng), U(rng), Vec3f(0.5f + 0.4f * U(rng), 0.5f, 0.2f));
     if (aniso) {
       for (std::size_t i = 0; i < m.size(); ++i) {
         m.log_scales[3 * i + 1] += 0.3f;
@@ -69,8 +71,8 @@ TEST(GaussianMap, ReadsMapsWithoutFRestAndRejectsBadOnes) {
   test::TempDir tmp;
   PlyData d;
   PlyElement v{"vertex", 2, {}};
-  for (const char* n : {"x", "y", "z", "f_dc_0", "f_dc_1", "f_dc_2", "opacity", "scale_0", "scale_1", "scale_2",
-                        "rot_0", "rot_1", "rot_2", "rot_3"}) {
+  for (const char* n : {"x", "y", "z", "f_dc_0", "f_dc_1", "f_dc_2", "opacity", "scale_0", "scale_1", "scale_2", "rot_0", "rot_1",
+                        "rot_2", "rot_3"}) {
     PlyProperty p{n, PlyType::kFloat32};
     p.values = {0.0, 0.0};
     if (std::string(n) == "rot_0") p.values = {1.0, 1.0};

@@ -1,5 +1,7 @@
 // Mapping an analytic box room from 10 ground-truth frames, evaluated on held-out views.
 
+#include "occamview/splat/mapper.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -9,7 +11,6 @@
 
 #include "occamview/scene/primitives.h"
 #include "occamview/sim/simulator.h"
-#include "occamview/splat/mapper.h"
 
 using namespace occamview;
 
@@ -84,16 +85,18 @@ TEST(Mapper, BoxRoomFromTenFramesRendersHeldOutViews) {
     return Quality{s_sum / static_cast<double>(observed), derr[derr.size() / 2], psnr_sum / 5, observed};
   };
   const Quality q = evaluate();
-  std::printf("after 10 mapping calls: mean S %.4f over %zu observed pixels, median |D - D/S| %.4f m, "
-              "PSNR %.2f dB, %zu Gaussians\n", q.mean_s, q.observed, q.median_depth_err_m, q.psnr_db, mapper.map().size());
+  std::printf(
+      "after 10 mapping calls: mean S %.4f over %zu observed pixels, median |D - D/S| %.4f m, "
+      "PSNR %.2f dB, %zu Gaussians\n",
+      q.mean_s, q.observed, q.median_depth_err_m, q.psnr_db, mapper.map().size());
   ASSERT_GT(q.observed, 1000u);
   EXPECT_GT(q.mean_s, 0.95);
   EXPECT_LT(q.median_depth_err_m, 0.015);
   // ActiveGAMER's post-refinement (60 iterations on the keyframes) brings depth under 1 cm.
   mapper.refine(60);
   const Quality r = evaluate();
-  std::printf("after post-refinement: mean S %.4f, median |D - D/S| %.4f m, PSNR %.2f dB\n", r.mean_s,
-              r.median_depth_err_m, r.psnr_db);
+  std::printf("after post-refinement: mean S %.4f, median |D - D/S| %.4f m, PSNR %.2f dB\n", r.mean_s, r.median_depth_err_m,
+              r.psnr_db);
   EXPECT_GT(r.mean_s, 0.95);
   EXPECT_LT(r.median_depth_err_m, 0.01);
 }

@@ -1,3 +1,5 @@
+#include "occamview/splat/rasterizer.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include "occamview/core/error.h"
 #include "occamview/splat/gaussian_map.h"
 #include "occamview/splat/loss.h"
-#include "occamview/splat/rasterizer.h"
 
 using namespace occamview;
 
@@ -82,8 +83,8 @@ RasterConfig smoothConfig() {
 // Central differences (h = 1e-6) of `loss` in every entry of `param` against `analytic`: relative
 // error < 1e-4, relative to max(|fd|, |analytic|, floor).
 template <typename Loss>
-void expectMatchesCentralDifferences(std::vector<double>& param, const std::vector<double>& analytic, Loss loss,
-                                     const char* name, double floor) {
+void expectMatchesCentralDifferences(std::vector<double>& param, const std::vector<double>& analytic, Loss loss, const char* name,
+                                     double floor) {
   ASSERT_EQ(param.size(), analytic.size()) << name;
   for (std::size_t k = 0; k < param.size(); ++k) {
     const double keep = param[k], h = 1e-6;

@@ -24,9 +24,7 @@ struct Aabb {
   }
   Vec3f size() const { return empty() ? Vec3f::Zero() : Vec3f(max - min); }
   Vec3f center() const { return (min + max) / 2.f; }
-  bool contains(const Vec3f& p) const {
-    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
-  }
+  bool contains(const Vec3f& p) const { return (p.array() >= min.array()).all() && (p.array() <= max.array()).all(); }
 };
 
 }  // namespace occamview

@@ -10,12 +10,12 @@
 namespace occamview {
 
 struct PinholeCamera {
-  int width = 300;   ///< pixels
-  int height = 170;  ///< pixels
-  float fx = 150.f;  ///< focal length in pixels, x
-  float fy = 150.f;  ///< focal length in pixels, y
-  float cx = 149.5f; ///< principal point, pixels
-  float cy = 84.5f;  ///< principal point, pixels
+  int width = 300;    ///< pixels
+  int height = 170;   ///< pixels
+  float fx = 150.f;   ///< focal length in pixels, x
+  float fy = 150.f;   ///< focal length in pixels, y
+  float cx = 149.5f;  ///< principal point, pixels
+  float cy = 84.5f;   ///< principal point, pixels
 
   /// docs/backbone.md §1 deviation (CPU): ActiveGAMER's hfov 90° geometry at a quarter resolution.
   static PinholeCamera activeGamerQuarter() { return {}; }

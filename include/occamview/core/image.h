@@ -13,8 +13,7 @@ class Image {
  public:
   Image() = default;
   Image(int width, int height, int channels = 1, T fill = T{})
-      : width_(width), height_(height), channels_(channels),
-        data_(static_cast<std::size_t>(width) * height * channels, fill) {}
+      : width_(width), height_(height), channels_(channels), data_(static_cast<std::size_t>(width) * height * channels, fill) {}
 
   int width() const { return width_; }
   int height() const { return height_; }
@@ -42,8 +41,8 @@ class Image {
   std::vector<T> data_;
 };
 
-using ImageRgb8 = Image<std::uint8_t>;  ///< 3 channels, sRGB-ish 0..255
-using DepthImage = Image<float>;        ///< 1 channel, z-depth in metres, 0 = invalid
+using ImageRgb8 = Image<std::uint8_t>;      ///< 3 channels, sRGB-ish 0..255
+using DepthImage = Image<float>;            ///< 1 channel, z-depth in metres, 0 = invalid
 using InstanceImage = Image<std::int32_t>;  ///< 1 channel, instance id, -1 = no hit
 
 }  // namespace occamview

@@ -1,10 +1,9 @@
 #pragma once
 // Reading a JSON file, with errors that name it.
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace occamview {
 

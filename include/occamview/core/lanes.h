@@ -43,8 +43,7 @@ template <typename F>
 // error (Lawson-weighted least squares on Chebyshev nodes, the constant held at 1 so that 2^0 = 1
 // exactly); 9.2e-8 relative in exact arithmetic, under 1.7e-7 evaluated in float (degree-6 Taylor:
 // 1.2e-7 and one multiply-add more).
-constexpr float kExp2Poly[5] = {6.931469776e-01f, 2.402224208e-01f, 5.550733749e-02f, 9.671512770e-03f,
-                                1.326472534e-03f};
+constexpr float kExp2Poly[5] = {6.931469776e-01f, 2.402224208e-01f, 5.550733749e-02f, 9.671512770e-03f, 1.326472534e-03f};
 
 // 2^t for t in [−125, 127] (results stay normal), on a float or a vector of floats F with Int its
 // same-size integer type: t = n + f with n = round(t) (the 1.5·2²³ shift: t + shift holds n in its
@@ -82,19 +81,22 @@ struct Lanes {
   static constexpr bool kAvx2 = sizeof(T) == 4 && W == 8;
   [[gnu::always_inline]] static V min(const V& a, const V& b) {
     // (On 8 lanes GCC 12 makes a < b ? a : b with b = 0 a compare and an and: vminps is one.)
-    if constexpr (kAvx2) return std::bit_cast<V>(_mm256_min_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
-    else return a < b ? a : b;
+    if constexpr (kAvx2)
+      return std::bit_cast<V>(_mm256_min_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
+    else
+      return a < b ? a : b;
   }
   [[gnu::always_inline]] static V max(const V& a, const V& b) {
-    if constexpr (kAvx2) return std::bit_cast<V>(_mm256_max_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
-    else return a > b ? a : b;
+    if constexpr (kAvx2)
+      return std::bit_cast<V>(_mm256_max_ps(std::bit_cast<__m256>(a), std::bit_cast<__m256>(b)));
+    else
+      return a > b ? a : b;
   }
   /// m ? a : b for a lane mask m (0 or −1 per lane). On 8 float lanes one blend on the sign bits;
   /// GCC's own select on an integer vector first tests it against 0 (two more compares).
   [[gnu::always_inline]] static V select(const I& m, const V& a, const V& b) {
     if constexpr (kAvx2) {
-      return std::bit_cast<V>(
-          _mm256_blendv_ps(std::bit_cast<__m256>(b), std::bit_cast<__m256>(a), std::bit_cast<__m256>(m)));
+      return std::bit_cast<V>(_mm256_blendv_ps(std::bit_cast<__m256>(b), std::bit_cast<__m256>(a), std::bit_cast<__m256>(m)));
     } else {
       return m ? a : b;
     }

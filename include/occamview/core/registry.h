@@ -44,7 +44,8 @@ class Registry {
   /// when `what` is empty, when `name` is not registered.
   void check(const std::string& name) const {
     if (contains(name)) return;
-    throw ConfigError(field_ + ": '" + name + "' is not " + (what_.empty() ? "one of " + namesText() : what_ + " (" + namesText() + ")"));
+    throw ConfigError(field_ + ": '" + name + "' is not " +
+                      (what_.empty() ? "one of " + namesText() : what_ + " (" + namesText() + ")"));
   }
 
   /// The strategy `name` made from `setup` (check()'s error when unknown).
@@ -83,9 +84,9 @@ class Registry {
 /// One registration line inside a kind's registration function, for a strategy whose factory is
 /// defined in its own file: declares `factory` with the registry's types,
 /// std::unique_ptr<Product> factory(const Setup&), and adds it to `registry` under `name`.
-#define OCCAMVIEW_REGISTER(registry, name, factory, doc)                                                   \
-  {                                                                                                        \
-    using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                    \
+#define OCCAMVIEW_REGISTER(registry, name, factory, doc)                                                  \
+  {                                                                                                       \
+    using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                   \
     std::unique_ptr<OccamviewRegistry_::ProductType> factory(const OccamviewRegistry_::SetupType& setup); \
-    (registry).add(name, doc, factory);                                                                    \
+    (registry).add(name, doc, factory);                                                                   \
   }

@@ -11,13 +11,13 @@ namespace occamview {
 /// The stream ids. The values are the offsets the streams have always used (kept so that results
 /// stay the same); a new stream takes a new value.
 enum class RngStream : std::uint64_t {
-  kRrt = 0,                     ///< RRT samples; index = the planner's call number (1, 2, …)
-  kEvalGtPoints = 1,            ///< GT surface points (eval.gt_seed)
-  kEvalRenderViews = 7,         ///< held-out render views (eval.render_seed)
-  kMapperWindow = 17,           ///< the mapper's random keyframes
-  kRandomCenter = 0xC0FFEE,     ///< ablation-proxy random-center: the proxies' centres
-  kRandomSelector = 0x5E1EC7ED, ///< the `random` view selector
-  kDetectViews = 0xDE7EC7,      ///< `occamview detect --random-views`
+  kRrt = 0,                      ///< RRT samples; index = the planner's call number (1, 2, …)
+  kEvalGtPoints = 1,             ///< GT surface points (eval.gt_seed)
+  kEvalRenderViews = 7,          ///< held-out render views (eval.render_seed)
+  kMapperWindow = 17,            ///< the mapper's random keyframes
+  kRandomCenter = 0xC0FFEE,      ///< ablation-proxy random-center: the proxies' centres
+  kRandomSelector = 0x5E1EC7ED,  ///< the `random` view selector
+  kDetectViews = 0xDE7EC7,       ///< `occamview detect --random-views`
 };
 
 inline constexpr std::uint64_t kRngSeedMultiplier = 0x9E3779B97F4A7C15ull;  // 2^64 / golden ratio
@@ -38,7 +38,8 @@ inline std::size_t uniformIndex(std::mt19937_64& rng, std::size_t n) {
   const std::uint64_t m = static_cast<std::uint64_t>(n);
   const std::uint64_t limit = UINT64_MAX - UINT64_MAX % m;  // draws at or above it are rejected
   std::uint64_t v;
-  do v = rng(); while (v >= limit);
+  do v = rng();
+  while (v >= limit);
   return static_cast<std::size_t>(v % m);
 }
 

@@ -9,9 +9,7 @@ namespace occamview {
 using SteadyClock = std::chrono::steady_clock;
 
 /// Seconds from t0 to now.
-inline double secondsSince(SteadyClock::time_point t0) {
-  return std::chrono::duration<double>(SteadyClock::now() - t0).count();
-}
+inline double secondsSince(SteadyClock::time_point t0) { return std::chrono::duration<double>(SteadyClock::now() - t0).count(); }
 
 /// Adds the wall time of its scope to *slot (nothing when slot is null).
 class ScopeTimer {

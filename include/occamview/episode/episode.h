@@ -23,9 +23,9 @@ namespace occamview {
 struct PhaseTimes {
   double render = 0, occupancy = 0, mapping = 0, info_gain = 0, planning = 0, evaluation = 0, output = 0, setup = 0;
   double candidates = 0;  ///< the pool's lattice sampling (CandidatePool::update) at planning steps
-  double selection = 0;  ///< part of planning: detection, memory, proxies, AC, selection
-  double detection = 0;  ///< part of selection: the detector and the memory update
-  double detector = 0;   ///< part of detection: the detector's own run (boxes from a frame)
+  double selection = 0;   ///< part of planning: detection, memory, proxies, AC, selection
+  double detection = 0;   ///< part of selection: the detector and the memory update
+  double detector = 0;    ///< part of detection: the detector's own run (boxes from a frame)
   /// Parts of selection (OccamView only; SelectionProfile): the proxies (eq. 6–8), the ray-free
   /// bounds of AC and the exact AC of the walked positions.
   double select_proxies = 0, select_bounds = 0, select_exact = 0;
@@ -36,15 +36,15 @@ struct PhaseTimes {
 
 struct BudgetResult {
   int budget = 0;
-  int frames = 0;            ///< trajectory length at the snapshot (= budget)
+  int frames = 0;  ///< trajectory length at the snapshot (= budget)
   double travelled_m = 0, turned_deg = 0;
   int planning_steps = 0;
   EvalMetrics metrics;
 };
 
 struct EpisodeProgress {
-  int frame = 0, max_frames = 0;   ///< frames taken so far / the largest budget
-  int last_budget = 0;             ///< largest budget evaluated so far (0: none)
+  int frame = 0, max_frames = 0;  ///< frames taken so far / the largest budget
+  int last_budget = 0;            ///< largest budget evaluated so far (0: none)
   double elapsed_s = 0;
   std::size_t pool = 0, gaussians = 0;
   int stage = 0;
@@ -94,20 +94,19 @@ class Episode {
 
   // The episode's state, for callers that look between frames (the progress callback, the frame
   // observer, a selector's select()); never while run() is busy elsewhere.
-  const EpisodeConfig& config() const;            ///< as resolved (resolvedEpisodeConfig)
+  const EpisodeConfig& config() const;  ///< as resolved (resolvedEpisodeConfig)
   const PinholeCamera& camera() const;
   const OccupancyGrid& grid() const;
   const GaussianMap& map() const;
-  const ObjectMemory* objectMemory() const;        ///< null when the selector needs none
-  const std::vector<Pose>& trajectory() const;     ///< every pose a frame was taken at, in order
+  const ObjectMemory* objectMemory() const;          ///< null when the selector needs none
+  const std::vector<Pose>& trajectory() const;       ///< every pose a frame was taken at, in order
   const std::vector<BudgetResult>& budgets() const;  ///< budgets evaluated so far
-  const std::string& method() const;               ///< the selector's name as metrics.json records it
+  const std::string& method() const;                 ///< the selector's name as metrics.json records it
 
   /// Runs to the largest budget. `stop` (may be null) is polled once per frame: when it becomes
   /// true the run ends after the current frame; what completed budgets wrote stays intact.
   /// `progress` (may be empty) is called after every frame.
-  EpisodeResult run(const std::atomic<bool>* stop = nullptr,
-                    const std::function<void(const EpisodeProgress&)>& progress = {});
+  EpisodeResult run(const std::atomic<bool>* stop = nullptr, const std::function<void(const EpisodeProgress&)>& progress = {});
 
  private:
   struct State;

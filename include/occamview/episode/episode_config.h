@@ -12,36 +12,36 @@
 #include "occamview/nbv/info_gain.h"
 #include "occamview/objects/detector.h"
 #include "occamview/objects/object_memory.h"
-#include "occamview/selection/occamview_selector.h"
 #include "occamview/occupancy/occupancy_grid.h"
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
+#include "occamview/selection/occamview_selector.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/splat/mapper.h"
 
 namespace occamview {
 
 struct EpisodeConfig {
-  std::string method = "geometric";              ///< view selector (selectorRegistry(): geometric, occamview, …)
-  std::string planner = "rrt";                   ///< path planner (plannerRegistry(): rrt, astar)
+  std::string method = "geometric";                    ///< view selector (selectorRegistry(): geometric, occamview, …)
+  std::string planner = "rrt";                         ///< path planner (plannerRegistry(): rrt, astar)
   std::vector<int> budgets = {40, 80, 120, 160, 200};  ///< frames; the run goes to the largest
-  std::uint64_t seed = 0;                        ///< drives every random choice of the run
-  int num_threads = 0;                           ///< OpenMP threads for every module; 0 = default
+  std::uint64_t seed = 0;                              ///< drives every random choice of the run
+  int num_threads = 0;                                 ///< OpenMP threads for every module; 0 = default
   // Sensor (docs/backbone.md §1 deviation: the ActiveGAMER field of view at a quarter resolution).
   int width = 300, height = 170;
   double hfov_deg = 90.0;
-  int supersample = 2;            ///< sim.supersample: colour rays per pixel per axis (SimulatorConfig)
+  int supersample = 2;  ///< sim.supersample: colour rays per pixel per axis (SimulatorConfig)
   // Schedules (docs/backbone.md §2).
-  int mapping_every = 5;          ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
-  int keyframe_every = 5;         ///< keyframe every this many frames (never a planning frame but frame 0)
+  int mapping_every = 5;            ///< map + grid update at frame 0, at (t+1) % this == 0, at planning frames
+  int keyframe_every = 5;           ///< keyframe every this many frames (never a planning frame but frame 0)
   int post_refine_iterations = 60;  ///< per frame once the last stage's pool is empty (ActiveGAMER)
   /// Deviation (reliability): before the pool counts as dry, turn in place by look_around_deg up to
   /// look_around_turns times in a row (frame 0 may see no free lattice voxel at all).
   int look_around_turns = 4;
   double look_around_deg = 90.0;
   // Outputs.
-  bool save_maps = true;          ///< map_fB.ply per budget
-  bool save_labels = true;        ///< coverage_fB.ply per budget (GT points, covered / missing)
+  bool save_maps = true;    ///< map_fB.ply per budget
+  bool save_labels = true;  ///< coverage_fB.ply per budget (GT points, covered / missing)
   OccupancyGridConfig grid;
   MapperConfig mapper;
   CandidatePoolConfig candidates;
@@ -60,9 +60,9 @@ struct EpisodeConfig {
   // steps alike. Selection happens at planning steps, on the memory as it is then.
   // detect_first_frame = detect_along_path = false is the earlier rule (planning steps only, once K
   // frames arrived; the first planning step runs with an empty memory).
-  int detection_every = 10;       ///< K of eq. 3
-  bool detect_first_frame = true; ///< detect on frame 0, before the first planning step
-  bool detect_along_path = true;  ///< also detect along paths (false: at planning steps only)
+  int detection_every = 10;        ///< K of eq. 3
+  bool detect_first_frame = true;  ///< detect on frame 0, before the first planning step
+  bool detect_along_path = true;   ///< also detect along paths (false: at planning steps only)
   /// Size of the frames the detector sees: "sensor" (the episode's colour frame) or "WxH", a
   /// colour image rendered for the detector only at the same pose and field of view (the paper's
   /// camera is 1200x680); the mapper keeps its frames.
@@ -70,14 +70,14 @@ struct EpisodeConfig {
   /// Oracle only: all (every non-structural class) | coco (only classes a COCO detector can name,
   /// the ONNX detectors' mapping): a perfect detector with COCO's vocabulary.
   std::string detector_vocabulary = "all";
-  std::string detector_type = "oracle";   ///< detectorRegistry(): oracle | yolox | external
-  std::string detector_noise = "none";    ///< oracle noise: none | realistic | custom (the detector.* noise fields)
-  std::string detector_model;             ///< ONNX detectors: the model file (required for them)
-  std::string detector_command;           ///< external: the command (run by /bin/sh -c)
-  double detector_timeout_s = 10.0;       ///< external: a reply slower than this counts as no detections
-  std::vector<std::string> queries;       ///< the vocabulary Q (empty: every non-structural class the detector knows)
-  std::string proxy_variant = "detected"; ///< proxyLocalisationRegistry(): detected | random-center | gt-box
-  std::string dump_planning_dir;          ///< non-empty: one self-contained JSON per planning step here
+  std::string detector_type = "oracle";    ///< detectorRegistry(): oracle | yolox | external
+  std::string detector_noise = "none";     ///< oracle noise: none | realistic | custom (the detector.* noise fields)
+  std::string detector_model;              ///< ONNX detectors: the model file (required for them)
+  std::string detector_command;            ///< external: the command (run by /bin/sh -c)
+  double detector_timeout_s = 10.0;        ///< external: a reply slower than this counts as no detections
+  std::vector<std::string> queries;        ///< the vocabulary Q (empty: every non-structural class the detector knows)
+  std::string proxy_variant = "detected";  ///< proxyLocalisationRegistry(): detected | random-center | gt-box
+  std::string dump_planning_dir;           ///< non-empty: one self-contained JSON per planning step here
   OracleDetectorConfig detector;
   ObjectMemoryConfig memory;
   OccamViewConfig occamview;

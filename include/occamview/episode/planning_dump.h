@@ -19,8 +19,8 @@ struct PlanningDump {
   std::vector<Candidate> candidates;
   OccamViewConfig config;
   int frame = 0;
-  std::size_t chosen = 0;   ///< the index the episode chose
-  std::vector<double> ac;   ///< AC per candidate as the episode computed it (NaN: pruned, not computed)
+  std::size_t chosen = 0;  ///< the index the episode chose
+  std::vector<double> ac;  ///< AC per candidate as the episode computed it (NaN: pruned, not computed)
 };
 
 /// Throws IoError / FormatError naming the file and the field.

@@ -4,10 +4,10 @@
 // Object Completion over all and over observable GT, rendering quality at held-out views.
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
-#include <limits>
 #include <string>
 #include <vector>
 
@@ -23,7 +23,7 @@ struct EvalConfig {
   /// (docs/episode.md, "Evaluation"); a fixed count made a large house's metrics measure its
   /// sampling.
   double gt_density_per_m2 = 1000;
-  int gt_points = 200000;                ///< GT samples when gt_density_per_m2 is 0
+  int gt_points = 200000;  ///< GT samples when gt_density_per_m2 is 0
   /// Accuracy: surface (mean distance of each reconstruction point to the GT mesh surface, exact
   /// point–triangle distance) | samples (to the nearest GT sample, ActiveGAMER/NICE-SLAM's
   /// evaluation; it grows with the spacing of the samples). Both are always in metrics.json.
@@ -32,22 +32,22 @@ struct EvalConfig {
   double completion_threshold_m = 0.05;  ///< Completion Ratio @5 cm
   double thin_voxel_m = 0.01;            ///< reconstruction points: Gaussian centres, one per 1 cm voxel
   // Observable GT (see observableMask).
-  double observable_voxel_m = 0.10;      ///< voxels of the GT free-space flood fill
-  double observable_range_m = 10.0;      ///< a viewpoint sees at most this far
-  double viewpoint_spacing_m = 0.30;     ///< lattice of the dense viewpoint set (reachable voxel centres)
-  int viewpoint_tests = 256;             ///< nearest lattice viewpoints tried per GT point after the normal test
+  double observable_voxel_m = 0.10;   ///< voxels of the GT free-space flood fill
+  double observable_range_m = 10.0;   ///< a viewpoint sees at most this far
+  double viewpoint_spacing_m = 0.30;  ///< lattice of the dense viewpoint set (reachable voxel centres)
+  int viewpoint_tests = 256;          ///< nearest lattice viewpoints tried per GT point after the normal test
   // Rendering quality.
-  int render_views = 10;                 ///< held-out views (0: no rendering metrics)
+  int render_views = 10;  ///< held-out views (0: no rendering metrics)
   std::uint64_t render_seed = 0;
-  int num_threads = 0;                   ///< OpenMP threads; 0 = default. Results do not depend on it.
+  int num_threads = 0;  ///< OpenMP threads; 0 = default. Results do not depend on it.
   void validate() const;
 };
 
 /// Points sampled uniformly over the mesh area: triangle by area (seeded), then uniform barycentric.
 struct SurfaceSamples {
   std::vector<Vec3f> points;
-  std::vector<Vec3f> normals;           ///< unit geometric normal of the source triangle
-  std::vector<std::int32_t> instance;   ///< instance id of the source triangle
+  std::vector<Vec3f> normals;          ///< unit geometric normal of the source triangle
+  std::vector<std::int32_t> instance;  ///< instance id of the source triangle
 };
 SurfaceSamples sampleSurface(const Mesh& mesh, int n, std::uint64_t seed);
 
@@ -59,9 +59,7 @@ struct ReachableSpace {
   double voxel_m = 0.1;
   std::vector<std::uint8_t> reachable;  ///< [z][y][x]
   std::size_t count = 0;
-  Vec3d center(int x, int y, int z) const {
-    return origin_W + Vec3d(x + 0.5, y + 0.5, z + 0.5) * voxel_m;
-  }
+  Vec3d center(int x, int y, int z) const { return origin_W + Vec3d(x + 0.5, y + 0.5, z + 0.5) * voxel_m; }
   bool at(const Vec3d& p_W) const;  ///< reachable voxel containing p (false outside)
 };
 class Raycaster;
@@ -79,15 +77,15 @@ std::vector<Pose> randomViewPoses(const ReachableSpace& space, int n, std::mt199
 /// `viewpoint_tests` nearest viewpoints of a lattice of reachable voxel centres
 /// (`viewpoint_spacing_m`). Points behind walls, inside slabs or furniture, or facing closed voids
 /// are not observable.
-std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableSpace& space,
-                                         const SurfaceSamples& gt, const EvalConfig& config);
+std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableSpace& space, const SurfaceSamples& gt,
+                                         const EvalConfig& config);
 
 struct PointMetrics {
   std::size_t gt_points = 0;
-  double accuracy_cm = 0;          ///< eval.accuracy: to the GT surface, or to the GT samples of the subset
-  double accuracy_samples_cm = 0;  ///< mean NN distance reconstruction → GT samples of the subset (the earlier definition)
-  double completion_cm = 0;        ///< mean NN distance GT subset → reconstruction
-  double completion_ratio_pct = 0; ///< share of the GT subset within the threshold
+  double accuracy_cm = 0;           ///< eval.accuracy: to the GT surface, or to the GT samples of the subset
+  double accuracy_samples_cm = 0;   ///< mean NN distance reconstruction → GT samples of the subset (the earlier definition)
+  double completion_cm = 0;         ///< mean NN distance GT subset → reconstruction
+  double completion_ratio_pct = 0;  ///< share of the GT subset within the threshold
 };
 
 /// Metrics of `recon` against `gt` (distances by nanoflann). Accuracy/Completion are NaN when either
@@ -98,7 +96,7 @@ PointMetrics pointMetrics(const std::vector<Vec3f>& recon, const std::vector<Vec
 struct EvalMetrics {
   std::size_t recon_points = 0, gaussians = 0;
   PointMetrics all, observable;
-  PointMetrics objects_all, objects_observable;   ///< Object Completion = completion_cm of these
+  PointMetrics objects_all, objects_observable;          ///< Object Completion = completion_cm of these
   std::map<std::string, PointMetrics> objects_by_class;  ///< observable object points per class
   /// At the held-out views; NaN (null in JSON) when there are none or the map is empty: 0 would read
   /// as a measurement (a depth L1 of 0 as perfect).

@@ -12,16 +12,16 @@
 namespace occamview {
 
 struct EpisodeBehaviour {
-  int frames = 0;               ///< trajectory frames up to the budget
-  int steps = 0;                ///< planning steps at frames < budget
-  int planned = 0;              ///< of them, the ones that planned a path
-  int look_arounds = 0;         ///< the ones that turned in place (an empty pool)
-  int path_frames = 0;          ///< frames of the planned paths
-  int look_around_frames = 0;   ///< frames of the look-around turns
-  int floor_steps = 0;          ///< planned steps with a geo-floor (selectors that have one)
-  double floor_sum = 0;         ///< their |C_floor|, summed
-  int choice_steps = 0;         ///< floor steps with |C_floor| >= 2 (a choice to make)
-  int proxy_steps = 0;          ///< of them, the ones where some floor candidate's AC > 0 (no fallback)
+  int frames = 0;                 ///< trajectory frames up to the budget
+  int steps = 0;                  ///< planning steps at frames < budget
+  int planned = 0;                ///< of them, the ones that planned a path
+  int look_arounds = 0;           ///< the ones that turned in place (an empty pool)
+  int path_frames = 0;            ///< frames of the planned paths
+  int look_around_frames = 0;     ///< frames of the look-around turns
+  int floor_steps = 0;            ///< planned steps with a geo-floor (selectors that have one)
+  double floor_sum = 0;           ///< their |C_floor|, summed
+  int choice_steps = 0;           ///< floor steps with |C_floor| >= 2 (a choice to make)
+  int proxy_steps = 0;            ///< of them, the ones where some floor candidate's AC > 0 (no fallback)
   std::vector<int> level_frames;  ///< frames per level, lowest first (levels: the rooms' floor heights)
 };
 

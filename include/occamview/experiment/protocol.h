@@ -11,10 +11,10 @@
 namespace occamview {
 
 struct ProtocolScene {
-  std::string name;   ///< directory name in the results, e.g. "studio_bedroom"
-  std::string home;   ///< Sweet Home 3D example home
-  std::string room;   ///< empty: the whole home
-  std::string dir;    ///< or an existing scene directory (Replica / MP3D imports); then home is empty
+  std::string name;  ///< directory name in the results, e.g. "studio_bedroom"
+  std::string home;  ///< Sweet Home 3D example home
+  std::string room;  ///< empty: the whole home
+  std::string dir;   ///< or an existing scene directory (Replica / MP3D imports); then home is empty
 };
 
 struct ProtocolMethod {
@@ -28,11 +28,11 @@ struct ProtocolMethod {
 
 struct Protocol {
   std::string name;
-  std::string path;                 ///< the file it came from
+  std::string path;  ///< the file it came from
   std::vector<ProtocolScene> scenes;
   std::vector<int> budgets;
   std::vector<std::uint64_t> seeds;
-  std::string config_yaml;          ///< settings shared by every method
+  std::string config_yaml;  ///< settings shared by every method
   std::vector<ProtocolMethod> methods;
 };
 

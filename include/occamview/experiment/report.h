@@ -31,7 +31,7 @@ struct ReportSummary {
 /// (scene, seed) pairs it belongs to are left out for every method (listed in `skipped`).
 /// With `viewers`, the episode viewer of every (scene, seed) — its methods side by side — is
 /// written to viewer/<set>_<scene>_s<seed>/ and linked from index.html.
-ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir,
-                          bool allow_incomplete = false, bool viewers = false);
+ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir, bool allow_incomplete = false,
+                          bool viewers = false);
 
 }  // namespace occamview

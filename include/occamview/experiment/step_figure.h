@@ -5,15 +5,14 @@
 // chosen view (orange). Used by `occamview compare --figures` and scripts/demo.
 
 #include <filesystem>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 namespace occamview {
 
 /// Writes base.png (and base.svg). `hfov_deg` is the camera's horizontal field of view (the
 /// wedges' opening). Throws FormatError naming `what` when the record lacks a field.
-void stepFigure(const nlohmann::json& scene_step, double hfov_deg, const std::string& title,
-                const std::filesystem::path& base, const std::string& what);
+void stepFigure(const nlohmann::json& scene_step, double hfov_deg, const std::string& title, const std::filesystem::path& base,
+                const std::string& what);
 
 }  // namespace occamview

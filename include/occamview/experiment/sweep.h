@@ -34,8 +34,8 @@ struct SweepProgress {
 struct SweepOptions {
   int shard_index = 0, shard_count = 1;  ///< parseShard
 
-  int threads = 0;                       ///< per episode; 0 = default
-  std::vector<std::string> reuse;        ///< finished sweeps whose identical episodes stand in (see above)
+  int threads = 0;                 ///< per episode; 0 = default
+  std::vector<std::string> reuse;  ///< finished sweeps whose identical episodes stand in (see above)
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const SweepProgress&)> progress;
 };

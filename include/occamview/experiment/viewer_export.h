@@ -26,11 +26,11 @@ struct ViewerOptions {
 };
 
 struct ViewerSummary {
-  std::string index_html;              ///< absolute path of the page
-  std::uintmax_t bytes = 0;            ///< total size of what was written
-  std::vector<std::string> files;      ///< relative to the output directory, with sizes in `file_bytes`
+  std::string index_html;          ///< absolute path of the page
+  std::uintmax_t bytes = 0;        ///< total size of what was written
+  std::vector<std::string> files;  ///< relative to the output directory, with sizes in `file_bytes`
   std::vector<std::uintmax_t> file_bytes;
-  std::vector<std::string> warnings;   ///< what the page lacks (no planning_scene.jsonl, no GT mesh…)
+  std::vector<std::string> warnings;  ///< what the page lacks (no planning_scene.jsonl, no GT mesh…)
 };
 
 /// Writes the viewer of `runs` (episode run directories: metrics.json, config.json,
@@ -39,8 +39,7 @@ struct ViewerSummary {
 /// `out_dir` is replaced only when it is a viewer this program wrote (its occamview-viewer.json),
 /// an empty directory is filled, anything else is refused with ConfigError and left as it is.
 /// Throws IoError / FormatError naming the file at fault.
-ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::string& out_dir,
-                          const ViewerOptions& options = {});
+ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::string& out_dir, const ViewerOptions& options = {});
 
 /// The path of the viewer script this build made (empty when it was built without Node.js).
 std::string builtViewerBundle();

@@ -13,9 +13,9 @@
 namespace occamview {
 
 struct CandidateStage {
-  double lattice_m = 1.0;             ///< xy spacing of the lattice (rounded to whole voxels)
-  std::vector<double> heights_m;      ///< above the floor of each level
-  int views = 5;                      ///< view directions per location
+  double lattice_m = 1.0;         ///< xy spacing of the lattice (rounded to whole voxels)
+  std::vector<double> heights_m;  ///< above the floor of each level
+  int views = 5;                  ///< view directions per location
 };
 
 struct CandidatePoolConfig {

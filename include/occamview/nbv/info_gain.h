@@ -40,7 +40,6 @@ class InfoGain {
 
 /// IG_geo of docs/backbone.md §5 over a pool: distances d = |t − t_current| + 1e-6 m, softmax over the
 /// pool. All zeros when Σ IG = 0.
-std::vector<double> geometricGain(const std::vector<double>& ig, const std::vector<Vec3d>& positions_W,
-                                  const Vec3d& current_W);
+std::vector<double> geometricGain(const std::vector<double>& ig, const std::vector<Vec3d>& positions_W, const Vec3d& current_W);
 
 }  // namespace occamview

@@ -18,7 +18,7 @@ struct GroundTruthBox {
   float x0 = 0, y0 = 0, x1 = 0, y1 = 0;  ///< [x0, x1) × [y0, y1), pixels of the instance image
   std::string label;                     ///< the scene class
   std::int32_t instance = -1;
-  int area_px = 0;                       ///< visible pixels
+  int area_px = 0;  ///< visible pixels
 };
 
 /// One box per instance with at least `min_area_px` visible pixels whose `eligible[id]` is set
@@ -57,7 +57,8 @@ struct DetectionScore {
 /// Greedy matching per view in descending score order (ties: view, then detection order): a
 /// detection is a true positive when its best-IoU unmatched GT box of a matching label has IoU ≥
 /// iou (0.5); every other detection is a false positive.
-DetectionScore scoreDetections(const std::vector<ScoredView>& views, const std::vector<double>& fp_per_view = {0.1, 0.25, 0.5, 1.0},
+DetectionScore scoreDetections(const std::vector<ScoredView>& views,
+                               const std::vector<double>& fp_per_view = {0.1, 0.25, 0.5, 1.0},
                                const std::vector<double>& score_thresholds = {0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6},
                                double iou = 0.5);
 

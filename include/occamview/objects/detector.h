@@ -41,11 +41,11 @@ struct OracleDetectorConfig {
   double score_threshold = 0.25;
   // Noise model (off by default; `realistic` preset below). Draws come from a stream seeded by the
   // episode seed and the frame index, in a fixed order: same seed, same detections.
-  double miss_probability = 0.0;     ///< a true detection is dropped with this probability
-  double box_jitter = 0.0;           ///< each box edge moves by N(0, jitter · box size)
-  double score_noise = 0.0;          ///< score += N(0, this), clamped to [0, 1]
-  double label_confusion = 0.0;      ///< the label becomes another object class with this probability
-  double false_positives = 0.0;      ///< mean number of spurious boxes per frame (Poisson)
+  double miss_probability = 0.0;  ///< a true detection is dropped with this probability
+  double box_jitter = 0.0;        ///< each box edge moves by N(0, jitter · box size)
+  double score_noise = 0.0;       ///< score += N(0, this), clamped to [0, 1]
+  double label_confusion = 0.0;   ///< the label becomes another object class with this probability
+  double false_positives = 0.0;   ///< mean number of spurious boxes per frame (Poisson)
   std::uint64_t seed = 0;
   /// The documented `realistic` preset, standing in for an open-vocabulary detector: misses 15 %,
   /// jitters box edges by 10 % of the box size, score noise σ 0.1, confuses 5 % of labels, adds
@@ -58,8 +58,7 @@ struct OracleDetectorConfig {
 class OracleDetector : public Detector {
  public:
   /// `classes[id]` and `structural[id]` describe instance id.
-  OracleDetector(std::vector<std::string> classes, std::vector<std::uint8_t> structural,
-                 OracleDetectorConfig config = {});
+  OracleDetector(std::vector<std::string> classes, std::vector<std::uint8_t> structural, OracleDetectorConfig config = {});
   std::vector<Detection> detect(const Frame& frame, int frame_index) override;
   std::string name() const override { return "oracle"; }
 

@@ -22,11 +22,11 @@
 namespace occamview {
 
 struct ExternalDetectorConfig {
-  std::string command;          ///< run with /bin/sh -c
+  std::string command;  ///< run with /bin/sh -c
   double timeout_s = 10.0;
-  std::string image_dir;        ///< where the frames are written as PNG (created)
+  std::string image_dir;  ///< where the frames are written as PNG (created)
   std::vector<std::string> queries;
-  double score_threshold = 0.0; ///< η_det applied to the replies
+  double score_threshold = 0.0;  ///< η_det applied to the replies
 };
 
 /// The detections of one reply line: boxes with finite pixel coordinates and x1 > x0, y1 > y0,

@@ -31,9 +31,9 @@ struct ObjectMemoryConfig {
 struct ObjectEntry {
   Vec3d centroid_W = Vec3d::Zero();  ///< x_j: per-axis median of the object's cluster (merged: point-weighted)
   Vec3d extent_min_W = Vec3d::Zero(), extent_max_W = Vec3d::Zero();  ///< 10th–90th percentile box (merged: union)
-  std::string label;                 ///< ℓ_j
-  double weight = 0;                 ///< w_j = the maximum score seen
-  std::size_t points = 0;            ///< cluster points merged so far
+  std::string label;                                                 ///< ℓ_j
+  double weight = 0;                                                 ///< w_j = the maximum score seen
+  std::size_t points = 0;                                            ///< cluster points merged so far
   int observations = 0;
   std::vector<std::int32_t> instances;  ///< scene instances behind its detections (oracle), sorted, unique
   Vec3d extent() const { return extent_max_W - extent_min_W; }  ///< r_j
@@ -87,15 +87,14 @@ struct ProxyConfig {
 
 /// The UNK voxels of one object's neighbourhood (eq. 6–7) with their outward directions (eq. 8).
 struct ObjectProxy {
-  int object = 0;   ///< index into ObjectMemory::objects()
+  int object = 0;  ///< index into ObjectMemory::objects()
   double weight = 0;
   std::vector<VoxelIndex> voxels;
   std::vector<Vec3d> centers_W;
   std::vector<Vec3d> normals_W;  ///< (v − x_j)/|v − x_j|; zero for the voxel containing x_j (it earns no credit)
 };
 
-std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const OccupancyGrid& grid,
-                                        const ProxyConfig& config = {});
+std::vector<ObjectProxy> extractProxies(const ObjectMemory& memory, const OccupancyGrid& grid, const ProxyConfig& config = {});
 
 /// extractProxies across the planning steps of one episode, with the same result at every call.
 /// Labels only leave UNK, so an object whose centroid and extent did not change keeps the voxels of
@@ -114,7 +113,7 @@ class ProxyExtractor {
  private:
   using Key = std::array<double, 12>;  // centroid, extent, padding and h bounds
   std::vector<Key> keys_;              // of last_, per object of the last call
-  std::array<double, 7> geometry_{};  // grid origin, voxel size, dims of the last call
+  std::array<double, 7> geometry_{};   // grid origin, voxel size, dims of the last call
   std::vector<ObjectProxy> last_;
   std::vector<std::int64_t> previous_;
 };

@@ -34,7 +34,7 @@ struct OnnxDetectorConfig {
   std::string model_path;
   double score_threshold = 0.3;  ///< η_det (the registry passes detector.score_threshold)
   double nms_iou = 0.45;
-  int input_size = 0;  ///< S; 0 = the family's (416 YOLOX, 640 YOLOv8)
+  int input_size = 0;                ///< S; 0 = the family's (416 YOLOX, 640 YOLOv8)
   std::vector<std::string> queries;  ///< Q; empty = defaultIndoorQueries()
   OnnxFamily family = OnnxFamily::kYolox;
 };

@@ -28,14 +28,14 @@ enum class IntegratorType : std::uint8_t {
 
 struct OccupancyGridConfig {
   double voxel_size_m = 0.05;
-  double margin_m = 0.0;           ///< the grid covers the bounds grown by this on every side
+  double margin_m = 0.0;  ///< the grid covers the bounds grown by this on every side
   /// Free candidates need d − z > surface_dist; a free voxel within surface_dist of an occupied
   /// voxel is free-near-surface. 0.5 m for rooms, 0.3 m for large homes (docs/backbone.md §3).
   double surface_dist_m = 0.5;
-  double occupied_band_m = 0.05;   ///< |d − z| < this → occupied
+  double occupied_band_m = 0.05;  ///< |d − z| < this → occupied
   ShellRule shell = ShellRule::kActiveGamer;
   IntegratorType integrator = IntegratorType::kProjective;
-  int num_threads = 0;             ///< OpenMP threads for integrate(); 0 = default
+  int num_threads = 0;  ///< OpenMP threads for integrate(); 0 = default
   /// Throws ConfigError naming the field.
   void validate() const;
 };
@@ -67,9 +67,7 @@ class OccupancyGrid {
   bool inBounds(const VoxelIndex& v) const {
     return v.x >= 0 && v.y >= 0 && v.z >= 0 && v.x < dims_.x() && v.y < dims_.y() && v.z < dims_.z();
   }
-  std::size_t linear(const VoxelIndex& v) const {
-    return (static_cast<std::size_t>(v.z) * dims_.y() + v.y) * dims_.x() + v.x;
-  }
+  std::size_t linear(const VoxelIndex& v) const { return (static_cast<std::size_t>(v.z) * dims_.y() + v.y) * dims_.x() + v.x; }
   VoxelIndex fromLinear(std::size_t i) const;
   /// The voxel containing p (floor((p − origin) / s)); may be out of bounds.
   VoxelIndex voxelAt(const Vec3d& p_W) const;

@@ -18,8 +18,7 @@
 namespace occamview {
 
 /// The first blocking voxel on the way to `target`, or nullopt when `target` is visible.
-std::optional<VoxelIndex> firstOccupied(const OccupancyGrid& grid, const Vec3d& origin_W,
-                                        const VoxelIndex& target);
+std::optional<VoxelIndex> firstOccupied(const OccupancyGrid& grid, const Vec3d& origin_W, const VoxelIndex& target);
 inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const VoxelIndex& target) {
   return !firstOccupied(grid, origin_W, target).has_value();
 }
@@ -29,11 +28,10 @@ inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const Vo
 /// next boundary is the minimum of the three, then compare, then add) that keeps the core waiting;
 /// independent walks side by side fill those waits: 2 × 4 in AVX2 double lanes, 2 × 8 with
 /// AVX-512 (simdLevel()). `visible` has room for targets.size().
-void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
-                 std::uint8_t* visible);
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets, std::uint8_t* visible);
 /// The same at a given level (tests, benchmarks); kAvx512 where simdLevel() is not runs AVX2.
-void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets,
-                 std::uint8_t* visible, SimdLevel level);
+void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets, std::uint8_t* visible,
+                 SimdLevel level);
 
 /// True when no target voxel whose centre lies in [box_min_W, box_max_W] is visible from
 /// origin_W (isVisible false for each), proven without a walk: some layer of voxels across one
@@ -43,8 +41,7 @@ void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<con
 /// walk steps through each index of that axis in turn, so it visits a voxel of the layer there.
 /// False says nothing: the test is conservative (a wall with a hole in the rectangle, a
 /// non-planar occluder, an origin on the grid's outer layer of voxels).
-bool hiddenBehindOccupiedLayer(const OccupancyGrid& grid, const Vec3d& origin_W, const Vec3d& box_min_W,
-                               const Vec3d& box_max_W);
+bool hiddenBehindOccupiedLayer(const OccupancyGrid& grid, const Vec3d& origin_W, const Vec3d& box_min_W, const Vec3d& box_max_W);
 
 /// Calls visit(voxel, t_enter) for every voxel the segment a→b passes through inside the grid,
 /// in order (t in [0, 1] along the segment). visit returns false to stop. This is the DDA the

@@ -10,9 +10,9 @@ namespace occamview {
 /// revised once set.
 enum class VoxelState : std::uint8_t {
   kUnknown = 0,
-  kFree = 1,            ///< observed empty, farther than surface_dist from every occupied voxel
-  kFreeNearSurface = 2, ///< observed empty, within surface_dist of an occupied voxel
-  kOccupied = 3,        ///< observed surface
+  kFree = 1,             ///< observed empty, farther than surface_dist from every occupied voxel
+  kFreeNearSurface = 2,  ///< observed empty, within surface_dist of an occupied voxel
+  kOccupied = 3,         ///< observed surface
 };
 
 /// The three-state view OccamView reads: OCC = occupied; FREE = free or free-near-surface;
@@ -20,9 +20,7 @@ enum class VoxelState : std::uint8_t {
 enum class TriState : std::uint8_t { kUnk = 0, kFree = 1, kOcc = 2 };
 
 constexpr TriState toTriState(VoxelState s) {
-  return s == VoxelState::kOccupied ? TriState::kOcc
-         : s == VoxelState::kUnknown ? TriState::kUnk
-                                     : TriState::kFree;
+  return s == VoxelState::kOccupied ? TriState::kOcc : s == VoxelState::kUnknown ? TriState::kUnk : TriState::kFree;
 }
 
 /// Integer voxel coordinates. Voxel (x, y, z) spans [origin + i·s, origin + (i+1)·s) per axis and

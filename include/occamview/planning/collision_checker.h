@@ -11,8 +11,8 @@
 namespace occamview {
 
 struct CollisionConfig {
-  double clearance_m = 0.05;        ///< minimum distance to any OCC/UNK voxel box
-  double check_step_voxels = 0.4;   ///< segment sampling step
+  double clearance_m = 0.05;       ///< minimum distance to any OCC/UNK voxel box
+  double check_step_voxels = 0.4;  ///< segment sampling step
   /// The start is exempt from the UNK test (at t = 0 the camera's own surroundings are unknown):
   /// UNK voxels whose box lies within this distance of the start position do not count. OCC
   /// always counts. (docs/backbone.md says "the start position"; the samples right after it need

@@ -17,8 +17,7 @@ double signedArea(const Polygon& p);
 /// Even-odd point-in-polygon test.
 bool contains(const Polygon& p, const Vec2d& q);
 /// Intersection of the infinite lines a0-a1 and b0-b1; nullopt when (nearly) parallel.
-std::optional<Vec2d> lineIntersection(const Vec2d& a0, const Vec2d& a1, const Vec2d& b0,
-                                      const Vec2d& b1);
+std::optional<Vec2d> lineIntersection(const Vec2d& a0, const Vec2d& a1, const Vec2d& b0, const Vec2d& b1);
 /// Triangulates a simple polygon (either winding, collinear and duplicate points allowed) by ear
 /// clipping. Returns index triples into p, counter-clockwise. Degenerate remainders are dropped.
 std::vector<std::array<std::uint32_t, 3>> triangulate(const Polygon& p);
@@ -32,8 +31,8 @@ Polygon clipHalfPlane(const Polygon& subject, const Vec2d& a, const Vec2d& b);
 std::vector<Polygon> subtractConvex(const Polygon& subject, const Polygon& hole, double eps = 1e-12);
 /// pieces \ hole for convex pieces and any simple `hole` (triangulated, each triangle subtracted
 /// in turn). `source` (optional, one entry per piece) is carried to the output pieces.
-std::vector<Polygon> subtract(const std::vector<Polygon>& pieces, const Polygon& hole,
-                              std::vector<std::size_t>* source = nullptr, double eps = 1e-12);
+std::vector<Polygon> subtract(const std::vector<Polygon>& pieces, const Polygon& hole, std::vector<std::size_t>* source = nullptr,
+                              double eps = 1e-12);
 /// The points of an SVG path of straight segments (commands M m L l H h V v Z z, numbers
 /// separated by spaces or commas); nullopt when it uses any other command (arcs, curves) or is
 /// malformed. Sweet Home 3D writes cut-out shapes this way, in the unit square of a footprint.

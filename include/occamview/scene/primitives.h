@@ -6,8 +6,8 @@
 namespace occamview {
 
 struct BoxRoomConfig {
-  Vec3f size_m{4.f, 3.f, 2.5f};   ///< inner size; the room spans [0, size] in x, y, z
-  bool with_object = true;        ///< a 0.5 m cube ("box" object) on the floor
+  Vec3f size_m{4.f, 3.f, 2.5f};  ///< inner size; the room spans [0, size] in x, y, z
+  bool with_object = true;       ///< a 0.5 m cube ("box" object) on the floor
   Vec3f object_min_m{2.5f, 1.0f, 0.f};
   float object_size_m = 0.5f;
 };

@@ -15,11 +15,11 @@ namespace occamview {
 /// One instance of the scene. Structural = building element (wall, floor, ceiling, door, window,
 /// stairs, railing, roof, beam, column); everything else is an object (ARCHITECTURE.md).
 struct ObjectInfo {
-  std::int32_t id = 0;           ///< instance id used in Mesh::face_instance
-  std::string class_name;        ///< e.g. "chair", "wall"
+  std::int32_t id = 0;     ///< instance id used in Mesh::face_instance
+  std::string class_name;  ///< e.g. "chair", "wall"
   bool structural = false;
-  Aabb aabb_W;                   ///< box of the instance's triangles (empty when it has none)
-  std::string source_name;       ///< the name in the source data (SH3D piece name, raw category)
+  Aabb aabb_W;              ///< box of the instance's triangles (empty when it has none)
+  std::string source_name;  ///< the name in the source data (SH3D piece name, raw category)
 };
 
 /// A named viewpoint stored with the scene (SH3D stored cameras).
@@ -55,11 +55,9 @@ struct Scene {
   /// Recomputes every ObjectInfo::aabb_W from the mesh.
   void recomputeObjectBoxes();
   /// Adds an object table entry with the next free id and returns the id.
-  std::int32_t addObject(const std::string& class_name, bool structural,
-                         const std::string& source_name = {});
+  std::int32_t addObject(const std::string& class_name, bool structural, const std::string& source_name = {});
   /// Appends a labelled mesh (all its faces get a new instance) and returns the instance id.
-  std::int32_t addLabelledMesh(Mesh part, const std::string& class_name, bool structural,
-                               const std::string& source_name = {});
+  std::int32_t addLabelledMesh(Mesh part, const std::string& class_name, bool structural, const std::string& source_name = {});
   /// Throws FormatError naming `what` when the mesh or the object table is inconsistent.
   void validate(const std::string& what) const;
 };

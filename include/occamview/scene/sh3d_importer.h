@@ -43,7 +43,7 @@ const sh3d::Room& findSh3dRoom(const sh3d::Home& home, const std::string& select
 struct Sh3dCatalogEntry {
   std::string id, name, category;
   bool door_or_window = false;
-  bool staircase = false;  ///< has a staircaseCutOutShape
+  bool staircase = false;         ///< has a staircaseCutOutShape
   std::string staircase_cut_out;  ///< that shape (an SVG path in the footprint's unit square)
 };
 
@@ -69,8 +69,7 @@ class Sh3dLibrary {
   /// Imports an example home (or one room of it) into a Scene.
   Scene importHome(const std::string& name, const Sh3dImportOptions& options = {}) const;
   /// Imports a parsed home; models are read from the jar. `source` is recorded in the scene.
-  Scene importHome(const sh3d::Home& home, const std::string& source,
-                   const Sh3dImportOptions& options = {}) const;
+  Scene importHome(const sh3d::Home& home, const std::string& source, const Sh3dImportOptions& options = {}) const;
 
   const Sh3dCatalogEntry* catalog(const std::string& catalog_id) const;
   const MaterialTable& builtinMaterials() const { return builtin_materials_; }

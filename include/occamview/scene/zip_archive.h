@@ -30,7 +30,6 @@ class ZipArchive {
 
 /// The CONSTANT_Utf8 entries of a Java class file's constant pool, decoded from Java's "modified
 /// UTF-8" to UTF-8. Throws FormatError naming `what` on a malformed class file.
-std::vector<std::string> javaClassUtf8Constants(const std::string& class_bytes,
-                                                const std::string& what);
+std::vector<std::string> javaClassUtf8Constants(const std::string& class_bytes, const std::string& what);
 
 }  // namespace occamview

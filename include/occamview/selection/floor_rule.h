@@ -34,8 +34,7 @@ bool floorChoiceIsDecided(const std::vector<std::size_t>& floor, const std::vect
 /// The same with each candidate's AC only bracketed, AC_i ∈ [lo[i], hi[i]]: the candidate that wins
 /// eq. 13 for every such AC and every M in [m_lo, m_hi] by the same margin, or SIZE_MAX when none
 /// is sure to. With lo = hi = ac it decides exactly when floorChoiceIsDecided does.
-std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat,
-                        const std::vector<double>& lo, const std::vector<double>& hi, double lambda, double m_lo,
-                        double m_hi);
+std::size_t floorWinner(const std::vector<std::size_t>& floor, const std::vector<double>& geo_hat, const std::vector<double>& lo,
+                        const std::vector<double>& hi, double lambda, double m_lo, double m_hi);
 
 }  // namespace occamview

@@ -8,14 +8,14 @@
 namespace occamview {
 
 struct OccamViewConfig {
-  double lambda = 0.5;   ///< λ of eq. 10
-  double tau = 0.85;     ///< τ of eq. 12
+  double lambda = 0.5;  ///< λ of eq. 10
+  double tau = 0.85;    ///< τ of eq. 12
   /// τ_conf: objects with w_j below this are not used (eq. 9's A_t). 0.5, above η_det = 0.25: an
   /// object counts once one detection of it was confident (the oracle: ≈ 700 visible pixels,
   /// 1.4 % of a 300×170 view; YOLOX: a clear box).
   double tau_conf = 0.5;
   ScoreNormalisation normalisation = ScoreNormalisation::kMax;
-  double near_m = 0.2;   ///< frustum depth range of eq. 9 (the sensor's)
+  double near_m = 0.2;  ///< frustum depth range of eq. 9 (the sensor's)
   double far_m = 10.0;
   bool occlusion = true;  ///< false: vis ≡ 1 (ablation no-occlusion)
   bool outward = true;    ///< false: outward test ≡ 1 (ablation no-outward)

@@ -55,8 +55,7 @@ class OccamViewSelector : public ViewSelector {
   void scoreInto(const SelectionContext& ctx, std::span<const Candidate> candidates, std::vector<double>& out,
                  std::map<PoseKey, double>& cache, bool bound, const std::vector<std::size_t>& which);
   Coverage exactCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates);
-  Coverage prunedCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates,
-                          const std::vector<double>& geo_hat);
+  Coverage prunedCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates, const std::vector<double>& geo_hat);
 
   SelectionProfile* profile_ = nullptr;
   SelectionDiagnostics diag_;

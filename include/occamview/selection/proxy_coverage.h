@@ -17,9 +17,8 @@ namespace occamview {
 /// AC(c) of eq. 9 for every candidate. Visibility and the outward test depend only on the camera
 /// centre and are computed once per distinct position; parallel over positions, deterministic.
 /// AC = Σ_j w_j · (count of U_j's voxels passing the three indicators), summed in object order.
-std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid,
-                                  const PinholeCamera& camera, std::span<const Candidate> candidates,
-                                  const OccamViewConfig& config, int num_threads = 0);
+std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid, const PinholeCamera& camera,
+                                  std::span<const Candidate> candidates, const OccamViewConfig& config, int num_threads = 0);
 /// An upper bound of AC for every candidate, without rays: AC with vis ≡ 1 and a frustum grown by
 /// a small margin (float, vectorised), less the proxies no voxel of which is visible from the
 /// candidate's centre by hiddenBehindOccupiedLayer (ray_query.h; a wall between rooms). What

@@ -25,8 +25,8 @@ struct Candidate {
 
 struct SelectionContext {
   const OccupancyGrid& grid;
-  const PinholeCamera& camera;             ///< the sensor camera
-  const ObjectMemory* objects = nullptr;   ///< null when the episode keeps no object memory
+  const PinholeCamera& camera;            ///< the sensor camera
+  const ObjectMemory* objects = nullptr;  ///< null when the episode keeps no object memory
   Pose current_T_W_C = Pose::Identity();
   int frame_index = 0;
 };

@@ -15,7 +15,6 @@ struct PreviewConfig {
 
 /// Renders the scene from straight above: each pixel shows the first non-ceiling, non-roof
 /// surface below (shaded by height), with the scene bounds as the image extent.
-ImageRgb8 renderTopDownPreview(const Scene& scene, const Raycaster& raycaster,
-                               const PreviewConfig& config = {});
+ImageRgb8 renderTopDownPreview(const Scene& scene, const Raycaster& raycaster, const PreviewConfig& config = {});
 
 }  // namespace occamview

@@ -40,8 +40,7 @@ class Raycaster {
   /// through Embree's BVH), searched within max_distance; +inf when nothing is that close.
   float surfaceDistance(const Vec3f& p_W, float max_distance = std::numeric_limits<float>::infinity()) const;
   /// 8 coherent rays at once (AVX2 packet). valid[i] = false lanes are ignored.
-  void intersect8(const Vec3f* origins_W, const Vec3f* directions_W, const bool* valid,
-                  RayHit* hits) const;
+  void intersect8(const Vec3f* origins_W, const Vec3f* directions_W, const bool* valid, RayHit* hits) const;
 
  private:
   struct Impl;

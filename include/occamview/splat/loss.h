@@ -33,13 +33,12 @@ LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& dep
                           const std::vector<T>& gt_depth, int width, int height, const LossWeights& w = {});
 
 extern template float ssim<float>(const std::vector<float>&, const std::vector<float>&, int, int, std::vector<float>*);
-extern template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int,
-                                    std::vector<double>*);
+extern template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int, std::vector<double>*);
 extern template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&,
                                                      const std::vector<float>&, const std::vector<float>&, int, int,
                                                      const LossWeights&);
 extern template LossResult<double> mappingLoss<double>(const std::vector<double>&, const std::vector<double>&,
-                                                       const std::vector<double>&, const std::vector<double>&, int,
-                                                       int, const LossWeights&);
+                                                       const std::vector<double>&, const std::vector<double>&, int, int,
+                                                       const LossWeights&);
 
 }  // namespace occamview

@@ -23,7 +23,7 @@ struct MapperConfig {
   double densify_depth_factor = 50;  ///< … or where D̂ > D and |D − D̂| > factor · median |D − D̂|
   double initial_opacity = 0.5;
   double prune_opacity = 0.005;
-  double prune_scale_factor = 0.1;   ///< prune scale > factor · scene radius (= max depth of frame 0 / 3)
+  double prune_scale_factor = 0.1;  ///< prune scale > factor · scene radius (= max depth of frame 0 / 3)
   double lr_means = 1e-4, lr_rgb = 2.5e-3, lr_opacity = 0.05, lr_log_scale = 1e-3;
   LossWeights loss;
   RasterConfig raster;

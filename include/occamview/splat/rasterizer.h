@@ -26,7 +26,7 @@ struct RasterConfig {
   /// Added to the 2D covariance diagonal (px²): the EWA low-pass filter of the reference 3DGS
   /// rasteriser SplaTAM uses, which keeps sub-pixel Gaussians from aliasing.
   double dilation_px2 = 0.3;
-  int num_threads = 0;           ///< OpenMP threads; 0 = the OpenMP default
+  int num_threads = 0;  ///< OpenMP threads; 0 = the OpenMP default
   /// ConfigError naming `prefix` + the field and its value unless 0 < alpha_max ≤ 1,
   /// 0 ≤ alpha_min ≤ alpha_max, 0 ≤ t_min < 1, near_m > 0, sigma_extent > 0, dilation_px2 ≥ 0 and
   /// num_threads ≥ 0. (The kernels compare α with alpha_min as bit patterns, valid for alpha_min ≥ 0.)
@@ -52,11 +52,11 @@ struct GaussianParams {
 /// Per-Gaussian projection, kept for the backward pass.
 template <typename T>
 struct Projection {
-  std::vector<T> p_C;       ///< [N, 3] camera-frame centre
-  std::vector<T> mean2d;    ///< [N, 2] pixels
-  std::vector<T> cov2d;     ///< [N, 3] (A, B, C) incl. dilation
-  std::vector<T> conic;     ///< [N, 3] (a, b, c) = inverse of cov2d
-  std::vector<T> opacity;   ///< [N] sigmoid(logit)
+  std::vector<T> p_C;      ///< [N, 3] camera-frame centre
+  std::vector<T> mean2d;   ///< [N, 2] pixels
+  std::vector<T> cov2d;    ///< [N, 3] (A, B, C) incl. dilation
+  std::vector<T> conic;    ///< [N, 3] (a, b, c) = inverse of cov2d
+  std::vector<T> opacity;  ///< [N] sigmoid(logit)
   /// [N] log2(opacity): the kernels compute α = min(alpha_max, 2^(power·log2 e + log2 o)), one
   /// multiply per pixel less than o·2^(power·log2 e).
   std::vector<T> log2_opacity;
@@ -69,10 +69,10 @@ struct Projection {
 template <typename T>
 struct RenderOutput {
   int width = 0, height = 0;
-  std::vector<T> color;       ///< [H, W, 3]
-  std::vector<T> depth;       ///< [H, W] D̂ = Σ z α T (not normalised)
-  std::vector<T> silhouette;  ///< [H, W] S = Σ α T (the tiled pass writes 1 − final_T, equal to it)
-  std::vector<T> final_T;     ///< [H, W]
+  std::vector<T> color;                  ///< [H, W, 3]
+  std::vector<T> depth;                  ///< [H, W] D̂ = Σ z α T (not normalised)
+  std::vector<T> silhouette;             ///< [H, W] S = Σ α T (the tiled pass writes 1 − final_T, equal to it)
+  std::vector<T> final_T;                ///< [H, W]
   std::vector<std::uint32_t> n_contrib;  ///< [H, W] entries of the tile list up to the last contributor
   Projection<T> proj;
   std::vector<std::uint32_t> tile_offsets;  ///< [tiles + 1]
@@ -111,15 +111,13 @@ class Rasterizer {
   /// forward() with the same inputs. The pair counts are RenderOutput's for this pass, which
   /// visits each pixel for the entries before its last contributor (listed = Σ n_contrib).
   GaussianGrads<T> backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
-                            const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
-                            const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
-                            std::uint64_t* pairs_evaluated = nullptr,
+                            const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
+                            const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated = nullptr,
                             std::uint64_t* pairs_listed = nullptr) const;
 
   /// Coverage only: covered[pixel] = 1 when any Gaussian contributes (α ≥ alpha_min) there; a
   /// pixel stops at its first contributor. Equals forward()'s n_contrib > 0.
-  std::vector<std::uint8_t> coverage(const GaussianParams<T>& g, const PinholeCamera& camera,
-                                     const Pose& T_W_C) const;
+  std::vector<std::uint8_t> coverage(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const;
   /// Coverage of several views from one position (a candidate's view directions): the
   /// per-Gaussian terms that do not depend on the rotation (offset to the centre, scale, opacity
   /// threshold) are computed once. Throws ConfigError when the positions differ.
@@ -131,14 +129,13 @@ class Rasterizer {
 
   /// The slow, obvious reference: per pixel, every Gaussian whose tile rectangle holds the pixel,
   /// in depth order, same constants. For tests.
-  RenderOutput<T> forwardReference(const GaussianParams<T>& g, const PinholeCamera& camera,
-                                   const Pose& T_W_C) const;
+  RenderOutput<T> forwardReference(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const;
 
   const RasterConfig& config() const { return config_; }
 
  private:
-  Projection<T> project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
-                        int tiles_x, int tiles_y) const;
+  Projection<T> project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x,
+                        int tiles_y) const;
   RasterConfig config_;
 };
 

@@ -1,0 +1,90 @@
+#pragma once
+// Inside the report (report.cpp): the episodes of a results directory as read, the per-scene
+// statistics every table uses, and the figures. Not an API.
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "figures.h"
+#include "occamview/core/pose.h"
+#include "occamview/experiment/protocol.h"
+
+namespace occamview::report_detail {
+
+namespace fs = std::filesystem;
+using figures::Rgb;
+
+struct EpisodeRecord {
+  std::string scene, method, dir;
+  std::uint64_t seed = 0;
+  nlohmann::json metrics;
+  int steps = 0, changed = 0, floor_n = 0;
+  double floor_sum = 0;
+};
+
+struct ResultSet {
+  Protocol protocol;
+  std::string dir;
+  std::vector<EpisodeRecord> episodes;
+  std::string baseline() const {
+    for (const auto& m : protocol.methods)
+      if (m.name == "geometric") return m.name;
+    return protocol.methods.front().name;
+  }
+};
+
+struct LabelledPoints {
+  std::vector<Vec3f> p;
+  std::vector<std::int32_t> instance;
+  std::vector<std::uint8_t> covered, observable;
+};
+
+/// s with &, < and > as HTML entities.
+std::string htmlEscape(const std::string& s);
+
+ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector<std::string>& skipped);
+
+// Metric keys of metrics.json, per budget entry.
+double metric(const nlohmann::json& budget_entry, const std::string& key);
+
+const nlohmann::json* budgetEntry(const EpisodeRecord& r, int budget);
+
+// Per scene: the mean over its seeds (seeds are averaged within a scene; scenes are the samples).
+std::map<std::string, double> sceneMeans(const ResultSet& rs, const std::string& method, int budget, const std::string& key);
+
+std::vector<double> values(const std::map<std::string, double>& m);
+
+// Paired differences method − baseline over the scenes both have.
+std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const std::map<std::string, double>& base);
+
+std::string pText(double p);
+
+std::string signedF2(double v);
+
+std::string meanCi(const std::vector<double>& v);
+
+// Mean over scenes ± t-CI per budget, one line and band per method.
+void lineFigure(const fs::path& base, const ResultSet& rs, const std::string& key, const std::string& ylabel);
+
+// Per-scene Δ (method − baseline, seeds averaged) at one budget.
+void deltaBars(const fs::path& base, const ResultSet& rs, const std::string& method, int budget, const std::string& key,
+               const std::string& label);
+
+LabelledPoints readCoverage(const fs::path& ply);
+
+// Top-down view of the observable GT points (ceilings left out), drawn from low to high.
+// colour(i) returns the colour of point i. `keep` selects the points.
+void topDown(const fs::path& base, const LabelledPoints& lp, const std::vector<std::uint8_t>& keep,
+             const std::function<Rgb(std::size_t)>& colour, const std::string& title,
+             const std::vector<std::pair<std::string, Rgb>>& legend, double px_per_m);
+
+inline const Rgb kCovered{0.16, 0.67, 0.24}, kMissing{0.82, 0.16, 0.16}, kBoth{0.62, 0.62, 0.62}, kOnlyB{0.86, 0.0, 0.86},
+    kOnlyA{0.12, 0.43, 0.9};
+
+}  // namespace occamview::report_detail
