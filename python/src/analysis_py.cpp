@@ -45,6 +45,7 @@ py::array_t<double> doubles(const std::vector<double>& v) {
 
 }  // namespace
 
+// Longer than 80 lines: one statement per Python name, each with its docstring; nothing to share.
 void bindAnalysis(py::module_& m) {
   m.def(
       "proxy_coverage",

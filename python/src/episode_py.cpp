@@ -511,6 +511,7 @@ class Env {
 
 }  // namespace
 
+// Longer than 80 lines: one statement per Python name, each with its docstring; nothing to share.
 void bindEpisode(py::module_& m) {
   py::class_<EpisodeConfig>(m, "Config",
                             "Every setting of an episode, as `occamview run --config/--set` reads them. Unknown keys and "

@@ -51,6 +51,7 @@ py::array imageArray(const Img& img) {
 
 }  // namespace
 
+// Longer than 80 lines: one statement per Python name, each with its docstring; nothing to share.
 void bindScene(py::module_& m) {
   py::class_<PinholeCamera>(m, "Camera", "A pinhole camera (no distortion); pixel centres at integer coordinates.")
       .def(py::init([](int width, int height, float fx, float fy, float cx, float cy) {

@@ -44,6 +44,8 @@ std::string strategiesDoc(const R& registry) {
   return s;
 }
 
+// Longer than 80 lines: the table of every setting, one line each (name, field, meaning), read by
+// the YAML loader, --set, --print-config and config.json alike.
 template <typename V>
 void visitFields(EpisodeConfig& c, V&& v) {
   static const std::string method_doc = "view selector: " + strategiesDoc(selectorRegistry());

@@ -1,5 +1,3 @@
-#include "report_data.h"
-
 #include <cairo.h>
 
 #include <algorithm>
@@ -25,6 +23,7 @@
 #include "occamview/experiment/sweep.h"
 #include "occamview/experiment/viewer_export.h"
 #include "occamview/scene/scene_io.h"
+#include "report_data.h"
 
 namespace occamview::report_detail {
 
@@ -214,6 +213,5 @@ void topDown(const fs::path& base, const LabelledPoints& lp, const std::vector<s
       },
       false);
 }
-
 
 }  // namespace occamview::report_detail

@@ -1,9 +1,8 @@
-#include "occamview/experiment/report.h"
-
-#include "report_data.h"
-
 #include <sstream>
 #include <string>
+
+#include "occamview/experiment/report.h"
+#include "report_data.h"
 
 namespace occamview {
 
