@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "commands.h"
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
@@ -52,7 +53,7 @@ OccupancyGridConfig gridConfig(const GridOptions& o) {
 int gridBuild(const GridOptions& o) {
   const Scene s = readSceneDir(o.scene_dir);
   SimulatorConfig sc;
-  sc.camera = PinholeCamera::fromHfov(o.width, o.height, o.hfov_deg * std::numbers::pi / 180.0);
+  sc.camera = PinholeCamera::fromHfov(o.width, o.height, degToRad(o.hfov_deg));
   Simulator sim(s, sc);
   OccupancyGrid grid(s.bounds_W, gridConfig(o));
   std::vector<Pose> poses;
@@ -134,7 +135,7 @@ int plan(const PlanOptions& o) {
     return 3;
   }
   auto yawQ = [](double deg) {
-    const double a_rad = deg * std::numbers::pi / 180.0;
+    const double a_rad = degToRad(deg);
     return Eigen::Quaterniond(
         lookAt(Vec3f::Zero(), Vec3f(static_cast<float>(std::cos(a_rad)), static_cast<float>(std::sin(a_rad)), 0.f))
             .linear()

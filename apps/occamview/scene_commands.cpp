@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
@@ -120,7 +121,7 @@ int addProp(const SceneOptions& o) {
   pl.class_name = o.prop_class.empty() ? (known ? o.prop_name : fs::path(path).stem().string()) : o.prop_class;
   pl.base_center_W = parsePoseTum(o.at_text + " 0 0 0 1", "--at").translation();
   pl.size_m = o.prop_size;
-  pl.yaw_rad = static_cast<float>(o.prop_yaw_deg * std::numbers::pi / 180.0);
+  pl.yaw_rad = static_cast<float>(degToRad(o.prop_yaw_deg));
   pl.y_up = known;
   const auto id = placeProp(s, loadMeshFile(path), pl);
   const Aabb& box = s.objects[static_cast<std::size_t>(id)].aabb_W;
@@ -185,7 +186,7 @@ struct RenderOptions {
 int render(const RenderOptions& o) {
   const Scene s = readSceneDir(o.scene_dir);
   SimulatorConfig cfg;
-  cfg.camera = PinholeCamera::fromHfov(o.width, o.height, o.hfov_deg * std::numbers::pi / 180.0);
+  cfg.camera = PinholeCamera::fromHfov(o.width, o.height, degToRad(o.hfov_deg));
   cfg.supersample = o.supersample;
   Simulator sim(s, cfg);
   std::vector<std::pair<std::string, Pose>> poses;

@@ -7,6 +7,7 @@
 
 #include "bindings.h"
 #include "convert.h"
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/scene/dataset_loaders.h"
@@ -63,7 +64,7 @@ void bindScene(py::module_& m) {
       .def_static(
           "from_hfov",
           [](int width, int height, double hfov_deg) {
-            const auto c = PinholeCamera::fromHfov(width, height, hfov_deg * std::numbers::pi / 180.0);
+            const auto c = PinholeCamera::fromHfov(width, height, degToRad(hfov_deg));
             c.validate("Camera.from_hfov");
             return c;
           },
@@ -75,7 +76,7 @@ void bindScene(py::module_& m) {
       .def_readwrite("fy", &PinholeCamera::fy)
       .def_readwrite("cx", &PinholeCamera::cx)
       .def_readwrite("cy", &PinholeCamera::cy)
-      .def_property_readonly("hfov_deg", [](const PinholeCamera& c) { return c.hfovRad() * 180.0 / std::numbers::pi; })
+      .def_property_readonly("hfov_deg", [](const PinholeCamera& c) { return radToDeg(c.hfovRad()); })
       .def("__eq__",
            [](const PinholeCamera& a, const PinholeCamera& b) {
              return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx && a.cy == b.cy;
@@ -170,7 +171,7 @@ void bindScene(py::module_& m) {
               py::dict d;
               d["name"] = c.name;
               d["T_W_C"] = poseToArray(c.T_W_C);
-              d["hfov_deg"] = c.hfov_rad * 180.0 / std::numbers::pi;
+              d["hfov_deg"] = radToDeg(c.hfov_rad);
               out.append(d);
             }
             return out;

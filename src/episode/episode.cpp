@@ -10,8 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
+#include "occamview/core/scope_timer.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/onnx_detector.h"
@@ -28,8 +30,8 @@ namespace occamview {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+using Clock = SteadyClock;
+double since(Clock::time_point t0) { return secondsSince(t0); }
 
 }  // namespace
 
@@ -360,7 +362,7 @@ bool Episode::State::lookAround(PlanStepRecord& record) {
   // when look_around_turns such turns in a row found nothing is the pool really dry.
   ++look_arounds;
   const int steps = std::max(1, static_cast<int>(std::ceil(cfg.look_around_deg / cfg.smoother.max_rotation_deg - 1e-9)));
-  const double step_rad = cfg.look_around_deg / steps * 3.14159265358979323846 / 180.0;
+  const double step_rad = degToRad(cfg.look_around_deg / steps);
   for (int k = 1; k <= steps; ++k) {
     Pose p = current;
     p.linear() = (Eigen::AngleAxisf(static_cast<float>(k * step_rad), Vec3f::UnitZ()) * current.linear()).eval();
@@ -525,7 +527,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       s.queue.pop_front();
       s.travelled_m += (next.translation() - s.current.translation()).cast<double>().norm();
       const Eigen::AngleAxisd aa(Eigen::Matrix3d(s.current.linear().cast<double>().transpose() * next.linear().cast<double>()));
-      s.turned_deg += std::abs(aa.angle()) * 180.0 / 3.14159265358979323846;
+      s.turned_deg += radToDeg(std::abs(aa.angle()));
       s.current = next;
     }
     auto t0 = Clock::now();

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/onnx_detector.h"
@@ -460,9 +461,7 @@ struct YamlWriter {
 
 int EpisodeConfig::maxBudget() const { return budgets.empty() ? 0 : *std::max_element(budgets.begin(), budgets.end()); }
 
-PinholeCamera EpisodeConfig::camera() const {
-  return PinholeCamera::fromHfov(width, height, hfov_deg * 3.14159265358979323846 / 180.0);
-}
+PinholeCamera EpisodeConfig::camera() const { return PinholeCamera::fromHfov(width, height, degToRad(hfov_deg)); }
 
 SimulatorConfig EpisodeConfig::simulatorConfig() const {
   SimulatorConfig s;
@@ -490,7 +489,7 @@ PinholeCamera EpisodeConfig::detectorCamera() const {
   if (detector_resolution == "sensor") return camera();
   const auto wh = parseResolution(detector_resolution);
   if (!wh) throw ConfigError("detector.resolution: '" + detector_resolution + "' is not sensor or WxH (e.g. 1200x680)");
-  return PinholeCamera::fromHfov(wh->first, wh->second, hfov_deg * 3.14159265358979323846 / 180.0);
+  return PinholeCamera::fromHfov(wh->first, wh->second, degToRad(hfov_deg));
 }
 
 void EpisodeConfig::validate() const {

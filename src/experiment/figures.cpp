@@ -5,6 +5,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 
 namespace occamview::figures {
@@ -80,7 +81,7 @@ void drawAxes(cairo_t* cr, const Axes& a, const std::string& title, const std::s
   text(cr, (a.x0 + a.x1) / 2, a.y1 + 34, xl, 11, true);
   cairo_save(cr);
   cairo_translate(cr, 14, (a.y0 + a.y1) / 2);
-  cairo_rotate(cr, -M_PI / 2);
+  cairo_rotate(cr, -kPi / 2);
   text(cr, 0, 0, yl, 11, true);
   cairo_restore(cr);
 }

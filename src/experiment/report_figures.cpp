@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "figures.h"
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
 #include "occamview/core/json_io.h"
@@ -99,7 +100,7 @@ void lineFigure(const fs::path& base, const ResultSet& rs, const std::string& ke
       cairo_stroke(cr);
       for (std::size_t i = 0; i < budgets.size(); ++i) {
         if (!std::isfinite(s.m[i])) continue;
-        cairo_arc(cr, a.px(budgets[i]), a.py(s.m[i]), 3, 0, 2 * M_PI);
+        cairo_arc(cr, a.px(budgets[i]), a.py(s.m[i]), 3, 0, 2 * kPi);
         cairo_fill(cr);
       }
       cairo_rectangle(cr, W - 160, 50 + 20.0 * static_cast<double>(k), 14, 10);
@@ -140,7 +141,7 @@ void deltaBars(const fs::path& base, const ResultSet& rs, const std::string& met
       cairo_set_source_rgb(cr, 0, 0, 0);
       cairo_save(cr);
       cairo_translate(cr, xc, ax.y1 + 8);
-      cairo_rotate(cr, M_PI / 5);
+      cairo_rotate(cr, kPi / 5);
       text(cr, 0, 0, d[i].first, 10);
       cairo_restore(cr);
     }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/rng.h"
 #include "occamview/objects/detector_registry.h"
@@ -88,7 +89,7 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
   auto uni = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   auto gauss = [&] {  // Box–Muller: the same numbers on every standard library
     const double u1 = std::max(uni(), 1e-300), u2 = uni();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
   };
   const std::vector<std::string>& object_classes = object_classes_;
   std::vector<Detection> noisy_out;

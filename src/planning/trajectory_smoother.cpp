@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 
 namespace occamview {
@@ -21,8 +22,8 @@ std::vector<Pose> smoothTrajectory(const std::vector<Vec3d>& path, const Eigen::
   if (!(cfg.max_step_m > 0) || !(cfg.max_rotation_deg > 0) || cfg.turn_steps <= 0) {
     throw ConfigError("smoother: max_step_m, max_rotation_deg and turn_steps must be positive");
   }
-  const double max_rot = cfg.max_rotation_deg * std::numbers::pi / 180.0;
-  if (cfg.turn_steps * max_rot < std::numbers::pi - 1e-9) {
+  const double max_rot = degToRad(cfg.max_rotation_deg);
+  if (cfg.turn_steps * max_rot < kPi - 1e-9) {
     throw ConfigError("smoother: turn_steps x max_rotation_deg must reach 180 degrees");
   }
   const Eigen::Quaterniond q0 = q_start_in.normalized();

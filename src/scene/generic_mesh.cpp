@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/scene/dataset_loaders.h"
@@ -205,7 +206,7 @@ Mesh loadMeshFile(const std::string& path, double timeout_s, UpAxis up) {
   if (up == UpAxis::kAuto) up = upAxisOf(path);
   if (up == UpAxis::kY) {
     Eigen::Affine3f T = Eigen::Affine3f::Identity();
-    T.linear() = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Vec3f::UnitX()).toRotationMatrix();  // +y → +z
+    T.linear() = Eigen::AngleAxisf(static_cast<float>(kPi / 2), Vec3f::UnitX()).toRotationMatrix();  // +y → +z
     m.transform(T);
   }
   if (m.numTriangles() == 0) throw FormatError("mesh " + path + " has no triangles");
@@ -236,7 +237,7 @@ Scene sceneFromMesh(Mesh mesh, const std::string& name, const std::string& sourc
 std::int32_t placeProp(Scene& scene, Mesh prop, const PropPlacement& pl) {
   if (!(pl.size_m > 0.f)) throw ConfigError("prop size_m " + std::to_string(pl.size_m) + " must be positive");
   Eigen::Affine3f T = Eigen::Affine3f::Identity();
-  if (pl.y_up) T.linear() = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Vec3f::UnitX()).toRotationMatrix();
+  if (pl.y_up) T.linear() = Eigen::AngleAxisf(static_cast<float>(kPi / 2), Vec3f::UnitX()).toRotationMatrix();
   prop.transform(T);
   const Aabb b = prop.bounds();
   const float s = pl.size_m / std::max(1e-9f, b.size().maxCoeff());

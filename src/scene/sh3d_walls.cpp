@@ -11,6 +11,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "occamview/core/angles.h"
 #include "occamview/core/error.h"
 #include "sh3d_geometry.h"
 
@@ -199,7 +200,7 @@ Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& 
       // on both sides is widened to depth + 4·thickness so it cuts through.
       const double seg_angle = std::atan2(e.y(), e.x());
       const double diff = std::remainder((quads.size() == 1 ? wall_angle : seg_angle) - op.piece->angle, std::numbers::pi);
-      const double tol = (quads.size() == 1 ? 1.0 : 10.0) * std::numbers::pi / 180.0;
+      const double tol = degToRad(quads.size() == 1 ? 1.0 : 10.0);
       const bool widen = std::abs(diff) <= tol && op.piece->wall_cut_out_on_both_sides;
       const poly2d::Polygon fp = pieceFootprint(*op.piece, widen ? 4 * w.thickness : 0.0);
       const poly2d::Polygon inter = poly2d::clipConvex(fp, quad_poly);
