@@ -23,6 +23,32 @@ nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
   return j;
 }
 
+// What the grid states in a run file mean.
+constexpr const char* kStatesLegend = "0 unknown, 1 free, 2 free-near-surface, 3 occupied";
+
+// The grid's geometry as planning_scene.jsonl and the planning dumps give it.
+nlohmann::json gridGeometryJson(const OccupancyGrid& g) {
+  return {{"dims", {g.dims().x(), g.dims().y(), g.dims().z()}},
+          {"origin", {g.origin_W().x(), g.origin_W().y(), g.origin_W().z()}},
+          {"voxel_size", g.voxelSize()}};
+}
+
+// The selection memory's proxies (eq. 6–8) on the grid as linear voxel indices, with each
+// object's weight when `with_weight`; empty without a memory.
+nlohmann::json proxyVoxelsJson(const SelectionView& sv, bool with_weight) {
+  nlohmann::json pj = nlohmann::json::array();
+  if (!sv.memory) return pj;
+  for (const auto& p : extractProxies(*sv.memory, sv.grid, sv.proxy)) {
+    std::vector<std::size_t> lin;
+    lin.reserve(p.voxels.size());
+    for (const auto& voxel : p.voxels) lin.push_back(sv.grid.linear(voxel));
+    nlohmann::json e = {{"object", p.object}, {"voxels", lin}};
+    if (with_weight) e["weight"] = p.weight;
+    pj.push_back(std::move(e));
+  }
+  return pj;
+}
+
 nlohmann::json detectionJson(const DetectionRecord& d) {
   nlohmann::json j = {{"frame", d.frame}, {"detections", d.detections}, {"used", d.used}};
   if (!d.errors.empty()) j["errors"] = d.errors;
@@ -298,7 +324,6 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
   j["chosen"] = sv.selection.index;
   j["geometric_choice"] = argmaxGeoGain(sv.cands);
   nlohmann::json oj = nlohmann::json::array();
-  nlohmann::json pj = nlohmann::json::array();
   if (sv.memory) {
     for (const auto& o : sv.memory->objects()) {
       oj.push_back({{"label", o.label},
@@ -306,18 +331,10 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
                     {"extent_min", {o.extent_min_W.x(), o.extent_min_W.y(), o.extent_min_W.z()}},
                     {"extent_max", {o.extent_max_W.x(), o.extent_max_W.y(), o.extent_max_W.z()}}});
     }
-    for (const auto& p : extractProxies(*sv.memory, sv.grid, sv.proxy)) {
-      std::vector<std::size_t> lin;
-      lin.reserve(p.voxels.size());
-      for (const auto& voxel : p.voxels) lin.push_back(sv.grid.linear(voxel));
-      pj.push_back({{"object", p.object}, {"voxels", lin}});
-    }
   }
   j["objects"] = oj;
-  j["proxies"] = pj;
-  j["grid"] = {{"dims", {sv.grid.dims().x(), sv.grid.dims().y(), sv.grid.dims().z()}},
-               {"origin", {sv.grid.origin_W().x(), sv.grid.origin_W().y(), sv.grid.origin_W().z()}},
-               {"voxel_size", sv.grid.voxelSize()}};
+  j["proxies"] = proxyVoxelsJson(sv, false);
+  j["grid"] = gridGeometryJson(sv.grid);
   // The grid's horizontal layer at the chosen view's height, run-length encoded over x fastest,
   // then y: the occupancy a top-down figure of the step draws.
   const int layer =
@@ -339,7 +356,7 @@ std::string planningSceneLine(int step, const SelectionView& sv) {
   if (run > 0) rle.push_back({prev, run});
   j["slice"] = {{"z_index", layer},
                 {"z_m", sv.grid.origin_W().z() + (layer + 0.5) * sv.grid.voxelSize()},
-                {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
+                {"states", kStatesLegend},
                 {"states_rle", rle}};
   return j.dump();
 }
@@ -358,15 +375,7 @@ std::string planningDumpJson(const SelectionView& sv, const PinholeCamera& camer
     cj.push_back({{"key", sv.keys[i]}, {"pose_tum", formatPoseTum(sv.cands[i].T_W_C)}, {"ig_geo", sv.cands[i].geo_gain}});
   j["candidates"] = cj;
   j["objects"] = sv.memory ? memoryJson(*sv.memory) : nlohmann::json::array();
-  nlohmann::json pj = nlohmann::json::array();
-  if (sv.memory) {
-    for (const auto& p : extractProxies(*sv.memory, sv.grid, sv.proxy)) {
-      std::vector<std::size_t> lin;
-      for (const auto& voxel : p.voxels) lin.push_back(sv.grid.linear(voxel));
-      pj.push_back({{"object", p.object}, {"weight", p.weight}, {"voxels", lin}});
-    }
-  }
-  j["proxies"] = pj;
+  j["proxies"] = proxyVoxelsJson(sv, true);
   // Grid states run-length encoded over the linear order (x fastest, then y, then z).
   nlohmann::json rle = nlohmann::json::array();
   const auto& raw = sv.grid.raw();
@@ -376,11 +385,9 @@ std::string planningDumpJson(const SelectionView& sv, const PinholeCamera& camer
     rle.push_back({raw[i], k - i});
     i = k;
   }
-  j["grid"] = {{"dims", {sv.grid.dims().x(), sv.grid.dims().y(), sv.grid.dims().z()}},
-               {"origin", {sv.grid.origin_W().x(), sv.grid.origin_W().y(), sv.grid.origin_W().z()}},
-               {"voxel_size", sv.grid.voxelSize()},
-               {"states", "0 unknown, 1 free, 2 free-near-surface, 3 occupied"},
-               {"states_rle", rle}};
+  j["grid"] = gridGeometryJson(sv.grid);
+  j["grid"]["states"] = kStatesLegend;
+  j["grid"]["states_rle"] = rle;
   nlohmann::json acj = nlohmann::json::array();  // null where pruning left AC uncomputed
   for (double a : sv.diagnostics.candidate_ac) acj.push_back(std::isnan(a) ? nlohmann::json(nullptr) : nlohmann::json(a));
   j["ac"] = acj;

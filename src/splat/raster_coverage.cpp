@@ -190,14 +190,7 @@ std::vector<std::vector<std::uint8_t>> Rasterizer<T>::coverageViews(const Gaussi
   std::vector<std::uint32_t>& cand = scratch.cand;
   std::vector<T>& soa = scratch.soa;
   std::vector<std::int32_t>& rects = scratch.rects;
-  const ScreenK SK{static_cast<float>(K.fx),
-                   static_cast<float>(K.fy),
-                   static_cast<float>(K.cx),
-                   static_cast<float>(K.cy),
-                   static_cast<float>(config_.dilation_px2),
-                   config_.sigma_extent,
-                   K.tiles_x,
-                   K.tiles_y};
+  const ScreenK SK = screenK(K, config_, K.tiles_x, K.tiles_y);
   std::vector<std::uint32_t>& offsets = scratch.offsets;
   std::vector<std::uint32_t>& ids = scratch.ids;
   for (const Pose& pose : poses) {

@@ -161,6 +161,18 @@ inline CamT camOf(const PinholeCamera& c) {
       c.fx, c.fy, c.cx, c.cy, c.width, c.height, (c.width + kTileSize - 1) / kTileSize, (c.height + kTileSize - 1) / kTileSize};
 }
 
+// The screen-space constants of screenTermsIso for a camera and the config's dilation and extent.
+inline ScreenK screenK(const CamT& K, const RasterConfig& c, int tiles_x, int tiles_y) {
+  return {static_cast<float>(K.fx),
+          static_cast<float>(K.fy),
+          static_cast<float>(K.cx),
+          static_cast<float>(K.cy),
+          static_cast<float>(c.dilation_px2),
+          c.sigma_extent,
+          tiles_x,
+          tiles_y};
+}
+
 // Whether lane k of a tile block (k = row * kTileSize + column) is inside the nx x ny image part.
 inline bool inTile(int k, int nx, int ny) { return k % kTileSize < nx && k / kTileSize < ny; }
 

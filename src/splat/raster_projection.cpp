@@ -43,14 +43,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   const T near = static_cast<T>(config_.near_m);
   if (g.scale_dims == 1) {
     // Isotropic: the libm terms (opacity, scale) per chunk, then the projection in lanes.
-    const ScreenK SK{static_cast<float>(K.fx),
-                     static_cast<float>(K.fy),
-                     static_cast<float>(K.cx),
-                     static_cast<float>(K.cy),
-                     static_cast<float>(config_.dilation_px2),
-                     config_.sigma_extent,
-                     tiles_x,
-                     tiles_y};
+    const ScreenK SK = screenK(K, config_, tiles_x, tiles_y);
     const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
             w21 = W(2, 1), w22 = W(2, 2), t0 = t[0], t1 = t[1], t2 = t[2];
     constexpr std::size_t kChunk = 512;
