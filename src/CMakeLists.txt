@@ -25,6 +25,9 @@ add_library(occamview_scene
   scene/scene_io.cpp
   scene/sh3d_home.cpp
   scene/sh3d_importer.cpp
+  scene/sh3d_library.cpp
+  scene/sh3d_pieces.cpp
+  scene/sh3d_rooms.cpp
   scene/sh3d_walls.cpp
   scene/zip_archive.cpp)
 target_link_libraries(occamview_scene PUBLIC occamview_core
