@@ -139,6 +139,8 @@ add_custom_target(occamview_git_revision
 find_package(yaml-cpp REQUIRED)
 add_library(occamview_episode
   episode/episode.cpp
+  episode/config_read.cpp
+  episode/config_write.cpp
   episode/episode_config.cpp
   episode/run_outputs.cpp
   episode/planning_dump.cpp

@@ -28,7 +28,6 @@ namespace {
 
 using sh3d::idSuffix;
 
-
 constexpr const char* kExamplesDir = "com/eteks/sweethome3d/io/resources/examples/";
 constexpr const char* kCatalogEntry = "com/eteks/sweethome3d/io/DefaultFurnitureCatalog.properties";
 constexpr const char* kObjLoaderClass = "com/eteks/sweethome3d/j3d/OBJLoader.class";
@@ -69,7 +68,6 @@ std::string unescapeProperty(const std::string& v) {
   }
   return out;
 }
-
 
 // COCO-compatible classes of SH3D catalogue ids (sh3d.md §7).
 const std::map<std::string, std::string>& cocoMap() {

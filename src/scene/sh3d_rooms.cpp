@@ -169,7 +169,8 @@ Mesh ceilingMesh(const Home& home, const Room& room, const RoomOutline& r, Rgb8 
 
 }  // namespace
 
-void addRoomMeshes(const Home& home, const Room& room, Scene& scene, const std::string& label, const std::vector<StairHole>& holes) {
+void addRoomMeshes(const Home& home, const Room& room, Scene& scene, const std::string& label,
+                   const std::vector<StairHole>& holes) {
   RoomOutline r;
   for (const auto& pt : room.points) r.plan.emplace_back(pt[0], pt[1]);
   r.plan = poly2d::cleaned(r.plan, 1e-6);
