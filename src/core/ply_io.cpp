@@ -173,7 +173,37 @@ PlyData readPly(const std::string& path) {
   return parsePly(content, path);
 }
 
-PlyData parsePly(const std::string& content, const std::string& path) {
+namespace {
+
+enum class PlyFormat { kAscii, kLittleEndian, kBigEndian };
+
+// The header: elements and properties (no values yet), the format, and the offset of the body.
+struct PlyHeader {
+  PlyData data;
+  PlyFormat format = PlyFormat::kAscii;
+  std::size_t body = 0;
+};
+
+// One "property" line after its keyword.
+PlyProperty parsePropertyLine(std::istringstream& ls, const std::string& line, const std::string& path) {
+  PlyProperty p;
+  std::string t;
+  ls >> t;
+  if (t == "list") {
+    std::string ct, it;
+    ls >> ct >> it >> p.name;
+    p.is_list = true;
+    p.count_type = parseType(ct, path);
+    p.type = parseType(it, path);
+  } else {
+    p.type = parseType(t, path);
+    ls >> p.name;
+  }
+  if (p.name.empty()) throw FormatError(path + ": bad property line '" + line + "'");
+  return p;
+}
+
+PlyHeader parsePlyHeader(const std::string& content, const std::string& path) {
   std::size_t pos = 0;
   auto nextLine = [&](std::string& line) {
     if (pos >= content.size()) return false;
@@ -186,8 +216,8 @@ PlyData parsePly(const std::string& content, const std::string& path) {
   };
   std::string line;
   if (!nextLine(line) || line != "ply") throw FormatError(path + ": not a PLY file (no 'ply' magic)");
-  PlyData data;
-  enum { kAscii, kLe, kBe } format = kAscii;
+  PlyHeader h;
+  PlyData& data = h.data;
   bool have_format = false, end_header = false;
   while (nextLine(line)) {
     std::istringstream ls(line);
@@ -198,11 +228,11 @@ PlyData parsePly(const std::string& content, const std::string& path) {
       std::string f;
       ls >> f;
       if (f == "ascii")
-        format = kAscii;
+        h.format = PlyFormat::kAscii;
       else if (f == "binary_little_endian")
-        format = kLe;
+        h.format = PlyFormat::kLittleEndian;
       else if (f == "binary_big_endian")
-        format = kBe;
+        h.format = PlyFormat::kBigEndian;
       else
         throw FormatError(path + ": unknown PLY format '" + f + "'");
       have_format = true;
@@ -217,21 +247,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
       data.elements.push_back(e);
     } else if (kw == "property") {
       if (data.elements.empty()) throw FormatError(path + ": property before any element");
-      PlyProperty p;
-      std::string t;
-      ls >> t;
-      if (t == "list") {
-        std::string ct, it;
-        ls >> ct >> it >> p.name;
-        p.is_list = true;
-        p.count_type = parseType(ct, path);
-        p.type = parseType(it, path);
-      } else {
-        p.type = parseType(t, path);
-        ls >> p.name;
-      }
-      if (p.name.empty()) throw FormatError(path + ": bad property line '" + line + "'");
-      data.elements.back().properties.push_back(p);
+      data.elements.back().properties.push_back(parsePropertyLine(ls, line, path));
     } else if (kw == "end_header") {
       end_header = true;
       break;
@@ -240,64 +256,68 @@ PlyData parsePly(const std::string& content, const std::string& path) {
     }
   }
   if (!have_format || !end_header) throw FormatError(path + ": PLY header incomplete");
-  pos = std::min(pos, content.size());  // "end_header" on the last line, without its newline
+  h.body = std::min(pos, content.size());  // "end_header" on the last line, without its newline
   // Every row takes at least one byte: a count beyond the bytes left, or rows without properties,
   // promise data that cannot be there (and would only spin).
   for (const auto& e : data.elements) {
     if (e.count > 0 && e.properties.empty()) {
       throw FormatError(path + ": element '" + e.name + "' has " + std::to_string(e.count) + " rows and no properties");
     }
-    if (e.count > content.size() - pos) {
+    if (e.count > content.size() - h.body) {
       throw FormatError(path + ": truncated: element '" + e.name + "' has " + std::to_string(e.count) + " rows, " +
-                        std::to_string(content.size() - pos) + " bytes left");
+                        std::to_string(content.size() - h.body) + " bytes left");
     }
   }
+  return h;
+}
 
-  if (format == kAscii) {
-    std::istringstream body(content.substr(pos));
-    for (auto& e : data.elements) {
+void readAsciiBody(const std::string& content, std::size_t pos, PlyData& data, const std::string& path) {
+  std::istringstream body(content.substr(pos));
+  for (auto& e : data.elements) {
+    for (auto& p : e.properties) {
+      p.values.reserve(std::min<std::size_t>(e.count, content.size()));  // a count is no promise of data
+      if (p.is_list) p.list_offsets.assign(1, 0);
+    }
+    for (std::size_t r = 0; r < e.count; ++r) {
       for (auto& p : e.properties) {
-        p.values.reserve(std::min<std::size_t>(e.count, content.size()));  // a count is no promise of data
-        if (p.is_list) p.list_offsets.assign(1, 0);
-      }
-      for (std::size_t r = 0; r < e.count; ++r) {
-        for (auto& p : e.properties) {
-          double v;
-          if (p.is_list) {
-            double n;
-            if (!(body >> n) || !(n >= 0 && n <= static_cast<double>(content.size()))) {
-              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": bad list count for '" + p.name +
-                                "'");
-            }
-            for (long k = 0; k < static_cast<long>(n); ++k) {
-              if (!(body >> v)) {
-                throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": truncated list '" + p.name +
-                                  "'");
-              }
-              p.values.push_back(v);
-            }
-            p.list_offsets.push_back(static_cast<std::uint32_t>(p.values.size()));
-          } else {
+        double v;
+        if (p.is_list) {
+          double n;
+          if (!(body >> n) || !(n >= 0 && n <= static_cast<double>(content.size()))) {
+            throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": bad list count for '" + p.name +
+                              "'");
+          }
+          for (long k = 0; k < static_cast<long>(n); ++k) {
             if (!(body >> v)) {
-              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
-                                ": missing or malformed value for '" + p.name + "'");
+              throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) + ": truncated list '" + p.name +
+                                "'");
             }
             p.values.push_back(v);
           }
+          p.list_offsets.push_back(static_cast<std::uint32_t>(p.values.size()));
+        } else {
+          if (!(body >> v)) {
+            throw FormatError(path + ": element '" + e.name + "' row " + std::to_string(r) +
+                              ": missing or malformed value for '" + p.name + "'");
+          }
+          p.values.push_back(v);
         }
       }
     }
-    std::string rest;
-    if (body >> rest) {
-      throw FormatError(path + ": data after the last element ('" + rest.substr(0, 20) +
-                        "…': an element count smaller than the data?)");
-    }
-    return data;
   }
+  std::string rest;
+  if (body >> rest) {
+    throw FormatError(path + ": data after the last element ('" + rest.substr(0, 20) +
+                      "…': an element count smaller than the data?)");
+  }
+}
 
-  const bool be = format == kBe;
+void readBinaryBody(const std::string& content, std::size_t pos, bool be, PlyData& data, const std::string& path) {
   const char* buf = content.data();
   const std::size_t end = content.size();
+  auto truncated = [&](const PlyElement& e, std::size_t r) {
+    return FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
+  };
   for (auto& e : data.elements) {
     bool all_scalar = true;
     std::size_t row_bytes = 0;
@@ -315,9 +335,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
       for (auto& p : e.properties) {
         if (p.is_list) {
           const std::size_t cs = plyTypeSize(p.count_type);
-          if (pos + cs > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
-          }
+          if (pos + cs > end) throw truncated(e, r);
           const double nd = decode(p.count_type, buf + pos, be);
           pos += cs;
           if (!(nd >= 0 && nd <= static_cast<double>(end))) {  // negative, NaN, or more items than bytes
@@ -325,9 +343,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
           }
           const auto n = static_cast<std::size_t>(nd);
           const std::size_t is = plyTypeSize(p.type);
-          if (pos + n * is > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
-          }
+          if (pos + n * is > end) throw truncated(e, r);
           for (std::size_t k = 0; k < n; ++k) {
             p.values.push_back(decode(p.type, buf + pos, be));
             pos += is;
@@ -335,9 +351,7 @@ PlyData parsePly(const std::string& content, const std::string& path) {
           p.list_offsets.push_back(static_cast<std::uint32_t>(p.values.size()));
         } else {
           const std::size_t s = plyTypeSize(p.type);
-          if (pos + s > end) {
-            throw FormatError(path + ": truncated in element '" + e.name + "' row " + std::to_string(r));
-          }
+          if (pos + s > end) throw truncated(e, r);
           p.values.push_back(decode(p.type, buf + pos, be));
           pos += s;
         }
@@ -348,7 +362,18 @@ PlyData parsePly(const std::string& content, const std::string& path) {
     throw FormatError(path + ": " + std::to_string(end - pos) +
                       " bytes after the last element (an element count smaller than the data?)");
   }
-  return data;
+}
+
+}  // namespace
+
+PlyData parsePly(const std::string& content, const std::string& path) {
+  PlyHeader h = parsePlyHeader(content, path);
+  if (h.format == PlyFormat::kAscii) {
+    readAsciiBody(content, h.body, h.data, path);
+  } else {
+    readBinaryBody(content, h.body, h.format == PlyFormat::kBigEndian, h.data, path);
+  }
+  return std::move(h.data);
 }
 
 void writePly(const std::string& path, const PlyData& data) {

@@ -4,8 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -195,7 +195,6 @@ YAML::Node loadCheckedYaml(const std::string& yaml_text, const std::string& what
 }
 
 }  // namespace
-
 
 void rejectDuplicateYamlKeys(const std::string& yaml_text, const std::string& what) { loadCheckedYaml(yaml_text, what); }
 

@@ -133,7 +133,6 @@ struct YamlWriter {
 
 }  // namespace
 
-
 std::string episodeConfigJson(const EpisodeConfig& c) {
   EpisodeConfig copy = c;
   nlohmann::json j = nlohmann::json::object();
