@@ -93,6 +93,82 @@ RunFiles openRun(const std::string& dir, const ViewerOptions& o) {
   return r;
 }
 
+// The timeline fields of one planning.jsonl step.
+json planStepJson(const json& p, std::size_t k) {
+  json s;
+  s["index"] = k;
+  s["frame"] = p.value("frame", 0);
+  s["status"] = p.value("status", "");
+  s["pool_size"] = p.value("pool_size", 0);
+  s["objects"] = p.value("objects", 0);
+  s["path_frames"] = p.value("path_frames", 0);
+  s["changed_choice"] = p.value("changed_choice", false);
+  if (p.contains("fallback")) s["fallback"] = p["fallback"];
+  if (p.contains("chosen")) {
+    s["chosen_key"] = p["chosen"].value("key", std::uint64_t{0});
+    s["reason"] = p["chosen"].value("reason", "");
+  }
+  if (p.contains("geometric_choice_key")) s["geometric_key"] = p["geometric_choice_key"];
+  if (p.contains("selection")) {
+    const json& sel = p["selection"];
+    s["floor_size"] = sel.contains("floor_size") ? sel["floor_size"] : json(nullptr);
+    s["selection"] = sel;
+  }
+  if (p.contains("top_ig_geo")) s["top"] = p["top_ig_geo"];
+  return s;
+}
+
+// The candidates (position, orientation, IG_geo, AC), floor set, choices and boxes of one
+// planning_scene.jsonl step, added to its timeline entry `s`.
+void addSceneStep(const json& sc, json& s) {
+  json cands = json::array();
+  for (const auto& c : sc.at("candidates")) {
+    const Pose T = parsePoseTum(c.at("pose_tum").get<std::string>(), "planning_scene.jsonl: pose_tum");
+    const Vec3f t = T.translation();
+    const Eigen::Quaternionf q(T.linear());
+    cands.push_back({{"key", c.at("key")},
+                     {"p", {t.x(), t.y(), t.z()}},
+                     {"q", {q.x(), q.y(), q.z(), q.w()}},
+                     {"ig_geo", c.at("ig_geo")},
+                     {"ac", c.at("ac")}});
+  }
+  s["candidates"] = cands;
+  s["floor"] = sc.at("floor");
+  s["chosen"] = sc.at("chosen");
+  s["geometric"] = sc.at("geometric_choice");
+  s["boxes"] = sc.at("objects");
+}
+
+// Proxy voxels (often 10^5 per step on a whole home): a script of their own per step, loaded when
+// the step is shown, holding the voxel coordinates (uint16 xyz) and each voxel's object (uint16);
+// the page puts them at the voxel centres, origin + (index + ½)·voxel_size. Returns the step's
+// reference to its script, or null when the step has no proxy voxel (and no script is written).
+json writeProxyScript(const json& sc, const std::string& key, const fs::path& data_dir) {
+  const json& g = sc.at("grid");
+  const long dx = g.at("dims")[0].get<long>(), dy = g.at("dims")[1].get<long>();
+  std::string coords, owner;
+  std::size_t count = 0;
+  for (const auto& p2 : sc.at("proxies")) {
+    const int object = p2.at("object").get<int>();
+    for (const auto& l : p2.at("voxels")) {
+      const long i = l.get<long>();
+      for (long c : {i % dx, (i / dx) % dy, i / (dx * dy)})
+        appendRaw(coords, static_cast<std::uint16_t>(std::clamp(c, 0L, 65535L)));
+      appendRaw(owner, static_cast<std::uint16_t>(std::clamp(object, 0, 65535)));
+      ++count;
+    }
+  }
+  if (count == 0) return nullptr;
+  const std::string name = "proxies" + key + ".js";
+  const json pj = {{"voxel_size", g.at("voxel_size")},
+                   {"origin", g.at("origin")},
+                   {"coords", base64Encode(coords)},
+                   {"objects", base64Encode(owner)}};
+  writeFileAtomically((data_dir / name).string(),
+                      "(window.OCCAMVIEW_PROXIES = window.OCCAMVIEW_PROXIES || {})[\"" + key + "\"] = " + pj.dump() + ";\n");
+  return {{"file", "data/" + name}, {"key", key}, {"count", count}};
+}
+
 json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
   std::vector<json> plan;
   if (fs::exists(r.dir / "planning.jsonl"))
@@ -112,74 +188,11 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
   }
   json steps = json::array();
   for (std::size_t k = 0; k < plan.size(); ++k) {
-    const json& p = plan[k];
-    json s;
-    s["index"] = k;
-    s["frame"] = p.value("frame", 0);
-    s["status"] = p.value("status", "");
-    s["pool_size"] = p.value("pool_size", 0);
-    s["objects"] = p.value("objects", 0);
-    s["path_frames"] = p.value("path_frames", 0);
-    s["changed_choice"] = p.value("changed_choice", false);
-    if (p.contains("fallback")) s["fallback"] = p["fallback"];
-    if (p.contains("chosen")) {
-      s["chosen_key"] = p["chosen"].value("key", std::uint64_t{0});
-      s["reason"] = p["chosen"].value("reason", "");
-    }
-    if (p.contains("geometric_choice_key")) s["geometric_key"] = p["geometric_choice_key"];
-    if (p.contains("selection")) {
-      const json& sel = p["selection"];
-      s["floor_size"] = sel.contains("floor_size") ? sel["floor_size"] : json(nullptr);
-      s["selection"] = sel;
-    }
-    if (p.contains("top_ig_geo")) s["top"] = p["top_ig_geo"];
-    const auto it = scene_by_step.find(static_cast<int>(k));
-    if (it != scene_by_step.end()) {
-      const json& sc = it->second;
-      json cands = json::array();
-      for (const auto& c : sc.at("candidates")) {
-        const Pose T = parsePoseTum(c.at("pose_tum").get<std::string>(), "planning_scene.jsonl: pose_tum");
-        const Vec3f t = T.translation();
-        const Eigen::Quaternionf q(T.linear());
-        cands.push_back({{"key", c.at("key")},
-                         {"p", {t.x(), t.y(), t.z()}},
-                         {"q", {q.x(), q.y(), q.z(), q.w()}},
-                         {"ig_geo", c.at("ig_geo")},
-                         {"ac", c.at("ac")}});
-      }
-      s["candidates"] = cands;
-      s["floor"] = sc.at("floor");
-      s["chosen"] = sc.at("chosen");
-      s["geometric"] = sc.at("geometric_choice");
-      s["boxes"] = sc.at("objects");
-      // Proxy voxels (often 10^5 per step on a whole home): a script of their own per step, loaded
-      // when the step is shown, holding the voxel coordinates (uint16 xyz) and each voxel's object
-      // (uint16); the page puts them at the voxel centres, origin + (index + ½)·voxel_size.
-      const json& g = sc.at("grid");
-      const long dx = g.at("dims")[0].get<long>(), dy = g.at("dims")[1].get<long>();
-      std::string coords, owner;
-      std::size_t count = 0;
-      for (const auto& p2 : sc.at("proxies")) {
-        const int object = p2.at("object").get<int>();
-        for (const auto& l : p2.at("voxels")) {
-          const long i = l.get<long>();
-          for (long c : {i % dx, (i / dx) % dy, i / (dx * dy)})
-            appendRaw(coords, static_cast<std::uint16_t>(std::clamp(c, 0L, 65535L)));
-          appendRaw(owner, static_cast<std::uint16_t>(std::clamp(object, 0, 65535)));
-          ++count;
-        }
-      }
-      if (count > 0) {
-        const std::string key = std::to_string(run_index) + "_" + std::to_string(k);
-        const std::string name = "proxies" + key + ".js";
-        const json pj = {{"voxel_size", g.at("voxel_size")},
-                         {"origin", g.at("origin")},
-                         {"coords", base64Encode(coords)},
-                         {"objects", base64Encode(owner)}};
-        writeFileAtomically((data_dir / name).string(), "(window.OCCAMVIEW_PROXIES = window.OCCAMVIEW_PROXIES || {})[\"" + key +
-                                                            "\"] = " + pj.dump() + ";\n");
-        s["proxies"] = {{"file", "data/" + name}, {"key", key}, {"count", count}};
-      }
+    json s = planStepJson(plan[k], k);
+    if (const auto it = scene_by_step.find(static_cast<int>(k)); it != scene_by_step.end()) {
+      addSceneStep(it->second, s);
+      json proxies = writeProxyScript(it->second, std::to_string(run_index) + "_" + std::to_string(k), data_dir);
+      if (!proxies.is_null()) s["proxies"] = std::move(proxies);
     }
     steps.push_back(s);
   }
@@ -388,8 +401,10 @@ std::string builtViewerBundle() {
 #endif
 }
 
-ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::string& out_dir, const ViewerOptions& o) {
-  if (runs.empty()) throw ConfigError("view: no run directory given");
+namespace {
+
+// The bundled viewer script: the option, $OCCAMVIEW_VIEWER_BUNDLE, or the one the build made.
+std::string viewerBundle(const ViewerOptions& o) {
   std::string bundle = o.bundle_path;
   if (bundle.empty()) {
     const char* env = std::getenv("OCCAMVIEW_VIEWER_BUNDLE");
@@ -400,21 +415,99 @@ ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::strin
                       " (it is bundled from viewer/ when the project builds with Node.js: run scripts/setup, then "
                       "scripts/build; or set OCCAMVIEW_VIEWER_BUNDLE)");
   }
+  return bundle;
+}
+
+// Only an empty directory or a viewer written earlier may be replaced.
+void checkViewerTarget(const fs::path& target, const std::string& out_dir) {
   std::error_code ec;
-  const fs::path target = fs::absolute(out_dir);
-  if (fs::exists(fs::symlink_status(target, ec))) {
-    const bool empty_dir = fs::is_directory(target, ec) && fs::is_empty(target, ec);
-    if (!empty_dir && !fs::exists(target / kMarker)) {
-      throw ConfigError(out_dir +
-                        " exists and is not a viewer written by occamview view; nothing was written "
-                        "(choose another output directory)");
-    }
+  if (!fs::exists(fs::symlink_status(target, ec))) return;
+  const bool empty_dir = fs::is_directory(target, ec) && fs::is_empty(target, ec);
+  if (!empty_dir && !fs::exists(target / kMarker)) {
+    throw ConfigError(out_dir +
+                      " exists and is not a viewer written by occamview view; nothing was written "
+                      "(choose another output directory)");
   }
+}
+
+// Each budget's metrics, with its 3DGS map written as a script of its own and its coverage bits.
+json budgetsJson(const RunFiles& r, std::size_t i, const fs::path& data_dir, std::vector<std::string>& warnings) {
+  json budgets = json::array();
+  for (const auto& b : r.metrics.at("budgets")) {
+    json jb = metricsOf(b);
+    const int B = b.at("budget").get<int>();
+    const fs::path map = r.dir / ("map_f" + std::to_string(B) + ".ply");
+    if (fs::exists(map)) {
+      const GaussianMap g = loadGaussianPly(map.string());
+      const std::string name = "map" + std::to_string(i) + "_f" + std::to_string(B) + ".js";
+      const std::string key = std::to_string(i) + "_" + std::to_string(B);
+      writeFileAtomically((data_dir / name).string(), "(window.OCCAMVIEW_SPLATS = window.OCCAMVIEW_SPLATS || {})[\"" + key +
+                                                          "\"] = \"" + base64Encode(splatBytes(g)) + "\";\n");
+      jb["map"] = "data/" + name;
+      jb["map_key"] = key;
+      jb["splats"] = g.size();
+    } else {
+      warnings.push_back(map.string() + " is missing (run without save_maps?): no 3DGS map at f" + std::to_string(B));
+    }
+    const fs::path cov = r.dir / ("coverage_f" + std::to_string(B) + ".ply");
+    if (fs::exists(cov)) {
+      const PlyData ply = readPly(cov.string());
+      jb["covered"] = base64Encode(packBits(ply.require("vertex", cov.string()).require("covered", cov.string()).values));
+    }
+    budgets.push_back(jb);
+  }
+  return budgets;
+}
+
+// One run of the page: what it is, its camera, trajectory, planning steps and budgets.
+json runJson(const RunFiles& r, std::size_t i, int scene_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
+  json jr;
+  jr["dir"] = fs::absolute(r.dir).string();
+  jr["scene"] = r.metrics.value("scene", "");
+  jr["method"] = r.metrics.value("method", "");
+  jr["seed"] = r.metrics.value("seed", 0);
+  jr["scene_index"] = scene_index;
+  const json c = r.config.contains("config") ? r.config["config"] : json::object();
+  jr["camera"] = {{"width", c.value("width", 160)}, {"height", c.value("height", 120)}, {"hfov_deg", c.value("hfov_deg", 90.0)}};
+  std::vector<float> traj;
+  for (const auto& sp : readTumTrajectory((r.dir / "trajectory.txt").string())) {
+    const Vec3f t = sp.T_W_C.translation();
+    const Eigen::Quaternionf q(sp.T_W_C.linear());
+    for (float v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) traj.push_back(v);
+  }
+  jr["trajectory"] = traj;
+  jr["steps"] = stepsJson(r, i, data_dir, warnings);
+  jr["budgets"] = budgetsJson(r, i, data_dir, warnings);
+  return jr;
+}
+
+// The page's data script, the viewer script and index.html.
+void writePage(const fs::path& dir, const json& page, const std::string& bundle) {
+  writeFileAtomically((dir / "data" / "viewer_data.js").string(), "window.OCCAMVIEW_VIEWER = " + page.dump() + ";\n");
+  fs::copy_file(bundle, dir / "viewer.js", fs::copy_options::overwrite_existing);
+  writeFileAtomically((dir / "index.html").string(),
+                      "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+                      "<title>OccamView episode viewer</title>\n"
+                      "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+                      "</head>\n<body>\n<div id=\"app\"></div>\n"
+                      "<script src=\"data/viewer_data.js\"></script>\n"
+                      "<script src=\"viewer.js\"></script>\n</body>\n</html>\n");
+}
+
+}  // namespace
+
+ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::string& out_dir, const ViewerOptions& o) {
+  if (runs.empty()) throw ConfigError("view: no run directory given");
+  const std::string bundle = viewerBundle(o);
+  const fs::path target = fs::absolute(out_dir);
+  checkViewerTarget(target, out_dir);
   // Read and check every run before anything is written.
   std::vector<RunFiles> rf;
   for (const auto& r : runs) rf.push_back(openRun(r, o));
 
+  // Everything is written into a temporary sibling directory, then swapped into place.
   ViewerSummary sum;
+  std::error_code ec;
   const fs::path parent = target.parent_path();
   fs::create_directories(parent, ec);
   if (ec) throw IoError("cannot create " + parent.string() + ": " + ec.message());
@@ -434,62 +527,12 @@ ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::strin
       const std::string skey = r.scene_dir.empty() ? "run:" + r.dir.string() : fs::weakly_canonical(r.scene_dir).string();
       auto [it, fresh] = scene_index.try_emplace(skey, static_cast<int>(scenes.size()));
       if (fresh) scenes.push_back(sceneJson(r.scene_dir, r, o, sum.warnings));
-      json jr;
-      jr["dir"] = fs::absolute(r.dir).string();
-      jr["scene"] = r.metrics.value("scene", "");
-      jr["method"] = r.metrics.value("method", "");
-      jr["seed"] = r.metrics.value("seed", 0);
-      jr["scene_index"] = it->second;
-      const json c = r.config.contains("config") ? r.config["config"] : json::object();
-      jr["camera"] = {
-          {"width", c.value("width", 160)}, {"height", c.value("height", 120)}, {"hfov_deg", c.value("hfov_deg", 90.0)}};
-      std::vector<float> traj;
-      for (const auto& sp : readTumTrajectory((r.dir / "trajectory.txt").string())) {
-        const Vec3f t = sp.T_W_C.translation();
-        const Eigen::Quaternionf q(sp.T_W_C.linear());
-        for (float v : {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()}) traj.push_back(v);
-      }
-      jr["trajectory"] = traj;
-      jr["steps"] = stepsJson(r, i, tmp / "data", sum.warnings);
-      json budgets = json::array();
-      for (const auto& b : r.metrics.at("budgets")) {
-        json jb = metricsOf(b);
-        const int B = b.at("budget").get<int>();
-        const fs::path map = r.dir / ("map_f" + std::to_string(B) + ".ply");
-        if (fs::exists(map)) {
-          const GaussianMap g = loadGaussianPly(map.string());
-          const std::string name = "map" + std::to_string(i) + "_f" + std::to_string(B) + ".js";
-          const std::string key = std::to_string(i) + "_" + std::to_string(B);
-          writeFileAtomically((tmp / "data" / name).string(), "(window.OCCAMVIEW_SPLATS = window.OCCAMVIEW_SPLATS || {})[\"" +
-                                                                  key + "\"] = \"" + base64Encode(splatBytes(g)) + "\";\n");
-          jb["map"] = "data/" + name;
-          jb["map_key"] = key;
-          jb["splats"] = g.size();
-        } else {
-          sum.warnings.push_back(map.string() + " is missing (run without save_maps?): no 3DGS map at f" + std::to_string(B));
-        }
-        const fs::path cov = r.dir / ("coverage_f" + std::to_string(B) + ".ply");
-        if (fs::exists(cov)) {
-          const PlyData ply = readPly(cov.string());
-          jb["covered"] = base64Encode(packBits(ply.require("vertex", cov.string()).require("covered", cov.string()).values));
-        }
-        budgets.push_back(jb);
-      }
-      jr["budgets"] = budgets;
-      jruns.push_back(jr);
+      jruns.push_back(runJson(r, i, it->second, tmp / "data", sum.warnings));
     }
     page["runs"] = jruns;
     page["scenes"] = scenes;
     page["warnings"] = sum.warnings;
-    writeFileAtomically((tmp / "data" / "viewer_data.js").string(), "window.OCCAMVIEW_VIEWER = " + page.dump() + ";\n");
-    fs::copy_file(bundle, tmp / "viewer.js", fs::copy_options::overwrite_existing);
-    writeFileAtomically((tmp / "index.html").string(),
-                        "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-                        "<title>OccamView episode viewer</title>\n"
-                        "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
-                        "</head>\n<body>\n<div id=\"app\"></div>\n"
-                        "<script src=\"data/viewer_data.js\"></script>\n"
-                        "<script src=\"viewer.js\"></script>\n</body>\n</html>\n");
+    writePage(tmp, page, bundle);
     for (const auto& e : fs::recursive_directory_iterator(tmp)) {
       if (!e.is_regular_file()) continue;
       sum.files.push_back(fs::relative(e.path(), tmp).string());
