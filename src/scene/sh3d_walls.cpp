@@ -152,128 +152,178 @@ void addOutwardQuad(Mesh& m, const Vec3f& a, const Vec3f& b, const Vec3f& c, con
 
 }  // namespace
 
+namespace {
+
+// One convex piece of a wall's plan outline (left start, left end, right end, right start) with
+// u, the coordinate along its centre line from the middle of its start edge.
+struct WallPiece {
+  Vec2d ls, le, re, rs;
+  Vec2d a, e;  // start of the centre line and its unit direction
+  double uls = 0, ule = 0, urs = 0, ure = 0, umin = 0, umax = 0;
+  double U(const Vec2d& p) const { return (p - a).dot(e); }
+};
+
+// The wall's top height at u: straight walls slope with heightAtEnd; round walls by arc step.
+struct WallTop {
+  const WallSpan& span;
+  double total_len, seg_len;
+  std::size_t piece, pieces;
+  double at(double u) const {
+    double frac;
+    if (pieces == 1)
+      frac = total_len > 0 ? std::clamp(u / total_len, 0.0, 1.0) : 0.0;
+    else
+      frac = (piece + std::clamp(u / seg_len, 0.0, 1.0)) / pieces;
+    return span.top_start + (span.top_end - span.top_start) * frac;
+  }
+};
+
+struct Rect {
+  double u0, u1, z0, z1;
+};
+
+// The wall's solid as a grid of cells: u and z boundaries from the piece's corners and every
+// opening's hole, each cell solid unless it lies in a hole or above the wall top.
+struct WallCells {
+  std::vector<double> ub, zb;
+  std::vector<char> solid;
+  int nu = 0, nz = 0;
+  bool S(int i, int j) const { return i >= 0 && i < nu && j >= 0 && j < nz && solid[static_cast<std::size_t>(j) * nu + i]; }
+};
+
+// The holes the openings cut in one piece (§4.2), in (u, z); their bounds are added to ub and zb.
+std::vector<Rect> openingHoles(const WallPiece& pc, const Wall& w, const std::vector<Opening>& openings, const WallSpan& span,
+                               double wall_angle, bool straight, std::vector<double>& ub, std::vector<double>& zb) {
+  std::vector<Rect> holes;
+  const double top_max = std::max(span.top_start, span.top_end);
+  const poly2d::Polygon quad_poly{pc.ls, pc.le, pc.re, pc.rs};
+  for (const auto& op : openings) {
+    if (op.top <= span.bottom || op.bottom >= top_max) continue;
+    // §4.2: a piece parallel to the wall (1°; round walls 10° of the local tangent) that cuts
+    // on both sides is widened to depth + 4·thickness so it cuts through.
+    const double seg_angle = std::atan2(pc.e.y(), pc.e.x());
+    const double diff = std::remainder((straight ? wall_angle : seg_angle) - op.piece->angle, std::numbers::pi);
+    const double tol = degToRad(straight ? 1.0 : 10.0);
+    const bool widen = std::abs(diff) <= tol && op.piece->wall_cut_out_on_both_sides;
+    const poly2d::Polygon fp = pieceFootprint(*op.piece, widen ? 4 * w.thickness : 0.0);
+    const poly2d::Polygon inter = poly2d::clipConvex(fp, quad_poly);
+    if (inter.size() < 3 || std::abs(poly2d::signedArea(inter)) < 1e-6) continue;
+    double u0 = 1e30, u1 = -1e30;
+    for (const auto& p : inter) {
+      u0 = std::min(u0, pc.U(p));
+      u1 = std::max(u1, pc.U(p));
+    }
+    u0 = std::max(u0, pc.umin);
+    u1 = std::min(u1, pc.umax);
+    if (u1 - u0 < 1e-6) continue;
+    const double z0 = std::max(span.bottom, op.bottom), z1 = std::min(top_max, op.top);
+    holes.push_back({u0, u1, z0, z1});
+    ub.push_back(u0);
+    ub.push_back(u1);
+    zb.push_back(z0);
+    zb.push_back(z1);
+  }
+  return holes;
+}
+
+WallCells wallCells(const WallPiece& pc, const Wall& w, const std::vector<Opening>& openings, const WallSpan& span,
+                    const WallTop& top, double wall_angle) {
+  WallCells c;
+  c.ub = {pc.umin, pc.umax, pc.uls, pc.ule, pc.urs, pc.ure};
+  const double top_max = std::max(span.top_start, span.top_end);
+  c.zb = {span.bottom, top_max};
+  const std::vector<Rect> holes = openingHoles(pc, w, openings, span, wall_angle, top.pieces == 1, c.ub, c.zb);
+  auto uniq = [](std::vector<double>& v, double lo, double hi) {
+    for (auto& x : v) x = std::clamp(x, lo, hi);
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end(), [](double x, double y) { return std::abs(x - y) < 1e-7; }), v.end());
+  };
+  uniq(c.ub, pc.umin, pc.umax);
+  uniq(c.zb, span.bottom, top_max);
+  c.nu = static_cast<int>(c.ub.size()) - 1, c.nz = static_cast<int>(c.zb.size()) - 1;
+  if (c.nu < 1 || c.nz < 1) return c;
+  c.solid.assign(static_cast<std::size_t>(c.nu) * c.nz, 0);
+  for (int i = 0; i < c.nu; ++i) {
+    const double uc = (c.ub[i] + c.ub[i + 1]) / 2;
+    for (int j = 0; j < c.nz; ++j) {
+      const double zc = (c.zb[j] + c.zb[j + 1]) / 2;
+      bool keep = c.zb[j] < std::max(top.at(c.ub[i]), top.at(c.ub[i + 1])) - 1e-7;
+      for (const auto& h : holes) {
+        if (uc > h.u0 && uc < h.u1 && zc > h.z0 && zc < h.z1) keep = false;
+      }
+      c.solid[static_cast<std::size_t>(j) * c.nu + i] = keep;
+    }
+  }
+  return c;
+}
+
+struct WallColours {
+  Rgb8 left, right, top;
+};
+
+// The faces of the solid cells that border no solid cell: both sides, the ends, the underside of
+// the lowest and the top of the highest, which follows the (possibly sloping) wall top.
+void addCellFaces(Mesh& mesh, const WallPiece& pc, const WallCells& c, const WallTop& top, const WallColours& col) {
+  auto edgeAt = [](const Vec2d& s, const Vec2d& t, double us, double ut, double u) {
+    if (std::abs(ut - us) < 1e-12) return s;
+    return Vec2d(s + std::clamp((u - us) / (ut - us), 0.0, 1.0) * (t - s));
+  };
+  for (int i = 0; i < c.nu; ++i) {
+    const double u0 = c.ub[i], u1 = c.ub[i + 1];
+    const Vec2d L0 = edgeAt(pc.ls, pc.le, pc.uls, pc.ule, u0), L1 = edgeAt(pc.ls, pc.le, pc.uls, pc.ule, u1);
+    const Vec2d R0 = edgeAt(pc.rs, pc.re, pc.urs, pc.ure, u0), R1 = edgeAt(pc.rs, pc.re, pc.urs, pc.ure, u1);
+    const double t0 = top.at(u0), t1 = top.at(u1);
+    for (int j = 0; j < c.nz; ++j) {
+      if (!c.S(i, j)) continue;
+      const double zlo = c.zb[j];
+      const bool last = !c.S(i, j + 1);
+      const double h0 = last ? std::max(zlo, std::min(c.zb[j + 1], t0)) : c.zb[j + 1];
+      const double h1 = last ? std::max(zlo, std::min(c.zb[j + 1], t1)) : c.zb[j + 1];
+      const Vec3f l0b = planToWorld(L0.x(), L0.y(), zlo), l1b = planToWorld(L1.x(), L1.y(), zlo);
+      const Vec3f r0b = planToWorld(R0.x(), R0.y(), zlo), r1b = planToWorld(R1.x(), R1.y(), zlo);
+      const Vec3f l0t = planToWorld(L0.x(), L0.y(), h0), l1t = planToWorld(L1.x(), L1.y(), h1);
+      const Vec3f r0t = planToWorld(R0.x(), R0.y(), h0), r1t = planToWorld(R1.x(), R1.y(), h1);
+      const Vec3f inside = (l0b + l1b + r0b + r1b + l0t + l1t + r0t + r1t) / 8.f;
+      addOutwardQuad(mesh, l0b, l1b, l1t, l0t, inside, col.left);
+      addOutwardQuad(mesh, r0b, r1b, r1t, r0t, inside, col.right);
+      if (!c.S(i - 1, j)) addOutwardQuad(mesh, l0b, r0b, r0t, l0t, inside, col.left);
+      if (!c.S(i + 1, j)) addOutwardQuad(mesh, l1b, r1b, r1t, l1t, inside, col.left);
+      if (!c.S(i, j - 1)) {
+        addOutwardQuad(mesh, l0b, l1b, r1b, r0b, inside, j == 0 ? col.top : col.left);
+      }
+      if (last) {
+        const bool wall_top = j + 1 == c.nz || c.zb[j + 1] >= std::min(t0, t1) - 1e-7;
+        addOutwardQuad(mesh, l0t, l1t, r1t, r0t, inside, wall_top ? col.top : col.left);
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Mesh buildWallMesh(const Home& home, const Wall& w, const std::vector<Opening>& openings) {
   Mesh mesh;
   const WallSpan span = wallSpan(home, w);
   const Rgb8 white{255, 255, 255};
-  const Rgb8 left_col = w.left_color ? colorFromArgb(*w.left_color) : white;
-  const Rgb8 right_col = w.right_color ? colorFromArgb(*w.right_color) : white;
-  const Rgb8 top_col = w.top_color ? colorFromArgb(*w.top_color) : white;
+  const WallColours col{w.left_color ? colorFromArgb(*w.left_color) : white,
+                        w.right_color ? colorFromArgb(*w.right_color) : white, w.top_color ? colorFromArgb(*w.top_color) : white};
   const auto quads = wallQuads(home, w);
   const double wall_angle = std::atan2(w.y_end - w.y_start, w.x_end - w.x_start);
   const double total_len = std::hypot(w.x_end - w.x_start, w.y_end - w.y_start);
   for (std::size_t qi = 0; qi < quads.size(); ++qi) {
-    const auto& q = quads[qi];
-    const Vec2d ls = q[0], le = q[1], re = q[2], rs = q[3];
-    const Vec2d a = (ls + rs) / 2, b = (le + re) / 2;
-    Vec2d e = b - a;
-    if (e.norm() < 1e-9) continue;
-    e.normalize();
-    auto U = [&](const Vec2d& p) { return (p - a).dot(e); };
-    const double uls = U(ls), ule = U(le), urs = U(rs), ure = U(re);
-    const double umin = std::min(uls, urs), umax = std::max(ule, ure);
-    // Top height along the wall (straight walls slope with heightAtEnd; round walls by step).
-    const double seg_len = (b - a).norm();
-    auto topAt = [&](double u) {
-      double frac;
-      if (quads.size() == 1)
-        frac = total_len > 0 ? std::clamp(u / total_len, 0.0, 1.0) : 0.0;
-      else
-        frac = (qi + std::clamp(u / seg_len, 0.0, 1.0)) / quads.size();
-      return span.top_start + (span.top_end - span.top_start) * frac;
-    };
-    auto edgeAt = [](const Vec2d& s, const Vec2d& t, double us, double ut, double u) {
-      if (std::abs(ut - us) < 1e-12) return s;
-      return Vec2d(s + std::clamp((u - us) / (ut - us), 0.0, 1.0) * (t - s));
-    };
-    const poly2d::Polygon quad_poly{ls, le, re, rs};
-    struct Rect {
-      double u0, u1, z0, z1;
-    };
-    std::vector<Rect> holes;
-    std::vector<double> ub{umin, umax, uls, ule, urs, ure};
-    const double top_max = std::max(span.top_start, span.top_end);
-    std::vector<double> zb{span.bottom, top_max};
-    for (const auto& op : openings) {
-      if (op.top <= span.bottom || op.bottom >= top_max) continue;
-      // §4.2: a piece parallel to the wall (1°; round walls 10° of the local tangent) that cuts
-      // on both sides is widened to depth + 4·thickness so it cuts through.
-      const double seg_angle = std::atan2(e.y(), e.x());
-      const double diff = std::remainder((quads.size() == 1 ? wall_angle : seg_angle) - op.piece->angle, std::numbers::pi);
-      const double tol = degToRad(quads.size() == 1 ? 1.0 : 10.0);
-      const bool widen = std::abs(diff) <= tol && op.piece->wall_cut_out_on_both_sides;
-      const poly2d::Polygon fp = pieceFootprint(*op.piece, widen ? 4 * w.thickness : 0.0);
-      const poly2d::Polygon inter = poly2d::clipConvex(fp, quad_poly);
-      if (inter.size() < 3 || std::abs(poly2d::signedArea(inter)) < 1e-6) continue;
-      double u0 = 1e30, u1 = -1e30;
-      for (const auto& p : inter) {
-        u0 = std::min(u0, U(p));
-        u1 = std::max(u1, U(p));
-      }
-      u0 = std::max(u0, umin);
-      u1 = std::min(u1, umax);
-      if (u1 - u0 < 1e-6) continue;
-      const double z0 = std::max(span.bottom, op.bottom), z1 = std::min(top_max, op.top);
-      holes.push_back({u0, u1, z0, z1});
-      ub.push_back(u0);
-      ub.push_back(u1);
-      zb.push_back(z0);
-      zb.push_back(z1);
-    }
-    auto uniq = [](std::vector<double>& v, double lo, double hi) {
-      for (auto& x : v) x = std::clamp(x, lo, hi);
-      std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end(), [](double x, double y) { return std::abs(x - y) < 1e-7; }), v.end());
-    };
-    uniq(ub, umin, umax);
-    uniq(zb, span.bottom, top_max);
-    const int nu = static_cast<int>(ub.size()) - 1, nz = static_cast<int>(zb.size()) - 1;
-    if (nu < 1 || nz < 1) continue;
-    std::vector<char> solid(static_cast<std::size_t>(nu) * nz, 0);
-    auto S = [&](int i, int j) -> bool {
-      return i >= 0 && i < nu && j >= 0 && j < nz && solid[static_cast<std::size_t>(j) * nu + i];
-    };
-    for (int i = 0; i < nu; ++i) {
-      const double uc = (ub[i] + ub[i + 1]) / 2;
-      for (int j = 0; j < nz; ++j) {
-        const double zc = (zb[j] + zb[j + 1]) / 2;
-        bool keep = zb[j] < std::max(topAt(ub[i]), topAt(ub[i + 1])) - 1e-7;
-        for (const auto& h : holes) {
-          if (uc > h.u0 && uc < h.u1 && zc > h.z0 && zc < h.z1) keep = false;
-        }
-        solid[static_cast<std::size_t>(j) * nu + i] = keep;
-      }
-    }
-    for (int i = 0; i < nu; ++i) {
-      const double u0 = ub[i], u1 = ub[i + 1];
-      const Vec2d L0 = edgeAt(ls, le, uls, ule, u0), L1 = edgeAt(ls, le, uls, ule, u1);
-      const Vec2d R0 = edgeAt(rs, re, urs, ure, u0), R1 = edgeAt(rs, re, urs, ure, u1);
-      const double t0 = topAt(u0), t1 = topAt(u1);
-      for (int j = 0; j < nz; ++j) {
-        if (!S(i, j)) continue;
-        const double zlo = zb[j];
-        const bool last = !S(i, j + 1);
-        // The top of the last solid cell follows the (possibly sloping) wall top.
-        const double h0 = last ? std::max(zlo, std::min(zb[j + 1], t0)) : zb[j + 1];
-        const double h1 = last ? std::max(zlo, std::min(zb[j + 1], t1)) : zb[j + 1];
-        const Vec3f l0b = planToWorld(L0.x(), L0.y(), zlo), l1b = planToWorld(L1.x(), L1.y(), zlo);
-        const Vec3f r0b = planToWorld(R0.x(), R0.y(), zlo), r1b = planToWorld(R1.x(), R1.y(), zlo);
-        const Vec3f l0t = planToWorld(L0.x(), L0.y(), h0), l1t = planToWorld(L1.x(), L1.y(), h1);
-        const Vec3f r0t = planToWorld(R0.x(), R0.y(), h0), r1t = planToWorld(R1.x(), R1.y(), h1);
-        const Vec3f inside = (l0b + l1b + r0b + r1b + l0t + l1t + r0t + r1t) / 8.f;
-        addOutwardQuad(mesh, l0b, l1b, l1t, l0t, inside, left_col);
-        addOutwardQuad(mesh, r0b, r1b, r1t, r0t, inside, right_col);
-        if (!S(i - 1, j)) addOutwardQuad(mesh, l0b, r0b, r0t, l0t, inside, left_col);
-        if (!S(i + 1, j)) addOutwardQuad(mesh, l1b, r1b, r1t, l1t, inside, left_col);
-        if (!S(i, j - 1)) {
-          addOutwardQuad(mesh, l0b, l1b, r1b, r0b, inside, j == 0 ? top_col : left_col);
-        }
-        if (last) {
-          const bool wall_top = j + 1 == nz || zb[j + 1] >= std::min(t0, t1) - 1e-7;
-          addOutwardQuad(mesh, l0t, l1t, r1t, r0t, inside, wall_top ? top_col : left_col);
-        }
-      }
-    }
+    WallPiece pc;
+    pc.ls = quads[qi][0], pc.le = quads[qi][1], pc.re = quads[qi][2], pc.rs = quads[qi][3];
+    pc.a = (pc.ls + pc.rs) / 2;
+    const Vec2d b = (pc.le + pc.re) / 2;
+    pc.e = b - pc.a;
+    if (pc.e.norm() < 1e-9) continue;
+    pc.e.normalize();
+    pc.uls = pc.U(pc.ls), pc.ule = pc.U(pc.le), pc.urs = pc.U(pc.rs), pc.ure = pc.U(pc.re);
+    pc.umin = std::min(pc.uls, pc.urs), pc.umax = std::max(pc.ule, pc.ure);
+    const WallTop top{span, total_len, (b - pc.a).norm(), qi, quads.size()};
+    const WallCells cells = wallCells(pc, w, openings, span, top, wall_angle);
+    if (cells.nu < 1 || cells.nz < 1) continue;
+    addCellFaces(mesh, pc, cells, top, col);
   }
   return mesh;
 }
