@@ -26,7 +26,10 @@ std::string EpisodeSpec::relativeDir(const Protocol& p) const {
   return "episodes/" + p.scenes[scene].name + "/" + p.methods[method].name + "/s" + std::to_string(seed);
 }
 
-Protocol loadProtocol(const std::string& path) {
+namespace {
+
+// The file parsed, its keys checked: each set once, every top-level key known.
+YAML::Node readProtocolYaml(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw IoError("protocol " + path + " is a directory, not a YAML file");
   std::ifstream in(path);
@@ -41,8 +44,6 @@ Protocol loadProtocol(const std::string& path) {
     throw FormatError(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw FormatError(path + ": the top level is not a map");
-  Protocol p;
-  p.path = path;
   const std::set<std::string> known = {"name", "description", "scenes", "budgets", "seeds", "config", "methods"};
   try {
     for (const auto& kv : root) {
@@ -53,57 +54,49 @@ Protocol loadProtocol(const std::string& path) {
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": " + e.what());
   }
-  auto need = [&](const char* key) {
-    const YAML::Node& cr = root;
-    const YAML::Node n = cr[key];
-    if (!n.IsDefined()) throw ConfigError(path + ": " + key + ": required");
-    return n;
-  };
-  try {
-    p.name = need("name").as<std::string>();
-    for (const auto& s : need("scenes")) {
-      ProtocolScene sc;
-      for (const auto& kv : s) {
-        const auto k = kv.first.as<std::string>();
-        if (k == "name")
-          sc.name = kv.second.as<std::string>();
-        else if (k == "home")
-          sc.home = kv.second.as<std::string>();
-        else if (k == "room")
-          sc.room = kv.second.as<std::string>();
-        else if (k == "dir")
-          sc.dir = kv.second.as<std::string>();
-        else
-          throw ConfigError(path + ": scenes: " + k + ": unknown key (name, home, room, dir)");
-      }
-      if (sc.name.empty()) throw ConfigError(path + ": scenes: every scene needs a name");
-      if (sc.home.empty() == sc.dir.empty()) throw ConfigError(path + ": scenes: " + sc.name + ": give exactly one of home, dir");
-      p.scenes.push_back(sc);
-    }
-    for (const auto& b : need("budgets")) p.budgets.push_back(b.as<int>());
-    for (const auto& s : need("seeds")) p.seeds.push_back(s.as<std::uint64_t>());
-    const YAML::Node& cr = root;
-    if (cr["config"].IsDefined()) p.config_yaml = dumpYaml(cr["config"]);
-    for (const auto& m : need("methods")) {
-      ProtocolMethod pm;
-      if (!m.IsMap() || !m["name"].IsDefined()) throw ConfigError(path + ": methods: every method needs a name");
-      for (const auto& kv : m) {
-        const auto k = kv.first.as<std::string>();
-        if (k == "name")
-          pm.name = kv.second.as<std::string>();
-        else if (k == "config")
-          pm.config_yaml = dumpYaml(kv.second);
-        else if (k == "baseline")
-          pm.baseline = kv.second.as<std::string>();
-        else
-          throw ConfigError(path + ": methods: " + k + ": unknown key (name, config, baseline)");
-      }
-      p.methods.push_back(pm);
-    }
-  } catch (const YAML::Exception& e) {
-    throw FormatError(path + ": " + e.what());
+  return root;
+}
+
+ProtocolScene parseScene(const YAML::Node& s, const std::string& path) {
+  ProtocolScene sc;
+  for (const auto& kv : s) {
+    const auto k = kv.first.as<std::string>();
+    if (k == "name")
+      sc.name = kv.second.as<std::string>();
+    else if (k == "home")
+      sc.home = kv.second.as<std::string>();
+    else if (k == "room")
+      sc.room = kv.second.as<std::string>();
+    else if (k == "dir")
+      sc.dir = kv.second.as<std::string>();
+    else
+      throw ConfigError(path + ": scenes: " + k + ": unknown key (name, home, room, dir)");
   }
-  // Scene and method names become path components of the results (episodes/SCENE/METHOD/sSEED).
+  if (sc.name.empty()) throw ConfigError(path + ": scenes: every scene needs a name");
+  if (sc.home.empty() == sc.dir.empty()) throw ConfigError(path + ": scenes: " + sc.name + ": give exactly one of home, dir");
+  return sc;
+}
+
+ProtocolMethod parseMethod(const YAML::Node& m, const std::string& path) {
+  ProtocolMethod pm;
+  if (!m.IsMap() || !m["name"].IsDefined()) throw ConfigError(path + ": methods: every method needs a name");
+  for (const auto& kv : m) {
+    const auto k = kv.first.as<std::string>();
+    if (k == "name")
+      pm.name = kv.second.as<std::string>();
+    else if (k == "config")
+      pm.config_yaml = dumpYaml(kv.second);
+    else if (k == "baseline")
+      pm.baseline = kv.second.as<std::string>();
+    else
+      throw ConfigError(path + ": methods: " + k + ": unknown key (name, config, baseline)");
+  }
+  return pm;
+}
+
+// Names that become path components of the results (episodes/SCENE/METHOD/sSEED) are safe and
+// unique, seeds unique, baselines other methods of the protocol, and no list empty.
+void checkProtocol(const Protocol& p, const std::string& path) {
   auto safeName = [&](const std::string& what, const std::string& n) {
     const bool ok = !n.empty() && n.size() <= 100 && n[0] != '.' && n[0] != '-' &&
                     n.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789._-") == std::string::npos;
@@ -133,6 +126,30 @@ Protocol loadProtocol(const std::string& path) {
   if (p.scenes.empty() || p.methods.empty() || p.seeds.empty() || p.budgets.empty()) {
     throw ConfigError(path + ": scenes, methods, seeds and budgets must not be empty");
   }
+}
+
+}  // namespace
+
+Protocol loadProtocol(const std::string& path) {
+  const YAML::Node root = readProtocolYaml(path);
+  Protocol p;
+  p.path = path;
+  auto need = [&](const char* key) {
+    const YAML::Node n = root[key];
+    if (!n.IsDefined()) throw ConfigError(path + ": " + key + ": required");
+    return n;
+  };
+  try {
+    p.name = need("name").as<std::string>();
+    for (const auto& s : need("scenes")) p.scenes.push_back(parseScene(s, path));
+    for (const auto& b : need("budgets")) p.budgets.push_back(b.as<int>());
+    for (const auto& s : need("seeds")) p.seeds.push_back(s.as<std::uint64_t>());
+    if (root["config"].IsDefined()) p.config_yaml = dumpYaml(root["config"]);
+    for (const auto& m : need("methods")) p.methods.push_back(parseMethod(m, path));
+  } catch (const YAML::Exception& e) {
+    throw FormatError(path + ": " + e.what());
+  }
+  checkProtocol(p, path);
   // Every episode config must parse and validate now, not hours into a sweep.
   for (const auto& e : expandGrid(p)) {
     if (e.seed != p.seeds.front()) continue;
