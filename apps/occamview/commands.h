@@ -3,7 +3,10 @@
 // parsed, its callback stores the work to do in `action` (run by main, which reports errors).
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <iomanip>
+#include <sstream>
 #include <string>
 
 namespace occamview::cli {
@@ -18,6 +21,14 @@ inline CLI::Validator nonNegativeInteger() {
         return {};
       },
       "INTEGER >= 0");
+}
+
+/// A number for the terminal with `prec` decimals; "-" for NaN and infinities.
+inline std::string fmt(double v, int prec = 2) {
+  if (!std::isfinite(v)) return "-";
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(prec) << v;
+  return s.str();
 }
 
 void registerSceneCommands(CLI::App& app, Action& action);

@@ -18,6 +18,7 @@
 #include "occamview/core/file_io.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/rng.h"
+#include "occamview/core/scope_timer.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
 #include "occamview/eval/evaluator.h"
@@ -29,16 +30,6 @@
 namespace occamview::cli {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-std::string fmt(double v, int prec = 2) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(prec) << v;
-  return s.str();
-}
 
 struct DetectOptions {
   std::vector<std::string> scene_dirs;
@@ -106,9 +97,8 @@ nlohmann::json scoreJson(const DetectionScore& s) {
   return j;
 }
 
-// Runs the run config's detector on rendered views: what the OccamView memory would be fed; with
-// --score, against the instance image's boxes.
-int detectViews(const DetectOptions& o) {
+// The run config with the command's settings, and the options checked.
+EpisodeConfig detectConfig(const DetectOptions& o) {
   EpisodeConfig cfg;
   if (!o.config_file.empty()) cfg = loadEpisodeConfig(o.config_file, cfg);
   for (const auto& s : o.sets) cfg = applySetting(s, cfg);
@@ -121,77 +111,76 @@ int detectViews(const DetectOptions& o) {
   if (o.scene_dirs.size() > 1 && (!o.pose_text.empty() || !o.poses_file.empty())) {
     throw ConfigError("--pose/--poses: one --scene only (several scenes take --random-views)");
   }
-  const PinholeCamera det_cam = cfg.detectorCamera();
-  std::filesystem::create_directories(o.out_dir);
+  return cfg;
+}
+
+// What the views of every scene gave: detections.jsonl's lines, counts and times, and the views
+// with their ground truth for --score.
+struct DetectTally {
   std::string lines, detector_name;
   std::map<std::string, int> labels;
   std::size_t total = 0, kept = 0, n_views = 0;
   double score_sum = 0, render_s = 0, detect_s = 0;
   std::vector<ScoredView> scored;
-  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) {
-    const std::string& scene_dir = o.scene_dirs[si];
-    const Scene scene = readSceneDir(scene_dir);
-    const Simulator sim(scene, cfg.simulatorConfig());
-    const std::vector<Pose> poses = viewPoses(o, scene_dir, scene, sim);
-    const std::string frames = (std::filesystem::path(o.out_dir) / "detector_frames").string();
-    auto detector = makeDetector(cfg, scene, o.scene_dirs.size() > 1 ? frames + "/" + std::to_string(si) : frames);
-    detector_name = detector->name();
-    // GT: visible non-structural instances; with --gt-vocabulary coco only those a COCO detector can name.
-    std::vector<std::string> classes;
-    std::vector<std::uint8_t> eligible;
-    for (const auto& ob : scene.objects) {
-      classes.push_back(ob.class_name);
-      eligible.push_back(!ob.structural && (o.gt_vocabulary == "all" || cocoNameable(ob.class_name)));
+};
+
+// Renders and detects every view of scene `si`, writing boxes_NNNNN.png unless --no-images.
+void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, std::size_t si, DetectTally& t) {
+  const std::string& scene_dir = o.scene_dirs[si];
+  const Scene scene = readSceneDir(scene_dir);
+  const Simulator sim(scene, cfg.simulatorConfig());
+  const std::vector<Pose> poses = viewPoses(o, scene_dir, scene, sim);
+  const std::string frames = (std::filesystem::path(o.out_dir) / "detector_frames").string();
+  auto detector = makeDetector(cfg, scene, o.scene_dirs.size() > 1 ? frames + "/" + std::to_string(si) : frames);
+  t.detector_name = detector->name();
+  const PinholeCamera det_cam = cfg.detectorCamera();
+  // GT: visible non-structural instances; with --gt-vocabulary coco only those a COCO detector can name.
+  std::vector<std::string> classes;
+  std::vector<std::uint8_t> eligible;
+  for (const auto& ob : scene.objects) {
+    classes.push_back(ob.class_name);
+    eligible.push_back(!ob.structural && (o.gt_vocabulary == "all" || cocoNameable(ob.class_name)));
+  }
+  for (std::size_t i = 0; i < poses.size(); ++i, ++t.n_views) {
+    auto t0 = SteadyClock::now();
+    const Frame f = sim.render(poses[i]);
+    t.render_s += secondsSince(t0);
+    t0 = SteadyClock::now();
+    double big_render_s = 0;
+    const auto dets = detectAtResolution(*detector, sim, f, det_cam, static_cast<int>(i), &big_render_s);
+    t.detect_s += secondsSince(t0) - big_render_s;
+    t.render_s += big_render_s;
+    nlohmann::json j = {{"view", t.n_views},
+                        {"scene", scene_dir},
+                        {"pose_tum", formatPoseTum(poses[i])},
+                        {"detections", nlohmann::json::array()}};
+    for (const auto& d : dets) {
+      j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
+      ++t.labels[d.label];
+      t.score_sum += d.score;
+      t.kept += d.score >= cfg.occamview.tau_conf;
     }
-    for (std::size_t i = 0; i < poses.size(); ++i, ++n_views) {
-      auto t0 = Clock::now();
-      const Frame f = sim.render(poses[i]);
-      render_s += since(t0);
-      t0 = Clock::now();
-      double big_render_s = 0;
-      const auto dets = detectAtResolution(*detector, sim, f, det_cam, static_cast<int>(i), &big_render_s);
-      detect_s += since(t0) - big_render_s;
-      render_s += big_render_s;
-      nlohmann::json j = {{"view", n_views},
-                          {"scene", scene_dir},
-                          {"pose_tum", formatPoseTum(poses[i])},
-                          {"detections", nlohmann::json::array()}};
-      for (const auto& d : dets) {
-        j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
-        ++labels[d.label];
-        score_sum += d.score;
-        kept += d.score >= cfg.occamview.tau_conf;
-      }
-      if (o.score) {
-        ScoredView v{groundTruthBoxes(f.instance, classes, eligible, o.min_area_px), dets};
-        for (const auto& g : v.gt)
-          j["gt"].push_back({{"box", {g.x0, g.y0, g.x1, g.y1}}, {"label", g.label}, {"area_px", g.area_px}});
-        scored.push_back(std::move(v));
-      }
-      total += dets.size();
-      lines += j.dump() + "\n";
-      if (!o.no_images) {
-        char name[32];
-        std::snprintf(name, sizeof name, "boxes_%05zu.png", n_views);
-        writePng8((std::filesystem::path(o.out_dir) / name).string(), drawBoxes(f.rgb, dets));
-      }
+    if (o.score) {
+      ScoredView v{groundTruthBoxes(f.instance, classes, eligible, o.min_area_px), dets};
+      for (const auto& g : v.gt)
+        j["gt"].push_back({{"box", {g.x0, g.y0, g.x1, g.y1}}, {"label", g.label}, {"area_px", g.area_px}});
+      t.scored.push_back(std::move(v));
+    }
+    t.total += dets.size();
+    t.lines += j.dump() + "\n";
+    if (!o.no_images) {
+      char name[32];
+      std::snprintf(name, sizeof name, "boxes_%05zu.png", t.n_views);
+      writePng8((std::filesystem::path(o.out_dir) / name).string(), drawBoxes(f.rgb, dets));
     }
   }
-  writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), lines);
-  const double n = static_cast<double>(n_views);
-  const std::string size = std::to_string(cfg.width) + "×" + std::to_string(cfg.height);
-  const std::string det_size = std::to_string(det_cam.width) + "×" + std::to_string(det_cam.height);
-  std::cout << detector_name << " on " << n_views << " views of " << size << " (detector frames " << det_size
-            << ", sim.supersample " << cfg.supersample << "): " << total << " detections (" << fmt(static_cast<double>(total) / n)
-            << " per view, " << fmt(static_cast<double>(kept) / n) << " per view at score ≥ τ_conf "
-            << fmt(cfg.occamview.tau_conf) << ", mean score "
-            << (total ? fmt(score_sum / static_cast<double>(total)) : std::string("-")) << ")\n";
-  if (!o.score) {
-    for (const auto& [label, count] : labels) std::cout << "  " << label << ": " << count << "\n";
-    std::cout << "wrote " << o.out_dir << "/detections.jsonl" << (o.no_images ? "" : " and boxes_*.png") << "\n";
-    return 0;
-  }
-  const DetectionScore s = scoreDetections(scored);
+}
+
+// --score: the table on the terminal and score.json.
+void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const DetectTally& t) {
+  const double n = static_cast<double>(t.n_views);
+  const PinholeCamera det_cam = cfg.detectorCamera();
+  const DetectionScore s = scoreDetections(t.scored);
   std::cout << "ground truth: " << s.gt_boxes << " objects (≥ " << o.min_area_px << " visible px, " << o.gt_vocabulary
             << " vocabulary, structure out)\n";
   std::cout << "AP50 (label match) " << fmt(s.ap50, 3) << "\n";
@@ -199,26 +188,51 @@ int detectViews(const DetectOptions& o) {
   for (const auto& [f, r] : s.recall_at_fp_per_view) std::cout << " " << fmt(f) << ":" << fmt(r, 3);
   std::cout << " false positives per view\n";
   std::cout << "score ≥   recall  precision  FP/view\n";
-  for (const auto& t : s.thresholds) {
-    std::cout << "  " << fmt(t.score) << "    " << fmt(t.recall, 3) << "   " << fmt(t.precision, 3) << "      "
-              << fmt(t.false_positives_per_view, 2) << "\n";
+  for (const auto& th : s.thresholds) {
+    std::cout << "  " << fmt(th.score) << "    " << fmt(th.recall, 3) << "   " << fmt(th.precision, 3) << "      "
+              << fmt(th.false_positives_per_view, 2) << "\n";
   }
   std::cout << "recall per class (every returned box):";
   for (const auto& [c, ft] : s.per_class) std::cout << " " << c << " " << ft.first << "/" << ft.second << ";";
   std::cout << "\n";
-  std::cout << "time per frame: detector " << fmt(detect_s / n, 3) << " s, render " << fmt(render_s / n, 3) << " s\n";
+  std::cout << "time per frame: detector " << fmt(t.detect_s / n, 3) << " s, render " << fmt(t.render_s / n, 3) << " s\n";
   nlohmann::json j = scoreJson(s);
   j["scenes"] = o.scene_dirs;
-  j["detector"] = detector_name;
+  j["detector"] = t.detector_name;
   j["config"] = nlohmann::json::parse(episodeConfigJson(cfg))["detector"];
   j["supersample"] = cfg.supersample;
   j["sensor"] = {cfg.width, cfg.height};
   j["detector_resolution"] = {det_cam.width, det_cam.height};
   j["min_area_px"] = o.min_area_px;
   j["gt_vocabulary"] = o.gt_vocabulary;
-  j["seconds_per_frame"] = {{"detector", detect_s / n}, {"render", render_s / n}};
+  j["seconds_per_frame"] = {{"detector", t.detect_s / n}, {"render", t.render_s / n}};
   writeFileAtomically((std::filesystem::path(o.out_dir) / "score.json").string(), j.dump(2) + "\n");
   std::cout << "wrote " << o.out_dir << "/score.json and detections.jsonl" << (o.no_images ? "" : ", boxes_*.png") << "\n";
+}
+
+// Runs the run config's detector on rendered views: what the OccamView memory would be fed; with
+// --score, against the instance image's boxes.
+int detectViews(const DetectOptions& o) {
+  const EpisodeConfig cfg = detectConfig(o);
+  const PinholeCamera det_cam = cfg.detectorCamera();
+  std::filesystem::create_directories(o.out_dir);
+  DetectTally t;
+  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) detectScene(o, cfg, si, t);
+  writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), t.lines);
+  const double n = static_cast<double>(t.n_views);
+  const std::string size = std::to_string(cfg.width) + "×" + std::to_string(cfg.height);
+  const std::string det_size = std::to_string(det_cam.width) + "×" + std::to_string(det_cam.height);
+  std::cout << t.detector_name << " on " << t.n_views << " views of " << size << " (detector frames " << det_size
+            << ", sim.supersample " << cfg.supersample << "): " << t.total << " detections ("
+            << fmt(static_cast<double>(t.total) / n) << " per view, " << fmt(static_cast<double>(t.kept) / n)
+            << " per view at score ≥ τ_conf " << fmt(cfg.occamview.tau_conf) << ", mean score "
+            << (t.total ? fmt(t.score_sum / static_cast<double>(t.total)) : std::string("-")) << ")\n";
+  if (o.score) {
+    writeScore(o, cfg, t);
+    return 0;
+  }
+  for (const auto& [label, count] : t.labels) std::cout << "  " << label << ": " << count << "\n";
+  std::cout << "wrote " << o.out_dir << "/detections.jsonl" << (o.no_images ? "" : " and boxes_*.png") << "\n";
   return 0;
 }
 

@@ -73,13 +73,6 @@ EpisodeConfig buildConfig(const RunOptions& o) {
   return c;
 }
 
-std::string fmt(double v, int prec = 2) {
-  if (!std::isfinite(v)) return "-";
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(prec) << v;
-  return s.str();
-}
-
 // The metrics table of a run directory's metrics.json (what `run` prints and `summary` shows).
 void printTable(const nlohmann::json& m) {
   auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
