@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,94 +23,118 @@ namespace {
 
 using bench::median;
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  keepLargeAllocationsInHeap();
+struct BenchOptions {
   int threads = 2, reps = 1;
   std::string method = "geometric";
   std::vector<std::string> scenes;
+};
+
+// nullopt (after the usage line) when the arguments are not understood.
+std::optional<BenchOptions> parseArgs(int argc, char** argv) {
+  BenchOptions o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--threads" && i + 1 < argc)
-      threads = std::atoi(argv[++i]);
+      o.threads = std::atoi(argv[++i]);
     else if (a == "--repetitions" && i + 1 < argc)
-      reps = std::max(1, std::atoi(argv[++i]));
+      o.reps = std::max(1, std::atoi(argv[++i]));
     else if (a == "--scene" && i + 1 < argc)
-      scenes.push_back(argv[++i]);
+      o.scenes.push_back(argv[++i]);
     else if (a == "--method" && i + 1 < argc)
-      method = argv[++i];
+      o.method = argv[++i];
     else {
       std::fprintf(
           stderr,
           "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--scene home[/room]]...\n");
-      return 2;
+      return std::nullopt;
     }
   }
-  if (scenes.empty()) scenes = {"2BedroomApartment/Living room", "Studio"};
-  const std::string jar = Sh3dLibrary::defaultJarPath();
-  if (!std::filesystem::exists(jar)) {
-    std::fprintf(stderr, "episode_bench: Sweet Home 3D jar absent at %s (run scripts/setup)\n", jar.c_str());
-    return 1;
+  if (o.scenes.empty()) o.scenes = {"2BedroomApartment/Living room", "Studio"};
+  return o;
+}
+
+// The phase times of every repetition of one scene, in the table's units.
+struct PhaseSamples {
+  std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, prox, bounds, exact, backbone, ratio,
+      ratio_nd, with_map;
+  int steps = 0;
+  double cr = 0;
+
+  void add(const EpisodeResult& res, double total_s) {
+    tot.push_back(total_s);
+    const PhaseTimes& t = res.times;
+    setup.push_back(t.setup);
+    render.push_back(t.render);
+    occ.push_back(t.occupancy);
+    map.push_back(t.mapping);
+    ig.push_back(t.info_gain);
+    plan.push_back(t.planning);
+    ev.push_back(t.evaluation);
+    out.push_back(t.output);
+    steps = std::max(1, t.planning_steps);
+    sel.push_back(1e3 * t.selection / steps);
+    det.push_back(1e3 * t.detection / steps);
+    detector.push_back(1e3 * t.detector / steps);
+    prox.push_back(1e3 * t.select_proxies / steps);
+    bounds.push_back(1e3 * t.select_bounds / steps);
+    exact.push_back(1e3 * t.select_exact / steps);
+    backbone.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection) / steps);
+    ratio.push_back(100.0 * sel.back() / std::max(1e-12, backbone.back()));  // per episode, then the median
+    // Memory update + proxies + AC + selection without the detector's own run (a stand-in here; a
+    // learned detector's inference is not part of the selection).
+    ratio_nd.push_back(100.0 * (sel.back() - detector.back()) / std::max(1e-12, backbone.back()));
+    with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
+    cr = res.budgets.back().metrics.observable.completion_ratio_pct;
   }
-  const Sh3dLibrary lib(jar);
-  std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", method.c_str(), threads, reps);
-  std::printf(
-      "| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
-      " steps | selection ms/step | of it: detection + memory | of that: the detector's run | proxies | AC bounds | exact AC |"
-      " backbone step ms (candidates + IG + path) |"
-      " selection / backbone %% | selection less the detector's run / backbone %% | + planning-frame mapping ms |\n");
-  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  for (const auto& spec : scenes) {
-    const auto slash = spec.find('/');
-    Sh3dImportOptions opt;
-    const std::string home = spec.substr(0, slash);
-    if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
-    const Scene scene = lib.importHome(home, opt);
-    std::vector<double> tot, setup, render, occ, map, ig, plan, ev, out, sel, det, detector, prox, bounds, exact, backbone, ratio,
-        ratio_nd, with_map;
-    int steps = 0;
-    double cr = 0;
-    for (int r = 0; r < reps; ++r) {
-      EpisodeConfig cfg;
-      cfg.num_threads = threads;
-      cfg.method = method;
-      const auto dir = std::filesystem::temp_directory_path() / ("occamview-episode-bench-" + std::to_string(r));
-      Episode e(scene, cfg, dir.string());
-      const auto t0 = std::chrono::steady_clock::now();
-      const EpisodeResult res = e.run();
-      tot.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-      std::filesystem::remove_all(dir);
-      const PhaseTimes& t = res.times;
-      setup.push_back(t.setup);
-      render.push_back(t.render);
-      occ.push_back(t.occupancy);
-      map.push_back(t.mapping);
-      ig.push_back(t.info_gain);
-      plan.push_back(t.planning);
-      ev.push_back(t.evaluation);
-      out.push_back(t.output);
-      steps = std::max(1, t.planning_steps);
-      sel.push_back(1e3 * t.selection / steps);
-      det.push_back(1e3 * t.detection / steps);
-      detector.push_back(1e3 * t.detector / steps);
-      prox.push_back(1e3 * t.select_proxies / steps);
-      bounds.push_back(1e3 * t.select_bounds / steps);
-      exact.push_back(1e3 * t.select_exact / steps);
-      backbone.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection) / steps);
-      ratio.push_back(100.0 * sel.back() / std::max(1e-12, backbone.back()));  // per episode, then the median
-      // The measure: memory update + proxies + AC + selection, without the detector's own
-      // run (a stand-in here; a learned detector's inference is not part of the selection).
-      ratio_nd.push_back(100.0 * (sel.back() - detector.back()) / std::max(1e-12, backbone.back()));
-      with_map.push_back(1e3 * (t.candidates + t.info_gain + t.planning - t.selection + t.planning_frame_mapping) / steps);
-      cr = res.budgets.back().metrics.observable.completion_ratio_pct;
-    }
+
+  void printRow(const std::string& spec) const {
     std::printf(
         "| %s | %.1f | %.1f | %.2f | %.2f | %.1f | %.2f | %.2f | %.2f | %.2f | %.1f | %d | %.2f | %.2f | %.2f | %.2f | %.2f | "
         "%.2f | %.2f | %.1f | %.1f | %.1f |\n",
         spec.c_str(), median(tot), median(setup), median(render), median(occ), median(map), median(ig), median(plan), median(ev),
         median(out), cr, steps, median(sel), median(det), median(detector), median(prox), median(bounds), median(exact),
         median(backbone), median(ratio), median(ratio_nd), median(with_map));
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  keepLargeAllocationsInHeap();
+  const std::optional<BenchOptions> o = parseArgs(argc, argv);
+  if (!o) return 2;
+  const std::string jar = Sh3dLibrary::defaultJarPath();
+  if (!std::filesystem::exists(jar)) {
+    std::fprintf(stderr, "episode_bench: Sweet Home 3D jar absent at %s (run scripts/setup)\n", jar.c_str());
+    return 1;
+  }
+  const Sh3dLibrary lib(jar);
+  std::printf("%s f200 episode, budgets 40..200 evaluated, %d threads, median of %d\n", o->method.c_str(), o->threads, o->reps);
+  std::printf(
+      "| scene | total s | setup | render | occupancy | mapping | IG | planning | evaluation | output | C.R. obs f200 %% |"
+      " steps | selection ms/step | of it: detection + memory | of that: the detector's run | proxies | AC bounds | exact AC |"
+      " backbone step ms (candidates + IG + path) |"
+      " selection / backbone %% | selection less the detector's run / backbone %% | + planning-frame mapping ms |\n");
+  std::printf("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& spec : o->scenes) {
+    const auto slash = spec.find('/');
+    Sh3dImportOptions opt;
+    const std::string home = spec.substr(0, slash);
+    if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
+    const Scene scene = lib.importHome(home, opt);
+    PhaseSamples samples;
+    for (int r = 0; r < o->reps; ++r) {
+      EpisodeConfig cfg;
+      cfg.num_threads = o->threads;
+      cfg.method = o->method;
+      const auto dir = std::filesystem::temp_directory_path() / ("occamview-episode-bench-" + std::to_string(r));
+      Episode e(scene, cfg, dir.string());
+      const auto t0 = std::chrono::steady_clock::now();
+      const EpisodeResult res = e.run();
+      samples.add(res, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      std::filesystem::remove_all(dir);
+    }
+    samples.printRow(spec);
     std::fflush(stdout);
   }
   return 0;

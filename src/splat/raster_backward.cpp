@@ -180,26 +180,20 @@ std::uint64_t backwardTileAny(const BackwardTileInput<T>& in, PairGrad<T>* rec) 
     return backwardTile<T, 1>(in, rec);
 }
 
-}  // namespace
-
+// The image gradients of the render, per pixel: colour (3), depth and silhouette.
 template <typename T>
-GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
-                                         const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
-                                         const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
-                                         std::uint64_t* pairs_evaluated, std::uint64_t* pairs_listed) const {
-  const CamT K = camOf(camera);
-  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
-  if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
-      (!dL_dsil.empty() && dL_dsil.size() != np) || fwd.width != K.W || fwd.height != K.H) {
-    throw ConfigError("rasterizer backward: gradient images do not match the render");
-  }
+struct PixelGrads {
+  const std::vector<T>& color;
+  const std::vector<T>& depth;  // empty: none
+  const std::vector<T>& sil;    // empty: none
+};
+
+// Every tile's backward pass, writing one record per (tile, list entry) into `rec`; entries a tile
+// never reaches are zeroed. Returns the (pixel, Gaussian) pairs evaluated.
+template <typename T>
+std::uint64_t pairRecords(const GaussianParams<T>& g, const CamT& K, const RenderOutput<T>& fwd, const PixelGrads<T>& dL,
+                          const RasterConfig& config, int threads, PairGrad<T>* rec) {
   const int tiles = K.tiles_x * K.tiles_y;
-  const int threads = threadsFor(config_);
-  // One record per (tile, list entry), reduced afterwards in tile order: deterministic. The
-  // buffer is reused between calls (no page faults); entries a tile never reaches are zeroed.
-  thread_local std::vector<PairGrad<T>> rec_buffer;  // the caller's thread: OpenMP workers use the pointer
-  rec_buffer.resize(fwd.tile_ids.size());
-  PairGrad<T>* const rec = rec_buffer.data();
   std::uint64_t pairs = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : pairs)
   {
@@ -219,19 +213,113 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
         for (int xx = 0; xx < nx; ++xx) {
           const int k = yy * kTileSize + xx;
           const std::size_t pi = static_cast<std::size_t>(y0 + yy) * K.W + x0 + xx;
-          for (int ch = 0; ch < 3; ++ch) gc[3 * k + ch] = dL_dcolor[3 * pi + ch];
-          gd[k] = dL_ddepth.empty() ? T(0) : dL_ddepth[pi];
-          gs[k] = dL_dsil.empty() ? T(0) : dL_dsil[pi];
+          for (int ch = 0; ch < 3; ++ch) gc[3 * k + ch] = dL.color[3 * pi + ch];
+          gd[k] = dL.depth.empty() ? T(0) : dL.depth[pi];
+          gs[k] = dL.sil.empty() ? T(0) : dL.sil[pi];
           fin[k] = fwd.final_T[pi];
           nc[k] = fwd.n_contrib[pi];
         }
       }
-      pairs += backwardTileAny<T>({L, x0, y0, nx, ny, config_, fin, nc.data(), gc, gd, gs}, rec + b);
+      pairs += backwardTileAny<T>({L, x0, y0, nx, ny, config, fin, nc.data(), gc, gd, gs}, rec + b);
       std::uint32_t reached = 0;
       for (int k = 0; k < kRow; ++k) reached = std::max(reached, inTile(k, nx, ny) ? nc[k] : 0u);
       std::fill(rec + b + reached, rec + e, PairGrad<T>{});
     }
   }
+  return pairs;
+}
+
+// dL/dΣ (world covariance, symmetric) → the log-scales and, for anisotropic Gaussians, the
+// quaternion of Gaussian i, through Σ = M Mᵀ with M = R(q̂) diag(s) and q̂ = q / |q|.
+template <typename T>
+void covarianceBackward(const GaussianParams<T>& g, std::size_t i, const M3<T>& dL_dSig, GaussianGrads<T>& gr) {
+  if (g.scale_dims == 1) {
+    const T s = expClamped(g.log_scales[i]);  // as the projection computed it
+    gr.log_scales[i] = T(2) * s * s * dL_dSig.trace();
+    return;
+  }
+  const T* q = g.rotations + 4 * i;
+  const M3<T> R = quatToMat(q);
+  V3<T> s;
+  for (int k = 0; k < 3; ++k) s[k] = std::exp(g.log_scales[3 * i + k]);
+  const M3<T> M = R * s.asDiagonal();
+  const M3<T> dL_dM = T(2) * dL_dSig * M;  // Σ = M Mᵀ, dL/dΣ symmetric
+  for (int k = 0; k < 3; ++k) gr.log_scales[3 * i + k] = s[k] * dL_dM.col(k).dot(R.col(k));
+  const M3<T> dL_dR = dL_dM * s.asDiagonal();
+  // R(q̂): derivatives of the matrix entries by (w, x, y, z).
+  const T nq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  const T w = q[0] / nq, x = q[1] / nq, y = q[2] / nq, z = q[3] / nq;
+  M3<T> dw, dx, dy, dz;
+  dw << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
+  dx << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
+  dy << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
+  dz << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
+  const Eigen::Matrix<T, 4, 1> gqh((dL_dR.cwiseProduct(dw)).sum(), (dL_dR.cwiseProduct(dx)).sum(), (dL_dR.cwiseProduct(dy)).sum(),
+                                   (dL_dR.cwiseProduct(dz)).sum());
+  const Eigen::Matrix<T, 4, 1> qh(w, x, y, z);
+  const Eigen::Matrix<T, 4, 1> gq = (gqh - qh * qh.dot(gqh)) / nq;  // through the normalisation
+  for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = gq[k];
+}
+
+// Gaussian i's summed screen-space record `a` → its parameters: opacity logit and colour
+// directly; mean and covariance through the projection (EWA Jacobian J at the camera-frame
+// centre, W the world → camera rotation).
+template <typename T>
+void gaussianBackward(const GaussianParams<T>& g, const Projection<T>& p, const M3<T>& W, T fx, T fy, std::size_t i,
+                      const PairGrad<T>& a, GaussianGrads<T>& gr) {
+  const T o = p.opacity[i];
+  gr.opacity_logits[i] = a.opacity * o * (T(1) - o);
+  for (int c = 0; c < 3; ++c) gr.rgb[3 * i + c] = a.rgb[c];
+  if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) return;  // culled: no geometry gradient
+  const V3<T> pc(p.p_C[3 * i], p.p_C[3 * i + 1], p.p_C[3 * i + 2]);
+  const T iz = T(1) / pc.z(), iz2 = iz * iz;
+  // conic (a, b, c) → cov2d (A, B, C): dL/dΣ' = −M Gm M with Gm = [[ga, gb/2], [gb/2, gc]].
+  Eigen::Matrix<T, 2, 2> Mc, Gm;
+  Mc << p.conic[3 * i], p.conic[3 * i + 1], p.conic[3 * i + 1], p.conic[3 * i + 2];
+  Gm << a.conic[0], a.conic[1] / 2, a.conic[1] / 2, a.conic[2];
+  const Eigen::Matrix<T, 2, 2> Gs = -Mc * Gm * Mc;  // symmetric dL/dΣ'
+  Eigen::Matrix<T, 2, 3> J;
+  J << fx * iz, 0, -fx * pc.x() * iz2, 0, fy * iz, -fy * pc.y() * iz2;
+  const M3<T> Sig = worldCov(g, i);
+  const M3<T> V = W * Sig * W.transpose();
+  const M3<T> dL_dV = J.transpose() * Gs * J;
+  const Eigen::Matrix<T, 2, 3> dL_dJ = T(2) * Gs * J * V;
+  V3<T> dL_dpc = V3<T>::Zero();
+  // J's dependence on the camera-frame centre.
+  dL_dpc.x() += dL_dJ(0, 2) * (-fx * iz2);
+  dL_dpc.y() += dL_dJ(1, 2) * (-fy * iz2);
+  dL_dpc.z() += dL_dJ(0, 0) * (-fx * iz2) + dL_dJ(0, 2) * (T(2) * fx * pc.x() * iz2 * iz) + dL_dJ(1, 1) * (-fy * iz2) +
+                dL_dJ(1, 2) * (T(2) * fy * pc.y() * iz2 * iz);
+  // mean2d and depth.
+  dL_dpc.x() += a.mean2d[0] * fx * iz;
+  dL_dpc.y() += a.mean2d[1] * fy * iz;
+  dL_dpc.z() += a.mean2d[0] * (-fx * pc.x() * iz2) + a.mean2d[1] * (-fy * pc.y() * iz2) + a.depth;
+  const V3<T> dL_dmu = W.transpose() * dL_dpc;
+  for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = dL_dmu[c];
+  const M3<T> dL_dSig = W.transpose() * dL_dV * W;
+  covarianceBackward(g, i, dL_dSig, gr);
+}
+
+}  // namespace
+
+template <typename T>
+GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                                         const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
+                                         const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
+                                         std::uint64_t* pairs_evaluated, std::uint64_t* pairs_listed) const {
+  const CamT K = camOf(camera);
+  const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
+  if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
+      (!dL_dsil.empty() && dL_dsil.size() != np) || fwd.width != K.W || fwd.height != K.H) {
+    throw ConfigError("rasterizer backward: gradient images do not match the render");
+  }
+  const int threads = threadsFor(config_);
+  // One record per (tile, list entry), reduced afterwards in tile order: deterministic. The
+  // buffer is reused between calls (no page faults).
+  thread_local std::vector<PairGrad<T>> rec_buffer;  // the caller's thread: OpenMP workers use the pointer
+  rec_buffer.resize(fwd.tile_ids.size());
+  PairGrad<T>* const rec = rec_buffer.data();
+  const std::uint64_t pairs = pairRecords<T>(g, K, fwd, {dL_dcolor, dL_ddepth, dL_dsil}, config_, threads, rec);
   if (pairs_evaluated) *pairs_evaluated = pairs;
   if (pairs_listed) {
     *pairs_listed = 0;
@@ -252,67 +340,8 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
   const M3<T> W = Rd.cast<T>();
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
-  const Projection<T>& p = fwd.proj;
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t i = 0; i < n; ++i) {
-    const PairGrad<T>& a = acc[i];
-    const T o = p.opacity[i];
-    gr.opacity_logits[i] = a.opacity * o * (T(1) - o);
-    for (int c = 0; c < 3; ++c) gr.rgb[3 * i + c] = a.rgb[c];
-    if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) continue;  // culled: no geometry gradient
-    const V3<T> pc(p.p_C[3 * i], p.p_C[3 * i + 1], p.p_C[3 * i + 2]);
-    const T iz = T(1) / pc.z(), iz2 = iz * iz;
-    // conic (a, b, c) → cov2d (A, B, C): dL/dΣ' = −M Gm M with Gm = [[ga, gb/2], [gb/2, gc]].
-    Eigen::Matrix<T, 2, 2> Mc, Gm;
-    Mc << p.conic[3 * i], p.conic[3 * i + 1], p.conic[3 * i + 1], p.conic[3 * i + 2];
-    Gm << a.conic[0], a.conic[1] / 2, a.conic[1] / 2, a.conic[2];
-    const Eigen::Matrix<T, 2, 2> Gs = -Mc * Gm * Mc;  // symmetric dL/dΣ'
-    Eigen::Matrix<T, 2, 3> J;
-    J << fx * iz, 0, -fx * pc.x() * iz2, 0, fy * iz, -fy * pc.y() * iz2;
-    const M3<T> Sig = worldCov(g, i);
-    const M3<T> V = W * Sig * W.transpose();
-    const M3<T> dL_dV = J.transpose() * Gs * J;
-    const Eigen::Matrix<T, 2, 3> dL_dJ = T(2) * Gs * J * V;
-    V3<T> dL_dpc = V3<T>::Zero();
-    // J's dependence on the camera-frame centre.
-    dL_dpc.x() += dL_dJ(0, 2) * (-fx * iz2);
-    dL_dpc.y() += dL_dJ(1, 2) * (-fy * iz2);
-    dL_dpc.z() += dL_dJ(0, 0) * (-fx * iz2) + dL_dJ(0, 2) * (T(2) * fx * pc.x() * iz2 * iz) + dL_dJ(1, 1) * (-fy * iz2) +
-                  dL_dJ(1, 2) * (T(2) * fy * pc.y() * iz2 * iz);
-    // mean2d and depth.
-    dL_dpc.x() += a.mean2d[0] * fx * iz;
-    dL_dpc.y() += a.mean2d[1] * fy * iz;
-    dL_dpc.z() += a.mean2d[0] * (-fx * pc.x() * iz2) + a.mean2d[1] * (-fy * pc.y() * iz2) + a.depth;
-    const V3<T> dL_dmu = W.transpose() * dL_dpc;
-    for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = dL_dmu[c];
-    const M3<T> dL_dSig = W.transpose() * dL_dV * W;
-    if (g.scale_dims == 1) {
-      const T s = expClamped(g.log_scales[i]);  // as the projection computed it
-      gr.log_scales[i] = T(2) * s * s * dL_dSig.trace();
-    } else {
-      const T* q = g.rotations + 4 * i;
-      const M3<T> R = quatToMat(q);
-      V3<T> s;
-      for (int k = 0; k < 3; ++k) s[k] = std::exp(g.log_scales[3 * i + k]);
-      const M3<T> M = R * s.asDiagonal();
-      const M3<T> dL_dM = T(2) * dL_dSig * M;  // Σ = M Mᵀ, dL/dΣ symmetric
-      for (int k = 0; k < 3; ++k) gr.log_scales[3 * i + k] = s[k] * dL_dM.col(k).dot(R.col(k));
-      const M3<T> dL_dR = dL_dM * s.asDiagonal();
-      // R(q̂) with q̂ = q / |q|: derivatives of the matrix entries by (w, x, y, z).
-      const T nq = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-      const T w = q[0] / nq, x = q[1] / nq, y = q[2] / nq, z = q[3] / nq;
-      M3<T> dw, dx, dy, dz;
-      dw << 0, -2 * z, 2 * y, 2 * z, 0, -2 * x, -2 * y, 2 * x, 0;
-      dx << 0, 2 * y, 2 * z, 2 * y, -4 * x, -2 * w, 2 * z, 2 * w, -4 * x;
-      dy << -4 * y, 2 * x, 2 * w, 2 * x, 0, 2 * z, -2 * w, 2 * z, -4 * y;
-      dz << -4 * z, -2 * w, 2 * x, 2 * w, -4 * z, 2 * y, 2 * x, 2 * y, 0;
-      const Eigen::Matrix<T, 4, 1> gqh((dL_dR.cwiseProduct(dw)).sum(), (dL_dR.cwiseProduct(dx)).sum(),
-                                       (dL_dR.cwiseProduct(dy)).sum(), (dL_dR.cwiseProduct(dz)).sum());
-      const Eigen::Matrix<T, 4, 1> qh(w, x, y, z);
-      const Eigen::Matrix<T, 4, 1> gq = (gqh - qh * qh.dot(gqh)) / nq;  // through the normalisation
-      for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = gq[k];
-    }
-  }
+  for (std::size_t i = 0; i < n; ++i) gaussianBackward(g, fwd.proj, W, fx, fy, i, acc[i], gr);
   return gr;
 }
 
