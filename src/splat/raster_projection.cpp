@@ -21,6 +21,112 @@ void RasterConfig::validate(const std::string& prefix) const {
   if (num_threads < 0) bad("num_threads", num_threads, ">= 0");
 }
 
+namespace {
+
+// The world → camera transform of a projection (W = R_C_W, t) and the alpha threshold's log.
+template <typename T>
+struct ProjectionInput {
+  const GaussianParams<T>& g;
+  const CamT& K;
+  const RasterConfig& config;
+  M3<T> W;
+  V3<T> t;
+  T ln_amin;
+  int tiles_x, tiles_y;
+};
+
+// Isotropic: the libm terms (opacity, scale) per chunk, then the projection in lanes.
+template <typename T>
+void projectIsotropic(const ProjectionInput<T>& in, Projection<T>& p) {
+  const GaussianParams<T>& g = in.g;
+  const std::size_t n = g.n;
+  const ScreenK SK = screenK(in.K, in.config, in.tiles_x, in.tiles_y);
+  const M3<T>& W = in.W;
+  const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0), w21 = W(2, 1),
+          w22 = W(2, 2), t0 = in.t[0], t1 = in.t[1], t2 = in.t[2];
+  const T near = static_cast<T>(in.config.near_m);
+  const T ln_amin = in.ln_amin;
+  constexpr std::size_t kChunk = 512;
+  const std::size_t chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) num_threads(threadsFor(in.config))
+  for (std::size_t c = 0; c < chunks; ++c) {
+    const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
+    alignas(64) T s2[kChunk], ln_o[kChunk];
+#pragma omp simd
+    for (std::size_t i = i0; i < i1; ++i) {
+      p.opacity[i] = sigmoid(g.opacity_logits[i]);
+      ln_o[i - i0] = logPos(p.opacity[i]);
+      p.log2_opacity[i] = ln_o[i - i0] * static_cast<T>(kLog2e);
+      const T s = expClamped(g.log_scales[i]);
+      s2[i - i0] = s * s;
+    }
+    const T* mu = g.means;
+    T* pc = p.p_C.data();
+#pragma omp simd
+    for (std::size_t i = i0; i < i1; ++i) {
+      const T m0 = mu[3 * i], m1 = mu[3 * i + 1], m2 = mu[3 * i + 2];
+      const T x = w00 * m0 + w01 * m1 + w02 * m2 + t0;
+      const T y = w10 * m0 + w11 * m1 + w12 * m2 + t1;
+      const T z = w20 * m0 + w21 * m1 + w22 * m2 + t2;
+      pc[3 * i] = x;
+      pc[3 * i + 1] = y;
+      pc[3 * i + 2] = z;
+      const bool front = z > near;
+      std::int32_t* rect = &p.tile_rect[4 * i];
+      screenTermsIso<T>(x, y, front ? z : T(1), front ? s2[i - i0] : T(0), SK, &p.mean2d[2 * i], &p.cov2d[3 * i], &p.conic[3 * i],
+                        rect);
+      if (!front) rect[0] = rect[1] = rect[2] = rect[3] = 0;
+      // (A non-empty rectangle means in front and kept; a bool here would stop the vectoriser.)
+      p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], ln_o[i - i0], ln_amin) : T(-1);
+    }
+  }
+}
+
+// Anisotropic: one Gaussian at a time (the covariance takes its rotation).
+template <typename T>
+void projectAnisotropic(const ProjectionInput<T>& in, Projection<T>& p) {
+  const GaussianParams<T>& g = in.g;
+  const CamT& K = in.K;
+  const RasterConfig& config = in.config;
+  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+  const T near = static_cast<T>(config.near_m);
+#pragma omp parallel for schedule(static) num_threads(threadsFor(config))
+  for (std::size_t i = 0; i < g.n; ++i) {
+    const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
+    const V3<T> pc = in.W * mu + in.t;
+    for (int k = 0; k < 3; ++k) p.p_C[3 * i + k] = pc[k];
+    p.opacity[i] = sigmoid(g.opacity_logits[i]);
+    const T ln_o = logPos(p.opacity[i]);
+    p.log2_opacity[i] = ln_o * static_cast<T>(kLog2e);
+    if (!(pc.z() > near)) continue;
+    const T iz = T(1) / pc.z();
+    T A, B, C;
+    projectCov(g, i, in.W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
+    A += static_cast<T>(config.dilation_px2);
+    C += static_cast<T>(config.dilation_px2);
+    const T det = A * C - B * B;
+    if (!(det > T(0))) continue;
+    p.cov2d[3 * i] = A;
+    p.cov2d[3 * i + 1] = B;
+    p.cov2d[3 * i + 2] = C;
+    p.conic[3 * i] = C / det;
+    p.conic[3 * i + 1] = -B / det;
+    p.conic[3 * i + 2] = A / det;
+    const T mx = fx * pc.x() * iz + static_cast<T>(K.cx), my = fy * pc.y() * iz + static_cast<T>(K.cy);
+    p.mean2d[2 * i] = mx;
+    p.mean2d[2 * i + 1] = my;
+    const T mid = T(0.5) * (A + C);
+    const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
+    const double r = std::ceil(config.sigma_extent * std::sqrt(static_cast<double>(lmax)));
+    std::int32_t rect[4];
+    if (!tileRect(mx, my, r, in.tiles_x, in.tiles_y, rect)) continue;
+    std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
+    p.row_reach[i] = rowReach(C, ln_o, in.ln_amin);
+  }
+}
+
+}  // namespace
+
 template <typename T>
 Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x,
                                      int tiles_y) const {
@@ -37,84 +143,12 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.row_reach.assign(n, T(-1));
   const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min)) : -std::numeric_limits<T>::infinity();
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
-  const M3<T> W = Rd.cast<T>();
-  const V3<T> t = (-(Rd * T_W_C.translation().cast<double>())).cast<T>();
-  const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
-  const T near = static_cast<T>(config_.near_m);
-  if (g.scale_dims == 1) {
-    // Isotropic: the libm terms (opacity, scale) per chunk, then the projection in lanes.
-    const ScreenK SK = screenK(K, config_, tiles_x, tiles_y);
-    const T w00 = W(0, 0), w01 = W(0, 1), w02 = W(0, 2), w10 = W(1, 0), w11 = W(1, 1), w12 = W(1, 2), w20 = W(2, 0),
-            w21 = W(2, 1), w22 = W(2, 2), t0 = t[0], t1 = t[1], t2 = t[2];
-    constexpr std::size_t kChunk = 512;
-    const std::size_t chunks = (n + kChunk - 1) / kChunk;
-#pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
-    for (std::size_t c = 0; c < chunks; ++c) {
-      const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
-      alignas(64) T s2[kChunk], ln_o[kChunk];
-#pragma omp simd
-      for (std::size_t i = i0; i < i1; ++i) {
-        p.opacity[i] = sigmoid(g.opacity_logits[i]);
-        ln_o[i - i0] = logPos(p.opacity[i]);
-        p.log2_opacity[i] = ln_o[i - i0] * static_cast<T>(kLog2e);
-        const T s = expClamped(g.log_scales[i]);
-        s2[i - i0] = s * s;
-      }
-      const T* mu = g.means;
-      T* pc = p.p_C.data();
-#pragma omp simd
-      for (std::size_t i = i0; i < i1; ++i) {
-        const T m0 = mu[3 * i], m1 = mu[3 * i + 1], m2 = mu[3 * i + 2];
-        const T x = w00 * m0 + w01 * m1 + w02 * m2 + t0;
-        const T y = w10 * m0 + w11 * m1 + w12 * m2 + t1;
-        const T z = w20 * m0 + w21 * m1 + w22 * m2 + t2;
-        pc[3 * i] = x;
-        pc[3 * i + 1] = y;
-        pc[3 * i + 2] = z;
-        const bool front = z > near;
-        std::int32_t* rect = &p.tile_rect[4 * i];
-        screenTermsIso<T>(x, y, front ? z : T(1), front ? s2[i - i0] : T(0), SK, &p.mean2d[2 * i], &p.cov2d[3 * i],
-                          &p.conic[3 * i], rect);
-        if (!front) rect[0] = rect[1] = rect[2] = rect[3] = 0;
-        // (A non-empty rectangle means in front and kept; a bool here would stop the vectoriser.)
-        p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], ln_o[i - i0], ln_amin) : T(-1);
-      }
-    }
-    return p;
-  }
-#pragma omp parallel for schedule(static) num_threads(threadsFor(config_))
-  for (std::size_t i = 0; i < n; ++i) {
-    const V3<T> mu(g.means[3 * i], g.means[3 * i + 1], g.means[3 * i + 2]);
-    const V3<T> pc = W * mu + t;
-    for (int k = 0; k < 3; ++k) p.p_C[3 * i + k] = pc[k];
-    p.opacity[i] = sigmoid(g.opacity_logits[i]);
-    const T ln_o = logPos(p.opacity[i]);
-    p.log2_opacity[i] = ln_o * static_cast<T>(kLog2e);
-    if (!(pc.z() > near)) continue;
-    const T iz = T(1) / pc.z();
-    T A, B, C;
-    projectCov(g, i, W, fx * iz, -fx * pc.x() * iz * iz, fy * iz, -fy * pc.y() * iz * iz, A, B, C);
-    A += static_cast<T>(config_.dilation_px2);
-    C += static_cast<T>(config_.dilation_px2);
-    const T det = A * C - B * B;
-    if (!(det > T(0))) continue;
-    p.cov2d[3 * i] = A;
-    p.cov2d[3 * i + 1] = B;
-    p.cov2d[3 * i + 2] = C;
-    p.conic[3 * i] = C / det;
-    p.conic[3 * i + 1] = -B / det;
-    p.conic[3 * i + 2] = A / det;
-    const T mx = fx * pc.x() * iz + static_cast<T>(K.cx), my = fy * pc.y() * iz + static_cast<T>(K.cy);
-    p.mean2d[2 * i] = mx;
-    p.mean2d[2 * i + 1] = my;
-    const T mid = T(0.5) * (A + C);
-    const T lmax = mid + std::sqrt(std::max(T(0.1), mid * mid - det));
-    const double r = std::ceil(config_.sigma_extent * std::sqrt(static_cast<double>(lmax)));
-    std::int32_t rect[4];
-    if (!tileRect(mx, my, r, tiles_x, tiles_y, rect)) continue;
-    std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
-    p.row_reach[i] = rowReach(C, ln_o, ln_amin);
-  }
+  const ProjectionInput<T> in{g,       K,       config_, Rd.cast<T>(), (-(Rd * T_W_C.translation().cast<double>())).cast<T>(),
+                              ln_amin, tiles_x, tiles_y};
+  if (g.scale_dims == 1)
+    projectIsotropic(in, p);
+  else
+    projectAnisotropic(in, p);
   return p;
 }
 
