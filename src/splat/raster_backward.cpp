@@ -53,7 +53,7 @@ struct BackwardTileInput {
 // silhouette's "colour" is 1: dL/dα_j = T_j · (Σ_ch c_ch · dL/dch − B). A_ch ← A_ch + α(c_ch − A_ch)
 // is linear, so B follows the same recursion with Σ_ch c_ch · dL/dch, and one value a pixel
 // replaces the five A_ch.
-// Longer than 80 lines: the hot loop of mapping (about a third of an episode). Each entry's ten
+// Longer than 80 lines: the hot loop of mapping (half of an episode's time). Each entry's ten
 // lane accumulators live in registers across the tile's rows; cut into functions, they would
 // cross the calls as ten by-reference outputs.
 template <typename T, int W>
