@@ -56,6 +56,21 @@ struct ProxyTally {
   double objects = 0, used = 0, voxels = 0;
 };
 
+// eq. 15: the geometric choice where the objects give nothing to compare by.
+Selection fallbackSelection(std::span<const Candidate> candidates, std::size_t geo_choice, const ProxyTally& tally,
+                            const char* why) {
+  Selection s;
+  s.index = geo_choice;
+  s.reason = SelectionReason::kFallback;
+  s.note = why;
+  s.scores = {{"geo", candidates[geo_choice].geo_gain},
+              {"geo_choice", static_cast<double>(geo_choice)},
+              {"objects", tally.objects},
+              {"objects_used", tally.used},
+              {"proxy_voxels", tally.voxels}};
+  return s;
+}
+
 }  // namespace
 
 void OccamViewConfig::validate() const {
@@ -253,26 +268,44 @@ OccamViewSelector::Coverage OccamViewSelector::prunedCoverage(const SelectionCon
   return c;
 }
 
+struct OccamViewSelector::FloorChoice {
+  std::size_t best;
+  double s = kNaN, ac_hat = kNaN;  ///< its s (eq. 10) and AC^, NaN where not known exactly
+};
+
+OccamViewSelector::FloorChoice OccamViewSelector::chooseOnFloor(const Coverage& cov, const std::vector<double>& geo_hat,
+                                                                double ac_max) const {
+  const std::vector<double>& ac = cov.ac;
+  FloorChoice f{cov.decided};
+  if (cov.decided != kNone) {
+    // The winner for every AC in the brackets and every M in [max lo, max hi]; its normalised
+    // values are reported only where its AC and M are both exact.
+    if (!std::isnan(ac[f.best]) && cov.ac_max_hi == 0 && ac_max == cov.decided_m) {
+      f.ac_hat = ac[f.best] / ac_max;
+      f.s = geo_hat[f.best] + config_.lambda * f.ac_hat;
+    }
+    return f;
+  }
+  // C_floor and M exact (or every AC, without pruning). AC^: division by the maximum, or min–max
+  // over the full set when prune is off.
+  std::vector<double> ac_hat(geo_hat.size(), kNaN);
+  if (config_.normalisation == ScoreNormalisation::kMax) {
+    for (std::size_t i = 0; i < ac.size(); ++i) ac_hat[i] = ac[i] / ac_max;
+  } else {
+    ac_hat = normaliseScores(ac, config_.normalisation);
+  }
+  f.best = floorArgmax(diag_.floor_set, geo_hat, ac_hat, config_.lambda, &f.s);
+  f.ac_hat = ac_hat[f.best];
+  return f;
+}
+
 Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const Candidate> candidates) {
   if (profile_) ++profile_->calls;
   const ScopeTimer total(slot(&SelectionProfile::total_s));
   diag_ = {};
   const std::size_t geo_choice = argmaxGeoGain(candidates);
   ProxyTally tally;
-  // eq. 15: the geometric choice where the objects give nothing to compare by.
-  auto fallback = [&](const char* why) {
-    Selection s;
-    s.index = geo_choice;
-    s.reason = SelectionReason::kFallback;
-    s.note = why;
-    s.scores = {{"geo", candidates[geo_choice].geo_gain},
-                {"geo_choice", static_cast<double>(geo_choice)},
-                {"objects", tally.objects},
-                {"objects_used", tally.used},
-                {"proxy_voxels", tally.voxels}};
-    return s;
-  };
-  if (!ctx.objects || ctx.objects->empty()) return fallback("memory_empty");
+  if (!ctx.objects || ctx.objects->empty()) return fallbackSelection(candidates, geo_choice, tally, "memory_empty");
 
   // Proxies U_j (eq. 6–8) of the objects A_t with w_j ≥ τ_conf.
   refreshStep(ctx);
@@ -282,7 +315,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     tally.voxels += static_cast<double>(p.voxels.size());
   }
   tally.objects = static_cast<double>(ctx.objects->objects().size());
-  if (tally.voxels == 0) return fallback("no_proxy_voxels");
+  if (tally.voxels == 0) return fallbackSelection(candidates, geo_choice, tally, "no_proxy_voxels");
 
   // IG^_geo and the floor (eq. 11–12) do not depend on AC.
   std::vector<double> geo(candidates.size());
@@ -298,45 +331,23 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
   diag_.candidate_ac = ac;
   double ac_max = 0;
   for (double v : ac) ac_max = std::isnan(v) ? ac_max : std::max(ac_max, v);
-  const bool on_brackets = cov.decided != kNone;
-  if (!on_brackets && ac_max == 0) {  // eq. 15: no candidate sees a proxy voxel
+  if (cov.decided == kNone && ac_max == 0) {  // eq. 15: no candidate sees a proxy voxel
     diag_.floor_set.clear();
-    Selection s = fallback("zero_coverage");
+    Selection s = fallbackSelection(candidates, geo_choice, tally, "zero_coverage");
     s.scores.push_back({"ac_positions", static_cast<double>(cov.walked)});
     s.scores.push_back({"positions", static_cast<double>(cov.positions)});
     return s;
   }
 
   // eq. 10 and 13 on C_floor.
-  std::size_t best = geo_choice;
-  double best_s = kNaN, best_ac_hat = kNaN;
-  if (on_brackets) {
-    // The winner for every AC in the brackets and every M in [max lo, max hi]; its normalised
-    // values are reported only where its AC and M are both exact.
-    best = cov.decided;
-    if (!std::isnan(ac[best]) && cov.ac_max_hi == 0 && ac_max == cov.decided_m) {
-      best_ac_hat = ac[best] / ac_max;
-      best_s = geo_hat[best] + config_.lambda * best_ac_hat;
-    }
-  } else {
-    // C_floor and M exact (or every AC, without pruning). AC^: division by the maximum, or min–max
-    // over the full set when prune is off.
-    std::vector<double> ac_hat(candidates.size(), kNaN);
-    if (config_.normalisation == ScoreNormalisation::kMax) {
-      for (std::size_t i = 0; i < ac.size(); ++i) ac_hat[i] = ac[i] / ac_max;
-    } else {
-      ac_hat = normaliseScores(ac, config_.normalisation);
-    }
-    best = floorArgmax(diag_.floor_set, geo_hat, ac_hat, config_.lambda, &best_s);
-    best_ac_hat = ac_hat[best];
-  }
+  const FloorChoice f = chooseOnFloor(cov, geo_hat, ac_max);
   Selection s;
-  s.index = best;
-  s.reason = best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
-  s.scores = {{"geo", candidates[best].geo_gain},
-              {"ac", ac[best]},
-              {"ac_hat", best_ac_hat},
-              {"s", best_s},
+  s.index = f.best;
+  s.reason = f.best == geo_choice ? SelectionReason::kGeometric : SelectionReason::kObjectCoverage;
+  s.scores = {{"geo", candidates[f.best].geo_gain},
+              {"ac", ac[f.best]},
+              {"ac_hat", f.ac_hat},
+              {"s", f.s},
               {"floor_size", static_cast<double>(diag_.floor_set.size())},
               {"geo_choice", static_cast<double>(geo_choice)},
               {"geo_choice_ac", ac[geo_choice]},

@@ -45,7 +45,8 @@ class OccamViewSelector : public ViewSelector {
   using PoseKey = std::array<float, 7>;
 
  private:
-  struct Coverage;  // AC (eq. 9) as one select() computed it
+  struct Coverage;     // AC (eq. 9) as one select() computed it
+  struct FloorChoice;  // the choice on C_floor (eq. 10, 13) and its normalised scores
   double* slot(double SelectionProfile::*field) const { return profile_ ? &(profile_->*field) : nullptr; }
   /// The proxies (eq. 6–8) and their arrays for this planning step; the caches are kept when the
   /// frame index, the grid's revision and the memory are those of the last call.
@@ -56,6 +57,7 @@ class OccamViewSelector : public ViewSelector {
                  std::map<PoseKey, double>& cache, bool bound, const std::vector<std::size_t>& which);
   Coverage exactCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates);
   Coverage prunedCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates, const std::vector<double>& geo_hat);
+  FloorChoice chooseOnFloor(const Coverage& cov, const std::vector<double>& geo_hat, double ac_max) const;
 
   SelectionProfile* profile_ = nullptr;
   SelectionDiagnostics diag_;
