@@ -1,9 +1,6 @@
 #include "occamview/objects/detector.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <random>
 
@@ -34,34 +31,28 @@ OracleDetectorConfig OracleDetectorConfig::realistic() {
   return c;
 }
 
-std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
-  const int w = f.instance.width(), h = f.instance.height();
-  struct Box {
-    int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
-    long area = 0;
-  };
-  std::vector<Box> boxes(classes_.size());
-  // Row by row in runs of one instance id: a box grows once per run, not once per pixel.
-  const int ch = f.instance.channels();  // the id is channel 0
+namespace {
+
+// The pixel box and area of one instance in the image.
+struct InstanceBox {
+  int x0 = 1 << 30, y0 = 1 << 30, x1 = -1, y1 = -1;
+  long area = 0;
+};
+
+// The box of every non-structural instance id, row by row in runs of one id (a box grows once per
+// run, not once per pixel).
+std::vector<InstanceBox> instanceBoxes(const InstanceImage& instance, const std::vector<std::uint8_t>& structural) {
+  const int w = instance.width(), h = instance.height();
+  std::vector<InstanceBox> boxes(structural.size());
+  const int ch = instance.channels();  // the id is channel 0
   for (int y = 0; y < h; ++y) {
-    const auto* row = &f.instance.at(0, y);
+    const auto* row = &instance.at(0, y);
     for (int x = 0; x < w;) {
       const int id = row[x * ch];
       int e = x + 1;
-      if (ch == 1) {  // the run's end eight ids at a time (compare, mask, first mismatch)
-        const __m256i v = _mm256_set1_epi32(id);
-        for (; e + 8 <= w; e += 8) {
-          const __m256i ids = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + e));
-          const auto same = static_cast<unsigned>(_mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(ids, v))));
-          if (same != 0xFFu) {
-            e += std::countr_zero(~same);
-            break;
-          }
-        }
-      }
       while (e < w && row[e * ch] == id) ++e;
-      if (id >= 0 && static_cast<std::size_t>(id) < boxes.size() && !structural_[static_cast<std::size_t>(id)]) {
-        Box& b = boxes[static_cast<std::size_t>(id)];
+      if (id >= 0 && static_cast<std::size_t>(id) < boxes.size() && !structural[static_cast<std::size_t>(id)]) {
+        InstanceBox& b = boxes[static_cast<std::size_t>(id)];
         b.x0 = std::min(b.x0, x);
         b.y0 = std::min(b.y0, y);
         b.x1 = std::max(b.x1, e - 1);
@@ -71,9 +62,17 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
       x = e;
     }
   }
+  return boxes;
+}
+
+}  // namespace
+
+std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
+  const int w = f.instance.width(), h = f.instance.height();
+  const std::vector<InstanceBox> boxes = instanceBoxes(f.instance, structural_);
   std::vector<Detection> out;
   for (std::size_t id = 0; id < boxes.size(); ++id) {  // instance order: deterministic
-    const Box& b = boxes[id];
+    const InstanceBox& b = boxes[id];
     if (b.area < config_.min_area_px) continue;
     const int sides = (b.x0 == 0) + (b.y0 == 0) + (b.x1 == w - 1) + (b.y1 == h - 1);
     const double score =
@@ -84,7 +83,10 @@ std::vector<Detection> OracleDetector::detect(const Frame& f, int frame_index) {
   }
   const bool noisy = config_.miss_probability > 0 || config_.box_jitter > 0 || config_.score_noise > 0 ||
                      config_.label_confusion > 0 || config_.false_positives > 0;
-  if (!noisy) return out;
+  return noisy ? addNoise(std::move(out), w, h, frame_index) : out;
+}
+
+std::vector<Detection> OracleDetector::addNoise(std::vector<Detection> out, int w, int h, int frame_index) const {
   std::mt19937_64 rng = detectorNoiseStream(config_.seed, frame_index);
   auto uni = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   auto gauss = [&] {  // Box–Muller: the same numbers on every standard library

@@ -412,7 +412,9 @@ TEST(OnnxDetector, AModelOfAnotherShapeIsRefusedAtStartUp) {
     EXPECT_NE(msg.find(yolov8), std::string::npos) << msg;
     EXPECT_NE(msg.find("YOLOX"), std::string::npos) << msg;  // a graph fixed at 640 px fails to run at 416
   }
-  if (std::filesystem::exists(modelPath())) EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 400, {}}), ConfigError);
+  if (std::filesystem::exists(modelPath())) {
+    EXPECT_THROW(OnnxDetector({modelPath(), 0.3, 0.45, 400, {}}), ConfigError);
+  }
 }
 
 std::string yolov8Path() { return test::sharedDir() + "/models/yolov8n_coco_fp32_cv46.onnx"; }
@@ -666,7 +668,9 @@ TEST(ExternalDetector, StopReachesTheWholeProcessGroupWhateverItIgnores) {
         c.name);
     ASSERT_GT(pid, 0);
     EXPECT_FALSE(processAlive(pid)) << "the command (pid " << pid << ") outlived the detector";
-    if (child > 0) EXPECT_FALSE(processAlive(child)) << "its child (pid " << child << ") outlived the detector";
+    if (child > 0) {
+      EXPECT_FALSE(processAlive(child)) << "its child (pid " << child << ") outlived the detector";
+    }
   }
 }
 

@@ -63,6 +63,10 @@ class OracleDetector : public Detector {
   std::string name() const override { return "oracle"; }
 
  private:
+  /// The noise of config_ (misses, jitter, score noise, label confusion, false positives) on the
+  /// exact boxes, from the seeded stream of this frame.
+  std::vector<Detection> addNoise(std::vector<Detection> exact, int width, int height, int frame_index) const;
+
   std::vector<std::string> classes_;
   std::vector<std::uint8_t> structural_;
   std::vector<std::string> object_classes_;  // distinct non-structural classes, first-seen order (label confusion)
