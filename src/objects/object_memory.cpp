@@ -1,7 +1,5 @@
 #include "occamview/objects/object_memory.h"
 
-#include <immintrin.h>
-
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -298,32 +296,11 @@ ProxyBox proxyBox(const ObjectEntry& o, const OccupancyGrid& grid, const ProxyCo
   return b;
 }
 
-// equalBits one byte at a time (the last 31 bytes of the array).
-[[gnu::noinline]] std::uint32_t equalBitsTail(const std::uint8_t* labels, std::size_t n, std::uint8_t value) {
-  std::uint32_t bits = 0;
-  for (std::size_t i = 0; i < std::min<std::size_t>(n, 32); ++i) bits |= static_cast<std::uint32_t>(labels[i] == value) << i;
-  return bits;
-}
-
-// Bit i set where labels[i] == value, for i < min(32, n) (n > 0). The 32 bytes are read at once
-// when they lie inside the array (before `end`), else one at a time. Inline: it is called once
-// per 32 labels of every row the box scans and the extraction read.
-[[gnu::always_inline]] inline std::uint32_t equalBits(const std::uint8_t* labels, std::size_t n, std::uint8_t value,
-                                                      const std::uint8_t* end) {
-  if (labels + 32 <= end) [[likely]] {
-    const __m256i l = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(labels));
-    const auto bits =
-        static_cast<std::uint32_t>(_mm256_movemask_epi8(_mm256_cmpeq_epi8(l, _mm256_set1_epi8(static_cast<char>(value)))));
-    return n >= 32 ? bits : bits & ((1u << n) - 1u);
-  }
-  return equalBitsTail(labels, n, value);
-}
-
-// The number of bytes equal to value in labels[0, n): 32 at a time (compare, mask, population
-// count), the last part of a row too.
-std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t value, const std::uint8_t* end) {
+// The number of bytes equal to value in labels[0, n).
+std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t value) {
   std::size_t c = 0;
-  for (std::size_t x = 0; x < n; x += 32) c += static_cast<std::size_t>(std::popcount(equalBits(labels + x, n - x, value, end)));
+#pragma omp simd reduction(+ : c)
+  for (std::size_t x = 0; x < n; ++x) c += labels[x] == value;
   return c;
 }
 
@@ -331,21 +308,18 @@ std::size_t countEqual(const std::uint8_t* labels, std::size_t n, std::uint8_t v
 std::size_t countUnknown(const OccupancyGrid& grid, const ProxyBox& b) {
   if (b.empty()) return 0;
   const std::uint8_t* labels = grid.raw().data();
-  const std::uint8_t* end = labels + grid.raw().size();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
   const auto nx = static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1);
   std::size_t n = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
-    for (int y = b.lo.y(); y <= b.hi.y(); ++y) n += countEqual(labels + grid.linear({b.lo.x(), y, z}), nx, unk, end);
+    for (int y = b.lo.y(); y <= b.hi.y(); ++y) n += countEqual(labels + grid.linear({b.lo.x(), y, z}), nx, unk);
   return n;
 }
 
-// eq. 6–8 for one object, from the labels. Per row, the UNK voxels' x first, then their centres
+// eq. 6–8 for one object, from the labels: each UNK voxel of the box (eq. 7), its centre
 // (OccupancyGrid::center: origin + (index + ½)·s by one fused multiply-add per axis, y and z once
-// a row) and directions n_v = d / √(d·d), d = v − x_j, d·d = fma(d_z, d_z, fma(d_y, d_y,
-// d_x·d_x)), four at a time in double lanes from the x indices loaded as integers (IEEE square
-// root and division: the same values as one at a time; building the lanes through memory one
-// voxel at a time had stalled on store forwarding).
+// a row) and its direction n_v = d / √(d·d), d = v − x_j, d·d = fma(d_z, d_z, fma(d_y, d_y,
+// d_x·d_x)) (eq. 8).
 ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, const ProxyBox& b, std::size_t n_unknown) {
   ObjectProxy p;
   p.object = j;
@@ -353,52 +327,28 @@ ObjectProxy extractOne(const ObjectEntry& o, int j, const OccupancyGrid& grid, c
   if (b.empty()) return p;  // no voxel centre in the box
   const VoxelIndex home = grid.voxelAt(o.centroid_W);
   const std::uint8_t* labels = grid.raw().data();
-  const std::uint8_t* end = labels + grid.raw().size();
   const auto unk = static_cast<std::uint8_t>(VoxelState::kUnknown);
   p.voxels.resize(n_unknown);
   p.centers_W.resize(n_unknown);
   p.normals_W.resize(n_unknown);
-  std::vector<std::int32_t> xs;
-  xs.reserve(static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1) + 4);
   const double s = grid.voxelSize();
   const Vec3d& og = grid.origin_W();
-  const __m256d v_s = _mm256_set1_pd(s), v_ox = _mm256_set1_pd(og.x()), v_half = _mm256_set1_pd(0.5);
-  const __m256d v_mx = _mm256_set1_pd(o.centroid_W.x());
   std::size_t w = 0;
   for (int z = b.lo.z(); z <= b.hi.z(); ++z)
     for (int y = b.lo.y(); y <= b.hi.y(); ++y) {
       const std::uint8_t* row = labels + grid.linear({b.lo.x(), y, z});
-      xs.clear();
-      const auto row_n = static_cast<std::size_t>(b.hi.x() - b.lo.x() + 1);
-      for (std::size_t x0 = 0; x0 < row_n; x0 += 32)  // eq. 7: the UNK voxels of the row, 32 labels at a time
-        for (std::uint32_t bits = equalBits(row + x0, row_n - x0, unk, end); bits; bits &= bits - 1)
-          xs.push_back(b.lo.x() + static_cast<int>(x0) + std::countr_zero(bits));
-      const std::size_t nxs = xs.size();
-      if (nxs == 0) continue;
-      while (xs.size() % 4 != 0) xs.push_back(xs.back());  // lanes past the row's end repeat its last voxel (dropped)
-      // The row's centre y and z, as OccupancyGrid::center computes them.
       const double cy = std::fma(y + 0.5, s, og.y()), cz = std::fma(z + 0.5, s, og.z());
-      const __m256d vy = _mm256_set1_pd(cy - o.centroid_W.y()), vz = _mm256_set1_pd(cz - o.centroid_W.z());
-      for (std::size_t i = 0; i < nxs; i += 4) {
-        const std::size_t m = std::min<std::size_t>(4, nxs - i);
-        const __m128i xi = _mm_loadu_si128(reinterpret_cast<const __m128i*>(xs.data() + i));
-        const __m256d cx = _mm256_fmadd_pd(_mm256_add_pd(_mm256_cvtepi32_pd(xi), v_half), v_s, v_ox);
-        const __m256d vx = _mm256_sub_pd(cx, v_mx);
-        const __m256d len = _mm256_sqrt_pd(_mm256_fmadd_pd(vz, vz, _mm256_fmadd_pd(vy, vy, _mm256_mul_pd(vx, vx))));
-        alignas(32) double cxs[4], nx[4], ny[4], nz[4], ln[4];
-        _mm256_store_pd(cxs, cx);
-        _mm256_store_pd(nx, _mm256_div_pd(vx, len));
-        _mm256_store_pd(ny, _mm256_div_pd(vy, len));
-        _mm256_store_pd(nz, _mm256_div_pd(vz, len));
-        _mm256_store_pd(ln, len);
-        for (std::size_t l = 0; l < m; ++l) {
-          const int x = xs[i + l];
-          p.voxels[w + l] = {x, y, z};
-          p.centers_W[w + l] = Vec3d(cxs[l], cy, cz);
-          const bool at_centroid = x == home.x && y == home.y && z == home.z;
-          p.normals_W[w + l] = at_centroid || ln[l] == 0 ? Vec3d::Zero() : Vec3d(nx[l], ny[l], nz[l]);  // eq. 8
-        }
-        w += m;
+      const double dy = cy - o.centroid_W.y(), dz = cz - o.centroid_W.z();
+      for (int x = b.lo.x(); x <= b.hi.x(); ++x) {
+        if (row[x - b.lo.x()] != unk) continue;
+        const double cx = std::fma(x + 0.5, s, og.x());
+        const double dx = cx - o.centroid_W.x();
+        const double len = std::sqrt(std::fma(dz, dz, std::fma(dy, dy, dx * dx)));
+        p.voxels[w] = {x, y, z};
+        p.centers_W[w] = Vec3d(cx, cy, cz);
+        const bool at_centroid = x == home.x && y == home.y && z == home.z;
+        p.normals_W[w] = at_centroid || len == 0 ? Vec3d::Zero() : Vec3d(dx / len, dy / len, dz / len);
+        ++w;
       }
     }
   return p;
