@@ -162,23 +162,21 @@ void BM_IsVisible(benchmark::State& state) {
 }
 BENCHMARK(BM_IsVisible);
 
-// The same queries, 4096 at a time through visibleFrom (interleaved walks); arg 0: AVX2 (2 × 4
-// walks), 1: AVX-512 (2 × 8; AVX2 again where the CPU lacks it, see the "simd" context).
+// The same queries, 4096 at a time through visibleFrom.
 void BM_VisibleFromBatch(benchmark::State& state) {
   const OccupancyGrid& g = observedGrid();
   const std::vector<VoxelIndex> targets = visibilityTargets(g);
   const Vec3d o = fixture().scene.start_T_W_C.translation().cast<double>();
-  const SimdLevel level = state.range(0) ? SimdLevel::kAvx512 : SimdLevel::kAvx2;
   std::vector<std::uint8_t> vis(targets.size());
   std::size_t visible = 0;
   for (auto _ : state) {
-    visibleFrom(g, o, targets, vis.data(), level);
+    visibleFrom(g, o, targets, vis.data());
     visible += vis[0];
   }
   benchmark::DoNotOptimize(visible);
   state.counters["queries/s"] = benchmark::Counter(static_cast<double>(state.iterations()) * 4096.0, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_VisibleFromBatch)->Arg(0)->Arg(1);
+BENCHMARK(BM_VisibleFromBatch);
 
 // Cross-home path: from the Entrance camera to the Kitchen camera, through the observed space.
 template <typename Planner, typename Config>

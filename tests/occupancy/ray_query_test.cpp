@@ -239,17 +239,14 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
         if (targets.size() % 11 == 3 && g.inBounds(ov)) t = ov;  // the camera's own voxel
         targets.push_back(t);
       }
-      // Both kernels (AVX-512 runs where the CPU has it, else this checks AVX2 twice).
-      for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-        std::vector<std::uint8_t> vis(n + 1, 7);
-        visibleFrom(g, o, targets, vis.data(), level);
-        ASSERT_EQ(vis[n], 7) << "wrote past the batch";
-        for (std::size_t i = 0; i < n; ++i) {
-          ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
-              << toString(level) << " trial " << trial << " target " << i << " of " << n << " from " << o.transpose();
-          blocked += vis[i] == 0;
-          ++total;
-        }
+      std::vector<std::uint8_t> vis(n + 1, 7);
+      visibleFrom(g, o, targets, vis.data());
+      ASSERT_EQ(vis[n], 7) << "wrote past the batch";
+      for (std::size_t i = 0; i < n; ++i) {
+        ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
+            << "trial " << trial << " target " << i << " of " << n << " from " << o.transpose();
+        blocked += vis[i] == 0;
+        ++total;
       }
     }
   }
@@ -258,9 +255,8 @@ TEST(RayQuery, VisibleFromEqualsIsVisibleForEveryTargetOfABatch) {
 }
 
 TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
-  // The AVX-512 walk gathers eight label bytes at a time, from min(voxel, n − 8): rays through and
-  // to the last voxels of the label array (the far corner row) read the right byte, and grids of
-  // fewer than eight voxels (walked by the AVX2 packets) answer too.
+  // Rays through and to the last voxels of the label array (the far corner row) read the right
+  // byte, and grids of fewer than eight voxels answer too.
   std::mt19937 rng(91);
   for (const Vec3i& dims : {Vec3i(9, 3, 2), Vec3i(1, 2, 3), Vec3i(2, 2, 2), Vec3i(7, 1, 1), Vec3i(12, 4, 3)}) {
     OccupancyGrid g(Vec3d(0.1, -0.2, 0.0), dims, OccupancyGridConfig{});
@@ -280,13 +276,10 @@ TEST(RayQuery, VisibleFromAtTheEndOfTheLabelsAndOnTinyGrids) {
       const std::vector<Vec3d> origins = {g.center(g.fromLinear(0)), g.origin_W() - s * 0.7,
                                           g.origin_W() + dims.cast<double>().cwiseProduct(s) + s * 0.3};
       for (const Vec3d& o : origins) {
-        for (const SimdLevel level : {SimdLevel::kAvx2, SimdLevel::kAvx512}) {
-          std::vector<std::uint8_t> vis(targets.size(), 7);
-          visibleFrom(g, o, targets, vis.data(), level);
-          for (std::size_t i = 0; i < targets.size(); ++i)
-            ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0)
-                << toString(level) << " dims " << dims.transpose() << " target " << i;
-        }
+        std::vector<std::uint8_t> vis(targets.size(), 7);
+        visibleFrom(g, o, targets, vis.data());
+        for (std::size_t i = 0; i < targets.size(); ++i)
+          ASSERT_EQ(vis[i], isVisible(g, o, targets[i]) ? 1 : 0) << "dims " << dims.transpose() << " target " << i;
       }
     }
   }

@@ -12,7 +12,6 @@
 #include <optional>
 #include <span>
 
-#include "occamview/core/simd.h"
 #include "occamview/occupancy/occupancy_grid.h"
 
 namespace occamview {
@@ -23,15 +22,9 @@ inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const Vo
   return !firstOccupied(grid, origin_W, target).has_value();
 }
 
-/// visible[i] = isVisible(grid, origin_W, targets[i]) for every i, bit for bit: the same walk with
-/// the same arithmetic, several walks interleaved. One walk is a chain of dependent steps (the
-/// next boundary is the minimum of the three, then compare, then add) that keeps the core waiting;
-/// independent walks side by side fill those waits: 2 × 4 in AVX2 double lanes, 2 × 8 with
-/// AVX-512 (simdLevel()). `visible` has room for targets.size().
+/// visible[i] = isVisible(grid, origin_W, targets[i]) for every i; `visible` has room for
+/// targets.size(). One plain loop: the exact AC it serves is about 0.1 % of an episode.
 void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets, std::uint8_t* visible);
-/// The same at a given level (tests, benchmarks); kAvx512 where simdLevel() is not runs AVX2.
-void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets, std::uint8_t* visible,
-                 SimdLevel level);
 
 /// True when no target voxel whose centre lies in [box_min_W, box_max_W] is visible from
 /// origin_W (isVisible false for each), proven without a walk: some layer of voxels across one

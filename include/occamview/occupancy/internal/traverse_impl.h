@@ -29,8 +29,7 @@ inline bool startSegmentWalk(const OccupancyGrid& grid, const Vec3d& a, const Ve
   const double s = grid.voxelSize();
   const Vec3d lo = grid.origin_W();
   // Every product that meets a sum is one explicit fused multiply-add, so the arithmetic is the
-  // same in every translation unit whatever the compiler contracts (and visibleFrom's vector
-  // start can repeat it exactly).
+  // same in every translation unit.
   const Vec3d hi = gridUpperCorner(grid);
   const Vec3d d = b - a;
   // Clip the segment to the grid box (slabs).
