@@ -23,7 +23,7 @@ inline bool isVisible(const OccupancyGrid& grid, const Vec3d& origin_W, const Vo
 }
 
 /// visible[i] = isVisible(grid, origin_W, targets[i]) for every i; `visible` has room for
-/// targets.size(). One plain loop: the exact AC it serves is about 0.1 % of an episode.
+/// targets.size(). One plain loop: the exact AC it serves is well under 1 % of an episode.
 void visibleFrom(const OccupancyGrid& grid, const Vec3d& origin_W, std::span<const VoxelIndex> targets, std::uint8_t* visible);
 
 /// True when no target voxel whose centre lies in [box_min_W, box_max_W] is visible from
