@@ -125,7 +125,8 @@ occamview_warnings(occamview_selection)
 
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 add_library(occamview_eval
-  eval/evaluator.cpp)
+  eval/evaluator.cpp
+  eval/metrics_json.cpp)
 target_include_directories(occamview_eval SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(occamview_eval PUBLIC occamview_scene occamview_splat PRIVATE occamview_sim OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_eval)

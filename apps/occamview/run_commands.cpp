@@ -24,6 +24,7 @@
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/planning_dump.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/step_figure.h"
 #include "occamview/nbv/info_gain.h"
 #include "occamview/scene/scene_io.h"
@@ -74,36 +75,31 @@ EpisodeConfig buildConfig(const RunOptions& o) {
 }
 
 // The metrics table of a run directory's metrics.json (what `run` prints and `summary` shows).
-void printTable(const nlohmann::json& m) {
-  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
+void printTable(const RunMetrics& m) {
   std::cout << "\n"
-            << m.value("scene", "?") << ", " << m.value("method", "?") << ", seed " << m.value("seed", 0)
-            << (m.value("complete", false) ? "" : " (incomplete run)") << "\n"
+            << (m.scene.empty() ? "?" : m.scene) << ", " << (m.method.empty() ? "?" : m.method) << ", seed " << m.seed
+            << (m.complete ? "" : " (incomplete run)") << "\n"
             << "| budget | Comp. obs (cm) | C.R. obs (%) | Acc. obs (cm) | Comp. all (cm) | C.R. all (%) | "
                "Obj. Comp. obs (cm) | PSNR (dB) | depth L1 (cm) | path (m) | Gaussians |\n"
             << "|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& b : m["budgets"]) {
-    const auto& o = b["observable"];
-    const auto& a = b["all"];
-    std::cout << "| f" << b["budget"].get<int>() << " | " << fmt(num(o["completion_cm"])) << " | "
-              << fmt(num(o["completion_ratio_pct"])) << " | " << fmt(num(o["accuracy_cm"])) << " | "
-              << fmt(num(a["completion_cm"])) << " | " << fmt(num(a["completion_ratio_pct"])) << " | "
-              << fmt(num(b["object_observable"]["completion_cm"])) << " | " << fmt(num(b["render"]["psnr_db"])) << " | "
-              << fmt(num(b["render"]["depth_l1_cm"])) << " | " << fmt(num(b["travelled_m"])) << " | "
-              << b["gaussians"].get<std::size_t>() << " |\n";
+  for (const auto& b : m.budgets) {
+    const PointMetrics &o = b.metrics.observable, &a = b.metrics.all;
+    std::cout << "| f" << b.budget << " | " << fmt(o.completion_cm) << " | " << fmt(o.completion_ratio_pct) << " | "
+              << fmt(o.accuracy_cm) << " | " << fmt(a.completion_cm) << " | " << fmt(a.completion_ratio_pct) << " | "
+              << fmt(b.metrics.objects_observable.completion_cm) << " | " << fmt(b.metrics.psnr_db) << " | "
+              << fmt(b.metrics.depth_l1_cm) << " | " << fmt(b.travelled_m) << " | " << b.metrics.gaussians << " |\n";
   }
 }
 
 int summary(const std::string& run_dir, bool csv) {
-  const auto m = readJsonFile((std::filesystem::path(run_dir) / "metrics.json").string());
+  const RunMetrics m = readRunMetrics(run_dir);
   if (csv) {
     // One line per budget, for scripts: run,budget,cr_obs,comp_obs,acc_obs,objcomp_obs,cr_all,comp_all,travelled_m
-    auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
-    for (const auto& b : m["budgets"]) {
-      std::cout << run_dir << "," << b["budget"].get<int>() << "," << num(b["observable"]["completion_ratio_pct"]) << ","
-                << num(b["observable"]["completion_cm"]) << "," << num(b["observable"]["accuracy_cm"]) << ","
-                << num(b["object_observable"]["completion_cm"]) << "," << num(b["all"]["completion_ratio_pct"]) << ","
-                << num(b["all"]["completion_cm"]) << "," << num(b["travelled_m"]) << "\n";
+    for (const auto& b : m.budgets) {
+      const PointMetrics &o = b.metrics.observable, &a = b.metrics.all;
+      std::cout << run_dir << "," << b.budget << "," << o.completion_ratio_pct << "," << o.completion_cm << "," << o.accuracy_cm
+                << "," << b.metrics.objects_observable.completion_cm << "," << a.completion_ratio_pct << "," << a.completion_cm
+                << "," << b.travelled_m << "\n";
     }
     return 0;
   }
@@ -145,7 +141,7 @@ int runEpisode(const RunOptions& o) {
   const EpisodeResult r = episode.run(&g_stop, progress);
   std::signal(SIGINT, SIG_DFL);
   if (tty) std::fprintf(stderr, "\n");
-  printTable(readJsonFile((std::filesystem::path(o.out_dir) / "metrics.json").string()));
+  printTable(readRunMetrics(o.out_dir));
   const auto& t = r.times;
   std::cout << "\ntime " << fmt(t.total(), 1) << " s: render " << fmt(t.render, 1) << ", occupancy " << fmt(t.occupancy, 1)
             << ", mapping " << fmt(t.mapping, 1) << ", candidates " << fmt(t.candidates, 1) << ", IG " << fmt(t.info_gain, 1)
@@ -251,24 +247,21 @@ void listChangedSteps(const std::string& b_dir, const std::string& method, const
 }
 
 int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::string& figures_dir) {
-  const auto a = readJsonFile((std::filesystem::path(a_dir) / "metrics.json").string());
-  const auto b = readJsonFile((std::filesystem::path(b_dir) / "metrics.json").string());
-  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
-  const std::string an = a.value("method", "A"), bn = b.value("method", "B");
+  const RunMetrics a = readRunMetrics(a_dir), b = readRunMetrics(b_dir);
+  const std::string an = a.method.empty() ? "A" : a.method, bn = b.method.empty() ? "B" : b.method;
   std::cout << "\n"
-            << a.value("scene", "?") << ", seed " << a.value("seed", 0) << ": " << an << " vs " << bn << "\n"
+            << (a.scene.empty() ? "?" : a.scene) << ", seed " << a.seed << ": " << an << " vs " << bn << "\n"
             << "| budget | C.R. obs " << an << " | C.R. obs " << bn << " | Δ | Comp. obs " << an << " | Comp. obs " << bn
             << " | Δ | Obj. Comp. " << an << " | Obj. Comp. " << bn << " |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  for (const auto& ba : a["budgets"]) {
-    for (const auto& bb : b["budgets"]) {
-      if (bb["budget"] != ba["budget"]) continue;
-      const double ca = num(ba["observable"]["completion_ratio_pct"]), cb = num(bb["observable"]["completion_ratio_pct"]);
-      const double pa = num(ba["observable"]["completion_cm"]), pb = num(bb["observable"]["completion_cm"]);
-      std::cout << "| f" << ba["budget"].get<int>() << " | " << fmt(ca) << " | " << fmt(cb) << " | " << fmt(cb - ca) << " | "
-                << fmt(pa) << " | " << fmt(pb) << " | " << fmt(pb - pa) << " | "
-                << fmt(num(ba["object_observable"]["completion_cm"])) << " | "
-                << fmt(num(bb["object_observable"]["completion_cm"])) << " |\n";
-    }
+  for (const auto& ba : a.budgets) {
+    const BudgetRecord* bb = b.at(ba.budget);
+    if (!bb) continue;
+    const PointMetrics &oa = ba.metrics.observable, &ob = bb->metrics.observable;
+    const double ca = oa.completion_ratio_pct, cb = ob.completion_ratio_pct;
+    const double pa = oa.completion_cm, pb = ob.completion_cm;
+    std::cout << "| f" << ba.budget << " | " << fmt(ca) << " | " << fmt(cb) << " | " << fmt(cb - ca) << " | " << fmt(pa) << " | "
+              << fmt(pb) << " | " << fmt(pb - pa) << " | " << fmt(ba.metrics.objects_observable.completion_cm) << " | "
+              << fmt(bb->metrics.objects_observable.completion_cm) << " |\n";
   }
   std::ifstream log((std::filesystem::path(b_dir) / "planning.jsonl").string());
   int steps = 0, changed = 0, fallbacks = 0;

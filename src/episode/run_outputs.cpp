@@ -13,16 +13,6 @@ namespace occamview {
 
 namespace {
 
-nlohmann::json pointJson(const PointMetrics& p, bool accuracy) {
-  nlohmann::json j;
-  if (accuracy) j["accuracy_cm"] = p.accuracy_cm;
-  if (accuracy) j["accuracy_samples_cm"] = p.accuracy_samples_cm;
-  j["completion_cm"] = p.completion_cm;
-  j["completion_ratio_pct"] = p.completion_ratio_pct;
-  j["gt_points"] = p.gt_points;
-  return j;
-}
-
 // What the grid states in a run file mean.
 constexpr const char* kStatesLegend = "0 unknown, 1 free, 2 free-near-surface, 3 occupied";
 
@@ -128,35 +118,7 @@ std::vector<ChosenRecord::Top> topByGeoGain(const std::vector<Candidate>& cands,
 
 std::string metricsJson(const std::string& scene, const std::string& method, std::uint64_t seed,
                         const std::vector<BudgetResult>& budgets, bool complete) {
-  nlohmann::json j;
-  j["scene"] = scene;
-  j["method"] = method;
-  j["seed"] = seed;
-  j["complete"] = complete;
-  j["budgets"] = nlohmann::json::array();
-  for (const auto& b : budgets) {
-    nlohmann::json e;
-    e["budget"] = b.budget;
-    e["frames"] = b.frames;
-    e["travelled_m"] = b.travelled_m;
-    e["turned_deg"] = b.turned_deg;
-    e["planning_steps"] = b.planning_steps;
-    e["gaussians"] = b.metrics.gaussians;
-    e["recon_points"] = b.metrics.recon_points;
-    e["observable"] = pointJson(b.metrics.observable, true);
-    e["all"] = pointJson(b.metrics.all, true);
-    e["object_observable"] = pointJson(b.metrics.objects_observable, false);
-    e["object_all"] = pointJson(b.metrics.objects_all, false);
-    nlohmann::json cls = nlohmann::json::object();
-    for (const auto& [name, m] : b.metrics.objects_by_class) cls[name] = pointJson(m, false);
-    e["object_observable_by_class"] = cls;
-    e["render"] = {{"views", b.metrics.render_views},
-                   {"psnr_db", b.metrics.psnr_db},
-                   {"ssim", b.metrics.ssim},
-                   {"depth_l1_cm", b.metrics.depth_l1_cm}};
-    j["budgets"].push_back(e);
-  }
-  return j.dump(2) + "\n";
+  return runMetricsJson(RunMetrics{scene, method, seed, complete, budgets});
 }
 
 std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile, int threads) {

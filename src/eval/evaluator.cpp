@@ -14,6 +14,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/rng.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/sim/raycaster.h"
 #include "occamview/sim/simulator.h"
 #include "occamview/splat/loss.h"
@@ -471,38 +472,10 @@ void writeCoverageLabels(const std::string& path, const Evaluator& ev, const Cov
   writePly(path, ply);
 }
 
-std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m) {
-  std::vector<std::pair<std::string, double>> t;
-  auto put = [&](const std::string& prefix, const PointMetrics& p, bool acc) {
-    if (acc) t.emplace_back(prefix + "accuracy_cm", p.accuracy_cm);
-    if (acc) t.emplace_back(prefix + "accuracy_samples_cm", p.accuracy_samples_cm);
-    t.emplace_back(prefix + "completion_cm", p.completion_cm);
-    t.emplace_back(prefix + "completion_ratio_pct", p.completion_ratio_pct);
-    t.emplace_back(prefix + "gt_points", static_cast<double>(p.gt_points));
-  };
-  put("observable_", m.observable, true);
-  put("all_", m.all, true);
-  put("object_observable_", m.objects_observable, false);
-  put("object_all_", m.objects_all, false);
-  t.emplace_back("psnr_db", m.psnr_db);
-  t.emplace_back("ssim", m.ssim);
-  t.emplace_back("depth_l1_cm", m.depth_l1_cm);
-  t.emplace_back("recon_points", static_cast<double>(m.recon_points));
-  t.emplace_back("gaussians", static_cast<double>(m.gaussians));
-  return t;
-}
-
 std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m) {
-  nlohmann::json j;
+  nlohmann::json j = evalMetricsJson(m);
   j["scene"] = scene_name;
   j["map"] = map_name;
-  for (const auto& [k, v] : metricsTable(m)) j[k] = v;
-  nlohmann::json cls = nlohmann::json::object();
-  for (const auto& [name, pm] : m.objects_by_class) {
-    cls[name] = {
-        {"completion_cm", pm.completion_cm}, {"completion_ratio_pct", pm.completion_ratio_pct}, {"gt_points", pm.gt_points}};
-  }
-  j["object_observable_by_class"] = cls;
   return j.dump(2) + "\n";
 }
 

@@ -193,10 +193,10 @@ void objectClassTable(const SetView& sv, ReportSummary& sum) {
   [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
   [[maybe_unused]] const std::vector<std::string>& others = sv.others;
   const int b = sv.objectBudget();
-  auto classes = [&](const EpisodeRecord& r) -> nlohmann::json {
-    for (const auto& e : r.metrics["budgets"])
-      if (e.value("budget", -1) == b && e.contains("object_observable_by_class")) return e["object_observable_by_class"];
-    return nlohmann::json::object();
+  const std::map<std::string, PointMetrics> none;
+  auto classes = [&](const EpisodeRecord& r) -> const std::map<std::string, PointMetrics>& {
+    const BudgetRecord* e = r.metrics.at(b);
+    return e ? e->metrics.objects_by_class : none;
   };
   Table oc{"objclass_" + set + "_f" + std::to_string(b),
            set + " at f" + std::to_string(b) +
@@ -211,13 +211,13 @@ void objectClassTable(const SetView& sv, ReportSummary& sum) {
       if (ra.method != base) continue;
       for (const auto& rb : rs.episodes) {
         if (rb.method != m || rb.scene != ra.scene || rb.seed != ra.seed) continue;
-        const nlohmann::json ca = classes(ra), cb = classes(rb);
-        for (const auto& [cls, va] : ca.items()) {
-          if (!cb.contains(cls)) continue;
-          const auto& vb = cb[cls];
-          if (!va["completion_cm"].is_number() || !vb["completion_cm"].is_number()) continue;
-          per[cls].push_back({va["completion_cm"].get<double>(), vb["completion_cm"].get<double>(),
-                              va.value("completion_ratio_pct", 0.0), vb.value("completion_ratio_pct", 0.0)});
+        const auto &ca = classes(ra), &cb = classes(rb);
+        for (const auto& [cls, va] : ca) {
+          const auto it = cb.find(cls);
+          if (it == cb.end()) continue;
+          const PointMetrics& vb = it->second;
+          if (std::isnan(va.completion_cm) || std::isnan(vb.completion_cm)) continue;  // null: no point of the class
+          per[cls].push_back({va.completion_cm, vb.completion_cm, va.completion_ratio_pct, vb.completion_ratio_pct});
         }
       }
     }

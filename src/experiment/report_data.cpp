@@ -76,7 +76,7 @@ ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector
     r.method = rs.protocol.methods[e.method].name;
     r.seed = e.seed;
     r.dir = ed.string();
-    r.metrics = readJsonFile((ed / "metrics.json").string());
+    r.metrics = readRunMetrics(ed.string());
     std::ifstream log(ed / "planning.jsonl");
     for (std::string line; std::getline(log, line);) {
       const auto j = nlohmann::json::parse(line, nullptr, false);
@@ -98,23 +98,19 @@ ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector
 }
 
 // Metric keys of metrics.json, per budget entry.
-double metric(const nlohmann::json& budget_entry, const std::string& key) {
-  auto num = [](const nlohmann::json& v) { return v.is_number() ? v.get<double>() : std::nan(""); };
-  if (key == "comp") return num(budget_entry["observable"]["completion_cm"]);
-  if (key == "cr") return num(budget_entry["observable"]["completion_ratio_pct"]);
-  if (key == "acc") return num(budget_entry["observable"]["accuracy_cm"]);
-  if (key == "objcomp") return num(budget_entry["object_observable"]["completion_cm"]);
-  if (key == "comp_all") return num(budget_entry["all"]["completion_cm"]);
-  if (key == "cr_all") return num(budget_entry["all"]["completion_ratio_pct"]);
-  if (key == "acc_all") return num(budget_entry["all"]["accuracy_cm"]);
+double metric(const BudgetRecord& budget_entry, const std::string& key) {
+  const EvalMetrics& m = budget_entry.metrics;
+  if (key == "comp") return m.observable.completion_cm;
+  if (key == "cr") return m.observable.completion_ratio_pct;
+  if (key == "acc") return m.observable.accuracy_cm;
+  if (key == "objcomp") return m.objects_observable.completion_cm;
+  if (key == "comp_all") return m.all.completion_cm;
+  if (key == "cr_all") return m.all.completion_ratio_pct;
+  if (key == "acc_all") return m.all.accuracy_cm;
   throw ConfigError("report: unknown metric " + key);
 }
 
-const nlohmann::json* budgetEntry(const EpisodeRecord& r, int budget) {
-  for (const auto& b : r.metrics["budgets"])
-    if (b["budget"].get<int>() == budget) return &b;
-  return nullptr;
-}
+const BudgetRecord* budgetEntry(const EpisodeRecord& r, int budget) { return r.metrics.at(budget); }
 
 // Per scene: the mean over its seeds (seeds are averaged within a scene; scenes are the samples).
 std::map<std::string, double> sceneMeans(const ResultSet& rs, const std::string& method, int budget, const std::string& key) {

@@ -12,6 +12,7 @@
 
 #include "figures.h"
 #include "occamview/core/pose.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/protocol.h"
 
 namespace occamview::report_detail {
@@ -22,7 +23,7 @@ using figures::Rgb;
 struct EpisodeRecord {
   std::string scene, method, dir;
   std::uint64_t seed = 0;
-  nlohmann::json metrics;
+  RunMetrics metrics;
   int steps = 0, changed = 0, floor_n = 0;
   double floor_sum = 0;
 };
@@ -50,9 +51,9 @@ std::string htmlEscape(const std::string& s);
 ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector<std::string>& skipped);
 
 // Metric keys of metrics.json, per budget entry.
-double metric(const nlohmann::json& budget_entry, const std::string& key);
+double metric(const BudgetRecord& budget_entry, const std::string& key);
 
-const nlohmann::json* budgetEntry(const EpisodeRecord& r, int budget);
+const BudgetRecord* budgetEntry(const EpisodeRecord& r, int budget);
 
 // Per scene: the mean over its seeds (seeds are averaged within a scene; scenes are the samples).
 std::map<std::string, double> sceneMeans(const ResultSet& rs, const std::string& method, int budget, const std::string& key);

@@ -8,12 +8,14 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/episode_config.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/scene/sh3d_importer.h"
 
@@ -118,7 +120,8 @@ void linkTree(const fs::path& from, const fs::path& to) {
 
 struct ReuseSource {
   fs::path dir, scene_dir;
-  nlohmann::json metrics;
+  std::optional<RunMetrics> metrics;  // read when first needed; empty: not a readable metrics.json
+  bool metrics_read = false;
   std::string revision;
 };
 
@@ -159,14 +162,15 @@ class ReuseIndex {
       auto same = same_scene_.find(pair);
       if (same == same_scene_.end()) same = same_scene_.emplace(pair, sameTree(src.scene_dir, scene_dir)).first;
       if (!same->second) continue;
-      if (src.metrics.is_null()) src.metrics = nlohmann::json::parse(fileBytes(src.dir / "metrics.json"), nullptr, false);
-      bool all = src.metrics.is_object() && src.metrics.contains("budgets");
-      for (int b : cfg.budgets) {
-        bool has = false;
-        if (all)
-          for (const auto& m : src.metrics["budgets"]) has = has || (m.contains("budget") && m["budget"] == b);
-        all = all && has;
+      if (!src.metrics_read) {
+        src.metrics_read = true;
+        try {
+          src.metrics = readRunMetrics(src.dir.string());
+        } catch (const Error&) {  // unreadable: not a source
+        }
       }
+      bool all = src.metrics.has_value();
+      for (int b : cfg.budgets) all = all && src.metrics->at(b) != nullptr;
       if (all) return &src;
     }
     return nullptr;
@@ -194,10 +198,12 @@ void parseShard(const std::string& text, int& index, int& count) {
 }
 
 bool episodeComplete(const std::string& dir) {
-  std::ifstream in((fs::path(dir) / "metrics.json").string());
-  if (!in) return false;
-  const auto j = nlohmann::json::parse(in, nullptr, false);
-  return !j.is_discarded() && j.value("complete", false);
+  if (!fs::exists(fs::path(dir) / "metrics.json")) return false;
+  try {
+    return readRunMetrics(dir).complete;
+  } catch (const Error&) {  // unreadable or not metrics.json: not finished
+    return false;
+  }
 }
 
 SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const SweepOptions& o) {

@@ -19,6 +19,7 @@
 #include "occamview/core/ply_io.h"
 #include "occamview/core/pose.h"
 #include "occamview/core/trajectory_io.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/scene/scene_io.h"
 
 namespace occamview {
@@ -47,13 +48,6 @@ std::string packBits(const std::vector<double>& bits) {
   return out;
 }
 
-/// The budgets a run has files for, from metrics.json, in order.
-std::vector<int> runBudgets(const json& metrics) {
-  std::vector<int> b;
-  for (const auto& e : metrics.at("budgets")) b.push_back(e.at("budget").get<int>());
-  return b;
-}
-
 /// The scene directory a run names in config.json, resolved as ViewerOptions says; empty when none
 /// is found.
 fs::path resolveSceneDir(const fs::path& run, const json& config) {
@@ -70,8 +64,8 @@ fs::path resolveSceneDir(const fs::path& run, const json& config) {
 /// One run directory → the page's record of it (maps are written separately).
 struct RunFiles {
   fs::path dir;
-  json metrics, config;
-  std::vector<int> budgets;
+  RunMetrics metrics;
+  json config;
   fs::path scene_dir;
 };
 
@@ -82,13 +76,8 @@ RunFiles openRun(const std::string& dir, const ViewerOptions& o) {
   if (!fs::exists(r.dir / "metrics.json")) {
     throw FormatError(dir + ": no metrics.json (is this an episode run directory, as `occamview run -o` writes?)");
   }
-  r.metrics = readJsonFile((r.dir / "metrics.json").string());
+  r.metrics = readRunMetrics(r.dir.string());
   r.config = readJsonFile((r.dir / "config.json").string());
-  try {
-    r.budgets = runBudgets(r.metrics);
-  } catch (const json::exception& e) {
-    throw FormatError((r.dir / "metrics.json").string() + ": budgets: " + e.what());
-  }
   r.scene_dir = o.scene_dir.empty() ? resolveSceneDir(r.dir, r.config) : fs::path(o.scene_dir);
   return r;
 }
@@ -199,18 +188,15 @@ json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_di
   return steps;
 }
 
-json metricsOf(const json& b) {
+json metricsOf(const BudgetRecord& b) {
   json m;
-  m["budget"] = b.at("budget");
-  m["frames"] = b.value("frames", 0);
-  m["gaussians"] = b.value("gaussians", 0);
-  auto get = [&](const char* group, const char* key) -> json {
-    return b.contains(group) && b[group].contains(key) ? b[group][key] : json(nullptr);
-  };
-  m["completion_ratio_pct"] = get("all", "completion_ratio_pct");
-  m["completion_cm"] = get("all", "completion_cm");
-  m["accuracy_cm"] = get("all", "accuracy_cm");
-  m["object_completion_ratio_pct"] = get("object_observable", "completion_ratio_pct");
+  m["budget"] = b.budget;
+  m["frames"] = b.frames;
+  m["gaussians"] = b.metrics.gaussians;
+  m["completion_ratio_pct"] = b.metrics.all.completion_ratio_pct;
+  m["completion_cm"] = b.metrics.all.completion_cm;
+  m["accuracy_cm"] = b.metrics.all.accuracy_cm;
+  m["object_completion_ratio_pct"] = b.metrics.objects_observable.completion_ratio_pct;
   return m;
 }
 
@@ -252,8 +238,8 @@ json sceneJson(const fs::path& scene_dir, const RunFiles& first, const ViewerOpt
   }
   // GT points, from the first budget's coverage file: positions quantised to uint16 over their
   // bounds, and which are observable.
-  for (int b : first.budgets) {
-    const fs::path cov = first.dir / ("coverage_f" + std::to_string(b) + ".ply");
+  for (const BudgetRecord& br : first.metrics.budgets) {
+    const fs::path cov = first.dir / ("coverage_f" + std::to_string(br.budget) + ".ply");
     if (!fs::exists(cov)) continue;
     const PlyData ply = readPly(cov.string());
     const PlyElement& v = ply.require("vertex", cov.string());
@@ -433,9 +419,9 @@ void checkViewerTarget(const fs::path& target, const std::string& out_dir) {
 // Each budget's metrics, with its 3DGS map written as a script of its own and its coverage bits.
 json budgetsJson(const RunFiles& r, std::size_t i, const fs::path& data_dir, std::vector<std::string>& warnings) {
   json budgets = json::array();
-  for (const auto& b : r.metrics.at("budgets")) {
+  for (const auto& b : r.metrics.budgets) {
     json jb = metricsOf(b);
-    const int B = b.at("budget").get<int>();
+    const int B = b.budget;
     const fs::path map = r.dir / ("map_f" + std::to_string(B) + ".ply");
     if (fs::exists(map)) {
       const GaussianMap g = loadGaussianPly(map.string());
@@ -463,9 +449,9 @@ json budgetsJson(const RunFiles& r, std::size_t i, const fs::path& data_dir, std
 json runJson(const RunFiles& r, std::size_t i, int scene_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
   json jr;
   jr["dir"] = fs::absolute(r.dir).string();
-  jr["scene"] = r.metrics.value("scene", "");
-  jr["method"] = r.metrics.value("method", "");
-  jr["seed"] = r.metrics.value("seed", 0);
+  jr["scene"] = r.metrics.scene;
+  jr["method"] = r.metrics.method;
+  jr["seed"] = r.metrics.seed;
   jr["scene_index"] = scene_index;
   const json c = r.config.contains("config") ? r.config["config"] : json::object();
   jr["camera"] = {{"width", c.value("width", 160)}, {"height", c.value("height", 120)}, {"hfov_deg", c.value("hfov_deg", 90.0)}};

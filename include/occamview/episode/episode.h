@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "occamview/episode/episode_config.h"
+#include "occamview/eval/metrics_json.h"
 #include "occamview/objects/proxy_localisation.h"
 #include "occamview/planning/path_planner.h"
 #include "occamview/scene/scene.h"
@@ -34,13 +35,8 @@ struct PhaseTimes {
   double total() const { return render + occupancy + mapping + candidates + info_gain + planning + evaluation + output + setup; }
 };
 
-struct BudgetResult {
-  int budget = 0;
-  int frames = 0;  ///< trajectory length at the snapshot (= budget)
-  double travelled_m = 0, turned_deg = 0;
-  int planning_steps = 0;
-  EvalMetrics metrics;
-};
+/// One budget's snapshot: metrics.json's budget entry (eval/metrics_json.h).
+using BudgetResult = BudgetRecord;
 
 struct EpisodeProgress {
   int frame = 0, max_frames = 0;  ///< frames taken so far / the largest budget

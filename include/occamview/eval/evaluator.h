@@ -154,10 +154,9 @@ class Evaluator {
 /// distance_m) for figures.
 void writeCoverageLabels(const std::string& path, const Evaluator& ev, const CoverageLabels& labels);
 
-/// Flat JSON-ready name → value list of the metrics (NaN = not defined).
-std::vector<std::pair<std::string, double>> metricsTable(const EvalMetrics& m);
-
-/// What `occamview eval` prints: {scene, map, the metricsTable entries, object_observable_by_class}.
+/// What `occamview eval` prints: {scene, map} and the groups of a metrics.json budget entry
+/// (evalMetricsJson: observable, all, object_observable, object_all, object_observable_by_class,
+/// render, gaussians, recon_points).
 std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m);
 
 }  // namespace occamview
