@@ -35,8 +35,9 @@ PointMetrics pointFromJson(const json& j, const std::string& what) {
   PointMetrics p;
   if (j.is_null()) return p;
   if (!j.is_object()) throw FormatError(what + ": not an object");
-  p.accuracy_cm = number(j, "accuracy_cm", 0, what);
-  p.accuracy_samples_cm = number(j, "accuracy_samples_cm", 0, what);
+  // The object groups carry no accuracy: NaN, not a measured 0.
+  p.accuracy_cm = number(j, "accuracy_cm", std::nan(""), what);
+  p.accuracy_samples_cm = number(j, "accuracy_samples_cm", std::nan(""), what);
   p.completion_cm = number(j, "completion_cm", 0, what);
   p.completion_ratio_pct = number(j, "completion_ratio_pct", 0, what);
   const double n = number(j, "gt_points", 0, what);

@@ -34,7 +34,8 @@ struct RunMetrics {
 
 /// The evaluation groups of one map (NaN as null).
 nlohmann::json evalMetricsJson(const EvalMetrics& m);
-/// The inverse of evalMetricsJson (null as NaN; a group left out reads as empty). FormatError
+/// The inverse of evalMetricsJson (null, and the accuracy the object groups do not store, as NaN;
+/// a group left out reads as empty). FormatError
 /// naming `what` and the field on a value of the wrong type.
 EvalMetrics evalMetricsFromJson(const nlohmann::json& j, const std::string& what);
 
