@@ -265,6 +265,12 @@ struct Episode::State {
   void writeTrajectory() const;
   void writeMetrics(bool complete) const;
   void writeFinal() const;
+  void writeConfig() const;
+  // One frame of the loop: the next pose of the queued path (with the distance and angle it
+  // adds), the occupancy and map update of frame t, a detection on the path when one is due.
+  void moveToNextPose();
+  void mapFrame(const Frame& f, int t, bool planning);
+  void detectOnPath(const Frame& f, int t);
 };
 
 bool Episode::State::scorePool(std::size_t& added) {
@@ -493,6 +499,47 @@ const std::vector<Pose>& Episode::trajectory() const { return s_->trajectory; }
 const std::vector<BudgetResult>& Episode::budgets() const { return s_->result.budgets; }
 const std::string& Episode::method() const { return s_->method; }
 
+void Episode::State::writeConfig() const {
+  nlohmann::json j;
+  j["config"] = nlohmann::json::parse(episodeConfigJson(cfg));
+  j["git_revision"] = gitRevision();
+  j["scene"] = {{"name", scene.name}, {"source", scene.source}, {"licence", scene.licence}, {"dir", scene_dir}};
+  j["start_pose_tum"] = formatPoseTum(scene.start_T_W_C);
+  if (external_selector) j["selector"] = method;
+  writeFileAtomically(path("config.json"), j.dump(2) + "\n");
+}
+
+void Episode::State::moveToNextPose() {
+  const Pose next = queue.front();
+  queue.pop_front();
+  travelled_m += (next.translation() - current.translation()).cast<double>().norm();
+  const Eigen::AngleAxisd aa(Eigen::Matrix3d(current.linear().cast<double>().transpose() * next.linear().cast<double>()));
+  turned_deg += radToDeg(std::abs(aa.angle()));
+  current = next;
+}
+
+void Episode::State::mapFrame(const Frame& f, int t, bool planning) {
+  if (t == 0 || (t + 1) % cfg.mapping_every == 0 || planning) {
+    auto t0 = Clock::now();
+    integrateDepth(grid, f.depth, f.camera, f.T_W_C);
+    times.occupancy += since(t0);
+    t0 = Clock::now();
+    mapper.update(f, t);
+    times.mapping += since(t0);
+    if (planning) times.planning_frame_mapping += since(t0);
+  }
+  if (t % cfg.keyframe_every == 0 && (t == 0 || !planning)) mapper.addKeyframe(f, t);
+}
+
+void Episode::State::detectOnPath(const Frame& f, int t) {
+  const auto t_det = Clock::now();
+  path_detections.push_back(detectOn(f, t));
+  const double dt = since(t_det);
+  times.planning += dt;
+  times.selection += dt;
+  times.detection += dt;
+}
+
 EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
   State& s = *s_;
   const auto t_start = Clock::now();
@@ -500,13 +547,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
   s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
   if (s.writing()) {
     std::filesystem::create_directories(s.out_dir);
-    nlohmann::json j;
-    j["config"] = nlohmann::json::parse(episodeConfigJson(s.cfg));
-    j["git_revision"] = gitRevision();
-    j["scene"] = {{"name", s.scene.name}, {"source", s.scene.source}, {"licence", s.scene.licence}, {"dir", s.scene_dir}};
-    j["start_pose_tum"] = formatPoseTum(s.scene.start_T_W_C);
-    if (s.external_selector) j["selector"] = s.method;
-    writeFileAtomically(s.path("config.json"), j.dump(2) + "\n");
+    s.writeConfig();
   }
   s.times.setup += since(t_start);
 
@@ -522,42 +563,19 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
       break;
     }
     const bool planning = s.queue.empty();
-    if (!planning) {
-      const Pose next = s.queue.front();
-      s.queue.pop_front();
-      s.travelled_m += (next.translation() - s.current.translation()).cast<double>().norm();
-      const Eigen::AngleAxisd aa(Eigen::Matrix3d(s.current.linear().cast<double>().transpose() * next.linear().cast<double>()));
-      s.turned_deg += radToDeg(std::abs(aa.angle()));
-      s.current = next;
-    }
-    auto t0 = Clock::now();
+    if (!planning) s.moveToNextPose();
+    const auto t0 = Clock::now();
     const Frame f = s.sim.render(s.current);
     s.times.render += since(t0);
     s.trajectory.push_back(s.current);
     if (s.frame_observer) s.frame_observer(f);
-    if (t == 0 || (t + 1) % s.cfg.mapping_every == 0 || planning) {
-      t0 = Clock::now();
-      integrateDepth(s.grid, f.depth, f.camera, f.T_W_C);
-      s.times.occupancy += since(t0);
-      t0 = Clock::now();
-      s.mapper.update(f, t);
-      s.times.mapping += since(t0);
-      if (planning) s.times.planning_frame_mapping += since(t0);
-    }
-    if (t % s.cfg.keyframe_every == 0 && (t == 0 || !planning)) s.mapper.addKeyframe(f, t);
+    s.mapFrame(f, t, planning);
     if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
       s.snapshot(t + 1);
       prog.last_budget = t + 1;
     }
     ++s.frames_since_detection;
-    if (!planning && s.detectionDue(t, false)) {
-      const auto t_det = Clock::now();
-      s.path_detections.push_back(s.detectOn(f, t));
-      const double dt = since(t_det);
-      s.times.planning += dt;
-      s.times.selection += dt;
-      s.times.detection += dt;
-    }
+    if (!planning && s.detectionDue(t, false)) s.detectOnPath(f, t);
     if (planning && t + 1 < max_frames) s.planStep(t, f);
     s.result.frames = t + 1;
     if (progress) {

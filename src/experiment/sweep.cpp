@@ -13,6 +13,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
+#include "occamview/core/scope_timer.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/episode_config.h"
 #include "occamview/eval/metrics_json.h"
@@ -206,6 +207,40 @@ bool episodeComplete(const std::string& dir) {
   }
 }
 
+namespace {
+
+// The protocol the results came from, next to them, for the report.
+void copyProtocol(const Protocol& p, const std::string& out_dir) {
+  std::ifstream in(p.path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  writeFileAtomically((fs::path(out_dir) / ("protocol_" + p.name + ".yaml")).string(), ss.str());
+}
+
+// Links a finished episode of another sweep into `dir` (through `partial`), with a note of where
+// it came from.
+void reuseEpisode(const ReuseSource& src, const fs::path& partial, const fs::path& dir) {
+  linkTree(src.dir, partial);
+  const nlohmann::json note = {{"source", fs::absolute(src.dir).lexically_normal().string()},
+                               {"source_git_revision", src.revision},
+                               {"ignored_keys", {"budgets", "num_threads", "occamview.prune"}}};
+  writeFileAtomically((partial / "reused_from.json").string(), note.dump(2) + "\n");
+  fs::create_directories(dir.parent_path());
+  fs::rename(partial, dir);
+}
+
+// The progress line of a finished episode.
+std::string episodeLine(const Protocol& p, const EpisodeSpec& e, const EpisodeResult& r, double seconds) {
+  const auto& last = r.budgets.back().metrics.observable;
+  char line[512];
+  std::snprintf(line, sizeof line, "%s / %s / seed %llu: f%d C.R. obs %.2f %%, Comp. obs %.2f cm, %.0f s",
+                p.scenes[e.scene].name.c_str(), p.methods[e.method].name.c_str(), static_cast<unsigned long long>(e.seed),
+                r.budgets.back().budget, last.completion_ratio_pct, last.completion_cm, seconds);
+  return line;
+}
+
+}  // namespace
+
 SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const SweepOptions& o) {
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
     throw ConfigError("--shard: " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count) +
@@ -213,12 +248,7 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
   }
   const auto t0 = std::chrono::steady_clock::now();
   fs::create_directories(out_dir);
-  {  // the protocol the results came from, for the report
-    std::ifstream in(p.path);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    writeFileAtomically((fs::path(out_dir) / ("protocol_" + p.name + ".yaml")).string(), ss.str());
-  }
+  copyProtocol(p, out_dir);
   const auto grid = expandGrid(p);
   SweepSummary sum;
   sum.grid = grid.size();
@@ -249,24 +279,16 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     if (o.threads > 0) cfg.num_threads = o.threads;
     const std::string scene_dir = ensureScene(p.scenes[e.scene], out_dir);
     const Scene scene = readSceneDir(scene_dir);
-    if (reuse) {
-      if (const ReuseSource* src = reuse->find(cfg, scene, scene_dir)) {
-        linkTree(src->dir, partial);
-        const nlohmann::json note = {{"source", fs::absolute(src->dir).lexically_normal().string()},
-                                     {"source_git_revision", src->revision},
-                                     {"ignored_keys", {"budgets", "num_threads", "occamview.prune"}}};
-        writeFileAtomically((partial / "reused_from.json").string(), note.dump(2) + "\n");
-        fs::create_directories(dir.parent_path());
-        fs::rename(partial, dir);
-        ++sum.reused;
-        ++prog.done;
-        ++prog.reused;
-        prog.last = p.scenes[e.scene].name + " / " + p.methods[e.method].name + " / seed " + std::to_string(e.seed) +
-                    ": reused " + src->dir.string();
-        prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        if (o.progress) o.progress(prog);
-        continue;
-      }
+    if (const ReuseSource* src = reuse ? reuse->find(cfg, scene, scene_dir) : nullptr) {
+      reuseEpisode(*src, partial, dir);
+      ++sum.reused;
+      ++prog.done;
+      ++prog.reused;
+      prog.last = p.scenes[e.scene].name + " / " + p.methods[e.method].name + " / seed " + std::to_string(e.seed) + ": reused " +
+                  src->dir.string();
+      prog.elapsed_s = secondsSince(t0);
+      if (o.progress) o.progress(prog);
+      continue;
     }
     const auto te = std::chrono::steady_clock::now();
     Episode ep(scene, cfg, partial.string(), scene_dir);
@@ -277,22 +299,17 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     }
     fs::create_directories(dir.parent_path());
     fs::rename(partial, dir);
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count();
+    const double s = secondsSince(te);
     run_s += s;
     ++sum.ran;
     ++prog.done;
-    const auto& last = r.budgets.back().metrics.observable;
-    char line[512];
-    std::snprintf(line, sizeof line, "%s / %s / seed %llu: f%d C.R. obs %.2f %%, Comp. obs %.2f cm, %.0f s",
-                  p.scenes[e.scene].name.c_str(), p.methods[e.method].name.c_str(), static_cast<unsigned long long>(e.seed),
-                  r.budgets.back().budget, last.completion_ratio_pct, last.completion_cm, s);
-    prog.last = line;
-    prog.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    prog.last = episodeLine(p, e, r, s);
+    prog.elapsed_s = secondsSince(t0);
     const std::size_t left = prog.shard_total - prog.done - prog.skipped;
     prog.eta_s = sum.ran ? run_s / static_cast<double>(sum.ran) * static_cast<double>(left) : 0;
     if (o.progress) o.progress(prog);
   }
-  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  sum.wall_s = secondsSince(t0);
   return sum;
 }
 
