@@ -2,8 +2,8 @@
 
 namespace occamview {
 
-/// The instruction set of the vector kernels (the rasteriser's float pixel loops, the occupancy
-/// grid's batched ray walks): AVX2 + FMA (the baseline every target is built for) or AVX-512,
+/// The instruction set of the vector kernels (the rasteriser's float pixel loops, the proxy
+/// coverage's bound kernel): AVX2 + FMA (the baseline every target is built for) or AVX-512,
 /// chosen once at run time from the CPU (F, VL, DQ and BW); OCCAMVIEW_SIMD=avx2 forces the baseline
 /// (to compare), OCCAMVIEW_SIMD=avx512 asks for AVX-512 where the CPU has it (else the baseline).
 /// Any other value is a ConfigError naming it. Every kernel gives the same results at both levels
