@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "occamview/core/aabb.h"
 #include "occamview/core/file_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/png_io.h"
@@ -234,9 +235,7 @@ void writeObjectFiles(const std::string& dir, const Scene& scene, const Occupanc
     const auto& o = sel_mem.objects()[oi];
     const std::size_t base = v.count;
     for (int k = 0; k < 8; ++k) {
-      addPoint(Vec3d(k & 1 ? o.extent_max_W.x() : o.extent_min_W.x(), k & 2 ? o.extent_max_W.y() : o.extent_min_W.y(),
-                     k & 4 ? o.extent_max_W.z() : o.extent_min_W.z()),
-               static_cast<int>(oi), 1);
+      addPoint(boxCorner(o.extent_min_W, o.extent_max_W, k), static_cast<int>(oi), 1);
     }
     for (int a = 0; a < 8; ++a)
       for (int b = a + 1; b < 8; ++b) {

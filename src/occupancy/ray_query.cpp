@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "occamview/core/aabb.h"
+
 namespace occamview {
 
 // The walk of traverseSegment (internal/traverse_impl.h): the same start (startSegmentWalk) and
@@ -90,7 +92,7 @@ bool hiddenBehindOccupiedLayer(const OccupancyGrid& grid, const Vec3d& o, const 
       // its extremes are at the box corners and the two planes.
       double a_min = std::numeric_limits<double>::infinity(), a_max = -a_min, b_min = a_min, b_max = -a_min;
       for (int c = 0; c < 8; ++c) {
-        const Vec3d p(c & 1 ? bmax.x() : bmin.x(), c & 2 ? bmax.y() : bmin.y(), c & 4 ? bmax.z() : bmin.z());
+        const Vec3d p = boxCorner(bmin, bmax, c);
         for (const double x : {x0, x1}) {
           const double t = (x - o[k]) / (p[k] - o[k]);
           const double va = o[a] + t * (p[a] - o[a]), vb = o[b] + t * (p[b] - o[b]);

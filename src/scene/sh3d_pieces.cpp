@@ -4,6 +4,7 @@
 #include <cmath>
 #include <optional>
 
+#include "occamview/core/aabb.h"
 #include "sh3d_geometry.h"
 
 namespace occamview::sh3d {
@@ -100,7 +101,7 @@ Mat4 pieceTransform(const Piece& p, const ObjModel& m, double level_elevation) {
     H = rotZ(-p.roll) * rotX(-p.pitch) * S;
     double ylo = 1e300, yhi = -1e300;
     for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector4d c((k & 1) ? 0.5 : -0.5, (k & 2) ? 0.5 : -0.5, (k & 4) ? 0.5 : -0.5, 1.0);
+      const Eigen::Vector4d c = boxCorner(Vec3d(-0.5, -0.5, -0.5), Vec3d(0.5, 0.5, 0.5), k).homogeneous();
       const double y = (H * c).y();
       ylo = std::min(ylo, y);
       yhi = std::max(yhi, y);

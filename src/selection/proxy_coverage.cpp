@@ -5,6 +5,7 @@
 #include <limits>
 #include <map>
 
+#include "occamview/core/aabb.h"
 #include "occamview/core/simd.h"
 #include "occamview/occupancy/ray_query.h"
 #include "proxy_walk.h"
@@ -127,7 +128,7 @@ PositionWalk::PositionWalk(const StepProxies& sp, const OccupancyGrid& grid, con
     for (std::size_t m = 0; m < nm; ++m) {
       int out_mask = 0x3F;
       for (int k = 0; k < 8; ++k) {
-        const Vec3d corner(k & 1 ? q.bmax.x() : q.bmin.x(), k & 2 ? q.bmax.y() : q.bmin.y(), k & 4 ? q.bmax.z() : q.bmin.z());
+        const Vec3d corner = boxCorner(q.bmin, q.bmax, k);
         const Vec3d c = (T_C_W_[m].cast<double>() * corner);
         int bits = 0;
         if (c.z() < cfg.near_m - 1e-4) bits |= 1;

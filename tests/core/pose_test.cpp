@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "occamview/core/aabb.h"
 #include "occamview/core/error.h"
 
 using namespace occamview;
@@ -40,6 +41,29 @@ TEST(Pose, LookAtGivesOpenCvAxes) {
   EXPECT_TRUE(T.linear().col(1).isApprox(Vec3f(0, 0, -1)));
   EXPECT_NEAR(T.linear().determinant(), 1.f, 1e-6f);
   EXPECT_THROW(lookAt(Vec3f::Zero(), Vec3f::UnitZ()), ConfigError);
+}
+
+TEST(Aabb, CornersAreTheEightVerticesAndEdgesDifferInOneBit) {
+  const Vec3d lo(-1.5, 0.25, 2.0), hi(0.5, 3.0, 2.5);
+  std::vector<Vec3d> seen;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3d c = boxCorner(lo, hi, k);
+    for (int a = 0; a < 3; ++a) EXPECT_EQ(c[a], (k >> a) & 1 ? hi[a] : lo[a]);
+    for (const Vec3d& s : seen) EXPECT_NE(s, c);
+    seen.push_back(c);
+    // Corners k and k ^ (1 << a) differ along axis a only.
+    for (int a = 0; a < 3; ++a) {
+      const Vec3d d = boxCorner(lo, hi, k ^ (1 << a)) - c;
+      EXPECT_EQ(std::abs(d[a]), hi[a] - lo[a]);
+      EXPECT_EQ(d.norm(), std::abs(d[a]));
+    }
+  }
+  Aabb b;
+  b.extend(Vec3f(1, 2, 3));
+  b.extend(Vec3f(-1, 5, 4));
+  EXPECT_EQ(b.corner(0), b.min);
+  EXPECT_EQ(b.corner(7), b.max);
+  EXPECT_EQ(b.corner(2), Vec3f(-1, 5, 3));
 }
 
 #include <fstream>
