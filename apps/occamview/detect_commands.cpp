@@ -125,7 +125,7 @@ struct DetectTally {
 };
 
 // Renders and detects every view of scene `si`, writing boxes_NNNNN.png unless --no-images.
-void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, std::size_t si, DetectTally& t) {
+void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeCamera& det_cam, std::size_t si, DetectTally& t) {
   const std::string& scene_dir = o.scene_dirs[si];
   const Scene scene = readSceneDir(scene_dir);
   const Simulator sim(scene, cfg.simulatorConfig());
@@ -133,7 +133,6 @@ void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, std::size_t s
   const std::string frames = (std::filesystem::path(o.out_dir) / "detector_frames").string();
   auto detector = makeDetector(cfg, scene, o.scene_dirs.size() > 1 ? frames + "/" + std::to_string(si) : frames);
   t.detector_name = detector->name();
-  const PinholeCamera det_cam = cfg.detectorCamera();
   // GT: visible non-structural instances; with --gt-vocabulary coco only those a COCO detector can name.
   std::vector<std::string> classes;
   std::vector<std::uint8_t> eligible;
@@ -177,9 +176,8 @@ void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, std::size_t s
 }
 
 // --score: the table on the terminal and score.json.
-void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const DetectTally& t) {
+void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeCamera& det_cam, const DetectTally& t) {
   const double n = static_cast<double>(t.n_views);
-  const PinholeCamera det_cam = cfg.detectorCamera();
   const DetectionScore s = scoreDetections(t.scored);
   std::cout << "ground truth: " << s.gt_boxes << " objects (≥ " << o.min_area_px << " visible px, " << o.gt_vocabulary
             << " vocabulary, structure out)\n";
@@ -217,7 +215,7 @@ int detectViews(const DetectOptions& o) {
   const PinholeCamera det_cam = cfg.detectorCamera();
   std::filesystem::create_directories(o.out_dir);
   DetectTally t;
-  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) detectScene(o, cfg, si, t);
+  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) detectScene(o, cfg, det_cam, si, t);
   writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), t.lines);
   const double n = static_cast<double>(t.n_views);
   const std::string size = std::to_string(cfg.width) + "×" + std::to_string(cfg.height);
@@ -228,7 +226,7 @@ int detectViews(const DetectOptions& o) {
             << " per view at score ≥ τ_conf " << fmt(cfg.occamview.tau_conf) << ", mean score "
             << (t.total ? fmt(t.score_sum / static_cast<double>(t.total)) : std::string("-")) << ")\n";
   if (o.score) {
-    writeScore(o, cfg, t);
+    writeScore(o, cfg, det_cam, t);
     return 0;
   }
   for (const auto& [label, count] : t.labels) std::cout << "  " << label << ": " << count << "\n";

@@ -2,10 +2,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "occamview/core/error.h"
+#include "occamview/core/json_io.h"
 
 namespace occamview {
 namespace {
@@ -112,9 +111,8 @@ std::string runMetricsJson(const RunMetrics& run) {
   return j.dump(2) + "\n";
 }
 
-RunMetrics parseRunMetrics(const std::string& text, const std::string& what) {
-  const json j = json::parse(text, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) throw FormatError(what + ": not a JSON object");
+RunMetrics runMetricsFromJson(const json& j, const std::string& what) {
+  if (!j.is_object()) throw FormatError(what + ": not a JSON object");
   RunMetrics r;
   try {
     r.scene = j.value("scene", "");
@@ -142,15 +140,15 @@ RunMetrics parseRunMetrics(const std::string& text, const std::string& what) {
   return r;
 }
 
-RunMetrics readRunMetrics(const std::string& path) {
-  std::filesystem::path p(path);
-  std::error_code ec;
-  if (std::filesystem::is_directory(p, ec)) p /= "metrics.json";
-  std::ifstream in(p);
-  if (!in) throw IoError("cannot read " + p.string());
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseRunMetrics(ss.str(), p.string());
+RunMetrics parseRunMetrics(const std::string& text, const std::string& what) {
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) throw FormatError(what + ": not a JSON object");
+  return runMetricsFromJson(j, what);
+}
+
+RunMetrics readRunMetrics(const std::string& run_dir) {
+  const std::string path = (std::filesystem::path(run_dir) / "metrics.json").string();
+  return runMetricsFromJson(readJsonFile(path), path);
 }
 
 }  // namespace occamview

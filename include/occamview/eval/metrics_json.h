@@ -41,9 +41,12 @@ EvalMetrics evalMetricsFromJson(const nlohmann::json& j, const std::string& what
 
 /// The metrics.json text of a run.
 std::string runMetricsJson(const RunMetrics& run);
-/// metrics.json parsed; FormatError naming `what` and the field when it is not one.
+/// metrics.json from its JSON value; FormatError naming `what` and the field when it is not one.
+RunMetrics runMetricsFromJson(const nlohmann::json& j, const std::string& what);
+/// The same from its text.
 RunMetrics parseRunMetrics(const std::string& text, const std::string& what);
-/// A run directory's (or a file's) metrics.json; IoError when it cannot be read.
-RunMetrics readRunMetrics(const std::string& path);
+/// A run directory's metrics.json (read by readJsonFile: IoError when it cannot be read,
+/// FormatError when it is not JSON).
+RunMetrics readRunMetrics(const std::string& run_dir);
 
 }  // namespace occamview
