@@ -30,6 +30,13 @@ double number(const json& j, const char* key, double absent, const std::string& 
   return v.get<double>();
 }
 
+// A count (a number >= 0; absent reads as 0).
+std::size_t count(const json& j, const char* key, const std::string& what) {
+  const double n = number(j, key, 0, what);
+  if (!(n >= 0)) throw FormatError(what + "." + key + ": not a count");
+  return static_cast<std::size_t>(n);
+}
+
 PointMetrics pointFromJson(const json& j, const std::string& what) {
   PointMetrics p;
   if (j.is_null()) return p;
@@ -39,9 +46,7 @@ PointMetrics pointFromJson(const json& j, const std::string& what) {
   p.accuracy_samples_cm = number(j, "accuracy_samples_cm", std::nan(""), what);
   p.completion_cm = number(j, "completion_cm", 0, what);
   p.completion_ratio_pct = number(j, "completion_ratio_pct", 0, what);
-  const double n = number(j, "gt_points", 0, what);
-  if (!(n >= 0)) throw FormatError(what + ".gt_points: not a count");
-  p.gt_points = static_cast<std::size_t>(n);
+  p.gt_points = count(j, "gt_points", what);
   return p;
 }
 
@@ -72,8 +77,8 @@ json evalMetricsJson(const EvalMetrics& m) {
 
 EvalMetrics evalMetricsFromJson(const json& j, const std::string& what) {
   EvalMetrics m;
-  m.gaussians = static_cast<std::size_t>(std::max(0.0, number(j, "gaussians", 0, what)));
-  m.recon_points = static_cast<std::size_t>(std::max(0.0, number(j, "recon_points", 0, what)));
+  m.gaussians = count(j, "gaussians", what);
+  m.recon_points = count(j, "recon_points", what);
   m.observable = pointFromJson(member(j, "observable"), what + ".observable");
   m.all = pointFromJson(member(j, "all"), what + ".all");
   m.objects_observable = pointFromJson(member(j, "object_observable"), what + ".object_observable");

@@ -122,6 +122,8 @@ TEST(MetricsJson, BadInputNamesTheFileAndTheField) {
                 .find("budgets[0].observable.completion_cm: not a number"),
             std::string::npos);
   EXPECT_NE(message("{\"budgets\": [{\"frames\": 3}]}").find("budgets[0].budget: missing"), std::string::npos);
+  EXPECT_NE(message("{\"budgets\": [{\"budget\": 40, \"gaussians\": -2}]}").find("budgets[0].gaussians: not a count"),
+            std::string::npos);
   EXPECT_NE(message("{\"scene\": 3, \"budgets\": []}").find("wrong type"), std::string::npos);
   EXPECT_NE(message("not json").find("not a JSON object"), std::string::npos);
   EXPECT_THROW(readRunMetrics("/nonexistent/run"), IoError);
