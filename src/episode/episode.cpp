@@ -350,6 +350,12 @@ Episode::State::TargetOutcome Episode::State::chooseReachable(int t, PlanStepRec
     c.path_length_m = r.length_m();
     c.path_frames = path.size();
     c.rrt_iterations = r.iterations;
+    if (mem) {
+      for (const ObjectCredit& k : diag.chosen_credit) {
+        const ObjectEntry& o = mem->objects().at(k.object);
+        c.credit.push_back({k.object, o.label, o.instances, k.voxels, k.ac});
+      }
+    }
     record.chosen = std::move(c);
     planning_scene.push_back(planningSceneLine(planning_steps, view));
     targets.emplace_back(target.T_W_C.translation(), target.T_W_C.linear().col(2));

@@ -89,6 +89,13 @@ std::string planningLogLine(const PlanStepRecord& r) {
     log["path_length_m"] = c.path_length_m;
     log["path_frames"] = c.path_frames;
     log["rrt_iterations"] = c.rrt_iterations;
+    if (!c.credit.empty()) {
+      nlohmann::json cj = nlohmann::json::array();
+      for (const auto& k : c.credit) {
+        cj.push_back({{"object", k.object}, {"label", k.label}, {"instances", k.instances}, {"voxels", k.voxels}, {"ac", k.ac}});
+      }
+      log["credit"] = cj;
+    }
   }
   log["stage"] = r.stage;
   log["pool_added"] = r.pool_added;

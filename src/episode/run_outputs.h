@@ -1,5 +1,5 @@
 #pragma once
-// The run directory's files other than the frame loop's own (docs/formats.md): timings.json, the
+// The run directory's files other than the frame loop's own (docs/episode.md): timings.json, the
 // end-of-run PLYs and PNGs, objects.json and proxies.ply, one planning log line per planning step,
 // one planning_scene.jsonl line per planned step, and the --dump-planning files. Each writer takes
 // what it writes as arguments; none reads the episode's state.
@@ -45,6 +45,16 @@ struct ChosenRecord {
   double path_length_m = 0;
   std::size_t path_frames = 0;
   int rrt_iterations = 0;
+  /// The chosen view's AC by memory object (SelectionDiagnostics::chosen_credit with the object's
+  /// label and scene instances); empty where the selector gave none.
+  struct Credit {
+    std::size_t object = 0;
+    std::string label;
+    std::vector<std::int32_t> instances;
+    long voxels = 0;
+    double ac = 0;
+  };
+  std::vector<Credit> credit;
 };
 
 /// One planning step: what was detected, how the pool looked, where the agent went (or why not).
@@ -106,7 +116,7 @@ struct SelectionView {
 /// floor, both choices, the memory's boxes and proxy voxels, the grid layer at the chosen height.
 std::string planningSceneLine(int step, const SelectionView& view);
 
-/// One --dump-planning file (schema occamview-planning-dump/1, docs/formats.md): everything
+/// One --dump-planning file (schema occamview-planning-dump/1, docs/method.md): everything
 /// `occamview select` needs to redo the selection.
 std::string planningDumpJson(const SelectionView& view, const PinholeCamera& camera, const std::string& method,
                              const nlohmann::json& occamview_config);

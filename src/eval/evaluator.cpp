@@ -384,6 +384,13 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
     mask[i] = 1;
   }
   for (const auto& [cls, mask] : by_class) m.objects_by_class[cls] = subsetMetrics(g2r, &mask, thr, kNaN);
+  // Per instance: its points' distances in GT order (the same sums as a mask would give).
+  std::map<std::int32_t, std::vector<float>> by_instance;
+  for (std::size_t i = 0; i < obs_obj.size(); ++i)
+    if (obs_obj[i]) by_instance[gt_.instance[i]].push_back(g2r[i]);
+  for (const auto& [id, d] : by_instance) {
+    m.objects_by_instance[id] = {scene_.objects[static_cast<std::size_t>(id)].class_name, subsetMetrics(d, nullptr, thr, kNaN)};
+  }
   if (labels) {
     labels->distance_m = g2r;
     labels->covered.resize(g2r.size());

@@ -1,5 +1,6 @@
 #include "occamview/eval/metrics_json.h"
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 
@@ -71,6 +72,13 @@ json evalMetricsJson(const EvalMetrics& m) {
   json cls = json::object();
   for (const auto& [name, pm] : m.objects_by_class) cls[name] = pointJson(pm, false);
   e["object_observable_by_class"] = cls;
+  json inst = json::object();
+  for (const auto& [id, im] : m.objects_by_instance) {
+    json o = pointJson(im.points, false);
+    o["class"] = im.class_name;
+    inst[std::to_string(id)] = o;
+  }
+  e["object_observable_by_instance"] = inst;
   e["render"] = {{"views", m.render_views}, {"psnr_db", m.psnr_db}, {"ssim", m.ssim}, {"depth_l1_cm", m.depth_l1_cm}};
   return e;
 }
@@ -86,6 +94,18 @@ EvalMetrics evalMetricsFromJson(const json& j, const std::string& what) {
   if (const json cls = member(j, "object_observable_by_class"); cls.is_object()) {
     for (const auto& [name, pm] : cls.items()) {
       m.objects_by_class[name] = pointFromJson(pm, what + ".object_observable_by_class." + name);
+    }
+  }
+  if (const json inst = member(j, "object_observable_by_instance"); inst.is_object()) {
+    for (const auto& [key, o] : inst.items()) {
+      const std::string at = what + ".object_observable_by_instance." + key;
+      std::int32_t id = -1;
+      const auto [end, ec] = std::from_chars(key.data(), key.data() + key.size(), id);
+      if (ec != std::errc() || end != key.data() + key.size() || id < 0) {
+        throw FormatError(at + ": the key is not an instance id (an integer >= 0)");
+      }
+      if (!o.is_object() || !o.contains("class") || !o.at("class").is_string()) throw FormatError(at + ".class: not a string");
+      m.objects_by_instance[id] = {o.at("class").get<std::string>(), pointFromJson(o, at)};
     }
   }
   if (const json r = member(j, "render"); r.is_object()) {

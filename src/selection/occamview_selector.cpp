@@ -268,6 +268,19 @@ OccamViewSelector::Coverage OccamViewSelector::prunedCoverage(const SelectionCon
   return c;
 }
 
+// The chosen view's AC by object (one more whole walk, from the chosen view alone), for the
+// planning log: which objects' proxies a choice was made for.
+void OccamViewSelector::creditChosen(const SelectionContext& ctx, const Candidate& chosen) {
+  const ScopeTimer t(slot(&SelectionProfile::exact_s));
+  const StepProxies& sp = *cache_arrays_;
+  const std::vector<long> voxels = detail::creditByProxy(sp, ctx.grid, ctx.camera, chosen, config_);
+  for (std::size_t j = 0; j < voxels.size(); ++j) {
+    if (voxels[j] == 0) continue;
+    const ObjectProxy& p = *sp.proxies[j];
+    diag_.chosen_credit.push_back({static_cast<std::size_t>(p.object), voxels[j], p.weight * static_cast<double>(voxels[j])});
+  }
+}
+
 struct OccamViewSelector::FloorChoice {
   std::size_t best;
   double s = kNaN, ac_hat = kNaN;  ///< its s (eq. 10) and AC^, NaN where not known exactly
@@ -361,6 +374,7 @@ Selection OccamViewSelector::select(const SelectionContext& ctx, std::span<const
     s.scores.push_back({"ac_items", cov.items});
     s.scores.push_back({"ac_items_walked", cov.items_walked});
   }
+  creditChosen(ctx, candidates[f.best]);
   return s;
 }
 

@@ -269,6 +269,16 @@ std::vector<double> coverage(const StepProxies& sp, const OccupancyGrid& grid, c
   return ac;
 }
 
+std::vector<long> creditByProxy(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
+                                const Candidate& view, const OccamViewConfig& cfg) {
+  std::vector<long> out(sp.proxies.size(), 0);
+  if (sp.proxies.empty()) return out;
+  PositionWalk w(sp, grid, camera, std::span<const Candidate>(&view, 1), {0}, cfg, true);
+  w.advance(std::numeric_limits<std::size_t>::max());
+  for (std::size_t j = 0; j < out.size(); ++j) out[j] = w.credited(0, j);
+  return out;
+}
+
 }  // namespace detail
 
 std::vector<double> proxyCoverage(const std::vector<ObjectProxy>& proxies, const OccupancyGrid& grid, const PinholeCamera& camera,

@@ -97,6 +97,8 @@ class PositionWalk {
   /// proxy by proxy; lo = hi = AC once done.
   double lo(std::size_t m) const { return sum(m, false); }
   double hi(std::size_t m) const { return sum(m, true); }
+  /// Voxels of proxy j (an index of StepProxies::proxies) that member m credits so far.
+  long credited(std::size_t m, std::size_t j) const { return credited_[m * sp_.proxies.size() + j]; }
 
   /// Items are walked in this stride (every 16th, then the next 16th, …): a partial walk has
   /// seen a spread of every object.
@@ -134,5 +136,9 @@ std::vector<std::vector<std::size_t>> byPosition(std::span<const Candidate> cand
 /// Whole walks (exact AC, bound = false) or none (the ray-free bound) at every position.
 std::vector<double> coverage(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
                              std::span<const Candidate> candidates, const OccamViewConfig& cfg, int num_threads, bool bound);
+
+/// The voxels `view` credits, per proxy of sp.proxies (a whole walk; Σ_j w_j·voxels_j is its AC).
+std::vector<long> creditByProxy(const StepProxies& sp, const OccupancyGrid& grid, const PinholeCamera& camera,
+                                const Candidate& view, const OccamViewConfig& cfg);
 
 }  // namespace occamview::detail

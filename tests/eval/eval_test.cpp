@@ -153,6 +153,19 @@ TEST(Evaluator, GroundTruthScoresPerfectAndLabelsCoverage) {
   EXPECT_NEAR(f.all.accuracy_cm, 0.0, 1e-9);
   EXPECT_LT(f.all.completion_ratio_pct, 60.0);
   EXPECT_GT(f.objects_observable.completion_cm, 5.0);
+  // Per instance: the instances' point counts add up to the object group's, and a lone object
+  // instance (the cube, the room's one object) equals its class.
+  std::size_t instance_points = 0;
+  for (const auto& [id, im] : f.objects_by_instance) {
+    EXPECT_FALSE(scene.objects.at(static_cast<std::size_t>(id)).structural);
+    EXPECT_EQ(im.class_name, scene.objects.at(static_cast<std::size_t>(id)).class_name);
+    instance_points += im.points.gt_points;
+  }
+  EXPECT_EQ(instance_points, f.objects_observable.gt_points);
+  ASSERT_EQ(f.objects_by_instance.size(), 1u);
+  const PointMetrics& cube = f.objects_by_instance.begin()->second.points;
+  EXPECT_EQ(cube.completion_cm, f.objects_by_class.at("box").completion_cm);
+  EXPECT_EQ(cube.completion_ratio_pct, f.objects_by_class.at("box").completion_ratio_pct);
   // The mesh area fractions: the floor is 12 of 12 + 12 + 2·(4 + 3)·2.5 + cube.
   const double floor_share = static_cast<double>(floor.size()) / ev.gt().points.size();
   EXPECT_NEAR(floor_share, 12.0 / (24 + 35 + 1.5), 0.01);

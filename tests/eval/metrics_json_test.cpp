@@ -43,6 +43,8 @@ RunMetrics randomRun(std::uint64_t seed) {
     e.metrics.objects_observable = randomPoint(rng, false);
     e.metrics.objects_by_class["chair"] = randomPoint(rng, false);
     e.metrics.objects_by_class["dining table"] = randomPoint(rng, false);
+    e.metrics.objects_by_instance[3] = {"chair", randomPoint(rng, false)};
+    e.metrics.objects_by_instance[12] = {"dining table", randomPoint(rng, false)};
     e.metrics.render_views = 10;
     e.metrics.psnr_db = b == 40 ? std::nan("") : 20.0 + static_cast<double>(rng() % 1000) / 77.0;
     e.metrics.ssim = 0.5;
@@ -87,6 +89,9 @@ TEST(MetricsJson, WriteReadWriteIsTheSameTextAndTheSameValues) {
       ASSERT_EQ(b.metrics.objects_by_class.size(), 2u);
       expectSamePoint(a.metrics.objects_observable, b.metrics.objects_observable, false);
       expectSamePoint(a.metrics.objects_by_class.at("chair"), b.metrics.objects_by_class.at("chair"), false);
+      ASSERT_EQ(b.metrics.objects_by_instance.size(), 2u);
+      EXPECT_EQ(b.metrics.objects_by_instance.at(12).class_name, "dining table");
+      expectSamePoint(a.metrics.objects_by_instance.at(3).points, b.metrics.objects_by_instance.at(3).points, false);
       EXPECT_TRUE(sameNumber(a.metrics.psnr_db, b.metrics.psnr_db));
       EXPECT_TRUE(std::isnan(b.metrics.depth_l1_cm));  // written as null, read as NaN
       EXPECT_EQ(b.metrics.render_views, 10);
@@ -126,6 +131,12 @@ TEST(MetricsJson, BadInputNamesTheFileAndTheField) {
             std::string::npos);
   EXPECT_NE(message("{\"scene\": 3, \"budgets\": []}").find("wrong type"), std::string::npos);
   EXPECT_NE(message("not json").find("not a JSON object"), std::string::npos);
+  EXPECT_NE(message("{\"budgets\": [{\"budget\": 40, \"object_observable_by_instance\": {\"x7\": {\"class\": \"a\"}}}]}")
+                .find("budgets[0].object_observable_by_instance.x7: the key is not an instance id"),
+            std::string::npos);
+  EXPECT_NE(message("{\"budgets\": [{\"budget\": 40, \"object_observable_by_instance\": {\"7\": {}}}]}")
+                .find("object_observable_by_instance.7.class: not a string"),
+            std::string::npos);
   EXPECT_THROW(readRunMetrics("/nonexistent/run"), IoError);
 }
 

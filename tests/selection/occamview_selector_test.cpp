@@ -431,6 +431,55 @@ TEST_F(SelectFixture, OneSelectorAcrossStepsEqualsAFreshOneEachStep) {
   EXPECT_GT(kept_steps, 2);
 }
 
+TEST_F(SelectFixture, ChosenCreditSplitsTheChosenViewsAcByObject) {
+  // Random grids and objects: the chosen view's credit per object is the brute-force AC of that
+  // object's proxy alone, and the parts add up to the chosen view's AC.
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> u(0, 1);
+  int credited_steps = 0, multi = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    OccupancyGrid grid(Aabb{Vec3f::Zero(), Vec3f(2.f, 2.f, 2.f)}, OccupancyGridConfig{});
+    test::randomLabels(grid, rng, 0.4, 0.98);
+    std::vector<ObjectEntry> objs(4);
+    for (auto& o : objs) {
+      o = test::randomBox(rng, 0.1, 0.15);
+      o.weight = 0.2 + 0.7 * u(rng);  // some under τ_conf: they hold no credit
+    }
+    ObjectMemory mem;
+    mem.setObjects(objs);
+    OccamViewConfig cfg;
+    cfg.lambda = 2.0;
+    cfg.tau = 0.5;
+    cfg.prune = trial % 2 == 0;
+    OccamViewSelector sel(cfg);
+    const std::vector<Candidate> c = randomCandidates(rng, 8, 4);
+    const Selection s = sel.select(SelectionContext{grid, cam, &mem, Pose::Identity(), 0}, c);
+    const auto& credit = sel.diagnostics().chosen_credit;
+    const auto prox = extractProxies(mem, grid, cfg.proxy);
+    const std::vector<Candidate> chosen = {c[s.index]};
+    double sum = 0;
+    for (const ObjectCredit& k : credit) {
+      ASSERT_LT(k.object, objs.size());
+      EXPECT_GE(objs[k.object].weight, cfg.tau_conf);
+      EXPECT_GT(k.voxels, 0);
+      std::vector<ObjectProxy> one;
+      for (const auto& p : prox)
+        if (static_cast<std::size_t>(p.object) == k.object) one.push_back(p);
+      ASSERT_EQ(one.size(), 1u);
+      EXPECT_DOUBLE_EQ(k.ac, proxyCoverageReference(one, grid, cam, chosen, cfg)[0]) << trial << " " << k.object;
+      EXPECT_DOUBLE_EQ(k.ac, one[0].weight * static_cast<double>(k.voxels));
+      sum += k.ac;
+    }
+    const double ac = proxyCoverageReference(prox, grid, cam, chosen, cfg)[0];
+    EXPECT_NEAR(sum, ac, 1e-9 * (1 + ac)) << trial;
+    if (s.reason == SelectionReason::kFallback) EXPECT_TRUE(credit.empty()) << trial;
+    credited_steps += !credit.empty();
+    multi += credit.size() > 1;
+  }
+  EXPECT_GT(credited_steps, 4);
+  EXPECT_GT(multi, 0);
+}
+
 TEST_F(SelectFixture, ChairSeenFromTheFrontIsCompletedFromBehind) {
   // A chair-sized object at (2, 2, 0.5) seen from −x: its far (+x) side is UNK.
   const Vec3d x(2, 2, 0.5);

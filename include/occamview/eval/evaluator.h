@@ -93,11 +93,18 @@ struct PointMetrics {
 PointMetrics pointMetrics(const std::vector<Vec3f>& recon, const std::vector<Vec3f>& gt, double threshold_m,
                           std::vector<float>* gt_to_recon_m = nullptr);
 
+/// One object instance's observable GT points (its class from the scene's objects).
+struct InstanceMetrics {
+  std::string class_name;
+  PointMetrics points;
+};
+
 struct EvalMetrics {
   std::size_t recon_points = 0, gaussians = 0;
   PointMetrics all, observable;
-  PointMetrics objects_all, objects_observable;          ///< Object Completion = completion_cm of these
-  std::map<std::string, PointMetrics> objects_by_class;  ///< observable object points per class
+  PointMetrics objects_all, objects_observable;                 ///< Object Completion = completion_cm of these
+  std::map<std::string, PointMetrics> objects_by_class;         ///< observable object points per class
+  std::map<std::int32_t, InstanceMetrics> objects_by_instance;  ///< observable points per object instance
   /// At the held-out views; NaN (null in JSON) when there are none or the map is empty: 0 would read
   /// as a measurement (a depth L1 of 0 as perfect).
   double psnr_db = std::numeric_limits<double>::quiet_NaN(), ssim = std::numeric_limits<double>::quiet_NaN(),
@@ -156,7 +163,7 @@ void writeCoverageLabels(const std::string& path, const Evaluator& ev, const Cov
 
 /// What `occamview eval` prints: {scene, map} and the groups of a metrics.json budget entry
 /// (evalMetricsJson: observable, all, object_observable, object_all, object_observable_by_class,
-/// render, gaussians, recon_points).
+/// object_observable_by_instance, render, gaussians, recon_points).
 std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m);
 
 }  // namespace occamview

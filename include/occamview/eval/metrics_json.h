@@ -1,8 +1,9 @@
 #pragma once
 // metrics.json, the one schema of evaluation results: its writer and its reader. Each budget entry
 // holds where the run stood (frames, path) and the evaluation in groups: observable, all,
-// object_observable, object_all, object_observable_by_class and render. `occamview eval` writes
-// the same groups for one map (evaluationJson). docs/formats.md describes every field.
+// object_observable, object_all, object_observable_by_class, object_observable_by_instance and
+// render. `occamview eval` writes the same groups for one map (evaluationJson); docs/episode.md
+// describes the run directory.
 
 #include <cstdint>
 #include <nlohmann/json.hpp>

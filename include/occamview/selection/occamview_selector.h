@@ -34,7 +34,8 @@ class OccamViewSelector : public ViewSelector {
   /// objects_used, proxy_voxels, ac_positions (positions walked), positions, and ac_max_upper
   /// (the upper end of the maximum's bracket) when the choice was decided without the exact maximum;
   /// note: the fallback reason (memory_empty, no_proxy_voxels, zero_coverage) or empty.
-  /// The diagnostics: candidate_ac and C_floor (floor_set, empty on fallback).
+  /// The diagnostics: candidate_ac, C_floor (floor_set, empty on fallback) and the chosen view's
+  /// AC by object (chosen_credit).
   Selection select(const SelectionContext& context, std::span<const Candidate> candidates) override;
   std::string name() const override { return "occamview"; }
   bool needsObjectMemory() const override { return true; }
@@ -58,6 +59,7 @@ class OccamViewSelector : public ViewSelector {
   Coverage exactCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates);
   Coverage prunedCoverage(const SelectionContext& ctx, std::span<const Candidate> candidates, const std::vector<double>& geo_hat);
   FloorChoice chooseOnFloor(const Coverage& cov, const std::vector<double>& geo_hat, double ac_max) const;
+  void creditChosen(const SelectionContext& ctx, const Candidate& chosen);
 
   SelectionProfile* profile_ = nullptr;
   SelectionDiagnostics diag_;

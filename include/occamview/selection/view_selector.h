@@ -52,9 +52,18 @@ struct Selection {
 /// What a selector found out about the whole candidate set beyond its choice (OccamView, ac-only).
 /// The selector keeps the record of its last select(); the planning log, the planning dumps and the
 /// viewer's planning_scene.jsonl serialise it.
+/// One object's part of the chosen view's AC (eq. 9): the proxy voxels of U_j it credits.
+struct ObjectCredit {
+  std::size_t object = 0;  ///< index into the selection memory's objects()
+  long voxels = 0;
+  double ac = 0;  ///< w_j · voxels
+};
+
 struct SelectionDiagnostics {
   std::vector<double> candidate_ac;    ///< AC per candidate (NaN where pruning left it out); empty: none
   std::vector<std::size_t> floor_set;  ///< indices of C_floor (empty on fallback)
+  /// The chosen view's AC by object, objects it credits only (empty on fallback and where AC = 0).
+  std::vector<ObjectCredit> chosen_credit;
 };
 
 /// Wall time of select()'s parts, summed over calls (for benchmarks and timings.json; outputs do
