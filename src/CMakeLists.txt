@@ -160,6 +160,7 @@ add_library(occamview_experiment
   experiment/report.cpp
   experiment/report_data.cpp
   experiment/report_figures.cpp
+  experiment/report_objects.cpp
   experiment/report_table.cpp
   experiment/statistics.cpp
   experiment/step_figure.cpp

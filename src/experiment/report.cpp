@@ -240,6 +240,13 @@ void objectClassTable(const SetView& sv, ReportSummary& sum) {
   if (!oc.rows.empty()) sum.tables.push_back(oc);
 }
 
+// The objects the method's choices were made for (report_objects.cpp).
+void creditTables(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum) {
+  std::vector<std::string> figs;
+  creditedObjectTables(sv.rs, sv.set, sv.base, sv.others, sv.objectBudget(), fig_dir, sum.tables, figs);
+  for (const auto& f : figs) addFigure(sum, f);
+}
+
 // What the frames went to: planning steps, paths, look-arounds, proxies in view, levels.
 void behaviourTables(const SetView& sv, ReportSummary& sum) {
   [[maybe_unused]] const ResultSet& rs = sv.rs;
@@ -436,6 +443,7 @@ ReportSummary writeReport(const std::vector<std::string>& dirs, const std::strin
     statsTable(v, sum);
     floorTables(v, fig_dir, sum);
     objectClassTable(v, sum);
+    creditTables(v, fig_dir, sum);
     behaviourTables(v, sum);
     if (v.ablation) ablationTable(v, sum);
     setFigures(v, fig_dir, sum);

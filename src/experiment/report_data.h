@@ -14,6 +14,7 @@
 #include "occamview/core/pose.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/protocol.h"
+#include "occamview/experiment/report.h"
 
 namespace occamview::report_detail {
 
@@ -83,6 +84,14 @@ LabelledPoints readCoverage(const fs::path& ply);
 void topDown(const fs::path& base, const LabelledPoints& lp, const std::vector<std::uint8_t>& keep,
              const std::function<Rgb(std::size_t)>& colour, const std::string& title,
              const std::vector<std::pair<std::string, Rgb>>& legend, double px_per_m);
+
+// Object Completion of the objects credited at a chosen step (planning.jsonl "credit"), each
+// method against `base` at `budget`: a summary (credited, never credited, per class) and a table
+// per object (report_objects.cpp), and figures of the objects with the largest differences
+// (their file names appended to figure_files).
+void creditedObjectTables(const ResultSet& rs, const std::string& set, const std::string& base,
+                          const std::vector<std::string>& others, int budget, const fs::path& fig_dir, std::vector<Table>& tables,
+                          std::vector<std::string>& figure_files);
 
 inline const Rgb kCovered{0.16, 0.67, 0.24}, kMissing{0.82, 0.16, 0.16}, kBoth{0.62, 0.62, 0.62}, kOnlyB{0.86, 0.0, 0.86},
     kOnlyA{0.12, 0.43, 0.9};

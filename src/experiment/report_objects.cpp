@@ -37,9 +37,9 @@ struct ObjectPair {
   std::string scene, class_name;
   std::int32_t instance = 0;
   std::uint64_t seed = 0;
-  int steps = 0;                           ///< planned steps that credited it (method's episode)
-  double base_cm = 0, method_cm = 0;       ///< Obj. Comp.
-  double base_pct = 0, method_pct = 0;     ///< C.R. of its points
+  int steps = 0;                        ///< planned steps that credited it (method's episode)
+  double base_cm = 0, method_cm = 0;    ///< Obj. Comp.
+  double base_pct = 0, method_pct = 0;  ///< C.R. of its points
   const EpisodeRecord *base = nullptr, *method = nullptr;
 };
 
@@ -62,8 +62,17 @@ Split objectPairs(const ResultSet& rs, const std::string& base, const std::strin
         const PointMetrics &a = it->second.points, &b = mb.points;
         if (std::isnan(a.completion_cm) || std::isnan(b.completion_cm)) continue;
         const auto c = credited.find(id);
-        ObjectPair p{rb.scene, mb.class_name, id, rb.seed, c == credited.end() ? 0 : c->second,
-                     a.completion_cm, b.completion_cm, a.completion_ratio_pct, b.completion_ratio_pct, &ra, &rb};
+        ObjectPair p{rb.scene,
+                     mb.class_name,
+                     id,
+                     rb.seed,
+                     c == credited.end() ? 0 : c->second,
+                     a.completion_cm,
+                     b.completion_cm,
+                     a.completion_ratio_pct,
+                     b.completion_ratio_pct,
+                     &ra,
+                     &rb};
         (p.steps > 0 ? out.credited : out.uncredited).push_back(p);
       }
     }
@@ -80,8 +89,13 @@ std::vector<std::string> deltaCells(const std::vector<ObjectPair>& v) {
     dcr.push_back(p.method_pct - p.base_pct);
   }
   const Interval ci = bootstrapMeanCi(d);
-  return {std::to_string(v.size()), figures::f2(mean(a)), figures::f2(mean(b)), signedF2(mean(d)), "[" + figures::f2(ci.lo) + ", " + figures::f2(ci.hi) + "]",
-          pText(wilcoxonSignedRankP(d)), signedF2(mean(dcr))};
+  return {std::to_string(v.size()),
+          figures::f2(mean(a)),
+          figures::f2(mean(b)),
+          signedF2(mean(d)),
+          "[" + figures::f2(ci.lo) + ", " + figures::f2(ci.hi) + "]",
+          pText(wilcoxonSignedRankP(d)),
+          signedF2(mean(dcr))};
 }
 
 // Orthographic views of one object's observable GT points, coloured by coverage: top (x–y),
@@ -113,7 +127,8 @@ void objectFigure(const fs::path& file, const ObjectPair& p, const std::string& 
         cairo_set_source_rgb(cr, 0, 0, 0);
         figures::text(cr, 10, 18,
                       p.scene + " / " + p.class_name + " #" + std::to_string(p.instance) + ", seed " + std::to_string(p.seed) +
-                          ", f" + std::to_string(budget) + ": Obj. Comp. " + figures::f2(p.base_cm) + " → " + figures::f2(p.method_cm) + " cm",
+                          ", f" + std::to_string(budget) + ": Obj. Comp. " + figures::f2(p.base_cm) + " → " +
+                          figures::f2(p.method_cm) + " cm",
                       12);
         for (int v = 0; v < 3; ++v) figures::text(cr, left + v * (panel + gap) + panel / 2, top - 6, names[v], 11, true);
         for (int row = 0; row < 2; ++row) {
@@ -160,13 +175,15 @@ void objectFigure(const fs::path& file, const ObjectPair& p, const std::string& 
 }  // namespace
 
 void creditedObjectTables(const ResultSet& rs, const std::string& set, const std::string& base,
-                          const std::vector<std::string>& others, int budget, const fs::path& fig_dir,
-                          std::vector<Table>& tables, std::vector<std::string>& figure_files) {
+                          const std::vector<std::string>& others, int budget, const fs::path& fig_dir, std::vector<Table>& tables,
+                          std::vector<std::string>& figure_files) {
   const std::string fb = "_f" + std::to_string(budget);
   Table per_object{"objcredit_" + set + fb,
                    set + " at f" + std::to_string(budget) +
                        ": Object Completion of each object credited at a chosen step (its proxies held part of the "
-                       "chosen view's AC), method − " + base + ", paired over the seeds where it was credited; 95 % "
+                       "chosen view's AC), method − " +
+                       base +
+                       ", paired over the seeds where it was credited; 95 % "
                        "bootstrap CI, Wilcoxon p; best first",
                    {"method", "scene", "object", "class", "seeds", "steps credited", "Obj. Comp. " + base + " (cm)",
                     "Obj. Comp. method (cm)", "Δ (cm)", "95 % CI", "p", "ΔC.R. (%)"},
@@ -175,8 +192,8 @@ void creditedObjectTables(const ResultSet& rs, const std::string& set, const std
                 set + " at f" + std::to_string(budget) + ": Object Completion, method − " + base +
                     ", over (scene, seed, object) pairs: the objects credited at a chosen step, those never credited, "
                     "and the credited ones per class (classes with at least 3 pairs)",
-                {"method", "objects", "pairs", "Obj. Comp. " + base + " (cm)", "Obj. Comp. method (cm)", "Δ (cm)", "95 % CI",
-                 "p", "ΔC.R. (%)"},
+                {"method", "objects", "pairs", "Obj. Comp. " + base + " (cm)", "Obj. Comp. method (cm)", "Δ (cm)", "95 % CI", "p",
+                 "ΔC.R. (%)"},
                 {}};
   for (const auto& m : others) {
     const Split s = objectPairs(rs, base, m, budget);
@@ -191,7 +208,8 @@ void creditedObjectTables(const ResultSet& rs, const std::string& set, const std
     std::map<std::string, std::vector<ObjectPair>> by_class;
     for (const auto& p : s.credited) by_class[p.class_name].push_back(p);
     std::vector<std::pair<std::string, std::vector<ObjectPair>>> classes(by_class.begin(), by_class.end());
-    std::stable_sort(classes.begin(), classes.end(), [](const auto& a, const auto& b) { return a.second.size() > b.second.size(); });
+    std::stable_sort(classes.begin(), classes.end(),
+                     [](const auto& a, const auto& b) { return a.second.size() > b.second.size(); });
     for (const auto& [cls, v] : classes)
       if (v.size() >= 3) row("credited: " + cls, v);
 
