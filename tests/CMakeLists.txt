@@ -65,6 +65,9 @@ set_source_files_properties(objects/objects_test.cpp PROPERTIES COMPILE_OPTIONS 
 occamview_test(experiment_unit_test experiment/statistics_protocol_test.cpp)
 target_link_libraries(experiment_unit_test PRIVATE occamview_experiment)
 target_compile_definitions(experiment_unit_test PRIVATE OCCAMVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(experiment_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/src/experiment)  # the report's internals
+pkg_check_modules(TEST_CAIRO REQUIRED IMPORTED_TARGET cairo)  # report_data.h draws with it
+target_link_libraries(experiment_unit_test PRIVATE PkgConfig::TEST_CAIRO)
 occamview_test(experiment_test INTEGRATION experiment/experiment_test.cpp)
 target_link_libraries(experiment_test PRIVATE occamview_experiment)
 target_compile_definitions(experiment_test PRIVATE OCCAMVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -102,6 +102,7 @@ std::vector<std::string> deltaCells(const std::vector<ObjectPair>& v) {
 // front (x–z) and side (y–z), one row per episode.
 void objectFigure(const fs::path& file, const ObjectPair& p, const std::string& base, const std::string& method, int budget) {
   const std::string ply = "coverage_f" + std::to_string(budget) + ".ply";
+  if (!fs::exists(fs::path(p.base->dir) / ply) || !fs::exists(fs::path(p.method->dir) / ply)) return;  // save_labels off
   const LabelledPoints A = readCoverage(fs::path(p.base->dir) / ply), B = readCoverage(fs::path(p.method->dir) / ply);
   if (A.p.size() != B.p.size()) return;
   std::vector<std::size_t> idx;

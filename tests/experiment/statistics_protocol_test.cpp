@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -16,6 +17,7 @@
 #include "occamview/experiment/sweep.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/scene/scene_io.h"
+#include "report_data.h"
 #include "test_utils.h"
 
 namespace occamview {
@@ -105,6 +107,70 @@ TEST(Sweep, ShardTextIsIOverNWithIBelowN) {
   }
 }
 
+TEST(CreditedObjects, PairsAndDifferencesByHand) {
+  // Two seeds of one scene. Seed 0: object 4 credited at two steps, object 7 never; seed 1:
+  // object 4 credited once, object 9 credited but absent from the baseline's metrics (no pair).
+  test::TempDir dir;
+  auto episode = [&](const std::string& method, std::uint64_t seed, std::map<std::int32_t, double> comp,
+                     const std::vector<std::vector<int>>& credit) {
+    report_detail::EpisodeRecord r;
+    r.scene = "room";
+    r.method = method;
+    r.seed = seed;
+    r.dir = dir.str(method + std::to_string(seed));
+    fs::create_directories(r.dir);
+    std::ofstream log(fs::path(r.dir) / "planning.jsonl");
+    for (const auto& ids : credit) {
+      nlohmann::json c = nlohmann::json::array();
+      for (int id : ids) c.push_back({{"object", 0}, {"label", "x"}, {"instances", {id}}, {"voxels", 3}, {"ac", 2.7}});
+      log << nlohmann::json{{"frame", 0}, {"credit", c}}.dump() << "\n";
+    }
+    log << nlohmann::json{{"frame", 9}}.dump() << "\n";  // a step without credit
+    BudgetRecord b;
+    b.budget = 160;
+    for (const auto& [id, cm] : comp) {
+      InstanceMetrics im{id == 7 ? "lamp" : "chair", {}};
+      im.points.completion_cm = cm;
+      im.points.completion_ratio_pct = 10 * cm;
+      im.points.gt_points = 100;
+      b.metrics.objects_by_instance[id] = im;
+    }
+    r.metrics.budgets.push_back(b);
+    return r;
+  };
+  report_detail::ResultSet rs;
+  rs.episodes = {episode("geometric", 0, {{4, 5.0}, {7, 2.0}}, {}), episode("occamview", 0, {{4, 3.0}, {7, 2.5}}, {{4}, {4}}),
+                 episode("geometric", 1, {{4, 6.0}}, {}), episode("occamview", 1, {{4, 5.5}, {9, 1.0}}, {{4, 9}})};
+  std::vector<Table> tables;
+  std::vector<std::string> figures;
+  report_detail::creditedObjectTables(rs, "s", "geometric", {"occamview"}, 160, dir.str("fig"), tables, figures);
+  ASSERT_EQ(tables.size(), 2u);
+  const Table& sum = tables[0];
+  ASSERT_EQ(sum.id, "objcredit_summary_s_f160");
+  ASSERT_GE(sum.rows.size(), 2u);
+  // credited: object 4 at both seeds, Δ = (3 − 5 + 5.5 − 6) / 2 = −1.25 cm, ΔC.R. −12.5 points.
+  EXPECT_EQ(sum.rows[0][1], "credited");
+  EXPECT_EQ(sum.rows[0][2], "2");
+  EXPECT_EQ(sum.rows[0][3], "5.50");
+  EXPECT_EQ(sum.rows[0][4], "4.25");
+  EXPECT_EQ(sum.rows[0][5], "-1.25");
+  EXPECT_EQ(sum.rows[0][8], "-12.50");
+  // never credited: object 7 at seed 0, Δ = +0.5.
+  EXPECT_EQ(sum.rows[1][1], "never credited");
+  EXPECT_EQ(sum.rows[1][2], "1");
+  EXPECT_EQ(sum.rows[1][5], "+0.50");
+  const Table& per = tables[1];
+  ASSERT_EQ(per.id, "objcredit_s_f160");
+  ASSERT_EQ(per.rows.size(), 1u);
+  EXPECT_EQ(per.rows[0][1], "room");
+  EXPECT_EQ(per.rows[0][2], "4");
+  EXPECT_EQ(per.rows[0][3], "chair");
+  EXPECT_EQ(per.rows[0][4], "2");  // seeds
+  EXPECT_EQ(per.rows[0][5], "3");  // steps credited: 2 + 1
+  EXPECT_EQ(per.rows[0][8], "-1.25");
+  EXPECT_TRUE(figures.empty()) << "no coverage labels, no figure";
+}
+
 }  // namespace
 }  // namespace occamview
 
@@ -140,6 +206,5 @@ TEST(FloorAnalysis, RatiosCountsAndTheDistanceShareByHand) {
   // Distance shares: step 1 all of the gap (1), step 2 none (0): median 0.5.
   EXPECT_NEAR(s.median_distance_share, 0.5, 1e-12);
 }
-
 }  // namespace
 }  // namespace occamview
