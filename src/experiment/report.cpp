@@ -58,10 +58,10 @@ void addFigure(ReportSummary& sum, const std::string& name) { sum.figures.push_b
 
 // Main results per budget (Comp., C.R., Acc. with CIs and the change) and per scene at f80/f160.
 void mainTables(const SetView& sv, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string &set = sv.set, &base = sv.base;
+  const std::vector<int>& budgets = sv.budgets;
+  const std::vector<std::string>& others = sv.others;
   Table t{"main_" + set,
           set + ": main results (observable GT; mean ± 95 % CI over scenes, seeds averaged within a scene)",
           {"budget"},
@@ -111,10 +111,10 @@ void mainTables(const SetView& sv, ReportSummary& sum) {
 // method against the protocol's baseline, and against its own `baseline` where it names one
 // (then a column says which; without any, the table keeps its plain layout).
 void statsTable(const SetView& sv, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string &set = sv.set, &base = sv.base;
+  const std::vector<int>& budgets = sv.budgets;
+  const std::vector<std::string>& others = sv.others;
   std::vector<std::pair<std::string, std::string>> pairs;  // (method, against)
   bool explicit_baselines = false;
   for (const auto& m : others) pairs.push_back({m, base});
@@ -162,10 +162,9 @@ void statsTable(const SetView& sv, ReportSummary& sum) {
 
 // The geo-floor per planning step (why it is as small as it is), for the methods that have one.
 void floorTables(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string& set = sv.set;
+  const std::vector<int>& budgets = sv.budgets;
   std::vector<std::pair<std::string, std::vector<FloorStep>>> by_method;
   double tau = 0.85;
   for (const auto& m : rs.protocol.methods) {
@@ -188,10 +187,9 @@ void floorTables(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum)
 // baseline, paired over (scene, seed) where both runs observed the class, at f160 (or the last
 // budget). Completion is lower-is-better; the C.R. columns are the class's completion ratio.
 void objectClassTable(const SetView& sv, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string &set = sv.set, &base = sv.base;
+  const std::vector<std::string>& others = sv.others;
   const int b = sv.objectBudget();
   const std::map<std::string, PointMetrics> none;
   auto classes = [&](const EpisodeRecord& r) -> const std::map<std::string, PointMetrics>& {
@@ -249,10 +247,9 @@ void creditTables(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum
 
 // What the frames went to: planning steps, paths, look-arounds, proxies in view, levels.
 void behaviourTables(const SetView& sv, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string& set = sv.set;
+  const std::vector<int>& budgets = sv.budgets;
   std::vector<BehaviourInput> in;
   for (const auto& sc : rs.protocol.scenes)
     for (const auto& m : rs.protocol.methods)
@@ -268,10 +265,9 @@ void behaviourTables(const SetView& sv, ReportSummary& sum) {
 
 // One row per method at the (last) budget: scene C.R., Completion, Accuracy, Object Completion.
 void ablationTable(const SetView& sv, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string &set = sv.set, &base = sv.base;
+  const std::vector<int>& budgets = sv.budgets;
   const int b = budgets.back();
   Table ab{"ablation_" + set,
            set + " at f" + std::to_string(b) + " (observable GT; mean ± 95 % CI over scenes)",
@@ -288,10 +284,10 @@ void ablationTable(const SetView& sv, ReportSummary& sum) {
 
 // C.R. and Completion over budgets, and the per-scene ΔC.R. bars of every method.
 void setFigures(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string& set = sv.set;
+  const std::vector<int>& budgets = sv.budgets;
+  const std::vector<std::string>& others = sv.others;
   if (budgets.size() > 1) {
     lineFigure(fig_dir / (set + "_cr"), rs, "cr", "C.R. obs (%)");
     addFigure(sum, set + "_cr.png");
@@ -309,10 +305,10 @@ void setFigures(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum) 
 // Longer than 80 lines: one pass over the coverage files of each (scene, budget), drawing each
 // figure from the points it has read.
 void topDownFigures(const SetView& sv, const fs::path& fig_dir, ReportSummary& sum) {
-  [[maybe_unused]] const ResultSet& rs = sv.rs;
-  [[maybe_unused]] const std::string &set = sv.set, &base = sv.base;
-  [[maybe_unused]] const std::vector<int>& budgets = sv.budgets;
-  [[maybe_unused]] const std::vector<std::string>& others = sv.others;
+  const ResultSet& rs = sv.rs;
+  const std::string &set = sv.set, &base = sv.base;
+  const std::vector<int>& budgets = sv.budgets;
+  const std::vector<std::string>& others = sv.others;
   const std::string other = others.front();
   const std::uint64_t seed = rs.protocol.seeds.front();
   for (const auto& sc : rs.protocol.scenes) {
