@@ -376,18 +376,17 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   std::vector<std::uint8_t> obs_obj(g2r.size());
   for (std::size_t i = 0; i < obs_obj.size(); ++i) obs_obj[i] = observable_[i] && is_object_[i];
   m.objects_observable = subsetMetrics(g2r, &obs_obj, thr, kNaN);
+  // Per class a mask; per instance its points' distances in GT order (the same sums as a mask).
   std::map<std::string, std::vector<std::uint8_t>> by_class;
+  std::map<std::int32_t, std::vector<float>> by_instance;
   for (std::size_t i = 0; i < obs_obj.size(); ++i) {
     if (!obs_obj[i]) continue;
     auto& mask = by_class[scene_.objects[static_cast<std::size_t>(gt_.instance[i])].class_name];
     if (mask.empty()) mask.assign(obs_obj.size(), 0);
     mask[i] = 1;
+    by_instance[gt_.instance[i]].push_back(g2r[i]);
   }
   for (const auto& [cls, mask] : by_class) m.objects_by_class[cls] = subsetMetrics(g2r, &mask, thr, kNaN);
-  // Per instance: its points' distances in GT order (the same sums as a mask would give).
-  std::map<std::int32_t, std::vector<float>> by_instance;
-  for (std::size_t i = 0; i < obs_obj.size(); ++i)
-    if (obs_obj[i]) by_instance[gt_.instance[i]].push_back(g2r[i]);
   for (const auto& [id, d] : by_instance) {
     m.objects_by_instance[id] = {scene_.objects[static_cast<std::size_t>(id)].class_name, subsetMetrics(d, nullptr, thr, kNaN)};
   }

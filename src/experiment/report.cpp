@@ -205,20 +205,16 @@ void objectClassTable(const SetView& sv, ReportSummary& sum) {
            {}};
   for (const auto& m : others) {
     std::map<std::string, std::vector<std::array<double, 4>>> per;  // class → (comp base, comp m, cr base, cr m)
-    for (const auto& ra : rs.episodes) {
-      if (ra.method != base) continue;
-      for (const auto& rb : rs.episodes) {
-        if (rb.method != m || rb.scene != ra.scene || rb.seed != ra.seed) continue;
-        const auto &ca = classes(ra), &cb = classes(rb);
-        for (const auto& [cls, va] : ca) {
-          const auto it = cb.find(cls);
-          if (it == cb.end()) continue;
-          const PointMetrics& vb = it->second;
-          if (std::isnan(va.completion_cm) || std::isnan(vb.completion_cm)) continue;  // null: no point of the class
-          per[cls].push_back({va.completion_cm, vb.completion_cm, va.completion_ratio_pct, vb.completion_ratio_pct});
-        }
+    forEachPair(rs, base, m, [&](const EpisodeRecord& ra, const EpisodeRecord& rb) {
+      const auto &ca = classes(ra), &cb = classes(rb);
+      for (const auto& [cls, va] : ca) {
+        const auto it = cb.find(cls);
+        if (it == cb.end()) continue;
+        const PointMetrics& vb = it->second;
+        if (std::isnan(va.completion_cm) || std::isnan(vb.completion_cm)) continue;  // null: no point of the class
+        per[cls].push_back({va.completion_cm, vb.completion_cm, va.completion_ratio_pct, vb.completion_ratio_pct});
       }
-    }
+    });
     std::vector<std::pair<std::string, std::vector<std::array<double, 4>>>> rows(per.begin(), per.end());
     std::stable_sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.second.size() > y.second.size(); });
     for (const auto& [cls, v] : rows) {

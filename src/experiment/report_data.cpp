@@ -136,6 +136,15 @@ std::vector<double> values(const std::map<std::string, double>& m) {
 }
 
 // Paired differences method − baseline over the scenes both have.
+void forEachPair(const ResultSet& rs, const std::string& base, const std::string& method,
+                 const std::function<void(const EpisodeRecord&, const EpisodeRecord&)>& f) {
+  for (const auto& ra : rs.episodes) {
+    if (ra.method != base) continue;
+    for (const auto& rb : rs.episodes)
+      if (rb.method == method && rb.scene == ra.scene && rb.seed == ra.seed) f(ra, rb);
+  }
+}
+
 std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const std::map<std::string, double>& base) {
   std::vector<double> d;
   for (const auto& [s, v] : a) {

@@ -61,6 +61,10 @@ std::map<std::string, double> sceneMeans(const ResultSet& rs, const std::string&
 
 std::vector<double> values(const std::map<std::string, double>& m);
 
+// Each (scene, seed) that has an episode of `base` and of `method`: f(base's, method's), in the
+// order of the results.
+void forEachPair(const ResultSet& rs, const std::string& base, const std::string& method,
+                 const std::function<void(const EpisodeRecord&, const EpisodeRecord&)>& f);
 // Paired differences method − baseline over the scenes both have.
 std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const std::map<std::string, double>& base);
 

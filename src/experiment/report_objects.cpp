@@ -49,34 +49,30 @@ struct Split {
 
 Split objectPairs(const ResultSet& rs, const std::string& base, const std::string& method, int budget) {
   Split out;
-  for (const auto& rb : rs.episodes) {
-    if (rb.method != method) continue;
-    for (const auto& ra : rs.episodes) {
-      if (ra.method != base || ra.scene != rb.scene || ra.seed != rb.seed) continue;
-      const BudgetRecord *ea = ra.metrics.at(budget), *eb = rb.metrics.at(budget);
-      if (!ea || !eb) continue;
-      const std::map<std::int32_t, int> credited = creditedInstances(rb);
-      for (const auto& [id, mb] : eb->metrics.objects_by_instance) {
-        const auto it = ea->metrics.objects_by_instance.find(id);
-        if (it == ea->metrics.objects_by_instance.end()) continue;
-        const PointMetrics &a = it->second.points, &b = mb.points;
-        if (std::isnan(a.completion_cm) || std::isnan(b.completion_cm)) continue;
-        const auto c = credited.find(id);
-        ObjectPair p{rb.scene,
-                     mb.class_name,
-                     id,
-                     rb.seed,
-                     c == credited.end() ? 0 : c->second,
-                     a.completion_cm,
-                     b.completion_cm,
-                     a.completion_ratio_pct,
-                     b.completion_ratio_pct,
-                     &ra,
-                     &rb};
-        (p.steps > 0 ? out.credited : out.uncredited).push_back(p);
-      }
+  forEachPair(rs, base, method, [&](const EpisodeRecord& ra, const EpisodeRecord& rb) {
+    const BudgetRecord *ea = ra.metrics.at(budget), *eb = rb.metrics.at(budget);
+    if (!ea || !eb) return;
+    const std::map<std::int32_t, int> credited = creditedInstances(rb);
+    for (const auto& [id, mb] : eb->metrics.objects_by_instance) {
+      const auto it = ea->metrics.objects_by_instance.find(id);
+      if (it == ea->metrics.objects_by_instance.end()) continue;
+      const PointMetrics &a = it->second.points, &b = mb.points;
+      if (std::isnan(a.completion_cm) || std::isnan(b.completion_cm)) continue;
+      const auto c = credited.find(id);
+      ObjectPair p{rb.scene,
+                   mb.class_name,
+                   id,
+                   rb.seed,
+                   c == credited.end() ? 0 : c->second,
+                   a.completion_cm,
+                   b.completion_cm,
+                   a.completion_ratio_pct,
+                   b.completion_ratio_pct,
+                   &ra,
+                   &rb};
+      (p.steps > 0 ? out.credited : out.uncredited).push_back(p);
     }
-  }
+  });
   return out;
 }
 
@@ -233,7 +229,7 @@ void creditedObjectTables(const ResultSet& rs, const std::string& set, const std
     // The objects with the largest gain and the largest loss, each at its seed of largest |Δ|.
     std::vector<const std::vector<ObjectPair>*> shown;
     for (std::size_t k = 0; k < order.size() && k < 3; ++k) shown.push_back(order[k].second);
-    if (!order.empty() && order.back().first > 0) shown.push_back(order.back().second);
+    if (order.size() > 3 && order.back().first > 0) shown.push_back(order.back().second);
     for (std::size_t k = 0; k < shown.size(); ++k) {
       const ObjectPair* best = &shown[k]->front();
       for (const auto& p : *shown[k])

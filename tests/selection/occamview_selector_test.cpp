@@ -472,7 +472,9 @@ TEST_F(SelectFixture, ChosenCreditSplitsTheChosenViewsAcByObject) {
     }
     const double ac = proxyCoverageReference(prox, grid, cam, chosen, cfg)[0];
     EXPECT_NEAR(sum, ac, 1e-9 * (1 + ac)) << trial;
-    if (s.reason == SelectionReason::kFallback) EXPECT_TRUE(credit.empty()) << trial;
+    if (s.reason == SelectionReason::kFallback) {
+      EXPECT_TRUE(credit.empty()) << trial;
+    }
     credited_steps += !credit.empty();
     multi += credit.size() > 1;
   }

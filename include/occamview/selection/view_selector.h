@@ -49,9 +49,6 @@ struct Selection {
   std::string note;  ///< e.g. the fallback reason
 };
 
-/// What a selector found out about the whole candidate set beyond its choice (OccamView, ac-only).
-/// The selector keeps the record of its last select(); the planning log, the planning dumps and the
-/// viewer's planning_scene.jsonl serialise it.
 /// One object's part of the chosen view's AC (eq. 9): the proxy voxels of U_j it credits.
 struct ObjectCredit {
   std::size_t object = 0;  ///< index into the selection memory's objects()
@@ -59,6 +56,9 @@ struct ObjectCredit {
   double ac = 0;  ///< w_j · voxels
 };
 
+/// What a selector found out about the whole candidate set beyond its choice (OccamView, ac-only).
+/// The selector keeps the record of its last select(); the planning log, the planning dumps and the
+/// viewer's planning_scene.jsonl serialise it.
 struct SelectionDiagnostics {
   std::vector<double> candidate_ac;    ///< AC per candidate (NaN where pruning left it out); empty: none
   std::vector<std::size_t> floor_set;  ///< indices of C_floor (empty on fallback)
