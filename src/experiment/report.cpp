@@ -124,25 +124,18 @@ void statsTable(const SetView& sv, ReportSummary& sum) {
     if (m.baseline != base) pairs.push_back({m.name, m.baseline});
   }
   std::vector<std::string> header = {
-      "method",  "budget", "scenes",           "ΔC.R. (%)",          "95 % CI",        "p", "ΔComp. (cm)",
-      "95 % CI", "p",      "ΔObj. Comp. (cm)", "changed choice (%)", "mean floor size"};
+      "method", "budget",           "scenes",          "ΔC.R. (%)",          "95 % CI",        "p", "ΔComp. (cm)", "95 % CI",
+      "p",      "ΔObj. Comp. (cm)", "steps / episode", "changed choice (%)", "mean floor size"};
   if (explicit_baselines) header.insert(header.begin() + 1, "against");
   Table st{"stats_" + set,
            set + ": method − " + (explicit_baselines ? std::string("baseline") : base) +
-               " (paired over scene means; bootstrap 95 % CI resampling scenes; Wilcoxon signed-rank p)",
+               " (paired over scene means; bootstrap 95 % CI resampling scenes; Wilcoxon signed-rank p; planning "
+               "steps, changed choices and floor size over the steps before each budget)",
            header,
            {}};
   for (const auto& [m, against] : pairs) {
-    int steps = 0, changed = 0, fn = 0;
-    double fs_ = 0;
-    for (const auto& r : rs.episodes) {
-      if (r.method != m) continue;
-      steps += r.steps;
-      changed += r.changed;
-      fs_ += r.floor_sum;
-      fn += r.floor_n;
-    }
     for (int b : budgets) {
+      const StepCounts c = countSteps(rs, m, b);
       const auto dcr = pairedDiffs(sceneMeans(rs, m, b, "cr"), sceneMeans(rs, against, b, "cr"));
       const auto dco = pairedDiffs(sceneMeans(rs, m, b, "comp"), sceneMeans(rs, against, b, "comp"));
       const auto dob = pairedDiffs(sceneMeans(rs, m, b, "objcomp"), sceneMeans(rs, against, b, "objcomp"));
@@ -150,9 +143,10 @@ void statsTable(const SetView& sv, ReportSummary& sum) {
       std::vector<std::string> row = {
           m, "f" + std::to_string(b), std::to_string(dcr.size()), signedF2(mean(dcr)), "[" + f2(icr.lo) + ", " + f2(icr.hi) + "]",
           dcr.empty() ? "n/a" : pText(wilcoxonSignedRankP(dcr)), signedF2(mean(dco)), "[" + f2(ico.lo) + ", " + f2(ico.hi) + "]",
-          dco.empty() ? "n/a" : pText(wilcoxonSignedRankP(dco)), signedF2(mean(dob)), steps ? f2(100.0 * changed / steps) : "n/a",
+          dco.empty() ? "n/a" : pText(wilcoxonSignedRankP(dco)), signedF2(mean(dob)),
+          c.episodes ? f2(double(c.steps) / c.episodes) : "n/a", c.steps ? f2(100.0 * c.changed / c.steps) : "n/a",
           // "-": the selector has no geo-floor (not a missing value)
-          fn ? f2(fs_ / fn) : "-"};
+          c.floor_n ? f2(c.floor_sum / c.floor_n) : "-"};
       if (explicit_baselines) row.insert(row.begin() + 1, against);
       st.rows.push_back(row);
     }

@@ -84,17 +84,34 @@ ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector
       // Only the steps a run to this protocol's largest budget makes (the episode plans at frame t
       // only while t + 1 < its last budget): an episode reused from a longer sweep (--reuse) counts
       // what the run it stands in for would have counted.
-      if (j.contains("frame") && j["frame"].get<int>() + 1 >= max_budget) continue;
-      ++r.steps;
-      r.changed += j["changed_choice"].get<bool>();
-      if (j.contains("selection") && j["selection"].contains("floor_size")) {
-        r.floor_sum += j["selection"]["floor_size"].get<double>();
-        ++r.floor_n;
-      }
+      StepRecord step;
+      step.frame = j.value("frame", 0);
+      if (step.frame + 1 >= max_budget) continue;
+      step.changed = j["changed_choice"].get<bool>();
+      if (j.contains("selection") && j["selection"].contains("floor_size"))
+        step.floor_size = j["selection"]["floor_size"].get<double>();
+      r.steps.push_back(step);
     }
     rs.episodes.push_back(std::move(r));
   }
   return rs;
+}
+
+StepCounts countSteps(const ResultSet& rs, const std::string& method, int budget) {
+  StepCounts c;
+  for (const auto& r : rs.episodes) {
+    if (r.method != method) continue;
+    ++c.episodes;
+    for (const auto& step : r.steps) {
+      if (step.frame + 1 >= budget) continue;
+      ++c.steps;
+      c.changed += step.changed;
+      if (std::isnan(step.floor_size)) continue;
+      c.floor_sum += step.floor_size;
+      ++c.floor_n;
+    }
+  }
+  return c;
 }
 
 // Metric keys of metrics.json, per budget entry.

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -21,11 +22,24 @@ namespace occamview::report_detail {
 namespace fs = std::filesystem;
 using figures::Rgb;
 
+// One planning step of an episode, as planning.jsonl logged it.
+struct StepRecord {
+  int frame = 0;
+  bool changed = false;
+  double floor_size = std::numeric_limits<double>::quiet_NaN();  // NaN: the selector has no geo-floor
+};
+
 struct EpisodeRecord {
   std::string scene, method, dir;
   std::uint64_t seed = 0;
   RunMetrics metrics;
-  int steps = 0, changed = 0, floor_n = 0;
+  std::vector<StepRecord> steps;  // the planning steps a run to the protocol's largest budget makes
+};
+
+// A method's planning steps that shape the frames up to `budget` (a step at frame t plans the
+// frames after t, so it counts toward budget b while t + 1 < b), over all its episodes.
+struct StepCounts {
+  int episodes = 0, steps = 0, changed = 0, floor_n = 0;
   double floor_sum = 0;
 };
 
@@ -39,6 +53,8 @@ struct ResultSet {
     return protocol.methods.front().name;
   }
 };
+
+StepCounts countSteps(const ResultSet& rs, const std::string& method, int budget);
 
 struct LabelledPoints {
   std::vector<Vec3f> p;

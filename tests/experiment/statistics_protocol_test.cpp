@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -105,6 +106,38 @@ TEST(Sweep, ShardTextIsIOverNWithIBelowN) {
   for (const char* bad : {"0/0", "5/4", "4/4", "-1/2", "1/-2", "1/2/3", "1/", "/2", "a/b", "1 /2", "", "12", "1/99999999999"}) {
     EXPECT_THROW(parseShard(bad, i, n), ConfigError) << bad;
   }
+}
+
+TEST(StepCounts, OnlyTheStepsBeforeEachBudgetByHand) {
+  // A step at frame t plans the frames after t: it shapes budget b while t + 1 < b.
+  using report_detail::StepRecord;
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  auto episode = [](const std::string& method, std::vector<StepRecord> steps) {
+    report_detail::EpisodeRecord r;
+    r.method = method;
+    r.steps = std::move(steps);
+    return r;
+  };
+  report_detail::ResultSet rs;
+  rs.episodes = {episode("ov", {{0, true, 3}, {12, false, 1}, {39, true, 2}, {70, false, 4}}),
+                 episode("ov", {{0, false, 1}, {38, true, 5}}), episode("geo", {{0, false, none}, {20, false, none}})};
+  const auto at40 = report_detail::countSteps(rs, "ov", 40);
+  EXPECT_EQ(at40.episodes, 2);
+  EXPECT_EQ(at40.steps, 4);  // frames 0, 12, 0, 38; frame 39 shapes f41 on
+  EXPECT_EQ(at40.changed, 2);
+  EXPECT_EQ(at40.floor_n, 4);
+  EXPECT_DOUBLE_EQ(at40.floor_sum, 3 + 1 + 1 + 5);
+  const auto at41 = report_detail::countSteps(rs, "ov", 41);
+  EXPECT_EQ(at41.steps, 5);
+  EXPECT_EQ(at41.changed, 3);
+  const auto at200 = report_detail::countSteps(rs, "ov", 200);
+  EXPECT_EQ(at200.steps, 6);
+  EXPECT_DOUBLE_EQ(at200.floor_sum, 16);
+  EXPECT_EQ(report_detail::countSteps(rs, "ov", 1).steps, 0);
+  const auto geo = report_detail::countSteps(rs, "geo", 200);
+  EXPECT_EQ(geo.steps, 2);
+  EXPECT_EQ(geo.floor_n, 0) << "no geo-floor: no floor size";
+  EXPECT_EQ(report_detail::countSteps(rs, "absent", 200).episodes, 0);
 }
 
 TEST(CreditedObjects, PairsAndDifferencesByHand) {
