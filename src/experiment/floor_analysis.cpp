@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "figures.h"
+#include "report_data.h"
 
 namespace occamview {
 
@@ -30,7 +31,7 @@ std::vector<FloorStep> readFloorSteps(const std::filesystem::path& planning_json
     const auto j = nlohmann::json::parse(line, nullptr, false);
     if (j.is_discarded() || !j.contains("selection") || !j["selection"].contains("floor_size") || !j.contains("top_ig_geo"))
       continue;
-    if (j.contains("frame") && j["frame"].get<int>() + 1 >= max_budget) continue;
+    if (j.contains("frame") && !report_detail::stepShapesBudget(j["frame"].get<int>(), max_budget)) continue;
     const auto& top = j["top_ig_geo"];
     if (!top.is_array() || top.empty()) continue;
     FloorStep s;

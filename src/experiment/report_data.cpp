@@ -81,12 +81,11 @@ ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector
     for (std::string line; std::getline(log, line);) {
       const auto j = nlohmann::json::parse(line, nullptr, false);
       if (j.is_discarded() || !j.contains("changed_choice")) continue;
-      // Only the steps a run to this protocol's largest budget makes (the episode plans at frame t
-      // only while t + 1 < its last budget): an episode reused from a longer sweep (--reuse) counts
-      // what the run it stands in for would have counted.
+      // Only the steps a run to this protocol's largest budget makes: an episode reused from a
+      // longer sweep (--reuse) counts what the run it stands in for would have counted.
       StepRecord step;
       step.frame = j.value("frame", 0);
-      if (step.frame + 1 >= max_budget) continue;
+      if (!stepShapesBudget(step.frame, max_budget)) continue;
       step.changed = j["changed_choice"].get<bool>();
       if (j.contains("selection") && j["selection"].contains("floor_size"))
         step.floor_size = j["selection"]["floor_size"].get<double>();
@@ -103,7 +102,7 @@ StepCounts countSteps(const ResultSet& rs, const std::string& method, int budget
     if (r.method != method) continue;
     ++c.episodes;
     for (const auto& step : r.steps) {
-      if (step.frame + 1 >= budget) continue;
+      if (!stepShapesBudget(step.frame, budget)) continue;
       ++c.steps;
       c.changed += step.changed;
       if (std::isnan(step.floor_size)) continue;
@@ -152,7 +151,6 @@ std::vector<double> values(const std::map<std::string, double>& m) {
   return v;
 }
 
-// Paired differences method − baseline over the scenes both have.
 void forEachPair(const ResultSet& rs, const std::string& base, const std::string& method,
                  const std::function<void(const EpisodeRecord&, const EpisodeRecord&)>& f) {
   for (const auto& ra : rs.episodes) {
@@ -162,6 +160,7 @@ void forEachPair(const ResultSet& rs, const std::string& base, const std::string
   }
 }
 
+// Paired differences method − baseline over the scenes both have.
 std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const std::map<std::string, double>& base) {
   std::vector<double> d;
   for (const auto& [s, v] : a) {

@@ -36,8 +36,12 @@ struct EpisodeRecord {
   std::vector<StepRecord> steps;  // the planning steps a run to the protocol's largest budget makes
 };
 
-// A method's planning steps that shape the frames up to `budget` (a step at frame t plans the
-// frames after t, so it counts toward budget b while t + 1 < b), over all its episodes.
+// Whether a planning step at `frame` shapes the frames up to `budget`: a step at frame t plans the
+// frames after t, and an episode plans at t only while t + 1 < its last budget.
+inline bool stepShapesBudget(int frame, int budget) { return frame + 1 < budget; }
+
+// A method's planning steps that shape the frames up to `budget` (stepShapesBudget), over all its
+// episodes.
 struct StepCounts {
   int episodes = 0, steps = 0, changed = 0, floor_n = 0;
   double floor_sum = 0;
@@ -81,6 +85,7 @@ std::vector<double> values(const std::map<std::string, double>& m);
 // order of the results.
 void forEachPair(const ResultSet& rs, const std::string& base, const std::string& method,
                  const std::function<void(const EpisodeRecord&, const EpisodeRecord&)>& f);
+
 // Paired differences method − baseline over the scenes both have.
 std::vector<double> pairedDiffs(const std::map<std::string, double>& a, const std::map<std::string, double>& base);
 
