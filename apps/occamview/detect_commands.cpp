@@ -21,6 +21,7 @@
 #include "occamview/core/scope_timer.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/eval/evaluator.h"
 #include "occamview/objects/detection_score.h"
 #include "occamview/objects/onnx_detector.h"
@@ -37,7 +38,7 @@ struct DetectOptions {
   std::vector<std::string> sets;
   int every = 1, random_views = 0, min_area_px = 100;
   std::uint64_t seed = 0;
-  bool score = false, no_images = false;
+  bool score = false, no_images = false, overwrite = false;
 };
 
 // Box outlines (2 px, one colour per label) on a copy of the RGB image.
@@ -213,9 +214,17 @@ void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeC
 int detectViews(const DetectOptions& o) {
   const EpisodeConfig cfg = detectConfig(o);
   const PinholeCamera det_cam = cfg.detectorCamera();
-  std::filesystem::create_directories(o.out_dir);
+  const bool created = prepareOutputDir(o.out_dir, detectOutputKind(), o.overwrite);
+  writeOutputMarker(o.out_dir, detectOutputKind());
   DetectTally t;
-  for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) detectScene(o, cfg, det_cam, si, t);
+  try {
+    for (std::size_t si = 0; si < o.scene_dirs.size(); ++si) detectScene(o, cfg, det_cam, si, t);
+  } catch (...) {
+    // A rejected model or a bad view file: no directory of ours is left behind.
+    std::error_code ec;
+    if (created) std::filesystem::remove_all(o.out_dir, ec);
+    throw;
+  }
   writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), t.lines);
   const double n = static_cast<double>(t.n_views);
   const std::string size = std::to_string(cfg.width) + "×" + std::to_string(cfg.height);
@@ -258,7 +267,9 @@ void registerDetectCommand(CLI::App& app, Action& action) {
   dc->add_flag("--no-images", d->no_images, "Do not write boxes_*.png");
   dc->add_option("--config", d->config_file, "YAML run config (detector.*, sim.supersample, width, height, occamview.tau_conf)");
   dc->add_option("--set", d->sets, "Override one setting, e.g. --set detector.type=yolov8 (repeatable)");
-  dc->add_option("-o,--output", d->out_dir, "Output directory")->required();
+  dc->add_option("-o,--output", d->out_dir, "Output directory (missing, empty, or a detect directory with --overwrite)")
+      ->required();
+  dc->add_flag("--overwrite", d->overwrite, "Replace a detect directory at -o (never a directory of other files)");
   dc->callback([&action, d] { action = [d] { return detectViews(*d); }; });
 }
 

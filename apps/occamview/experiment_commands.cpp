@@ -117,10 +117,11 @@ struct ReportOptionsCli {
   std::string out_dir = "report";
   bool allow_incomplete = false;
   bool viewers = false;
+  bool overwrite = false;
 };
 
 int report(const ReportOptionsCli& o) {
-  const ReportSummary s = writeReport(o.dirs, o.out_dir, o.allow_incomplete, o.viewers);
+  const ReportSummary s = writeReport(o.dirs, o.out_dir, o.allow_incomplete, o.viewers, o.overwrite);
   for (const auto& k : s.skipped) std::cerr << "report: left out " << k << "\n";
   std::cout << "report of " << s.episodes << " episodes: " << s.tables.size() << " tables, " << s.figures.size() << " figures"
             << (o.viewers ? ", " + std::to_string(s.viewers.size()) + " episode viewers" : std::string()) << "; " << o.out_dir
@@ -170,7 +171,9 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   auto r = std::make_shared<ReportOptionsCli>();
   CLI::App* rc = app.add_subcommand("report", "Tables (md, csv, tex), statistics, figures and index.html from sweep results");
   rc->add_option("results", r->dirs, "Results directories written by occamview sweep")->required();
-  rc->add_option("-o,--output", r->out_dir, "Report directory")->capture_default_str();
+  rc->add_option("-o,--output", r->out_dir, "Report directory (missing, empty, or a report with --overwrite)")
+      ->capture_default_str();
+  rc->add_flag("--overwrite", r->overwrite, "Replace the report at -o (never a directory of other files)");
   rc->add_flag("--allow-incomplete", r->allow_incomplete,
                "Report only the (scene, seed) pairs every method finished; list what is left out (default: fail)");
   rc->add_flag("--viewer", r->viewers, "Also write the episode viewer of every scene and seed (viewer/) and link it");

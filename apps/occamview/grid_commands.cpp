@@ -11,6 +11,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/occupancy/integrator.h"
 #include "occamview/planning/astar_planner.h"
 #include "occamview/planning/rrt_planner.h"
@@ -26,7 +27,7 @@ struct GridOptions {
   std::string scene_dir, poses_file, out_file, grid_file, shell = "activegamer", integrator = "projective";
   double voxel = 0.05, margin = 0.0, surface_dist = 0.5, z = 1.2, hfov_deg = 90.0;
   int width = 300, height = 170, ppv = 4;
-  bool top_down = false;
+  bool top_down = false, overwrite = false;
 };
 
 OccupancyGridConfig gridConfig(const GridOptions& o) {
@@ -51,6 +52,7 @@ OccupancyGridConfig gridConfig(const GridOptions& o) {
 }
 
 int gridBuild(const GridOptions& o) {
+  prepareOutputFile(o.out_file, o.overwrite);
   const Scene s = readSceneDir(o.scene_dir);
   SimulatorConfig sc;
   sc.camera = PinholeCamera::fromHfov(o.width, o.height, degToRad(o.hfov_deg));
@@ -78,6 +80,7 @@ int gridBuild(const GridOptions& o) {
 }
 
 int gridSlice(const GridOptions& o) {
+  prepareOutputFile(o.out_file, o.overwrite);
   const OccupancyGrid g = OccupancyGrid::load(o.grid_file);
   writePng8(o.out_file, o.top_down ? g.topDownImage(o.ppv) : g.sliceImage(o.z, o.ppv));
   std::cout << "wrote " << o.out_file << " (unknown grey, free green, free-near-surface blue, occupied red)\n";
@@ -97,6 +100,7 @@ int gridInfo(const GridOptions& o) {
 
 struct PlanOptions {
   std::string grid_file, from_text, to_text, planner = "rrt", out_file;
+  bool overwrite = false;
   double yaw_from_deg = 0, yaw_to_deg = 0, snap_m = 1.0;
   std::uint64_t seed = 0;
   int max_iterations = 4000;
@@ -107,6 +111,7 @@ Vec3d parsePoint(const std::string& text, const std::string& what) {
 }
 
 int plan(const PlanOptions& o) {
+  prepareOutputFile(o.out_file, o.overwrite);
   const OccupancyGrid g = OccupancyGrid::load(o.grid_file);
   Vec3d a = parsePoint(o.from_text, "--from"), b = parsePoint(o.to_text, "--to");
   if (o.snap_m > 0) {
@@ -166,14 +171,16 @@ void registerGridCommands(CLI::App& app, Action& action) {
   b->add_option("--width", o->width, "Image width")->capture_default_str();
   b->add_option("--height", o->height, "Image height")->capture_default_str();
   b->add_option("--hfov-deg", o->hfov_deg, "Horizontal field of view")->capture_default_str();
-  b->add_option("-o,--output", o->out_file, "Grid file to write")->required();
+  b->add_option("-o,--output", o->out_file, "Grid file to write (its directories are created)")->required();
+  b->add_flag("--overwrite", o->overwrite, "Replace the file at -o");
   b->callback([&action, o] { action = [o] { return gridBuild(*o); }; });
   CLI::App* s = grid->add_subcommand("slice", "Write a slice (or top-down) image of a grid");
   s->add_option("--grid", o->grid_file, "Grid file")->required();
   auto* z = s->add_option("--z", o->z, "Height of the slice, metres")->capture_default_str();
   s->add_flag("--top-down", o->top_down, "Column summary instead of a slice")->excludes(z);
   s->add_option("--pixels-per-voxel", o->ppv, "Scale")->capture_default_str();
-  s->add_option("-o,--output", o->out_file, "PNG to write")->required();
+  s->add_option("-o,--output", o->out_file, "PNG to write (its directories are created)")->required();
+  s->add_flag("--overwrite", o->overwrite, "Replace the file at -o");
   s->callback([&action, o] { action = [o] { return gridSlice(*o); }; });
   CLI::App* i = grid->add_subcommand("info", "Summarise a grid file");
   i->add_option("grid", o->grid_file, "Grid file")->required();
@@ -193,7 +200,8 @@ void registerPlanCommand(CLI::App& app, Action& action) {
   p->add_option("--max-iterations", o->max_iterations, "RRT iteration budget")->capture_default_str();
   p->add_option("--snap-m", o->snap_m, "Move start/goal to the nearest collision-free voxel within this (0: off)")
       ->capture_default_str();
-  p->add_option("-o,--output", o->out_file, "Trajectory to write")->required();
+  p->add_option("-o,--output", o->out_file, "Trajectory to write (its directories are created)")->required();
+  p->add_flag("--overwrite", o->overwrite, "Replace the file at -o");
   p->callback([&action, o] { action = [o] { return plan(*o); }; });
 }
 

@@ -1,6 +1,7 @@
 // occamview: the command-line interface. It only turns flags into config structs and calls the
 // library; every library error is caught here, printed as one line, and exits non-zero.
 
+#include <filesystem>
 #include <iostream>
 
 #include "commands.h"
@@ -32,6 +33,15 @@ int main(int argc, char** argv) {
     return action ? action() : 0;
   } catch (const occamview::Error& e) {
     std::cerr << "occamview: error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // An expected failure of the file system (read-only, not a directory, a symbolic-link loop):
+    // the paths and the reason, as any other error. Its what() is "filesystem error: OP: REASON
+    // [PATH]"; the system's reason and the paths are the part a user acts on.
+    std::cerr << "occamview: error: " << e.code().message();
+    if (!e.path1().empty()) std::cerr << ": " << e.path1().string();
+    if (!e.path2().empty()) std::cerr << " -> " << e.path2().string();
+    std::cerr << " (" << e.what() << ")\n";
     return 1;
   } catch (const std::exception& e) {
     std::cerr << "occamview: unexpected error: " << e.what() << "\n";

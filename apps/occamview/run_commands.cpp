@@ -23,6 +23,7 @@
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/step_figure.h"
@@ -158,12 +159,17 @@ int runEpisode(const RunOptions& o) {
 struct EvalOptions {
   std::string scene_dir, map_file, config_file, out_file, labels_file, render_dir;
   int threads = 0;
+  bool overwrite = false;
 };
 
 int evalMap(const EvalOptions& o) {
   EpisodeConfig cfg;
   if (!o.config_file.empty()) cfg = loadEpisodeConfig(o.config_file, cfg);
   cfg.eval.num_threads = o.threads;
+  // Every output checked before the (long) evaluation and before anything is written.
+  if (!o.out_file.empty()) prepareOutputFile(o.out_file, o.overwrite);
+  if (!o.labels_file.empty()) prepareOutputFile(o.labels_file, o.overwrite);
+  if (!o.render_dir.empty()) prepareOutputDir(o.render_dir, evalRenderOutputKind(), o.overwrite);
   const Scene scene = readSceneDir(o.scene_dir);
   const GaussianMap map = loadGaussianPly(o.map_file);
   const Simulator sim(scene, cfg.simulatorConfig());
@@ -175,7 +181,7 @@ int evalMap(const EvalOptions& o) {
   if (!o.labels_file.empty()) writeCoverageLabels(o.labels_file, ev, labels);
   if (!o.render_dir.empty()) {
     // Each held-out view as one PNG: simulator | map colour | map depth (both depths 0..5 m grey).
-    std::filesystem::create_directories(o.render_dir);
+    writeOutputMarker(o.render_dir, evalRenderOutputKind());
     RasterConfig rc;
     rc.num_threads = o.threads;
     const Rasterizer<float> raster(rc);
@@ -355,6 +361,7 @@ void registerRunCommands(CLI::App& app, Action& action) {
   ev->add_option("-o,--output", e->out_file, "metrics JSON to write");
   ev->add_option("--labels", e->labels_file, "PLY of per-GT-point coverage labels to write");
   ev->add_option("--render-dir", e->render_dir, "Write the held-out views (simulator vs map) as PNGs here");
+  ev->add_flag("--overwrite", e->overwrite, "Replace the files at -o and --labels and the views at --render-dir");
   ev->callback([&action, e] { action = [e] { return evalMap(*e); }; });
 }
 

@@ -15,6 +15,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/scene/dataset_loaders.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/scene/sh3d_importer.h"
@@ -177,7 +178,7 @@ int preview(const SceneOptions& o) {
 
 struct RenderOptions {
   std::string scene_dir, out_dir, pose_text, camera_name, poses_file;
-  bool all_cameras = false;
+  bool all_cameras = false, overwrite = false;
   int width = 300, height = 170;
   double hfov_deg = 90.0;
   int supersample = SimulatorConfig{}.supersample;
@@ -213,6 +214,8 @@ int render(const RenderOptions& o) {
     }
     if (poses.empty()) throw NotFoundError("scene has no camera '" + o.camera_name + "' (cameras:" + names + ")");
   }
+  prepareOutputDir(o.out_dir, renderOutputKind(), o.overwrite);
+  writeOutputMarker(o.out_dir, renderOutputKind());
   for (const auto& [sub, T] : poses) {
     const fs::path dir = sub.empty() ? fs::path(o.out_dir) : fs::path(o.out_dir) / sub;
     writeFrame(sim.render(T), dir);
@@ -306,7 +309,9 @@ void registerRenderCommand(CLI::App& app, Action& action) {
   r->add_option("--hfov-deg", o->hfov_deg, "Horizontal field of view")->capture_default_str();
   r->add_option("--supersample", o->supersample, "Colour rays per pixel per axis (sim.supersample; 1 = point-sampled)")
       ->capture_default_str();
-  r->add_option("-o,--output", o->out_dir, "Output directory")->required();
+  r->add_option("-o,--output", o->out_dir, "Output directory (empty, missing, or a render directory with --overwrite)")
+      ->required();
+  r->add_flag("--overwrite", o->overwrite, "Replace a render directory at -o (never a directory of other files)");
   r->callback([&action, o] { action = [o] { return render(*o); }; });
 }
 

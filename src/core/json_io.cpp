@@ -4,10 +4,12 @@
 #include <string>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 
 namespace occamview {
 
 nlohmann::json readJsonFile(const std::string& path) {
+  requireRegularFile(path, "file");
   std::ifstream in(path);
   if (!in) throw IoError("cannot read " + path);
   try {
@@ -18,6 +20,7 @@ nlohmann::json readJsonFile(const std::string& path) {
 }
 
 std::vector<nlohmann::json> readJsonLines(const std::string& path) {
+  requireRegularFile(path, "file");
   std::ifstream in(path);
   if (!in) throw IoError("cannot read " + path);
   std::vector<nlohmann::json> out;

@@ -167,6 +167,7 @@ const PlyElement& PlyData::require(const std::string& element, const std::string
 }
 
 PlyData readPly(const std::string& path) {
+  requireRegularFile(path, "PLY file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError("cannot open " + path);
   const std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

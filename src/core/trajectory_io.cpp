@@ -11,6 +11,7 @@
 namespace occamview {
 
 std::vector<StampedPose> readTumTrajectory(const std::string& path) {
+  requireRegularFile(path, "trajectory");
   std::ifstream f(path);
   if (!f) throw IoError("cannot open trajectory " + path);
   std::vector<StampedPose> out;

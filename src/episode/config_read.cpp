@@ -1,16 +1,19 @@
 // Reading episode configs: YAML files and text, --set key=value, with every key checked (known,
 // set once) and every value checked against its field.
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <map>
 #include <set>
 #include <sstream>
 
 #include "config_fields.h"
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 #include "occamview/episode/episode_config.h"
 
 namespace occamview {
@@ -182,8 +185,91 @@ void rejectDuplicateKeys(const YAML::Node& node, const std::string& what, const 
   }
 }
 
+// The limits of a settings file's shape, checked on the parser's events before a node tree is
+// built: no setting of the schema nests more than a few levels, and a whole protocol is a few
+// thousand nodes. Aliases are allowed (a protocol may share a block), but each one counts the
+// nodes of what it repeats, so an alias bomb ("billion laughs": ten aliases of ten aliases of ...)
+// is refused at its first line over the limit instead of being walked for hours.
+constexpr int kMaxYamlDepth = 64;
+constexpr std::size_t kMaxYamlNodes = 100000;
+
+class YamlShapeCheck : public YAML::EventHandler {
+ public:
+  explicit YamlShapeCheck(std::string what) : what_(std::move(what)) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor, 1); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = sizes_.find(anchor);
+    leaf(mark, 0, it == sizes_.end() ? 1 : it->second);
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    leaf(mark, anchor, 1);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  struct Open {
+    YAML::anchor_t anchor;
+    std::size_t nodes;
+  };
+  std::string line(const YAML::Mark& m) const { return what_ + ": line " + std::to_string(m.line + 1); }
+  void add(const YAML::Mark& mark, std::size_t n) {
+    total_ += n;
+    if (!stack_.empty()) stack_.back().nodes += n;
+    if (total_ > kMaxYamlNodes) {
+      throw FormatError(line(mark) + ": the document expands to more than " + std::to_string(kMaxYamlNodes) +
+                        " nodes (aliases count what they repeat); a settings file is far smaller");
+    }
+  }
+  void leaf(const YAML::Mark& mark, YAML::anchor_t anchor, std::size_t n) {
+    if (anchor) sizes_[anchor] = n;
+    add(mark, n);
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (static_cast<int>(stack_.size()) >= kMaxYamlDepth) {
+      throw FormatError(line(mark) + ": nested deeper than " + std::to_string(kMaxYamlDepth) +
+                        " levels; no setting nests that deep");
+    }
+    add(mark, 1);
+    stack_.push_back({anchor, 1});
+  }
+  void close() {
+    const Open o = stack_.back();
+    stack_.pop_back();
+    if (o.anchor) sizes_[o.anchor] = o.nodes;
+    if (!stack_.empty()) {
+      stack_.back().nodes += o.nodes - 1;  // its own node was added when it opened
+    }
+  }
+  std::string what_;
+  std::vector<Open> stack_;
+  std::map<YAML::anchor_t, std::size_t> sizes_;
+  std::size_t total_ = 0;
+};
+
+void checkYamlShape(const std::string& yaml_text, const std::string& what) {
+  std::istringstream in(yaml_text);
+  YamlShapeCheck check(what);
+  try {
+    YAML::Parser parser(in);
+    while (parser.HandleNextDocument(check)) {
+    }
+  } catch (const YAML::Exception& e) {
+    throw FormatError(what + ": not valid YAML: " + e.what());
+  }
+}
+
 /// The YAML text parsed, its keys checked (rejectDuplicateKeys); FormatError naming `what`.
 YAML::Node loadCheckedYaml(const std::string& yaml_text, const std::string& what) {
+  checkYamlShape(yaml_text, what);
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
@@ -218,13 +304,7 @@ EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& wha
 }
 
 EpisodeConfig loadEpisodeConfig(const std::string& path, EpisodeConfig base) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IoError("config file " + path + " is a directory, not a YAML file");
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot read config file " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parseEpisodeConfig(ss.str(), path, std::move(base));
+  return parseEpisodeConfig(readTextFile(path, "config file"), path, std::move(base));
 }
 
 namespace {

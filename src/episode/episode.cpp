@@ -15,6 +15,7 @@
 #include "occamview/core/file_io.h"
 #include "occamview/core/scope_timer.h"
 #include "occamview/core/trajectory_io.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/objects/detector_registry.h"
 #include "occamview/objects/onnx_detector.h"
 #include "occamview/objects/proxy_localisation.h"
@@ -50,20 +51,7 @@ EpisodeConfig resolvedEpisodeConfig(const Scene& scene, EpisodeConfig c) {
 }
 
 bool prepareRunDirectory(const std::string& dir, bool overwrite) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (!fs::exists(fs::symlink_status(dir, ec))) return true;
-  if (!fs::is_directory(dir, ec)) throw ConfigError(dir + " is a file, not a run directory; nothing was written");
-  if (fs::is_empty(dir, ec)) return false;
-  const bool run_dir = fs::exists(fs::path(dir) / "config.json", ec) || fs::exists(fs::path(dir) / "metrics.json", ec);
-  if (!run_dir) {
-    throw ConfigError(dir + " holds files and is not a run directory; nothing was written (choose another output path)");
-  }
-  if (!overwrite) {
-    throw ConfigError(dir + " is a run directory already; --overwrite (overwrite=True in Python) replaces it");
-  }
-  for (const auto& e : fs::directory_iterator(dir)) fs::remove_all(e.path());
-  return false;
+  return prepareOutputDir(dir, runOutputKind(), overwrite, "--overwrite (overwrite=True in Python)");
 }
 
 std::vector<double> floorLevels(const Scene& scene) {
@@ -552,7 +540,7 @@ EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<vo
   // The evaluator first: a scene it cannot sample (no area) fails before any file is written.
   s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
   if (s.writing()) {
-    std::filesystem::create_directories(s.out_dir);
+    writeOutputMarker(s.out_dir, runOutputKind());  // what makes it a run directory (output_dir.h)
     s.writeConfig();
   }
   s.times.setup += since(t_start);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 #include "occamview/episode/episode_config.h"
 
 namespace occamview {
@@ -30,16 +31,11 @@ namespace {
 
 // The file parsed, its keys checked: each set once, every top-level key known.
 YAML::Node readProtocolYaml(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw IoError("protocol " + path + " is a directory, not a YAML file");
-  std::ifstream in(path);
-  if (!in) throw IoError("cannot read protocol " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  rejectDuplicateYamlKeys(ss.str(), path);
+  const std::string text = readTextFile(path, "protocol");
+  rejectDuplicateYamlKeys(text, path);
   YAML::Node root;
   try {
-    root = YAML::Load(ss.str());
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": not valid YAML: " + e.what());
   }

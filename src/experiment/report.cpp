@@ -23,6 +23,7 @@
 #include "occamview/experiment/protocol.h"
 #include "occamview/experiment/statistics.h"
 #include "occamview/experiment/sweep.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/experiment/viewer_export.h"
 #include "occamview/scene/scene_io.h"
 #include "report_data.h"
@@ -413,12 +414,15 @@ std::string indexHtml(const std::vector<std::string>& dirs, const std::vector<Re
 
 }  // namespace
 
-ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir, bool allow_incomplete, bool viewers) {
+ReportSummary writeReport(const std::vector<std::string>& dirs, const std::string& out_dir, bool allow_incomplete, bool viewers,
+                          bool overwrite) {
   std::vector<std::string> skipped;
   ReportSummary sum;
   std::vector<ResultSet> sets;
   for (const auto& d : dirs) sets.push_back(loadResults(d, allow_incomplete, skipped));
   sum.skipped = skipped;
+  prepareOutputDir(out_dir, reportOutputKind(), overwrite);  // after the results are read, before a file is written
+  writeOutputMarker(out_dir, reportOutputKind());
   const fs::path out(out_dir), tables_dir = out / "tables", fig_dir = out / "figures";
   fs::create_directories(tables_dir);
   fs::create_directories(fig_dir);

@@ -15,6 +15,7 @@
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/core/json_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/pose.h"
@@ -413,6 +414,14 @@ void checkViewerTarget(const fs::path& target, const std::string& out_dir) {
     throw ConfigError(out_dir +
                       " exists and is not a viewer written by occamview view; nothing was written "
                       "(choose another output directory)");
+  }
+  if (!empty_dir) {
+    // A viewer is replaced whole: only when it holds nothing but what `view` writes.
+    const std::vector<std::string> others = foreignEntries(target.string(), viewerOutputKind());
+    if (!others.empty()) {
+      throw ConfigError(out_dir + " is a viewer, but holds files that occamview view does not write: " + listNames(others) +
+                        "; nothing was removed or written (move them, or choose another output directory)");
+    }
   }
 }
 

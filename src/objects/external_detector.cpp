@@ -10,6 +10,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -26,14 +28,30 @@ namespace occamview {
 ExternalDetector::ExternalDetector(ExternalDetectorConfig config) : config_(std::move(config)) {
   if (config_.command.empty()) throw ConfigError("detector.command: empty");
   if (!(config_.timeout_s > 0)) throw ConfigError("detector.timeout_s: must be > 0");
-  if (config_.image_dir.empty()) config_.image_dir = (std::filesystem::temp_directory_path() / "occamview-detector").string();
-  std::filesystem::create_directories(config_.image_dir);
   // A child that dies would otherwise kill us with SIGPIPE on the next request.
   std::signal(SIGPIPE, SIG_IGN);
   start();
 }
 
-ExternalDetector::~ExternalDetector() { stop(); }
+ExternalDetector::~ExternalDetector() {
+  stop();
+  if (!temp_dir_.empty()) {
+    std::error_code ec;
+    std::filesystem::remove_all(temp_dir_, ec);
+  }
+}
+
+const std::string& ExternalDetector::imageDir() {
+  if (config_.image_dir.empty()) {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "occamview-detector.XXXXXX").string();
+    if (!mkdtemp(tmpl.data())) throw IoError("detector: cannot create a temporary directory " + tmpl + ": " + std::strerror(errno));
+    temp_dir_ = config_.image_dir = tmpl;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(config_.image_dir, ec);
+  if (ec) throw IoError("detector: cannot create " + config_.image_dir + ": " + ec.message());
+  return config_.image_dir;
+}
 
 void ExternalDetector::start() {
   int in[2], out[2];
@@ -154,7 +172,7 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   if (pid_ < 0) start();
   char name[64];
   std::snprintf(name, sizeof name, "frame_%06d.png", frame_index);
-  const std::string png = (std::filesystem::path(config_.image_dir) / name).string();
+  const std::string png = (std::filesystem::path(imageDir()) / name).string();
   writePng8(png, frame.rgb);
   // Lines that arrived since the last update answer no pending request (a late reply, an extra
   // line): drop them now, or every later update would read the previous one's reply.

@@ -217,6 +217,7 @@ void OccupancyGrid::save(const std::string& path) const {
 }
 
 OccupancyGrid OccupancyGrid::load(const std::string& path) {
+  requireRegularFile(path, "grid");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw IoError("cannot open grid " + path);
   const std::string s((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

@@ -1,6 +1,7 @@
 #include "occamview/scene/scene_io.h"
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -196,6 +197,22 @@ void writeSceneDir(const Scene& scene, const std::string& dir, bool overwrite) {
       }
       if (!overwrite)
         throw ConfigError(dir + " is a scene directory already; --overwrite (overwrite=True in Python) replaces it");
+      // Replaced whole: only when it holds nothing but the scene's own files.
+      std::vector<std::string> others;
+      for (const auto& e : fs::directory_iterator(dir, ec)) {
+        const std::string name = e.path().filename().string();
+        if (name != "mesh.ply" && name != "objects.json" && name != "scene.json")
+          others.push_back(name + (e.is_directory(ec) ? "/" : ""));
+      }
+      std::sort(others.begin(), others.end());
+      if (!others.empty()) {
+        std::string list;
+        for (std::size_t i = 0; i < others.size() && i < 10; ++i) list += (i ? ", " : "") + others[i];
+        if (others.size() > 10) list += " and " + std::to_string(others.size() - 10) + " more";
+        throw ConfigError(dir + " is a scene directory, but holds files that occamview does not write: " + list +
+                          "; --overwrite replaces only a scene directory of its own files, so nothing was removed or "
+                          "written (move them, or choose another output path)");
+      }
     }
   }
   scene.validate("scene '" + scene.name + "'");

@@ -117,10 +117,11 @@ EpisodeConfig resolvedEpisodeConfig(const Scene& scene, EpisodeConfig config);
 /// (the bounds' z-min when it has none).
 std::vector<double> floorLevels(const Scene& scene);
 
-/// Makes `dir` ready for a new run before anything is written: a missing path or an empty
-/// directory is fine; a run directory (config.json or metrics.json inside) is emptied when
-/// `overwrite`, else refused; anything else (a file, a directory of other files) is refused with
-/// ConfigError and left as it is. Returns whether `dir` did not exist.
+/// Makes `dir` ready for a new run before anything is written (prepareOutputDir with the run's
+/// kind): a missing path or an empty directory is fine; a run directory (its occamview-run.json
+/// marker, written by run()) has its run files removed when `overwrite`, else is refused; a run
+/// directory holding other files too, and anything else (a file, a directory of other files), is
+/// refused with ConfigError and left as it is. Returns whether `dir` did not exist.
 bool prepareRunDirectory(const std::string& dir, bool overwrite);
 
 /// The project's git revision the binary was built from ("unknown" outside a checkout).

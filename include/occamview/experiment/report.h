@@ -30,8 +30,10 @@ struct ReportSummary {
 /// that is missing or unfinished is a NotFoundError listing them; with `allow_incomplete` the
 /// (scene, seed) pairs it belongs to are left out for every method (listed in `skipped`).
 /// With `viewers`, the episode viewer of every (scene, seed) — its methods side by side — is
-/// written to viewer/<set>_<scene>_s<seed>/ and linked from index.html.
+/// written to viewer/<set>_<scene>_s<seed>/ and linked from index.html. out_dir must be missing,
+/// empty, or a report directory (its occamview-report.json marker) replaced with `overwrite`
+/// (prepareOutputDir: never a directory holding other files).
 ReportSummary writeReport(const std::vector<std::string>& results_dirs, const std::string& out_dir, bool allow_incomplete = false,
-                          bool viewers = false);
+                          bool viewers = false, bool overwrite = false);
 
 }  // namespace occamview

@@ -24,7 +24,10 @@ namespace occamview {
 struct ExternalDetectorConfig {
   std::string command;  ///< run with /bin/sh -c
   double timeout_s = 10.0;
-  std::string image_dir;  ///< where the frames are written as PNG (created)
+  /// Where the frames are written as PNG, created at the first detection (never before: a run
+  /// checks its output directory after building its detector). Empty: a private temporary
+  /// directory of this detector's own, removed with it.
+  std::string image_dir;
   std::vector<std::string> queries;
   double score_threshold = 0.0;  ///< η_det applied to the replies
 };
@@ -53,7 +56,9 @@ class ExternalDetector : public Detector {
   void start();
   void stop();
   void warn(int frame_index, const std::string& what);  ///< logged and kept for takeErrors()
+  const std::string& imageDir();                        ///< config_.image_dir, created on first use
   ExternalDetectorConfig config_;
+  std::string temp_dir_;  ///< the private temporary directory when config_.image_dir was empty
   int pid_ = -1, to_child_ = -1, from_child_ = -1;
   std::string buffer_;
   std::vector<std::string> errors_;
