@@ -146,6 +146,7 @@ add_library(occamview_episode
   episode/run_outputs.cpp
   episode/planning_dump.cpp
   episode/output_dir.cpp
+  episode/planning_log.cpp
   ${OCCAMVIEW_REVISION_CPP})
 add_dependencies(occamview_episode occamview_git_revision)
 target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection occamview_eval occamview_planning

@@ -214,6 +214,7 @@ void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeC
 int detectViews(const DetectOptions& o) {
   const EpisodeConfig cfg = detectConfig(o);
   const PinholeCamera det_cam = cfg.detectorCamera();
+  if (!o.poses_file.empty()) readTumTrajectory(o.poses_file);  // a bad view file is said before the output is looked at
   const bool created = prepareOutputDir(o.out_dir, detectOutputKind(), o.overwrite);
   writeOutputMarker(o.out_dir, detectOutputKind());
   DetectTally t;

@@ -109,6 +109,11 @@ int sweep(const SweepOptionsCli& o) {
             << " episodes; " << s.skipped << " already finished, " << s.reused << " reused, " << s.ran << " run in "
             << static_cast<long>(s.wall_s) << " s" << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "")
             << "; results in " << o.out_dir << "\n";
+  if (!s.held.empty()) {
+    std::cerr << "sweep: " << s.held.size() << " episodes were left to another sweep running them in " << o.out_dir
+              << " (rerun this command when it has finished to check):\n";
+    for (const auto& h : s.held) std::cerr << "  " << h << "\n";
+  }
   return s.interrupted ? 130 : 0;
 }
 

@@ -9,6 +9,14 @@
 #include "occamview/core/memory.h"
 #include "occamview/episode/episode.h"
 
+namespace {
+
+// A message as printed: every library message names its file, field and value, and values are
+// cut (shownValue); this is the last guard against one that still runs to megabytes.
+std::string printable(const std::string& msg) { return occamview::shownValue(msg, 4000); }
+
+}  // namespace
+
 int main(int argc, char** argv) {
   occamview::keepLargeAllocationsInHeap();
   CLI::App app{
@@ -32,7 +40,7 @@ int main(int argc, char** argv) {
   try {
     return action ? action() : 0;
   } catch (const occamview::Error& e) {
-    std::cerr << "occamview: error: " << e.what() << "\n";
+    std::cerr << "occamview: error: " << printable(e.what()) << "\n";
     return 1;
   } catch (const std::filesystem::filesystem_error& e) {
     // An expected failure of the file system (read-only, not a directory, a symbolic-link loop):
@@ -44,7 +52,7 @@ int main(int argc, char** argv) {
     std::cerr << " (" << e.what() << ")\n";
     return 1;
   } catch (const std::exception& e) {
-    std::cerr << "occamview: unexpected error: " << e.what() << "\n";
+    std::cerr << "occamview: unexpected error: " << printable(e.what()) << "\n";
     return 2;
   }
 }

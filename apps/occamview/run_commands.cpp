@@ -25,6 +25,7 @@
 #include "occamview/episode/episode.h"
 #include "occamview/episode/output_dir.h"
 #include "occamview/episode/planning_dump.h"
+#include "occamview/episode/planning_log.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/step_figure.h"
 #include "occamview/nbv/info_gain.h"
@@ -70,6 +71,22 @@ EpisodeConfig buildConfig(const RunOptions& o) {
   if (o.seed >= 0) c.seed = static_cast<std::uint64_t>(o.seed);
   if (o.threads >= 0) c.num_threads = o.threads;
   if (!o.dump_dir.empty()) c.dump_planning_dir = o.dump_dir;
+  // A setting given both by its own flag and by --set has two sources: which one wins would be a
+  // guess, so it is an error.
+  const std::pair<const char*, bool> flagged[] = {{"method", !o.method.empty()},
+                                                  {"budgets", !o.budgets_text.empty()},
+                                                  {"seed", o.seed >= 0},
+                                                  {"num_threads", o.threads >= 0},
+                                                  {"dump_planning_dir", !o.dump_dir.empty()}};
+  for (const auto& s : o.sets) {
+    const std::string key = s.substr(0, s.find('='));
+    for (const auto& [name, given] : flagged) {
+      if (given && key == name) {
+        const std::string flag = key == "num_threads" ? "--threads" : key == "dump_planning_dir" ? "--dump-planning" : "--" + key;
+        throw ConfigError(flag + " and --set " + key + "=... both set " + key + "; give one of them");
+      }
+    }
+  }
   for (const auto& s : o.sets) c = applySetting(s, c);
   c.validate();
   return c;
@@ -225,11 +242,9 @@ void listChangedSteps(const std::string& b_dir, const std::string& method, const
   const auto cfg = readJsonFile((fs::path(b_dir) / "config.json").string());
   const double hfov = cfg.contains("config") ? cfg["config"].value("hfov_deg", 90.0) : 90.0;
   auto acText = [](const nlohmann::json& c) { return c["ac"].is_number() ? fmt(c["ac"].get<double>(), 1) : std::string("-"); };
-  std::ifstream in(scene_log);
   int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    const auto st = nlohmann::json::parse(line, nullptr, false);
-    if (st.is_discarded() || !st.contains("chosen")) continue;
+  for (const auto& st : readPlanningLog(scene_log.string())) {
+    if (!st.contains("chosen")) continue;
     const std::size_t ci = st["chosen"].get<std::size_t>(), gi = st["geometric_choice"].get<std::size_t>();
     if (ci == gi) continue;
     const auto& c = st["candidates"][ci];
@@ -254,6 +269,16 @@ void listChangedSteps(const std::string& b_dir, const std::string& method, const
 
 int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::string& figures_dir) {
   const RunMetrics a = readRunMetrics(a_dir), b = readRunMetrics(b_dir);
+  const bool common = std::any_of(a.budgets.begin(), a.budgets.end(), [&](const BudgetRecord& x) { return b.at(x.budget); });
+  if (!common) {
+    auto list = [](const RunMetrics& m) {
+      std::string s;
+      for (const auto& x : m.budgets) s += (s.empty() ? "f" : ", f") + std::to_string(x.budget);
+      return s.empty() ? std::string("none") : s;
+    };
+    throw ConfigError("compare: " + a_dir + " (budgets " + list(a) + ") and " + b_dir + " (budgets " + list(b) +
+                      ") have no budget in common; nothing to compare");
+  }
   const std::string an = a.method.empty() ? "A" : a.method, bn = b.method.empty() ? "B" : b.method;
   std::cout << "\n"
             << (a.scene.empty() ? "?" : a.scene) << ", seed " << a.seed << ": " << an << " vs " << bn << "\n"
@@ -269,13 +294,12 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::s
               << fmt(pb) << " | " << fmt(pb - pa) << " | " << fmt(ba.metrics.objects_observable.completion_cm) << " | "
               << fmt(bb->metrics.objects_observable.completion_cm) << " |\n";
   }
-  std::ifstream log((std::filesystem::path(b_dir) / "planning.jsonl").string());
+  const auto log = readPlanningLog((std::filesystem::path(b_dir) / "planning.jsonl").string());
   int steps = 0, changed = 0, fallbacks = 0;
   double floor_sum = 0;
   int floor_n = 0;
-  for (std::string line; std::getline(log, line);) {
-    const auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("changed_choice")) continue;
+  for (const auto& j : log) {
+    if (!j.contains("changed_choice")) continue;
     ++steps;
     changed += j["changed_choice"].get<bool>();
     fallbacks += j.contains("fallback");
@@ -293,6 +317,10 @@ int compareRuns(const std::string& a_dir, const std::string& b_dir, const std::s
 // Recomputes an OccamView selection from a --dump-planning file alone and compares.
 int selectFromDump(const std::string& file) {
   PlanningDump d = loadPlanningDump(file);
+  if (d.method != "occamview") {
+    throw ConfigError(file + ": a dump of method '" + d.method +
+                      "'; select recomputes OccamView's selection (method occamview) from its dump");
+  }
   OccamViewSelector sel(d.config);
   const Selection r = sel.select(SelectionContext{d.grid, d.camera, &d.memory, Pose::Identity(), d.frame}, d.candidates);
   // Compared where both computed AC (NaN: pruned, see occamview.prune).

@@ -70,6 +70,7 @@ struct SceneOptions {
   float prop_size = 0.3f, prop_yaw_deg = 0.f;
   double ppm = 50.0;
   double max_height_m = 1e9;
+  double memory_share = kDefaultImportMemoryShare;
 };
 
 int listSh3d(const SceneOptions& o) {
@@ -99,7 +100,7 @@ int importScene(const SceneOptions& o, const std::string& kind) {
     s = loadMp3d(o.data_dir, o.scene_id);
   } else {
     const UpAxis up = o.up_axis == "y" ? UpAxis::kY : o.up_axis == "z" ? UpAxis::kZ : UpAxis::kAuto;
-    s = sceneFromMesh(loadMeshFile(o.mesh_file, 300.0, up), fs::path(o.mesh_file).stem().string(), o.mesh_file);
+    s = sceneFromMesh(loadMeshFile(o.mesh_file, 300.0, up, o.memory_share), fs::path(o.mesh_file).stem().string(), o.mesh_file);
     const Vec3f size = s.bounds_W.size();
     if (size.z() > std::max(size.x(), size.y())) {
       std::cerr << "occamview: warning: " << o.mesh_file << " is " << size.z() << " m tall and " << size.x() << " x " << size.y()
@@ -266,6 +267,10 @@ void registerSceneCommands(CLI::App& app, Action& action) {
       ->check(CLI::IsMember({"auto", "y", "z"}))
       ->capture_default_str();
   me->add_flag("--overwrite", o->overwrite, "Replace an existing scene directory at -o (never anything else)");
+  me->add_option("--memory-share", o->memory_share,
+                 "The importer's memory limit, as a share of the physical memory (it runs in a child process)")
+      ->check(CLI::Range(0.01, 1.0))
+      ->capture_default_str();
   me->callback([&action, o] { action = [o] { return importScene(*o, "mesh"); }; });
 
   CLI::App* prop = scene->add_subcommand(

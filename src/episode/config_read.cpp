@@ -6,8 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -51,7 +51,7 @@ struct YamlReader {
     } catch (...) {
       text = "?";
     }
-    throw ConfigError(what + ": " + key + ": '" + text + "' is not " + expected);
+    throw ConfigError(what + ": " + key + ": '" + shownValue(text) + "' is not " + expected);
   }
   template <typename T>
   T scalar(const std::string& key, const YAML::Node& n, const char* expected) const {
@@ -119,7 +119,7 @@ struct YamlReader {
       }
       choices += (choices.empty() ? "" : " | ") + name;
     }
-    throw ConfigError(what + ": " + key + ": '" + s + "' is not one of " + choices);
+    throw ConfigError(what + ": " + key + ": '" + shownValue(s) + "' is not one of " + choices);
   }
   void operator()(const std::string& key, std::vector<CandidateStage>& f, const char*) {
     known.insert(key);
@@ -298,7 +298,8 @@ EpisodeConfig parseEpisodeConfig(const std::string& text, const std::string& wha
     throw FormatError(what + ": " + e.what());
   }
   for (const auto& k : leaves) {
-    if (!known.count(k)) throw ConfigError(what + ": " + k + ": unknown setting (occamview run --print-config lists them)");
+    if (!known.count(k))
+      throw ConfigError(what + ": " + shownValue(k) + ": unknown setting (occamview run --print-config lists them)");
   }
   return base;
 }
@@ -312,7 +313,7 @@ namespace {
 // "a.b.c=value" → "a: {b: {c: value}}"
 std::string setToYaml(const std::string& kv) {
   const auto eq = kv.find('=');
-  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: '" + kv + "' is not key=value");
+  if (eq == std::string::npos || eq == 0) throw ConfigError("--set: '" + shownValue(kv) + "' is not key=value");
   std::string key = kv.substr(0, eq), yaml;
   const std::string value = kv.substr(eq + 1);
   int depth = 0;
@@ -327,7 +328,7 @@ std::string setToYaml(const std::string& kv) {
 }  // namespace
 
 EpisodeConfig applySetting(const std::string& key_value, EpisodeConfig base) {
-  return parseEpisodeConfig(setToYaml(key_value), "--set " + key_value, std::move(base));
+  return parseEpisodeConfig(setToYaml(key_value), "--set " + shownValue(key_value), std::move(base));
 }
 
 }  // namespace occamview

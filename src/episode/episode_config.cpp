@@ -84,8 +84,13 @@ void EpisodeConfig::validate() const {
   }
   if (!(detector_timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(detector_timeout_s) + " is not > 0");
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
-  for (int b : budgets)
+  for (int b : budgets) {
     if (b < 1) throw ConfigError("budgets: " + std::to_string(b) + " is not >= 1");
+    if (b > kMaxBudget) {
+      throw ConfigError("budgets: " + std::to_string(b) + " is more than " + std::to_string(kMaxBudget) +
+                        " frames (an episode keeps every pose and keyframe in memory; the paper's budgets are 40 to 200)");
+    }
+  }
   std::vector<int> sorted = budgets;
   std::sort(sorted.begin(), sorted.end());
   if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) throw ConfigError("budgets: a budget is repeated");

@@ -128,7 +128,8 @@ bool prepareOutputDir(const std::string& dir, const OutputDirKind& kind, bool ov
   if (fs::is_empty(dir, ec)) return false;
   const bool marked = isOutputDir(dir, kind);
   const std::vector<std::string> others = foreignEntries(dir, kind);
-  const std::string what = "a " + kind.kind + " directory of " + kind.command;
+  const bool vowel = std::string("aeiou").find(kind.kind.front()) != std::string::npos;
+  const std::string what = (vowel ? "an " : "a ") + kind.kind + " directory of " + kind.command;
   if (!marked) {
     // Recognised by the marker only: a directory of the user's that happens to hold a
     // config.json or an index.html is never taken for an output, with or without overwrite.
@@ -190,7 +191,8 @@ const OutputDirKind& renderOutputKind() {
 }
 
 const OutputDirKind& detectOutputKind() {
-  static const OutputDirKind k{"detect", "occamview detect", {"detections.jsonl", "score.json", "boxes_*.png", "detector_frames"}};
+  static const OutputDirKind k{
+      "detect", "occamview detect", {"detections.jsonl", "score.json", "boxes_*.png", "detector_frames"}};
   return k;
 }
 

@@ -7,6 +7,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/json_io.h"
 #include "occamview/episode/episode_config.h"
+#include "occamview/selection/selector_registry.h"
 
 namespace occamview {
 
@@ -58,9 +59,14 @@ PlanningDump loadPlanningDump(const std::string& file) {
       throw FormatError(file + ": schema: not \"occamview-planning-dump/1\" (is this a step_f*.json of run --dump-planning?)");
     }
     if (!j.at("method").is_string()) throw FormatError(file + ": method: not a string");
+    const std::string method = j.at("method").get<std::string>();
+    if (!selectorRegistry().contains(method)) {
+      throw FormatError(file + ": method: '" + shownValue(method) + "' is not a known selector (" +
+                        selectorRegistry().namesText() + ")");
+    }
     const EpisodeConfig cfg = parseEpisodeConfig(nlohmann::json{{"occamview", j.at("config")}}.dump(), file + " config");
     PlanningDump d{readGrid(j.at("grid"), file),      {}, ObjectMemory{}, {}, cfg.occamview, j.at("frame").get<int>(),
-                   j.at("chosen").get<std::size_t>(), {}};
+                   j.at("chosen").get<std::size_t>(), {}, method};
     for (const auto& v : j.at("ac")) d.ac.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN() : v.get<double>());
     const auto& c = j.at("camera");
     d.camera = PinholeCamera{c.at("width").get<int>(), c.at("height").get<int>(), c.at("fx").get<float>(),

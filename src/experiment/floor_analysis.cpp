@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "figures.h"
+#include "occamview/episode/planning_log.h"
 #include "report_data.h"
 
 namespace occamview {
@@ -26,11 +27,8 @@ double median(std::vector<double> v) {
 
 std::vector<FloorStep> readFloorSteps(const std::filesystem::path& planning_jsonl, int max_budget) {
   std::vector<FloorStep> out;
-  std::ifstream in(planning_jsonl);
-  for (std::string line; std::getline(in, line);) {
-    const auto j = nlohmann::json::parse(line, nullptr, false);
-    if (j.is_discarded() || !j.contains("selection") || !j["selection"].contains("floor_size") || !j.contains("top_ig_geo"))
-      continue;
+  for (const auto& j : readPlanningLog(planning_jsonl.string())) {
+    if (!j.contains("selection") || !j["selection"].contains("floor_size") || !j.contains("top_ig_geo")) continue;
     if (j.contains("frame") && !report_detail::stepShapesBudget(j["frame"].get<int>(), max_budget)) continue;
     const auto& top = j["top_ig_geo"];
     if (!top.is_array() || top.empty()) continue;

@@ -18,6 +18,7 @@
 #include "occamview/core/file_io.h"
 #include "occamview/core/json_io.h"
 #include "occamview/core/ply_io.h"
+#include "occamview/episode/planning_log.h"
 #include "occamview/experiment/behaviour_analysis.h"
 #include "occamview/experiment/floor_analysis.h"
 #include "occamview/experiment/protocol.h"
@@ -77,10 +78,8 @@ ResultSet loadResults(const std::string& dir, bool allow_incomplete, std::vector
     r.seed = e.seed;
     r.dir = ed.string();
     r.metrics = readRunMetrics(ed.string());
-    std::ifstream log(ed / "planning.jsonl");
-    for (std::string line; std::getline(log, line);) {
-      const auto j = nlohmann::json::parse(line, nullptr, false);
-      if (j.is_discarded() || !j.contains("changed_choice")) continue;
+    for (const auto& j : readPlanningLog((ed / "planning.jsonl").string())) {
+      if (!j.contains("changed_choice")) continue;
       // Only the steps a run to this protocol's largest budget makes: an episode reused from a
       // longer sweep (--reuse) counts what the run it stands in for would have counted.
       StepRecord step;

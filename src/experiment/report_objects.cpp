@@ -10,6 +10,7 @@
 
 #include "occamview/core/json_io.h"
 #include "occamview/core/pose.h"
+#include "occamview/episode/planning_log.h"
 #include "occamview/experiment/statistics.h"
 #include "report_data.h"
 
@@ -21,8 +22,7 @@ namespace {
 std::map<std::int32_t, int> creditedInstances(const EpisodeRecord& r) {
   std::map<std::int32_t, int> steps;
   const fs::path log = fs::path(r.dir) / "planning.jsonl";
-  if (!fs::exists(log)) return steps;
-  for (const auto& line : readJsonLines(log.string())) {
+  for (const auto& line : readPlanningLog(log.string())) {
     if (!line.contains("credit")) continue;
     std::set<std::int32_t> here;
     for (const auto& c : line.at("credit"))

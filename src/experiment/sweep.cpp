@@ -1,8 +1,15 @@
 #include "occamview/experiment/sweep.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -229,6 +236,48 @@ void reuseEpisode(const ReuseSource& src, const fs::path& partial, const fs::pat
   fs::rename(partial, dir);
 }
 
+// An episode's lock (`<dir>.lock`, flock): two sweeps into one results directory never run the
+// same episode. The kernel releases it when its holder exits, even by kill -9, so a lock file
+// left behind never blocks a resume; the file only says who held it last.
+class EpisodeLock {
+ public:
+  explicit EpisodeLock(const fs::path& dir) : path_(dir.string() + ".lock") {
+    std::error_code ec;
+    fs::create_directories(dir.parent_path(), ec);
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw IoError("cannot open the episode lock " + path_ + ": " + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      char buf[512] = {};
+      const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
+      holder_ = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("another process");
+      while (!holder_.empty() && (holder_.back() == '\n' || holder_.back() == ' ')) holder_.pop_back();
+      ::close(fd_);
+      fd_ = -1;
+      return;
+    }
+    char host[256] = {};
+    gethostname(host, sizeof host - 1);
+    const std::string who =
+        "pid " + std::to_string(getpid()) + " on " + host + " since " + std::to_string(std::time(nullptr)) + " (Unix time)\n";
+    if (::ftruncate(fd_, 0) == 0) {
+      [[maybe_unused]] const ssize_t w = ::pwrite(fd_, who.data(), who.size(), 0);
+    }
+  }
+  ~EpisodeLock() {
+    if (fd_ < 0) return;
+    ::unlink(path_.c_str());  // while still held: a waiting sweep opens a new file and re-checks
+    ::close(fd_);
+  }
+  EpisodeLock(const EpisodeLock&) = delete;
+  EpisodeLock& operator=(const EpisodeLock&) = delete;
+  bool held() const { return fd_ >= 0; }
+  const std::string& holder() const { return holder_; }
+
+ private:
+  std::string path_, holder_;
+  int fd_ = -1;
+};
+
 // The progress line of a finished episode.
 std::string episodeLine(const Protocol& p, const EpisodeSpec& e, const EpisodeResult& r, double seconds) {
   const auto& last = r.budgets.back().metrics.observable;
@@ -268,6 +317,16 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     }
     const fs::path dir = fs::path(out_dir) / e.relativeDir(p);
     if (episodeComplete(dir.string())) {
+      ++sum.skipped;
+      ++prog.skipped;
+      continue;
+    }
+    const EpisodeLock lock(dir);
+    if (!lock.held()) {
+      sum.held.push_back(e.relativeDir(p) + ": " + lock.holder());
+      continue;
+    }
+    if (episodeComplete(dir.string())) {  // finished by the sweep that held it a moment ago
       ++sum.skipped;
       ++prog.skipped;
       continue;

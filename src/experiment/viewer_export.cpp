@@ -15,11 +15,12 @@
 
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
-#include "occamview/episode/output_dir.h"
 #include "occamview/core/json_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/pose.h"
 #include "occamview/core/trajectory_io.h"
+#include "occamview/episode/output_dir.h"
+#include "occamview/episode/planning_log.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/scene/scene_io.h"
 
@@ -162,12 +163,12 @@ json writeProxyScript(const json& sc, const std::string& key, const fs::path& da
 json stepsJson(const RunFiles& r, std::size_t run_index, const fs::path& data_dir, std::vector<std::string>& warnings) {
   std::vector<json> plan;
   if (fs::exists(r.dir / "planning.jsonl"))
-    plan = readJsonLines((r.dir / "planning.jsonl").string());
+    plan = readPlanningLog((r.dir / "planning.jsonl").string());
   else
     warnings.push_back(r.dir.string() + ": no planning.jsonl: the timeline has no planning steps");
   std::map<int, json> scene_by_step;
   if (fs::exists(r.dir / "planning_scene.jsonl")) {
-    for (auto& s : readJsonLines((r.dir / "planning_scene.jsonl").string())) {
+    for (auto& s : readPlanningLog((r.dir / "planning_scene.jsonl").string())) {
       const int step = s.at("step").get<int>();
       scene_by_step[step] = std::move(s);
     }

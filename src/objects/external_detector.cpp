@@ -44,7 +44,8 @@ ExternalDetector::~ExternalDetector() {
 const std::string& ExternalDetector::imageDir() {
   if (config_.image_dir.empty()) {
     std::string tmpl = (std::filesystem::temp_directory_path() / "occamview-detector.XXXXXX").string();
-    if (!mkdtemp(tmpl.data())) throw IoError("detector: cannot create a temporary directory " + tmpl + ": " + std::strerror(errno));
+    if (!mkdtemp(tmpl.data()))
+      throw IoError("detector: cannot create a temporary directory " + tmpl + ": " + std::strerror(errno));
     temp_dir_ = config_.image_dir = tmpl;
   }
   std::error_code ec;

@@ -4,8 +4,11 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <map>
+#include <sstream>
+#include <utility>
 
 #include "occamview/core/error.h"
 #include "occamview/objects/detector_registry.h"
@@ -270,10 +273,31 @@ OnnxDetector::OnnxDetector(OnnxDetectorConfig config) : impl_(std::make_unique<I
 
 OnnxDetector::~OnnxDetector() = default;
 
-std::vector<Detection> OnnxDetector::detect(const Frame& frame, int) {
+std::vector<Detection> OnnxDetector::detect(const Frame& frame, int frame_index) {
   if (frame.rgb.channels() != 3) throw ConfigError(toString(config_.family) + ": the frame is not RGB");
-  return config_.family == OnnxFamily::kYolox ? decodeYolox(frame) : decodeYolov8(frame);
+  invalid_scores_ = 0;
+  std::vector<Detection> out = config_.family == OnnxFamily::kYolox ? decodeYolox(frame) : decodeYolov8(frame);
+  reportInvalidScores(frame_index);
+  return out;
 }
+
+bool OnnxDetector::validScore(float score) {
+  if (score >= 0.f && score <= 1.f) return true;
+  if (invalid_scores_++ == 0) worst_score_ = score;
+  return false;
+}
+
+void OnnxDetector::reportInvalidScores(int frame_index) {
+  if (invalid_scores_ == 0) return;
+  std::ostringstream s;
+  s << toString(config_.family) << " model " << config_.model_path << " at frame " << frame_index << ": " << invalid_scores_
+    << " scores outside [0, 1] (e.g. " << worst_score_
+    << "): its outputs are not probabilities (a graph without its sigmoid?); those detections were dropped";
+  if (errors_.empty()) std::cerr << "occamview: warning: " << s.str() << "\n";
+  errors_.push_back(s.str());
+}
+
+std::vector<std::string> OnnxDetector::takeErrors() { return std::exchange(errors_, {}); }
 
 namespace {
 #ifdef OCCAMVIEW_HAVE_OPENCV_DNN
@@ -328,6 +352,7 @@ std::vector<Detection> OnnxDetector::decodeYolox(const Frame& frame) {
         for (int c = 1; c < nclass; ++c)
           if (q[5 + c] > q[5 + best]) best = c;
         const float score = q[4] * q[5 + best];
+        if (!validScore(q[4]) || !validScore(q[5 + best])) continue;
         if (score < config_.score_threshold || !wanted_[static_cast<std::size_t>(best)]) continue;
         const double cx = (q[0] + gx) * stride, cy = (q[1] + gy) * stride;
         const double bw = std::exp(q[2]) * stride, bh = std::exp(q[3]) * stride;
@@ -365,6 +390,7 @@ std::vector<Detection> OnnxDetector::decodeYolov8(const Frame& frame) {
         for (int c = 1; c < nclass; ++c)
           if (score[static_cast<std::size_t>(c) * A + a] > score[static_cast<std::size_t>(best) * A + a]) best = c;
         const float sc = score[static_cast<std::size_t>(best) * A + a];
+        if (!validScore(sc)) continue;
         if (sc < config_.score_threshold || !wanted_[static_cast<std::size_t>(best)]) continue;
         const double cx = gx + 0.5, cy = gy + 0.5;
         const double x0 = (cx - dist[a]) * stride, y0 = (cy - dist[A + a]) * stride;

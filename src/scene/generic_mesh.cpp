@@ -2,6 +2,7 @@
 #include <assimp/scene.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +14,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "occamview/core/angles.h"
 #include "occamview/core/error.h"
@@ -91,16 +94,40 @@ Mesh importWithAssimp(const std::string& path) {
     throw FormatError(path + ": " + e.what());
   }
   if (m.numTriangles() == 0) throw FormatError("mesh " + path + " has no triangles");
+  for (std::size_t i = 0; i < m.positions_W.size(); ++i) {
+    if (!m.positions_W[i].allFinite()) {
+      std::ostringstream v;
+      v << m.positions_W[i].transpose();
+      throw FormatError(path + ": vertex " + std::to_string(i) + " is not finite (" + v.str() + ")");
+    }
+  }
   bool any_color = false;
   for (const auto& c : m.vertex_colors) any_color |= (c != Rgb8{200, 200, 200});
   if (!any_color) m.vertex_colors.clear();
   return m;
 }
 
+/// The child's address-space limit: `share` of the physical memory.
+rlim_t childMemoryLimit(double share) {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return RLIM_INFINITY;
+  return static_cast<rlim_t>(share * static_cast<double>(pages) * static_cast<double>(page));
+}
+
+std::string gigabytes(double bytes) {
+  std::ostringstream s;
+  s.precision(3);
+  s << bytes / double(1 << 30) << " GB";
+  return s.str();
+}
+
 /// importWithAssimp in a forked child that hands the mesh back as a native PLY: a crash (a
 /// segfault, an assertion's abort) or a hang of the third-party importer becomes a FormatError
-/// naming the file, and the import is stopped after `timeout_s`.
-Mesh importInChild(const std::string& path, double timeout_s) {
+/// naming the file, and the import is stopped after `timeout_s`. The child's address space is
+/// limited to `memory_share` of the physical memory, so a file that makes the importer allocate
+/// without bound fails in the child instead of taking the machine's memory from every process.
+Mesh importInChild(const std::string& path, double timeout_s, double memory_share) {
+  const rlim_t limit = childMemoryLimit(memory_share);
   static std::atomic<int> counter{0};
   const fs::path out =
       fs::temp_directory_path() / ("occamview-import-" + std::to_string(getpid()) + "-" + std::to_string(counter++) + ".ply");
@@ -117,8 +144,15 @@ Mesh importInChild(const std::string& path, double timeout_s) {
     close(err[0]);
     int code = 0;
     std::string msg;
+    const rlimit rl{limit, limit};
+    setrlimit(RLIMIT_AS, &rl);
     try {
       writeMeshPly(importWithAssimp(path), out.string());
+    } catch (const std::bad_alloc&) {
+      msg = "importing mesh " + path + " needs more memory than the importer's limit of " +
+            gigabytes(static_cast<double>(limit)) + " (" + std::to_string(static_cast<int>(memory_share * 100 + 0.5)) +
+            " % of the physical memory; scene import mesh --memory-share raises it)";
+      code = 2;
     } catch (const std::exception& e) {
       msg = e.what();
       code = 2;
@@ -167,15 +201,96 @@ Mesh importInChild(const std::string& path, double timeout_s) {
   if (WIFSIGNALED(status)) {
     cleanup();
     throw FormatError("the mesh importer (assimp) crashed reading " + path + " (" + strsignal(WTERMSIG(status)) +
-                      "): the file is malformed or not supported");
+                      "): the file is malformed or not supported, or needed more than its memory limit of " +
+                      gigabytes(static_cast<double>(limit)));
   }
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
     cleanup();
     throw FormatError(msg.empty() ? "cannot read mesh " + path : msg);
   }
-  Mesh m = readMeshPly(out.string());
-  cleanup();
-  return m;
+  try {
+    Mesh m = readMeshPly(out.string());
+    cleanup();
+    return m;
+  } catch (const Error& e) {  // the hand-over file's name means nothing to the user: name theirs
+    cleanup();
+    std::string what = e.what();
+    for (std::size_t at; (at = what.find(out.string())) != std::string::npos;) what.replace(at, out.string().size(), path);
+    throw FormatError("cannot read mesh " + path + ": " + what);
+  }
+}
+
+/// An OFF file checked before any importer allocates for it: the counts its header declares must
+/// fit the file (an ASCII vertex takes at least 6 bytes, "0 0 0\n", a face at least 8), and every
+/// face's vertex indices must be below the vertex count (assimp would clamp them silently).
+void checkOffFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError("cannot read mesh " + path);
+  const auto bytes = static_cast<double>(fs::file_size(path));
+  std::string line;
+  int line_no = 0;
+  auto nextLine = [&](std::istringstream& ls) {
+    while (std::getline(in, line)) {
+      ++line_no;
+      const auto hash = line.find('#');
+      if (hash != std::string::npos) line.resize(hash);
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      ls = std::istringstream(line);
+      return true;
+    }
+    return false;
+  };
+  std::istringstream ls;
+  if (!nextLine(ls)) throw FormatError(path + ": an empty OFF file");
+  std::string magic;
+  ls >> magic;
+  if (magic.size() < 3 || magic.compare(magic.size() - 3, 3, "OFF") != 0) return;  // not ours to judge: assimp decides
+  const bool four_d = magic.find('4') != std::string::npos;
+  if (magic.find('n') != std::string::npos) return;  // nOFF: a dimension of its own; assimp decides
+  std::string rest;
+  if (ls >> rest && rest == "BINARY") return;
+  long long nv = -1, nf = -1;
+  std::istringstream counts(rest.empty() ? std::string() : rest + " " + std::string(std::istreambuf_iterator<char>(ls), {}));
+  if (!(counts >> nv >> nf)) {
+    std::istringstream cl;
+    if (!nextLine(cl) || !(cl >> nv >> nf))
+      throw FormatError(path + ": line " + std::to_string(line_no) + ": no vertex and face counts after " + magic);
+  }
+  if (nv < 0 || nf < 0)
+    throw FormatError(path + ": negative counts (" + std::to_string(nv) + " vertices, " + std::to_string(nf) + " faces)");
+  if (6.0 * static_cast<double>(nv) + 8.0 * static_cast<double>(nf) > bytes) {
+    throw FormatError(path + ": declares " + std::to_string(nv) + " vertices and " + std::to_string(nf) +
+                      " faces, more than its " + std::to_string(static_cast<long long>(bytes)) +
+                      " bytes can hold; nothing was allocated for them");
+  }
+  const int dims = four_d ? 4 : 3;
+  for (long long v = 0; v < nv; ++v) {
+    std::istringstream vl;
+    if (!nextLine(vl)) throw FormatError(path + ": ends after " + std::to_string(v) + " of " + std::to_string(nv) + " vertices");
+    for (int d = 0; d < dims; ++d) {
+      double x;
+      if (!(vl >> x))
+        throw FormatError(path + ": line " + std::to_string(line_no) + ": vertex " + std::to_string(v) + " has fewer than " +
+                          std::to_string(dims) + " coordinates");
+    }
+  }
+  for (long long f = 0; f < nf; ++f) {
+    std::istringstream fl;
+    if (!nextLine(fl)) throw FormatError(path + ": ends after " + std::to_string(f) + " of " + std::to_string(nf) + " faces");
+    long long n = 0;
+    if (!(fl >> n) || n < 0)
+      throw FormatError(path + ": line " + std::to_string(line_no) + ": face " + std::to_string(f) + " has no vertex count");
+    for (long long k = 0; k < n; ++k) {
+      long long idx;
+      if (!(fl >> idx))
+        throw FormatError(path + ": line " + std::to_string(line_no) + ": face " + std::to_string(f) + " lists fewer than " +
+                          std::to_string(n) + " vertex indices");
+      if (idx < 0 || idx >= nv) {
+        throw FormatError(path + ": line " + std::to_string(line_no) + ": face " + std::to_string(f) + " has vertex index " +
+                          std::to_string(idx) + ", the file has " + std::to_string(nv) + " vertices");
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -198,11 +313,16 @@ UpAxis upAxisOf(const std::string& path) {
   return UpAxis::kZ;
 }
 
-Mesh loadMeshFile(const std::string& path, double timeout_s, UpAxis up) {
+Mesh loadMeshFile(const std::string& path, double timeout_s, UpAxis up, double memory_share) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw IoError("mesh file " + path + " does not exist or is not a file");
+  if (!(memory_share > 0 && memory_share <= 1)) {
+    throw ConfigError("the importer's memory share " + std::to_string(memory_share) + " is not in (0, 1]");
+  }
   // PLY through the project's own reader (strict: counts, indices, truncation); the rest through assimp.
-  Mesh m = lowerExtension(path) == ".ply" ? meshFromPly(readPly(path), path, nullptr) : importInChild(path, timeout_s);
+  const std::string ext = lowerExtension(path);
+  if (ext == ".off") checkOffFile(path);
+  Mesh m = ext == ".ply" ? meshFromPly(readPly(path), path, nullptr) : importInChild(path, timeout_s, memory_share);
   if (up == UpAxis::kAuto) up = upAxisOf(path);
   if (up == UpAxis::kY) {
     Eigen::Affine3f T = Eigen::Affine3f::Identity();

@@ -1,7 +1,7 @@
 #include "occamview/scene/scene_io.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -11,6 +11,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/json_io.h"
 #include "occamview/core/ply_io.h"
+#include "occamview/scene/dataset_loaders.h"
 
 namespace occamview {
 namespace fs = std::filesystem;
@@ -346,7 +347,19 @@ Scene readSceneDirFields(const std::string& dir) {
     }
     s.objects.push_back(oi);
   }
-  s.mesh = readMeshPly((d / "mesh.ply").string());
+  const std::string mesh_path = (d / "mesh.ply").string();
+  s.mesh = readMeshPly(mesh_path);
+  // What every consumer needs of the mesh, said with the file's name (an evaluator or a
+  // simulator would otherwise fail later on a setting that is not at fault).
+  for (std::size_t i = 0; i < s.mesh.positions_W.size(); ++i) {
+    const float r = s.mesh.positions_W[i].cwiseAbs().maxCoeff();
+    if (!(r <= kMaxCoordinateM)) {
+      throw FormatError(mesh_path + ": vertex " + std::to_string(i) + " lies " + std::to_string(r) +
+                        " m from the origin (more than " + std::to_string(kMaxCoordinateM) + " m: wrong units, or garbage)");
+    }
+  }
+  if (s.mesh.numTriangles() == 0) throw FormatError(mesh_path + ": the mesh has no triangles");
+  if (!(s.mesh.area() > 0)) throw FormatError(mesh_path + ": the mesh has no area (every triangle is degenerate)");
   s.validate(dir);
   return s;
 }

@@ -154,6 +154,7 @@ TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) { EXPECT_THROW(loadEpisodeConfig
 #include <fstream>
 
 #include "occamview/episode/episode.h"
+#include "occamview/episode/output_dir.h"
 #include "occamview/episode/planning_dump.h"
 #include "test_utils.h"
 
@@ -179,11 +180,46 @@ TEST(RunDirectory, RefusesOtherFilesAndReplacesARunOnlyWhenAsked) {
   for (const char* f : {"config.json", "metrics.json", "map_f40.ply", "objects.json", "proxies.ply"}) {
     std::ofstream(tmp.str(std::string("run/") + f)) << "old";
   }
+  // Run files by name alone do not make a run directory: only the marker does.
+  EXPECT_THROW(prepareRunDirectory(tmp.str("run"), true), ConfigError);
+  EXPECT_TRUE(fs::exists(tmp.path() / "run/objects.json"));
+  writeOutputMarker(tmp.str("run"), runOutputKind());
+  EXPECT_TRUE(isOutputDir(tmp.str("run"), runOutputKind()));
   EXPECT_THROW(prepareRunDirectory(tmp.str("run"), false), ConfigError);
   EXPECT_TRUE(fs::exists(tmp.path() / "run/objects.json"));
+  // A file the run does not write is listed, and nothing is removed.
+  std::ofstream(tmp.str("run/NOTES.txt")) << "mine";
+  fs::create_directories(tmp.path() / "run/photos");
+  try {
+    prepareRunDirectory(tmp.str("run"), true);
+    ADD_FAILURE() << "a run directory with the user's files was emptied";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("NOTES.txt, photos/"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::exists(tmp.path() / "run/map_f40.ply"));
+  fs::remove(tmp.path() / "run/NOTES.txt");
+  fs::remove(tmp.path() / "run/photos");
+  std::ofstream(tmp.str("run/metrics.json.tmp.123.4")) << "an interrupted write";
   EXPECT_FALSE(prepareRunDirectory(tmp.str("run"), true));
   EXPECT_TRUE(fs::is_directory(tmp.path() / "run"));
   EXPECT_TRUE(fs::is_empty(tmp.path() / "run"));  // nothing of the old run is left to mix in
+  // A marker of another kind, or a foreign one, is not a run's.
+  writeOutputMarker(tmp.str("rendered"), renderOutputKind());
+  EXPECT_FALSE(isOutputDir(tmp.str("rendered"), runOutputKind()));
+  EXPECT_THROW(prepareRunDirectory(tmp.str("rendered"), true), ConfigError);
+  fs::create_directories(tmp.path() / "fake");
+  std::ofstream(tmp.str("fake/occamview-run.json")) << R"({"format": "something-else"})";
+  EXPECT_THROW(prepareRunDirectory(tmp.str("fake"), true), ConfigError);
+}
+
+TEST(OutputFile, AnExistingFileNeedsOverwriteAndParentsAreMade) {
+  test::TempDir tmp;
+  prepareOutputFile(tmp.str("a/b/c.grid"), false);
+  EXPECT_TRUE(fs::is_directory(tmp.path() / "a/b"));
+  std::ofstream(tmp.str("a/b/c.grid")) << "x";
+  EXPECT_THROW(prepareOutputFile(tmp.str("a/b/c.grid"), false), ConfigError);
+  prepareOutputFile(tmp.str("a/b/c.grid"), true);
+  EXPECT_THROW(prepareOutputFile(tmp.str("a"), true), ConfigError);  // a directory is never replaced
 }
 
 // select --dump on broken dumps: clear errors naming the file and field, never a crash.

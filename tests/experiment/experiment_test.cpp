@@ -198,7 +198,9 @@ TEST_F(SweepFixture, ReportCellsAreFilledAndEqualTheEpisodeFiles) {
   EXPECT_NE(slurp(dir.str("report/index.html")).find("report --viewer"), std::string::npos);
   std::ofstream(dir.str("bundle.js")) << "/* stand-in */\n";
   setenv("OCCAMVIEW_VIEWER_BUNDLE", dir.str("bundle.js").c_str(), 1);
-  const ReportSummary v = writeReport({dir.str("res")}, dir.str("report"), false, /*viewers=*/true);
+  // The same report directory again: refused unless asked to replace it, then replaced.
+  EXPECT_THROW(writeReport({dir.str("res")}, dir.str("report"), false, /*viewers=*/true), ConfigError);
+  const ReportSummary v = writeReport({dir.str("res")}, dir.str("report"), false, /*viewers=*/true, /*overwrite=*/true);
   unsetenv("OCCAMVIEW_VIEWER_BUNDLE");
   ASSERT_EQ(v.viewers.size(), 2u);
   const std::string index = slurp(dir.str("report/index.html"));

@@ -125,12 +125,20 @@ def test_out_dir_with_user_files_is_refused(room, tmp_path):
 def test_ctrl_c_stops_the_episode_like_the_cli(room, short_config_file, tmp_path):
     import _thread
 
+    import signal
+
     out = tmp_path / "interrupted"
-    timer = threading.Timer(3.0, _thread.interrupt_main)
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        occamview.run_episode(room, {"budgets": [200], "eval": {"gt_points": 20000}}, out_dir=str(out))
-    timer.join()
+    # Python turns SIGINT into KeyboardInterrupt only where its handler is installed; a process
+    # started in the background (`scripts/test &`, nohup) inherits SIGINT ignored and has none.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(3.0, _thread.interrupt_main)
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            occamview.run_episode(room, {"budgets": [200], "eval": {"gt_points": 20000}}, out_dir=str(out))
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     m = occamview.run_episode  # the module still works afterwards
     assert m is not None
     import json

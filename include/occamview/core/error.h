@@ -36,4 +36,12 @@ class NotFoundError : public Error {
   using Error::Error;
 };
 
+/// A value as an error message shows it: whole up to `max_chars`, else its first `max_chars`
+/// characters and how many there were, so that a mistaken multi-megabyte value does not fill
+/// the terminal.
+inline std::string shownValue(const std::string& value, std::size_t max_chars = 200) {
+  if (value.size() <= max_chars) return value;
+  return value.substr(0, max_chars) + "... (" + std::to_string(value.size()) + " characters)";
+}
+
 }  // namespace occamview

@@ -44,7 +44,7 @@ class Registry {
   /// when `what` is empty, when `name` is not registered.
   void check(const std::string& name) const {
     if (contains(name)) return;
-    throw ConfigError(field_ + ": '" + name + "' is not " +
+    throw ConfigError(field_ + ": '" + shownValue(name) + "' is not " +
                       (what_.empty() ? "one of " + namesText() : what_ + " (" + namesText() + ")"));
   }
 

@@ -21,6 +21,10 @@
 
 namespace occamview {
 
+/// The largest frame budget an episode accepts: 500× the paper's largest (200). An episode keeps
+/// every pose and keyframe, so a budget mistyped as 2147483647 would run until memory ran out.
+constexpr int kMaxBudget = 100000;
+
 struct EpisodeConfig {
   std::string method = "geometric";                    ///< view selector (selectorRegistry(): geometric, occamview, …)
   std::string planner = "rrt";                         ///< path planner (plannerRegistry(): rrt, astar)

@@ -34,8 +34,7 @@ bool isOutputDir(const std::string& dir, const OutputDirKind& kind);
 ///  - a directory without the marker is refused, whatever its files are called;
 ///  - a file, a FIFO or anything else at `dir` is refused.
 /// Returns whether `dir` did not exist. `flag` is how the caller spells overwrite in messages.
-bool prepareOutputDir(const std::string& dir, const OutputDirKind& kind, bool overwrite,
-                      const std::string& flag = "--overwrite");
+bool prepareOutputDir(const std::string& dir, const OutputDirKind& kind, bool overwrite, const std::string& flag = "--overwrite");
 
 /// The entries of the directory `dir` that `kind`'s command does not write (sorted; a '/' after
 /// a directory's name), for commands that replace their directory whole (the viewer).

@@ -21,6 +21,7 @@ struct PlanningDump {
   int frame = 0;
   std::size_t chosen = 0;  ///< the index the episode chose
   std::vector<double> ac;  ///< AC per candidate as the episode computed it (NaN: pruned, not computed)
+  std::string method;      ///< the episode's selector, a registered one
 };
 
 /// Throws IoError / FormatError naming the file and the field.

@@ -42,6 +42,9 @@ struct SweepOptions {
 
 struct SweepSummary {
   std::size_t grid = 0, shard = 0, skipped = 0, ran = 0, reused = 0;
+  /// Episodes another sweep into the same directory was running (their lock was held): left to
+  /// it, each with who holds it ("episodes/…/s0: pid 123 on host since …").
+  std::vector<std::string> held;
   bool interrupted = false;
   double wall_s = 0;
 };

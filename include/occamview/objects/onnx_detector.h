@@ -50,6 +50,9 @@ class OnnxDetector : public Detector {
   ~OnnxDetector() override;
   std::vector<Detection> detect(const Frame& frame, int frame_index) override;
   std::string name() const override { return config_.family == OnnxFamily::kYolox ? "yolox" : "yolov8"; }
+  /// A model whose scores are not probabilities (outside [0, 1], or not finite: a graph cut
+  /// before its sigmoid, a wrong export) has those detections dropped, each frame said here.
+  std::vector<std::string> takeErrors() override;
   /// Available in this build (OpenCV DNN found at configure time).
   static bool available();
 
@@ -59,8 +62,15 @@ class OnnxDetector : public Detector {
   std::vector<Detection> decodeYolox(const Frame& frame);
   std::vector<Detection> decodeYolov8(const Frame& frame);
 
+  /// Counts a score outside [0, 1] (or NaN) at the frame being decoded; false for such a score.
+  bool validScore(float score);
+  void reportInvalidScores(int frame_index);
+
   OnnxDetectorConfig config_;
   std::vector<std::uint8_t> wanted_;  // per COCO class: in Q
+  std::size_t invalid_scores_ = 0;    // at the frame being decoded
+  float worst_score_ = 0;             // the first invalid score of that frame, for the message
+  std::vector<std::string> errors_;
 };
 
 }  // namespace occamview

@@ -26,13 +26,19 @@ Scene loadMp3d(const std::string& dir, const std::string& scene_id);
 /// ...) through assimp in a child process stopped after `timeout_s` (node transforms applied,
 /// vertex colours kept, otherwise the material's diffuse colour per face). A malformed file, a
 /// crash or hang of the importer, a vertex beyond kMaxCoordinateM or a mesh without area is a
-/// FormatError naming the file.
+/// FormatError naming the file. The importer's child may use at most `memory_share` of the
+/// physical memory (its address space is limited); an OFF file's declared counts must fit its
+/// size and its faces' indices its vertices before the importer sees it.
 /// `up`: which axis of the file points up. kAuto takes the format's convention: y for glTF/GLB (by
 /// its specification), FBX, COLLADA and IFC (assimp hands those over y-up), z for the rest (PLY,
 /// OBJ, OFF, STL carry none; most scans and CAD exports are z-up). A y-up file is turned +90°
 /// about x so that its up becomes the world's +z.
 enum class UpAxis { kAuto, kY, kZ };
-Mesh loadMeshFile(const std::string& path, double timeout_s = 300.0, UpAxis up = UpAxis::kAuto);
+/// The importer child's default share of the physical memory: half, so that the rest of the
+/// machine keeps running whatever a malformed file makes the importer allocate.
+constexpr double kDefaultImportMemoryShare = 0.5;
+Mesh loadMeshFile(const std::string& path, double timeout_s = 300.0, UpAxis up = UpAxis::kAuto,
+                  double memory_share = kDefaultImportMemoryShare);
 /// The axis kAuto picks for a file name (by its extension).
 UpAxis upAxisOf(const std::string& path);
 /// Coordinates farther than this from the origin are taken for wrong units or garbage (100 km).

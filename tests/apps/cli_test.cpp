@@ -1,0 +1,378 @@
+// The command-line interface on bad input, as a user meets it: every command runs the real binary
+// under `timeout`, so a hang fails the test (exit 124) instead of stalling the suite, and each
+// refusal is checked for its message and for what it left on disk.
+
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "occamview/core/pose.h"
+#include "occamview/scene/primitives.h"
+#include "occamview/scene/scene_io.h"
+#include "test_utils.h"
+
+namespace occamview {
+namespace {
+
+namespace fs = std::filesystem;
+using test::slurp;
+
+struct Result {
+  int rc = -1;
+  std::string out, err;
+};
+
+// A short episode on the analytic box room: 6 frames, a small evaluation.
+constexpr const char* kShort =
+    " --budgets 6 --set eval.gt_points=3000 --set eval.gt_density_per_m2=0 --set eval.render_views=1 -q";
+
+class Cli : public ::testing::Test {
+ protected:
+  test::TempDir dir;
+  std::string scene;
+
+  void SetUp() override {
+    Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
+    s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+    scene = dir.str("box");
+    writeSceneDir(s, scene);
+  }
+
+  // `occamview ARGS` with a time limit; stdout and stderr kept apart.
+  Result run(const std::string& args, int timeout_s = 120) const {
+    static int n = 0;
+    const std::string out = dir.str("cmd" + std::to_string(n) + ".out"), err = dir.str("cmd" + std::to_string(n) + ".err");
+    ++n;
+    const std::string cmd = "cd " + dir.str() + " && timeout -s KILL " + std::to_string(timeout_s) + " " + OCCAMVIEW_CLI + " " +
+                            args + " > " + out + " 2> " + err + " < /dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir.path() / name;
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::set<std::string> entries(const std::string& d) const {
+    std::set<std::string> s;
+    for (const auto& e : fs::directory_iterator(dir.path() / d)) s.insert(e.path().filename().string());
+    return s;
+  }
+};
+
+#define EXPECT_REFUSED(r, text)                                                                       \
+  do {                                                                                                \
+    EXPECT_EQ((r).rc, 1) << (r).err;                                                                  \
+    EXPECT_NE((r).err.find("occamview: error: "), std::string::npos) << (r).err;                      \
+    EXPECT_NE((r).err.find(text), std::string::npos) << "expected '" << (text) << "' in " << (r).err; \
+  } while (0)
+
+// --- run with an external detector -------------------------------------------------------------
+
+TEST_F(Cli, RunWithAnExternalDetectorWritesAFreshRunAndReplacesOne) {
+  const std::string det = write("det.sh",
+                                "while read line; do echo '{\"detections\": [{\"box\": [10, 10, 120, 90], "
+                                "\"label\": \"box\", \"score\": 0.9}]}'; done\n");
+  const std::string ext = " --method occamview --set detector.type=external --set detector.command='sh " + det + "'";
+  const Result fresh = run("run --scene box -o NEWDIR" + ext + kShort);
+  ASSERT_EQ(fresh.rc, 0) << fresh.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "NEWDIR/metrics.json"));
+  EXPECT_TRUE(fs::exists(dir.path() / "NEWDIR/occamview-run.json"));
+  EXPECT_TRUE(fs::exists(dir.path() / "NEWDIR/detector_frames/frame_000000.png"));
+  const Result again = run("run --scene box -o NEWDIR" + ext + kShort);
+  EXPECT_REFUSED(again, "--overwrite");
+  const Result replaced = run("run --scene box -o NEWDIR --overwrite" + ext + kShort);
+  ASSERT_EQ(replaced.rc, 0) << replaced.err;
+  EXPECT_TRUE(fs::exists(dir.path() / "NEWDIR/metrics.json"));
+  EXPECT_TRUE(nlohmann::json::parse(slurp(dir.path() / "NEWDIR/metrics.json"))["complete"].get<bool>());
+}
+
+TEST_F(Cli, RunGoesOnWhenTheExternalDetectorDiesMidRun) {
+  // Answers the first request, then exits: later detections fail, the run completes and its
+  // planning log says so.
+  const std::string det = write("once.sh", "read line; echo '{\"detections\": []}'; exit 0\n");
+  const Result r =
+      run("run --scene box -o R --method occamview --set detector.type=external --set detection_every=1 "
+          "--set detect_along_path=true --set detector.command='sh " +
+          det + "' --budgets 60 --set eval.gt_points=3000 --set eval.gt_density_per_m2=0 --set eval.render_views=1 -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: detector"), std::string::npos) << r.err;
+  EXPECT_TRUE(nlohmann::json::parse(slurp(dir.path() / "R/metrics.json"))["complete"].get<bool>());
+  // The failed updates are in the planning log of the step after them.
+  EXPECT_NE(slurp(dir.path() / "R/planning.jsonl").find("\"errors\""), std::string::npos);
+}
+
+// --- YAML that would hang or crash the readers -------------------------------------------------
+
+std::string aliasBomb() {
+  std::string y = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  const char* names = "abcdefghi";
+  for (int i = 1; i < 9; ++i) {
+    const std::string prev(1, names[i - 1]), cur(1, names[i]);
+    y += cur + ": &" + cur + " [";
+    for (int k = 0; k < 10; ++k) y += (k ? ", *" : "*") + prev;
+    y += "]\n";
+  }
+  return y;
+}
+
+TEST_F(Cli, AnAliasBombIsRefusedByEveryConfigReaderWithItsLine) {
+  write("bomb.yaml", aliasBomb());
+  write("bomb_proto.yaml", aliasBomb() +
+                               "name: p\nscenes: [{name: box, dir: box}]\nbudgets: [6]\nseeds: [0]\n"
+                               "methods: [{name: g, config: {method: geometric}}]\n");
+  for (const std::string& args :
+       {std::string("run --scene box -o R --config bomb.yaml"), std::string("detect --scene box -o D --config bomb.yaml"),
+        std::string("sweep bomb_proto.yaml --dry-run")}) {
+    const Result r = run(args, 30);
+    EXPECT_REFUSED(r, "line ");
+    EXPECT_NE(r.err.find("100000 nodes"), std::string::npos) << args << ": " << r.err;
+  }
+  // A --set value is YAML too.
+  std::string set_value = "&a [x,x,x,x,x,x,x,x,x,x]";
+  for (int i = 0; i < 6; ++i) set_value = "[" + set_value + ", *a, *a, *a, *a, *a, *a, *a, *a, *a]";
+  const Result s = run("run --scene box -o R --set 'budgets=" + set_value + "'", 30);
+  EXPECT_EQ(s.rc, 1) << s.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "R"));
+}
+
+TEST_F(Cli, DeepNestingIsRefusedNamingTheFileTheLineAndTheLimit) {
+  write("deep.yaml", "mapper: " + std::string(10000, '[') + std::string(10000, ']') + "\n");
+  const Result r = run("run --scene box -o R --config deep.yaml", 30);
+  EXPECT_REFUSED(r, "deep.yaml: line 1: nested deeper than 64 levels");
+}
+
+// --- inputs that are not regular files ---------------------------------------------------------
+
+TEST_F(Cli, AFifoAsConfigOrAsMeshPlyIsRefusedInsteadOfBlocking) {
+  ASSERT_EQ(mkfifo(dir.str("fifo.yaml").c_str(), 0644), 0);
+  EXPECT_REFUSED(run("run --scene box -o R --config fifo.yaml", 30), "fifo.yaml is a FIFO");
+  fs::copy(dir.path() / "box", dir.path() / "fifo_scene", fs::copy_options::recursive);
+  fs::remove(dir.path() / "fifo_scene/mesh.ply");
+  ASSERT_EQ(mkfifo(dir.str("fifo_scene/mesh.ply").c_str(), 0644), 0);
+  EXPECT_REFUSED(run("scene info fifo_scene", 30), "mesh.ply is a FIFO");
+  EXPECT_REFUSED(run("run --scene fifo_scene -o R", 30), "mesh.ply is a FIFO");
+  EXPECT_FALSE(fs::exists(dir.path() / "R"));
+}
+
+TEST_F(Cli, ASymlinkLoopIsSaidAsSuch) {
+  fs::create_symlink(dir.path() / "loop_b", dir.path() / "loop_a");
+  fs::create_symlink(dir.path() / "loop_a", dir.path() / "loop_b");
+  const Result r = run("scene info loop_a", 30);
+  EXPECT_REFUSED(r, "oo many levels of symbolic links");
+  EXPECT_EQ(r.err.find("unexpected"), std::string::npos) << r.err;
+  const Result m = run("run --scene box -o loop_a" + std::string(kShort), 30);
+  EXPECT_REFUSED(m, "oo many levels of symbolic links");
+}
+
+TEST_F(Cli, AReadOnlyOrFileOutputIsAnOrdinaryError) {
+  write("plain.txt", "mine\n");
+  const Result f = run("run --scene box -o plain.txt" + std::string(kShort), 30);
+  EXPECT_REFUSED(f, "plain.txt");
+  EXPECT_EQ(slurp(dir.path() / "plain.txt"), "mine\n");
+  if (geteuid() != 0) {  // root writes into read-only directories anyway
+    fs::create_directories(dir.path() / "ro");
+    fs::permissions(dir.path() / "ro", fs::perms::owner_read | fs::perms::owner_exec);
+    const Result r = run("render --scene box -o ro/x", 30);
+    EXPECT_REFUSED(r, "ro/x");
+    EXPECT_EQ(r.err.find("unexpected"), std::string::npos) << r.err;
+    fs::permissions(dir.path() / "ro", fs::perms::owner_all);
+  }
+  const Result g = run("grid build --scene box -o plain.txt/sub.grid", 30);
+  EXPECT_EQ(g.rc, 1) << g.err;
+  EXPECT_EQ(g.err.find("unexpected"), std::string::npos) << g.err;
+}
+
+// --- what --overwrite may remove ---------------------------------------------------------------
+
+TEST_F(Cli, ADirectoryOfTheUsersWithAConfigJsonIsNeverARunDirectory) {
+  write("U/config.json", "{}\n");
+  write("U/thesis.txt", "chapter 1\n");
+  write("U/src/main.cpp", "int main() {}\n");
+  for (const char* flag : {"", " --overwrite"}) {
+    const Result r = run("run --scene box -o U" + std::string(flag) + kShort);
+    EXPECT_REFUSED(r, "not a run directory");
+    EXPECT_EQ(r.err.find("replaces it"), std::string::npos) << r.err;  // no advice that would delete them
+  }
+  EXPECT_EQ(entries("U"), (std::set<std::string>{"config.json", "src", "thesis.txt"}));
+  EXPECT_EQ(slurp(dir.path() / "U/thesis.txt"), "chapter 1\n");
+}
+
+TEST_F(Cli, OverwriteRefusesAndListsFilesTheCommandDidNotWrite) {
+  ASSERT_EQ(run("run --scene box -o R" + std::string(kShort)).rc, 0);
+  write("R/NOTES.txt", "my notes\n");
+  write("R/photos/a.jpg", "jpeg");
+  const Result r = run("run --scene box -o R --overwrite" + std::string(kShort));
+  EXPECT_REFUSED(r, "NOTES.txt, photos/");
+  EXPECT_EQ(slurp(dir.path() / "R/NOTES.txt"), "my notes\n");
+  EXPECT_TRUE(fs::exists(dir.path() / "R/metrics.json"));  // nothing removed
+  fs::remove(dir.path() / "R/NOTES.txt");
+  fs::remove_all(dir.path() / "R/photos");
+  EXPECT_EQ(run("run --scene box -o R --overwrite" + std::string(kShort)).rc, 0);
+
+  // A scene directory likewise.
+  fs::copy(dir.path() / "box", dir.path() / "S", fs::copy_options::recursive);
+  write("S/NOTES.txt", "where I scanned it\n");
+  const Result s =
+      run("scene add-prop --scene box --prop " + dir.str("box/mesh.ply") + " --size 0.2 --at \"2 2 0\" -o S --overwrite");
+  EXPECT_REFUSED(s, "NOTES.txt");
+  EXPECT_EQ(slurp(dir.path() / "S/NOTES.txt"), "where I scanned it\n");
+}
+
+TEST_F(Cli, EveryOutputDirectoryFollowsTheRunRule) {
+  // render: the user's rgb.png survives; a render directory of ours is replaced with --overwrite.
+  write("mine/rgb.png", "my picture");
+  EXPECT_REFUSED(run("render --scene box -o mine"), "not a render directory");
+  EXPECT_REFUSED(run("render --scene box -o mine --overwrite"), "not a render directory");
+  EXPECT_EQ(slurp(dir.path() / "mine/rgb.png"), "my picture");
+  ASSERT_EQ(run("render --scene box -o ren").rc, 0);
+  EXPECT_REFUSED(run("render --scene box -o ren"), "--overwrite");
+  EXPECT_EQ(run("render --scene box -o ren --overwrite").rc, 0);
+  // detect, report, eval --render-dir.
+  write("dmine/detections.jsonl", "mine\n");
+  EXPECT_REFUSED(run("detect --scene box -o dmine"), "not a detect directory");
+  EXPECT_EQ(slurp(dir.path() / "dmine/detections.jsonl"), "mine\n");
+  ASSERT_EQ(run("detect --scene box -o det").rc, 0);
+  EXPECT_REFUSED(run("detect --scene box -o det"), "--overwrite");
+  EXPECT_EQ(run("detect --scene box -o det --overwrite").rc, 0);
+  write("rmine/index.html", "<p>mine</p>");
+  write("res/x", "");
+  EXPECT_EQ(run("report res -o rmine").rc, 1);
+  EXPECT_EQ(slurp(dir.path() / "rmine/index.html"), "<p>mine</p>");
+  ASSERT_EQ(run("run --scene box -o R --set save_maps=true" + std::string(kShort)).rc, 0);
+  write("vmine/view_0.png", "mine");
+  write("eval.yaml", "eval: {gt_points: 3000, gt_density_per_m2: 0, render_views: 1}\n");
+  EXPECT_REFUSED(run("eval --scene box --map R/map_f6.ply --config eval.yaml --render-dir vmine"),
+                 "not an eval-render directory");
+  EXPECT_EQ(slurp(dir.path() / "vmine/view_0.png"), "mine");
+  // A file output: the user's text survives, --overwrite replaces it, missing parents are made.
+  write("notes.txt", "mine\n");
+  EXPECT_REFUSED(run("grid build --scene box -o notes.txt"), "--overwrite");
+  EXPECT_EQ(slurp(dir.path() / "notes.txt"), "mine\n");
+  EXPECT_EQ(run("grid build --scene box -o notes.txt --overwrite").rc, 0);
+  EXPECT_EQ(run("grid build --scene box -o deep/missing/path/g.grid").rc, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "deep/missing/path/g.grid"));
+}
+
+// --- meshes ------------------------------------------------------------------------------------
+
+TEST_F(Cli, AnOffFileDeclaringMoreThanItHoldsIsRefusedBeforeAllocating) {
+  write("huge.off", "OFF\n1000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  const Result r = run("scene import mesh --file huge.off -o H", 30);
+  EXPECT_REFUSED(r, "declares 1000000000 vertices");
+  EXPECT_FALSE(fs::exists(dir.path() / "H"));
+  write("idx.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 99\n");
+  EXPECT_REFUSED(run("scene import mesh --file idx.off -o H", 30), "idx.off: line 6: face 0 has vertex index 99");
+  write("ok.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_EQ(run("scene import mesh --file ok.off -o H", 30).rc, 0);
+}
+
+TEST_F(Cli, AnObjWithNanVerticesNamesTheUsersFile) {
+  write("n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv NaN 0 0\nf 1 2 3\nf 1 2 4\n");
+  const Result r = run("scene import mesh --file n.obj -o H", 30);
+  EXPECT_REFUSED(r, "n.obj: vertex 3 is not finite");
+  EXPECT_EQ(r.err.find("occamview-import-"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ASceneMeshFarFromTheOriginOrWithoutAreaNamesMeshPly) {
+  fs::copy(dir.path() / "box", dir.path() / "far", fs::copy_options::recursive);
+  write("far/mesh.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1e30 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_REFUSED(run("run --scene far -o R" + std::string(kShort)), "far/mesh.ply: vertex 1 lies");
+  write("far/mesh.ply",
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n");
+  EXPECT_REFUSED(run("run --scene far -o R" + std::string(kShort)), "far/mesh.ply: the mesh has no area");
+  EXPECT_FALSE(fs::exists(dir.path() / "R"));
+}
+
+// --- logs, budgets, values ---------------------------------------------------------------------
+
+TEST_F(Cli, CompareRefusesAPlanningLogCutMidLineAndRunsWithoutACommonBudget) {
+  ASSERT_EQ(run("run --scene box -o A" + std::string(kShort)).rc, 0);
+  ASSERT_EQ(run("run --scene box -o B --method occamview" + std::string(kShort)).rc, 0);
+  EXPECT_EQ(run("compare A B").rc, 0);
+  const std::string log = slurp(dir.path() / "B/planning.jsonl");
+  ASSERT_GT(log.size(), 20u);
+  std::ofstream(dir.path() / "B/planning.jsonl") << log.substr(0, log.size() - 10);  // the last line cut
+  EXPECT_REFUSED(run("compare A B"), "planning.jsonl: line ");
+  ASSERT_EQ(run("run --scene box -o C --budgets 5 --set eval.gt_points=3000 --set eval.gt_density_per_m2=0 -q").rc, 0);
+  EXPECT_REFUSED(run("compare A C"), "no budget in common");
+}
+
+TEST_F(Cli, BudgetsAreBoundedAndHaveOneSource) {
+  EXPECT_REFUSED(run("run --scene box -o R --set 'budgets=[2147483647]'", 30), "more than 100000 frames");
+  EXPECT_REFUSED(run("run --scene box -o R --budgets 5 --set 'budgets=[7]'", 30), "--budgets and --set budgets");
+  EXPECT_REFUSED(run("run --scene box -o R --method geometric --set method=occamview", 30), "--method and --set method");
+  EXPECT_FALSE(fs::exists(dir.path() / "R"));
+}
+
+TEST_F(Cli, AHugeValueIsCutInTheMessage) {
+  const std::string huge(100000, 'x');
+  write("huge.yaml", "method: \"" + huge + "\"\n");
+  const Result r = run("run --scene box -o R --config huge.yaml", 30);
+  EXPECT_REFUSED(r, "(100000 characters)");
+  EXPECT_LT(r.err.size(), 2000u);
+}
+
+TEST_F(Cli, DetectWithARejectedModelLeavesNoOutputDirectory) {
+  write("bad.onnx", "not a model");
+  const Result r = run("detect --scene box -o D --set detector.type=yolox --set detector.model=bad.onnx", 30);
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_FALSE(fs::exists(dir.path() / "D"));
+}
+
+TEST_F(Cli, SelectRefusesADumpOfAnUnknownMethod) {
+  ASSERT_EQ(run("run --scene box -o R --method occamview --dump-planning dumps" + std::string(kShort)).rc, 0);
+  std::string dump;
+  for (const auto& e : fs::directory_iterator(dir.path() / "dumps")) dump = e.path().string();
+  ASSERT_FALSE(dump.empty());
+  auto j = nlohmann::json::parse(slurp(dump));
+  j["method"] = "nosuch";
+  std::ofstream(dir.path() / "nosuch.json") << j.dump();
+  EXPECT_REFUSED(run("select --dump nosuch.json"), "method: 'nosuch' is not a known selector");
+}
+
+// --- two sweeps into one directory -------------------------------------------------------------
+
+TEST_F(Cli, ASweepLeavesAnEpisodeWhoseLockIsHeldAndSaysWhoHoldsIt) {
+  write("p.yaml", "name: p\nscenes: [{name: box, dir: " + scene +
+                      "}]\nbudgets: [6]\nseeds: [0]\nconfig: {eval: {gt_density_per_m2: 0, gt_points: 3000, render_views: 1}}\n"
+                      "methods: [{name: g, config: {method: geometric}}]\n");
+  const fs::path ep = dir.path() / "res/episodes/box/g/s0";
+  fs::create_directories(ep.parent_path());
+  const int fd = ::open((ep.string() + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  const std::string who = "pid 4242 on testhost since 0 (Unix time)\n";
+  ASSERT_EQ(::write(fd, who.data(), who.size()), static_cast<ssize_t>(who.size()));
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const Result held = run("sweep p.yaml -o res -q");
+  EXPECT_EQ(held.rc, 0) << held.err;
+  EXPECT_NE(held.err.find("pid 4242 on testhost"), std::string::npos) << held.err;
+  EXPECT_FALSE(fs::exists(ep));
+  EXPECT_FALSE(fs::exists(ep.string() + ".partial"));
+  ::close(fd);  // the other sweep has gone: a rerun takes the episode
+  const Result resumed = run("sweep p.yaml -o res -q");
+  EXPECT_EQ(resumed.rc, 0) << resumed.err;
+  EXPECT_TRUE(fs::exists(ep / "metrics.json"));
+  EXPECT_FALSE(fs::exists(ep.string() + ".lock"));
+}
+
+}  // namespace
+}  // namespace occamview
