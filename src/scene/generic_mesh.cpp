@@ -107,6 +107,18 @@ Mesh importWithAssimp(const std::string& path) {
   return m;
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 /// The child's address-space limit: `share` of the physical memory.
 rlim_t childMemoryLimit(double share) {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGESIZE);
@@ -144,8 +156,10 @@ Mesh importInChild(const std::string& path, double timeout_s, double memory_shar
     close(err[0]);
     int code = 0;
     std::string msg;
-    const rlimit rl{limit, limit};
-    setrlimit(RLIMIT_AS, &rl);
+    if (!kAddressSanitizer) {  // ASan's shadow memory is address space reserved before the fork
+      const rlimit rl{limit, limit};
+      setrlimit(RLIMIT_AS, &rl);
+    }
     try {
       writeMeshPly(importWithAssimp(path), out.string());
     } catch (const std::bad_alloc&) {

@@ -417,6 +417,106 @@ TEST(OnnxDetector, AModelOfAnotherShapeIsRefusedAtStartUp) {
   }
 }
 
+// A minimal protobuf writer for the ONNX graphs below (field numbers of onnx.proto).
+struct Proto {
+  std::string b;
+  Proto& varint(std::uint64_t v) {
+    for (; v >= 0x80; v >>= 7) b += static_cast<char>((v & 0x7f) | 0x80);
+    b += static_cast<char>(v);
+    return *this;
+  }
+  Proto& num(int field, std::uint64_t v) { return varint(static_cast<std::uint64_t>(field) << 3).varint(v); }
+  Proto& bytes(int field, const std::string& v) {
+    return varint((static_cast<std::uint64_t>(field) << 3) | 2).varint(v.size()).raw(v);
+  }
+  Proto& raw(const std::string& v) {
+    b += v;
+    return *this;
+  }
+};
+
+// A TensorProto: dims, data type (1 float, 7 int64), name, raw little-endian data.
+std::string onnxTensor(const std::string& name, const std::vector<std::int64_t>& dims, int type, const std::string& data) {
+  Proto t;
+  for (auto d : dims) t.num(1, static_cast<std::uint64_t>(d));
+  t.num(2, static_cast<std::uint64_t>(type)).bytes(8, name).bytes(9, data);
+  return t.b;
+}
+std::string onnxValueInfo(const std::string& name, const std::vector<std::int64_t>& dims) {
+  Proto shape;
+  for (auto d : dims) shape.bytes(1, Proto().num(1, static_cast<std::uint64_t>(d)).b);
+  const std::string tensor = Proto().num(1, 1).bytes(2, shape.b).b;
+  return Proto().bytes(1, name).bytes(2, Proto().bytes(1, tensor).b).b;
+}
+std::string onnxNode(const std::string& op, const std::vector<std::string>& in, const std::string& out, int axis = -1) {
+  Proto n;
+  for (const auto& i : in) n.bytes(1, i);
+  n.bytes(2, out).bytes(3, out).bytes(4, op);
+  if (axis >= 0) n.bytes(5, Proto().bytes(1, "axis").num(3, static_cast<std::uint64_t>(axis)).num(20, 2).b);
+  return n.b;
+}
+template <typename T>
+std::string rawOf(const std::vector<T>& v) {
+  return std::string(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+}
+
+// A YOLOX-shaped graph at S = 32 (21 anchor rows of 85): row r of the head is pixel r of the
+// flattened input times `head` (85 factors), so a grey input of value 114 scores 114·head[4] ×
+// 114·head[5 + c]. Factors of 1/255 give probabilities; larger ones give what a graph without
+// its sigmoid gives.
+std::string writeYoloxShapedModel(const std::string& path, const std::vector<float>& head) {
+  const std::int64_t rows = 21;
+  Proto g;
+  g.bytes(1, onnxNode("Flatten", {"images"}, "flat", 1));
+  g.bytes(1, onnxNode("Slice", {"flat", "starts", "ends", "axes"}, "cut"));
+  g.bytes(1, onnxNode("Reshape", {"cut", "shape"}, "col"));
+  g.bytes(1, onnxNode("MatMul", {"col", "head"}, "out"));
+  g.bytes(2, "yolox-shaped");
+  g.bytes(5, onnxTensor("starts", {1}, 7, rawOf(std::vector<std::int64_t>{0})));
+  g.bytes(5, onnxTensor("ends", {1}, 7, rawOf(std::vector<std::int64_t>{rows})));
+  g.bytes(5, onnxTensor("axes", {1}, 7, rawOf(std::vector<std::int64_t>{1})));
+  g.bytes(5, onnxTensor("shape", {3}, 7, rawOf(std::vector<std::int64_t>{1, rows, 1})));
+  g.bytes(5, onnxTensor("head", {1, 85}, 1, rawOf(head)));
+  g.bytes(11, onnxValueInfo("images", {1, 3, 32, 32}));
+  g.bytes(12, onnxValueInfo("out", {1, rows, 85}));
+  Proto m;
+  m.num(1, 7).bytes(2, "occamview-test").bytes(7, g.b).bytes(8, Proto().bytes(1, "").num(2, 11).b);
+  std::ofstream(path, std::ios::binary) << m.b;
+  return path;
+}
+
+// A model whose outputs are not probabilities: its detections are dropped and said, never taken
+// as object weights of thousands; the same graph with probability outputs detects.
+TEST(OnnxDetector, ScoresThatAreNotProbabilitiesAreDroppedAndSaid) {
+  if (!OnnxDetector::available()) GTEST_SKIP() << "no OpenCV DNN";
+  test::TempDir dir;
+  const auto& names = cocoClassNames();
+  const std::size_t chair = static_cast<std::size_t>(std::find(names.begin(), names.end(), "chair") - names.begin());
+  Frame f;
+  f.camera = PinholeCamera::fromHfov(64, 48, 1.5);
+  f.rgb = ImageRgb8(64, 48, 3);
+  std::fill(f.rgb.data(), f.rgb.data() + f.rgb.size(), std::uint8_t{114});
+  std::vector<float> head(85, 0.f);
+  head[4] = head[5 + chair] = 1.f / 255.f;  // objectness and chair probability 114/255
+  OnnxDetector good({writeYoloxShapedModel(dir.str("good.onnx"), head), 0.1, 0.45, 32, {"chair"}});
+  const auto kept = good.detect(f, 0);
+  ASSERT_FALSE(kept.empty());
+  for (const auto& d : kept) {
+    EXPECT_EQ(d.label, "chair");
+    EXPECT_GE(d.score, 0.f);
+    EXPECT_LE(d.score, 1.f);
+  }
+  EXPECT_TRUE(good.takeErrors().empty());
+  head[4] = head[5 + chair] = 1.33f;  // 114 · 1.33 ≈ 152 each: a score of about 22952
+  OnnxDetector raw({writeYoloxShapedModel(dir.str("raw.onnx"), head), 0.1, 0.45, 32, {"chair"}});
+  EXPECT_TRUE(raw.detect(f, 7).empty());
+  const auto errors = raw.takeErrors();
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("not probabilities"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("frame 7"), std::string::npos) << errors[0];
+  EXPECT_NE(errors[0].find("raw.onnx"), std::string::npos) << errors[0];
+}
+
 std::string yolov8Path() { return test::sharedDir() + "/models/yolov8n_coco_fp32_cv46.onnx"; }
 
 // YOLOv8n (anchor-free head, centred RGB letterbox) finds the two chairs of the real TUM frame.

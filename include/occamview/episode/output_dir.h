@@ -1,5 +1,5 @@
 #pragma once
-// Output directories and files of the CLI's commands (docs/formats.md, "Output directories"): the
+// Output directories and files of the CLI's commands (docs/cli.md, "Output directories and files"): the
 // one rule that keeps every command from deleting or overwriting what the user did not ask to
 // replace. A directory is this program's by a marker file only this program writes
 // (`occamview-<kind>.json`: its format, version and revision), never by the names of the files in

@@ -1,6 +1,6 @@
 #pragma once
 // The one reader of a run directory's planning logs, planning.jsonl and planning_scene.jsonl
-// (docs/formats.md): what `compare`, `report`, the floor analysis and `view` read of each step.
+// (docs/episode.md): what `compare`, `report`, the floor analysis and `view` read of each step.
 
 #include <nlohmann/json.hpp>
 #include <string>
