@@ -1,4 +1,4 @@
-# One library target per module; arrows point down ARCHITECTURE.md's module table.
+# One library target per module; arrows point down docs/architecture.md's module table.
 
 add_library(occamview_core
   core/camera.cpp

@@ -2,17 +2,14 @@
 // episode loop.
 //
 // Threads and the GIL: C++ work runs with the GIL released. A Python selector takes the GIL for
-// its select() call only. run_episode checks for Ctrl-C (PyErr_CheckSignals) once per frame. Env
-// runs the episode on a worker thread that blocks inside the selection of every planning step
-// until step() hands it a choice, so Python only ever looks at the episode while it stands still.
+// its select() call only. run_episode and Env check for Ctrl-C (PyErr_CheckSignals) once per
+// frame. Env drives the C++ episode's caller-driven loop (Episode::start / step) on the caller's
+// thread: between two calls the episode stands still, so Python may look at all of it.
 
 #include <pybind11/stl.h>
 
-#include <condition_variable>
 #include <filesystem>
-#include <mutex>
 #include <optional>
-#include <thread>
 
 #include "bindings.h"
 #include "convert.h"
@@ -227,60 +224,8 @@ py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::opti
 
 // --- Env ---------------------------------------------------------------------------------------
 
-/// What the Env's worker and Python share; every field is guarded by m.
-struct EnvShared {
-  std::mutex m;
-  std::condition_variable cv;
-  enum class Phase { kRunning, kDeciding, kDone } phase = Phase::kRunning;
-  std::vector<Candidate> candidates;  // of the pending decision
-  Selection suggestion;               // what the episode's own selector chose
-  int decision_frame = -1;
-  std::optional<std::size_t> choice;
-  bool abort = false;
-  Frame latest;
-  int frames = 0;
-};
-
-/// The Env's selector: asks the configured one (a suggestion), then waits for Python's choice.
-class EnvSelector : public ViewSelector {
- public:
-  EnvSelector(std::shared_ptr<EnvShared> shared, std::unique_ptr<ViewSelector> inner)
-      : shared_(std::move(shared)), inner_(std::move(inner)) {}
-  Selection select(const SelectionContext& ctx, std::span<const Candidate> candidates) override {
-    Selection suggestion = inner_->select(ctx, candidates);
-    kept_suggestion_ = true;
-    std::unique_lock lk(shared_->m);
-    shared_->candidates.assign(candidates.begin(), candidates.end());
-    shared_->suggestion = suggestion;
-    shared_->decision_frame = ctx.frame_index;
-    shared_->phase = EnvShared::Phase::kDeciding;
-    shared_->cv.notify_all();
-    shared_->cv.wait(lk, [&] { return shared_->choice.has_value() || shared_->abort; });
-    shared_->phase = EnvShared::Phase::kRunning;
-    if (shared_->abort) return suggestion;  // the stop flag ends the episode after this frame
-    const std::size_t i = *shared_->choice;
-    shared_->choice.reset();
-    if (i == suggestion.index) return suggestion;  // the same log line as the selector's own run
-    kept_suggestion_ = false;                      // Python's choice: the inner selector's diagnostics are not about it
-    Selection s;
-    s.index = i;
-    s.reason = SelectionReason::kExternal;
-    s.scores = {{"geo", candidates[i].geo_gain}};
-    return s;
-  }
-  std::string name() const override { return inner_->name(); }
-  bool needsObjectMemory() const override { return inner_->needsObjectMemory(); }
-  void setProfile(SelectionProfile* profile) override { inner_->setProfile(profile); }
-  const SelectionDiagnostics& diagnostics() const override {
-    return kept_suggestion_ ? inner_->diagnostics() : ViewSelector::diagnostics();
-  }
-
- private:
-  bool kept_suggestion_ = true;
-  std::shared_ptr<EnvShared> shared_;
-  std::unique_ptr<ViewSelector> inner_;
-};
-
+/// Step-wise control of one episode through the C++ episode's caller-driven loop
+/// (Episode::start / step / decision): the episode stands still between Python's calls.
 class Env {
  public:
   Env(std::shared_ptr<Scene> scene, py::object config, std::optional<std::uint64_t> seed, std::optional<std::string> out_dir,
@@ -291,7 +236,12 @@ class Env {
     if (!selector_arg_.is_none() && py::isinstance<py::str>(selector_arg_)) cfg_.method = selector_arg_.cast<std::string>();
     cfg_.validate();
   }
-  ~Env() { close(); }
+  ~Env() {
+    try {
+      close();
+    } catch (...) {  // an episode abandoned at garbage collection: nothing to report to
+    }
+  }
 
   py::dict reset() {
     close();
@@ -299,70 +249,44 @@ class Env {
     created_dir_ = created_dir_ || created;
     EpisodeConfig cfg = cfg_;
     raised_ = std::make_shared<RaisedSlot>();
-    std::unique_ptr<ViewSelector> inner = selectorFrom(selector_arg_, cfg, raised_);
-    if (!inner) inner = makeSelector(resolvedEpisodeConfig(*scene_, cfg));
-    shared_ = std::make_shared<EnvShared>();
-    auto sel = std::make_unique<EnvSelector>(shared_, std::move(inner));
+    std::unique_ptr<ViewSelector> own = selectorFrom(selector_arg_, cfg, raised_);
     {
       py::gil_scoped_release nogil;
-      episode_ = std::make_unique<Episode>(*scene_, cfg, out_dir_, std::string{}, std::move(sel));
+      episode_ = own ? std::make_unique<Episode>(*scene_, cfg, out_dir_, std::string{}, std::move(own))
+                     : std::make_unique<Episode>(*scene_, cfg, out_dir_);
     }
-    std::shared_ptr<EnvShared> sh = shared_;
-    episode_->setFrameObserver([sh](const Frame& f) {
-      std::lock_guard lk(sh->m);
-      sh->latest = f;
-      ++sh->frames;
-    });
+    episode_->setFrameObserver([this](const Frame& f) { latest_ = f; });
     stop_ = false;
-    failure_ = nullptr;
     reported_budgets_ = 0;
-    worker_ = std::thread([this, sh] {
-      try {
-        result_ = episode_->run(&stop_);
-      } catch (...) {
-        failure_ = std::current_exception();
-      }
-      std::lock_guard lk(sh->m);
-      sh->phase = EnvShared::Phase::kDone;
-      sh->cv.notify_all();
-    });
-    waitForDecision();
+    drive([this] { episode_->start(&stop_, [this](const EpisodeProgress&) { watchForCtrlC(); }); });
     return observation();
   }
 
   py::tuple step(py::object choice, py::object key) {
     requireStarted("step");
     if (done()) throw ConfigError("Env.step: the episode is done (call reset() to start another)");
-    std::size_t i = 0;
-    {
-      std::lock_guard lk(shared_->m);
-      const std::size_t n = shared_->candidates.size();
-      if (!key.is_none()) {
-        const auto k = key.cast<std::uint64_t>();
-        auto it =
-            std::find_if(shared_->candidates.begin(), shared_->candidates.end(), [&](const Candidate& c) { return c.key == k; });
-        if (it == shared_->candidates.end())
-          throw ConfigError("Env.step: key " + std::to_string(k) + " is not a candidate of this step");
-        i = static_cast<std::size_t>(it - shared_->candidates.begin());
-      } else if (choice.is_none()) {
-        i = shared_->suggestion.index;
-      } else {
-        const auto c = py::module_::import("operator").attr("index")(choice).cast<std::int64_t>();
-        if (c < 0 || static_cast<std::size_t>(c) >= n) {
-          throw ConfigError("Env.step: choice " + std::to_string(c) + " is not an index into the " + std::to_string(n) +
-                            " candidates");
-        }
-        i = static_cast<std::size_t>(c);
+    const Decision& d = episode_->decision();
+    const std::size_t n = d.candidates.size();
+    std::size_t i = d.suggestion.index;
+    if (!key.is_none()) {
+      const auto k = key.cast<std::uint64_t>();
+      const auto it = std::find_if(d.candidates.begin(), d.candidates.end(), [&](const Candidate& c) { return c.key == k; });
+      if (it == d.candidates.end()) throw ConfigError("Env.step: key " + std::to_string(k) + " is not a candidate of this step");
+      i = static_cast<std::size_t>(it - d.candidates.begin());
+    } else if (!choice.is_none()) {
+      const auto c = py::module_::import("operator").attr("index")(choice).cast<std::int64_t>();
+      if (c < 0 || static_cast<std::size_t>(c) >= n) {
+        throw ConfigError("Env.step: choice " + std::to_string(c) + " is not an index into the " + std::to_string(n) +
+                          " candidates");
       }
-      shared_->choice = i;
+      i = static_cast<std::size_t>(c);
     }
-    shared_->cv.notify_all();
-    const int frame_before = decisionFrame();
-    waitForDecision();
+    const int frame_before = d.frame;
+    drive([this, i] { episode_->step(i); });
     py::dict info;
     info["frames"] = framesUsed();
     info["budget_left"] = cfg_.maxBudget() - framesUsed();
-    info["same_step"] = !done() && decisionFrame() == frame_before;  // the target was unreachable: choose again
+    info["same_step"] = !done() && episode_->decision().frame == frame_before;  // unreachable: choose again
     py::list crossed;
     const auto& budgets = episode_->budgets();
     const py::object all = fromJson(metricsJson(scene_->name, episode_->method(), cfg_.seed, budgets, done()))["budgets"];
@@ -375,29 +299,16 @@ class Env {
 
   py::dict candidates() const {
     requireStarted("candidates");
-    std::lock_guard lk(shared_->m);
-    if (shared_->phase != EnvShared::Phase::kDeciding)
-      throw ConfigError("Env.candidates: no decision is pending (the episode is done)");
-    py::dict d = candidatesToDict(shared_->candidates);
-    d["suggested"] = shared_->suggestion.index;
-    d["suggested_reason"] = toString(shared_->suggestion.reason);
-    return d;
+    if (done()) throw ConfigError("Env.candidates: no decision is pending (the episode is done)");
+    const Decision& d = episode_->decision();
+    py::dict out = candidatesToDict(d.candidates);
+    out["suggested"] = d.suggestion.index;
+    out["suggested_reason"] = toString(d.suggestion.reason);
+    return out;
   }
 
-  bool done() const {
-    if (!shared_) return false;
-    std::lock_guard lk(shared_->m);
-    return shared_->phase == EnvShared::Phase::kDone;
-  }
-  int framesUsed() const {
-    if (!shared_) return 0;
-    std::lock_guard lk(shared_->m);
-    return shared_->frames;
-  }
-  int decisionFrame() const {
-    std::lock_guard lk(shared_->m);
-    return shared_->decision_frame;
-  }
+  bool done() const { return episode_ && episode_->done(); }
+  int framesUsed() const { return episode_ ? static_cast<int>(episode_->trajectory().size()) : 0; }
   py::dict grid() const {
     requireStarted("grid");
     return gridToDict(episode_->grid(), false);
@@ -424,73 +335,65 @@ class Env {
   py::object metrics() const {
     requireStarted("metrics");
     return fromJson(
-        metricsJson(scene_->name, episode_->method(), cfg_.seed, episode_->budgets(), done() && !result_.interrupted));
+        metricsJson(scene_->name, episode_->method(), cfg_.seed, episode_->budgets(), done() && !episode_->result().interrupted));
   }
   const EpisodeConfig& config() const { return cfg_; }
 
-  /// Ends a running episode (its files are those of an interrupted run) and joins the worker.
+  /// Ends a running episode: its files are those of an interrupted run (stop_ ends it at the next
+  /// frame; the pending decision takes the suggestion).
   void close() {
-    if (!worker_.joinable()) return;
-    {
-      std::lock_guard lk(shared_->m);
-      shared_->abort = true;
-    }
+    if (!episode_ || !episode_->started() || episode_->done()) return;
     stop_ = true;
-    shared_->cv.notify_all();
-    {
-      py::gil_scoped_release nogil;  // a Python selector on the worker may need the GIL to finish
-      worker_.join();
-    }
+    py::gil_scoped_release nogil;
+    while (!episode_->done()) episode_->step(episode_->decision().suggestion.index);
   }
 
  private:
   void requireStarted(const char* what) const {
-    if (!episode_) throw ConfigError(std::string("Env.") + what + ": call reset() first");
+    if (!episode_ || !episode_->started()) throw ConfigError(std::string("Env.") + what + ": call reset() first");
   }
 
-  /// Waits (without the GIL, watching for Ctrl-C) until the worker asks for a decision or ends.
-  void waitForDecision() {
-    bool interrupted = false;
+  /// Once per frame, from inside the episode (without the GIL): Ctrl-C reaches Python's handler
+  /// only when Python code runs, so look; a pending one stops the episode after this frame.
+  void watchForCtrlC() {
+    py::gil_scoped_acquire gil;
+    if (!interrupt_ && PyErr_CheckSignals() != 0) {
+      interrupt_.emplace();
+      stop_ = true;
+    }
+  }
+
+  /// Runs one call into the episode without the GIL. A failure (a Python selector that raised)
+  /// discards the run and is raised; Ctrl-C raises KeyboardInterrupt with the episode ended as an
+  /// interrupted run.
+  template <typename F>
+  void drive(F&& f) {
+    std::exception_ptr failure;
     {
       py::gil_scoped_release nogil;
-      std::unique_lock lk(shared_->m);
-      while (shared_->phase == EnvShared::Phase::kRunning || shared_->choice.has_value()) {
-        shared_->cv.wait_for(lk, std::chrono::milliseconds(100));
-        lk.unlock();
-        {
-          py::gil_scoped_acquire gil;
-          if (PyErr_CheckSignals() != 0) {
-            PyErr_Clear();
-            interrupted = true;
-          }
-        }
-        lk.lock();
-        if (interrupted) break;
+      try {
+        f();
+      } catch (...) {
+        failure = std::current_exception();
       }
     }
-    if (interrupted) {
+    if (failure) {
+      episode_.reset();
+      discardRun(out_dir_, created_dir_);
+      interrupt_.reset();
+      rethrowForPython(failure, *raised_);
+    }
+    if (interrupt_) {
       close();
-      PyErr_SetNone(PyExc_KeyboardInterrupt);
-      throw py::error_already_set();
-    }
-    if (shared_->phase == EnvShared::Phase::kDone && worker_.joinable()) {
-      {
-        py::gil_scoped_release nogil;
-        worker_.join();
-      }
-      if (failure_) {
-        episode_.reset();
-        discardRun(out_dir_, created_dir_);
-        shared_.reset();
-        rethrowForPython(failure_, *raised_);
-      }
+      std::optional<py::error_already_set> e = std::move(interrupt_);
+      interrupt_.reset();
+      throw std::move(*e);
     }
   }
 
   py::dict observation() const {
-    std::lock_guard lk(shared_->m);
-    py::dict obs = frameToDict(shared_->latest);
-    obs["frame"] = shared_->frames - 1;
+    py::dict obs = frameToDict(latest_);
+    obs["frame"] = framesUsed() - 1;
     return obs;
   }
 
@@ -500,12 +403,10 @@ class Env {
   bool overwrite_ = false, created_dir_ = false;
   py::object selector_arg_;
   std::shared_ptr<RaisedSlot> raised_;
-  std::shared_ptr<EnvShared> shared_;
   std::unique_ptr<Episode> episode_;
-  std::thread worker_;
+  Frame latest_;
   std::atomic<bool> stop_{false};
-  std::exception_ptr failure_;
-  EpisodeResult result_;
+  std::optional<py::error_already_set> interrupt_;
   std::size_t reported_budgets_ = 0;
 };
 
@@ -602,7 +503,7 @@ void bindEpisode(py::module_& m) {
       .def("map", &Env::map, "The Gaussian map now as numpy arrays (copies).")
       .def("trajectory", &Env::trajectory, "(N,4,4) float64: the pose of every frame so far.")
       .def("metrics", &Env::metrics, "The metrics.json content so far.")
-      .def("close", &Env::close, "Ends the episode (an interrupted run) and stops its thread. Also on garbage collection.")
+      .def("close", &Env::close, "Ends the episode (its files are an interrupted run's). Also on garbage collection.")
       .def(
           "__enter__", [](Env& e) -> Env& { return e; }, py::return_value_policy::reference)
       .def("__exit__", [](Env& e, py::args) { e.close(); });

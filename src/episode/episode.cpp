@@ -8,6 +8,7 @@
 #include <deque>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 
 #include "occamview/core/angles.h"
@@ -193,16 +194,57 @@ struct Episode::State {
   std::string path(const std::string& name) const { return (std::filesystem::path(out_dir) / name).string(); }
   bool writing() const { return !out_dir.empty(); }
 
-  /// One planning step (docs/episode.md): detection on schedule, the pool scored, a reachable
-  /// target chosen, else a look-around or the dry pool's refinement; one planning log line.
-  void planStep(int t, const Frame& latest);
+  // The caller-driven loop (docs/episode.md, "Stepping an episode"). run() is start() and then
+  // step(the suggestion) until done(); every frame and planning step goes through these.
+  const std::atomic<bool>* stop = nullptr;
+  std::function<void(const EpisodeProgress&)> progress;
+  Clock::time_point t_start;
+  std::vector<int> budgets;  // sorted
+  int max_frames = 0;
+  int t = 0;  // the frame being processed
+  bool started = false, finished = false;
+  EpisodeProgress prog;
+  /// The planning step in progress: its record, and the state of its choose–plan–retry loop over
+  /// the scored pool (keys, igs, positions shrink as chosen targets prove unreachable).
+  struct Step {
+    PlanStepRecord rec;
+    bool choosing = false;  // keys/igs/positions hold the pool of the current pass
+    std::vector<std::uint64_t> keys;
+    std::vector<double> igs;
+    std::vector<Vec3d> positions;
+    Vec3d here = Vec3d::Zero();
+    std::vector<Candidate> cands;       // of the pending decision
+    const ObjectMemory* mem = nullptr;  // what the selector read
+    double plan_s = 0;                  // the pass's planning time so far, the caller's time left out
+    Clock::time_point t_resume;
+  };
+  std::optional<Step> step_state;
+  bool deciding = false;  // a decision waits for step()
+  Decision decision;
+  SelectionDiagnostics no_diagnostics;  // of a choice that is not the selector's own
+
+  /// Frames from t on, until a planning step asks for a decision or the episode ends (then the
+  /// end-of-run files are written).
+  void advance();
+  /// After frame t (and its planning step): the frame count and the progress callback; t moves on.
+  void endFrame();
+  void finish();
+  /// A planning step (docs/episode.md): detection on schedule, the pool updated and scored, then
+  /// the selector's choice (a decision), or the look-around or the dry pool's refinement.
+  void beginPlanStep(const Frame& latest);
+  /// The choose–plan–retry loop: the next decision among the scored pool, or, when no stage has
+  /// candidates left, the end of the step.
+  void nextDecision();
+  /// The chosen candidate planned to: kPlanned fills the record and the pose queue; an
+  /// unreachable one leaves the pool and the next decision is asked.
+  void resolve(std::size_t choice);
+  /// The end of the choose–plan–retry pass: its planning time counted.
+  void endPass();
+  /// The rest of the step once its outcome is known: look-around, refinement, the log line.
+  void endPlanStep();
   /// Scores the pool by IG (uncovered pixels) and prunes it, moving on a stage while it is empty.
   /// False when no stage has candidates left.
   bool scorePool(std::size_t& added);
-  enum class TargetOutcome { kPlanned, kStartBlocked, kAllUnreachable };
-  /// The selector's choice among the scored pool, planned to by the path planner; unreachable
-  /// choices leave the pool and the next best is chosen. kPlanned fills record.chosen and the queue.
-  TargetOutcome chooseReachable(int t, PlanStepRecord& record);
   /// A dry pool right after arriving somewhere: turn in place (queued poses) instead of stopping.
   bool lookAround(PlanStepRecord& record);
   /// The schedule of eq. 3 (EpisodeConfig: detection_every, detect_first_frame,
@@ -279,79 +321,119 @@ bool Episode::State::scorePool(std::size_t& added) {
   }
 }
 
-// Why this is longer than 80 lines: the choose–plan–retry loop shares the scored arrays it shrinks
-// and the record it fills; the parts that are not loop state (topByGeoGain, the writers) are
-// outside.
-Episode::State::TargetOutcome Episode::State::chooseReachable(int t, PlanStepRecord& record) {
-  std::vector<std::uint64_t> keys;
-  std::vector<double> igs;
-  std::vector<Vec3d> positions;
-  for (const auto& [k, c] : pool.candidates()) {
-    keys.push_back(k);
-    igs.push_back(c.ig);
-    positions.push_back(c.T_W_C.translation().cast<double>());
-  }
-  const auto t_plan = Clock::now();
-  const Vec3d here = current.translation().cast<double>();
-  if (!cfg.compare_ig_downscales.empty()) record.ig_resolution = compareIgResolutions(igs, positions, here);
-  TargetOutcome outcome = TargetOutcome::kAllUnreachable;
-  while (!keys.empty()) {
-    const std::vector<double> geo = geometricGain(igs, positions, here);
-    std::vector<Candidate> cands(keys.size());
-    for (std::size_t j = 0; j < keys.size(); ++j) cands[j] = {pool.candidates().at(keys[j]).T_W_C, geo[j], keys[j]};
-    const ObjectMemory* mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
-    const SelectionContext ctx{grid, camera, mem, current, t};
-    const auto t_sel = Clock::now();
-    const Selection sel = selector->select(ctx, cands);
-    times.selection += since(t_sel);
-    const SelectionDiagnostics& diag = selector->diagnostics();
-    const SelectionView view{t, cands, keys, sel, diag, mem, grid, cfg.occamview.proxy};
-    if (!cfg.dump_planning_dir.empty()) dumpPlanning(view);
-    const std::uint64_t key = keys[sel.index];
-    const PoolCandidate target = pool.candidates().at(key);
-    const PlanResult r = planner->plan(here, target.T_W_C.translation().cast<double>());
-    if (r.status == PlanStatus::kStartBlocked) {
-      outcome = TargetOutcome::kStartBlocked;
-      break;
+void Episode::State::nextDecision() {
+  Step& st = *step_state;
+  while (true) {
+    if (!st.choosing) {
+      // A new pass over the pool: scored (moving on a stage while one is empty), its arrays taken.
+      if (!scorePool(st.rec.pool_added)) break;
+      st.keys.clear();
+      st.igs.clear();
+      st.positions.clear();
+      for (const auto& [k, c] : pool.candidates()) {
+        st.keys.push_back(k);
+        st.igs.push_back(c.ig);
+        st.positions.push_back(c.T_W_C.translation().cast<double>());
+      }
+      st.t_resume = Clock::now();
+      st.plan_s = 0;
+      st.here = current.translation().cast<double>();
+      if (!cfg.compare_ig_downscales.empty()) st.rec.ig_resolution = compareIgResolutions(st.igs, st.positions, st.here);
+      st.choosing = true;
     }
-    pool.erase(key);
-    if (!r.ok()) {
-      ++record.unreachable_dropped;
-      keys.erase(keys.begin() + static_cast<long>(sel.index));
-      igs.erase(igs.begin() + static_cast<long>(sel.index));
-      positions.erase(positions.begin() + static_cast<long>(sel.index));
+    if (st.keys.empty()) {  // every candidate of the pass was unreachable: score the pool again
+      endPass();
       continue;
     }
-    const auto path = smoothTrajectory(r.path_W, Eigen::Quaterniond(current.linear().cast<double>()),
-                                       Eigen::Quaterniond(target.T_W_C.linear().cast<double>()), cfg.smoother);
-    queue.assign(path.begin(), path.end());
-    const std::size_t geo_choice = argmaxGeoGain(cands);
-    ChosenRecord c;
-    c.target = target;
-    c.ig_geo = cands[sel.index].geo_gain;
-    c.reason = sel.reason;
-    c.scores = sel.scores;
-    c.fallback = sel.note;
-    c.changed_choice = sel.index != geo_choice;
-    c.geometric_choice_key = keys[geo_choice];
-    c.top_ig_geo = topByGeoGain(cands, keys, igs, diag.candidate_ac);
-    c.path_length_m = r.length_m();
-    c.path_frames = path.size();
-    c.rrt_iterations = r.iterations;
-    if (mem) {
-      for (const ObjectCredit& k : diag.chosen_credit) {
-        const ObjectEntry& o = mem->objects().at(k.object);
-        c.credit.push_back({k.object, o.label, o.instances, k.voxels, k.ac});
-      }
-    }
-    record.chosen = std::move(c);
-    planning_scene.push_back(planningSceneLine(planning_steps, view));
-    targets.emplace_back(target.T_W_C.translation(), target.T_W_C.linear().col(2));
-    outcome = TargetOutcome::kPlanned;
-    break;
+    const std::vector<double> geo = geometricGain(st.igs, st.positions, st.here);
+    st.cands.assign(st.keys.size(), Candidate{});
+    for (std::size_t j = 0; j < st.keys.size(); ++j) st.cands[j] = {pool.candidates().at(st.keys[j]).T_W_C, geo[j], st.keys[j]};
+    st.mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
+    const SelectionContext ctx{grid, camera, st.mem, current, t};
+    const auto t_sel = Clock::now();
+    decision.suggestion = selector->select(ctx, st.cands);
+    times.selection += since(t_sel);
+    decision.frame = t;
+    decision.candidates = st.cands;
+    st.plan_s += since(st.t_resume);  // the caller's time to decide is not the episode's
+    deciding = true;
+    return;
   }
-  times.planning += since(t_plan);
-  return outcome;
+  endPlanStep();  // dry: no stage has candidates left
+}
+
+void Episode::State::endPass() {
+  Step& st = *step_state;
+  st.plan_s += since(st.t_resume);
+  times.planning += st.plan_s;
+  st.choosing = false;
+}
+
+// Why this is longer than 80 lines: the planned outcome fills the record's every field from the
+// pass's arrays; the parts that are not loop state (topByGeoGain, the writers) are outside.
+void Episode::State::resolve(std::size_t choice) {
+  Step& st = *step_state;
+  st.t_resume = Clock::now();
+  // The selector's own choice keeps its scores and diagnostics; another one (the caller's) is
+  // recorded as external with its IG_geo, and the selector's diagnostics are not about it.
+  const bool own = choice == decision.suggestion.index;
+  Selection sel = decision.suggestion;
+  if (!own) {
+    sel = Selection{};
+    sel.index = choice;
+    sel.reason = SelectionReason::kExternal;
+    sel.scores = {{"geo", st.cands[choice].geo_gain}};
+  }
+  const SelectionDiagnostics& diag = own ? selector->diagnostics() : no_diagnostics;
+  const std::vector<Candidate>& cands = st.cands;
+  const SelectionView view{t, cands, st.keys, sel, diag, st.mem, grid, cfg.occamview.proxy};
+  if (!cfg.dump_planning_dir.empty()) dumpPlanning(view);
+  const std::uint64_t key = st.keys[sel.index];
+  const PoolCandidate target = pool.candidates().at(key);
+  const PlanResult r = planner->plan(st.here, target.T_W_C.translation().cast<double>());
+  if (r.status == PlanStatus::kStartBlocked) {
+    endPass();
+    st.rec.status = "start_blocked";
+    endPlanStep();
+    return;
+  }
+  pool.erase(key);
+  if (!r.ok()) {
+    ++st.rec.unreachable_dropped;
+    st.keys.erase(st.keys.begin() + static_cast<long>(sel.index));
+    st.igs.erase(st.igs.begin() + static_cast<long>(sel.index));
+    st.positions.erase(st.positions.begin() + static_cast<long>(sel.index));
+    nextDecision();
+    return;
+  }
+  const auto path = smoothTrajectory(r.path_W, Eigen::Quaterniond(current.linear().cast<double>()),
+                                     Eigen::Quaterniond(target.T_W_C.linear().cast<double>()), cfg.smoother);
+  queue.assign(path.begin(), path.end());
+  const std::size_t geo_choice = argmaxGeoGain(cands);
+  ChosenRecord c;
+  c.target = target;
+  c.ig_geo = cands[sel.index].geo_gain;
+  c.reason = sel.reason;
+  c.scores = sel.scores;
+  c.fallback = sel.note;
+  c.changed_choice = sel.index != geo_choice;
+  c.geometric_choice_key = st.keys[geo_choice];
+  c.top_ig_geo = topByGeoGain(cands, st.keys, st.igs, diag.candidate_ac);
+  c.path_length_m = r.length_m();
+  c.path_frames = path.size();
+  c.rrt_iterations = r.iterations;
+  if (st.mem) {
+    for (const ObjectCredit& k : diag.chosen_credit) {
+      const ObjectEntry& o = st.mem->objects().at(k.object);
+      c.credit.push_back({k.object, o.label, o.instances, k.voxels, k.ac});
+    }
+  }
+  st.rec.chosen = std::move(c);
+  planning_scene.push_back(planningSceneLine(planning_steps, view));
+  targets.emplace_back(target.T_W_C.translation(), target.T_W_C.linear().col(2));
+  endPass();
+  st.rec.status = "planned";
+  endPlanStep();
 }
 
 bool Episode::State::lookAround(PlanStepRecord& record) {
@@ -372,8 +454,9 @@ bool Episode::State::lookAround(PlanStepRecord& record) {
   return true;
 }
 
-void Episode::State::planStep(int t, const Frame& latest) {
-  PlanStepRecord rec;
+void Episode::State::beginPlanStep(const Frame& latest) {
+  step_state.emplace();
+  PlanStepRecord& rec = step_state->rec;
   rec.frame = t;
   if (detector) {
     // eq. 3: detect on the latest frame when the schedule says so; otherwise the memory is
@@ -394,12 +477,11 @@ void Episode::State::planStep(int t, const Frame& latest) {
   // Score the pool, choose, plan; when every candidate of a stage was unreachable, the pool is
   // empty and the next pass moves on a stage.
   rec.status = "dry";
-  while (scorePool(rec.pool_added)) {
-    const TargetOutcome o = chooseReachable(t, rec);
-    if (o == TargetOutcome::kPlanned) rec.status = "planned";
-    if (o == TargetOutcome::kStartBlocked) rec.status = "start_blocked";
-    if (o != TargetOutcome::kAllUnreachable) break;
-  }
+  nextDecision();
+}
+
+void Episode::State::endPlanStep() {
+  PlanStepRecord& rec = step_state->rec;
   ++planning_steps;
   rec.stage = pool.stage();
   rec.pool_size = pool.size() + (rec.status == "planned" ? 1 : 0);  // as scored, the chosen one included
@@ -414,6 +496,7 @@ void Episode::State::planStep(int t, const Frame& latest) {
     rec.post_refine_iterations = dry ? cfg.post_refine_iterations : 0;
   }
   planning_log.push_back(planningLogLine(rec));
+  step_state.reset();
 }
 
 void Episode::State::writeTrajectory() const {
@@ -534,64 +617,118 @@ void Episode::State::detectOnPath(const Frame& f, int t) {
   times.detection += dt;
 }
 
-EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
+void Episode::State::advance() {
+  while (t < max_frames) {
+    if (stop && stop->load()) {
+      result.interrupted = true;
+      break;
+    }
+    const bool planning = queue.empty();
+    if (!planning) moveToNextPose();
+    const auto t0 = Clock::now();
+    const Frame f = sim.render(current);
+    times.render += since(t0);
+    trajectory.push_back(current);
+    if (frame_observer) frame_observer(f);
+    mapFrame(f, t, planning);
+    if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
+      snapshot(t + 1);
+      prog.last_budget = t + 1;
+    }
+    ++frames_since_detection;
+    if (!planning && detectionDue(t, false)) detectOnPath(f, t);
+    if (planning && t + 1 < max_frames) {
+      beginPlanStep(f);
+      if (deciding) return;  // the frame ends with its planning step, in step()
+    }
+    endFrame();
+  }
+  finish();
+}
+
+void Episode::State::endFrame() {
+  result.frames = t + 1;
+  if (progress) {
+    prog.frame = t + 1;
+    prog.elapsed_s = since(t_start);
+    prog.pool = pool.size();
+    prog.gaussians = mapper.map().size();
+    prog.stage = pool.stage();
+    progress(prog);
+  }
+  ++t;
+}
+
+void Episode::State::finish() {
+  if (writing()) {
+    const auto t1 = Clock::now();
+    writeTrajectory();
+    writeFinal();
+    times.output += since(t1);
+    writeMetrics(!result.interrupted);
+  }
+  times.planning_steps = planning_steps;
+  syncSelectionProfile();
+  result.times = times;
+  finished = true;
+}
+
+void Episode::start(const std::atomic<bool>* stop, std::function<void(const EpisodeProgress&)> progress) {
   State& s = *s_;
-  const auto t_start = Clock::now();
+  if (s.started) throw ConfigError("Episode::start: the episode has started already (an Episode runs once; make another)");
+  s.started = true;
+  s.stop = stop;
+  s.progress = std::move(progress);
+  s.t_start = Clock::now();
   // The evaluator first: a scene it cannot sample (no area) fails before any file is written.
   s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
   if (s.writing()) {
     writeOutputMarker(s.out_dir, runOutputKind());  // what makes it a run directory (output_dir.h)
     s.writeConfig();
   }
-  s.times.setup += since(t_start);
-
-  std::vector<int> budgets = s.cfg.budgets;
-  std::sort(budgets.begin(), budgets.end());
-  const int max_frames = budgets.back();
+  s.times.setup += since(s.t_start);
+  s.budgets = s.cfg.budgets;
+  std::sort(s.budgets.begin(), s.budgets.end());
+  s.max_frames = s.budgets.back();
   s.current = s.scene.start_T_W_C;
-  EpisodeProgress prog;
-  prog.max_frames = max_frames;
-  for (int t = 0; t < max_frames; ++t) {
-    if (stop && stop->load()) {
-      s.result.interrupted = true;
-      break;
-    }
-    const bool planning = s.queue.empty();
-    if (!planning) s.moveToNextPose();
-    const auto t0 = Clock::now();
-    const Frame f = s.sim.render(s.current);
-    s.times.render += since(t0);
-    s.trajectory.push_back(s.current);
-    if (s.frame_observer) s.frame_observer(f);
-    s.mapFrame(f, t, planning);
-    if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
-      s.snapshot(t + 1);
-      prog.last_budget = t + 1;
-    }
-    ++s.frames_since_detection;
-    if (!planning && s.detectionDue(t, false)) s.detectOnPath(f, t);
-    if (planning && t + 1 < max_frames) s.planStep(t, f);
-    s.result.frames = t + 1;
-    if (progress) {
-      prog.frame = t + 1;
-      prog.elapsed_s = since(t_start);
-      prog.pool = s.pool.size();
-      prog.gaussians = s.mapper.map().size();
-      prog.stage = s.pool.stage();
-      progress(prog);
-    }
+  s.prog.max_frames = s.max_frames;
+  s.advance();
+}
+
+bool Episode::started() const { return s_->started; }
+bool Episode::done() const { return s_->finished; }
+
+const Decision& Episode::decision() const {
+  if (!s_->deciding) {
+    throw ConfigError(std::string("Episode::decision: no decision is pending (") +
+                      (s_->started ? "the episode is done" : "call start() first") + ")");
   }
-  if (s.writing()) {
-    const auto t1 = Clock::now();
-    s.writeTrajectory();
-    s.writeFinal();
-    s.times.output += since(t1);
-    s.writeMetrics(!s.result.interrupted);
+  return s_->decision;
+}
+
+void Episode::step(std::size_t choice) {
+  State& s = *s_;
+  if (!s.deciding) {
+    throw ConfigError(std::string("Episode::step: no decision is pending (") +
+                      (s.started ? "the episode is done" : "call start() first") + ")");
   }
-  s.times.planning_steps = s.planning_steps;
-  s.syncSelectionProfile();
-  s.result.times = s.times;
-  return s.result;
+  if (choice >= s.decision.candidates.size()) {
+    throw ConfigError("Episode::step: choice " + std::to_string(choice) + " is not an index into the " +
+                      std::to_string(s.decision.candidates.size()) + " candidates of frame " + std::to_string(s.decision.frame));
+  }
+  s.deciding = false;
+  s.resolve(choice);
+  if (s.deciding) return;  // the target was unreachable: the same step asks again
+  s.endFrame();
+  s.advance();
+}
+
+const EpisodeResult& Episode::result() const { return s_->result; }
+
+EpisodeResult Episode::run(const std::atomic<bool>* stop, const std::function<void(const EpisodeProgress&)>& progress) {
+  start(stop, progress);
+  while (!done()) step(decision().suggestion.index);
+  return s_->result;
 }
 
 }  // namespace occamview

@@ -3,8 +3,8 @@
 namespace occamview {
 
 // One OCCAMVIEW_REGISTER line a strategy (core/registry.h); the factory lives in its own file.
-const DetectorRegistry& detectorRegistry() {
-  static const DetectorRegistry registry = [] {
+DetectorRegistry& detectorRegistry() {
+  static DetectorRegistry registry = [] {
     DetectorRegistry r("detector.type", "");
     OCCAMVIEW_REGISTER(r, "oracle", makeOracleDetector, "boxes from the simulator's instance image, optional noise")
     OCCAMVIEW_REGISTER(r, "yolox", makeYoloxDetector, "YOLOX-Nano through OpenCV DNN, COCO classes")

@@ -93,8 +93,8 @@ class RandomCenterLocalisation : public ProxyLocalisation {
   r.add(name, doc,                               \
         [](const ProxyLocalisationSetup& s) -> std::unique_ptr<ProxyLocalisation> { return std::make_unique<type>(s); })
 
-const ProxyLocalisationRegistry& proxyLocalisationRegistry() {
-  static const ProxyLocalisationRegistry registry = [] {
+ProxyLocalisationRegistry& proxyLocalisationRegistry() {
+  static ProxyLocalisationRegistry registry = [] {
     ProxyLocalisationRegistry r("occamview.proxy_variant", "");
     r.add("detected", "the object memory as detected (the method)",
           [](const ProxyLocalisationSetup&) -> std::unique_ptr<ProxyLocalisation> {

@@ -3,8 +3,8 @@
 namespace occamview {
 
 // One OCCAMVIEW_REGISTER line a strategy (core/registry.h); the factory lives in its own file.
-const PlannerRegistry& plannerRegistry() {
-  static const PlannerRegistry registry = [] {
+PlannerRegistry& plannerRegistry() {
+  static PlannerRegistry registry = [] {
     PlannerRegistry r("planner", "");
     OCCAMVIEW_REGISTER(r, "rrt", makeRrtPlanner, "ActiveGAMER's RRT, the rrt.* settings")
     OCCAMVIEW_REGISTER(r, "astar", makeAstarPlanner, "clearance-aware A* over voxel centres, the rrt.* collision rule")

@@ -1,5 +1,5 @@
 #pragma once
-// Private: wall and room geometry of Sweet Home 3D homes (../shared/spec/sh3d.md §4, §5).
+// Private: wall and room geometry of Sweet Home 3D homes (docs/scenes.md).
 // All 2D work is in plan centimetres (y down); meshes come out in world metres (z up).
 
 #include <vector>

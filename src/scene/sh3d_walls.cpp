@@ -1,5 +1,5 @@
 // Wall solids of Sweet Home 3D homes: outlines, mitres, round walls and openings
-// (../shared/spec/sh3d.md §4).
+// (docs/scenes.md).
 //
 // A wall quad is cut into cells on a grid of breakpoints along its axis (u) and in height (z):
 // the ends of the outline and of each opening. A cell is solid unless its centre lies inside an

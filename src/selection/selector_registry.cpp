@@ -3,8 +3,8 @@
 namespace occamview {
 
 // One OCCAMVIEW_REGISTER line a strategy (core/registry.h); the factory lives in its own file.
-const SelectorRegistry& selectorRegistry() {
-  static const SelectorRegistry registry = [] {
+SelectorRegistry& selectorRegistry() {
+  static SelectorRegistry registry = [] {
     SelectorRegistry r("method", "a known selector");
     OCCAMVIEW_REGISTER(r, "geometric", makeGeometricSelector, "ActiveGAMER's argmax IG_geo, eq. 2")
     OCCAMVIEW_REGISTER(r, "occamview", makeOccamViewSelector, "proxy coverage on the geo-floor, eq. 9-15")

@@ -32,7 +32,9 @@ class Registry {
   /// strategies are in an error ("a known selector"; empty: "one of").
   Registry(std::string field, std::string what) : field_(std::move(field)), what_(std::move(what)) {}
 
-  /// Adds a strategy. A name registered twice is a programming error (ConfigError).
+  /// Adds a strategy. A name registered twice is a programming error (ConfigError). Registries
+  /// are filled before episodes run (the built-ins when the registry is first used, a program's
+  /// own strategies at its start); adding while another thread reads one is a data race.
   void add(std::string name, std::string description, Factory make) {
     if (contains(name)) throw ConfigError(field_ + ": '" + name + "' is registered twice");
     entries_.push_back({std::move(name), std::move(description), std::move(make)});
@@ -81,9 +83,12 @@ class Registry {
 
 }  // namespace occamview
 
-/// One registration line inside a kind's registration function, for a strategy whose factory is
-/// defined in its own file: declares `factory` with the registry's types,
-/// std::unique_ptr<Product> factory(const Setup&), and adds it to `registry` under `name`.
+/// One registration line, for a strategy whose factory is defined in its own file: declares
+/// `factory` with the registry's types, std::unique_ptr<Product> factory(const Setup&), in the
+/// enclosing namespace, and adds it to `registry` under `name`. The built-in strategies are
+/// registered by such lines inside their kind's registry function; a program or plug-in of its
+/// own uses the same line in a function it calls before running episodes (examples/cpp,
+/// docs/extending.md), e.g. OCCAMVIEW_REGISTER(occamview::selectorRegistry(), "mine", makeMine, "...").
 #define OCCAMVIEW_REGISTER(registry, name, factory, doc)                                                  \
   {                                                                                                       \
     using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                   \

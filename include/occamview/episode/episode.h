@@ -1,5 +1,5 @@
 #pragma once
-// One frame-budgeted episode (ARCHITECTURE.md §Data flow): every pose the agent occupies yields one
+// One frame-budgeted episode (docs/architecture.md, One episode): every pose the agent occupies yields one
 // RGB-D frame; the occupancy grid and the 3DGS map update on the backbone schedule; when the pose
 // queue is empty the candidate pool is scored by IG_geo, the selector picks a target, RRT plans to
 // it and the smoother turns the path into poses. At each budget B the map is evaluated; the frame
@@ -53,6 +53,16 @@ struct EpisodeResult {
   int frames = 0;
 };
 
+/// A view choice a planning step waits for (the caller-driven loop: Episode::start, then
+/// Episode::step until Episode::done).
+struct Decision {
+  int frame = 0;                      ///< the frame whose planning step asks
+  std::vector<Candidate> candidates;  ///< the scored pool: pose, IG_geo (geo_gain), pool key
+  /// The episode's own selector's choice among them (what run() takes). When a chosen target
+  /// proves unreachable it leaves the pool and the same frame asks again.
+  Selection suggestion;
+};
+
 /// Builds the view selector a config's `method` names (selectorRegistry()).
 std::unique_ptr<ViewSelector> makeSelector(const EpisodeConfig& config);
 /// Builds the path planner a config's `planner` names (plannerRegistry()) over `grid`.
@@ -99,10 +109,28 @@ class Episode {
   const std::vector<BudgetResult>& budgets() const;  ///< budgets evaluated so far
   const std::string& method() const;                 ///< the selector's name as metrics.json records it
 
-  /// Runs to the largest budget. `stop` (may be null) is polled once per frame: when it becomes
-  /// true the run ends after the current frame; what completed budgets wrote stays intact.
-  /// `progress` (may be empty) is called after every frame.
+  /// Runs to the largest budget: start(), then step(decision().suggestion.index) until done().
+  /// `stop` (may be null) is polled once per frame: when it becomes true the run ends after the
+  /// current frame; what completed budgets wrote stays intact. `progress` (may be empty) is called
+  /// after every frame.
   EpisodeResult run(const std::atomic<bool>* stop = nullptr, const std::function<void(const EpisodeProgress&)>& progress = {});
+
+  // The caller-driven loop (docs/episode.md, "Stepping an episode"): the caller makes every view
+  // choice, and the episode stands still between calls, so everything above may be read then.
+  /// Starts the episode (the evaluator; config.json when writing) and runs its frames until the
+  /// first planning step asks for a decision, or to the end. Once per Episode (ConfigError after).
+  void start(const std::atomic<bool>* stop = nullptr, std::function<void(const EpisodeProgress&)> progress = {});
+  bool started() const;
+  /// Whether the episode has ended (the largest budget, or `stop`): its files are written.
+  bool done() const;
+  /// The pending decision; ConfigError when none is (before start(), after the end).
+  const Decision& decision() const;
+  /// Goes to candidate `choice` of the pending decision and runs until the next decision or the end.
+  /// The suggestion is recorded as the selector's (its reason, scores, diagnostics); any other choice
+  /// with reason "external" and its IG_geo. ConfigError for an index out of range.
+  void step(std::size_t choice);
+  /// The result so far (budgets evaluated, frames, times once done()).
+  const EpisodeResult& result() const;
 
  private:
   struct State;

@@ -1,5 +1,5 @@
 #pragma once
-// Reconstruction evaluation (ARCHITECTURE.md §Evaluation, docs/backbone.md §7): GT points sampled
+// Reconstruction evaluation (docs/episode.md §Evaluation, docs/backbone.md §7): GT points sampled
 // evenly over the mesh area, the observable subset, Accuracy / Completion / Completion Ratio /
 // Object Completion over all and over observable GT, rendering quality at held-out views.
 

@@ -31,6 +31,8 @@ struct DetectorSetup {
 using DetectorRegistry = Registry<Detector, DetectorSetup>;
 
 /// Every built-in detector: oracle, yolox, external.
-const DetectorRegistry& detectorRegistry();
+/// One registry in the process (a function-local static of libOccamView, built with the built-ins on
+/// first use, so no static-initialisation order matters); a program adds its own with OCCAMVIEW_REGISTER.
+DetectorRegistry& detectorRegistry();
 
 }  // namespace occamview

@@ -36,6 +36,8 @@ struct ProxyLocalisationSetup {
 using ProxyLocalisationRegistry = Registry<ProxyLocalisation, ProxyLocalisationSetup>;
 
 /// detected, random-center, gt-box.
-const ProxyLocalisationRegistry& proxyLocalisationRegistry();
+/// One registry in the process (a function-local static of libOccamView, built with the built-ins on
+/// first use, so no static-initialisation order matters); a program adds its own with OCCAMVIEW_REGISTER.
+ProxyLocalisationRegistry& proxyLocalisationRegistry();
 
 }  // namespace occamview

@@ -24,7 +24,7 @@ constexpr TriState toTriState(VoxelState s) {
 }
 
 /// Integer voxel coordinates. Voxel (x, y, z) spans [origin + i·s, origin + (i+1)·s) per axis and
-/// its reference point is its centre origin + (i + ½)·s (ARCHITECTURE §Conventions).
+/// its reference point is its centre origin + (i + ½)·s (docs/occupancy.md).
 struct VoxelIndex {
   int x = 0, y = 0, z = 0;
   friend bool operator==(const VoxelIndex&, const VoxelIndex&) = default;

@@ -20,6 +20,8 @@ struct PlannerSetup {
 using PlannerRegistry = Registry<PathPlanner, PlannerSetup>;
 
 /// Every built-in planner: rrt, astar.
-const PlannerRegistry& plannerRegistry();
+/// One registry in the process (a function-local static of libOccamView, built with the built-ins on
+/// first use, so no static-initialisation order matters); a program adds its own with OCCAMVIEW_REGISTER.
+PlannerRegistry& plannerRegistry();
 
 }  // namespace occamview

@@ -13,7 +13,7 @@
 namespace occamview {
 
 /// One instance of the scene. Structural = building element (wall, floor, ceiling, door, window,
-/// stairs, railing, roof, beam, column); everything else is an object (ARCHITECTURE.md).
+/// stairs, railing, roof, beam, column); everything else is an object (docs/scenes.md, Classes).
 struct ObjectInfo {
   std::int32_t id = 0;     ///< instance id used in Mesh::face_instance
   std::string class_name;  ///< e.g. "chair", "wall"
@@ -62,7 +62,7 @@ struct Scene {
   void validate(const std::string& what) const;
 };
 
-/// True for the structural classes of ARCHITECTURE.md (case-insensitive, substring match on the
+/// True for the structural classes (docs/scenes.md, Classes; case-insensitive, substring match on the
 /// words wall, floor, ceiling, door, window, stair, railing, roof, beam, column).
 bool isStructuralClass(const std::string& class_name);
 

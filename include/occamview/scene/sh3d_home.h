@@ -1,5 +1,5 @@
 #pragma once
-// The Sweet Home 3D home XML (../shared/spec/sh3d.md §2), parsed into plain structs in SH3D plan
+// The Sweet Home 3D home XML (docs/scenes.md), parsed into plain structs in SH3D plan
 // units (centimetres, y down the screen, angles in radians, colours AARRGGBB).
 
 #include <array>

@@ -1,5 +1,5 @@
 #pragma once
-// Sweet Home 3D homes → Scenes (../shared/spec/sh3d.md). Reads the sweethome3d.jar of the Debian
+// Sweet Home 3D homes → Scenes (docs/scenes.md). Reads the sweethome3d.jar of the Debian
 // package as a zip archive: example homes, OBJ models, the furniture catalogue and the built-in
 // material table inside OBJLoader.class. No Java is needed.
 

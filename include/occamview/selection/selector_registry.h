@@ -24,6 +24,8 @@ struct SelectorSetup {
 using SelectorRegistry = Registry<ViewSelector, SelectorSetup>;
 
 /// Every built-in selector: geometric, occamview, random, nearest, ac-only.
-const SelectorRegistry& selectorRegistry();
+/// One registry in the process (a function-local static of libOccamView, built with the built-ins on
+/// first use, so no static-initialisation order matters); a program adds its own with OCCAMVIEW_REGISTER.
+SelectorRegistry& selectorRegistry();
 
 }  // namespace occamview

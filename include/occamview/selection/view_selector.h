@@ -1,5 +1,5 @@
 #pragma once
-// The drop-in interface (ARCHITECTURE.md): a geometric NBV planner hands its scored candidates to a
+// The drop-in interface (docs/architecture.md): a geometric NBV planner hands its scored candidates to a
 // ViewSelector, which picks one. GeometricSelector is the backbone's own rule (argmax IG_geo).
 
 #include <cstddef>
