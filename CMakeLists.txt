@@ -78,6 +78,10 @@ endfunction()
 
 add_subdirectory(src)
 add_subdirectory(apps/occamview)
+# cmake --install and find_package(OccamView): not under the sanitizers or the fuzzers.
+if(NOT OCCAMVIEW_SANITIZE AND NOT OCCAMVIEW_FUZZ)
+  include(cmake/install.cmake)
+endif()
 # The Python module needs Debian's interpreter and pybind11; it is not built under the sanitizers
 # (the interpreter would need the ASan runtime preloaded).
 if(OCCAMVIEW_BUILD_PYTHON AND NOT OCCAMVIEW_SANITIZE AND NOT OCCAMVIEW_FUZZ)

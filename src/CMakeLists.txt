@@ -9,8 +9,10 @@ add_library(occamview_core
   core/simd.cpp
   core/trajectory_io.cpp
   core/ply_io.cpp
-  core/png_io.cpp)
+  core/png_io.cpp
+  core/version.cpp)
 target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
+set_source_files_properties(core/version.cpp PROPERTIES COMPILE_DEFINITIONS "OCCAMVIEW_VERSION=\"${PROJECT_VERSION}\"")
 target_link_libraries(occamview_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
 occamview_warnings(occamview_core)
 
@@ -184,6 +186,7 @@ if(EXISTS ${OCCAMVIEW_VIEWER_DIR}/node_modules/.bin/esbuild)
     DEPENDS ${OCCAMVIEW_VIEWER_SOURCES} ${OCCAMVIEW_VIEWER_DIR}/package-lock.json
     COMMENT "Bundling the episode viewer (esbuild)")
   add_custom_target(occamview_viewer_bundle ALL DEPENDS ${OCCAMVIEW_VIEWER_BUNDLE})
+  set(OCCAMVIEW_VIEWER_BUNDLE ${OCCAMVIEW_VIEWER_BUNDLE} PARENT_SCOPE)  # installed by cmake/install.cmake
   set_source_files_properties(experiment/viewer_export.cpp PROPERTIES
     COMPILE_DEFINITIONS "OCCAMVIEW_VIEWER_BUNDLE_PATH=\"${OCCAMVIEW_VIEWER_BUNDLE}\"")
 else()

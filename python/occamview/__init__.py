@@ -65,4 +65,21 @@ class ViewSelector:
         raise NotImplementedError("ViewSelector.select")
 
 
+def data_dir():
+    """The package's shipped data: protocols/ (the experiment protocols, *.yaml) and viewer/
+    (viewer.js, the episode viewer's script that `occamview view` copies), as a pathlib.Path."""
+    from pathlib import Path
+
+    return Path(__file__).resolve().parent / "share" / "occamview"
+
+
+def protocol(name):
+    """The path of a shipped protocol by name ("quick", "rooms", ...), as a str."""
+    path = data_dir() / "protocols" / f"{name}.yaml"
+    if not path.is_file():
+        known = sorted(p.stem for p in (data_dir() / "protocols").glob("*.yaml"))
+        raise NotFoundError(f"protocol '{name}': no {path} (shipped: {', '.join(known)})")
+    return str(path)
+
+
 __all__ = [name for name in dir() if not name.startswith("_")]

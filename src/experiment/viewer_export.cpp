@@ -3,6 +3,8 @@
 
 #include "occamview/experiment/viewer_export.h"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -382,6 +384,19 @@ Mesh simplifyByClustering(const Mesh& mesh, double cell_m) {
 }
 
 std::string builtViewerBundle() {
+  // Installed (cmake --install, a wheel): share/occamview/viewer/viewer.js beside the lib/ or bin/
+  // directory of the file this code is in (libOccamView.so, or a binary linked statically).
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&builtViewerBundle), &info) != 0 && info.dli_fname) {
+    std::error_code ec;
+    const fs::path self = fs::weakly_canonical(fs::path(info.dli_fname), ec);
+    if (!ec) {
+      for (const fs::path& share : {self.parent_path().parent_path() / "share", self.parent_path() / "share"}) {
+        const fs::path installed = share / "occamview" / "viewer" / "viewer.js";
+        if (fs::is_regular_file(installed, ec)) return installed.string();
+      }
+    }
+  }
 #ifdef OCCAMVIEW_VIEWER_BUNDLE_PATH
   return OCCAMVIEW_VIEWER_BUNDLE_PATH;
 #else

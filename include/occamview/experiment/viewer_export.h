@@ -41,7 +41,8 @@ struct ViewerSummary {
 /// Throws IoError / FormatError naming the file at fault.
 ViewerSummary writeViewer(const std::vector<std::string>& runs, const std::string& out_dir, const ViewerOptions& options = {});
 
-/// The path of the viewer script this build made (empty when it was built without Node.js).
+/// The viewer script: share/occamview/viewer/viewer.js of an installation (beside the lib/ or bin/ of
+/// the code, or in a Python package), else the one this build made (empty when built without Node.js).
 std::string builtViewerBundle();
 
 /// Standard base64 (RFC 4648, with padding).
