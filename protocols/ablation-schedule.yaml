@@ -7,6 +7,7 @@ scenes:
   - {name: bow_dining, home: 2BedroomApartmentWithBowWindow, room: "Dining room"}
   - {name: 2br_kitchen, home: 2BedroomApartment, room: Kitchen}
 budgets: [40, 80, 120, 160, 200]
+kind: ablation  # the report: each variant against the baseline (the first method), one table
 seeds: [0, 500]
 config:
   grid: {surface_dist_m: 0.5}

@@ -14,6 +14,7 @@
 #include "occamview/episode/output_dir.h"
 #include "occamview/occupancy/integrator.h"
 #include "occamview/planning/astar_planner.h"
+#include "occamview/planning/planner_registry.h"
 #include "occamview/planning/rrt_planner.h"
 #include "occamview/planning/trajectory_smoother.h"
 #include "occamview/scene/scene_io.h"
@@ -119,17 +120,10 @@ int plan(const PlanOptions& o) {
     if (auto p = cc.nearestFree(a, o.snap_m)) a = *p;
     if (auto p = cc.nearestFree(b, o.snap_m)) b = *p;
   }
-  std::unique_ptr<PathPlanner> planner;
-  if (o.planner == "rrt") {
-    RrtConfig rc;
-    rc.seed = o.seed;
-    rc.max_iterations = o.max_iterations;
-    planner = std::make_unique<RrtPlanner>(g, rc);
-  } else if (o.planner == "astar") {
-    planner = std::make_unique<AstarPlanner>(g);
-  } else {
-    throw ConfigError("--planner: '" + o.planner + "' is not rrt or astar");
-  }
+  RrtConfig rc;  // the rrt.* settings every planner gets (the collision rule is all of theirs)
+  rc.seed = o.seed;
+  rc.max_iterations = o.max_iterations;
+  const std::unique_ptr<PathPlanner> planner = plannerRegistry().create(o.planner, PlannerSetup{&g, rc});
   const auto t0 = std::chrono::steady_clock::now();
   const PlanResult r = planner->plan(a, b);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -195,7 +189,7 @@ void registerPlanCommand(CLI::App& app, Action& action) {
   p->add_option("--to", o->to_text, "Goal \"x y z\"")->required();
   p->add_option("--yaw-from-deg", o->yaw_from_deg, "Start heading (camera looks horizontally)")->capture_default_str();
   p->add_option("--yaw-to-deg", o->yaw_to_deg, "Goal heading")->capture_default_str();
-  p->add_option("--planner", o->planner, "rrt | astar")->capture_default_str();
+  p->add_option("--planner", o->planner, "A registered planner: " + plannerRegistry().namesText())->capture_default_str();
   p->add_option("--seed", o->seed, "RRT seed")->capture_default_str();
   p->add_option("--max-iterations", o->max_iterations, "RRT iteration budget")->capture_default_str();
   p->add_option("--snap-m", o->snap_m, "Move start/goal to the nearest collision-free voxel within this (0: off)")

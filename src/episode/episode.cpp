@@ -71,9 +71,10 @@ std::vector<Detection> detectAtResolution(Detector& detector, const Simulator& s
   if (detector_camera.width == frame.camera.width && detector_camera.height == frame.camera.height) {
     return detector.detect(frame, frame_index);
   }
-  const auto t0 = Clock::now();
-  const Frame big = sim.render(frame.T_W_C, detector_camera);
-  if (render_s) *render_s += since(t0);
+  const Frame big = [&] {
+    const ScopeTimer timer(render_s);
+    return sim.render(frame.T_W_C, detector_camera);
+  }();
   std::vector<Detection> dets = detector.detect(big, frame_index);
   const float sx = static_cast<float>(frame.camera.width) / static_cast<float>(big.camera.width);
   const float sy = static_cast<float>(frame.camera.height) / static_cast<float>(big.camera.height);
@@ -87,7 +88,7 @@ std::vector<Detection> detectAtResolution(Detector& detector, const Simulator& s
 }
 
 std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& scene, const std::string& image_dir) {
-  DetectorSetup d;
+  DetectorSetup d = detectorSetup(cfg);
   for (const auto& o : scene.objects) {
     d.classes.push_back(o.class_name);
     // Not in the vocabulary Q (when one is given), or (detector.vocabulary coco) a class no COCO
@@ -97,15 +98,7 @@ std::unique_ptr<Detector> makeDetector(const EpisodeConfig& cfg, const Scene& sc
     const bool nameable = cfg.detector_vocabulary != "coco" || cocoNameable(o.class_name);
     d.structural.push_back(o.structural || !queried || !nameable ? 1 : 0);
   }
-  d.queries = cfg.queries;
-  d.score_threshold = cfg.detector.score_threshold;
-  d.noise = cfg.detector_noise;
-  d.oracle = cfg.detector;
-  d.model_path = cfg.detector_model;
-  d.command = cfg.detector_command;
-  d.timeout_s = cfg.detector_timeout_s;
   d.image_dir = image_dir;
-  d.seed = cfg.seed;
   return detectorRegistry().create(cfg.detector_type, d);
 }
 
@@ -185,8 +178,12 @@ struct Episode::State {
   int look_arounds = 0;  // look-around turns since the last planned path
   int planning_steps = 0;
   double travelled_m = 0, turned_deg = 0;
-  std::vector<std::string> planning_log;
-  std::vector<std::string> planning_scene;       ///< planning_scene.jsonl: what the viewer draws per planned step
+  /// Every planning step as its typed record; planning.jsonl is written from them (the recorder,
+  /// writeTrajectory) only when the episode writes a run directory.
+  std::vector<PlanStepRecord> plan_records;
+  /// planning_scene.jsonl: what the viewer draws per planned step (the candidates, the floor, the
+  /// objects and their proxies as they were then), made only when a run directory is written.
+  std::vector<std::string> planning_scene;
   std::vector<std::pair<Vec3f, Vec3f>> targets;  // chosen candidates: position, view direction
   PhaseTimes times;
   EpisodeResult result;
@@ -256,10 +253,11 @@ struct Episode::State {
     return frames_since_detection >= cfg.detection_every;
   }
   DetectionRecord detectOn(const Frame& f, int t) {
-    const auto t_det = Clock::now();
     // Boxes in the sensor frame, whose depth lifts them into the memory.
-    const std::vector<Detection> dets = detectAtResolution(*detector, sim, f, detector_camera, t, &times.render);
-    times.detector += since(t_det);
+    const std::vector<Detection> dets = [&] {
+      const ScopeTimer timer(&times.detector);
+      return detectAtResolution(*detector, sim, f, detector_camera, t, &times.render);
+    }();
     const int used = memory.update(dets, f);
     frames_since_detection = 0;
     ++detections_run;
@@ -305,19 +303,19 @@ struct Episode::State {
 
 bool Episode::State::scorePool(std::size_t& added) {
   while (true) {
-    const auto t_ig = Clock::now();
-    std::vector<Pose> poses;
-    for (const auto& [k, c] : pool.candidates()) poses.push_back(c.T_W_C);
-    const std::vector<int> un = ig.uncoveredPixels(mapper.map(), poses);
-    std::size_t i = 0;
-    for (auto& [k, c] : pool.candidates()) c.ig = un[i++];
-    pool.prune(ig.pixels());
-    times.info_gain += since(t_ig);
+    {
+      const ScopeTimer timer(&times.info_gain);
+      std::vector<Pose> poses;
+      for (const auto& [k, c] : pool.candidates()) poses.push_back(c.T_W_C);
+      const std::vector<int> un = ig.uncoveredPixels(mapper.map(), poses);
+      std::size_t i = 0;
+      for (auto& [k, c] : pool.candidates()) c.ig = un[i++];
+      pool.prune(ig.pixels());
+    }
     if (!pool.empty()) return true;
     if (!pool.advanceStage()) return false;
-    const auto t_stage = Clock::now();
+    const ScopeTimer timer(&times.candidates);
     added += pool.update(grid);
-    times.candidates += since(t_stage);
   }
 }
 
@@ -350,9 +348,10 @@ void Episode::State::nextDecision() {
     for (std::size_t j = 0; j < st.keys.size(); ++j) st.cands[j] = {pool.candidates().at(st.keys[j]).T_W_C, geo[j], st.keys[j]};
     st.mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
     const SelectionContext ctx{grid, camera, st.mem, current, t};
-    const auto t_sel = Clock::now();
-    decision.suggestion = selector->select(ctx, st.cands);
-    times.selection += since(t_sel);
+    {
+      const ScopeTimer timer(&times.selection);
+      decision.suggestion = selector->select(ctx, st.cands);
+    }
     decision.frame = t;
     decision.candidates = st.cands;
     st.plan_s += since(st.t_resume);  // the caller's time to decide is not the episode's
@@ -429,7 +428,7 @@ void Episode::State::resolve(std::size_t choice) {
     }
   }
   st.rec.chosen = std::move(c);
-  planning_scene.push_back(planningSceneLine(planning_steps, view));
+  if (writing()) planning_scene.push_back(planningSceneLine(planning_steps, view));
   targets.emplace_back(target.T_W_C.translation(), target.T_W_C.linear().col(2));
   endPass();
   st.rec.status = "planned";
@@ -461,19 +460,16 @@ void Episode::State::beginPlanStep(const Frame& latest) {
   if (detector) {
     // eq. 3: detect on the latest frame when the schedule says so; otherwise the memory is
     // carried over.
-    const auto t_det = Clock::now();
+    const ScopeTimer timer(&times.detection, &times.selection, &times.planning);
     if (detectionDue(t, true)) rec.detection = detectOn(latest, t);
     rec.path_detections = std::move(path_detections);
     path_detections.clear();
     rec.objects = memory.objects().size();
-    const double dt = since(t_det);
-    times.selection += dt;
-    times.detection += dt;
-    times.planning += dt;
   }
-  const auto t_pool = Clock::now();
-  rec.pool_added = pool.update(grid);
-  times.candidates += since(t_pool);
+  {
+    const ScopeTimer timer(&times.candidates);
+    rec.pool_added = pool.update(grid);
+  }
   // Score the pool, choose, plan; when every candidate of a stage was unreachable, the pool is
   // empty and the next pass moves on a stage.
   rec.status = "dry";
@@ -490,12 +486,11 @@ void Episode::State::endPlanStep() {
   if (rec.status != "planned" && rec.status != "look_around") {
     // docs/backbone.md §4: the pool ran dry before the budget: stay and refine on stored keyframes.
     dry = rec.status == "dry";
-    const auto t_ref = Clock::now();
+    const ScopeTimer timer(&times.mapping);
     if (dry && cfg.post_refine_iterations > 0 && !mapper.keyframes().empty()) mapper.refine(cfg.post_refine_iterations);
-    times.mapping += since(t_ref);
     rec.post_refine_iterations = dry ? cfg.post_refine_iterations : 0;
   }
-  planning_log.push_back(planningLogLine(rec));
+  plan_records.push_back(std::move(rec));
   step_state.reset();
 }
 
@@ -504,7 +499,7 @@ void Episode::State::writeTrajectory() const {
   for (std::size_t i = 0; i < trajectory.size(); ++i) out.push_back({static_cast<double>(i), trajectory[i]});
   writeTumTrajectory(path("trajectory.txt"), out);
   std::string lines;
-  for (const auto& l : planning_log) lines += l + "\n";
+  for (const auto& r : plan_records) lines += planningLogLine(r) + "\n";
   writeFileAtomically(path("planning.jsonl"), lines);
   lines.clear();
   for (const auto& l : planning_scene) lines += l + "\n";
@@ -518,7 +513,6 @@ void Episode::State::writeMetrics(bool complete) const {
 }
 
 void Episode::State::snapshot(int budget) {
-  const auto t0 = Clock::now();
   BudgetResult b;
   b.budget = budget;
   b.frames = static_cast<int>(trajectory.size());
@@ -526,16 +520,19 @@ void Episode::State::snapshot(int budget) {
   b.turned_deg = turned_deg;
   b.planning_steps = planning_steps;
   CoverageLabels labels;
-  b.metrics = evaluator->evaluate(mapper.map(), cfg.save_labels ? &labels : nullptr);
-  times.evaluation += since(t0);
+  {
+    const ScopeTimer timer(&times.evaluation);
+    b.metrics = evaluator->evaluate(mapper.map(), cfg.save_labels ? &labels : nullptr);
+  }
   result.budgets.push_back(b);
   if (!writing()) return;
-  const auto t1 = Clock::now();
-  const std::string tag = "_f" + std::to_string(budget);
-  if (cfg.save_maps) saveGaussianPly(mapper.map(), path("map" + tag + ".ply"));
-  if (cfg.save_labels) writeCoverageLabels(path("coverage" + tag + ".ply"), *evaluator, labels);
-  writeTrajectory();
-  times.output += since(t1);
+  {
+    const ScopeTimer timer(&times.output);
+    const std::string tag = "_f" + std::to_string(budget);
+    if (cfg.save_maps) saveGaussianPly(mapper.map(), path("map" + tag + ".ply"));
+    if (cfg.save_labels) writeCoverageLabels(path("coverage" + tag + ".ply"), *evaluator, labels);
+    writeTrajectory();
+  }
   writeMetrics(false);
 }
 
@@ -597,24 +594,19 @@ void Episode::State::moveToNextPose() {
 
 void Episode::State::mapFrame(const Frame& f, int t, bool planning) {
   if (t == 0 || (t + 1) % cfg.mapping_every == 0 || planning) {
-    auto t0 = Clock::now();
-    integrateDepth(grid, f.depth, f.camera, f.T_W_C);
-    times.occupancy += since(t0);
-    t0 = Clock::now();
+    {
+      const ScopeTimer timer(&times.occupancy);
+      integrateDepth(grid, f.depth, f.camera, f.T_W_C);
+    }
+    const ScopeTimer timer(&times.mapping, planning ? &times.planning_frame_mapping : nullptr);
     mapper.update(f, t);
-    times.mapping += since(t0);
-    if (planning) times.planning_frame_mapping += since(t0);
   }
   if (t % cfg.keyframe_every == 0 && (t == 0 || !planning)) mapper.addKeyframe(f, t);
 }
 
 void Episode::State::detectOnPath(const Frame& f, int t) {
-  const auto t_det = Clock::now();
+  const ScopeTimer timer(&times.detection, &times.selection, &times.planning);
   path_detections.push_back(detectOn(f, t));
-  const double dt = since(t_det);
-  times.planning += dt;
-  times.selection += dt;
-  times.detection += dt;
 }
 
 void Episode::State::advance() {
@@ -625,9 +617,10 @@ void Episode::State::advance() {
     }
     const bool planning = queue.empty();
     if (!planning) moveToNextPose();
-    const auto t0 = Clock::now();
-    const Frame f = sim.render(current);
-    times.render += since(t0);
+    const Frame f = [&] {
+      const ScopeTimer timer(&times.render);
+      return sim.render(current);
+    }();
     trajectory.push_back(current);
     if (frame_observer) frame_observer(f);
     mapFrame(f, t, planning);
@@ -661,10 +654,11 @@ void Episode::State::endFrame() {
 
 void Episode::State::finish() {
   if (writing()) {
-    const auto t1 = Clock::now();
-    writeTrajectory();
-    writeFinal();
-    times.output += since(t1);
+    {
+      const ScopeTimer timer(&times.output);
+      writeTrajectory();
+      writeFinal();
+    }
     writeMetrics(!result.interrupted);
   }
   times.planning_steps = planning_steps;

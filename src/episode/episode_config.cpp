@@ -46,6 +46,19 @@ PinholeCamera EpisodeConfig::detectorCamera() const {
   return PinholeCamera::fromHfov(wh->first, wh->second, degToRad(hfov_deg));
 }
 
+DetectorSetup detectorSetup(const EpisodeConfig& c) {
+  DetectorSetup d;
+  d.queries = c.queries;
+  d.score_threshold = c.detector.score_threshold;
+  d.noise = c.detector_noise;
+  d.oracle = c.detector;
+  d.model_path = c.detector_model;
+  d.command = c.detector_command;
+  d.timeout_s = c.detector_timeout_s;
+  d.seed = c.seed;
+  return d;
+}
+
 void EpisodeConfig::validate() const {
   // Strategy names: each checked against its registry, whose error lists the registered names.
   selectorRegistry().check(method);
@@ -76,12 +89,7 @@ void EpisodeConfig::validate() const {
       throw ConfigError("detector.resolution: '" + detector_resolution + "' is not sensor or WxH with 8..8192 pixels a side");
     }
   }
-  if (detects && detector_type == "external" && detector_command.empty()) {
-    throw ConfigError("detector.command: required for detector.type external");
-  }
-  if (detects && (detector_type == "yolox" || detector_type == "yolov8") && detector_model.empty()) {
-    throw ConfigError("detector.model: required for detector.type " + detector_type + " (the path of the ONNX model)");
-  }
+  if (detects) detectorRegistry().validate(detector_type, detectorSetup(*this));  // each detector's own checks
   if (!(detector_timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(detector_timeout_s) + " is not > 0");
   if (budgets.empty()) throw ConfigError("budgets: at least one budget is required");
   for (int b : budgets) {

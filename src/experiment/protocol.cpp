@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -40,12 +41,14 @@ YAML::Node readProtocolYaml(const std::string& path) {
     throw FormatError(path + ": not valid YAML: " + e.what());
   }
   if (!root.IsMap()) throw FormatError(path + ": the top level is not a map");
-  const std::set<std::string> known = {"name", "description", "scenes", "budgets", "seeds", "config", "methods"};
+  const std::set<std::string> known = {"name",   "description", "scenes",   "budgets", "seeds",
+                                       "config", "methods",     "baseline", "kind"};
   try {
     for (const auto& kv : root) {
       const auto k = kv.first.as<std::string>();
       if (!known.count(k))
-        throw ConfigError(path + ": " + k + ": unknown key (name, description, scenes, budgets, seeds, config, methods)");
+        throw ConfigError(path + ": " + k +
+                          ": unknown key (name, description, scenes, budgets, seeds, config, methods, baseline, kind)");
     }
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": " + e.what());
@@ -142,8 +145,20 @@ Protocol loadProtocol(const std::string& path) {
     for (const auto& s : need("seeds")) p.seeds.push_back(s.as<std::uint64_t>());
     if (root["config"].IsDefined()) p.config_yaml = dumpYaml(root["config"]);
     for (const auto& m : need("methods")) p.methods.push_back(parseMethod(m, path));
+    p.kind = p.budgets.size() == 1 ? Protocol::Kind::kAblation : Protocol::Kind::kMain;
+    if (root["kind"].IsDefined()) {
+      const std::string kind = root["kind"].as<std::string>();
+      if (kind != "main" && kind != "ablation")
+        throw ConfigError(path + ": kind: '" + shownValue(kind) + "' is not main or ablation");
+      p.kind = kind == "main" ? Protocol::Kind::kMain : Protocol::Kind::kAblation;
+    }
+    if (!p.methods.empty()) p.baseline = p.methods.front().name;
+    if (root["baseline"].IsDefined()) p.baseline = root["baseline"].as<std::string>();
   } catch (const YAML::Exception& e) {
     throw FormatError(path + ": " + e.what());
+  }
+  if (std::none_of(p.methods.begin(), p.methods.end(), [&](const ProtocolMethod& m) { return m.name == p.baseline; })) {
+    throw ConfigError(path + ": baseline: '" + shownValue(p.baseline) + "' is not one of the methods");
   }
   checkProtocol(p, path);
   // Every episode config must parse and validate now, not hours into a sweep.

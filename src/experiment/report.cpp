@@ -44,12 +44,12 @@ struct SetView {
   std::string set, base;            ///< the protocol's name and its baseline method
   std::vector<int> budgets;         ///< sorted
   std::vector<std::string> others;  ///< every method but the baseline
-  bool ablation = false;            ///< one budget, or a protocol named ablation*
+  bool ablation = false;            ///< the protocol's `kind: ablation` (its default for one budget)
   explicit SetView(const ResultSet& r) : rs(r), set(r.protocol.name), base(r.baseline()), budgets(r.protocol.budgets) {
     std::sort(budgets.begin(), budgets.end());
     for (const auto& m : rs.protocol.methods)
       if (m.name != base) others.push_back(m.name);
-    ablation = budgets.size() == 1 || set.rfind("ablation", 0) == 0;
+    ablation = r.protocol.kind == Protocol::Kind::kAblation;
   }
   /// The budget of the per-object tables and figures: f160, else the last one.
   int objectBudget() const { return std::count(budgets.begin(), budgets.end(), 160) ? 160 : budgets.back(); }

@@ -51,11 +51,7 @@ struct ResultSet {
   Protocol protocol;
   std::string dir;
   std::vector<EpisodeRecord> episodes;
-  std::string baseline() const {
-    for (const auto& m : protocol.methods)
-      if (m.name == "geometric") return m.name;
-    return protocol.methods.front().name;
-  }
+  std::string baseline() const { return protocol.baseline; }  ///< the protocol's `baseline:`
 };
 
 StepCounts countSteps(const ResultSet& rs, const std::string& method, int budget);

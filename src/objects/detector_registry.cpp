@@ -7,9 +7,11 @@ DetectorRegistry& detectorRegistry() {
   static DetectorRegistry registry = [] {
     DetectorRegistry r("detector.type", "");
     OCCAMVIEW_REGISTER(r, "oracle", makeOracleDetector, "boxes from the simulator's instance image, optional noise")
-    OCCAMVIEW_REGISTER(r, "yolox", makeYoloxDetector, "YOLOX-Nano through OpenCV DNN, COCO classes")
-    OCCAMVIEW_REGISTER(r, "yolov8", makeYolov8Detector, "YOLOv8n through OpenCV DNN, COCO classes (AGPL-3.0 weights)")
-    OCCAMVIEW_REGISTER(r, "external", makeExternalDetector, "JSON lines over a subprocess, detector.command")
+    OCCAMVIEW_REGISTER_CHECKED(r, "yolox", makeYoloxDetector, checkYoloxSetup, "YOLOX-Nano through OpenCV DNN, COCO classes")
+    OCCAMVIEW_REGISTER_CHECKED(r, "yolov8", makeYolov8Detector, checkYolov8Setup,
+                               "YOLOv8n through OpenCV DNN, COCO classes (AGPL-3.0 weights)")
+    OCCAMVIEW_REGISTER_CHECKED(r, "external", makeExternalDetector, checkExternalSetup,
+                               "JSON lines over a subprocess, detector.command")
     return r;
   }();
   return registry;

@@ -279,8 +279,13 @@ std::vector<Detection> parseDetectorReply(const std::string& line, double score_
 namespace occamview {
 
 std::unique_ptr<Detector> makeExternalDetector(const DetectorSetup& setup);
-std::unique_ptr<Detector> makeExternalDetector(const DetectorSetup& setup) {
+void checkExternalSetup(const DetectorSetup& setup);
+void checkExternalSetup(const DetectorSetup& setup) {
   if (setup.command.empty()) throw ConfigError("detector.command: required for detector.type external");
+  if (!(setup.timeout_s > 0)) throw ConfigError("detector.timeout_s: " + std::to_string(setup.timeout_s) + " is not > 0");
+}
+std::unique_ptr<Detector> makeExternalDetector(const DetectorSetup& setup) {
+  checkExternalSetup(setup);
   ExternalDetectorConfig ec;
   ec.command = setup.command;
   ec.timeout_s = setup.timeout_s;

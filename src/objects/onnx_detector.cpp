@@ -414,12 +414,17 @@ namespace occamview {
 
 std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup);
 std::unique_ptr<Detector> makeYolov8Detector(const DetectorSetup& setup);
+void checkYoloxSetup(const DetectorSetup& setup);
+void checkYolov8Setup(const DetectorSetup& setup);
 
 namespace {
-std::unique_ptr<Detector> makeOnnx(const DetectorSetup& setup, OnnxFamily family) {
+void checkOnnx(const DetectorSetup& setup, OnnxFamily family) {
   if (setup.model_path.empty()) {
     throw ConfigError("detector.model: required for detector.type " + toString(family) + " (the path of the ONNX model)");
   }
+}
+std::unique_ptr<Detector> makeOnnx(const DetectorSetup& setup, OnnxFamily family) {
+  checkOnnx(setup, family);
   OnnxDetectorConfig oc;
   oc.model_path = setup.model_path;
   oc.score_threshold = setup.score_threshold;
@@ -431,5 +436,7 @@ std::unique_ptr<Detector> makeOnnx(const DetectorSetup& setup, OnnxFamily family
 
 std::unique_ptr<Detector> makeYoloxDetector(const DetectorSetup& setup) { return makeOnnx(setup, OnnxFamily::kYolox); }
 std::unique_ptr<Detector> makeYolov8Detector(const DetectorSetup& setup) { return makeOnnx(setup, OnnxFamily::kYolov8); }
+void checkYoloxSetup(const DetectorSetup& setup) { checkOnnx(setup, OnnxFamily::kYolox); }
+void checkYolov8Setup(const DetectorSetup& setup) { checkOnnx(setup, OnnxFamily::kYolov8); }
 
 }  // namespace occamview

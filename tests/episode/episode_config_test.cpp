@@ -147,6 +147,43 @@ TEST(EpisodeConfig, DuplicateKeysAreErrorsWithFileLineAndKey) {
 
 TEST(EpisodeConfig, ADirectoryIsNotAConfigFile) { EXPECT_THROW(loadEpisodeConfig(::testing::TempDir()), IoError); }
 
+// Each strategy checks its own settings (Registry::validate), for the built-ins and for a strategy
+// a program registers: config validation runs the check only for the detector an episode uses.
+std::unique_ptr<Detector> makeCheckedTestDetector(const DetectorSetup&) { return nullptr; }
+void checkCheckedTestDetector(const DetectorSetup& setup) {
+  if (setup.score_threshold < 0.5) throw ConfigError("detector.score_threshold: checked-test needs >= 0.5");
+}
+
+TEST(EpisodeConfig, EachDetectorChecksItsOwnSettings) {
+  auto message = [](const EpisodeConfig& c) {
+    try {
+      c.validate();
+      return std::string();
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+  };
+  EpisodeConfig c;
+  c.method = "occamview";
+  c.detector_type = "external";
+  EXPECT_NE(message(c).find("detector.command: required for detector.type external"), std::string::npos) << message(c);
+  c.detector_type = "yolov8";
+  EXPECT_NE(message(c).find("detector.model: required for detector.type yolov8"), std::string::npos) << message(c);
+  c.method = "geometric";  // runs no detector: its settings are not its business
+  EXPECT_EQ(message(c), "");
+  static const bool registered = [] {
+    detectorRegistry().add("checked-test", "a test detector with a check", makeCheckedTestDetector, checkCheckedTestDetector);
+    return true;
+  }();
+  ASSERT_TRUE(registered);
+  c.method = "occamview";
+  c.detector_type = "checked-test";
+  c.detector.score_threshold = 0.25;
+  EXPECT_NE(message(c).find("checked-test needs >= 0.5"), std::string::npos) << message(c);
+  c.detector.score_threshold = 0.6;
+  EXPECT_EQ(message(c), "");
+}
+
 }  // namespace
 }  // namespace occamview
 

@@ -336,5 +336,64 @@ TEST(Episode, StopFlagEndsTheRunWithCompletedBudgetsIntact) {
   EXPECT_FALSE(std::filesystem::exists(dir.str("r/map_f30.ply")));
 }
 
+// The caller-driven loop: taking the suggestion at every decision is run(), file for file; another
+// choice is logged as external and changes the path; misuse is a clear error.
+TEST(Episode, SteppingWithTheSuggestionIsTheRunAndOtherChoicesAreExternal) {
+  test::TempDir dir;
+  static const Scene scene = boxScene();
+  const EpisodeConfig cfg = smallConfig(0, 0, {15, 40});
+  Episode whole(scene, cfg, dir.str("run"));
+  whole.run();
+  Episode stepped(scene, cfg, dir.str("stepped"));
+  EXPECT_THROW(stepped.decision(), ConfigError);  // not started
+  EXPECT_THROW(stepped.step(0), ConfigError);
+  stepped.start();
+  EXPECT_THROW(stepped.start(), ConfigError);  // an Episode runs once
+  int decisions = 0;
+  while (!stepped.done()) {
+    const Decision& d = stepped.decision();
+    ASSERT_FALSE(d.candidates.empty());
+    ASSERT_LT(d.suggestion.index, d.candidates.size());
+    EXPECT_EQ(d.frame + 1, static_cast<int>(stepped.trajectory().size()));  // it stands at the asking frame
+    EXPECT_THROW(stepped.step(d.candidates.size()), ConfigError);
+    stepped.step(d.suggestion.index);
+    ++decisions;
+  }
+  EXPECT_GT(decisions, 1);
+  EXPECT_THROW(stepped.step(0), ConfigError);  // done
+  for (const char* f : {"metrics.json", "trajectory.txt", "planning.jsonl", "planning_scene.jsonl"}) {
+    EXPECT_EQ(slurp(dir.str(std::string("run/") + f)), slurp(dir.str(std::string("stepped/") + f))) << f;
+  }
+  EXPECT_TRUE(stepped.result().budgets.size() == 2 && !stepped.result().interrupted);
+
+  // The last candidate instead of the suggestion, wherever they differ.
+  Episode other(scene, cfg, dir.str("other"));
+  other.start();
+  int external = 0;
+  while (!other.done()) {
+    const Decision& d = other.decision();
+    const std::size_t pick = d.candidates.size() - 1;
+    external += pick != d.suggestion.index;
+    other.step(pick);
+  }
+  ASSERT_GT(external, 0);
+  const std::string log = slurp(dir.str("other/planning.jsonl"));
+  EXPECT_NE(log.find("\"reason\":\"external\""), std::string::npos) << log.substr(0, 400);
+  EXPECT_NE(slurp(dir.str("other/trajectory.txt")), slurp(dir.str("run/trajectory.txt")));
+}
+
+// Without a run directory nothing is serialised: the same run, and no file written.
+TEST(Episode, WithoutARunDirectoryTheResultIsTheSame) {
+  test::TempDir dir;
+  static const Scene scene = boxScene();
+  const EpisodeConfig cfg = smallConfig(0, 0, {15});
+  Episode written(scene, cfg, dir.str("w"));
+  const EpisodeResult a = written.run();
+  Episode silent(scene, cfg, "");
+  const EpisodeResult b = silent.run();
+  EXPECT_EQ(metricsJson(scene.name, "geometric", 0, a.budgets, true), metricsJson(scene.name, "geometric", 0, b.budgets, true));
+  EXPECT_EQ(written.trajectory().size(), silent.trajectory().size());
+}
+
 }  // namespace
 }  // namespace occamview

@@ -89,11 +89,35 @@ TEST(Protocol, BadFilesNameTheKey) {
   expectBad("name: x\nscenes: [{name: a, home: Studio}]\nbudgets: [40]\nseeds: [0, 1, 0]\nmethods: [{name: g}]\n",
             "seeds: 0 twice");
   expectBad(ok + "methods: [{name: g}]\nmethods: [{name: h}]\n", "line 6: duplicate key 'methods'");
+  expectBad(ok + "methods: [{name: g}]\nkind: sideways\n", "kind: 'sideways' is not main or ablation");
+  expectBad(ok + "methods: [{name: g}]\nbaseline: h\n", "baseline: 'h' is not one of the methods");
   // Every shipped protocol parses and validates.
   for (const auto& e : fs::directory_iterator(fs::path(OCCAMVIEW_SOURCE_DIR) / "protocols")) {
     const Protocol p = loadProtocol(e.path().string());
     EXPECT_FALSE(expandGrid(p).empty()) << e.path();
+    // What the report makes of it is said by the protocol: every ablation protocol says so.
+    if (p.name.rfind("ablation", 0) == 0) EXPECT_EQ(p.kind, Protocol::Kind::kAblation) << e.path();
   }
+}
+
+// The report's baseline and kind come from the protocol's fields, with defaults by shape.
+TEST(Protocol, BaselineAndKindAreFieldsWithDefaults) {
+  test::TempDir dir;
+  auto load = [&](const std::string& text) {
+    const std::string p = dir.str("p.yaml");
+    std::ofstream(p) << text;
+    return loadProtocol(p);
+  };
+  const std::string head = "name: x\nscenes: [{name: a, home: Studio}]\nseeds: [0]\n";
+  const std::string methods = "methods: [{name: random, config: {method: random}}, {name: geometric}]\n";
+  const Protocol one = load(head + "budgets: [40]\n" + methods);
+  EXPECT_EQ(one.baseline, "random");  // the first method, whatever the others are called
+  EXPECT_EQ(one.kind, Protocol::Kind::kAblation);
+  const Protocol many = load(head + "budgets: [40, 80]\n" + methods);
+  EXPECT_EQ(many.kind, Protocol::Kind::kMain);
+  const Protocol said = load(head + "budgets: [40, 80]\n" + methods + "baseline: geometric\nkind: ablation\n");
+  EXPECT_EQ(said.baseline, "geometric");
+  EXPECT_EQ(said.kind, Protocol::Kind::kAblation);
 }
 
 TEST(Sweep, ShardTextIsIOverNWithIBelowN) {

@@ -22,10 +22,14 @@ class Registry {
   using ProductType = Product;
   using SetupType = Setup;
   using Factory = std::function<std::unique_ptr<Product>(const Setup&)>;
+  /// A strategy's own check of its settings, before anything is built (e.g. the external detector
+  /// needs detector.command): ConfigError naming the setting. Empty: nothing to check.
+  using Check = std::function<void(const Setup&)>;
   struct Entry {
     std::string name;
     std::string description;  ///< one line, shown by --print-config
     Factory make;
+    Check check;
   };
 
   /// `field` is the config key that names the strategy (e.g. "method"); `what` says what the
@@ -35,9 +39,9 @@ class Registry {
   /// Adds a strategy. A name registered twice is a programming error (ConfigError). Registries
   /// are filled before episodes run (the built-ins when the registry is first used, a program's
   /// own strategies at its start); adding while another thread reads one is a data race.
-  void add(std::string name, std::string description, Factory make) {
+  void add(std::string name, std::string description, Factory make, Check check = {}) {
     if (contains(name)) throw ConfigError(field_ + ": '" + name + "' is registered twice");
-    entries_.push_back({std::move(name), std::move(description), std::move(make)});
+    entries_.push_back({std::move(name), std::move(description), std::move(make), std::move(check)});
   }
 
   bool contains(const std::string& name) const { return find(name) != nullptr; }
@@ -48,6 +52,13 @@ class Registry {
     if (contains(name)) return;
     throw ConfigError(field_ + ": '" + shownValue(name) + "' is not " +
                       (what_.empty() ? "one of " + namesText() : what_ + " (" + namesText() + ")"));
+  }
+
+  /// check(name), then the strategy's own check of `setup` (config validation runs it, so a
+  /// missing setting is said before an episode starts).
+  void validate(const std::string& name, const Setup& setup) const {
+    check(name);
+    if (const Entry* e = find(name); e->check) e->check(setup);
   }
 
   /// The strategy `name` made from `setup` (check()'s error when unknown).
@@ -94,4 +105,14 @@ class Registry {
     using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                   \
     std::unique_ptr<OccamviewRegistry_::ProductType> factory(const OccamviewRegistry_::SetupType& setup); \
     (registry).add(name, doc, factory);                                                                   \
+  }
+
+/// The same with the strategy's own check of its settings, `void checker(const Setup&)`, defined
+/// in its file too (Registry::validate runs it when a config is validated).
+#define OCCAMVIEW_REGISTER_CHECKED(registry, name, factory, checker, doc)                                 \
+  {                                                                                                       \
+    using OccamviewRegistry_ = std::remove_cvref_t<decltype(registry)>;                                   \
+    std::unique_ptr<OccamviewRegistry_::ProductType> factory(const OccamviewRegistry_::SetupType& setup); \
+    void checker(const OccamviewRegistry_::SetupType& setup);                                             \
+    (registry).add(name, doc, factory, checker);                                                          \
   }

@@ -11,6 +11,7 @@
 #include "occamview/nbv/candidate_pool.h"
 #include "occamview/nbv/info_gain.h"
 #include "occamview/objects/detector.h"
+#include "occamview/objects/detector_registry.h"
 #include "occamview/objects/object_memory.h"
 #include "occamview/occupancy/occupancy_grid.h"
 #include "occamview/planning/rrt_planner.h"
@@ -112,5 +113,10 @@ std::string episodeConfigJson(const EpisodeConfig& c);
 /// The whole config as commented YAML: every field with its value and its meaning (the reference
 /// of `occamview run --print-config` and the README).
 std::string episodeConfigYaml(const EpisodeConfig& c);
+
+/// The detector.* settings (and the seed) as a detector is set up from them; the episode adds the
+/// scene's instance table and the frame directory (makeDetector). Config validation hands it to
+/// the detector's own check (Registry::validate).
+DetectorSetup detectorSetup(const EpisodeConfig& config);
 
 }  // namespace occamview

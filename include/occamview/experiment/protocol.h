@@ -34,6 +34,11 @@ struct Protocol {
   std::vector<std::uint64_t> seeds;
   std::string config_yaml;  ///< settings shared by every method
   std::vector<ProtocolMethod> methods;
+  /// The method every other is compared with in the report (`baseline:`; default: the first).
+  std::string baseline;
+  /// What the report makes of it (`kind:`): kMain, the per-budget tables and figures; kAblation,
+  /// one table of each variant against the baseline. Default: kAblation for one budget, else kMain.
+  enum class Kind { kMain, kAblation } kind = Kind::kMain;
 };
 
 struct EpisodeSpec {
