@@ -114,6 +114,21 @@ std::unique_ptr<ProxyLocalisation> makeProxyLocalisation(const EpisodeConfig& co
   return proxyLocalisationRegistry().create(config.proxy_variant, p);
 }
 
+/// The planning step in progress: its record, and the state of its choose–plan–retry loop over
+/// the scored pool (keys, igs, positions shrink as chosen targets prove unreachable).
+struct PlanStepState {
+  PlanStepRecord rec;
+  bool choosing = false;  // keys/igs/positions hold the pool of the current pass
+  std::vector<std::uint64_t> keys;
+  std::vector<double> igs;
+  std::vector<Vec3d> positions;
+  Vec3d here = Vec3d::Zero();
+  std::vector<Candidate> cands;       // of the pending decision
+  const ObjectMemory* mem = nullptr;  // what the selector read
+  double plan_s = 0;                  // the pass's planning time so far, the caller's time left out
+  Clock::time_point t_resume;
+};
+
 struct Episode::State {
   State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir, std::unique_ptr<ViewSelector> own)
       : external_selector(own != nullptr),
@@ -198,24 +213,10 @@ struct Episode::State {
   Clock::time_point t_start;
   std::vector<int> budgets;  // sorted
   int max_frames = 0;
-  int t = 0;  // the frame being processed
+  int frame_t = 0;  // the frame being processed
   bool started = false, finished = false;
   EpisodeProgress prog;
-  /// The planning step in progress: its record, and the state of its choose–plan–retry loop over
-  /// the scored pool (keys, igs, positions shrink as chosen targets prove unreachable).
-  struct Step {
-    PlanStepRecord rec;
-    bool choosing = false;  // keys/igs/positions hold the pool of the current pass
-    std::vector<std::uint64_t> keys;
-    std::vector<double> igs;
-    std::vector<Vec3d> positions;
-    Vec3d here = Vec3d::Zero();
-    std::vector<Candidate> cands;       // of the pending decision
-    const ObjectMemory* mem = nullptr;  // what the selector read
-    double plan_s = 0;                  // the pass's planning time so far, the caller's time left out
-    Clock::time_point t_resume;
-  };
-  std::optional<Step> step_state;
+  std::optional<PlanStepState> step_state;
   bool deciding = false;  // a decision waits for step()
   Decision decision;
   SelectionDiagnostics no_diagnostics;  // of a choice that is not the selector's own
@@ -320,7 +321,7 @@ bool Episode::State::scorePool(std::size_t& added) {
 }
 
 void Episode::State::nextDecision() {
-  Step& st = *step_state;
+  PlanStepState& st = *step_state;
   while (true) {
     if (!st.choosing) {
       // A new pass over the pool: scored (moving on a stage while one is empty), its arrays taken.
@@ -347,12 +348,12 @@ void Episode::State::nextDecision() {
     st.cands.assign(st.keys.size(), Candidate{});
     for (std::size_t j = 0; j < st.keys.size(); ++j) st.cands[j] = {pool.candidates().at(st.keys[j]).T_W_C, geo[j], st.keys[j]};
     st.mem = detector ? &localisation->selectionMemory(memory, grid) : nullptr;
-    const SelectionContext ctx{grid, camera, st.mem, current, t};
+    const SelectionContext ctx{grid, camera, st.mem, current, frame_t};
     {
       const ScopeTimer timer(&times.selection);
       decision.suggestion = selector->select(ctx, st.cands);
     }
-    decision.frame = t;
+    decision.frame = frame_t;
     decision.candidates = st.cands;
     st.plan_s += since(st.t_resume);  // the caller's time to decide is not the episode's
     deciding = true;
@@ -362,7 +363,7 @@ void Episode::State::nextDecision() {
 }
 
 void Episode::State::endPass() {
-  Step& st = *step_state;
+  PlanStepState& st = *step_state;
   st.plan_s += since(st.t_resume);
   times.planning += st.plan_s;
   st.choosing = false;
@@ -371,7 +372,7 @@ void Episode::State::endPass() {
 // Why this is longer than 80 lines: the planned outcome fills the record's every field from the
 // pass's arrays; the parts that are not loop state (topByGeoGain, the writers) are outside.
 void Episode::State::resolve(std::size_t choice) {
-  Step& st = *step_state;
+  PlanStepState& st = *step_state;
   st.t_resume = Clock::now();
   // The selector's own choice keeps its scores and diagnostics; another one (the caller's) is
   // recorded as external with its IG_geo, and the selector's diagnostics are not about it.
@@ -385,7 +386,7 @@ void Episode::State::resolve(std::size_t choice) {
   }
   const SelectionDiagnostics& diag = own ? selector->diagnostics() : no_diagnostics;
   const std::vector<Candidate>& cands = st.cands;
-  const SelectionView view{t, cands, st.keys, sel, diag, st.mem, grid, cfg.occamview.proxy};
+  const SelectionView view{frame_t, cands, st.keys, sel, diag, st.mem, grid, cfg.occamview.proxy};
   if (!cfg.dump_planning_dir.empty()) dumpPlanning(view);
   const std::uint64_t key = st.keys[sel.index];
   const PoolCandidate target = pool.candidates().at(key);
@@ -456,12 +457,12 @@ bool Episode::State::lookAround(PlanStepRecord& record) {
 void Episode::State::beginPlanStep(const Frame& latest) {
   step_state.emplace();
   PlanStepRecord& rec = step_state->rec;
-  rec.frame = t;
+  rec.frame = frame_t;
   if (detector) {
     // eq. 3: detect on the latest frame when the schedule says so; otherwise the memory is
     // carried over.
     const ScopeTimer timer(&times.detection, &times.selection, &times.planning);
-    if (detectionDue(t, true)) rec.detection = detectOn(latest, t);
+    if (detectionDue(frame_t, true)) rec.detection = detectOn(latest, frame_t);
     rec.path_detections = std::move(path_detections);
     path_detections.clear();
     rec.objects = memory.objects().size();
@@ -610,7 +611,7 @@ void Episode::State::detectOnPath(const Frame& f, int t) {
 }
 
 void Episode::State::advance() {
-  while (t < max_frames) {
+  while (frame_t < max_frames) {
     if (stop && stop->load()) {
       result.interrupted = true;
       break;
@@ -623,14 +624,14 @@ void Episode::State::advance() {
     }();
     trajectory.push_back(current);
     if (frame_observer) frame_observer(f);
-    mapFrame(f, t, planning);
-    if (std::binary_search(budgets.begin(), budgets.end(), t + 1)) {
-      snapshot(t + 1);
-      prog.last_budget = t + 1;
+    mapFrame(f, frame_t, planning);
+    if (std::binary_search(budgets.begin(), budgets.end(), frame_t + 1)) {
+      snapshot(frame_t + 1);
+      prog.last_budget = frame_t + 1;
     }
     ++frames_since_detection;
-    if (!planning && detectionDue(t, false)) detectOnPath(f, t);
-    if (planning && t + 1 < max_frames) {
+    if (!planning && detectionDue(frame_t, false)) detectOnPath(f, frame_t);
+    if (planning && frame_t + 1 < max_frames) {
       beginPlanStep(f);
       if (deciding) return;  // the frame ends with its planning step, in step()
     }
@@ -640,16 +641,16 @@ void Episode::State::advance() {
 }
 
 void Episode::State::endFrame() {
-  result.frames = t + 1;
+  result.frames = frame_t + 1;
   if (progress) {
-    prog.frame = t + 1;
+    prog.frame = frame_t + 1;
     prog.elapsed_s = since(t_start);
     prog.pool = pool.size();
     prog.gaussians = mapper.map().size();
     prog.stage = pool.stage();
     progress(prog);
   }
-  ++t;
+  ++frame_t;
 }
 
 void Episode::State::finish() {
