@@ -1,6 +1,9 @@
 // episode_bench: wall time per phase of whole geometric f200 episodes (evaluation at the five
 // budgets included) on a single room and on the Studio home. Prints a table; median over
-// --repetitions runs. Usage: episode_bench [--threads N] [--repetitions R] [--scene home[/room]]...
+// --repetitions runs. Each scene's episodes share a fresh evaluation cache, as a sweep's do: the
+// first episode of a scene is cold (its row says "cold"), the median of the others is warm; with
+// --no-cache every episode prepares its evaluation.
+// Usage: episode_bench [--threads N] [--repetitions R] [--method M] [--no-cache] [--scene home[/room]]...
 
 #include <algorithm>
 #include <chrono>
@@ -27,6 +30,7 @@ struct BenchOptions {
   int threads = 2, reps = 1;
   std::string method = "geometric";
   std::vector<std::string> scenes;
+  bool cache = true;
 };
 
 // nullopt (after the usage line) when the arguments are not understood.
@@ -42,10 +46,12 @@ std::optional<BenchOptions> parseArgs(int argc, char** argv) {
       o.scenes.push_back(argv[++i]);
     else if (a == "--method" && i + 1 < argc)
       o.method = argv[++i];
+    else if (a == "--no-cache")
+      o.cache = false;
     else {
-      std::fprintf(
-          stderr,
-          "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--scene home[/room]]...\n");
+      std::fprintf(stderr,
+                   "usage: episode_bench [--threads N] [--repetitions R] [--method geometric|occamview] [--no-cache] "
+                   "[--scene home[/room]]...\n");
       return std::nullopt;
     }
   }
@@ -122,19 +128,28 @@ int main(int argc, char** argv) {
     const std::string home = spec.substr(0, slash);
     if (slash != std::string::npos) opt.room = spec.substr(slash + 1);
     const Scene scene = lib.importHome(home, opt);
-    PhaseSamples samples;
+    PhaseSamples cold, warm;
+    const auto cache_dir = std::filesystem::temp_directory_path() / "occamview-episode-bench-cache";
+    std::filesystem::remove_all(cache_dir);
     for (int r = 0; r < o->reps; ++r) {
       EpisodeConfig cfg;
       cfg.num_threads = o->threads;
       cfg.method = o->method;
       const auto dir = std::filesystem::temp_directory_path() / ("occamview-episode-bench-" + std::to_string(r));
+      std::filesystem::remove_all(dir);
       Episode e(scene, cfg, dir.string());
+      CacheOptions cache;
+      cache.enabled = o->cache;
+      cache.dir = cache_dir.string();
+      e.setCache(cache);
       const auto t0 = std::chrono::steady_clock::now();
       const EpisodeResult res = e.run();
-      samples.add(res, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      (r == 0 && o->cache ? cold : warm).add(res, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       std::filesystem::remove_all(dir);
     }
-    samples.printRow(spec);
+    std::filesystem::remove_all(cache_dir);
+    if (!cold.tot.empty()) cold.printRow(spec + " (cold)");
+    if (!warm.tot.empty()) warm.printRow(spec + (o->cache ? " (warm)" : " (no cache)"));
     std::fflush(stdout);
   }
   return 0;

@@ -6,6 +6,7 @@ add_library(occamview_core
   core/json_io.cpp
   core/memory.cpp
   core/pose.cpp
+  core/sha256.cpp
   core/simd.cpp
   core/trajectory_io.cpp
   core/ply_io.cpp
@@ -127,6 +128,7 @@ occamview_warnings(occamview_selection)
 
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 add_library(occamview_eval
+  eval/eval_cache.cpp
   eval/evaluator.cpp
   eval/metrics_json.cpp)
 target_include_directories(occamview_eval SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})

@@ -19,11 +19,14 @@ function(occamview_test name)
   occamview_warnings(${name})
   # A GTEST_SKIP is reported by ctest as skipped, not passed (scripts/test fails on one where
   # the data is present).
+  # The evaluation cache of the tests' episodes in the build tree, never the user's.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label}
-                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
+                       ENVIRONMENT "XDG_CACHE_HOME=${PROJECT_BINARY_DIR}/test-cache")
 endfunction()
 
-occamview_test(core_test core/ply_io_test.cpp core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp)
+occamview_test(core_test core/ply_io_test.cpp core/pose_test.cpp core/camera_test.cpp core/png_io_test.cpp
+               core/sha256_test.cpp)
 occamview_test(scene_test scene/scene_io_test.cpp scene/polygon2d_test.cpp
                scene/obj_model_test.cpp scene/dataset_loaders_test.cpp scene/primitives_test.cpp)
 occamview_test(sh3d_test scene/sh3d_importer_test.cpp scene/sh3d_home_test.cpp)
@@ -45,7 +48,7 @@ occamview_test(mapper_test INTEGRATION splat/mapper_test.cpp)
 target_link_libraries(mapper_test PRIVATE occamview_splat)
 occamview_test(nbv_test nbv/nbv_test.cpp)
 target_link_libraries(nbv_test PRIVATE occamview_nbv occamview_selection)
-occamview_test(eval_test eval/eval_test.cpp eval/metrics_json_test.cpp)
+occamview_test(eval_test eval/eval_test.cpp eval/eval_cache_test.cpp eval/metrics_json_test.cpp)
 target_link_libraries(eval_test PRIVATE occamview_eval)
 occamview_test(episode_config_test episode/episode_config_test.cpp)
 target_link_libraries(episode_config_test PRIVATE occamview_episode)

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <string>
 
+#include "occamview/eval/eval_cache.h"
+
 namespace occamview::cli {
 
 using Action = std::function<int()>;
@@ -29,6 +31,15 @@ inline std::string fmt(double v, int prec = 2) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(prec) << v;
   return s.str();
+}
+
+/// --cache-dir DIR and --no-cache (run, sweep, eval): where the evaluator's per-scene preparation
+/// is cached (docs/performance.md, The evaluation cache).
+inline void addCacheFlags(CLI::App* cmd, CacheOptions* o) {
+  cmd->add_option("--cache-dir", o->dir,
+                  "Cache of the evaluator's per-scene preparation (default $XDG_CACHE_HOME/occamview or ~/.cache/occamview)");
+  cmd->add_flag_function(
+      "--no-cache", [o](std::int64_t) { o->enabled = false; }, "Prepare the evaluation from scratch; read and write no cache");
 }
 
 void registerSceneCommands(CLI::App& app, Action& action);

@@ -34,7 +34,15 @@ struct SweepOptionsCli {
   std::vector<std::string> reuse;
   int threads = 0;
   bool dry_run = false, quiet = false;
+  CacheOptions cache;
 };
+
+// ", evaluation cache 11 hits / 1 miss" for the summary line.
+std::string cacheLine(const SweepSummary& s) {
+  if (s.cache_hits + s.cache_misses == 0) return ", evaluation cache off";
+  return ", evaluation cache " + std::to_string(s.cache_hits) + " hit" + (s.cache_hits == 1 ? "" : "s") + " / " +
+         std::to_string(s.cache_misses) + " miss" + (s.cache_misses == 1 ? "" : "es");
+}
 
 int sweep(const SweepOptionsCli& o) {
   SweepOptions so;
@@ -42,6 +50,7 @@ int sweep(const SweepOptionsCli& o) {
   const Protocol p = loadProtocol(o.protocol);
   so.threads = o.threads;
   so.reuse = o.reuse;
+  so.cache = o.cache;
 #ifdef OCCAMVIEW_HAVE_MPI
   // Under mpirun every rank takes the episodes with index % size == rank (the static shard of
   // --shard rank/size): episodes are deterministic, so the merged results equal one process.
@@ -107,8 +116,8 @@ int sweep(const SweepOptionsCli& o) {
   if (tty) std::fprintf(stderr, "\n");
   std::cout << p.name << " shard " << so.shard_index << "/" << so.shard_count << ": " << s.shard << " of " << s.grid
             << " episodes; " << s.skipped << " already finished, " << s.reused << " reused, " << s.ran << " run in "
-            << static_cast<long>(s.wall_s) << " s" << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "")
-            << "; results in " << o.out_dir << "\n";
+            << static_cast<long>(s.wall_s) << " s" << (s.ran ? cacheLine(s) : std::string())
+            << (s.interrupted ? " (interrupted: rerun the same command to resume)" : "") << "; results in " << o.out_dir << "\n";
   if (!s.held.empty()) {
     std::cerr << "sweep: " << s.held.size() << " episodes were left to another sweep running them in " << o.out_dir
               << " (rerun this command when it has finished to check):\n";
@@ -171,6 +180,7 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
       ->check(CLI::ExistingDirectory);
   s->add_flag("--dry-run", o->dry_run, "List the episodes and validate every config, run nothing");
   s->add_flag("-q,--quiet", o->quiet, "No progress output");
+  addCacheFlags(s, &o->cache);
   s->callback([&action, o] { action = [o] { return sweep(*o); }; });
 
   auto r = std::make_shared<ReportOptionsCli>();

@@ -49,6 +49,7 @@ struct RunOptions {
   std::int64_t seed = -1;
   int threads = -1;
   bool print_config = false, quiet = false, overwrite = false;
+  CacheOptions cache;
 };
 
 EpisodeConfig buildConfig(const RunOptions& o) {
@@ -136,6 +137,7 @@ int runEpisode(const RunOptions& o) {
   if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
   const Scene scene = readSceneDir(o.scene_dir);
   Episode episode(scene, cfg, o.out_dir, o.scene_dir);  // validates everything before a file is written
+  episode.setCache(o.cache);
   prepareRunDirectory(o.out_dir, o.overwrite);
   const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
   int last_logged_budget = 0;
@@ -177,6 +179,7 @@ struct EvalOptions {
   std::string scene_dir, map_file, config_file, out_file, labels_file, render_dir;
   int threads = 0;
   bool overwrite = false;
+  CacheOptions cache;
 };
 
 int evalMap(const EvalOptions& o) {
@@ -190,7 +193,9 @@ int evalMap(const EvalOptions& o) {
   const Scene scene = readSceneDir(o.scene_dir);
   const GaussianMap map = loadGaussianPly(o.map_file);
   const Simulator sim(scene, cfg.simulatorConfig());
-  const Evaluator ev(scene, sim, cfg.eval);
+  const std::optional<EvalCache> cache = EvalCache::open(o.cache);
+  const Evaluator ev(scene, sim, cfg.eval, cache ? &*cache : nullptr);
+  if (!ev.cacheError().empty()) std::cerr << "eval: warning: the evaluation cache is not written (" << ev.cacheError() << ")\n";
   CoverageLabels labels;
   const EvalMetrics m = ev.evaluate(map, o.labels_file.empty() ? nullptr : &labels);
   const std::string text = evaluationJson(scene.name, o.map_file, m);
@@ -356,6 +361,7 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_option("--dump-planning", o->dump_dir, "Write everything each selection used, one JSON per planning step");
   r->add_flag("--print-config", o->print_config, "Print the resolved config as commented YAML and exit");
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
+  addCacheFlags(r, &o->cache);
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
 
   auto pair = std::make_shared<std::vector<std::string>>();
@@ -390,6 +396,7 @@ void registerRunCommands(CLI::App& app, Action& action) {
   ev->add_option("--labels", e->labels_file, "PLY of per-GT-point coverage labels to write");
   ev->add_option("--render-dir", e->render_dir, "Write the held-out views (simulator vs map) as PNGs here");
   ev->add_flag("--overwrite", e->overwrite, "Replace the files at -o and --labels and the views at --render-dir");
+  addCacheFlags(ev, &e->cache);
   ev->callback([&action, e] { action = [e] { return evalMap(*e); }; });
 }
 

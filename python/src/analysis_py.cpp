@@ -10,6 +10,7 @@
 #include "convert.h"
 #include "occamview/core/error.h"
 #include "occamview/episode/planning_dump.h"
+#include "occamview/eval/eval_cache.h"
 #include "occamview/eval/evaluator.h"
 #include "occamview/selection/occamview_selector.h"
 #include "occamview/sim/simulator.h"
@@ -130,7 +131,8 @@ void bindAnalysis(py::module_& m) {
 
   m.def(
       "evaluate",
-      [](std::shared_ptr<Scene> scene, py::handle map, py::handle config, int threads) {
+      [](std::shared_ptr<Scene> scene, py::handle map, py::handle config, int threads, std::optional<std::string> cache_dir,
+         bool cache) {
         if (!scene) throw ConfigError("evaluate: scene is None");
         EpisodeConfig cfg = configFrom(config, "evaluate: config");
         cfg.eval.num_threads = threads;
@@ -146,13 +148,19 @@ void bindAnalysis(py::module_& m) {
         {
           py::gil_scoped_release nogil;
           const Simulator sim(*scene, cfg.simulatorConfig());
-          const Evaluator ev(*scene, sim, cfg.eval);
+          CacheOptions co;
+          co.enabled = cache;
+          co.dir = cache_dir.value_or("");
+          const std::optional<EvalCache> ec = EvalCache::open(co);
+          const Evaluator ev(*scene, sim, cfg.eval, ec ? &*ec : nullptr);
           text = evaluationJson(scene->name, label, ev.evaluate(gm));
         }
         return fromJson(text);
       },
-      py::arg("scene"), py::arg("map"), py::arg("config") = py::none(), py::arg("threads") = 0,
-      "The metrics `occamview eval` prints, as a dict, for a map given as an Inria PLY path or as load_gaussians' dict.");
+      py::arg("scene"), py::arg("map"), py::arg("config") = py::none(), py::arg("threads") = 0, py::kw_only(),
+      py::arg("cache_dir") = py::none(), py::arg("cache") = true,
+      "The metrics `occamview eval` prints, as a dict, for a map given as an Inria PLY path or as load_gaussians' dict "
+      "(cache_dir / cache: as run_episode's).");
 }
 
 }  // namespace occamview::python

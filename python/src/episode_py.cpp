@@ -182,8 +182,17 @@ EpisodeConfig withOverrides(py::handle config, std::optional<std::uint64_t> seed
   return cfg;
 }
 
+/// run_episode's, Env's and evaluate's cache_dir= / cache= (eval_cache.h).
+CacheOptions cacheOptions(const std::optional<std::string>& dir, bool cache) {
+  CacheOptions o;
+  o.enabled = cache;
+  o.dir = dir.value_or("");
+  return o;
+}
+
 py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::optional<std::uint64_t> seed,
-                      std::optional<std::string> out_dir, py::object selector, std::optional<int> threads, bool overwrite) {
+                      std::optional<std::string> out_dir, py::object selector, std::optional<int> threads, bool overwrite,
+                      std::optional<std::string> cache_dir, bool cache) {
   if (!scene) throw ConfigError("run_episode: scene is None");
   EpisodeConfig cfg = withOverrides(config, seed, threads, "run_episode: config");
   const auto raised = std::make_shared<RaisedSlot>();
@@ -202,6 +211,7 @@ py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::opti
       std::unique_ptr<Episode> ep = own ? std::make_unique<Episode>(*scene, cfg, dir, std::string{}, std::move(own))
                                         : std::make_unique<Episode>(*scene, cfg, dir);
       method = ep->method();
+      ep->setCache(cacheOptions(cache_dir, cache));
       result = ep->run(&stop, [&](const EpisodeProgress&) {
         // Ctrl-C reaches Python's handler only when Python code runs: look once per frame.
         py::gil_scoped_acquire gil;
@@ -229,8 +239,12 @@ py::object runEpisode(std::shared_ptr<Scene> scene, py::object config, std::opti
 class Env {
  public:
   Env(std::shared_ptr<Scene> scene, py::object config, std::optional<std::uint64_t> seed, std::optional<std::string> out_dir,
-      py::object selector, std::optional<int> threads, bool overwrite)
-      : scene_(std::move(scene)), out_dir_(out_dir.value_or("")), overwrite_(overwrite), selector_arg_(std::move(selector)) {
+      py::object selector, std::optional<int> threads, bool overwrite, std::optional<std::string> cache_dir, bool cache)
+      : scene_(std::move(scene)),
+        out_dir_(out_dir.value_or("")),
+        overwrite_(overwrite),
+        selector_arg_(std::move(selector)),
+        cache_(cacheOptions(cache_dir, cache)) {
     if (!scene_) throw ConfigError("Env: scene is None");
     cfg_ = withOverrides(config, seed, threads, "Env: config");
     if (!selector_arg_.is_none() && py::isinstance<py::str>(selector_arg_)) cfg_.method = selector_arg_.cast<std::string>();
@@ -255,6 +269,7 @@ class Env {
       episode_ = own ? std::make_unique<Episode>(*scene_, cfg, out_dir_, std::string{}, std::move(own))
                      : std::make_unique<Episode>(*scene_, cfg, out_dir_);
     }
+    episode_->setCache(cache_);
     episode_->setFrameObserver([this](const Frame& f) { latest_ = f; });
     stop_ = false;
     reported_budgets_ = 0;
@@ -402,6 +417,7 @@ class Env {
   std::string out_dir_;
   bool overwrite_ = false, created_dir_ = false;
   py::object selector_arg_;
+  CacheOptions cache_;
   std::shared_ptr<RaisedSlot> raised_;
   std::unique_ptr<Episode> episode_;
   Frame latest_;
@@ -466,23 +482,27 @@ void bindEpisode(py::module_& m) {
 
   m.def("run_episode", &runEpisode, py::arg("scene"), py::arg("config") = py::none(), py::arg("seed") = py::none(),
         py::arg("out_dir") = py::none(), py::arg("selector") = py::none(), py::arg("threads") = py::none(),
-        py::arg("overwrite") = false,
+        py::arg("overwrite") = false, py::kw_only(), py::arg("cache_dir") = py::none(), py::arg("cache") = true,
         "Runs one episode to the largest budget and returns the metrics.json content as a dict.\n"
         "config: a Config or a dict of settings; seed/threads override it. selector: None (config.method), a "
         "registered name, or an object with select(context, candidates) (see occamview.ViewSelector).\n"
         "out_dir: write the run files there like `occamview run -o` (refused when it holds anything but a run "
         "directory, which overwrite=True replaces). The GIL is released; Ctrl-C stops after the current frame "
         "and raises KeyboardInterrupt with the completed budgets' files intact. If the selector raises, the run "
-        "directory is removed and RuntimeError (caused by the selector's exception) carries its traceback.");
+        "directory is removed and RuntimeError (caused by the selector's exception) carries its traceback.\n"
+        "cache_dir / cache: where the evaluator's per-scene preparation is cached (default "
+        "$XDG_CACHE_HOME/occamview or ~/.cache/occamview), or cache=False for none; results never depend on it.");
 
   py::class_<Env>(m, "Env",
                   "Step-wise control of one episode: the agent stops at every planning step and step(choice) picks the "
                   "candidate to go to. Poses are 4x4 float64 T_W_C (camera-to-world, OpenCV axes, world z up).")
       .def(py::init<std::shared_ptr<Scene>, py::object, std::optional<std::uint64_t>, std::optional<std::string>, py::object,
-                    std::optional<int>, bool>(),
+                    std::optional<int>, bool, std::optional<std::string>, bool>(),
            py::arg("scene"), py::arg("config") = py::none(), py::arg("seed") = py::none(), py::arg("out_dir") = py::none(),
-           py::arg("selector") = py::none(), py::arg("threads") = py::none(), py::arg("overwrite") = false,
-           "selector: what suggests a choice at each step (None: config.method; a name; a Python selector).")
+           py::arg("selector") = py::none(), py::arg("threads") = py::none(), py::arg("overwrite") = false, py::kw_only(),
+           py::arg("cache_dir") = py::none(), py::arg("cache") = true,
+           "selector: what suggests a choice at each step (None: config.method; a name; a Python selector). "
+           "cache_dir / cache: as run_episode's.")
       .def("reset", &Env::reset,
            "Starts the episode (again) and runs it to its first planning step. Returns the latest frame "
            "{rgb, depth, instance, T_W_C, frame}.")

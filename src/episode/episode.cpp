@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -34,6 +35,15 @@ namespace {
 
 using Clock = SteadyClock;
 double since(Clock::time_point t0) { return secondsSince(t0); }
+
+// Said once a process: a cache that cannot be written costs time, never a result.
+void warnCacheUnwritable(const std::string& why) {
+  static std::atomic<bool> said{false};
+  if (!said.exchange(true)) {
+    std::cerr << "occamview: warning: the evaluation cache is not written (" << why
+              << "): every episode prepares the evaluation again (--cache-dir DIR, or --no-cache)\n";
+  }
+}
 
 }  // namespace
 
@@ -177,6 +187,7 @@ struct Episode::State {
   std::string method;  // metrics.json's method
   std::function<void(const Frame&)> frame_observer;
   std::unique_ptr<Evaluator> evaluator;
+  CacheOptions cache_options;
   ObjectMemory memory;
   std::unique_ptr<Detector> detector;               // null when the selector needs no object memory
   std::unique_ptr<ProxyLocalisation> localisation;  // with the detector: what the selector reads
@@ -510,7 +521,7 @@ void Episode::State::writeTrajectory() const {
 void Episode::State::writeMetrics(bool complete) const {
   writeFileAtomically(path("metrics.json"), metricsJson(scene.name, method, cfg.seed, result.budgets, complete));
   const int threads = cfg.num_threads > 0 ? cfg.num_threads : omp_get_max_threads();
-  writeFileAtomically(path("timings.json"), timingsJson(times, select_profile, threads));
+  writeFileAtomically(path("timings.json"), timingsJson(times, select_profile, threads, result.eval_cache));
 }
 
 void Episode::State::snapshot(int budget) {
@@ -563,6 +574,11 @@ Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, 
                                  selector ? std::move(selector) : throw ConfigError("Episode: the selector is null"))) {}
 
 Episode::~Episode() = default;
+
+void Episode::setCache(CacheOptions options) {
+  if (s_->started) throw ConfigError("Episode::setCache: the episode has started already");
+  s_->cache_options = std::move(options);
+}
 
 void Episode::setFrameObserver(std::function<void(const Frame&)> observer) { s_->frame_observer = std::move(observer); }
 const EpisodeConfig& Episode::config() const { return s_->cfg; }
@@ -676,7 +692,12 @@ void Episode::start(const std::atomic<bool>* stop, std::function<void(const Epis
   s.progress = std::move(progress);
   s.t_start = Clock::now();
   // The evaluator first: a scene it cannot sample (no area) fails before any file is written.
-  s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval);
+  {
+    const std::optional<EvalCache> cache = EvalCache::open(s.cache_options);
+    s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval, cache ? &*cache : nullptr);
+    s.result.eval_cache = s.evaluator->cacheOutcome();
+    if (!s.evaluator->cacheError().empty()) warnCacheUnwritable(s.evaluator->cacheError());
+  }
   if (s.writing()) {
     writeOutputMarker(s.out_dir, runOutputKind());  // what makes it a run directory (output_dir.h)
     s.writeConfig();

@@ -129,7 +129,7 @@ std::string metricsJson(const std::string& scene, const std::string& method, std
   return runMetricsJson(RunMetrics{scene, method, seed, complete, budgets});
 }
 
-std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile, int threads) {
+std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile, int threads, CacheOutcome eval_cache) {
   nlohmann::json tj;
   tj["render_s"] = times.render;
   tj["occupancy_s"] = times.occupancy;
@@ -148,6 +148,7 @@ std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile
   tj["setup_s"] = times.setup;
   tj["total_s"] = times.total();
   tj["threads"] = threads;
+  tj["eval_cache"] = cacheOutcomeName(eval_cache);
   return tj.dump(2) + "\n";
 }
 

@@ -82,7 +82,8 @@ std::vector<ChosenRecord::Top> topByGeoGain(const std::vector<Candidate>& cands,
                                             const std::vector<double>& igs, const std::vector<double>& ac);
 
 /// timings.json: every phase of `times`, the selection profile's parts, the total and the threads.
-std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile, int threads);
+std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile, int threads,
+                        CacheOutcome eval_cache = CacheOutcome::kOff);
 
 /// The objects of a memory as objects.json and the planning dumps list them.
 nlohmann::json memoryJson(const ObjectMemory& memory);

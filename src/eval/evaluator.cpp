@@ -9,11 +9,13 @@
 #include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/rng.h"
+#include "occamview/eval/eval_cache.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/sim/raycaster.h"
 #include "occamview/sim/simulator.h"
@@ -299,14 +301,28 @@ int gtSampleCount(const Mesh& mesh, const EvalConfig& config) {
   return std::max(1000, static_cast<int>(n));
 }
 
-Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config)
+Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config, const EvalCache* cache)
     : scene_(scene), rays_(sim.raycaster()), config_(config) {
   config_.validate();
   if (&sim.scene() != &scene) throw ConfigError("Evaluator: the simulator renders another scene");
-  gt_ = sampleSurface(scene.mesh, gtSampleCount(scene.mesh, config_), config_.gt_seed);
-  const Vec3d start = scene.start_T_W_C.translation().cast<double>();
-  space_ = reachableSpace(sim.raycaster(), scene.bounds_W, start, config_.observable_voxel_m, config_.num_threads);
-  observable_ = observableMask(sim.raycaster(), space_, gt_, config_);
+  // The preparation from the cache when it holds this scene's (verified, bit-identical to a
+  // recomputation), else computed and stored for the next episode of the scene.
+  std::optional<EvalPreparation> prep;
+  std::string descriptor;
+  if (cache) {
+    descriptor = evalPreparationDescriptor(scene, config_);
+    prep = cache->load(descriptor, &cache_outcome_);
+  }
+  if (!prep) {
+    prep = prepareEvaluation(scene, sim.raycaster(), config_);
+    if (cache) {
+      std::string why;
+      if (!cache->store(descriptor, *prep, &why)) cache_error_ = why;
+    }
+  }
+  gt_ = std::move(prep->gt);
+  space_ = std::move(prep->space);
+  observable_ = std::move(prep->observable);
   is_object_.resize(gt_.points.size());
   for (std::size_t i = 0; i < gt_.points.size(); ++i) {
     const auto id = static_cast<std::size_t>(gt_.instance[i]);
@@ -314,9 +330,7 @@ Evaluator::Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config
   }
   for (std::size_t i = 0; i < gt_.points.size(); ++i)
     if (observable_[i]) obs_points_.push_back(gt_.points[i]);
-
-  std::mt19937_64 rng = rngStream(config_.render_seed, RngStream::kEvalRenderViews);
-  for (const Pose& T : randomViewPoses(space_, config_.render_views, rng)) views_.push_back(sim.render(T));
+  for (const Pose& T : prep->view_poses) views_.push_back(sim.render(T));
 }
 
 std::vector<Pose> randomViewPoses(const ReachableSpace& space, int n, std::mt19937_64& rng) {

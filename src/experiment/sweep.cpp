@@ -351,6 +351,7 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     }
     const auto te = std::chrono::steady_clock::now();
     Episode ep(scene, cfg, partial.string(), scene_dir);
+    ep.setCache(o.cache);
     const EpisodeResult r = ep.run(o.stop);
     if (r.interrupted) {
       sum.interrupted = true;
@@ -358,6 +359,8 @@ SweepSummary runSweep(const Protocol& p, const std::string& out_dir, const Sweep
     }
     fs::create_directories(dir.parent_path());
     fs::rename(partial, dir);
+    if (r.eval_cache == CacheOutcome::kHit) ++sum.cache_hits;
+    if (r.eval_cache == CacheOutcome::kMiss || r.eval_cache == CacheOutcome::kRejected) ++sum.cache_misses;
     const double s = secondsSince(te);
     run_s += s;
     ++sum.ran;

@@ -53,8 +53,10 @@ class Cli : public ::testing::Test {
     static int n = 0;
     const std::string out = dir.str("cmd" + std::to_string(n) + ".out"), err = dir.str("cmd" + std::to_string(n) + ".err");
     ++n;
-    const std::string cmd = "cd " + dir.str() + " && timeout -s KILL " + std::to_string(timeout_s) + " " + OCCAMVIEW_CLI + " " +
-                            args + " > " + out + " 2> " + err + " < /dev/null";
+    // The evaluation cache in the test's directory, never the user's.
+    const std::string cmd = "cd " + dir.str() + " && XDG_CACHE_HOME=" + dir.str("xdg-cache") + " timeout -s KILL " +
+                            std::to_string(timeout_s) + " " + OCCAMVIEW_CLI + " " + args + " > " + out + " 2> " + err +
+                            " < /dev/null";
     const int status = std::system(cmd.c_str());
     Result r;
     r.rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
@@ -372,6 +374,68 @@ TEST_F(Cli, ASweepLeavesAnEpisodeWhoseLockIsHeldAndSaysWhoHoldsIt) {
   EXPECT_EQ(resumed.rc, 0) << resumed.err;
   EXPECT_TRUE(fs::exists(ep / "metrics.json"));
   EXPECT_FALSE(fs::exists(ep.string() + ".lock"));
+}
+
+// --- the evaluation cache --------------------------------------------------------------------
+
+std::vector<std::string> cacheEntries(const fs::path& d) {
+  std::vector<std::string> names;
+  if (fs::is_directory(d))
+    for (const auto& e : fs::directory_iterator(d)) names.push_back(e.path().filename().string());
+  return names;
+}
+
+TEST_F(Cli, RunsShareTheEvaluationCacheAndGiveTheResultsOfNoCache) {
+  const Result none = run("run --scene box -o R0 --no-cache" + std::string(kShort));
+  ASSERT_EQ(none.rc, 0) << none.err;
+  EXPECT_TRUE(cacheEntries(dir.path() / "xdg-cache").empty()) << "--no-cache writes no cache";
+  for (const char* out : {"R1", "R2"}) {
+    const Result r = run("run --scene box -o " + std::string(out) + kShort);
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(slurp(dir.path() / out / "metrics.json"), slurp(dir.path() / "R0/metrics.json"));
+    EXPECT_EQ(slurp(dir.path() / out / "trajectory.txt"), slurp(dir.path() / "R0/trajectory.txt"));
+  }
+  auto outcome = [&](const char* run_dir) {
+    return nlohmann::json::parse(slurp(dir.path() / run_dir / "timings.json"))["eval_cache"].get<std::string>();
+  };
+  EXPECT_EQ(outcome("R0"), "off");
+  EXPECT_EQ(outcome("R1"), "miss");
+  EXPECT_EQ(outcome("R2"), "hit");
+  EXPECT_EQ(cacheEntries(dir.path() / "xdg-cache/occamview").size(), 1u);
+}
+
+TEST_F(Cli, TwoProcessesFillOneCacheEntryAtOnce) {
+  ASSERT_EQ(run("run --scene box -o R --no-cache" + std::string(kShort)).rc, 0);
+  const std::string eval = std::string(OCCAMVIEW_CLI) + " eval --scene box --map R/map_f6.ply ";
+  const Result reference = run("eval --scene box --map R/map_f6.ply --no-cache -o ref.json");
+  ASSERT_EQ(reference.rc, 0) << reference.err;
+  // Both start with an empty cache, both compute, both rename a complete entry into place.
+  const std::string both = "cd " + dir.str() + " && timeout -s KILL 300 sh -c '" + eval + "--cache-dir C -o a.json & " + eval +
+                           "--cache-dir C -o b.json & wait' > /dev/null < /dev/null";
+  ASSERT_EQ(std::system(both.c_str()), 0);
+  EXPECT_EQ(slurp(dir.path() / "a.json"), slurp(dir.path() / "ref.json"));
+  EXPECT_EQ(slurp(dir.path() / "b.json"), slurp(dir.path() / "ref.json"));
+  const auto names = cacheEntries(dir.path() / "C");
+  ASSERT_EQ(names.size(), 1u) << "one entry and no temporary file";
+  EXPECT_EQ(names[0].rfind("eval-", 0), 0u);
+  // The entry they wrote is whole: a third process hits it and agrees.
+  const Result third = run("eval --scene box --map R/map_f6.ply --cache-dir C -o c.json");
+  ASSERT_EQ(third.rc, 0) << third.err;
+  EXPECT_EQ(slurp(dir.path() / "c.json"), slurp(dir.path() / "ref.json"));
+}
+
+TEST_F(Cli, AChangedSceneFileInvalidatesItsEntry) {
+  ASSERT_EQ(run("run --scene box -o R1 --cache-dir C" + std::string(kShort)).rc, 0);
+  // The same room with its box moved: another mesh.ply, another entry.
+  Scene s = makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(2.5f, 1.5f, 0.f), 0.6f});
+  s.start_T_W_C = lookAt(Vec3f(1.0f, 1.0f, 1.4f), (Vec3f(3.3f, 1.8f, 0.3f) - Vec3f(1.0f, 1.0f, 1.4f)).normalized());
+  writeSceneDir(s, dir.str("box"), true);
+  ASSERT_EQ(run("run --scene box -o R2 --cache-dir C" + std::string(kShort)).rc, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir.path() / "R2/timings.json"))["eval_cache"], "miss");
+  EXPECT_EQ(cacheEntries(dir.path() / "C").size(), 2u);
+  const Result fresh = run("run --scene box -o R3 --no-cache" + std::string(kShort));
+  ASSERT_EQ(fresh.rc, 0) << fresh.err;
+  EXPECT_EQ(slurp(dir.path() / "R2/metrics.json"), slurp(dir.path() / "R3/metrics.json"));
 }
 
 }  // namespace

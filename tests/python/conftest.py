@@ -3,7 +3,10 @@
 import os
 import pathlib
 import subprocess
+import atexit
+import shutil
 import sys
+import tempfile
 
 import pytest
 
@@ -14,6 +17,11 @@ sys.path.insert(0, str(BUILD / "python"))
 import occamview  # noqa: E402
 
 CLI = BUILD / "apps" / "occamview" / "occamview"
+
+# The evaluation cache of these tests (the module's and the CLI's) in a directory of their own,
+# never the user's.
+os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="occamview-pytest-cache-")
+atexit.register(shutil.rmtree, os.environ["XDG_CACHE_HOME"], True)
 
 # Short episodes: 25 frames (two or three planning steps), a light evaluation.
 SHORT_CONFIG = """\

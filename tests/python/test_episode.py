@@ -228,3 +228,31 @@ def test_two_episodes_in_two_threads(room, short_config_file, capsys):
     with capsys.disabled():
         print(f"\n[bench] two episodes, 1 thread each: sequence {seq:.1f} s, two Python threads {par:.1f} s "
               f"(x{seq / par:.2f}, {os.cpu_count()} cores)")
+
+
+def test_python_episodes_share_the_cli_cache_and_cache_off_writes_none(room, short_config_file, cli_geometric, tmp_path):
+    cache = tmp_path / "cache"
+    cfg = occamview.Config(file=str(short_config_file))
+    a = tmp_path / "a"
+    occamview.run_episode(room, cfg, seed=3, out_dir=str(a), cache_dir=str(cache))
+    entries = sorted(p.name for p in cache.iterdir())
+    assert len(entries) == 1 and entries[0].startswith("eval-")
+    # The CLI hits the entry Python wrote; the results equal the uncached ones.
+    b = tmp_path / "b"
+    env = occamview.Env(room, cfg, seed=3, out_dir=str(b), cache_dir=str(cache))
+    env.reset()
+    while not env.done:
+        env.step()
+    import json
+
+    assert json.loads(read(b / "timings.json"))["eval_cache"] == "hit"
+    assert json.loads(read(a / "timings.json"))["eval_cache"] == "miss"
+    for f in ("trajectory.txt", "metrics.json"):
+        assert read(a / f) == read(cli_geometric / f), f
+        assert read(b / f) == read(cli_geometric / f), f
+    off = tmp_path / "off"
+    occamview.run_episode(room, cfg, seed=3, out_dir=str(off), cache=False, cache_dir=str(tmp_path / "unused"))
+    assert not (tmp_path / "unused").exists()
+    assert json.loads(read(off / "timings.json"))["eval_cache"] == "off"
+    ply = cli_geometric / "map_f25.ply"
+    assert occamview.evaluate(room, str(ply), cfg, cache_dir=str(cache)) == occamview.evaluate(room, str(ply), cfg, cache=False)

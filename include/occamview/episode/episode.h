@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "occamview/episode/episode_config.h"
+#include "occamview/eval/eval_cache.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/objects/proxy_localisation.h"
 #include "occamview/planning/path_planner.h"
@@ -51,6 +52,7 @@ struct EpisodeResult {
   PhaseTimes times;
   bool interrupted = false;
   int frames = 0;
+  CacheOutcome eval_cache = CacheOutcome::kOff;  ///< how the evaluator's preparation was found
 };
 
 /// A view choice a planning step waits for (the caller-driven loop: Episode::start, then
@@ -94,6 +96,10 @@ class Episode {
   Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
           std::unique_ptr<ViewSelector> selector);
   ~Episode();
+
+  /// Where the evaluator's per-scene preparation is cached (eval_cache.h; default: enabled, in
+  /// defaultCacheDir()). Results do not depend on it. Before start() (ConfigError after).
+  void setCache(CacheOptions options);
 
   /// Called with every frame as soon as it is rendered (before the grid and map take it in).
   void setFrameObserver(std::function<void(const Frame&)> observer);

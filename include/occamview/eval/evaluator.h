@@ -128,12 +128,19 @@ constexpr double kMaxMeanM = 1e5;
 int gtSampleCount(const Mesh& mesh, const EvalConfig& config);
 
 class Raycaster;
+class EvalCache;
+
+/// How an evaluator's cache lookup went (eval_cache.h), for timings.json and the sweep summary.
+enum class CacheOutcome { kOff, kHit, kMiss, kRejected };
+const char* cacheOutcomeName(CacheOutcome o);
 
 class Evaluator {
  public:
   /// Samples the GT, computes the observable subset from the scene's start pose and renders the
   /// held-out views with `sim` (whose scene must be `scene`). Both kept for every evaluate().
-  Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config = {});
+  /// With a `cache` (eval_cache.h), the preparation comes from it when it holds this scene's, and
+  /// is stored there otherwise; the result is the same bit for bit either way.
+  Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config = {}, const EvalCache* cache = nullptr);
   ~Evaluator();
   EvalMetrics evaluate(const GaussianMap& map, CoverageLabels* labels = nullptr) const;
   /// Same, for a bare point set (no rendering metrics).
@@ -145,6 +152,10 @@ class Evaluator {
   const ReachableSpace& reachable() const { return space_; }
   const std::vector<Frame>& heldOutViews() const { return views_; }
   const EvalConfig& config() const { return config_; }
+  /// How the cache lookup went (kOff without a cache), and why the entry could not be stored
+  /// (empty when it was, or when there was nothing to store).
+  CacheOutcome cacheOutcome() const { return cache_outcome_; }
+  const std::string& cacheError() const { return cache_error_; }
 
  private:
   const Scene& scene_;
@@ -155,6 +166,8 @@ class Evaluator {
   std::vector<std::uint8_t> observable_, is_object_;
   std::vector<Frame> views_;
   std::vector<Vec3f> obs_points_;
+  CacheOutcome cache_outcome_ = CacheOutcome::kOff;
+  std::string cache_error_;
 };
 
 /// Writes per-point coverage labels as a binary PLY (x, y, z, instance, observable, covered,

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "occamview/eval/eval_cache.h"
 #include "occamview/experiment/protocol.h"
 
 namespace occamview {
@@ -36,6 +37,7 @@ struct SweepOptions {
 
   int threads = 0;                 ///< per episode; 0 = default
   std::vector<std::string> reuse;  ///< finished sweeps whose identical episodes stand in (see above)
+  CacheOptions cache;              ///< the evaluator's per-scene preparation (eval_cache.h)
   const std::atomic<bool>* stop = nullptr;
   std::function<void(const SweepProgress&)> progress;
 };
@@ -47,6 +49,9 @@ struct SweepSummary {
   std::vector<std::string> held;
   bool interrupted = false;
   double wall_s = 0;
+  /// Episodes run whose evaluator preparation came from the cache / was computed (a miss or a
+  /// rejected entry); both 0 with the cache off.
+  std::size_t cache_hits = 0, cache_misses = 0;
 };
 
 /// "i/n" (--shard): two decimal integers with 0 <= i < n, nothing else; ConfigError naming the text.
