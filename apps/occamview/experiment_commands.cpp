@@ -1,13 +1,18 @@
 // occamview sweep … (a protocol's grid, resumable, sharded).
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <iomanip>
 #include <iostream>
+#include <thread>
+#include <vector>
 
 #ifdef OCCAMVIEW_HAVE_MPI
 #include <mpi.h>
@@ -32,10 +37,65 @@ extern "C" void onSweepSigint(int) {
 struct SweepOptionsCli {
   std::string protocol, out_dir, shard = "0/1";
   std::vector<std::string> reuse;
-  int threads = 0;
+  int threads = 0, jobs = 1;
   bool dry_run = false, quiet = false;
+  bool no_bar = false;  // a job of --jobs: progress as lines, never a bar
   CacheOptions cache;
 };
+
+int sweep(const SweepOptionsCli& o);
+
+// --jobs N: N processes, each a shard of this shard (job j of shard i/n takes shard i + n·j of
+// n·N), each with threads/N OpenMP threads unless --threads says otherwise. Forked before any
+// OpenMP thread or MPI exists. Ctrl-C reaches every job (one process group), each stops after its
+// running episode; the exit status is the first non-zero one of the jobs.
+int sweepJobs(const SweepOptionsCli& o, int shard_index, int shard_count) {
+  if (std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE")) {
+    throw ConfigError("--jobs cannot be combined with mpirun (the ranks are the jobs)");
+  }
+  if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads : std::max(1, cores / o.jobs);
+  std::cout.flush();
+  std::cerr.flush();
+  std::vector<pid_t> jobs;
+  for (int j = 0; j < o.jobs; ++j) {
+    const pid_t pid = fork();
+    if (pid < 0) {
+      for (pid_t k : jobs) kill(k, SIGINT);
+      throw IoError(std::string("--jobs: cannot start a job: ") + std::strerror(errno));
+    }
+    if (pid == 0) {
+      SweepOptionsCli c = o;
+      c.jobs = 1;
+      c.threads = threads;
+      c.no_bar = true;
+      c.shard = std::to_string(shard_index + shard_count * j) + "/" + std::to_string(shard_count * o.jobs);
+      int rc = 1;
+      try {
+        rc = sweep(c);
+      } catch (const std::exception& e) {
+        std::cerr << "occamview: error: " << shownValue(e.what(), 4000) << "\n";
+      }
+      std::cout.flush();
+      std::cerr.flush();
+      _exit(rc);
+    }
+    jobs.push_back(pid);
+  }
+  // The jobs take Ctrl-C themselves; this process only waits for them.
+  const auto old = std::signal(SIGINT, SIG_IGN);
+  int rc = 0;
+  for (pid_t pid : jobs) {
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    const int job_rc = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    if (rc == 0) rc = job_rc;
+  }
+  std::signal(SIGINT, old);
+  return rc;
+}
 
 // ", evaluation cache 11 hits / 1 miss" for the summary line.
 std::string cacheLine(const SweepSummary& s) {
@@ -48,6 +108,7 @@ int sweep(const SweepOptionsCli& o) {
   SweepOptions so;
   parseShard(o.shard, so.shard_index, so.shard_count);
   const Protocol p = loadProtocol(o.protocol);
+  if (o.jobs > 1 && !o.dry_run) return sweepJobs(o, so.shard_index, so.shard_count);
   so.threads = o.threads;
   so.reuse = o.reuse;
   so.cache = o.cache;
@@ -94,7 +155,7 @@ int sweep(const SweepOptionsCli& o) {
     return 0;
   }
   if (o.out_dir.empty()) throw ConfigError("-o/--output is required");
-  const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
+  const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet && !o.no_bar;
   so.progress = [&](const SweepProgress& pr) {
     if (o.quiet) return;
     const std::size_t finished = pr.done + pr.skipped;
@@ -173,7 +234,12 @@ void registerExperimentCommands(CLI::App& app, Action& action) {
   s->add_option("protocol", o->protocol, "protocols/<name>.yaml")->required();
   s->add_option("-o,--output", o->out_dir, "Results directory");
   s->add_option("--shard", o->shard, "Run the episodes with index % n == i")->capture_default_str();
-  s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default)")->check(nonNegativeInteger());
+  s->add_option("--threads", o->threads, "OpenMP threads per episode (0 = default; with --jobs N: cores / N)")
+      ->check(nonNegativeInteger());
+  s->add_option("--jobs", o->jobs,
+                "Episodes run at once, each in its own process (a shard of the shard); --jobs 2 on 2 cores is the fastest "
+                "way through a protocol (docs/experiments.md)")
+      ->check(CLI::Range(1, 256));
   s->add_option("--reuse", o->reuse,
                 "A finished sweep whose identical episodes (same config but budgets/threads/prune, same scene, every "
                 "budget reached) are hard-linked instead of run; repeatable")

@@ -95,10 +95,14 @@ std::string defaultCacheDir() {
 
 const char* cacheOutcomeName(CacheOutcome o) {
   switch (o) {
-    case CacheOutcome::kOff: return "off";
-    case CacheOutcome::kHit: return "hit";
-    case CacheOutcome::kMiss: return "miss";
-    case CacheOutcome::kRejected: return "rejected";
+    case CacheOutcome::kOff:
+      return "off";
+    case CacheOutcome::kHit:
+      return "hit";
+    case CacheOutcome::kMiss:
+      return "miss";
+    case CacheOutcome::kRejected:
+      return "rejected";
   }
   return "off";
 }
@@ -164,8 +168,7 @@ EvalPreparation decodeEvalPreparation(const std::string& bytes, const std::strin
   }
   Reader head(bytes, sizeof kMagic, bytes.size());
   const auto dlen = head.get<std::uint32_t>("descriptor length");
-  if (dlen != descriptor.size() || bytes.size() - head.pos() < dlen ||
-      bytes.compare(head.pos(), dlen, descriptor) != 0) {
+  if (dlen != descriptor.size() || bytes.size() - head.pos() < dlen || bytes.compare(head.pos(), dlen, descriptor) != 0) {
     throw FormatError("eval cache entry: written for another scene, eval setting or format");
   }
   Reader rest(bytes, head.pos() + dlen, bytes.size());
@@ -301,9 +304,8 @@ int EvalCache::evict() const {
     entries.push_back({it->path(), time, size});
     total += size;
   }
-  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    return a.time != b.time ? a.time < b.time : a.path < b.path;
-  });
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.time != b.time ? a.time < b.time : a.path < b.path; });
   int removed = 0;
   for (std::size_t i = 0; i + 1 < entries.size() && total > max_bytes_; ++i) {
     std::error_code e2;

@@ -48,12 +48,11 @@ struct Index {
   KdTree tree;
 };
 
-// NN distance from every query point to `target` (NaN each when target is empty), in parallel,
-// each written to its own slot: the result does not depend on the thread count.
-std::vector<float> nnDistances(const std::vector<Vec3f>& query, const std::vector<Vec3f>& target, int threads) {
+// NN distance from every query point to the points of `index` (NaN each when it has none), in
+// parallel, each written to its own slot: the result does not depend on the thread count.
+std::vector<float> nnDistances(const std::vector<Vec3f>& query, const Index& index, int threads) {
   std::vector<float> d(query.size(), std::numeric_limits<float>::quiet_NaN());
-  if (target.empty() || query.empty()) return d;
-  const Index index(target);
+  if (index.adaptor.pts->empty() || query.empty()) return d;
   const long n = static_cast<long>(query.size());
 #pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
   for (long i = 0; i < n; ++i) {
@@ -63,6 +62,11 @@ std::vector<float> nnDistances(const std::vector<Vec3f>& query, const std::vecto
     d[static_cast<std::size_t>(i)] = std::sqrt(d2);
   }
   return d;
+}
+
+std::vector<float> nnDistances(const std::vector<Vec3f>& query, const std::vector<Vec3f>& target, int threads) {
+  if (target.empty() || query.empty()) return std::vector<float>(query.size(), std::numeric_limits<float>::quiet_NaN());
+  return nnDistances(query, Index(target), threads);
 }
 
 double meanOf(const std::vector<float>& v, const std::vector<std::uint8_t>* mask = nullptr) {
@@ -367,8 +371,14 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   EvalMetrics m;
   m.recon_points = recon.size();
   const std::vector<float> g2r = nnDistances(gt_.points, recon, config_.num_threads);
-  const std::vector<float> r2g = nnDistances(recon, gt_.points, config_.num_threads);
-  const std::vector<float> r2obs = nnDistances(recon, obs_points_, config_.num_threads);
+  // The GT's and the observable GT's trees are built once, at the first evaluation (the same
+  // trees as a fresh build: nanoflann's build is deterministic).
+  std::call_once(trees_once_, [this] {
+    gt_tree_ = std::make_shared<const Index>(gt_.points);
+    obs_tree_ = std::make_shared<const Index>(obs_points_);
+  });
+  const std::vector<float> r2g = nnDistances(recon, *std::static_pointer_cast<const Index>(gt_tree_), config_.num_threads);
+  const std::vector<float> r2obs = nnDistances(recon, *std::static_pointer_cast<const Index>(obs_tree_), config_.num_threads);
   const double thr = config_.completion_threshold_m;
   const double acc_samples = 100.0 * meanOf(r2g), acc_obs_samples = 100.0 * meanOf(r2obs);
   // Accuracy to the surface: every reconstruction point's exact distance to the GT mesh (one

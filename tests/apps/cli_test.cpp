@@ -376,6 +376,39 @@ TEST_F(Cli, ASweepLeavesAnEpisodeWhoseLockIsHeldAndSaysWhoHoldsIt) {
   EXPECT_FALSE(fs::exists(ep.string() + ".lock"));
 }
 
+// --- sweep --jobs ----------------------------------------------------------------------------
+
+TEST_F(Cli, SweepJobsAreShardsOfOneSweepWithItsResults) {
+  write("p.yaml",
+        "name: p\nscenes: [{name: box, dir: " + scene +
+            "}]\nbudgets: [6]\nseeds: [0, 1]\nconfig: {eval: {gt_density_per_m2: 0, gt_points: 3000, "
+            "render_views: 1}}\nmethods: [{name: g, config: {method: geometric}}, {name: r, config: {method: random}}]\n");
+  const Result one = run("sweep p.yaml -o one -q --threads 1");
+  ASSERT_EQ(one.rc, 0) << one.err;
+  const Result jobs = run("sweep p.yaml -o jobs -q --jobs 3");
+  ASSERT_EQ(jobs.rc, 0) << jobs.err;
+  // Three jobs of shard 0/1: shards 0/3, 1/3 and 2/3, each saying so.
+  for (const char* shard : {"shard 0/3", "shard 1/3", "shard 2/3"})
+    EXPECT_NE(jobs.out.find(shard), std::string::npos) << jobs.out;
+  for (const char* m : {"g", "r"}) {
+    for (const char* seed : {"s0", "s1"}) {
+      const fs::path rel = fs::path("episodes/box") / m / seed / "metrics.json";
+      ASSERT_TRUE(fs::exists(dir.path() / "jobs" / rel)) << rel;
+      EXPECT_EQ(slurp(dir.path() / "jobs" / rel), slurp(dir.path() / "one" / rel)) << rel;
+    }
+  }
+  // A rerun finds everything finished; a job that fails makes the sweep fail.
+  const Result again = run("sweep p.yaml -o jobs -q --jobs 2");
+  EXPECT_EQ(again.rc, 0) << again.err;
+  EXPECT_NE(again.out.find("already finished"), std::string::npos) << again.out;
+  write("bad.yaml", "name: bad\nscenes: [{name: box, dir: " + scene +
+                        "}]\nbudgets: [6]\nseeds: [0, 1]\nconfig: {eval: {gt_density_per_m2: 0, gt_points: 3000}, "
+                        "mapper: {iterations: -1}}\nmethods: [{name: g, config: {method: geometric}}]\n");
+  const Result bad = run("sweep bad.yaml -o badres -q --jobs 2");
+  EXPECT_NE(bad.rc, 0) << bad.err;
+  EXPECT_NE(bad.err.find("occamview: error: "), std::string::npos) << bad.err;
+}
+
 // --- the evaluation cache --------------------------------------------------------------------
 
 std::vector<std::string> cacheEntries(const fs::path& d) {

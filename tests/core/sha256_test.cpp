@@ -1,11 +1,11 @@
 // SHA-256 against the FIPS 180-4 / NIST example digests, and split updates against one.
 
+#include "occamview/core/sha256.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
 #include <string>
-
-#include "occamview/core/sha256.h"
 
 namespace occamview {
 namespace {

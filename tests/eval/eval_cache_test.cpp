@@ -2,6 +2,8 @@
 // foreign entry is recomputed (never trusted), a changed scene misses, and the size bound evicts
 // the least recently used entries.
 
+#include "occamview/eval/eval_cache.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +13,6 @@
 #include <thread>
 
 #include "occamview/core/error.h"
-#include "occamview/eval/eval_cache.h"
 #include "occamview/scene/primitives.h"
 #include "occamview/sim/simulator.h"
 #include "test_utils.h"
@@ -29,9 +30,7 @@ EvalConfig smallEval() {
   return c;
 }
 
-Scene boxRoom() {
-  return makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f});
-}
+Scene boxRoom() { return makeBoxRoom(BoxRoomConfig{Vec3f(5.f, 4.f, 2.5f), true, Vec3f(3.f, 1.5f, 0.f), 0.6f}); }
 
 template <typename T>
 bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
@@ -122,9 +121,7 @@ TEST(EvalCache, ACorruptOrForeignEntryIsRecomputedAndReplaced) {
   const Evaluator fresh(scene, sim, smallEval());
   const std::string d = evalPreparationDescriptor(scene, smallEval());
   const std::string path = cache.entryPath(d);
-  {
-    const Evaluator fill(scene, sim, smallEval(), &cache);
-  }
+  { const Evaluator fill(scene, sim, smallEval(), &cache); }
   // Corrupt: a byte of the payload flipped in place.
   {
     std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
@@ -220,7 +217,9 @@ TEST(EvalCache, TheDefaultDirectoryFollowsXdg) {
   setenv("XDG_CACHE_HOME", "/somewhere", 1);
   EXPECT_EQ(defaultCacheDir(), "/somewhere/occamview");
   setenv("XDG_CACHE_HOME", "relative", 1);  // not absolute: ignored, as the XDG rule says
-  if (std::getenv("HOME")) EXPECT_EQ(defaultCacheDir(), std::string(std::getenv("HOME")) + "/.cache/occamview");
+  if (std::getenv("HOME")) {
+    EXPECT_EQ(defaultCacheDir(), std::string(std::getenv("HOME")) + "/.cache/occamview");
+  }
   if (old_xdg)
     setenv("XDG_CACHE_HOME", keep.c_str(), 1);
   else

@@ -96,7 +96,9 @@ TEST(Protocol, BadFilesNameTheKey) {
     const Protocol p = loadProtocol(e.path().string());
     EXPECT_FALSE(expandGrid(p).empty()) << e.path();
     // What the report makes of it is said by the protocol: every ablation protocol says so.
-    if (p.name.rfind("ablation", 0) == 0) EXPECT_EQ(p.kind, Protocol::Kind::kAblation) << e.path();
+    if (p.name.rfind("ablation", 0) == 0) {
+      EXPECT_EQ(p.kind, Protocol::Kind::kAblation) << e.path();
+    }
   }
 }
 

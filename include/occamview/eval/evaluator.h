@@ -7,6 +7,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <string>
 #include <vector>
@@ -142,6 +143,8 @@ class Evaluator {
   /// is stored there otherwise; the result is the same bit for bit either way.
   Evaluator(const Scene& scene, const Simulator& sim, EvalConfig config = {}, const EvalCache* cache = nullptr);
   ~Evaluator();
+  Evaluator(const Evaluator&) = delete;  // its search trees point into its own point sets
+  Evaluator& operator=(const Evaluator&) = delete;
   EvalMetrics evaluate(const GaussianMap& map, CoverageLabels* labels = nullptr) const;
   /// Same, for a bare point set (no rendering metrics).
   EvalMetrics evaluatePoints(const std::vector<Vec3f>& recon, CoverageLabels* labels = nullptr) const;
@@ -168,6 +171,10 @@ class Evaluator {
   std::vector<Vec3f> obs_points_;
   CacheOutcome cache_outcome_ = CacheOutcome::kOff;
   std::string cache_error_;
+  // The k-d trees of gt_.points and obs_points_ (evaluator.cpp's Index), made by the first
+  // evaluation; evaluate() may run on several threads at once.
+  mutable std::once_flag trees_once_;
+  mutable std::shared_ptr<const void> gt_tree_, obs_tree_;
 };
 
 /// Writes per-point coverage labels as a binary PLY (x, y, z, instance, observable, covered,
