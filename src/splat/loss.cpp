@@ -25,25 +25,17 @@ std::array<double, kWin> gaussianWindow() {
 // Same-size separable convolution with the symmetric window, zero padding; one channel read with
 // `stride` (3 for a channel of an RGB image), written densely. Rows are copied into a zero-padded
 // buffer so both passes are plain multiply-adds over contiguous x (they vectorise).
-// (Each output is 0 + w·x + w·x + … in window order, as zero-filled accumulators give it; the first
-// term is written as 0 + w·x rather than added to a zero-filled buffer, which saves the fill.)
 template <typename T>
-void blur(const T* in, T* out, int W, int H, int stride, std::vector<T>& tmp, std::vector<T>& pad) {
+void blur(const T* in, T* out, int W, int H, int stride, std::vector<T>& tmp) {
   static const std::array<double, kWin> wd = gaussianWindow();
   T w[kWin];
   for (int k = 0; k < kWin; ++k) w[k] = static_cast<T>(wd[k]);
-  tmp.resize(static_cast<std::size_t>(W) * H);
-  pad.assign(static_cast<std::size_t>(W) + 2 * kHalf, T(0));
+  tmp.assign(static_cast<std::size_t>(W) * H, T(0));
+  std::vector<T> pad(static_cast<std::size_t>(W) + 2 * kHalf, T(0));
   for (int y = 0; y < H; ++y) {
     for (int x = 0; x < W; ++x) pad[x + kHalf] = in[(static_cast<std::size_t>(y) * W + x) * stride];
     T* row = &tmp[static_cast<std::size_t>(y) * W];
-    {
-      const T w0 = w[0];
-      const T* src = pad.data();
-#pragma omp simd
-      for (int x = 0; x < W; ++x) row[x] = T(0) + w0 * src[x];
-    }
-    for (int k = 1; k < kWin; ++k) {
+    for (int k = 0; k < kWin; ++k) {
       const T wk = w[k];
       const T* src = pad.data() + k;
 #pragma omp simd
@@ -71,17 +63,14 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
   const std::size_t n = static_cast<std::size_t>(W) * H;
   if (x.size() != 3 * n || y.size() != 3 * n) throw ConfigError("ssim: images must be W x H x 3");
   const T C1 = T(0.01 * 0.01), C2 = T(0.03 * 0.03);
-  if (grad) grad->resize(3 * n);  // every element is written below
+  if (grad) grad->assign(3 * n, T(0));
   T totals[3] = {0, 0, 0};
   const T inv = T(1) / static_cast<T>(3 * n);
   // Channels are independent; their totals are summed in channel order (deterministic).
 #pragma omp parallel for schedule(static, 1) num_threads(3)
   for (int ch = 0; ch < 3; ++ch) {
-    // A thread's planes are kept between calls (every element is written before it is read): one
-    // mapping iteration used to allocate and zero fourteen planes a channel.
-    thread_local std::array<std::vector<T>, 16> planes;
-    for (std::size_t p = 0; p < 14; ++p) planes[p].resize(n);
-    auto& [mx, my, mxx, myy, mxy, xx, yy, xy, ga, gb, gc, ba, bb, bc, tmp, pad] = planes;
+    std::vector<T> mx(n), my(n), mxx(n), myy(n), mxy(n), xx(n), yy(n), xy(n), tmp;
+    std::vector<T> ga(n), gb(n), gc(n), ba(n), bb(n), bc(n);
     T& total = totals[ch];
     for (std::size_t i = 0; i < n; ++i) {
       const T a = x[3 * i + ch], b = y[3 * i + ch];
@@ -89,11 +78,11 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
       yy[i] = b * b;
       xy[i] = a * b;
     }
-    blur(x.data() + ch, mx.data(), W, H, 3, tmp, pad);
-    blur(y.data() + ch, my.data(), W, H, 3, tmp, pad);
-    blur(xx.data(), mxx.data(), W, H, 1, tmp, pad);
-    blur(yy.data(), myy.data(), W, H, 1, tmp, pad);
-    blur(xy.data(), mxy.data(), W, H, 1, tmp, pad);
+    blur(x.data() + ch, mx.data(), W, H, 3, tmp);
+    blur(y.data() + ch, my.data(), W, H, 3, tmp);
+    blur(xx.data(), mxx.data(), W, H, 1, tmp);
+    blur(yy.data(), myy.data(), W, H, 1, tmp);
+    blur(xy.data(), mxy.data(), W, H, 1, tmp);
     for (std::size_t i = 0; i < n; ++i) {
       const T ux = mx[i], uy = my[i];
       const T sx = mxx[i] - ux * ux, sy = myy[i] - uy * uy, sxy = mxy[i] - ux * uy;
@@ -109,9 +98,9 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
     }
     if (grad) {
       // The adjoint of the zero-padded symmetric blur is the same blur.
-      blur(ga.data(), ba.data(), W, H, 1, tmp, pad);
-      blur(gb.data(), bb.data(), W, H, 1, tmp, pad);
-      blur(gc.data(), bc.data(), W, H, 1, tmp, pad);
+      blur(ga.data(), ba.data(), W, H, 1, tmp);
+      blur(gb.data(), bb.data(), W, H, 1, tmp);
+      blur(gc.data(), bc.data(), W, H, 1, tmp);
       for (std::size_t i = 0; i < n; ++i) {
         (*grad)[3 * i + ch] = ba[i] + 2 * x[3 * i + ch] * bb[i] + y[3 * i + ch] * bc[i];
       }

@@ -12,14 +12,22 @@
 
 namespace occamview::raster {
 
+// Every tile of a rectangle of at most 2 × 2 tiles: what binByRect's callers without a tile test pass.
+struct AllCells {
+  std::uint32_t operator()(std::size_t) const { return 15u; }
+};
+
 // Counting sort of items into the tiles their rectangle ([x0, x1) x [y0, y1) in tile units, as
 // `rectOf(k)` returns it) covers: offsets [tiles + 1], and ids (idOf(k)) in item order within each
 // tile (the sort is stable). The counts need the rectangles only, in any order: countRect(c) for
 // c < n_count gives the same rectangles (an empty one is skipped), for a caller whose items are a
-// scattered order of an array it can read in sequence.
-template <typename CountRect, typename RectOf, typename IdOf>
+// scattered order of an array it can read in sequence. `cells` may leave tiles of a rectangle of
+// at most 2 × 2 tiles out: cells(c) is its mask (bit dy·2 + dx for the tile (x0 + dx, y0 + dy)),
+// asked with the count index c and with the id of the item (the same mask for both: the caller's
+// duty); larger rectangles keep every tile.
+template <typename CountRect, typename RectOf, typename IdOf, typename Cells = AllCells>
 void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf rectOf, IdOf idOf, int tiles, int tiles_x,
-               std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids) {
+               std::vector<std::uint32_t>& offsets, std::vector<std::uint32_t>& ids, Cells cells = {}) {
   // Rectangles of at most 2 × 2 tiles (nearly all: a footprint narrower than a tile) take a
   // branch-free path that visits four cells and adds 0 or 1 to each (a cell outside the
   // rectangle gets 0; the counters are padded so that every such index exists; a fill for a
@@ -32,11 +40,11 @@ void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf r
     if (w <= 0 || h <= 0) continue;
     if (w <= 2 && h <= 2) {
       const int base = r[1] * tiles_x + r[0];
-      const std::uint32_t wide = w == 2, tall = h == 2;
-      cnt[base] += 1;  // w, h >= 1 for a binned rectangle
-      cnt[base + 1] += wide;
-      cnt[base + tiles_x] += tall;
-      cnt[base + tiles_x + 1] += wide & tall;
+      const std::uint32_t wide = w == 2, tall = h == 2, m = cells(c);
+      cnt[base] += m & 1u;  // w, h >= 1 for a binned rectangle
+      cnt[base + 1] += wide & (m >> 1);
+      cnt[base + tiles_x] += tall & (m >> 2);
+      cnt[base + tiles_x + 1] += wide & tall & (m >> 3);
       continue;
     }
     for (int ty = r[1]; ty < r[3]; ++ty) {
@@ -57,8 +65,11 @@ void binByRect(std::size_t n_count, CountRect countRect, std::size_t n, RectOf r
     const int w = r[2] - r[0], h = r[3] - r[1];
     if (w <= 2 && h <= 2) {
       const int base = r[1] * tiles_x + r[0];
-      const std::uint32_t wide = w == 2, tall = h == 2, both = wide & tall;
-      out[at[base]++] = id;
+      const std::uint32_t m = cells(static_cast<std::size_t>(id));
+      const std::uint32_t first = m & 1u, wide = (w == 2) & (m >> 1), tall = (h == 2) & (m >> 2),
+                          both = (w == 2) & (h == 2) & (m >> 3);
+      out[first ? at[base] : total] = id;
+      at[base] += first;
       out[wide ? at[base + 1] : total] = id;
       at[base + 1] += wide;
       out[tall ? at[base + tiles_x] : total] = id;
@@ -119,7 +130,8 @@ std::vector<std::uint32_t> visibleFrontToBack(const Projection<T>& p, std::size_
   return id;
 }
 
-// Sorts Gaussians into tiles, front to back (each list in depthOrder).
+// Sorts Gaussians into tiles, front to back (each list in depthOrder): into the tiles of its
+// rectangle its α_min region reaches (Projection::tile_mask, the exact tile test).
 template <typename T>
 void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, std::vector<std::uint32_t>& offsets,
               std::vector<std::uint32_t>& ids) {
@@ -128,7 +140,7 @@ void binTiles(const Projection<T>& p, std::size_t n, int tiles, int tiles_x, std
   binByRect(
       n, [&](std::size_t i) { return &p.tile_rect[4 * i]; }, order.size(),
       [&](std::size_t k) { return &p.tile_rect[4 * order[k]]; }, [&](std::size_t k) { return order[k]; }, tiles, tiles_x, offsets,
-      ids);
+      ids, [&p](std::size_t i) { return static_cast<std::uint32_t>(p.tile_mask[i]); });
 }
 
 }  // namespace occamview::raster

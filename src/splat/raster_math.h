@@ -151,6 +151,41 @@ template <typename T>
   return ok;
 }
 
+// The exact tile test of one Gaussian (Projection::tile_mask), from its tile rectangle rect (x0,
+// y0, x1, y1), mean, conic (a, b, c) and bound = 2L·1.002 + 0.01 with L = ln(opacity / alpha_min):
+// the region where its α can reach alpha_min is Q(d) = a·dx² + 2b·dx·dy + c·dy² ≤ 2L around the
+// mean, and a tile is reached when the least Q over its box of pixel centres is within the bound —
+// 0 with the mean inside, else the least of the box's four edges' (on each a 1-D convex quadratic,
+// its minimum clamped to the edge). The margin covers rounding (the float conic and Q, the kernels'
+// approximate exp), so no contributing pixel is ever left out. Bit dy·2 + dx for each tile
+// (x0 + dx, y0 + dy) of a rectangle of at most 2 × 2 tiles that is reached; 1 for a single tile
+// (kept without the test), 15 for a larger rectangle (every tile kept). Branch-free, for lanes.
+template <typename T>
+[[gnu::always_inline]] inline std::int32_t tileMaskLanes(const std::int32_t* rect, T mx, T my, T a, T b, T c, T bound) {
+  const std::int32_t w = rect[2] - rect[0], h = rect[3] - rect[1];
+  const T nbc = -b / c, nba = -b / a;
+  const T x0 = static_cast<T>(rect[0] * kTileSize) - mx, y0 = static_cast<T>(rect[1] * kTileSize) - my;
+  std::int32_t m = 0;
+#pragma GCC unroll 4
+  for (int cell = 0; cell < 4; ++cell) {
+    const int dx = cell & 1, dy = cell >> 1;
+    const T xl = x0 + static_cast<T>(dx * kTileSize), xh = xl + T(kTileSize - 1);
+    const T yl = y0 + static_cast<T>(dy * kTileSize), yh = yl + T(kTileSize - 1);
+    const T ya = std::min(std::max(nbc * xl, yl), yh), yb = std::min(std::max(nbc * xh, yl), yh);
+    const T xa = std::min(std::max(nba * yl, xl), xh), xb = std::min(std::max(nba * yh, xl), xh);
+    const T q1 = a * xl * xl + T(2) * b * xl * ya + c * ya * ya, q2 = a * xh * xh + T(2) * b * xh * yb + c * yb * yb;
+    const T q3 = a * xa * xa + T(2) * b * xa * yl + c * yl * yl, q4 = a * xb * xb + T(2) * b * xb * yh + c * yh * yh;
+    const T qmin = std::min(std::min(q1, q2), std::min(q3, q4));
+    const T inside = (xl <= T(0) && xh >= T(0) && yl <= T(0) && yh >= T(0)) ? T(0) : qmin;
+    m |= inside <= bound ? (1 << cell) : 0;
+  }
+  // The cells of a rectangle of at most 2 × 2 tiles: (0, 0) always, (1, 0) when 2 wide, (0, 1) when
+  // 2 tall, (1, 1) when both.
+  const std::int32_t cells = 1 | (w == 2 ? 2 : 0) | (h == 2 ? 4 : 0) | (w == 2 && h == 2 ? 8 : 0);
+  const std::int32_t small = m & cells;
+  return w <= 0 || h <= 0 ? 0 : (w > 2 || h > 2 ? 15 : (w == 1 && h == 1 ? 1 : small));
+}
+
 struct CamT {
   double fx, fy, cx, cy;
   int W, H, tiles_x, tiles_y;

@@ -79,6 +79,16 @@ void projectIsotropic(const ProjectionInput<T>& in, Projection<T>& p) {
       // (A non-empty rectangle means in front and kept; a bool here would stop the vectoriser.)
       p.row_reach[i] = rect[0] < rect[2] ? rowReach(p.cov2d[3 * i + 2], ln_o[i - i0], ln_amin) : T(-1);
     }
+    // The exact tile test in lanes of its own, while the chunk is in cache.
+    const T* m2 = p.mean2d.data();
+    const T* cn = p.conic.data();
+    const std::int32_t* rc = p.tile_rect.data();
+    std::int32_t* mask = p.tile_mask.data();
+#pragma omp simd
+    for (std::size_t i = i0; i < i1; ++i) {
+      mask[i] = tileMaskLanes<T>(rc + 4 * i, m2[2 * i], m2[2 * i + 1], cn[3 * i], cn[3 * i + 1], cn[3 * i + 2],
+                                 T(2.004) * (ln_o[i - i0] - ln_amin) + T(0.01));  // 2L·1.002 + 0.01
+    }
   }
 }
 
@@ -122,6 +132,8 @@ void projectAnisotropic(const ProjectionInput<T>& in, Projection<T>& p) {
     if (!tileRect(mx, my, r, in.tiles_x, in.tiles_y, rect)) continue;
     std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
     p.row_reach[i] = rowReach(C, ln_o, in.ln_amin);
+    p.tile_mask[i] = tileMaskLanes<T>(rect, mx, my, p.conic[3 * i], p.conic[3 * i + 1], p.conic[3 * i + 2],
+                                      T(2.004) * (ln_o - in.ln_amin) + T(0.01));
   }
 }
 
@@ -141,6 +153,7 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.log2_opacity.resize(n);
   p.tile_rect.assign(4 * n, 0);
   p.row_reach.assign(n, T(-1));
+  p.tile_mask.assign(n, 0);
   const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min)) : -std::numeric_limits<T>::infinity();
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
   const ProjectionInput<T> in{g,       K,       config_, Rd.cast<T>(), (-(Rd * T_W_C.translation().cast<double>())).cast<T>(),

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -115,7 +116,9 @@ TEST(Rasterizer, TiledEqualsPerPixelReference) {
       for (std::size_t i = 0; i < a.depth.size(); ++i) {
         ASSERT_NEAR(a.depth[i], b.depth[i], 1e-12);
         ASSERT_NEAR(a.silhouette[i], b.silhouette[i], 1e-12);
-        ASSERT_EQ(a.n_contrib[i], b.n_contrib[i]);
+        // n_contrib counts list entries, and the tiled lists leave out what cannot contribute to
+        // a tile (the exact tile test): whether a pixel has a contributor is what must agree.
+        ASSERT_EQ(a.n_contrib[i] > 0, b.n_contrib[i] > 0);
       }
     }
     {
@@ -193,6 +196,48 @@ TEST(Rasterizer, PairCountsAreExact) {
       EXPECT_GT(skipped, reaching / 10);  // the row bound does skip work
     }
   }
+}
+
+// The exact tile test is safe: over random maps (isotropic and anisotropic, many opacities), every
+// pixel that gets α >= alpha_min from a Gaussian (checked in double on the exact power) has that
+// Gaussian in its tile's list; and it does leave out tiles the footprint's rectangle covers.
+TEST(Rasterizer, ExactTileTestNeverDropsAContributingPair) {
+  std::size_t dropped = 0, kept = 0;
+  for (unsigned seed : {2u, 9u, 14u}) {
+    const RandomMap m(400, seed != 2u, seed, 1.8);
+    std::vector<std::vector<float>> s;
+    const auto g = m.params<float>(s);
+    const PinholeCamera cam = PinholeCamera::fromHfov(150, 100, 1.3);
+    const RasterConfig cfg;
+    const auto out = Rasterizer<float>(cfg).forward(g, cam, Pose::Identity());
+    const int tiles_x = (cam.width + kTileSize - 1) / kTileSize;
+    for (std::size_t i = 0; i < m.n; ++i) {
+      const auto* rc = &out.proj.tile_rect[4 * i];
+      if (rc[0] >= rc[2]) continue;
+      const double mx = out.proj.mean2d[2 * i], my = out.proj.mean2d[2 * i + 1];
+      const double a = out.proj.conic[3 * i], b = out.proj.conic[3 * i + 1], c = out.proj.conic[3 * i + 2];
+      const double o = out.proj.opacity[i];
+      for (int ty = rc[1]; ty < rc[3]; ++ty) {
+        for (int tx = rc[0]; tx < rc[2]; ++tx) {
+          const int tile = ty * tiles_x + tx;
+          const auto* b0 = out.tile_ids.data() + out.tile_offsets[tile];
+          const auto* b1 = out.tile_ids.data() + out.tile_offsets[tile + 1];
+          const bool listed = std::find(b0, b1, static_cast<std::uint32_t>(i)) != b1;
+          (listed ? kept : dropped) += 1;
+          for (int y = ty * kTileSize; y < std::min(cam.height, (ty + 1) * kTileSize); ++y) {
+            for (int x = tx * kTileSize; x < std::min(cam.width, (tx + 1) * kTileSize); ++x) {
+              const double dx = x - mx, dy = y - my;
+              const double power = -0.5 * (a * dx * dx + c * dy * dy) - b * dx * dy;
+              if (std::min(cfg.alpha_max, o * std::exp(power)) >= cfg.alpha_min) {
+                ASSERT_TRUE(listed) << "Gaussian " << i << " contributes to pixel (" << x << ", " << y << ") of tile " << tile;
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(dropped, kept / 50) << "the test leaves out tiles the rectangle covers";
 }
 
 // The row bound is safe: no pixel outside an entry's row_reach gets alpha >= alpha_min from it

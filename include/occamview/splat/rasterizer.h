@@ -64,6 +64,9 @@ struct Projection {
   /// [N] pixel rows the Gaussian can contribute to (α ≥ alpha_min): |y − mean_y| ≤ this, with a
   /// margin for rounding (+inf when alpha_min = 0, < 0 when never). The pixel loops skip the rest.
   std::vector<T> row_reach;
+  /// [N] the exact tile test: which tiles of a rectangle of at most 2 × 2 tiles the α_min region
+  /// reaches (bit dy·2 + dx for tile (x0 + dx, y0 + dy)); the binning lists a Gaussian only there.
+  std::vector<std::int32_t> tile_mask;
 };
 
 template <typename T>
