@@ -58,6 +58,7 @@ void Sha256::block(const std::uint8_t* p) {
 
 Sha256& Sha256::update(const void* data, std::size_t bytes) {
   if (done_) throw std::logic_error("Sha256::update after digest");
+  if (bytes == 0) return *this;  // (data may then be null: an empty vector's)
   const auto* p = static_cast<const std::uint8_t*>(data);
   total_ += bytes;
   if (buf_len_ > 0) {

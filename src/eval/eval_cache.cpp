@@ -41,7 +41,7 @@ void put(std::string& out, const T& v) {
 template <typename T>
 void putArray(std::string& out, const T* p, std::size_t n) {
   put<std::uint64_t>(out, n);
-  out.append(reinterpret_cast<const char*>(p), n * sizeof(T));
+  if (n) out.append(reinterpret_cast<const char*>(p), n * sizeof(T));
 }
 
 // Bounds-checked reading of an entry: every failure is a FormatError naming what was short.
@@ -136,8 +136,10 @@ std::string encodeEvalPreparation(const std::string& descriptor, const EvalPrepa
   if (p.gt.normals.size() != n || p.gt.instance.size() != n || p.observable.size() != n) {
     throw ConfigError("encodeEvalPreparation: the GT arrays differ in length");
   }
-  putArray(payload, p.gt.points.data()->data(), 3 * n);
-  putArray(payload, n ? p.gt.normals.data()->data() : static_cast<const float*>(nullptr), 3 * n);
+  // (Vec3f is three packed floats; an empty vector's data() may be null and is not dereferenced.)
+  static_assert(sizeof(Vec3f) == 3 * sizeof(float));
+  putArray(payload, reinterpret_cast<const float*>(p.gt.points.data()), 3 * n);
+  putArray(payload, reinterpret_cast<const float*>(p.gt.normals.data()), 3 * n);
   putArray(payload, p.gt.instance.data(), n);
   putArray(payload, p.observable.data(), n);
   for (int a = 0; a < 3; ++a) put(payload, p.space.origin_W[a]);
