@@ -200,8 +200,14 @@ class YamlShapeCheck : public YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { leaf(mark, anchor, 1); }
   void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    // An alias inside the node it names would make the tree infinite (a reader walking it never
+    // returns): refused, as is an alias of nothing.
+    for (const Open& o : stack_) {
+      if (o.anchor == anchor) throw FormatError(line(mark) + ": an alias inside the node it repeats (a recursive alias)");
+    }
     const auto it = sizes_.find(anchor);
-    leaf(mark, 0, it == sizes_.end() ? 1 : it->second);
+    if (it == sizes_.end()) throw FormatError(line(mark) + ": an alias of no anchor");
+    leaf(mark, 0, it->second);
   }
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
     leaf(mark, anchor, 1);

@@ -133,6 +133,20 @@ std::string aliasBomb() {
   return y;
 }
 
+TEST_F(Cli, ARecursiveAliasIsRefusedInsteadOfOverflowingTheStack) {
+  write("rec.yaml", "grid: &a {surface_dist_m: [1, *a]}\n");
+  write("rec_proto.yaml",
+        "name: p\nscenes: &s [{name: box, dir: box, x: *s}]\nbudgets: [6]\nseeds: [0]\n"
+        "methods: [{name: g, config: {method: geometric}}]\n");
+  const std::pair<std::string, std::string> cases[] = {{"run --scene box -o R --config rec.yaml", "rec.yaml: line 1"},
+                                                       {"sweep rec_proto.yaml --dry-run", "rec_proto.yaml: line 2"}};
+  for (const auto& [args, where] : cases) {
+    const Result r = run(args, 30);
+    EXPECT_REFUSED(r, "recursive alias");
+    EXPECT_NE(r.err.find(where), std::string::npos) << args << ": " << r.err;
+  }
+}
+
 TEST_F(Cli, AnAliasBombIsRefusedByEveryConfigReaderWithItsLine) {
   write("bomb.yaml", aliasBomb());
   write("bomb_proto.yaml", aliasBomb() +
