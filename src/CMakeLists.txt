@@ -95,7 +95,9 @@ add_library(occamview_objects
   objects/external_detector.cpp
   objects/object_memory.cpp
   objects/onnx_detector.cpp
-  objects/proxy_localisation.cpp)
+  objects/proxy_localisation.cpp
+  objects/segments_detector.cpp
+  objects/union_detector.cpp)
 target_link_libraries(occamview_objects PUBLIC occamview_occupancy PRIVATE nlohmann_json::nlohmann_json)
 occamview_warnings(occamview_objects)
 # percentiles3 must equal its definition (tests/objects: a sorted copy) to the last bit, which the

@@ -63,6 +63,8 @@ add_test(NAME selection_test.avx2 COMMAND selection_test --gtest_brief=1)
 set_tests_properties(selection_test.avx2 PROPERTIES ENVIRONMENT OCCAMVIEW_SIMD=avx2 LABELS unit)
 occamview_test(objects_test objects/objects_test.cpp)
 target_link_libraries(objects_test PRIVATE occamview_objects)
+occamview_test(segments_test objects/segments_test.cpp)
+target_link_libraries(segments_test PRIVATE occamview_objects)
 # Compared with percentiles3 bit for bit: no contraction here either (src/CMakeLists.txt).
 set_source_files_properties(objects/objects_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 occamview_test(experiment_unit_test experiment/statistics_protocol_test.cpp)

@@ -25,6 +25,7 @@
 #include "occamview/eval/evaluator.h"
 #include "occamview/objects/detection_score.h"
 #include "occamview/objects/onnx_detector.h"
+#include "occamview/objects/segments_detector.h"
 #include "occamview/scene/scene_io.h"
 #include "occamview/sim/simulator.h"
 
@@ -38,7 +39,7 @@ struct DetectOptions {
   std::vector<std::string> sets;
   int every = 1, random_views = 0, min_area_px = 100;
   std::uint64_t seed = 0;
-  bool score = false, no_images = false, overwrite = false;
+  bool score = false, no_images = false, overwrite = false, class_agnostic = false;
 };
 
 // Box outlines (2 px, one colour per label) on a copy of the RGB image.
@@ -59,6 +60,29 @@ ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
         for (int k = 0; k < 3; ++k) out.at(std::min(x0 + t, x1), y, k) = out.at(std::max(x1 - t, x0), y, k) = c[k];
     }
   }
+  return out;
+}
+
+// The segments detector's view of a frame: structure dark grey, rejected segments light grey, no
+// depth black, each kept segment in its own colour, beside the colour image with the boxes.
+ImageRgb8 segmentsImage(const ImageRgb8& boxes, const SegmentsResult& r) {
+  ImageRgb8 out(2 * r.width, r.height, 3);
+  for (int y = 0; y < r.height; ++y)
+    for (int x = 0; x < r.width; ++x) {
+      for (int k = 0; k < 3; ++k) out.at(x, y, k) = boxes.at(x, y, k);
+      const std::int32_t l =
+          r.label[static_cast<std::size_t>(y) * static_cast<std::size_t>(r.width) + static_cast<std::size_t>(x)];
+      std::uint8_t c[3] = {0, 0, 0};
+      if (l == -2) c[0] = c[1] = c[2] = 70;
+      if (l == -3) c[0] = c[1] = c[2] = 170;
+      if (l >= 0) {
+        const auto h = static_cast<std::uint32_t>(l + 1) * 2654435761u;
+        c[0] = static_cast<std::uint8_t>(60 + (h >> 8) % 196);
+        c[1] = static_cast<std::uint8_t>(60 + (h >> 16) % 196);
+        c[2] = static_cast<std::uint8_t>(60 + (h >> 24) % 196);
+      }
+      for (int k = 0; k < 3; ++k) out.at(r.width + x, y, k) = c[k];
+    }
   return out;
 }
 
@@ -171,7 +195,11 @@ void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, const Pinhole
     if (!o.no_images) {
       char name[32];
       std::snprintf(name, sizeof name, "boxes_%05zu.png", t.n_views);
-      writePng8((std::filesystem::path(o.out_dir) / name).string(), drawBoxes(f.rgb, dets));
+      ImageRgb8 img = drawBoxes(f.rgb, dets);
+      // The segments detector also shows its segments (at the sensor size only: its boxes are those).
+      if (cfg.detector_type == "segments" && det_cam.width == f.camera.width && det_cam.height == f.camera.height)
+        img = segmentsImage(img, SegmentsDetector(cfg.segments, cfg.detector.score_threshold).segment(f));
+      writePng8((std::filesystem::path(o.out_dir) / name).string(), img);
     }
   }
 }
@@ -179,10 +207,11 @@ void detectScene(const DetectOptions& o, const EpisodeConfig& cfg, const Pinhole
 // --score: the table on the terminal and score.json.
 void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeCamera& det_cam, const DetectTally& t) {
   const double n = static_cast<double>(t.n_views);
-  const DetectionScore s = scoreDetections(t.scored);
+  const DetectionScore s =
+      scoreDetections(t.scored, {0.1, 0.25, 0.5, 1.0}, {0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6}, 0.5, o.class_agnostic);
   std::cout << "ground truth: " << s.gt_boxes << " objects (≥ " << o.min_area_px << " visible px, " << o.gt_vocabulary
             << " vocabulary, structure out)\n";
-  std::cout << "AP50 (label match) " << fmt(s.ap50, 3) << "\n";
+  std::cout << "AP50 (" << (o.class_agnostic ? "class-agnostic" : "label match") << ") " << fmt(s.ap50, 3) << "\n";
   std::cout << "recall at ≤";
   for (const auto& [f, r] : s.recall_at_fp_per_view) std::cout << " " << fmt(f) << ":" << fmt(r, 3);
   std::cout << " false positives per view\n";
@@ -204,6 +233,7 @@ void writeScore(const DetectOptions& o, const EpisodeConfig& cfg, const PinholeC
   j["detector_resolution"] = {det_cam.width, det_cam.height};
   j["min_area_px"] = o.min_area_px;
   j["gt_vocabulary"] = o.gt_vocabulary;
+  j["class_agnostic"] = o.class_agnostic;
   j["seconds_per_frame"] = {{"detector", t.detect_s / n}, {"render", t.render_s / n}};
   writeFileAtomically((std::filesystem::path(o.out_dir) / "score.json").string(), j.dump(2) + "\n");
   std::cout << "wrote " << o.out_dir << "/score.json and detections.jsonl" << (o.no_images ? "" : ", boxes_*.png") << "\n";
@@ -265,6 +295,8 @@ void registerDetectCommand(CLI::App& app, Action& action) {
   dc->add_option("--min-area", d->min_area_px, "--score: a GT object needs this many visible pixels")->capture_default_str();
   dc->add_option("--gt-vocabulary", d->gt_vocabulary, "--score: GT objects of coco (classes a COCO detector names) | all")
       ->capture_default_str();
+  dc->add_flag("--class-agnostic", d->class_agnostic,
+               "--score: a box matches a GT object of any class (for class-agnostic sources such as segments)");
   dc->add_flag("--no-images", d->no_images, "Do not write boxes_*.png");
   dc->add_option("--config", d->config_file, "YAML run config (detector.*, sim.supersample, width, height, occamview.tau_conf)");
   dc->add_option("--set", d->sets, "Override one setting, e.g. --set detector.type=yolov8 (repeatable)");

@@ -167,6 +167,36 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("memory.depth_band_min_m", c.memory.depth_band_min_m, "kept: |depth − d_c| ≤ half the box's metric size, at least this");
   v("memory.depth_band_max_m", c.memory.depth_band_max_m, "… and at most this");
   v("memory.merge_distance_m", c.memory.merge_distance_m, "δ_merge: same label and centroids closer than this merge");
+  v("memory.associate", c.memory.associate,
+    "label (same label within δ_merge) | any (nearest within δ_merge whatever the label; keeps the best label)");
+  v("memory.confirm_views", c.memory.confirm_views,
+    "0/1: off; N ≥ 2: detections in [confirm_floor, η_det) are tentative until N views agree on their place");
+  v("memory.confirm_floor", c.memory.confirm_floor, "confirmation: the lowest score kept (the detector's threshold then)");
+  v("detector.union", c.detector_union, "union: the detectors combined, e.g. [yolov8, segments] (each with these settings)");
+  v("detector.segments.max_planes", c.segments.max_planes, "segments: planes fitted per frame, at most");
+  v("detector.segments.hypotheses", c.segments.hypotheses, "segments: plane hypotheses per plane (evenly spread pixels)");
+  v("detector.segments.sample_step", c.segments.sample_step, "segments: hypotheses scored on every n-th pixel in x and y");
+  v("detector.segments.plane_distance_m", c.segments.plane_distance_m, "segments: on a plane within this + rel · depth");
+  v("detector.segments.plane_distance_rel", c.segments.plane_distance_rel, "segments: … the depth-proportional part");
+  v("detector.segments.plane_normal_deg", c.segments.plane_normal_deg, "segments: … and with a normal within this angle");
+  v("detector.segments.axis_tolerance_deg", c.segments.axis_tolerance_deg,
+    "segments: structure is horizontal or vertical within this angle");
+  v("detector.segments.min_plane_share", c.segments.min_plane_share, "segments: structure holds this share of valid pixels");
+  v("detector.segments.max_beyond_share", c.segments.max_beyond_share,
+    "segments: … and at most this share of them is measured beyond it (doorways, windows)");
+  v("detector.segments.beyond_margin_m", c.segments.beyond_margin_m, "segments: beyond starts this far behind the plane");
+  v("detector.segments.connect_distance_m", c.segments.connect_distance_m,
+    "segments: neighbours join when their depths differ by ≤ this + rel · depth");
+  v("detector.segments.connect_distance_rel", c.segments.connect_distance_rel, "segments: … the depth-proportional part");
+  v("detector.segments.min_pixels", c.segments.min_pixels, "segments: a segment needs this many pixels");
+  v("detector.segments.merge_gap_m", c.segments.merge_gap_m,
+    "segments: neighbouring segments whose world boxes come this close join (one object's parts)");
+  v("detector.segments.hole_bridge_px", c.segments.hole_bridge_px, "segments: neighbours across this many pixels without depth");
+  v("detector.segments.min_size_m", c.segments.min_size_m, "segments: its largest world side is at least this");
+  v("detector.segments.max_size_m", c.segments.max_size_m, "segments: … and at most this (else left-over structure)");
+  v("detector.segments.area_scale_px", c.segments.area_scale_px, "segments: score = (1 − exp(−pixels / this)) · …");
+  v("detector.segments.border_penalty", c.segments.border_penalty, "segments: … · (1 − this · share of outline on the border)");
+  v("detector.segments.hole_penalty", c.segments.hole_penalty, "segments: … · (1 − this · share of outline at missing depth)");
   v("occamview.lambda", c.occamview.lambda, "λ (eq. 10): weight of the normalised proxy coverage");
   v("occamview.tau", c.occamview.tau, "τ (eq. 12): geo-floor, share of the best normalised IG_geo");
   v("occamview.tau_conf", c.occamview.tau_conf, "τ_conf (eq. 9): objects with a lower weight are not used");

@@ -156,7 +156,7 @@ struct Episode::State {
         planner(makePlanner(cfg, grid)),
         selector(own ? std::move(own) : makeSelector(cfg)),
         method(external_selector ? selector->name() : cfg.method),
-        memory(cfg.memory) {
+        memory(objectMemoryConfig(cfg)) {
     if (selector->needsObjectMemory()) {
       detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
       localisation = makeProxyLocalisation(cfg, scene);

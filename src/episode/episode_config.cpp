@@ -49,7 +49,11 @@ PinholeCamera EpisodeConfig::detectorCamera() const {
 DetectorSetup detectorSetup(const EpisodeConfig& c) {
   DetectorSetup d;
   d.queries = c.queries;
-  d.score_threshold = c.detector.score_threshold;
+  // With confirmation the detector returns its low-score tail too; the memory holds it tentatively.
+  d.score_threshold =
+      c.memory.confirms() ? std::min(c.detector.score_threshold, c.memory.confirm_floor) : c.detector.score_threshold;
+  d.segments = c.segments;
+  d.parts = c.detector_union;
   d.noise = c.detector_noise;
   d.oracle = c.detector;
   d.model_path = c.detector_model;
@@ -57,6 +61,12 @@ DetectorSetup detectorSetup(const EpisodeConfig& c) {
   d.timeout_s = c.detector_timeout_s;
   d.seed = c.seed;
   return d;
+}
+
+ObjectMemoryConfig objectMemoryConfig(const EpisodeConfig& c) {
+  ObjectMemoryConfig m = c.memory;
+  m.detection_threshold = c.detector.score_threshold;
+  return m;
 }
 
 void EpisodeConfig::validate() const {
@@ -81,6 +91,11 @@ void EpisodeConfig::validate() const {
   };
   oneOf(detector_noise, {"none", "realistic", "custom"}, "detector.noise");
   oneOf(detector_vocabulary, {"all", "coco"}, "detector.vocabulary");
+  oneOf(memory.associate, {"label", "any"}, "memory.associate");
+  if (memory.confirm_views < 0 || memory.confirm_views > 1000)
+    throw ConfigError("memory.confirm_views: " + std::to_string(memory.confirm_views) + " is not in 0..1000");
+  if (!(memory.confirm_floor > 0 && memory.confirm_floor <= 1))
+    throw ConfigError("memory.confirm_floor: " + std::to_string(memory.confirm_floor) + " is not in (0, 1]");
   if (supersample < 1 || supersample > 8)
     throw ConfigError("sim.supersample: " + std::to_string(supersample) + " is not in 1..8");
   if (detector_resolution != "sensor") {

@@ -58,7 +58,7 @@ bool labelMatches(const std::string& detection_label, const std::string& gt_clas
 }
 
 DetectionScore scoreDetections(const std::vector<ScoredView>& views, const std::vector<double>& fp_per_view,
-                               const std::vector<double>& score_thresholds, double iou) {
+                               const std::vector<double>& score_thresholds, double iou, bool class_agnostic) {
   DetectionScore s;
   s.views = views.size();
   struct Ref {
@@ -82,7 +82,7 @@ DetectionScore scoreDetections(const std::vector<ScoredView>& views, const std::
     double best = iou;
     std::size_t hit = view.gt.size();
     for (std::size_t g = 0; g < view.gt.size(); ++g) {
-      if (taken[order[k].view][g] || !labelMatches(d.label, view.gt[g].label)) continue;
+      if (taken[order[k].view][g] || (!class_agnostic && !labelMatches(d.label, view.gt[g].label))) continue;
       const auto& b = view.gt[g];
       const double o = boxIou(d.x0, d.y0, d.x1, d.y1, b.x0, b.y0, b.x1, b.y1);
       if (o >= best) {

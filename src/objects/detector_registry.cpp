@@ -12,6 +12,10 @@ DetectorRegistry& detectorRegistry() {
                                "YOLOv8n through OpenCV DNN, COCO classes (AGPL-3.0 weights)")
     OCCAMVIEW_REGISTER_CHECKED(r, "external", makeExternalDetector, checkExternalSetup,
                                "JSON lines over a subprocess, detector.command")
+    OCCAMVIEW_REGISTER_CHECKED(r, "segments", makeSegmentsDetector, checkSegmentsSetup,
+                               "class-agnostic boxes of what is left of the depth frame without its floor, ceiling and walls")
+    OCCAMVIEW_REGISTER_CHECKED(r, "union", makeUnionDetector, checkUnionSetup,
+                               "the boxes of every detector of detector.union together (e.g. [yolov8, segments])")
     return r;
   }();
   return registry;

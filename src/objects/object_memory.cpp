@@ -218,10 +218,88 @@ DetectionPoints ObjectMemory::clusterOf(const Detection& d, const Frame& f) cons
   return out;
 }
 
+namespace {
+
+// Merges entry e (one detection's) into `into`: point-weighted centroid, union of extents, the
+// best score as weight (and, `relabel`, the label of the better-scoring side).
+void mergeEntry(ObjectEntry& into, const ObjectEntry& e, bool relabel) {
+  const double wa = static_cast<double>(into.points), wb = static_cast<double>(e.points);
+  into.centroid_W = (wa * into.centroid_W + wb * e.centroid_W) / (wa + wb);
+  into.extent_min_W = into.extent_min_W.cwiseMin(e.extent_min_W);
+  into.extent_max_W = into.extent_max_W.cwiseMax(e.extent_max_W);
+  if (relabel && e.weight > into.weight) into.label = e.label;
+  into.weight = std::max(into.weight, e.weight);
+  into.points += e.points;
+  into.observations += e.observations;
+  for (auto id : e.instances)
+    if (std::find(into.instances.begin(), into.instances.end(), id) == into.instances.end()) into.instances.push_back(id);
+  std::sort(into.instances.begin(), into.instances.end());
+}
+
+// 1 − Π (1 − s_v) over the views' best scores.
+double noisyOr(const std::vector<std::pair<int, double>>& views) {
+  double miss = 1;
+  for (const auto& [v, s] : views) miss *= 1.0 - s;
+  return 1.0 - miss;
+}
+
+}  // namespace
+
+std::ptrdiff_t ObjectMemory::associated(const std::vector<ObjectEntry>& entries, const ObjectEntry& e) const {
+  const bool any = config_.associate == "any";
+  std::ptrdiff_t best = -1;
+  double best_d = config_.merge_distance_m;
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    if (!any && entries[k].label != e.label) continue;
+    const double dist = (entries[k].centroid_W - e.centroid_W).norm();
+    if (dist < best_d) {
+      best_d = dist;
+      best = static_cast<std::ptrdiff_t>(k);
+    }
+  }
+  return best;
+}
+
+void ObjectMemory::confirmOrHold(ObjectEntry e) {
+  const bool relabel = config_.associate == "any";
+  const std::ptrdiff_t o = associated(objects_, e);
+  if (o >= 0) {  // an object already: the detection adds to it, whatever its score
+    mergeEntry(objects_[static_cast<std::size_t>(o)], e, relabel);
+    return;
+  }
+  const double score = e.weight;
+  const std::ptrdiff_t t = associated(tentative_, e);
+  if (t < 0) {
+    if (score >= config_.detection_threshold) {
+      objects_.push_back(std::move(e));
+    } else {
+      tentative_.push_back(std::move(e));
+      tentative_views_.push_back({{view_, score}});
+    }
+    return;
+  }
+  const auto ti = static_cast<std::size_t>(t);
+  ObjectEntry& held = tentative_[ti];
+  auto& views = tentative_views_[ti];
+  mergeEntry(held, e, relabel);
+  if (views.back().first == view_)
+    views.back().second = std::max(views.back().second, score);
+  else
+    views.emplace_back(view_, score);
+  const double confirmed = noisyOr(views);
+  held.weight = std::max(confirmed, score);
+  if (score < config_.detection_threshold && static_cast<int>(views.size()) < config_.confirm_views) return;
+  objects_.push_back(std::move(held));
+  tentative_.erase(tentative_.begin() + t);
+  tentative_views_.erase(tentative_views_.begin() + t);
+}
+
 int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& frame) {
+  ++view_;
   int used = 0;
   std::array<std::vector<float>, 3> axes;
   for (const Detection& d : detections) {
+    if (config_.confirms() && d.score < config_.confirm_floor) continue;
     // clusterOf's points, kept per axis as the floats they are computed in (unprojected and moved
     // in float; clusterOf widens them to double exactly): the same order statistics, without
     // the array of double points and its three passes.
@@ -245,31 +323,16 @@ int ObjectMemory::update(const std::vector<Detection>& detections, const Frame& 
       e.extent_max_W[a] = p90;
     }
     ++used;
-    // Merge into the nearest object of the same label within δ_merge.
-    ObjectEntry* best = nullptr;
-    double best_d = config_.merge_distance_m;
-    for (auto& o : objects_) {
-      if (o.label != e.label) continue;
-      const double dist = (o.centroid_W - e.centroid_W).norm();
-      if (dist < best_d) {
-        best_d = dist;
-        best = &o;
-      }
-    }
-    if (!best) {
-      objects_.push_back(e);
+    if (config_.confirms()) {
+      confirmOrHold(std::move(e));
       continue;
     }
-    const double wa = static_cast<double>(best->points), wb = static_cast<double>(e.points);
-    best->centroid_W = (wa * best->centroid_W + wb * e.centroid_W) / (wa + wb);
-    best->extent_min_W = best->extent_min_W.cwiseMin(e.extent_min_W);
-    best->extent_max_W = best->extent_max_W.cwiseMax(e.extent_max_W);
-    best->weight = std::max(best->weight, e.weight);
-    best->points += e.points;
-    best->observations += 1;
-    for (auto id : e.instances)
-      if (std::find(best->instances.begin(), best->instances.end(), id) == best->instances.end()) best->instances.push_back(id);
-    std::sort(best->instances.begin(), best->instances.end());
+    // Merge into the nearest object of the same label (associate: any, of any label) within δ_merge.
+    const std::ptrdiff_t best = associated(objects_, e);
+    if (best < 0)
+      objects_.push_back(std::move(e));
+    else
+      mergeEntry(objects_[static_cast<std::size_t>(best)], e, config_.associate == "any");
   }
   return used;
 }

@@ -75,14 +75,16 @@ struct EpisodeConfig {
   /// Oracle only: all (every non-structural class) | coco (only classes a COCO detector can name,
   /// the ONNX detectors' mapping): a perfect detector with COCO's vocabulary.
   std::string detector_vocabulary = "all";
-  std::string detector_type = "oracle";    ///< detectorRegistry(): oracle | yolox | external
-  std::string detector_noise = "none";     ///< oracle noise: none | realistic | custom (the detector.* noise fields)
-  std::string detector_model;              ///< ONNX detectors: the model file (required for them)
-  std::string detector_command;            ///< external: the command (run by /bin/sh -c)
-  double detector_timeout_s = 10.0;        ///< external: a reply slower than this counts as no detections
-  std::vector<std::string> queries;        ///< the vocabulary Q (empty: every non-structural class the detector knows)
-  std::string proxy_variant = "detected";  ///< proxyLocalisationRegistry(): detected | random-center | gt-box
-  std::string dump_planning_dir;           ///< non-empty: one self-contained JSON per planning step here
+  std::string detector_type = "oracle";     ///< detectorRegistry(): oracle | yolox | external
+  std::string detector_noise = "none";      ///< oracle noise: none | realistic | custom (the detector.* noise fields)
+  std::string detector_model;               ///< ONNX detectors: the model file (required for them)
+  std::string detector_command;             ///< external: the command (run by /bin/sh -c)
+  double detector_timeout_s = 10.0;         ///< external: a reply slower than this counts as no detections
+  std::vector<std::string> queries;         ///< the vocabulary Q (empty: every non-structural class the detector knows)
+  std::vector<std::string> detector_union;  ///< union: the detectors it combines (each with these detector.* settings)
+  SegmentsConfig segments;                  ///< segments: detector.segments.*
+  std::string proxy_variant = "detected";   ///< proxyLocalisationRegistry(): detected | random-center | gt-box
+  std::string dump_planning_dir;            ///< non-empty: one self-contained JSON per planning step here
   OracleDetectorConfig detector;
   ObjectMemoryConfig memory;
   OccamViewConfig occamview;
@@ -118,5 +120,7 @@ std::string episodeConfigYaml(const EpisodeConfig& c);
 /// scene's instance table and the frame directory (makeDetector). Config validation hands it to
 /// the detector's own check (Registry::validate).
 DetectorSetup detectorSetup(const EpisodeConfig& config);
+/// memory.* with η_det (detector.score_threshold) filled in: the episode's object memory settings.
+ObjectMemoryConfig objectMemoryConfig(const EpisodeConfig& config);
 
 }  // namespace occamview

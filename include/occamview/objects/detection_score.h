@@ -56,10 +56,11 @@ struct DetectionScore {
 
 /// Greedy matching per view in descending score order (ties: view, then detection order): a
 /// detection is a true positive when its best-IoU unmatched GT box of a matching label has IoU ≥
-/// iou (0.5); every other detection is a false positive.
+/// iou (0.5); every other detection is a false positive. `class_agnostic`: any label matches any
+/// GT class (for class-agnostic sources such as `segments`; per_class still counts by GT class).
 DetectionScore scoreDetections(const std::vector<ScoredView>& views,
                                const std::vector<double>& fp_per_view = {0.1, 0.25, 0.5, 1.0},
                                const std::vector<double>& score_thresholds = {0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.6},
-                               double iou = 0.5);
+                               double iou = 0.5, bool class_agnostic = false);
 
 }  // namespace occamview

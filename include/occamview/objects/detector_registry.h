@@ -8,6 +8,7 @@
 
 #include "occamview/core/registry.h"
 #include "occamview/objects/detector.h"
+#include "occamview/objects/segments_detector.h"
 
 namespace occamview {
 
@@ -26,11 +27,13 @@ struct DetectorSetup {
   double timeout_s = 10.0;           ///< external: reply deadline
   std::string image_dir;             ///< external: where frames are written (empty: a temporary directory)
   std::uint64_t seed = 0;            ///< the episode seed (the oracle's noise stream)
+  SegmentsConfig segments;           ///< segments: its parameters
+  std::vector<std::string> parts;    ///< union: the detectors whose boxes it returns together
 };
 
 using DetectorRegistry = Registry<Detector, DetectorSetup>;
 
-/// Every built-in detector: oracle, yolox, external.
+/// Every built-in detector: oracle, yolox, yolov8, external, segments, union.
 /// One registry in the process (a function-local static of libOccamView, built with the built-ins on
 /// first use, so no static-initialisation order matters); a program adds its own with OCCAMVIEW_REGISTER.
 DetectorRegistry& detectorRegistry();

@@ -26,6 +26,22 @@ struct ObjectMemoryConfig {
   /// δ_merge: same label and centroids closer than this merge. 0.5 m: farther than the centroid
   /// jitter of one object seen from different sides (≈ its half size), closer than two chairs.
   double merge_distance_m = 0.5;
+  /// Association: `label` (the paper: same label within δ_merge) | `any` (the nearest object within
+  /// δ_merge whatever its label, by 3D place alone: a label that flickers between views, or two
+  /// detectors naming one chair differently, do not split an object; the object keeps the label of
+  /// its best-scoring detection).
+  std::string associate = "label";
+  /// Confirmation across views (0 or 1: off, every detection is taken at once). N ≥ 2: a detection
+  /// with confirm_floor ≤ score < η_det is kept as a tentative object; it becomes an object only when
+  /// detections in N different views (update calls) agree on its place (associate's rule), with the
+  /// weight 1 − Π_v (1 − s_v) over the best score s_v of each view (independent evidence: two views
+  /// at 0.3 give 0.51). A detection with score ≥ η_det is an object at once, as without confirmation.
+  /// The episode gives the detector confirm_floor as its threshold.
+  int confirm_views = 0;
+  double confirm_floor = 0.05;
+  /// η_det: the episode sets it from detector.score_threshold (not a setting of its own).
+  double detection_threshold = 0.25;
+  bool confirms() const { return confirm_views >= 2; }
 };
 
 struct ObjectEntry {
@@ -55,6 +71,9 @@ class ObjectMemory {
   /// The object cluster of one detection (empty when it has too few valid pixels).
   DetectionPoints clusterOf(const Detection& d, const Frame& frame) const;
   const std::vector<ObjectEntry>& objects() const { return objects_; }
+  /// Tentative objects (confirmation on): seen in fewer than confirm_views views so far; their
+  /// weight is the confirmed weight they would have now. Never read by the selector.
+  const std::vector<ObjectEntry>& tentative() const { return tentative_; }
   bool empty() const { return objects_.empty(); }
   /// Replaces the entries (for the ablation memories built from ground truth or random centres).
   void setObjects(std::vector<ObjectEntry> objects) { objects_ = std::move(objects); }
@@ -66,8 +85,17 @@ class ObjectMemory {
   template <typename Keep>
   std::size_t cluster(const Detection& d, const Frame& frame, Keep&& keep) const;
 
+  /// The index of the entry of `entries` a detection's entry `e` associates with, or −1.
+  std::ptrdiff_t associated(const std::vector<ObjectEntry>& entries, const ObjectEntry& e) const;
+  /// update()'s rule with confirmation on, for one lifted detection.
+  void confirmOrHold(ObjectEntry e);
+
   ObjectMemoryConfig config_;
   std::vector<ObjectEntry> objects_;
+  std::vector<ObjectEntry> tentative_;
+  /// Per tentative entry: the views it was detected in (ascending) and the best score in each.
+  std::vector<std::vector<std::pair<int, double>>> tentative_views_;
+  int view_ = -1;  ///< update calls so far − 1: the current view
 };
 
 /// The q-quantiles of v for ascending qs in [0, 1], each interpolated linearly between the order
