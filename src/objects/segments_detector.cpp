@@ -46,7 +46,6 @@ namespace {
 
 constexpr std::int32_t kNoDepth = -1, kStructure = -2, kRejected = -3, kFree = -4;
 
-
 // The frame back-projected into the world: a point and (where its four neighbours continue the
 // surface) a unit normal facing the camera, per pixel.
 struct Cloud {
@@ -161,7 +160,8 @@ void refit(const Cloud& c, const std::vector<std::size_t>& inliers, PlaneFit* pl
     // The eigenvector of the smaller eigenvalue of [[sxx, sxy], [sxy, syy]].
     const double tr = sxx + syy, det = sxx * syy - sxy * sxy;
     const double lmin = tr / 2 - std::sqrt(std::max(0.0, tr * tr / 4 - det));
-    Eigen::Vector2d v = std::abs(sxy) > 1e-12 ? Eigen::Vector2d(lmin - syy, sxy) : (sxx < syy ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+    Eigen::Vector2d v =
+        std::abs(sxy) > 1e-12 ? Eigen::Vector2d(lmin - syy, sxy) : (sxx < syy ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
     if (v.norm() > 0) {
       v.normalize();
       Vec3f n(static_cast<float>(v.x()), static_cast<float>(v.y()), 0);
@@ -325,7 +325,8 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
       };
       for (std::size_t j : {x + 1 < W ? across(i + 1, W - 1 - x, 1) : n, y + 1 < H ? across(i + W, H - 1 - y, W) : n}) {
         if (j >= n || comp[j] < 0 || comp[j] == comp[i]) continue;
-        const auto lo = static_cast<std::uint64_t>(std::min(comp[i], comp[j])), hi = static_cast<std::uint64_t>(std::max(comp[i], comp[j]));
+        const auto lo = static_cast<std::uint64_t>(std::min(comp[i], comp[j])),
+                   hi = static_cast<std::uint64_t>(std::max(comp[i], comp[j]));
         keys.push_back(lo << 32 | hi);
       }
     }
@@ -341,7 +342,8 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
   std::vector<std::int32_t> root(parts.size());
   for (std::size_t k = 0; k < root.size(); ++k) root[k] = static_cast<std::int32_t>(k);
   const auto find = [&](std::int32_t k) {
-    while (root[static_cast<std::size_t>(k)] != k) k = root[static_cast<std::size_t>(k)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(k)])];
+    while (root[static_cast<std::size_t>(k)] != k)
+      k = root[static_cast<std::size_t>(k)] = root[static_cast<std::size_t>(root[static_cast<std::size_t>(k)])];
     return k;
   };
   const float gap = static_cast<float>(cfg.merge_gap_m);
@@ -414,8 +416,8 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
     const Box& b = boxes[g];
     const double bs = b.outline ? static_cast<double>(b.border) / static_cast<double>(b.outline) : 0.0;
     const double hs = b.outline ? static_cast<double>(b.hole) / static_cast<double>(b.outline) : 0.0;
-    const double score = (1.0 - std::exp(-static_cast<double>(pixels[g]) / cfg.area_scale_px)) *
-                         (1.0 - cfg.border_penalty * bs) * (1.0 - cfg.hole_penalty * hs);
+    const double score = (1.0 - std::exp(-static_cast<double>(pixels[g]) / cfg.area_scale_px)) * (1.0 - cfg.border_penalty * bs) *
+                         (1.0 - cfg.hole_penalty * hs);
     Detection d;
     d.x0 = static_cast<float>(b.x0);
     d.y0 = static_cast<float>(b.y0);

@@ -298,6 +298,23 @@ TEST_F(Cli, AnOffFileDeclaringMoreThanItHoldsIsRefusedBeforeAllocating) {
   EXPECT_EQ(run("scene import mesh --file ok.off -o H", 30).rc, 0);
 }
 
+TEST_F(Cli, AnUnlabelledMeshRunsOccamViewWithTheSegmentsDetector) {
+  // The box room's mesh without its object table: one structural instance, nothing for a
+  // detector of classes; segments finds the cube from depth alone.
+  ASSERT_EQ(run("scene import mesh --file box/mesh.ply -o U", 30).rc, 0);
+  // Started where the box scene starts, looking at the cube (the import starts at the centre).
+  auto u = nlohmann::json::parse(slurp(dir.path() / "U/scene.json"));
+  u["start_pose"] = nlohmann::json::parse(slurp(dir.path() / "box/scene.json"))["start_pose"];
+  write("U/scene.json", u.dump(1));
+  const Result r = run("run --scene U --method occamview --set detector.type=segments -o R" + std::string(kShort));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const std::string planning = slurp(dir.path() / "R/planning.jsonl");
+  EXPECT_NE(planning.find("\"objects\":1,"), std::string::npos) << planning;
+  const auto objects = nlohmann::json::parse(slurp(dir.path() / "R/objects.json"));
+  ASSERT_FALSE(objects["objects"].empty()) << objects.dump();
+  EXPECT_EQ(objects["objects"][0]["label"], "object");
+}
+
 TEST_F(Cli, AnObjWithNanVerticesNamesTheUsersFile) {
   write("n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv NaN 0 0\nf 1 2 3\nf 1 2 4\n");
   const Result r = run("scene import mesh --file n.obj -o H", 30);

@@ -113,11 +113,12 @@ TEST(SegmentsDetector, FloorAndWallsAreRecoveredPlanesAndGiveNoObject) {
     const SegmentsResult r = det.segment(f);
     std::string planes;
     for (const auto& p : r.planes)
-      planes += " (" + std::to_string(p.normal_W.x()) + " " + std::to_string(p.normal_W.y()) + " " + std::to_string(p.normal_W.z()) +
-                " | " + std::to_string(p.offset) + ", " + std::to_string(p.pixels) + " px, " + std::to_string(p.beyond) + " beyond, " +
-                (p.structure ? "structure)" : "not)");
+      planes += " (" + std::to_string(p.normal_W.x()) + " " + std::to_string(p.normal_W.y()) + " " +
+                std::to_string(p.normal_W.z()) + " | " + std::to_string(p.offset) + ", " + std::to_string(p.pixels) + " px, " +
+                std::to_string(p.beyond) + " beyond, " + (p.structure ? "structure)" : "not)");
     for (const auto& d : r.detections)
-      planes += " box " + std::to_string(d.x0) + " " + std::to_string(d.y0) + " " + std::to_string(d.x1) + " " + std::to_string(d.y1);
+      planes +=
+          " box " + std::to_string(d.x0) + " " + std::to_string(d.y0) + " " + std::to_string(d.x1) + " " + std::to_string(d.y1);
     EXPECT_TRUE(r.detections.empty()) << "view " << k << ": " << r.detections.size() << " boxes in an empty room;" << planes;
     ASSERT_FALSE(r.planes.empty());
     for (const auto& p : r.planes) {
@@ -252,7 +253,7 @@ TEST(Confirmation, LowScoresWaitForViewsThatAgree) {
 
 TEST(Confirmation, OffByDefaultEveryDetectionIsAnObject) {
   const TwoViews v;
-  ObjectMemory mem;  // confirm_views 0
+  ObjectMemory mem;                      // confirm_views 0
   mem.update({v.at(v.f1, 0.1f)}, v.f1);  // the detector's threshold filtered before; the memory takes all
   ASSERT_EQ(mem.objects().size(), 1u);
   EXPECT_TRUE(mem.tentative().empty());
