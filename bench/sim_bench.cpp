@@ -5,6 +5,7 @@
 // OpenMP threads (ms per frame). Import: each example home, jar already open (ms per import).
 // Detect: the oracle detector (realistic noise preset) and the object-memory update of eq. 4–5
 // on the frames of Studio's stored cameras, the work of one detection update in an episode (ms).
+// Segments: the segments detector on the same frames, one core (ms per frame).
 
 #include <benchmark/benchmark.h>
 
@@ -13,6 +14,7 @@
 
 #include "occamview/objects/detector.h"
 #include "occamview/objects/object_memory.h"
+#include "occamview/objects/segments_detector.h"
 #include "occamview/scene/sh3d_importer.h"
 #include "occamview/sim/simulator.h"
 
@@ -76,6 +78,22 @@ void BM_DetectAndRememberStudio(benchmark::State& state) {
   state.counters["objects"] = static_cast<double>(memory.objects().size());
 }
 BENCHMARK(BM_DetectAndRememberStudio)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+void BM_SegmentsStudio(benchmark::State& state) {
+  Simulator sim(studio(), SimulatorConfig{});
+  std::vector<Frame> frames;
+  for (const auto& c : studio().cameras) frames.push_back(sim.render(c.T_W_C));
+  SegmentsDetector det;
+  std::size_t k = 0, detections = 0;
+  for (auto _ : state) {
+    const auto d = det.detect(frames[k % frames.size()], static_cast<int>(k));
+    ++k;
+    detections += d.size();
+    benchmark::DoNotOptimize(d.data());
+  }
+  state.counters["detections"] = static_cast<double>(detections) / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_SegmentsStudio)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Cold: open the jar, read the catalogue and material table, parse every model the home uses.
 void BM_ImportHomeCold(benchmark::State& state, const std::string& home) {
