@@ -22,8 +22,10 @@
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/episode.h"
 #include "occamview/episode/output_dir.h"
+#include "occamview/episode/planning_log.h"
 #include "occamview/eval/evaluator.h"
 #include "occamview/objects/detection_score.h"
+#include "occamview/objects/object_memory.h"
 #include "occamview/objects/onnx_detector.h"
 #include "occamview/objects/segments_detector.h"
 #include "occamview/scene/scene_io.h"
@@ -35,7 +37,8 @@ namespace {
 
 struct DetectOptions {
   std::vector<std::string> scene_dirs;
-  std::string out_dir, config_file, pose_text, poses_file, gt_vocabulary = "coco";
+  std::string out_dir, config_file, pose_text, poses_file, run_dir, gt_vocabulary = "coco";
+  double match_margin_m = 0.1;
   std::vector<std::string> sets;
   int every = 1, random_views = 0, min_area_px = 100;
   std::uint64_t seed = 0;
@@ -274,19 +277,183 @@ int detectViews(const DetectOptions& o) {
   return 0;
 }
 
+// --run: the episode's detection frames again, in its order, through its detector and its
+// object memory (confirmation included), and the memory against the ground-truth instances
+// visible in those frames.
+struct MemoryScore {
+  std::size_t objects = 0, tentative = 0, above_tau = 0, matched = 0, visible = 0;
+  std::map<std::string, std::pair<std::size_t, std::size_t>> per_class;  // found, visible
+};
+
+// Greedy by weight: an object above τ_conf matches the visible GT instance whose box, grown by
+// the margin, holds its centroid (the nearest box centre among several); each instance once.
+MemoryScore scoreMemory(const ObjectMemory& mem, const Scene& scene, const std::vector<std::uint8_t>& visible, double tau,
+                        double margin) {
+  MemoryScore s;
+  s.objects = mem.objects().size();
+  s.tentative = mem.tentative().size();
+  for (std::size_t id = 0; id < visible.size(); ++id)
+    if (visible[id]) {
+      ++s.visible;
+      ++s.per_class[scene.objects[id].class_name].second;
+    }
+  std::vector<std::size_t> order;
+  for (std::size_t k = 0; k < mem.objects().size(); ++k)
+    if (mem.objects()[k].weight >= tau) order.push_back(k);
+  s.above_tau = order.size();
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return mem.objects()[a].weight > mem.objects()[b].weight; });
+  std::vector<std::uint8_t> taken(visible.size(), 0);
+  for (std::size_t k : order) {
+    const Vec3f c = mem.objects()[k].centroid_W.cast<float>();
+    std::size_t best = visible.size();
+    float best_d = std::numeric_limits<float>::infinity();
+    for (std::size_t id = 0; id < visible.size(); ++id) {
+      if (!visible[id] || taken[id]) continue;
+      const Aabb& b = scene.objects[id].aabb_W;
+      const auto m = static_cast<float>(margin);
+      if (((b.min.array() - m) > c.array()).any() || ((b.max.array() + m) < c.array()).any()) continue;
+      const float d = (0.5f * (b.min + b.max) - c).norm();
+      if (d < best_d) {
+        best_d = d;
+        best = id;
+      }
+    }
+    if (best == visible.size()) continue;
+    taken[best] = 1;
+    ++s.matched;
+    ++s.per_class[scene.objects[best].class_name].first;
+  }
+  return s;
+}
+
+int detectRun(const DetectOptions& o) {
+  const std::string run = o.run_dir;
+  const std::string config_path = (std::filesystem::path(run) / "config.json").string();
+  nlohmann::json run_json;
+  try {
+    run_json = nlohmann::json::parse(readTextFile(config_path, "run config"));
+  } catch (const nlohmann::json::exception& e) {
+    throw FormatError(config_path + ": not JSON (" + e.what() + ")");
+  }
+  if (!run_json.contains("config") || !run_json["config"].is_object())
+    throw FormatError(run + "/config.json: no \"config\" object (not a run directory of this program)");
+  EpisodeConfig cfg = parseEpisodeConfig(run_json["config"].dump(), run + "/config.json");
+  for (const auto& s : o.sets) cfg = applySetting(s, cfg);
+  cfg.validate();
+  std::string scene_dir = o.scene_dirs.empty() ? std::string{} : o.scene_dirs.front();
+  if (scene_dir.empty()) scene_dir = run_json.value("/scene/dir"_json_pointer, std::string{});
+  if (scene_dir.empty()) throw ConfigError("--run: " + run + "/config.json names no scene directory; give --scene");
+  const Scene scene = readSceneDir(scene_dir);
+  const auto traj = readTumTrajectory((std::filesystem::path(run) / "trajectory.txt").string());
+  // The detection frames in the episode's order: each planning record's path detections, then its own.
+  std::vector<int> frames;
+  for (const auto& rec : readPlanningLog((std::filesystem::path(run) / "planning.jsonl").string())) {
+    if (rec.contains("path_detections"))
+      for (const auto& d : rec["path_detections"]) frames.push_back(d.at("frame").get<int>());
+    if (rec.contains("detection")) frames.push_back(rec["detection"].at("frame").get<int>());
+  }
+  // The path after the last planning step is in no record: its detections follow the schedule
+  // (every detection_every frames after the last one along the path).
+  if (cfg.detect_along_path && !frames.empty())
+    for (int t = frames.back() + cfg.detection_every; static_cast<std::size_t>(t) < traj.size(); t += cfg.detection_every)
+      frames.push_back(t);
+  for (int t : frames)
+    if (t < 0 || static_cast<std::size_t>(t) >= traj.size())
+      throw FormatError(run + "/planning.jsonl: detection frame " + std::to_string(t) + " is not in trajectory.txt (" +
+                        std::to_string(traj.size()) + " poses)");
+  const bool created = prepareOutputDir(o.out_dir, detectOutputKind(), o.overwrite);
+  writeOutputMarker(o.out_dir, detectOutputKind());
+  (void)created;
+  const Simulator sim(scene, cfg.simulatorConfig());
+  auto detector = makeDetector(cfg, scene, (std::filesystem::path(o.out_dir) / "detector_frames").string());
+  ObjectMemory mem(objectMemoryConfig(cfg));
+  const PinholeCamera det_cam = cfg.detectorCamera();
+  std::vector<std::uint8_t> visible(scene.objects.size(), 0);
+  std::string lines;
+  for (int t : frames) {
+    const Frame f = sim.render(traj[static_cast<std::size_t>(t)].T_W_C);
+    double big = 0;
+    const auto dets = detectAtResolution(*detector, sim, f, det_cam, t, &big);
+    mem.update(dets, f);
+    std::vector<int> area(scene.objects.size(), 0);
+    for (int y = 0; y < f.instance.height(); ++y)
+      for (int x = 0; x < f.instance.width(); ++x) {
+        const int id = f.instance.at(x, y);
+        if (id >= 0 && static_cast<std::size_t>(id) < area.size()) ++area[static_cast<std::size_t>(id)];
+      }
+    for (std::size_t id = 0; id < area.size(); ++id) {
+      const bool eligible =
+          !scene.objects[id].structural && (o.gt_vocabulary == "all" || cocoNameable(scene.objects[id].class_name));
+      if (eligible && area[id] >= o.min_area_px) visible[id] = 1;
+    }
+    nlohmann::json j = {{"frame", t},
+                        {"detections", nlohmann::json::array()},
+                        {"objects", mem.objects().size()},
+                        {"tentative", mem.tentative().size()}};
+    for (const auto& d : dets)
+      j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
+    lines += j.dump() + "\n";
+  }
+  const MemoryScore s = scoreMemory(mem, scene, visible, cfg.occamview.tau_conf, o.match_margin_m);
+  const auto ratio = [](std::size_t a, std::size_t b) {
+    return b ? nlohmann::json(static_cast<double>(a) / static_cast<double>(b)) : nlohmann::json(nullptr);
+  };
+  nlohmann::json j = {{"run", run},
+                      {"scene", scene_dir},
+                      {"detector", detector->name()},
+                      {"detection_frames", frames.size()},
+                      {"objects", s.objects},
+                      {"tentative", s.tentative},
+                      {"objects_above_tau_conf", s.above_tau},
+                      {"tau_conf", cfg.occamview.tau_conf},
+                      {"visible_instances", s.visible},
+                      {"matched", s.matched},
+                      {"recall", ratio(s.matched, s.visible)},
+                      {"precision", ratio(s.matched, s.above_tau)},
+                      {"match_margin_m", o.match_margin_m},
+                      {"min_area_px", o.min_area_px},
+                      {"gt_vocabulary", o.gt_vocabulary},
+                      {"memory", nlohmann::json::parse(episodeConfigJson(cfg))["memory"]}};
+  for (const auto& [c, ft] : s.per_class) j["per_class"][c] = {{"found", ft.first}, {"visible", ft.second}};
+  writeFileAtomically((std::filesystem::path(o.out_dir) / "detections.jsonl").string(), lines);
+  writeFileAtomically((std::filesystem::path(o.out_dir) / "memory_score.json").string(), j.dump(2) + "\n");
+  std::cout << detector->name() << " on the " << frames.size() << " detection frames of " << run << ": " << s.objects
+            << " objects in memory (" << s.tentative << " tentative), " << s.above_tau << " above τ_conf "
+            << fmt(cfg.occamview.tau_conf) << "\n";
+  std::cout << "visible ground-truth instances (≥ " << o.min_area_px << " px in a detection frame, " << o.gt_vocabulary
+            << " vocabulary): " << s.visible << "; matched " << s.matched << " (recall "
+            << (s.visible ? fmt(static_cast<double>(s.matched) / static_cast<double>(s.visible), 3) : std::string("-"))
+            << ", precision "
+            << (s.above_tau ? fmt(static_cast<double>(s.matched) / static_cast<double>(s.above_tau), 3) : std::string("-"))
+            << ")\n";
+  std::cout << "found per class:";
+  for (const auto& [c, ft] : s.per_class) std::cout << " " << c << " " << ft.first << "/" << ft.second << ";";
+  std::cout << "\nwrote " << o.out_dir << "/memory_score.json and detections.jsonl\n";
+  return 0;
+}
+
 }  // namespace
 
 void registerDetectCommand(CLI::App& app, Action& action) {
   auto d = std::make_shared<DetectOptions>();
   CLI::App* dc =
       app.add_subcommand("detect", "Run a detector on rendered views of a scene; --score compares it with the ground truth");
-  dc->add_option("--scene", d->scene_dirs, "Scene directory (repeatable with --random-views: the views of all are pooled)")
-      ->required();
+  auto* dscene =
+      dc->add_option("--scene", d->scene_dirs, "Scene directory (repeatable with --random-views: the views of all are pooled)");
+  auto* drun = dc->add_option("--run", d->run_dir,
+                              "A run directory: its detection frames in order, through its detector and object memory "
+                              "(confirmation included), scored against the visible GT instances (memory_score.json)");
+  dc->add_option("--match-margin", d->match_margin_m,
+                 "--run: an object matches a GT instance whose box grown by this holds its centroid (m)")
+      ->capture_default_str();
   auto* dpose = dc->add_option("--pose", d->pose_text, "Camera-to-world pose \"x y z qx qy qz qw\" (default: the scene's start)");
   auto* dposes = dc->add_option("--poses", d->poses_file, "A TUM trajectory (e.g. a run's trajectory.txt)");
   auto* drandom = dc->add_option("--random-views", d->random_views, "N random views in the free space reachable from the start")
                       ->check(nonNegativeInteger());
-  dpose->excludes(dposes)->excludes(drandom);
+  dpose->excludes(dposes)->excludes(drandom)->excludes(drun);
+  dposes->excludes(drun);
+  drandom->excludes(drun);
   dposes->excludes(drandom);
   dc->add_option("--seed", d->seed, "Seed of --random-views")->check(nonNegativeInteger())->capture_default_str();
   dc->add_option("--every", d->every, "With --poses: every n-th pose")->capture_default_str();
@@ -303,7 +470,14 @@ void registerDetectCommand(CLI::App& app, Action& action) {
   dc->add_option("-o,--output", d->out_dir, "Output directory (missing, empty, or a detect directory with --overwrite)")
       ->required();
   dc->add_flag("--overwrite", d->overwrite, "Replace a detect directory at -o (never a directory of other files)");
-  dc->callback([&action, d] { action = [d] { return detectViews(*d); }; });
+  dc->callback([&action, d, dscene] {
+    if (d->run_dir.empty() && dscene->count() == 0) throw CLI::RequiredError("--scene");
+    action = [d] {
+      if (d->run_dir.empty()) return detectViews(*d);
+      if (d->scene_dirs.size() > 1) throw ConfigError("--run: one --scene at most (default: the run's own)");
+      return detectRun(*d);
+    };
+  });
 }
 
 }  // namespace occamview::cli

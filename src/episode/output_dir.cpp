@@ -192,7 +192,7 @@ const OutputDirKind& renderOutputKind() {
 
 const OutputDirKind& detectOutputKind() {
   static const OutputDirKind k{
-      "detect", "occamview detect", {"detections.jsonl", "score.json", "boxes_*.png", "detector_frames"}};
+      "detect", "occamview detect", {"detections.jsonl", "score.json", "memory_score.json", "boxes_*.png", "detector_frames"}};
   return k;
 }
 

@@ -315,6 +315,27 @@ TEST_F(Cli, AnUnlabelledMeshRunsOccamViewWithTheSegmentsDetector) {
   EXPECT_EQ(objects["objects"][0]["label"], "object");
 }
 
+TEST_F(Cli, DetectRunReplaysTheEpisodesMemoryAndScoresIt) {
+  // An episode with the segments detector and confirmation; detect --run rebuilds its memory from
+  // its detection frames (the same objects as objects.json) and matches the cube.
+  const Result r =
+      run("run --scene box --method occamview --set detector.type=segments --set memory.confirm_views=2"
+          " --set memory.associate=any -o R" +
+          std::string(kShort));
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const Result d = run("detect --run R --gt-vocabulary all -o D");
+  ASSERT_EQ(d.rc, 0) << d.err;
+  const auto score = nlohmann::json::parse(slurp(dir.path() / "D/memory_score.json"));
+  const auto objects = nlohmann::json::parse(slurp(dir.path() / "R/objects.json"));
+  EXPECT_EQ(score["objects"], objects["objects"].size()) << score.dump();
+  EXPECT_EQ(score["detection_frames"], objects["detections_run"]);
+  EXPECT_EQ(score["visible_instances"], 1);
+  EXPECT_EQ(score["matched"], 1) << score.dump();
+  // Not a run directory: said, and nothing written.
+  EXPECT_REFUSED(run("detect --run box -o D2"), "config.json");
+  EXPECT_FALSE(fs::exists(dir.path() / "D2"));
+}
+
 TEST_F(Cli, AnObjWithNanVerticesNamesTheUsersFile) {
   write("n.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv NaN 0 0\nf 1 2 3\nf 1 2 4\n");
   const Result r = run("scene import mesh --file n.obj -o H", 30);
