@@ -85,5 +85,5 @@ occamview_test(viewer_export_test experiment/viewer_export_test.cpp)
 target_link_libraries(viewer_export_test PRIVATE occamview_experiment)
 # The CLI on bad input, run as a user runs it (the real binary, under `timeout`).
 occamview_test(cli_test INTEGRATION apps/cli_test.cpp)
-target_compile_definitions(cli_test PRIVATE OCCAMVIEW_CLI="$<TARGET_FILE:occamview>")
+target_compile_definitions(cli_test PRIVATE OCCAMVIEW_CLI="$<TARGET_FILE:occamview>" OCCAMVIEW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test occamview)

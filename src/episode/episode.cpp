@@ -88,11 +88,25 @@ std::vector<Detection> detectAtResolution(Detector& detector, const Simulator& s
   std::vector<Detection> dets = detector.detect(big, frame_index);
   const float sx = static_cast<float>(frame.camera.width) / static_cast<float>(big.camera.width);
   const float sy = static_cast<float>(frame.camera.height) / static_cast<float>(big.camera.height);
+  const int w = frame.camera.width, h = frame.camera.height;
   for (auto& d : dets) {
     d.x0 *= sx;
     d.x1 *= sx;
     d.y0 *= sy;
     d.y1 *= sy;
+    if (d.mask.empty() || d.mask_width != big.camera.width || d.mask_height != big.camera.height) continue;
+    // The mask at the sensor's size: each sensor pixel takes the detector pixel at its centre.
+    std::vector<std::uint8_t> small(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const int bx = std::min(d.mask_width - 1, static_cast<int>((x + 0.5f) / sx));
+        const int by = std::min(d.mask_height - 1, static_cast<int>((y + 0.5f) / sy));
+        small[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] =
+            d.mask[static_cast<std::size_t>(by) * static_cast<std::size_t>(d.mask_width) + static_cast<std::size_t>(bx)];
+      }
+    d.mask = std::move(small);
+    d.mask_width = w;
+    d.mask_height = h;
   }
   return dets;
 }

@@ -175,6 +175,11 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   std::snprintf(name, sizeof name, "frame_%06d.png", frame_index);
   const std::string png = (std::filesystem::path(imageDir()) / name).string();
   writePng8(png, frame.rgb);
+  // Depth for detectors that use it: 16-bit millimetres (0 where there is none).
+  std::snprintf(name, sizeof name, "frame_%06d_depth.png", frame_index);
+  const bool has_depth = frame.depth.width() > 0 && frame.depth.height() > 0;
+  const std::string depth_png = (std::filesystem::path(imageDir()) / name).string();
+  if (has_depth) writePng16(depth_png, depthToMillimetres(frame.depth));
   // Lines that arrived since the last update answer no pending request (a late reply, an extra
   // line): drop them now, or every later update would read the previous one's reply.
   for (char buf[4096];;) {
@@ -187,11 +192,20 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   for (std::size_t nl; (nl = buffer_.find('\n')) != std::string::npos; buffer_.erase(0, nl + 1)) {
     warn(frame_index, "discarded a stale reply line '" + shorten(buffer_.substr(0, nl)) + "'");
   }
-  const nlohmann::json req = {{"frame", frame_index},
-                              {"image", png},
-                              {"width", frame.rgb.width()},
-                              {"height", frame.rgb.height()},
-                              {"queries", config_.queries}};
+  nlohmann::json pose = nlohmann::json::array();
+  const Eigen::Matrix4f T = frame.T_W_C.matrix();
+  for (int r = 0; r < 4; ++r) pose.push_back({T(r, 0), T(r, 1), T(r, 2), T(r, 3)});
+  const nlohmann::json req = {
+      {"protocol", 2},
+      {"frame", frame_index},
+      {"image", png},
+      {"width", frame.rgb.width()},
+      {"height", frame.rgb.height()},
+      {"queries", config_.queries},
+      {"depth", has_depth ? nlohmann::json(depth_png) : nlohmann::json()},
+      {"depth_scale", 1000},
+      {"intrinsics", {{"fx", frame.camera.fx}, {"fy", frame.camera.fy}, {"cx", frame.camera.cx}, {"cy", frame.camera.cy}}},
+      {"T_W_C", pose}};
   const std::string line = req.dump() + "\n";
   for (std::size_t off = 0; off < line.size();) {
     const ssize_t n = write(to_child_, line.data() + off, line.size() - off);
@@ -229,7 +243,7 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   }
   try {
     std::vector<std::string> dropped;
-    auto out = parseDetectorReply(reply, config_.score_threshold, &dropped);
+    auto out = parseDetectorReply(reply, config_.score_threshold, &dropped, frame.rgb.width(), frame.rgb.height());
     for (const auto& d : dropped) warn(frame_index, d);
     return out;
   } catch (const FormatError& e) {
@@ -238,23 +252,101 @@ std::vector<Detection> ExternalDetector::detect(const Frame& frame, int frame_in
   }
 }
 
-std::vector<Detection> parseDetectorReply(const std::string& line, double score_threshold, std::vector<std::string>* dropped) {
+namespace {
+
+// A reply's "mask": {"png": PATH, "id": k} or {"rle": [runs]}, as a width × height 0/1 image.
+std::vector<std::uint8_t> parseMask(const nlohmann::json& m, int width, int height) {
+  if (width <= 0 || height <= 0) throw FormatError("mask: this request has no frame size");
+  const auto n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  std::vector<std::uint8_t> mask(n, 0);
+  if (!m.is_object()) throw FormatError("mask is not an object with \"png\" or \"rle\"");
+  if (m.contains("rle")) {
+    const auto& runs = m["rle"];
+    if (!runs.is_array()) throw FormatError("mask.rle is not an array of run lengths");
+    std::size_t at = 0;
+    bool inside = false;
+    for (const auto& r : runs) {
+      if (!r.is_number_integer() || r.get<std::int64_t>() < 0) throw FormatError("mask.rle: run " + r.dump() + " is not a count");
+      const auto len = static_cast<std::size_t>(r.get<std::int64_t>());
+      if (len > n - at) throw FormatError("mask.rle: the runs cover more than the " + std::to_string(n) + " pixels of the frame");
+      if (inside) std::fill_n(mask.begin() + static_cast<std::ptrdiff_t>(at), len, std::uint8_t{1});
+      at += len;
+      inside = !inside;
+    }
+    if (at != n) throw FormatError("mask.rle: the runs cover " + std::to_string(at) + " of the " + std::to_string(n) + " pixels");
+    return mask;
+  }
+  if (!m.contains("png") || !m["png"].is_string()) throw FormatError("mask has neither \"png\" nor \"rle\"");
+  const std::string path = m["png"].get<std::string>();
+  const std::int64_t id = m.value("id", std::int64_t{1});
+  Image<std::uint16_t> ids;
+  try {
+    ids = readPng16(path);
+  } catch (const Error&) {
+    Image<std::uint8_t> ids8;
+    try {
+      ids8 = readPng8(path);  // an 8-bit id image
+    } catch (const Error& e) {
+      throw FormatError(std::string("mask: ") + e.what());  // the reply's fault, not the run's
+    }
+    if (ids8.channels() != 1)
+      throw FormatError("mask " + path + " has " + std::to_string(ids8.channels()) + " channels, expected 1 (instance ids)");
+    ids = Image<std::uint16_t>(ids8.width(), ids8.height(), 1, 0);
+    for (int y = 0; y < ids8.height(); ++y)
+      for (int x = 0; x < ids8.width(); ++x) ids.at(x, y) = ids8.at(x, y, 0);
+  }
+  if (ids.width() != width || ids.height() != height) {
+    throw FormatError("mask " + path + " is " + std::to_string(ids.width()) + "x" + std::to_string(ids.height()) +
+                      ", the frame " + std::to_string(width) + "x" + std::to_string(height));
+  }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] = ids.at(x, y, 0) == id;
+  return mask;
+}
+
+}  // namespace
+
+std::vector<Detection> parseDetectorReply(const std::string& line, double score_threshold, std::vector<std::string>* dropped,
+                                          int width, int height) {
   std::vector<Detection> out;
   try {
     const auto j = nlohmann::json::parse(line);
     for (const auto& d : j.at("detections")) {
-      const auto& b = d.at("box");
-      if (!b.is_array() || b.size() != 4) throw FormatError("box is not [x0, y0, x1, y1]");
-      double v[4];
-      for (std::size_t k = 0; k < 4; ++k) {
-        v[k] = b[k].get<double>();
-        if (!(std::abs(v[k]) < 1e9)) throw FormatError("box coordinate " + b[k].dump() + " is not a pixel position");
-      }
       Detection det;
-      det.x0 = static_cast<float>(v[0]);
-      det.y0 = static_cast<float>(v[1]);
-      det.x1 = static_cast<float>(v[2]);
-      det.y1 = static_cast<float>(v[3]);
+      if (d.contains("mask")) {
+        det.mask = parseMask(d["mask"], width, height);
+        det.mask_width = width;
+        det.mask_height = height;
+      }
+      if (d.contains("box") || det.mask.empty()) {
+        const auto& b = d.at("box");
+        if (!b.is_array() || b.size() != 4) throw FormatError("box is not [x0, y0, x1, y1]");
+        double v[4];
+        for (std::size_t k = 0; k < 4; ++k) {
+          v[k] = b[k].get<double>();
+          if (!(std::abs(v[k]) < 1e9)) throw FormatError("box coordinate " + b[k].dump() + " is not a pixel position");
+        }
+        det.x0 = static_cast<float>(v[0]);
+        det.y0 = static_cast<float>(v[1]);
+        det.x1 = static_cast<float>(v[2]);
+        det.y1 = static_cast<float>(v[3]);
+      } else {  // the mask's bounds
+        int x0 = width, y0 = height, x1 = -1, y1 = -1;
+        for (int y = 0; y < height; ++y)
+          for (int x = 0; x < width; ++x)
+            if (det.mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)]) {
+              x0 = std::min(x0, x);
+              x1 = std::max(x1, x);
+              y0 = std::min(y0, y);
+              y1 = std::max(y1, y);
+            }
+        if (x1 < 0) throw FormatError("empty mask");
+        det.x0 = static_cast<float>(x0);
+        det.y0 = static_cast<float>(y0);
+        det.x1 = static_cast<float>(x1 + 1);
+        det.y1 = static_cast<float>(y1 + 1);
+      }
       det.label = d.at("label").get<std::string>();
       const double score = d.at("score").get<double>();
       if (!(det.x1 > det.x0 && det.y1 > det.y0)) throw FormatError("empty box");
@@ -266,7 +358,7 @@ std::vector<Detection> parseDetectorReply(const std::string& line, double score_
         continue;
       }
       det.score = static_cast<float>(score);
-      if (det.score >= score_threshold) out.push_back(det);
+      if (det.score >= score_threshold) out.push_back(std::move(det));
     }
   } catch (const nlohmann::json::exception& e) {
     throw FormatError(e.what());

@@ -167,6 +167,22 @@ std::size_t ObjectMemory::cluster(const Detection& d, const Frame& f, Keep&& kee
   if (x0 >= x1 || y0 >= y1) return 0;
   const float* depth = f.depth.data();
   const auto row = [&](int y) { return depth + static_cast<std::size_t>(y) * static_cast<std::size_t>(w); };
+  if (!d.mask.empty() && d.mask_width == w && d.mask_height == h) {
+    // A mask says which pixels are the object's: exactly its valid depth pixels, no band.
+    std::size_t valid = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x)
+        valid += d.mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] && row(y)[x] > 0;
+    if (static_cast<int>(valid) < config_.min_valid_pixels) return valid;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const float z = row(y)[x];
+        if (!d.mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] || !(z > 0))
+          continue;
+        keep(Vec3f(f.T_W_C * f.camera.unproject(Vec2f(static_cast<float>(x), static_cast<float>(y)), z)));
+      }
+    return valid;
+  }
   // d_c: median valid depth of the central part of the box (all of it when the centre has none).
   // An integer x satisfies x ≥ a ⇔ x ≥ ⌈a⌉ and x < b ⇔ x < ⌈b⌉, so the central part is a range of
   // columns and rows.

@@ -119,6 +119,25 @@ TEST_F(Cli, RunGoesOnWhenTheExternalDetectorDiesMidRun) {
   EXPECT_NE(slurp(dir.path() / "R/planning.jsonl").find("\"errors\""), std::string::npos);
 }
 
+// The example client of protocol 2 (examples/detectors/depth_masks.py, numpy only) reads each
+// request's depth PNG and answers with a run-length mask: the run's memory holds its object, and
+// nothing went wrong on the way.
+TEST_F(Cli, TheDepthMaskExampleClientRunsInAnEpisode) {
+  if (!fs::exists("/usr/bin/python3") || std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0) {
+    GTEST_SKIP() << "needs Debian's python3 with numpy";
+  }
+  const std::string client = std::string(OCCAMVIEW_SOURCE_DIR) + "/examples/detectors/depth_masks.py";
+  const Result r =
+      run("run --scene box -o R --method occamview --set detector.type=external --set detector.command='/usr/bin/python3 " +
+          client + "'" + kShort);
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning: detector"), std::string::npos) << r.err;
+  const auto objects = nlohmann::json::parse(slurp(dir.path() / "R/objects.json"));
+  ASSERT_GE(objects["objects"].size(), 1u) << slurp(dir.path() / "R/planning.jsonl");
+  EXPECT_EQ(objects["objects"][0]["label"], "object");
+  EXPECT_TRUE(fs::exists(dir.path() / "R/detector_frames/frame_000000_depth.png"));
+}
+
 // --- YAML that would hang or crash the readers -------------------------------------------------
 
 std::string aliasBomb() {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
 #include <thread>
@@ -821,6 +822,164 @@ TEST(ExternalDetector, StaleAndExtraReplyLinesAreSkipped) {
     ASSERT_EQ(r.size(), 1u);
     EXPECT_EQ(r[0].label, "tv");
     EXPECT_EQ(d.takeErrors().size(), 2u);
+  }
+}
+
+// Protocol 2: a reply's masks, as run lengths or an id PNG (8 or 16 bit), become the frame's
+// pixel masks; a mask alone gives its bounds as the box; the errors name what is wrong.
+TEST(ExternalDetector, MasksAsRunLengthsOrIdImagesAndTheirErrors) {
+  test::TempDir dir;
+  const int w = 7, h = 5;
+  std::mt19937 rng(3);
+  for (int t = 0; t < 50; ++t) {
+    std::vector<std::uint8_t> want(w * h);
+    for (auto& v : want) v = rng() % 3 == 0;
+    want[static_cast<std::size_t>(rng() % want.size())] = 1;  // never empty
+    // Run lengths written out by hand: alternate from "outside".
+    std::string runs;
+    std::uint8_t cur = 0;
+    int len = 0;
+    for (const std::uint8_t v : want) {
+      if (v != cur) {
+        runs += (runs.empty() ? "" : ",") + std::to_string(len);
+        cur = v, len = 0;
+      }
+      ++len;
+    }
+    runs += (runs.empty() ? "" : ",") + std::to_string(len);
+    const auto r = parseDetectorReply(R"({"detections": [{"label": "x", "score": 0.5, "mask": {"rle": [)" + runs + "]}}]}", 0.1,
+                                      nullptr, w, h);
+    ASSERT_EQ(r.size(), 1u);
+    ASSERT_EQ(r[0].mask, want) << runs;
+    EXPECT_EQ(r[0].mask_width, w);
+    int x0 = w, y0 = h, x1 = -1, y1 = -1;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (want[y * w + x]) x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+    EXPECT_EQ(r[0].x0, x0);
+    EXPECT_EQ(r[0].y0, y0);
+    EXPECT_EQ(r[0].x1, x1 + 1);
+    EXPECT_EQ(r[0].y1, y1 + 1);
+  }
+  // An id image: 16 bit with ids up to 300, and the same ids (mod 256) as 8 bit.
+  Image<std::uint16_t> ids(w, h, 1, 0);
+  Image<std::uint8_t> ids8(w, h, 1, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      ids.at(x, y) = static_cast<std::uint16_t>(x < 3 ? 300 : (y < 2 ? 7 : 0)), ids8.at(x, y) = ids.at(x, y) % 256;
+  writePng16(dir.str("ids16.png"), ids);
+  writePng8(dir.str("ids8.png"), ids8);
+  const auto r16 =
+      parseDetectorReply(R"({"detections": [{"label": "a", "score": 0.5, "mask": {"png": ")" + dir.str("ids16.png") +
+                             R"(", "id": 300}}, {"box": [0, 0, 7, 5], "label": "b", "score": 0.5, "mask": {"png": ")" +
+                             dir.str("ids16.png") + R"(", "id": 7}}]})",
+                         0.1, nullptr, w, h);
+  ASSERT_EQ(r16.size(), 2u);
+  EXPECT_EQ(r16[0].x0, 0);
+  EXPECT_EQ(r16[0].x1, 3);
+  EXPECT_EQ(r16[0].y1, 5);
+  EXPECT_EQ(r16[1].x0, 0);  // the box given beside the mask is kept as given
+  EXPECT_EQ(r16[1].x1, 7);
+  const auto r8 = parseDetectorReply(
+      R"({"detections": [{"label": "b", "score": 0.5, "mask": {"png": ")" + dir.str("ids8.png") + R"(", "id": 7}}]})", 0.1,
+      nullptr, w, h);
+  ASSERT_EQ(r8.size(), 1u);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      EXPECT_EQ(r16[0].mask[y * w + x], ids.at(x, y) == 300);
+      EXPECT_EQ(r16[1].mask[y * w + x], ids.at(x, y) == 7);
+      EXPECT_EQ(r8[0].mask[y * w + x], ids.at(x, y) == 7);
+    }
+  // Box-only replies need no frame size.
+  EXPECT_EQ(parseDetectorReply(R"({"detections": [{"box": [1, 2, 3, 4], "label": "a", "score": 0.5}]})", 0.1).size(), 1u);
+  const auto refused = [](const std::string& mask, const std::string& says, int fw, int fh) {
+    try {
+      parseDetectorReply(R"({"detections": [{"label": "a", "score": 0.5, "mask": )" + mask + "}]}", 0.1, nullptr, fw, fh);
+      ADD_FAILURE() << mask << " was accepted";
+    } catch (const FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  refused(R"({"rle": [3, 40]})", "more than the 35 pixels", w, h);
+  refused(R"({"rle": [3, 4]})", "cover 7 of the 35", w, h);
+  refused(R"({"rle": [3, -4, 100]})", "is not a count", w, h);
+  refused(R"({"rle": [35]})", "empty mask", w, h);
+  refused(R"({"png": ")" + dir.str("ids16.png") + R"(", "id": 300})", "ids16.png is 7x5, the frame 8x5", 8, 5);
+  refused(R"({"png": ")" + dir.str("missing.png") + R"("})", "missing.png", w, h);
+  refused(R"({"rle": [35]})", "no frame size", 0, 0);
+  refused(R"("a.png")", "not an object", w, h);
+}
+
+// Protocol 2 requests carry the depth (16-bit millimetres), the intrinsics and the pose; a client
+// answering with a run-length mask gets it back at the frame's pixels.
+TEST(ExternalDetector, RequestsCarryDepthIntrinsicsAndPose) {
+  test::TempDir dir;
+  Frame f;
+  f.camera = PinholeCamera{8, 6, 10.f, 11.f, 3.5f, 2.5f};
+  f.rgb = ImageRgb8(8, 6, 3, 100);
+  f.depth = DepthImage(8, 6, 1, 0.f);
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 8; ++x) f.depth.at(x, y) = x == 0 ? 0.f : 0.5f + 0.25f * static_cast<float>(x + y);
+  f.T_W_C = Pose::Identity();
+  f.T_W_C.translation() = Vec3f(1, 2, 3);
+  ExternalDetectorConfig cfg;
+  cfg.image_dir = dir.str("img");
+  cfg.timeout_s = 5.0;
+  cfg.command = "while read -r line; do printf '%s\\n' \"$line\" > " + dir.str("request.json") +
+                "; echo '{\"detections\": [{\"label\": \"a\", \"score\": 0.9, \"mask\": {\"rle\": [9, 2, 37]}}]}'; done";
+  ExternalDetector d(cfg);
+  const auto r = d.detect(f, 4);
+  ASSERT_EQ(r.size(), 1u) << (d.takeErrors().empty() ? "" : d.takeErrors()[0]);
+  EXPECT_EQ(r[0].mask_width, 8);
+  EXPECT_EQ(r[0].mask_height, 6);
+  EXPECT_EQ(r[0].x0, 1);
+  EXPECT_EQ(r[0].x1, 3);
+  EXPECT_EQ(r[0].y0, 1);
+  EXPECT_EQ(r[0].y1, 2);
+  const auto req = nlohmann::json::parse(test::slurp(dir.str("request.json")));
+  EXPECT_EQ(req["protocol"], 2);
+  EXPECT_EQ(req["frame"], 4);
+  EXPECT_EQ(req["depth_scale"], 1000);
+  EXPECT_FLOAT_EQ(req["intrinsics"]["fx"].get<float>(), 10.f);
+  EXPECT_FLOAT_EQ(req["intrinsics"]["cy"].get<float>(), 2.5f);
+  EXPECT_EQ(req["T_W_C"][1][3], 2.0);
+  EXPECT_EQ(req["T_W_C"][3][3], 1.0);
+  const auto mm = readPng16(req["depth"].get<std::string>());
+  ASSERT_EQ(mm.width(), 8);
+  for (int y = 0; y < 6; ++y)
+    for (int x = 0; x < 8; ++x) EXPECT_EQ(mm.at(x, y), x == 0 ? 0 : static_cast<int>(std::lround(1000.0 * f.depth.at(x, y))));
+}
+
+// With a mask the cluster is exactly the mask's pixels that have depth, unprojected in row-major
+// order (no central median, no band), for random masks on a frame with holes.
+TEST(ObjectMemory, AMaskLiftsExactlyItsValidDepthPixels) {
+  std::mt19937 rng(21);
+  const Frame f = boxRoomFrameWithHoles(rng, 5);
+  ObjectMemoryConfig cfg;
+  cfg.min_valid_pixels = 5;
+  const ObjectMemory mem(cfg);
+  const int w = f.depth.width(), h = f.depth.height();
+  for (int t = 0; t < 40; ++t) {
+    Detection d;
+    d.mask.assign(static_cast<std::size_t>(w) * h, 0);
+    d.mask_width = w, d.mask_height = h;
+    const int cx = static_cast<int>(rng() % w), cy = static_cast<int>(rng() % h), r = 3 + static_cast<int>(rng() % 30);
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) d.mask[y * w + x] = (x - cx) * (x - cx) + (y - cy) * (y - cy) <= r * r && rng() % 4;
+    d.x0 = 0, d.y0 = 0, d.x1 = static_cast<float>(w), d.y1 = static_cast<float>(h);
+    std::vector<Vec3d> want;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (d.mask[y * w + x] && f.depth.at(x, y) > 0)
+          want.push_back((f.T_W_C * f.camera.unproject(Vec2f(static_cast<float>(x), static_cast<float>(y)), f.depth.at(x, y)))
+                             .cast<double>());
+    const auto got = mem.clusterOf(d, f);
+    ASSERT_EQ(got.valid, want.size()) << t;
+    if (static_cast<int>(want.size()) < cfg.min_valid_pixels) {
+      EXPECT_TRUE(got.cluster_W.empty());
+      continue;
+    }
+    ASSERT_EQ(got.cluster_W, want) << t;
   }
 }
 

@@ -15,6 +15,11 @@ struct Detection {
   std::string label;
   float score = 0;
   std::int32_t instance = -1;  ///< the scene instance behind it (oracle only; −1 unknown or false positive)
+  /// Optional instance mask, mask_width × mask_height row-major (1 = the object's pixel), in the
+  /// pixels of the frame the detector saw; empty: the box only. With a mask the object memory lifts
+  /// exactly the mask's valid depth pixels (no depth band).
+  std::vector<std::uint8_t> mask;
+  int mask_width = 0, mask_height = 0;
 };
 
 class Detector {

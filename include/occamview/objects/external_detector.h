@@ -1,10 +1,19 @@
 #pragma once
 // A detector in another process (for example a GroundingDINO service), spoken to in JSON lines
-// over its stdin/stdout. Request, one line per detection update:
-//   {"frame": 12, "image": "/run/detector/frame_000012.png", "width": 300, "height": 170,
-//    "queries": ["chair", "bed"]}
-// Reply, one line:
+// over its stdin/stdout (protocol 2; docs/detectors.md, "External detectors"). Request, one line
+// per detection update:
+//   {"protocol": 2, "frame": 12, "image": "/run/detector/frame_000012.png", "width": 300,
+//    "height": 170, "queries": ["chair", "bed"],
+//    "depth": "/run/detector/frame_000012_depth.png", "depth_scale": 1000,
+//    "intrinsics": {"fx": 150, "fy": 150, "cx": 149.5, "cy": 84.5},
+//    "T_W_C": [[r00, r01, r02, tx], [r10, r11, r12, ty], [r20, r21, r22, tz], [0, 0, 0, 1]]}
+// (the depth PNG is 16-bit, metres = value / depth_scale, 0 = no depth). Reply, one line:
 //   {"frame": 12, "detections": [{"box": [x0, y0, x1, y1], "label": "chair", "score": 0.81}, ...]}
+// A detection may carry a mask instead of or beside its box: "mask": {"png": PATH, "id": k} (the
+// pixels equal to k in an 8- or 16-bit PNG of the frame's size) or "mask": {"rle": [n0, n1, ...]}
+// (row-major run lengths over the frame, alternating outside / inside, starting outside); a
+// detection with a mask and no box gets the mask's bounds. Protocol 1 clients (box only, ignoring
+// the fields they do not know) keep working.
 // "frame" repeats the request's; a reply naming another frame is stale and skipped, and lines that
 // arrive between updates are dropped (both logged). A reply without "frame" (the first version of
 // this protocol) is taken as the answer to the pending request.
@@ -35,8 +44,9 @@ struct ExternalDetectorConfig {
 /// The detections of one reply line: boxes with finite pixel coordinates and x1 > x0, y1 > y0,
 /// a label and a score; detections scoring below `score_threshold` are left out, those whose
 /// score is not in [0, 1] too (described in *dropped). FormatError on a malformed line.
+/// `width` × `height` is the frame's size (masks must cover it; 0: masks are refused).
 std::vector<Detection> parseDetectorReply(const std::string& line, double score_threshold,
-                                          std::vector<std::string>* dropped = nullptr);
+                                          std::vector<std::string>* dropped = nullptr, int width = 0, int height = 0);
 
 class ExternalDetector : public Detector {
  public:
