@@ -17,6 +17,7 @@ pybind11_add_module(_occamview
   src/convert.cpp
   src/scene_py.cpp
   src/episode_py.cpp
+  src/replay_py.cpp
   src/analysis_py.cpp)
 target_link_libraries(_occamview PRIVATE occamview_experiment occamview_episode occamview_sim occamview_planning
   nlohmann_json::nlohmann_json)

@@ -153,6 +153,8 @@ add_library(occamview_episode
   episode/planning_dump.cpp
   episode/output_dir.cpp
   episode/planning_log.cpp
+  episode/recording.cpp
+  episode/replay.cpp
   ${OCCAMVIEW_REVISION_CPP})
 add_dependencies(occamview_episode occamview_git_revision)
 target_link_libraries(occamview_episode PUBLIC occamview_nbv occamview_selection occamview_eval occamview_planning

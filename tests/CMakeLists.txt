@@ -52,6 +52,8 @@ occamview_test(eval_test eval/eval_test.cpp eval/eval_cache_test.cpp eval/metric
 target_link_libraries(eval_test PRIVATE occamview_eval)
 occamview_test(episode_config_test episode/episode_config_test.cpp)
 target_link_libraries(episode_config_test PRIVATE occamview_episode)
+occamview_test(recording_test episode/recording_test.cpp)
+target_link_libraries(recording_test PRIVATE occamview_episode)
 occamview_test(episode_test INTEGRATION episode/episode_test.cpp)
 target_link_libraries(episode_test PRIVATE occamview_episode)
 occamview_test(episode_scenes_test INTEGRATION episode/episode_scenes_test.cpp)

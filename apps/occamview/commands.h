@@ -9,7 +9,9 @@
 #include <sstream>
 #include <string>
 
+#include "occamview/core/image.h"
 #include "occamview/eval/eval_cache.h"
+#include "occamview/objects/detector.h"
 
 namespace occamview::cli {
 
@@ -41,6 +43,9 @@ inline void addCacheFlags(CLI::App* cmd, CacheOptions* o) {
   cmd->add_flag_function(
       "--no-cache", [o](std::int64_t) { o->enabled = false; }, "Prepare the evaluation from scratch; read and write no cache");
 }
+
+/// Box outlines (2 px, one colour per label) on a copy of the RGB image (detect, replay --boxes).
+ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets);
 
 void registerSceneCommands(CLI::App& app, Action& action);
 void registerRenderCommand(CLI::App& app, Action& action);

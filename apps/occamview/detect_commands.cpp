@@ -33,19 +33,6 @@
 
 namespace occamview::cli {
 
-namespace {
-
-struct DetectOptions {
-  std::vector<std::string> scene_dirs;
-  std::string out_dir, config_file, pose_text, poses_file, run_dir, gt_vocabulary = "coco";
-  double match_margin_m = 0.1;
-  std::vector<std::string> sets;
-  int every = 1, random_views = 0, min_area_px = 100;
-  std::uint64_t seed = 0;
-  bool score = false, no_images = false, overwrite = false, class_agnostic = false;
-};
-
-// Box outlines (2 px, one colour per label) on a copy of the RGB image.
 ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
   ImageRgb8 out = rgb;
   for (const auto& d : dets) {
@@ -65,6 +52,18 @@ ImageRgb8 drawBoxes(const ImageRgb8& rgb, const std::vector<Detection>& dets) {
   }
   return out;
 }
+
+namespace {
+
+struct DetectOptions {
+  std::vector<std::string> scene_dirs;
+  std::string out_dir, config_file, pose_text, poses_file, run_dir, gt_vocabulary = "coco";
+  double match_margin_m = 0.1;
+  std::vector<std::string> sets;
+  int every = 1, random_views = 0, min_area_px = 100;
+  std::uint64_t seed = 0;
+  bool score = false, no_images = false, overwrite = false, class_agnostic = false;
+};
 
 // The segments detector's view of a frame: structure dark grey, rejected segments light grey, no
 // depth black, each kept segment in its own colour, beside the colour image with the boxes.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -26,6 +27,7 @@
 #include "occamview/episode/output_dir.h"
 #include "occamview/episode/planning_dump.h"
 #include "occamview/episode/planning_log.h"
+#include "occamview/episode/replay.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/experiment/step_figure.h"
 #include "occamview/nbv/info_gain.h"
@@ -44,7 +46,7 @@ extern "C" void onSigint(int) {
 }
 
 struct RunOptions {
-  std::string scene_dir, out_dir, config_file, method, budgets_text, dump_dir;
+  std::string scene_dir, out_dir, config_file, method, budgets_text, dump_dir, export_dir;
   std::vector<std::string> sets;
   std::int64_t seed = -1;
   int threads = -1;
@@ -52,8 +54,7 @@ struct RunOptions {
   CacheOptions cache;
 };
 
-EpisodeConfig buildConfig(const RunOptions& o) {
-  EpisodeConfig c;
+EpisodeConfig buildConfig(const RunOptions& o, EpisodeConfig c = {}) {
   if (!o.config_file.empty()) c = loadEpisodeConfig(o.config_file, c);
   if (!o.method.empty()) c.method = o.method;
   if (!o.budgets_text.empty()) {
@@ -139,6 +140,7 @@ int runEpisode(const RunOptions& o) {
   Episode episode(scene, cfg, o.out_dir, o.scene_dir);  // validates everything before a file is written
   episode.setCache(o.cache);
   prepareRunDirectory(o.out_dir, o.overwrite);
+  if (!o.export_dir.empty()) episode.setFrameExport(o.export_dir);
   const bool tty = isatty(STDERR_FILENO) != 0 && !o.quiet;
   int last_logged_budget = 0;
   auto progress = [&](const EpisodeProgress& p) {
@@ -172,6 +174,74 @@ int runEpisode(const RunOptions& o) {
     std::cerr << "run: interrupted after " << r.frames << " frames; the files of completed budgets are intact\n";
     return 130;
   }
+  return 0;
+}
+
+struct ReplayCliOptions {
+  RunOptions run;
+  ReplayOptions replay;
+  bool boxes = false;
+};
+
+int replayCommand(ReplayCliOptions& o) {
+  // A replay records what OccamView would choose, and a recording has no instance image for the
+  // oracle: occamview with the model-free detector unless the config says otherwise.
+  EpisodeConfig base;
+  base.method = "occamview";
+  base.detector_type = "segments";
+  o.replay.config = buildConfig(o.run, base);
+  o.replay.scene_dir = o.run.scene_dir;
+  o.replay.out_dir = o.run.out_dir;
+  o.replay.overwrite = o.run.overwrite;
+  o.replay.cache = o.run.cache;
+  std::string detections;  // detections.jsonl of --boxes
+  if (o.boxes) {
+    o.replay.on_detections = [&](const Frame& f, int t, const std::vector<Detection>& dets) {
+      char name[40];
+      std::snprintf(name, sizeof name, "boxes_%06d.png", t);
+      writePng8((std::filesystem::path(o.run.out_dir) / name).string(), drawBoxes(f.rgb, dets));
+      nlohmann::json j = {{"frame", t}, {"detections", nlohmann::json::array()}};
+      for (const auto& d : dets)
+        j["detections"].push_back({{"box", {d.x0, d.y0, d.x1, d.y1}}, {"label", d.label}, {"score", d.score}});
+      detections += j.dump() + "\n";
+    };
+  }
+  g_stop = false;
+  std::signal(SIGINT, onSigint);
+  const auto t0 = std::chrono::steady_clock::now();
+  const ReplayResult r = replayRecording(o.replay, &g_stop, [&](const EpisodeProgress& p) {
+    if (!o.run.quiet && p.frame % 50 == 0) std::fprintf(stderr, "replay: %d/%d frames\n", p.frame, p.max_frames);
+  });
+  std::signal(SIGINT, SIG_DFL);
+  if (o.boxes) writeFileAtomically(o.run.out_dir + "/detections.jsonl", detections);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  for (const auto& n : r.notes) std::cerr << "replay: " << n << "\n";
+  const std::string planning = o.run.out_dir + "/planning.jsonl";
+  int steps = 0, changed = 0;
+  std::size_t objects = 0;
+  {
+    std::ifstream in(planning);
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line);
+      ++steps;
+      if (j.contains("objects")) objects = j["objects"].get<std::size_t>();
+      if (j.value("changed_choice", false)) ++changed;
+    }
+  }
+  std::cout << "replayed " << r.frames << " frames in " << fmt(s, 1) << " s (" << fmt(1000.0 * s / std::max(1, r.frames), 0)
+            << " ms a frame): " << steps << " planning steps, " << changed << " where OccamView changed the geometric choice, "
+            << objects << " objects in memory\n";
+  const std::string objects_file = o.run.out_dir + "/objects.json";
+  if (std::filesystem::exists(objects_file)) {
+    const auto j = nlohmann::json::parse(readTextFile(objects_file, "objects file"));
+    for (const auto& ob : j["objects"]) {
+      const auto& c = ob["centroid"];
+      std::cout << "  " << ob["label"].get<std::string>() << " at (" << fmt(c[0].get<double>()) << ", " << fmt(c[1].get<double>())
+                << ", " << fmt(c[2].get<double>()) << ") m, weight " << fmt(ob["weight"].get<double>()) << "\n";
+    }
+  }
+  std::cout << "results in " << o.run.out_dir << " (planning.jsonl, objects.json, map_fB.ply, replay.json)\n";
+  if (r.episode.interrupted) return 130;
   return 0;
 }
 
@@ -359,10 +429,41 @@ void registerRunCommands(CLI::App& app, Action& action) {
   r->add_option("-o,--output", o->out_dir, "Run directory to write (refused if it holds anything but a run)");
   r->add_flag("--overwrite", o->overwrite, "Replace the run directory at -o (never a directory of other files)");
   r->add_option("--dump-planning", o->dump_dir, "Write everything each selection used, one JSON per planning step");
+  r->add_option("--export-frames", o->export_dir,
+                "Also write every frame in the TUM RGB-D layout to this new directory (occamview replay reads it)");
   r->add_flag("--print-config", o->print_config, "Print the resolved config as commented YAML and exit");
   r->add_flag("-q,--quiet", o->quiet, "No progress output");
   addCacheFlags(r, &o->cache);
   r->callback([&action, o] { action = [o] { return runEpisode(*o); }; });
+
+  auto rp = std::make_shared<ReplayCliOptions>();
+  CLI::App* re = app.add_subcommand(
+      "replay", "Run the mapper, detection, the object memory and the planning records on a recorded RGB-D sequence");
+  re->add_option("dir", rp->replay.dir, "TUM-layout directory (rgb.txt, depth.txt, groundtruth.txt, camera.json)");
+  re->add_option("--color", rp->replay.color_file, "One colour image instead of a directory (with --depth and --camera)");
+  re->add_option("--depth", rp->replay.depth_file, "Its 16-bit depth image");
+  re->add_option("--camera", rp->replay.recording.camera_file, "Camera file (default DIR/camera.json)");
+  re->add_option("--trajectory", rp->replay.recording.trajectory_file, "TUM trajectory (default DIR/groundtruth.txt)");
+  re->add_option("--max-difference", rp->replay.recording.max_difference,
+                 "Largest timestamp difference when associating colour, depth and poses, s (0.02)");
+  re->add_option("--depth-scale", rp->replay.recording.depth_scale, "Depth PNG units per metre (camera file's, else 5000)");
+  re->add_option("--every", rp->replay.recording.every,
+                 "A planning step every N frames (default: an export's own steps, else 10)")
+      ->check(CLI::PositiveNumber);
+  re->add_option("--max-frames", rp->replay.recording.max_frames, "Replay at most N frames")->check(CLI::PositiveNumber);
+  re->add_option("--scene", rp->run.scene_dir, "Scene the recording was made in: the grid's bounds and the evaluation");
+  re->add_option("--method", rp->run.method, "View selector whose choices are recorded (occamview)");
+  re->add_option("--budgets", rp->run.budgets_text, "Comma-separated frame budgets (cut to the recording's length)");
+  re->add_option("--seed", rp->run.seed, "Seed (default 0)")->check(nonNegativeInteger());
+  re->add_option("--threads", rp->run.threads, "OpenMP threads (0 = default)")->check(nonNegativeInteger());
+  re->add_option("--config", rp->run.config_file, "YAML config");
+  re->add_option("--set", rp->run.sets, "Override one setting (repeatable); detector.type defaults to segments");
+  re->add_option("-o,--output", rp->run.out_dir, "Run directory to write");
+  re->add_flag("--overwrite", rp->run.overwrite, "Replace the run directory at -o");
+  re->add_flag("--boxes", rp->boxes, "Write each detection update's boxes (boxes_NNNNNN.png, detections.jsonl)");
+  re->add_flag("-q,--quiet", rp->run.quiet, "No progress output");
+  addCacheFlags(re, &rp->run.cache);
+  re->callback([&action, rp] { action = [rp] { return replayCommand(*rp); }; });
 
   auto pair = std::make_shared<std::vector<std::string>>();
   auto figs = std::make_shared<std::string>();

@@ -12,6 +12,7 @@ from ._occamview import (  # noqa: F401  (the public API)
     Config,
     ConfigError,
     Env,
+    Replay,
     Error,
     FormatError,
     IoError,

@@ -22,4 +22,5 @@ PYBIND11_MODULE(_occamview, m) {
   python::bindScene(m);
   python::bindEpisode(m);
   python::bindAnalysis(m);
+  python::bindReplay(m);
 }

@@ -154,15 +154,16 @@ struct PlanStepState {
 };
 
 struct Episode::State {
-  State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir, std::unique_ptr<ViewSelector> own)
+  State(const Scene& sc, EpisodeConfig c, std::string out, std::string sdir, std::unique_ptr<ViewSelector> own,
+        std::unique_ptr<FrameSource> frames = nullptr)
       : external_selector(own != nullptr),
         scene(sc),
         cfg(resolvedEpisodeConfig(sc, std::move(c))),
         out_dir(std::move(out)),
         scene_dir(std::move(sdir)),
-        camera(cfg.camera()),
+        camera(frames ? frames->camera() : cfg.camera()),
         sim(sc, cfg.simulatorConfig()),
-        detector_camera(cfg.detectorCamera()),
+        detector_camera(frames ? frames->camera() : cfg.detectorCamera()),
         grid(sc.bounds_W, cfg.grid),
         mapper(camera, cfg.mapper),
         pool(cfg.candidates),
@@ -170,7 +171,21 @@ struct Episode::State {
         planner(makePlanner(cfg, grid)),
         selector(own ? std::move(own) : makeSelector(cfg)),
         method(external_selector ? selector->name() : cfg.method),
-        memory(objectMemoryConfig(cfg)) {
+        memory(objectMemoryConfig(cfg)),
+        source(std::move(frames)) {
+    if (source) {
+      // What needs the simulator's privileged images cannot run on recorded frames.
+      if (selector->needsObjectMemory() && cfg.detector_type == "oracle") {
+        throw ConfigError(
+            "replay: detector.type oracle reads the simulator's instance image, which a recording has none of; "
+            "use segments, yolov8, yolox, external or union");
+      }
+      if (cfg.detector_resolution != "sensor") {
+        throw ConfigError("replay: detector.resolution '" + cfg.detector_resolution +
+                          "' renders the view again at another size; a recording has only its own frames (use sensor)");
+      }
+      if (source->size() <= 0) throw ConfigError("replay: the recording has no frames");
+    }
     if (selector->needsObjectMemory()) {
       detector = occamview::makeDetector(cfg, scene, out_dir.empty() ? std::string{} : path("detector_frames"));
       localisation = makeProxyLocalisation(cfg, scene);
@@ -200,6 +215,7 @@ struct Episode::State {
   std::unique_ptr<ViewSelector> selector;
   std::string method;  // metrics.json's method
   std::function<void(const Frame&)> frame_observer;
+  std::function<void(const Frame&, int, const std::vector<Detection>&)> detection_observer;
   std::unique_ptr<Evaluator> evaluator;
   CacheOptions cache_options;
   ObjectMemory memory;
@@ -227,6 +243,9 @@ struct Episode::State {
   std::vector<std::pair<Vec3f, Vec3f>> targets;  // chosen candidates: position, view direction
   PhaseTimes times;
   EpisodeResult result;
+  std::unique_ptr<FrameSource> source;      // a replay's frames (null: rendered by sim)
+  std::unique_ptr<FrameExporter> exporter;  // --export-frames
+  bool evaluate = true;                     // a scene without geometry has nothing to score against
 
   std::string path(const std::string& name) const { return (std::filesystem::path(out_dir) / name).string(); }
   bool writing() const { return !out_dir.empty(); }
@@ -284,6 +303,7 @@ struct Episode::State {
       const ScopeTimer timer(&times.detector);
       return detectAtResolution(*detector, sim, f, detector_camera, t, &times.render);
     }();
+    if (detection_observer) detection_observer(f, t, dets);
     const int used = memory.update(dets, f);
     frames_since_detection = 0;
     ++detections_run;
@@ -323,6 +343,7 @@ struct Episode::State {
   // One frame of the loop: the next pose of the queued path (with the distance and angle it
   // adds), the occupancy and map update of frame t, a detection on the path when one is due.
   void moveToNextPose();
+  void moveTo(const Pose& next);
   void mapFrame(const Frame& f, int t, bool planning);
   void detectOnPath(const Frame& f, int t);
 };
@@ -546,9 +567,11 @@ void Episode::State::snapshot(int budget) {
   b.turned_deg = turned_deg;
   b.planning_steps = planning_steps;
   CoverageLabels labels;
-  {
+  if (evaluator) {
     const ScopeTimer timer(&times.evaluation);
     b.metrics = evaluator->evaluate(mapper.map(), cfg.save_labels ? &labels : nullptr);
+  } else {
+    b.metrics.gaussians = mapper.map().size();
   }
   result.budgets.push_back(b);
   if (!writing()) return;
@@ -556,7 +579,7 @@ void Episode::State::snapshot(int budget) {
     const ScopeTimer timer(&times.output);
     const std::string tag = "_f" + std::to_string(budget);
     if (cfg.save_maps) saveGaussianPly(mapper.map(), path("map" + tag + ".ply"));
-    if (cfg.save_labels) writeCoverageLabels(path("coverage" + tag + ".ply"), *evaluator, labels);
+    if (cfg.save_labels && evaluator) writeCoverageLabels(path("coverage" + tag + ".ply"), *evaluator, labels);
     writeTrajectory();
   }
   writeMetrics(false);
@@ -587,7 +610,19 @@ Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, 
     : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir),
                                  selector ? std::move(selector) : throw ConfigError("Episode: the selector is null"))) {}
 
+Episode::Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
+                 std::unique_ptr<FrameSource> frames)
+    : s_(std::make_unique<State>(scene, std::move(config), std::move(out_dir), std::move(scene_dir), nullptr,
+                                 frames ? std::move(frames) : throw ConfigError("Episode: the frame source is null"))) {
+  s_->evaluate = !scene.mesh.triangles.empty();
+}
+
 Episode::~Episode() = default;
+
+void Episode::setFrameExport(const std::string& dir) {
+  if (s_->started) throw ConfigError("Episode::setFrameExport: the episode has started already");
+  s_->exporter = std::make_unique<FrameExporter>(dir, s_->camera);
+}
 
 void Episode::setCache(CacheOptions options) {
   if (s_->started) throw ConfigError("Episode::setCache: the episode has started already");
@@ -595,6 +630,9 @@ void Episode::setCache(CacheOptions options) {
 }
 
 void Episode::setFrameObserver(std::function<void(const Frame&)> observer) { s_->frame_observer = std::move(observer); }
+void Episode::setDetectionObserver(std::function<void(const Frame&, int, const std::vector<Detection>&)> observer) {
+  s_->detection_observer = std::move(observer);
+}
 const EpisodeConfig& Episode::config() const { return s_->cfg; }
 const PinholeCamera& Episode::camera() const { return s_->camera; }
 const OccupancyGrid& Episode::grid() const { return s_->grid; }
@@ -617,6 +655,10 @@ void Episode::State::writeConfig() const {
 void Episode::State::moveToNextPose() {
   const Pose next = queue.front();
   queue.pop_front();
+  moveTo(next);
+}
+
+void Episode::State::moveTo(const Pose& next) {
   travelled_m += (next.translation() - current.translation()).cast<double>().norm();
   const Eigen::AngleAxisd aa(Eigen::Matrix3d(current.linear().cast<double>().transpose() * next.linear().cast<double>()));
   turned_deg += radToDeg(std::abs(aa.angle()));
@@ -646,13 +688,27 @@ void Episode::State::advance() {
       result.interrupted = true;
       break;
     }
-    const bool planning = queue.empty();
-    if (!planning) moveToNextPose();
-    const Frame f = [&] {
+    const bool planning = source ? source->planningFrame(frame_t) : queue.empty();
+    Frame f;
+    if (source) {
+      // A replay: the recorded frame at its pose; what the planning steps queued is not walked.
+      {
+        const ScopeTimer timer(&times.render);
+        f = source->frame(frame_t);
+      }
+      if (frame_t > 0) moveTo(f.T_W_C);
+      current = f.T_W_C;
+      queue.clear();
+    } else {
+      if (!planning) moveToNextPose();
       const ScopeTimer timer(&times.render);
-      return sim.render(current);
-    }();
+      f = sim.render(current);
+    }
     trajectory.push_back(current);
+    if (exporter) {
+      const ScopeTimer timer(&times.output);
+      exporter->add(f, frame_t, planning);
+    }
     if (frame_observer) frame_observer(f);
     mapFrame(f, frame_t, planning);
     if (std::binary_search(budgets.begin(), budgets.end(), frame_t + 1)) {
@@ -661,7 +717,7 @@ void Episode::State::advance() {
     }
     ++frames_since_detection;
     if (!planning && detectionDue(frame_t, false)) detectOnPath(f, frame_t);
-    if (planning && frame_t + 1 < max_frames) {
+    if (planning && (frame_t + 1 < max_frames || (source && source->stepAtLastFrame()))) {
       beginPlanStep(f);
       if (deciding) return;  // the frame ends with its planning step, in step()
     }
@@ -684,6 +740,10 @@ void Episode::State::endFrame() {
 }
 
 void Episode::State::finish() {
+  if (exporter) {
+    const ScopeTimer timer(&times.output);
+    exporter->finish();
+  }
   if (writing()) {
     {
       const ScopeTimer timer(&times.output);
@@ -706,7 +766,7 @@ void Episode::start(const std::atomic<bool>* stop, std::function<void(const Epis
   s.progress = std::move(progress);
   s.t_start = Clock::now();
   // The evaluator first: a scene it cannot sample (no area) fails before any file is written.
-  {
+  if (s.evaluate) {
     const std::optional<EvalCache> cache = EvalCache::open(s.cache_options);
     s.evaluator = std::make_unique<Evaluator>(s.scene, s.sim, s.cfg.eval, cache ? &*cache : nullptr);
     s.result.eval_cache = s.evaluator->cacheOutcome();
@@ -719,6 +779,12 @@ void Episode::start(const std::atomic<bool>* stop, std::function<void(const Epis
   s.times.setup += since(s.t_start);
   s.budgets = s.cfg.budgets;
   std::sort(s.budgets.begin(), s.budgets.end());
+  if (s.source) {  // a replay ends with its recording: the budgets past it become its length
+    const int n = s.source->size();
+    bool cut = false;
+    while (!s.budgets.empty() && s.budgets.back() > n) s.budgets.pop_back(), cut = true;
+    if (cut && (s.budgets.empty() || s.budgets.back() < n)) s.budgets.push_back(n);
+  }
   s.max_frames = s.budgets.back();
   s.current = s.scene.start_T_W_C;
   s.prog.max_frames = s.max_frames;

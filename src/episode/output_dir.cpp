@@ -175,11 +175,12 @@ void prepareOutputFile(const std::string& path, bool overwrite, const std::strin
 }
 
 const OutputDirKind& runOutputKind() {
-  static const OutputDirKind k{"run",
-                               "occamview run",
-                               {"config.json", "metrics.json", "timings.json", "trajectory.txt", "trajectory.ply",
-                                "planning.jsonl", "planning_scene.jsonl", "map_f*.ply", "coverage_f*.ply", "occupancy_*.png",
-                                "candidates.ply", "targets.ply", "objects.json", "proxies.ply", "detector_frames"}};
+  static const OutputDirKind k{
+      "run",
+      "occamview run",
+      {"config.json", "metrics.json", "timings.json", "trajectory.txt", "trajectory.ply", "planning.jsonl",
+       "planning_scene.jsonl", "map_f*.ply", "coverage_f*.ply", "occupancy_*.png", "candidates.ply", "targets.ply",
+       "objects.json", "proxies.ply", "detector_frames", "replay.json", "boxes_*.png", "detections.jsonl"}};
   return k;
 }
 

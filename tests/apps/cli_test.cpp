@@ -84,6 +84,10 @@ class Cli : public ::testing::Test {
     EXPECT_NE((r).err.find(text), std::string::npos) << "expected '" << (text) << "' in " << (r).err; \
   } while (0)
 
+std::size_t planningLinesOf(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
+
 // --- run with an external detector -------------------------------------------------------------
 
 TEST_F(Cli, RunWithAnExternalDetectorWritesAFreshRunAndReplacesOne) {
@@ -136,6 +140,112 @@ TEST_F(Cli, TheDepthMaskExampleClientRunsInAnEpisode) {
   ASSERT_GE(objects["objects"].size(), 1u) << slurp(dir.path() / "R/planning.jsonl");
   EXPECT_EQ(objects["objects"][0]["label"], "object");
   EXPECT_TRUE(fs::exists(dir.path() / "R/detector_frames/frame_000000_depth.png"));
+}
+
+// --- recorded frames: export and replay --------------------------------------------------------
+
+// An episode's frames exported in the TUM layout and replayed in the same scene with the same
+// config are the same computation: maps, memory, planning records (candidate scores, choices),
+// metrics and trajectory byte for byte.
+TEST_F(Cli, AReplayOfAnExportedEpisodeIsTheEpisode) {
+  const std::string cfg =
+      " --method occamview --set detector.type=segments --set detection_every=2 --budgets 8,16 --set eval.gt_points=3000"
+      " --set eval.gt_density_per_m2=0 --set eval.render_views=1 -q";
+  const Result run_r = run("run --scene box -o R --export-frames E" + cfg);
+  ASSERT_EQ(run_r.rc, 0) << run_r.err;
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "camera.json", "rgb/000015.png", "depth/000015.png"})
+    EXPECT_TRUE(fs::exists(dir.path() / "E" / f)) << f;
+  const Result rep = run("replay E --scene box -o P" + cfg);
+  ASSERT_EQ(rep.rc, 0) << rep.err;
+  for (const char* f : {"map_f8.ply", "map_f16.ply", "objects.json", "planning.jsonl", "metrics.json", "trajectory.txt"}) {
+    const std::string a = slurp(dir.path() / "R" / f), b = slurp(dir.path() / "P" / f);
+    EXPECT_FALSE(a.empty()) << f;
+    EXPECT_TRUE(a == b) << f << " differs between the episode and its replay";
+  }
+  EXPECT_NE(slurp(dir.path() / "P/planning.jsonl").find("\"chosen\""), std::string::npos);
+  EXPECT_GE(nlohmann::json::parse(slurp(dir.path() / "P/objects.json"))["objects"].size(), 1u);
+  // The export directory is never overwritten.
+  EXPECT_REFUSED(run("run --scene box -o R2 --export-frames E" + cfg), "E exists and is not an empty directory");
+}
+
+// A recording as users have them: no exact twins, poses missing for some frames, a colour image
+// without depth, no scene. The replay says what it left out and writes a run directory.
+TEST_F(Cli, ARecordingWithGapsReplaysAndSaysWhatItLeftOut) {
+  ASSERT_EQ(run("run --scene box -o R --export-frames E --budgets 12 --set eval.gt_points=3000 --set eval.gt_density_per_m2=0"
+                " --set eval.render_views=1 -q")
+                .rc,
+            0);
+  fs::remove(dir.path() / "E/poses.txt");
+  fs::remove(dir.path() / "E/occamview_frames.json");
+  for (const auto& e : fs::directory_iterator(dir.path() / "E/depth"))
+    if (e.path().extension() == ".pfm") fs::remove(e.path());
+  // Drop the poses of frames 3 and 4; a colour image at a stamp no depth image is near.
+  std::istringstream gt(slurp(dir.path() / "E/groundtruth.txt"));
+  std::string kept;
+  int n = 0;
+  for (std::string line; std::getline(gt, line);) {
+    if (line[0] != '#' && (n == 3 || n == 4)) {
+      ++n;
+      continue;
+    }
+    if (line[0] != '#') ++n;
+    kept += line + "\n";
+  }
+  write("E/groundtruth.txt", kept);
+  write("E/rgb.txt", slurp(dir.path() / "E/rgb.txt") + "99.0 rgb/000000.png\n");
+  const Result r = run("replay E -o P --every 4 --budgets 10");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_NE(r.err.find("1 of 13 colour and 0 of 12 depth images have no partner"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 frames have no pose"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("replayed 10 frames"), std::string::npos) << r.out;
+  const auto replay = nlohmann::json::parse(slurp(dir.path() / "P/replay.json"));
+  EXPECT_EQ(replay["recorded_frames"], 10);
+  EXPECT_EQ(replay["notes"].size(), 2u);
+  EXPECT_FALSE(replay["evaluated"].get<bool>());
+  EXPECT_TRUE(fs::exists(dir.path() / "P/map_f10.ply"));
+  EXPECT_EQ(planningLinesOf(slurp(dir.path() / "P/planning.jsonl")), 3u);  // frames 0, 4, 8
+  EXPECT_EQ(run("summary P").rc, 0);
+  // What cannot run on recorded frames is refused before anything is written.
+  EXPECT_REFUSED(run("replay E -o Q --set detector.type=oracle"), "oracle reads the simulator's instance image");
+  EXPECT_FALSE(fs::exists(dir.path() / "Q"));
+  EXPECT_REFUSED(run("replay E -o Q --set detector.resolution=600x340"), "detector.resolution");
+}
+
+// The external detector of protocol 2 (the example client's depth masks) in a replay.
+TEST_F(Cli, TheDepthMaskClientRunsInAReplay) {
+  if (std::system("/usr/bin/python3 -c 'import numpy' 2>/dev/null") != 0) GTEST_SKIP() << "needs Debian's python3 with numpy";
+  ASSERT_EQ(run("run --scene box -o R --export-frames E" + std::string(kShort)).rc, 0);
+  const std::string client = std::string(OCCAMVIEW_SOURCE_DIR) + "/examples/detectors/depth_masks.py";
+  const Result r = run("replay E -o P --set detector.type=external --set detector.command='/usr/bin/python3 " + client + "' -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  EXPECT_EQ(r.err.find("warning: detector"), std::string::npos) << r.err;
+  EXPECT_GE(nlohmann::json::parse(slurp(dir.path() / "P/objects.json"))["objects"].size(), 1u);
+}
+
+// The real Kinect frame (TUM RGB-D via Open3D's test data) as a one-frame sequence: YOLOv8n finds
+// its chairs, the model-free segments find objects too, and the memory lifts them.
+TEST_F(Cli, TheRealTumFrameReplaysWithARealDetector) {
+  const std::string d = test::sharedDir() + "/data/rgbd/";
+  const std::string model = test::sharedDir() + "/models/yolov8n_coco_fp32_cv46.onnx";
+  if (!fs::exists(d + "TUM_color.png") || !fs::exists(model)) GTEST_SKIP() << "no ../shared/data/rgbd or YOLOv8n model";
+  const std::string frame =
+      "replay --color " + d + "TUM_color.png --depth " + d + "TUM_depth.png --camera " + d + "camera_primesense.json -q";
+  const Result y = run(frame + " -o Y --set detector.type=yolov8 --set detector.model=" + model);
+  ASSERT_EQ(y.rc, 0) << y.err;
+  const auto objects = nlohmann::json::parse(slurp(dir.path() / "Y/objects.json"))["objects"];
+  int chairs = 0;
+  for (const auto& o : objects) {
+    chairs += o["label"] == "chair";
+    // In front of the camera (+x), within the Kinect's range.
+    EXPECT_GT(o["centroid"][0].get<double>(), 0.5);
+    EXPECT_LT(o["centroid"][0].get<double>(), 5.0);
+  }
+  EXPECT_GE(chairs, 2) << y.out;
+  EXPECT_NE(y.out.find("chair at"), std::string::npos) << y.out;
+  const Result s = run(frame + " -o S");
+  ASSERT_EQ(s.rc, 0) << s.err;
+  EXPECT_GE(nlohmann::json::parse(slurp(dir.path() / "S/objects.json"))["objects"].size(), 3u);
+  EXPECT_TRUE(fs::exists(dir.path() / "S/map_f1.ply"));
 }
 
 // --- YAML that would hang or crash the readers -------------------------------------------------

@@ -40,7 +40,7 @@ TEST(SelectorRegistry, ListsEveryBuiltInAndRejectsUnknownNames) {
 
 TEST(OtherRegistries, NamesAndErrors) {
   EXPECT_EQ(plannerRegistry().namesText(), "rrt | astar");
-  EXPECT_EQ(detectorRegistry().namesText(), "oracle | yolox | yolov8 | external");
+  EXPECT_EQ(detectorRegistry().namesText(), "oracle | yolox | yolov8 | external | segments | union");
   EXPECT_EQ(proxyLocalisationRegistry().namesText(), "detected | random-center | gt-box");
   EXPECT_THROW(detectorRegistry().check("yolo9"), ConfigError);
   try {

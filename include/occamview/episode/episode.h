@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "occamview/episode/episode_config.h"
+#include "occamview/episode/recording.h"
 #include "occamview/eval/eval_cache.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/objects/proxy_localisation.h"
@@ -95,7 +96,21 @@ class Episode {
   /// API's selectors): its name() is the method in metrics.json and config.json's "selector".
   Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
           std::unique_ptr<ViewSelector> selector);
+  /// A replay (docs/replay.md): the frames come from `frames` in order, at their recorded poses and
+  /// camera, instead of being rendered. The occupancy grid, the map, detection and the object
+  /// memory run on them as in an episode, and at each of the source's planning frames the planning
+  /// step runs (pool, IG_geo, the selector's choice, the path to it) and is recorded without moving
+  /// the camera. The largest budget is cut to the source's length. `scene` gives the grid's bounds
+  /// and, when it has geometry, the evaluation (no triangles: no metrics, the maps are still
+  /// written). The oracle and a detector.resolution other than "sensor" need the simulator and
+  /// are refused (ConfigError).
+  Episode(const Scene& scene, EpisodeConfig config, std::string out_dir, std::string scene_dir,
+          std::unique_ptr<FrameSource> frames);
   ~Episode();
+
+  /// Also write every frame in the TUM RGB-D layout to `dir` (FrameExporter), so that a replay of
+  /// it is the same computation as this episode's passive half. Before start().
+  void setFrameExport(const std::string& dir);
 
   /// Where the evaluator's per-scene preparation is cached (eval_cache.h; default: enabled, in
   /// defaultCacheDir()). Results do not depend on it. Before start() (ConfigError after).
@@ -103,6 +118,8 @@ class Episode {
 
   /// Called with every frame as soon as it is rendered (before the grid and map take it in).
   void setFrameObserver(std::function<void(const Frame&)> observer);
+  /// Called after every detection update with its frame, frame index and boxes (sensor pixels).
+  void setDetectionObserver(std::function<void(const Frame&, int, const std::vector<Detection>&)> observer);
 
   // The episode's state, for callers that look between frames (the progress callback, the frame
   // observer, a selector's select()); never while run() is busy elsewhere.
