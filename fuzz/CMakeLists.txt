@@ -1,7 +1,7 @@
 # libFuzzer targets for every parser of outside input (scripts/fuzz builds and runs them; corpora
 # under fuzz/corpus/<target>/). Built only with -DOCCAMVIEW_FUZZ=ON and clang.
 set(OCCAMVIEW_FUZZ_TARGETS fuzz_ply fuzz_scene_dir fuzz_config fuzz_protocol fuzz_planning_dump fuzz_sh3d_xml fuzz_zip
-    fuzz_detector_reply fuzz_tum fuzz_eval_cache)
+    fuzz_detector_reply fuzz_tum fuzz_eval_cache fuzz_recording)
 foreach(t ${OCCAMVIEW_FUZZ_TARGETS})
   add_executable(${t} ${t}.cpp)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)
@@ -16,4 +16,5 @@ target_link_libraries(fuzz_zip PRIVATE occamview_scene)
 target_link_libraries(fuzz_detector_reply PRIVATE occamview_objects)
 target_link_libraries(fuzz_tum PRIVATE occamview_core)
 target_link_libraries(fuzz_eval_cache PRIVATE occamview_eval)
+target_link_libraries(fuzz_recording PRIVATE occamview_episode)
 add_custom_target(fuzz_all DEPENDS ${OCCAMVIEW_FUZZ_TARGETS})

@@ -20,6 +20,7 @@
 #include <thread>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 #include "occamview/core/png_io.h"
 #include "occamview/objects/detector_registry.h"
 
@@ -278,6 +279,11 @@ std::vector<std::uint8_t> parseMask(const nlohmann::json& m, int width, int heig
   }
   if (!m.contains("png") || !m["png"].is_string()) throw FormatError("mask has neither \"png\" nor \"rle\"");
   const std::string path = m["png"].get<std::string>();
+  try {
+    requireRegularFile(path, "mask PNG");  // never a FIFO or a device the reply names
+  } catch (const Error& e) {
+    throw FormatError(std::string("mask: ") + e.what());
+  }
   const std::int64_t id = m.value("id", std::int64_t{1});
   Image<std::uint16_t> ids;
   try {
