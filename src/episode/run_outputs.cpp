@@ -152,9 +152,10 @@ std::string timingsJson(const PhaseTimes& times, const SelectionProfile& profile
   return tj.dump(2) + "\n";
 }
 
-nlohmann::json memoryJson(const ObjectMemory& m) {
+namespace {
+nlohmann::json entriesJson(const std::vector<ObjectEntry>& entries) {
   nlohmann::json a = nlohmann::json::array();
-  for (const auto& o : m.objects()) {
+  for (const auto& o : entries) {
     a.push_back({{"label", o.label},
                  {"weight", o.weight},
                  {"centroid", {o.centroid_W.x(), o.centroid_W.y(), o.centroid_W.z()}},
@@ -166,6 +167,9 @@ nlohmann::json memoryJson(const ObjectMemory& m) {
   }
   return a;
 }
+}  // namespace
+
+nlohmann::json memoryJson(const ObjectMemory& m) { return entriesJson(m.objects()); }
 
 void writeEndOfRunFiles(const std::string& dir, const Scene& scene, const OccupancyGrid& grid,
                         const std::vector<Pose>& trajectory, const CandidatePool& pool,
@@ -217,6 +221,8 @@ void writeObjectFiles(const std::string& dir, const Scene& scene, const Occupanc
   j["detections_run"] = detections_run;
   j["objects"] = memoryJson(memory);
   if (&sel_mem != &memory) j["selection_objects"] = memoryJson(sel_mem);
+  // Confirmation across views: what was seen below η_det and not (yet) confirmed.
+  if (!memory.tentative().empty()) j["tentative"] = entriesJson(memory.tentative());
   j["proxy_variant"] = proxy_variant;
   writeFileAtomically(at("objects.json"), j.dump(2) + "\n");
   // Proxies (final grid) as points and the object boxes as edges, for 3D viewers.

@@ -142,6 +142,21 @@ TEST_F(Cli, TheDepthMaskExampleClientRunsInAnEpisode) {
   EXPECT_TRUE(fs::exists(dir.path() / "R/detector_frames/frame_000000_depth.png"));
 }
 
+// With confirmation on, what was seen too weakly or in too few views is listed as tentative in
+// objects.json and is not in the memory the selector reads.
+TEST_F(Cli, UnconfirmedDetectionsAreListedAsTentative) {
+  const Result r =
+      run("run --scene box -o R --method occamview --set detector.type=segments --set memory.confirm_views=100"
+          " --set memory.confirm_floor=0.01 --set detector.score_threshold=0.99 --budgets 12"
+          " --set eval.gt_points=3000 --set eval.gt_density_per_m2=0 --set eval.render_views=1 -q");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(slurp(dir.path() / "R/objects.json"));
+  EXPECT_TRUE(j["objects"].empty());
+  ASSERT_TRUE(j.contains("tentative"));
+  EXPECT_GE(j["tentative"].size(), 1u);
+  EXPECT_GT(j["tentative"][0]["points"].get<int>(), 0);
+}
+
 // --- recorded frames: export and replay --------------------------------------------------------
 
 // An episode's frames exported in the TUM layout and replayed in the same scene with the same
