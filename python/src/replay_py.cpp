@@ -65,13 +65,14 @@ void bindReplay(py::module_& m) {
            "largest stamp difference in s; depth_scale: depth PNG units per metre (the camera file's, else 5000).")
       .def("__len__", [](const PyReplay& r) { return r.recording->size(); })
       .def_property_readonly("camera", [](const PyReplay& r) { return r.recording->camera(); })
-      .def_property_readonly("notes", [](const PyReplay& r) { return r.recording->notes(); },
-                             "What the reader left out, resampled or assumed.")
+      .def_property_readonly(
+          "notes", [](const PyReplay& r) { return r.recording->notes(); }, "What the reader left out, resampled or assumed.")
       .def(
           "frame",
           [](PyReplay& r, int t) {
             if (t < 0 || t >= r.recording->size()) {
-              throw py::index_error("Replay.frame: " + std::to_string(t) + " is not in 0.." + std::to_string(r.recording->size() - 1));
+              throw py::index_error("Replay.frame: " + std::to_string(t) + " is not in 0.." +
+                                    std::to_string(r.recording->size() - 1));
             }
             return frameToDict(r.recording->frame(t));
           },

@@ -61,7 +61,8 @@ std::map<double, Pose> readPoseMatrices(const std::string& path) {
     float m[12];
     if (!(l >> t)) throw FormatError(path + ":" + std::to_string(n) + ": expected 't r00 r01 r02 tx ... r22 tz'");
     for (float& v : m)
-      if (!(l >> v) || !std::isfinite(v)) throw FormatError(path + ":" + std::to_string(n) + ": expected 12 finite numbers after t");
+      if (!(l >> v) || !std::isfinite(v))
+        throw FormatError(path + ":" + std::to_string(n) + ": expected 12 finite numbers after t");
     Pose p = Pose::Identity();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 4; ++c) p.matrix()(r, c) = m[r * 4 + c];
@@ -114,7 +115,8 @@ RecordingCamera readRecordingCamera(const std::string& path) {
     throw FormatError(path + ": " + e.what());
   }
   const auto num = [&](const nlohmann::json& v, const std::string& field) {
-    if (!v.is_number() || !std::isfinite(v.get<double>())) throw FormatError(path + ": " + field + " is not a number: " + v.dump());
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw FormatError(path + ": " + field + " is not a number: " + v.dump());
     return v.get<double>();
   };
   const auto field = [&](const char* name) {
@@ -244,8 +246,8 @@ Recording::Recording(const std::string& dir, const RecordingOptions& o) {
     }
     if (o.max_frames > 0 && static_cast<int>(items_.size()) >= o.max_frames) break;
     const auto [i, j] = pairs[k];
-    items_.push_back({ta[i], (d / rgb[i].file).string(), (d / depth[j].file).string(),
-                      poses[static_cast<std::size_t>(pose_of[k])].T_W_C});
+    items_.push_back(
+        {ta[i], (d / rgb[i].file).string(), (d / depth[j].file).string(), poses[static_cast<std::size_t>(pose_of[k])].T_W_C});
   }
   if (no_pose > 0) {
     notes_.push_back(std::to_string(no_pose) + " frames have no pose within " + fmtG(o.max_difference, 4) +
@@ -369,7 +371,8 @@ void FrameExporter::add(const Frame& f, int t, bool planning) {
 }
 
 void FrameExporter::finish() {
-  std::string rgb = "# color images\n# timestamp filename\n", depth = "# depth images (16 bit, 5000 per metre)\n# timestamp filename\n";
+  std::string rgb = "# color images\n# timestamp filename\n",
+              depth = "# depth images (16 bit, 5000 per metre)\n# timestamp filename\n";
   std::string poses = "# timestamp r00 r01 r02 tx r10 r11 r12 ty r20 r21 r22 tz (exact camera-to-world matrices)\n";
   std::vector<StampedPose> gt;
   for (const auto& [t, T] : frames_) {

@@ -2,6 +2,8 @@
 // handling of what real recordings get wrong (unassociated frames, missing poses, depth of
 // another size, bad files), each said or refused by name.
 
+#include "occamview/episode/recording.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +14,6 @@
 #include "occamview/core/error.h"
 #include "occamview/core/png_io.h"
 #include "occamview/core/trajectory_io.h"
-#include "occamview/episode/recording.h"
 #include "test_utils.h"
 
 namespace occamview {
@@ -103,7 +104,7 @@ TEST(Recording, FramesWithoutPoseOrPartnerAreLeftOutAndSaid) {
   EXPECT_DOUBLE_EQ(r.stamp(2), 0.1 * 3);
   const Frame f = r.frame(2);
   EXPECT_FLOAT_EQ(f.T_W_C.translation().x(), 3.f);
-  EXPECT_FLOAT_EQ(f.depth.at(0, 0), 0.f);                    // the hole stays a hole
+  EXPECT_FLOAT_EQ(f.depth.at(0, 0), 0.f);                     // the hole stays a hole
   EXPECT_FLOAT_EQ(f.depth.at(5, 3), (5000 + 1500) / 5000.f);  // TUM's 5000 per metre
   EXPECT_EQ(f.rgb.at(1, 1, 2), 30);
   ASSERT_EQ(r.notes().size(), 2u);
@@ -172,7 +173,8 @@ TEST(Recording, BadFilesAreNamed) {
 
 TEST(Recording, OpenThreeDCameraFilesAreRead) {
   test::TempDir dir;
-  std::ofstream(dir.str("c.json")) << R"({"width": 640, "height": 480, "intrinsic_matrix": [525, 0, 0, 0, 526, 0, 319.5, 239.5, 1]})";
+  std::ofstream(dir.str("c.json"))
+      << R"({"width": 640, "height": 480, "intrinsic_matrix": [525, 0, 0, 0, 526, 0, 319.5, 239.5, 1]})";
   const RecordingCamera c = readRecordingCamera(dir.str("c.json"));
   EXPECT_EQ(c.camera.width, 640);
   EXPECT_FLOAT_EQ(c.camera.fx, 525.f);

@@ -8,9 +8,9 @@
 #include <utility>
 #include <vector>
 
+#include "occamview/core/aabb.h"
 #include "occamview/core/camera.h"
 #include "occamview/core/frame.h"
-#include "occamview/core/aabb.h"
 #include "occamview/core/image.h"
 #include "occamview/core/pose.h"
 
@@ -56,8 +56,8 @@ std::vector<std::pair<std::size_t, std::size_t>> associateStamps(const std::vect
                                                                  double max_difference);
 
 struct RecordingOptions {
-  std::string camera_file;      ///< empty: DIR/camera.json
-  std::string trajectory_file;  ///< empty: DIR/groundtruth.txt
+  std::string camera_file;       ///< empty: DIR/camera.json
+  std::string trajectory_file;   ///< empty: DIR/groundtruth.txt
   double max_difference = 0.02;  ///< s, the association's largest stamp difference (TUM's default)
   double depth_scale = 0;        ///< depth PNG units per metre; 0: the camera file's, else 5000 (TUM)
   int every = 0;                 ///< a planning step every N frames; 0: the export's own steps, else 10
