@@ -298,10 +298,11 @@ Frame Recording::frame(int t) {
     rgb = std::move(c);
   }
   if (rgb.width() != camera_.width || rgb.height() != camera_.height) {
+    const int w0 = rgb.width(), h0 = rgb.height();
     rgb = resampled(rgb, camera_.width, camera_.height, it.rgb);
     if (!said_rgb_size_) {
-      notes_.push_back("colour images of " + sizeText(readPng8(it.rgb).width(), readPng8(it.rgb).height()) +
-                       " resampled to the camera's " + sizeText(camera_.width, camera_.height));
+      notes_.push_back("colour images of " + sizeText(w0, h0) + " resampled to the camera's " +
+                       sizeText(camera_.width, camera_.height) + " (nearest pixel)");
       said_rgb_size_ = true;
     }
   }

@@ -134,6 +134,15 @@ TEST(Recording, DepthOfAnotherSizeIsResampledOrRefused) {
   }
   ASSERT_EQ(r.notes().size(), 1u);
   EXPECT_NE(r.notes()[0].find("depth images of 16x12 resampled to the camera's 8x6"), std::string::npos) << r.notes()[0];
+  TumWriter small{dir};
+  small.rgb_w = 4, small.rgb_h = 3;  // colour at half the camera's size: resampled too
+  small.write(2, 0, {0, 1});
+  Recording rs(dir.str("rec"), RecordingOptions{});
+  const Frame fs = rs.frame(1);
+  EXPECT_EQ(fs.rgb.width(), 8);
+  EXPECT_EQ(fs.rgb.at(7, 5, 0), 10);
+  ASSERT_EQ(rs.notes().size(), 1u);
+  EXPECT_NE(rs.notes()[0].find("colour images of 4x3 resampled to the camera's 8x6"), std::string::npos) << rs.notes()[0];
   TumWriter odd{dir};
   odd.depth_w = 10, odd.depth_h = 4;  // another aspect ratio: refused by name
   odd.write(1, 0, {0});
