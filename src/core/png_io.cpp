@@ -155,15 +155,17 @@ Image<std::uint16_t> readPng16(const std::string& path) {
   return img;
 }
 
-Image<std::uint16_t> depthToMillimetres(const DepthImage& depth) {
-  Image<std::uint16_t> mm(depth.width(), depth.height(), 1);
+Image<std::uint16_t> depthToUnits(const DepthImage& depth, double units_per_metre) {
+  Image<std::uint16_t> out(depth.width(), depth.height(), 1);
   for (std::size_t i = 0; i < depth.size(); ++i) {
     const float d = depth.data()[i];
-    const double v = d > 0.f ? std::round(static_cast<double>(d) * 1000.0) : 0.0;
-    mm.data()[i] = static_cast<std::uint16_t>(std::min(v, 65535.0));
+    const double v = d > 0.f ? std::round(static_cast<double>(d) * units_per_metre) : 0.0;
+    out.data()[i] = static_cast<std::uint16_t>(std::min(v, 65535.0));
   }
-  return mm;
+  return out;
 }
+
+Image<std::uint16_t> depthToMillimetres(const DepthImage& depth) { return depthToUnits(depth, 1000.0); }
 
 ImageRgb8 colorizeInstances(const InstanceImage& instance) {
   ImageRgb8 out(instance.width(), instance.height(), 3);

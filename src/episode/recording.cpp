@@ -360,12 +360,7 @@ void FrameExporter::add(const Frame& f, int t, bool planning) {
   std::snprintf(name, sizeof name, "%06d", t);
   const fs::path d(dir_);
   writePng8((d / "rgb" / (std::string(name) + ".png")).string(), f.rgb);
-  Image<std::uint16_t> mm(f.depth.width(), f.depth.height(), 1);
-  for (std::size_t i = 0; i < f.depth.size(); ++i) {
-    const float z = f.depth.data()[i];
-    mm.data()[i] = z > 0 && std::isfinite(z) ? static_cast<std::uint16_t>(std::min(65535.0, std::round(z * 5000.0))) : 0;
-  }
-  writePng16((d / "depth" / (std::string(name) + ".png")).string(), mm);
+  writePng16((d / "depth" / (std::string(name) + ".png")).string(), depthToUnits(f.depth, 5000.0));
   writePfm((d / "depth" / (std::string(name) + ".pfm")).string(), f.depth);
   frames_.emplace_back(t, f.T_W_C);
   if (planning) planning_.push_back(t);

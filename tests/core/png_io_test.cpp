@@ -40,6 +40,10 @@ TEST(PngIo, DepthMillimetres) {
   EXPECT_EQ(mm.at(0, 0), 0);
   EXPECT_EQ(mm.at(1, 0), 1234);
   EXPECT_EQ(mm.at(2, 0), 65535);
+  const auto tum = depthToUnits(d, 5000.0);  // the TUM RGB-D scale
+  EXPECT_EQ(tum.at(0, 0), 0);
+  EXPECT_EQ(tum.at(1, 0), 6172);
+  EXPECT_EQ(tum.at(2, 0), 65535);
 }
 
 TEST(PngIo, BadFilesAreClearErrors) {

@@ -18,7 +18,10 @@ Image<std::uint8_t> readPng8(const std::string& path);
 /// Reads a 16-bit single-channel PNG. Throws FormatError naming the path on another layout.
 Image<std::uint16_t> readPng16(const std::string& path);
 
-/// Depth in metres → 16-bit millimetres (rounded; 0 stays 0; values above 65.535 m clamp).
+/// Depth in metres → 16-bit units of 1 / units_per_metre m (rounded; 0 and NaN become 0; values
+/// above 65535 units clamp): 1000 for millimetres, 5000 for the TUM RGB-D convention.
+Image<std::uint16_t> depthToUnits(const DepthImage& depth, double units_per_metre);
+/// depthToUnits(depth, 1000).
 Image<std::uint16_t> depthToMillimetres(const DepthImage& depth);
 /// A false-colour view of an instance image (a fixed hash colour per id, black for -1).
 ImageRgb8 colorizeInstances(const InstanceImage& instance);
