@@ -284,11 +284,20 @@ bool Recording::planningFrame(int t) const {
   return t % every_ == 0;
 }
 
-Frame Recording::frame(int t) {
-  const Item& it = items_.at(static_cast<std::size_t>(t));
-  Frame f;
-  f.camera = camera_;
-  f.T_W_C = it.T_W_C;
+template <typename T>
+Image<T> Recording::toCameraSize(Image<T> image, const std::string& file, const char* what, bool& said) {
+  if (image.width() == camera_.width && image.height() == camera_.height) return image;
+  const int w0 = image.width(), h0 = image.height();
+  image = resampled(image, camera_.width, camera_.height, file);
+  if (!said) {
+    notes_.push_back(std::string(what) + " images of " + sizeText(w0, h0) + " resampled to the camera's " +
+                     sizeText(camera_.width, camera_.height) + " (nearest pixel)");
+    said = true;
+  }
+  return image;
+}
+
+ImageRgb8 Recording::colourOf(const Item& it) {
   ImageRgb8 rgb = readPng8(it.rgb);
   if (rgb.channels() == 1) {
     ImageRgb8 c(rgb.width(), rgb.height(), 3);
@@ -297,17 +306,11 @@ Frame Recording::frame(int t) {
         for (int k = 0; k < 3; ++k) c.at(x, y, k) = rgb.at(x, y);
     rgb = std::move(c);
   }
-  if (rgb.width() != camera_.width || rgb.height() != camera_.height) {
-    const int w0 = rgb.width(), h0 = rgb.height();
-    rgb = resampled(rgb, camera_.width, camera_.height, it.rgb);
-    if (!said_rgb_size_) {
-      notes_.push_back("colour images of " + sizeText(w0, h0) + " resampled to the camera's " +
-                       sizeText(camera_.width, camera_.height) + " (nearest pixel)");
-      said_rgb_size_ = true;
-    }
-  }
-  f.rgb = std::move(rgb);
-  // Depth: the exact float twin of an export when it lies beside the PNG, else the 16-bit PNG.
+  return toCameraSize(std::move(rgb), it.rgb, "colour", said_rgb_size_);
+}
+
+DepthImage Recording::depthOf(const Item& it) {
+  // The exact float twin of an export when it lies beside the PNG, else the 16-bit PNG.
   fs::path pfm(it.depth);
   pfm.replace_extension(".pfm");
   DepthImage depth;
@@ -319,22 +322,24 @@ Frame Recording::frame(int t) {
     for (std::size_t i = 0; i < raw.size(); ++i)
       depth.data()[i] = raw.data()[i] == 0 ? 0.f : static_cast<float>(raw.data()[i] / depth_scale_);
   }
-  if (depth.width() != camera_.width || depth.height() != camera_.height) {
-    const int w0 = depth.width(), h0 = depth.height();
-    depth = resampled(depth, camera_.width, camera_.height, it.depth);
-    if (!said_depth_size_) {
-      notes_.push_back("depth images of " + sizeText(w0, h0) + " resampled to the camera's " +
-                       sizeText(camera_.width, camera_.height) + " (nearest pixel)");
-      said_depth_size_ = true;
-    }
-  }
-  f.depth = std::move(depth);
+  return toCameraSize(std::move(depth), it.depth, "depth", said_depth_size_);
+}
+
+Frame Recording::frame(int t) {
+  const Item& it = items_.at(static_cast<std::size_t>(t));
+  Frame f;
+  f.camera = camera_;
+  f.T_W_C = it.T_W_C;
+  f.rgb = colourOf(it);
+  f.depth = depthOf(it);
   f.instance = InstanceImage(camera_.width, camera_.height, 1, -1);
   return f;
 }
 
 Aabb Recording::pointBounds() {
   Aabb b;
+  // Whole frames, colour included: a file that cannot be read stops the replay here, before any
+  // output is written.
   for (int t = 0; t < size(); ++t) {
     const Frame f = frame(t);
     b.extend(f.T_W_C.translation());

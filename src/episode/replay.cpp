@@ -35,7 +35,7 @@ ReplayResult replayRecording(const ReplayOptions& o, const std::atomic<bool>* st
     b.min -= Vec3f::Constant(o.bounds_margin_m);
     b.max += Vec3f::Constant(o.bounds_margin_m);
     scene.bounds_W = b;
-    scene.start_T_W_C = recording->frame(0).T_W_C;
+    scene.start_T_W_C = recording->pose(0);
   }
   Episode episode(scene, o.config, o.out_dir, o.scene_dir, std::move(rec));  // validates before a file is written
   episode.setCache(o.cache);

@@ -89,6 +89,7 @@ class Recording : public FrameSource {
   /// The recording's timestamps (frame order) and the frames' bounds: every valid depth pixel
   /// (every 4th row and column) and camera position, for the grid of a replay without a scene.
   double stamp(int t) const { return items_.at(static_cast<std::size_t>(t)).t; }
+  const Pose& pose(int t) const { return items_.at(static_cast<std::size_t>(t)).T_W_C; }
   Aabb pointBounds();
 
  private:
@@ -97,6 +98,12 @@ class Recording : public FrameSource {
     std::string rgb, depth;
     Pose T_W_C = Pose::Identity();
   };
+  /// An image at the camera's size: as it is, or resampled and said once per kind (`said`).
+  template <typename T>
+  Image<T> toCameraSize(Image<T> image, const std::string& file, const char* what, bool& said);
+  ImageRgb8 colourOf(const Item& it);  ///< 3 channels, grey expanded
+  DepthImage depthOf(const Item& it);  ///< metres, 0 = none
+
   PinholeCamera camera_;
   double depth_scale_ = 5000;
   std::vector<Item> items_;
