@@ -216,29 +216,20 @@ int replayCommand(ReplayCliOptions& o) {
   if (o.boxes) writeFileAtomically(o.run.out_dir + "/detections.jsonl", detections);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   for (const auto& n : r.notes) std::cerr << "replay: " << n << "\n";
-  const std::string planning = o.run.out_dir + "/planning.jsonl";
   int steps = 0, changed = 0;
   std::size_t objects = 0;
-  {
-    std::ifstream in(planning);
-    for (std::string line; std::getline(in, line);) {
-      const auto j = nlohmann::json::parse(line);
-      ++steps;
-      if (j.contains("objects")) objects = j["objects"].get<std::size_t>();
-      if (j.value("changed_choice", false)) ++changed;
-    }
+  for (const auto& j : readPlanningLog(o.run.out_dir + "/planning.jsonl")) {
+    ++steps;
+    if (j.contains("objects")) objects = j["objects"].get<std::size_t>();
+    if (j.value("changed_choice", false)) ++changed;
   }
   std::cout << "replayed " << r.frames << " frames in " << fmt(s, 1) << " s (" << fmt(1000.0 * s / std::max(1, r.frames), 0)
             << " ms a frame): " << steps << " planning steps, " << changed << " where OccamView changed the geometric choice, "
             << objects << " objects in memory\n";
-  const std::string objects_file = o.run.out_dir + "/objects.json";
-  if (std::filesystem::exists(objects_file)) {
-    const auto j = nlohmann::json::parse(readTextFile(objects_file, "objects file"));
-    for (const auto& ob : j["objects"]) {
-      const auto& c = ob["centroid"];
-      std::cout << "  " << ob["label"].get<std::string>() << " at (" << fmt(c[0].get<double>()) << ", " << fmt(c[1].get<double>())
-                << ", " << fmt(c[2].get<double>()) << ") m, weight " << fmt(ob["weight"].get<double>()) << "\n";
-    }
+  for (const ObjectEntry& ob : r.objects) {
+    const Vec3d& c = ob.centroid_W;
+    std::cout << "  " << ob.label << " at (" << fmt(c.x()) << ", " << fmt(c.y()) << ", " << fmt(c.z()) << ") m, weight "
+              << fmt(ob.weight) << "\n";
   }
   std::cout << "results in " << o.run.out_dir << " (planning.jsonl, objects.json, map_fB.ply, replay.json)\n";
   if (r.episode.interrupted) return 130;

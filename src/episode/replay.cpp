@@ -45,6 +45,7 @@ ReplayResult replayRecording(const ReplayOptions& o, const std::atomic<bool>* st
   r.episode = episode.run(stop, progress);
   r.notes = recording->notes();
   r.frames = r.episode.frames;
+  if (const ObjectMemory* m = episode.objectMemory()) r.objects = m->objects();
   std::vector<int> planning;
   for (int t = 0; t < recording->size(); ++t)
     if (recording->planningFrame(t)) planning.push_back(t);

@@ -31,6 +31,7 @@ struct ReplayResult {
   EpisodeResult episode;
   std::vector<std::string> notes;  ///< what the reader left out, resampled or assumed
   int frames = 0;
+  std::vector<ObjectEntry> objects;  ///< the object memory at the end (objects.json's "objects")
 };
 
 /// Reads the recording, checks everything before a file is written, runs the replay episode and
