@@ -129,13 +129,18 @@ void BM_MappingCall(benchmark::State& state) {
     m.copyFrom(fx.map);
     state.ResumeTiming();
     Adam adam({{&m.means, 1e-4}, {&m.rgb, 2.5e-3}, {&m.opacity_logits, 0.05}, {&m.log_scales, 1e-3}});
+    // As Mapper::optimise runs it: the buffers of the call reused by its iterations.
+    RenderOutput<float> out;
+    LossResult<float> loss;
+    GaussianGrads<float> gr;
+    const int threads = static_cast<int>(state.range(0));
     for (int it = 0; it < 15; ++it) {
       const auto g = paramsOf(m);
-      const auto out = r.forward(g, fx.view.camera, fx.view.T_W_C);
-      const auto loss =
-          mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width, fx.view.camera.height);
-      const auto gr = r.backward(g, fx.view.camera, fx.view.T_W_C, out, loss.d_color, loss.d_depth, {});
-      adam.step({&gr.means, &gr.rgb, &gr.opacity_logits, &gr.log_scales});
+      r.forward(g, fx.view.camera, fx.view.T_W_C, out);
+      mappingLoss(out.color, out.depth, fx.gt_rgb, fx.view.depth.values(), fx.view.camera.width, fx.view.camera.height, {},
+                  threads, loss);
+      r.backward(g, fx.view.camera, fx.view.T_W_C, out, loss.d_color, loss.d_depth, {}, gr);
+      adam.step({&gr.means, &gr.rgb, &gr.opacity_logits, &gr.log_scales}, threads);
     }
   }
 }

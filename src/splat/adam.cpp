@@ -1,5 +1,7 @@
 #include "occamview/splat/adam.h"
 
+#include <omp.h>
+
 #include <cmath>
 #include <string>
 
@@ -16,7 +18,7 @@ Adam::Adam(std::vector<AdamGroup> groups, double beta1, double beta2, double eps
   }
 }
 
-void Adam::step(const std::vector<const std::vector<float>*>& grads) {
+void Adam::step(const std::vector<const std::vector<float>*>& grads, int threads) {
   if (grads.size() != groups_.size()) throw ConfigError("Adam: gradient groups do not match the parameter groups");
   ++t_;
   const double bc1 = 1.0 - std::pow(b1_, t_), bc2 = 1.0 - std::pow(b2_, t_);
@@ -36,7 +38,8 @@ void Adam::step(const std::vector<const std::vector<float>*>& grads) {
     float* pp = p.data();
     const float* gg = g.data();
     const std::size_t n = p.size();
-#pragma omp simd
+    const int nth = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel for simd schedule(static) num_threads(nth) if (nth > 1 && n >= 65536)
     for (std::size_t i = 0; i < n; ++i) {
       m[i] = b1 * m[i] + (1 - b1) * gg[i];
       v[i] = b2 * v[i] + (1 - b2) * gg[i] * gg[i];

@@ -1,5 +1,8 @@
 #include "occamview/splat/loss.h"
 
+#include <omp.h>
+
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -22,136 +25,220 @@ std::array<double, kWin> gaussianWindow() {
   return w;
 }
 
-// Same-size separable convolution with the symmetric window, zero padding; one channel read with
-// `stride` (3 for a channel of an RGB image), written densely. Rows are copied into a zero-padded
-// buffer so both passes are plain multiply-adds over contiguous x (they vectorise).
+// Same-size separable convolution with the symmetric window and zero padding, as two passes; each
+// output is the window's taps summed in order from 0 (k = 0 … 10), a product and an add per tap
+// (the order every version of this loss has used, so the values do not depend on the layout).
+// The horizontal pass of one row: `in` read with `stride` (3 for a channel of an RGB image),
+// copied into the zero-padded `pad` (kWin − 1 more than the row), written densely to `out`.
 template <typename T>
-void blur(const T* in, T* out, int W, int H, int stride, std::vector<T>& tmp) {
-  static const std::array<double, kWin> wd = gaussianWindow();
-  T w[kWin];
-  for (int k = 0; k < kWin; ++k) w[k] = static_cast<T>(wd[k]);
-  tmp.assign(static_cast<std::size_t>(W) * H, T(0));
-  std::vector<T> pad(static_cast<std::size_t>(W) + 2 * kHalf, T(0));
-  for (int y = 0; y < H; ++y) {
-    for (int x = 0; x < W; ++x) pad[x + kHalf] = in[(static_cast<std::size_t>(y) * W + x) * stride];
-    T* row = &tmp[static_cast<std::size_t>(y) * W];
-    for (int k = 0; k < kWin; ++k) {
-      const T wk = w[k];
-      const T* src = pad.data() + k;
+[[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const T* w, T* pad, T* out) {
+  for (int x = 0; x < W; ++x) pad[x + kHalf] = in[static_cast<std::size_t>(x) * stride];
+  for (int x = 0; x < W; ++x) out[x] = T(0);
+  for (int k = 0; k < kWin; ++k) {
+    const T wk = w[k];
+    const T* src = pad + k;
 #pragma omp simd
-      for (int x = 0; x < W; ++x) row[x] += wk * src[x];
-    }
-  }
-  for (int y = 0; y < H; ++y) {
-    T* row = out + static_cast<std::size_t>(y) * W;
-    for (int x = 0; x < W; ++x) row[x] = T(0);
-    for (int k = -kHalf; k <= kHalf; ++k) {
-      const int yy = y + k;
-      if (yy < 0 || yy >= H) continue;
-      const T wk = w[k + kHalf];
-      const T* src = &tmp[static_cast<std::size_t>(yy) * W];
-#pragma omp simd
-      for (int x = 0; x < W; ++x) row[x] += wk * src[x];
-    }
+    for (int x = 0; x < W; ++x) out[x] += wk * src[x];
   }
 }
+
+// The vertical pass for output row y of a plane of H rows (W a row) into `out` (row y).
+template <typename T>
+[[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const T* w, T* out) {
+  const int k0 = std::max(-kHalf, -y), k1 = std::min(kHalf, H - 1 - y);
+  const T* src = plane + static_cast<std::size_t>(y) * W;
+  for (int x = 0; x < W; ++x) out[x] = T(0);
+  for (int k = k0; k <= k1; ++k) {
+    const T wk = w[k + kHalf];
+    const T* r = src + static_cast<std::ptrdiff_t>(k) * W;
+#pragma omp simd
+    for (int x = 0; x < W; ++x) out[x] += wk * r[x];
+  }
+}
+
+// Row `row` of `count` planes (n values apart) through the vertical pass, into consecutive rows of `out`.
+template <typename T>
+void blurColumns(const T* planes, int count, std::size_t n, int W, int H, int row, const T* w, T* out) {
+  for (int q = 0; q < count; ++q) blurColumn(planes + q * n, W, H, row, w, out + static_cast<std::size_t>(q) * W);
+}
+
+template <typename T>
+std::array<T, kWin> windowOf() {
+  static const std::array<double, kWin> wd = gaussianWindow();
+  std::array<T, kWin> w{};
+  for (int k = 0; k < kWin; ++k) w[k] = static_cast<T>(wd[k]);
+  return w;
+}
+
+// Working planes of one SSIM evaluation, kept between calls by the calling thread.
+template <typename T>
+struct SsimPlanes {
+  std::vector<T> h;  // [3 channels][5 moments: x, y, x², y², xy][H][W], horizontally blurred
+  std::vector<T> g;  // [3][3 partials][H][W]: the partials, then (horizontally blurred) gh
+  std::vector<T> gh;
+  std::vector<T> s;  // [3][H][W] per-pixel SSIM
+};
 
 }  // namespace
 
 template <typename T>
-T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vector<T>* grad) {
+T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vector<T>* grad, int threads) {
   const std::size_t n = static_cast<std::size_t>(W) * H;
   if (x.size() != 3 * n || y.size() != 3 * n) throw ConfigError("ssim: images must be W x H x 3");
   const T C1 = T(0.01 * 0.01), C2 = T(0.03 * 0.03);
-  if (grad) grad->assign(3 * n, T(0));
-  T totals[3] = {0, 0, 0};
+  const std::array<T, kWin> win = windowOf<T>();
+  const T* w = win.data();
+  if (grad) grad->resize(3 * n);
   const T inv = T(1) / static_cast<T>(3 * n);
-  // Channels are independent; their totals are summed in channel order (deterministic).
-#pragma omp parallel for schedule(static, 1) num_threads(3)
-  for (int ch = 0; ch < 3; ++ch) {
-    std::vector<T> mx(n), my(n), mxx(n), myy(n), mxy(n), xx(n), yy(n), xy(n), tmp;
-    std::vector<T> ga(n), gb(n), gc(n), ba(n), bb(n), bc(n);
-    T& total = totals[ch];
-    for (std::size_t i = 0; i < n; ++i) {
-      const T a = x[3 * i + ch], b = y[3 * i + ch];
-      xx[i] = a * a;
-      yy[i] = b * b;
-      xy[i] = a * b;
+  thread_local SsimPlanes<T> planes;  // the caller's thread; OpenMP workers use the pointers
+  planes.h.resize(15 * n);
+  planes.s.resize(3 * n);
+  if (grad) {
+    planes.g.resize(9 * n);
+    planes.gh.resize(9 * n);
+  }
+  T *hp = planes.h.data(), *sp = planes.s.data(), *gp = planes.g.data(), *ghp = planes.gh.data();
+  const int nth = threads > 0 ? threads : omp_get_max_threads();
+  // Every output element is computed by the same operations whichever thread does it, so the
+  // result does not depend on the thread count.
+#pragma omp parallel num_threads(nth)
+  {
+    std::vector<T> pad(static_cast<std::size_t>(W) + 2 * kHalf, T(0)), sq(static_cast<std::size_t>(W) * 3);
+    // Horizontal pass of the five moments of each channel.
+#pragma omp for schedule(static)
+    for (int r = 0; r < 3 * H; ++r) {
+      const int ch = r / H, row = r % H;
+      const std::size_t o = static_cast<std::size_t>(row) * W;
+      const T* xr = x.data() + 3 * o + ch;
+      const T* yr = y.data() + 3 * o + ch;
+      T* xx = sq.data();
+      T* yy = xx + W;
+      T* xy = yy + W;
+      for (int c = 0; c < W; ++c) {
+        const T a = xr[3 * c], b = yr[3 * c];
+        xx[c] = a * a;
+        yy[c] = b * b;
+        xy[c] = a * b;
+      }
+      T* h = hp + 5 * n * ch + o;
+      blurRow(xr, 3, W, w, pad.data(), h);
+      blurRow(yr, 3, W, w, pad.data(), h + n);
+      blurRow(xx, 1, W, w, pad.data(), h + 2 * n);
+      blurRow(yy, 1, W, w, pad.data(), h + 3 * n);
+      blurRow(xy, 1, W, w, pad.data(), h + 4 * n);
     }
-    blur(x.data() + ch, mx.data(), W, H, 3, tmp);
-    blur(y.data() + ch, my.data(), W, H, 3, tmp);
-    blur(xx.data(), mxx.data(), W, H, 1, tmp);
-    blur(yy.data(), myy.data(), W, H, 1, tmp);
-    blur(xy.data(), mxy.data(), W, H, 1, tmp);
-    for (std::size_t i = 0; i < n; ++i) {
-      const T ux = mx[i], uy = my[i];
-      const T sx = mxx[i] - ux * ux, sy = myy[i] - uy * uy, sxy = mxy[i] - ux * uy;
-      const T N1 = 2 * ux * uy + C1, N2 = 2 * sxy + C2, D1 = ux * ux + uy * uy + C1, D2 = sx + sy + C2;
-      const T s = (N1 * N2) / (D1 * D2);
-      total += s;
-      if (grad) {
-        // Partials of this pixel's SSIM by the blurred moments of x: G*x, G*x², G*xy.
-        ga[i] = inv * ((2 * uy * (N2 - N1)) / (D1 * D2) - 2 * ux * s * (T(1) / D1 - T(1) / D2));
-        gb[i] = inv * (-s / D2);
-        gc[i] = inv * (2 * N1 / (D1 * D2));
+    // Vertical pass, then each pixel's SSIM and its partials by the blurred moments of x.
+    std::vector<T> m(5 * static_cast<std::size_t>(W));
+#pragma omp for schedule(static)
+    for (int r = 0; r < 3 * H; ++r) {
+      const int ch = r / H, row = r % H;
+      const std::size_t o = static_cast<std::size_t>(row) * W;
+      blurColumns(hp + 5 * n * ch, 5, n, W, H, row, w, m.data());
+      const T *mx = m.data(), *my = mx + W, *mxx = my + W, *myy = mxx + W, *mxy = myy + W;
+      T* s_out = sp + n * ch + o;
+      T *ga = gp + 3 * n * ch + o, *gb = ga + n, *gc = gb + n;
+#pragma omp simd
+      for (int c = 0; c < W; ++c) {
+        const T ux = mx[c], uy = my[c];
+        const T sx = mxx[c] - ux * ux, sy = myy[c] - uy * uy, sxy = mxy[c] - ux * uy;
+        const T N1 = 2 * ux * uy + C1, N2 = 2 * sxy + C2, D1 = ux * ux + uy * uy + C1, D2 = sx + sy + C2;
+        const T s = (N1 * N2) / (D1 * D2);
+        s_out[c] = s;
+        if (grad) {
+          ga[c] = inv * ((2 * uy * (N2 - N1)) / (D1 * D2) - 2 * ux * s * (T(1) / D1 - T(1) / D2));
+          gb[c] = inv * (-s / D2);
+          gc[c] = inv * (2 * N1 / (D1 * D2));
+        }
       }
     }
     if (grad) {
       // The adjoint of the zero-padded symmetric blur is the same blur.
-      blur(ga.data(), ba.data(), W, H, 1, tmp);
-      blur(gb.data(), bb.data(), W, H, 1, tmp);
-      blur(gc.data(), bc.data(), W, H, 1, tmp);
-      for (std::size_t i = 0; i < n; ++i) {
-        (*grad)[3 * i + ch] = ba[i] + 2 * x[3 * i + ch] * bb[i] + y[3 * i + ch] * bc[i];
+#pragma omp for schedule(static)
+      for (int r = 0; r < 9 * H; ++r) {
+        const std::size_t plane = static_cast<std::size_t>(r / H), o = static_cast<std::size_t>(r % H) * W;
+        blurRow(gp + plane * n + o, 1, W, w, pad.data(), ghp + plane * n + o);
+      }
+#pragma omp for schedule(static)
+      for (int r = 0; r < 3 * H; ++r) {
+        const int ch = r / H;
+        const std::size_t o = static_cast<std::size_t>(r % H) * W;
+        blurColumns(ghp + 3 * n * ch, 3, n, W, H, r % H, w, m.data());
+        const T *ba = m.data(), *bb = ba + W, *bc = bb + W;
+        const T* xr = x.data() + 3 * o + ch;
+        const T* yr = y.data() + 3 * o + ch;
+        T* out = grad->data() + 3 * o + ch;
+        for (int c = 0; c < W; ++c) out[3 * c] = ba[c] + 2 * xr[3 * c] * bb[c] + yr[3 * c] * bc[c];
       }
     }
+  }
+  // The channels' totals in pixel order, summed in channel order (deterministic).
+  T totals[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i) {
+    totals[0] += sp[i];
+    totals[1] += sp[n + i];
+    totals[2] += sp[2 * n + i];
   }
   return (totals[0] + totals[1] + totals[2]) * inv;
 }
 
 template <typename T>
-LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
-                          const std::vector<T>& gt_depth, int W, int H, const LossWeights& w) {
+void mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
+                 const std::vector<T>& gt_depth, int W, int H, const LossWeights& w, int threads, LossResult<T>& r) {
   const std::size_t n = static_cast<std::size_t>(W) * H;
   if (color.size() != 3 * n || gt_color.size() != 3 * n || depth.size() != n || gt_depth.size() != n) {
     throw ConfigError("mappingLoss: image sizes do not match " + std::to_string(W) + "x" + std::to_string(H));
   }
-  LossResult<T> r;
-  r.d_color.assign(3 * n, T(0));
-  r.d_depth.assign(n, T(0));
+  r.d_color.resize(3 * n);
+  r.d_depth.resize(n);
   const T wl1 = static_cast<T>(w.color * (1 - w.ssim_lambda)), wss = static_cast<T>(w.color * w.ssim_lambda);
+  const T n3 = static_cast<T>(3 * n);
   T l1 = 0;
+  for (std::size_t i = 0; i < 3 * n; ++i) l1 += std::abs(color[i] - gt_color[i]);
+  r.l1_color = l1 / n3;
+  thread_local std::vector<T> gs;
+  r.ssim = ssim(color, gt_color, W, H, &gs, threads);
+#pragma omp simd
   for (std::size_t i = 0; i < 3 * n; ++i) {
     const T d = color[i] - gt_color[i];
-    l1 += std::abs(d);
-    r.d_color[i] = wl1 * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / static_cast<T>(3 * n);
+    r.d_color[i] = wl1 * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / n3 - wss * gs[i];
   }
-  r.l1_color = l1 / static_cast<T>(3 * n);
-  std::vector<T> gs;
-  r.ssim = ssim(color, gt_color, W, H, &gs);
-  for (std::size_t i = 0; i < 3 * n; ++i) r.d_color[i] -= wss * gs[i];
   std::size_t valid = 0;
   for (std::size_t i = 0; i < n; ++i) valid += gt_depth[i] > 0;
   T l1d = 0;
+  r.l1_depth = 0;
   if (valid > 0) {
     for (std::size_t i = 0; i < n; ++i) {
-      if (!(gt_depth[i] > 0)) continue;
-      const T d = depth[i] - gt_depth[i];
-      l1d += std::abs(d);
-      r.d_depth[i] = static_cast<T>(w.depth) * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / static_cast<T>(valid);
+      if (gt_depth[i] > 0) l1d += std::abs(depth[i] - gt_depth[i]);
     }
-    r.l1_depth = l1d / static_cast<T>(valid);
+    const T wd = static_cast<T>(w.depth), nv = static_cast<T>(valid);
+#pragma omp simd
+    for (std::size_t i = 0; i < n; ++i) {
+      const T d = depth[i] - gt_depth[i];
+      r.d_depth[i] = gt_depth[i] > 0 ? wd * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / nv : T(0);
+    }
+    r.l1_depth = l1d / nv;
+  } else {
+    std::fill(r.d_depth.begin(), r.d_depth.end(), T(0));
   }
   r.total = wl1 * r.l1_color + wss * (T(1) - r.ssim) + static_cast<T>(w.depth) * r.l1_depth;
+}
+
+template <typename T>
+LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
+                          const std::vector<T>& gt_depth, int W, int H, const LossWeights& w, int threads) {
+  LossResult<T> r;
+  mappingLoss(color, depth, gt_color, gt_depth, W, H, w, threads, r);
   return r;
 }
 
-template float ssim<float>(const std::vector<float>&, const std::vector<float>&, int, int, std::vector<float>*);
-template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int, std::vector<double>*);
-template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&, const std::vector<float>&,
-                                              const std::vector<float>&, int, int, const LossWeights&);
-template LossResult<double> mappingLoss<double>(const std::vector<double>&, const std::vector<double>&,
-                                                const std::vector<double>&, const std::vector<double>&, int, int,
-                                                const LossWeights&);
+#define OCCAMVIEW_LOSS(T)                                                                                                       \
+  template T ssim<T>(const std::vector<T>&, const std::vector<T>&, int, int, std::vector<T>*, int);                             \
+  template void mappingLoss<T>(const std::vector<T>&, const std::vector<T>&, const std::vector<T>&, const std::vector<T>&, int, \
+                               int, const LossWeights&, int, LossResult<T>&);                                                   \
+  template LossResult<T> mappingLoss<T>(const std::vector<T>&, const std::vector<T>&, const std::vector<T>&,                    \
+                                        const std::vector<T>&, int, int, const LossWeights&, int);
+OCCAMVIEW_LOSS(float)
+OCCAMVIEW_LOSS(double)
+#undef OCCAMVIEW_LOSS
 
 }  // namespace occamview

@@ -132,17 +132,22 @@ void Mapper::optimise(const std::vector<const Keyframe*>& window, int iterations
   Adam adam(groups);  // re-created every call
   const Rasterizer<float> raster(config_.raster);
   std::uniform_int_distribution<std::size_t> pick(0, window.size() - 1);
+  // The iterations' images, lists and gradients, reused: nothing allocated or cleared per iteration.
+  RenderOutput<float> out;
+  LossResult<float> loss;
+  GaussianGrads<float> grads;
   for (int it = 0; it < iterations; ++it) {
     const Keyframe& v = *window[pick(rng_)];
     const GaussianParams<float> g = params();
-    const auto out = raster.forward(g, camera_, v.T_W_C);
-    const auto loss = mappingLoss(out.color, out.depth, v.rgb, v.depth, camera_.width, camera_.height, config_.loss);
+    raster.forward(g, camera_, v.T_W_C, out);
+    mappingLoss(out.color, out.depth, v.rgb, v.depth, camera_.width, camera_.height, config_.loss, config_.raster.num_threads,
+                loss);
     if (it == 0) stats.first_loss = loss.total;
     stats.last_loss = loss.total;
-    const auto grads = raster.backward(g, camera_, v.T_W_C, out, loss.d_color, loss.d_depth, {});
+    raster.backward(g, camera_, v.T_W_C, out, loss.d_color, loss.d_depth, {}, grads);
     std::vector<const std::vector<float>*> gv{&grads.means, &grads.rgb, &grads.opacity_logits, &grads.log_scales};
     if (map_.anisotropic()) gv.push_back(&grads.rotations);
-    adam.step(gv);
+    adam.step(gv, config_.raster.num_threads);
   }
 }
 

@@ -66,7 +66,6 @@ template <typename T, int W>
   using Ln = Lanes<T, W>;
   using V = typename Ln::V;
   using I = typename Ln::I;
-  constexpr int kVecs = kTileSize / W;
   using Int = std::remove_cvref_t<decltype(I{}[0])>;
   alignas(64) T Tr[kRow], B[kRow], X[kTileSize], G0[kRow], G1[kRow], G2[kRow], GD[kRow], GS[kRow];
   alignas(64) Int NC[kRow];
@@ -94,8 +93,8 @@ template <typename T, int W>
     // there and its gradient is 0 (skipping them is exact).
     if (j >= static_cast<std::int64_t>(kPrefetchAhead)) L.prefetch(static_cast<std::size_t>(j) - kPrefetchAhead);
     const typename TileList<T>::Entry e = L[static_cast<std::size_t>(j)];
-    int k0, k1;
-    if (!reachRows(e.my, e.reach, py, ny, k0, k1)) {
+    int k0, k1, h0, h1;
+    if (!reachRows(e.my, e.reach, py, ny, k0, k1) || !reachVecs<W>(e.mx, e.reach_x, px0, nx, h0, h1)) {
       out = PairGrad<T>{};
       continue;
     }
@@ -111,7 +110,7 @@ template <typename T, int W>
     for (int row = k0 / kTileSize; row < k1 / kTileSize; ++row) {
       const T dy = static_cast<T>(py + row) - my, cy = mulAdd(qc * dy, dy, lo2);
       V row_p{}, row_px{};  // this row's Σ dL/dpower and Σ dL/dpower · dx
-      for (int h = 0; h < kVecs; ++h) {
+      for (int h = h0; h <= h1; ++h) {
         const int k = row * kTileSize + h * W;
         const V t = mulAdd(col.bx[h], zero + dy, col.ax[h] + cy);
         const V raw = Ln::exp2(Ln::max(t, lo));     // o·G
@@ -154,25 +153,36 @@ template <typename T, int W>
       s_xy = mulAdd(row_px, zero + dy, s_xy);
       s_yy = mulAdd(row_p, zero + dy * dy, s_yy);
     }
-    const T px = Ln::sum(s_x), py_ = Ln::sum(s_y);
-    out.mean2d[0] = a * px + b * py_;
-    out.mean2d[1] = b * px + c * py_;
-    out.conic[0] = T(-0.5) * Ln::sum(s_xx);
-    out.conic[1] = -Ln::sum(s_xy);
-    out.conic[2] = T(-0.5) * Ln::sum(s_yy);
-    out.opacity = Ln::sum(s_p) * exp2Scalar(-lo2);  // 1 / o as the kernels' own 2^(−log2 o)
-    out.rgb[0] = Ln::sum(s_r);
-    out.rgb[1] = Ln::sum(s_g);
-    out.rgb[2] = Ln::sum(s_bl);
-    out.depth = Ln::sum(s_z);
+    T sum[10];
+    if constexpr (W == 8) {
+      const V first[8] = {s_x, s_y, s_xx, s_xy, s_yy, s_p, s_r, s_g};
+      Ln::sums(first, sum);
+    } else {
+      sum[0] = Ln::sum(s_x), sum[1] = Ln::sum(s_y), sum[2] = Ln::sum(s_xx), sum[3] = Ln::sum(s_xy);
+      sum[4] = Ln::sum(s_yy), sum[5] = Ln::sum(s_p), sum[6] = Ln::sum(s_r), sum[7] = Ln::sum(s_g);
+    }
+    sum[8] = Ln::sum(s_bl);
+    sum[9] = Ln::sum(s_z);
+    out.mean2d[0] = a * sum[0] + b * sum[1];
+    out.mean2d[1] = b * sum[0] + c * sum[1];
+    out.conic[0] = T(-0.5) * sum[2];
+    out.conic[1] = -sum[3];
+    out.conic[2] = T(-0.5) * sum[4];
+    out.opacity = sum[5] * exp2Scalar(-lo2);  // 1 / o as the kernels' own 2^(−log2 o)
+    out.rgb[0] = sum[6];
+    out.rgb[1] = sum[7];
+    out.rgb[2] = sum[8];
+    out.depth = sum[9];
   }
   return static_cast<std::uint64_t>(Ln::sum(evaluated));
 }
 
-std::uint64_t backwardTileF8(const BackwardTileInput<float>& in, PairGrad<float>* rec) { return backwardTile<float, 8>(in, rec); }
+std::uint64_t backwardTileF8(const BackwardTileInput<float>& in, PairGrad<float>* rec) {
+  return backwardTile<float, kBackwardLanes>(in, rec);
+}
 // (The AVX-512 build of the 8-lane kernel: its 16-lane form was not faster.)
 OCCAMVIEW_TARGET_AVX512 std::uint64_t backwardTileF16(const BackwardTileInput<float>& in, PairGrad<float>* rec) {
-  return backwardTile<float, 8>(in, rec);
+  return backwardTile<float, kBackwardLanes>(in, rec);
 }
 
 template <typename T>
@@ -273,7 +283,13 @@ void gaussianBackward(const GaussianParams<T>& g, const Projection<T>& p, const 
   const T o = p.opacity[i];
   gr.opacity_logits[i] = a.opacity * o * (T(1) - o);
   for (int c = 0; c < 3; ++c) gr.rgb[3 * i + c] = a.rgb[c];
-  if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) return;  // culled: no geometry gradient
+  if (p.tile_rect[4 * i] >= p.tile_rect[4 * i + 2]) {  // culled: no geometry gradient
+    for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = 0;
+    for (int k = 0; k < g.scale_dims; ++k) gr.log_scales[static_cast<std::size_t>(g.scale_dims) * i + k] = 0;
+    if (g.rotations)
+      for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = 0;
+    return;
+  }
   const V3<T> pc(p.p_C[3 * i], p.p_C[3 * i + 1], p.p_C[3 * i + 2]);
   const T iz = T(1) / pc.z(), iz2 = iz * iz;
   // conic (a, b, c) → cov2d (A, B, C): dL/dΣ' = −M Gm M with Gm = [[ga, gb/2], [gb/2, gc]].
@@ -310,6 +326,16 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
                                          const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor,
                                          const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
                                          std::uint64_t* pairs_evaluated, std::uint64_t* pairs_listed) const {
+  GaussianGrads<T> gr;
+  backward(g, camera, T_W_C, fwd, dL_dcolor, dL_ddepth, dL_dsil, gr, pairs_evaluated, pairs_listed);
+  return gr;
+}
+
+template <typename T>
+void Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                             const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
+                             const std::vector<T>& dL_dsil, GaussianGrads<T>& gr, std::uint64_t* pairs_evaluated,
+                             std::uint64_t* pairs_listed) const {
   const CamT K = camOf(camera);
   const std::size_t np = static_cast<std::size_t>(K.W) * K.H;
   if (dL_dcolor.size() != 3 * np || (!dL_ddepth.empty() && dL_ddepth.size() != np) ||
@@ -328,24 +354,27 @@ GaussianGrads<T> Rasterizer<T>::backward(const GaussianParams<T>& g, const Pinho
     *pairs_listed = 0;
     for (const std::uint32_t c : fwd.n_contrib) *pairs_listed += c;
   }
-  // Reduce per Gaussian in tile order.
   const std::size_t n = g.n;
-  thread_local std::vector<PairGrad<T>> acc_buffer;
-  acc_buffer.assign(n, PairGrad<T>{});
-  PairGrad<T>* const acc = acc_buffer.data();
-  for (std::size_t k = 0; k < fwd.tile_ids.size(); ++k) acc[fwd.tile_ids[k]] += rec[k];
-  GaussianGrads<T> gr;
-  gr.means.assign(3 * n, 0);
-  gr.log_scales.assign(static_cast<std::size_t>(g.scale_dims) * n, 0);
-  gr.rotations.assign(g.rotations ? 4 * n : 0, 0);
-  gr.opacity_logits.assign(n, 0);
-  gr.rgb.assign(3 * n, 0);
+  if (fwd.entry_offsets.size() != n + 1 || fwd.entry_pos.size() != fwd.tile_ids.size()) {
+    throw ConfigError("rasterizer backward: the render's entry positions do not match its lists");
+  }
+  gr.means.resize(3 * n);  // gaussianBackward writes every entry
+  gr.log_scales.resize(static_cast<std::size_t>(g.scale_dims) * n);
+  gr.rotations.resize(g.rotations ? 4 * n : 0);
+  gr.opacity_logits.resize(n);
+  gr.rgb.resize(3 * n);
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
   const M3<T> W = Rd.cast<T>();
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
+  const std::uint32_t *off = fwd.entry_offsets.data(), *pos = fwd.entry_pos.data();
+  // Each Gaussian's records summed in tile order (the order of one pass over the lists), then
+  // through the projection.
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t i = 0; i < n; ++i) gaussianBackward(g, fwd.proj, W, fx, fy, i, acc[i], gr);
-  return gr;
+  for (std::size_t i = 0; i < n; ++i) {
+    PairGrad<T> acc{};
+    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) acc += rec[pos[k]];
+    gaussianBackward(g, fwd.proj, W, fx, fy, i, acc, gr);
+  }
 }
 
 template class Rasterizer<float>;

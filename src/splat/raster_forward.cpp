@@ -131,14 +131,22 @@ TilePairs compositeRowAny(const TileList<T>& L, std::size_t count, int px0, int 
 
 template <typename T>
 RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const {
+  RenderOutput<T> out;
+  forward(g, camera, T_W_C, out);
+  return out;
+}
+
+template <typename T>
+void Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C,
+                            RenderOutput<T>& out) const {
   camera.validate("rasterizer camera");
   const CamT K = camOf(camera);
-  RenderOutput<T> out;
-  initRender(out, K.W, K.H);
-  out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  sizeRender(out, K.W, K.H);  // every tile writes all its pixels below
+  project(g, camera, T_W_C, K.tiles_x, K.tiles_y, out.proj);
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
-  binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids);
+  EntryPositions where{out.entry_offsets, out.entry_pos};
+  binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids, &where, threads);
   std::uint64_t pairs = 0, listed = 0;
   const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(), out.n_contrib.data(), K.W};
 #pragma omp parallel num_threads(threads) reduction(+ : pairs, listed)
@@ -157,7 +165,6 @@ RenderOutput<T> Rasterizer<T>::forward(const GaussianParams<T>& g, const Pinhole
   }
   out.pairs_evaluated = pairs;
   out.pairs_listed = listed;
-  return out;
 }
 
 template class Rasterizer<float>;

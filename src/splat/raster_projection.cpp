@@ -89,6 +89,14 @@ void projectIsotropic(const ProjectionInput<T>& in, Projection<T>& p) {
       mask[i] = tileMaskLanes<T>(rc + 4 * i, m2[2 * i], m2[2 * i + 1], cn[3 * i], cn[3 * i + 1], cn[3 * i + 2],
                                  T(2.004) * (ln_o[i - i0] - ln_amin) + T(0.01));  // 2L·1.002 + 0.01
     }
+    // The column reach (as row_reach, from the covariance's xx term).
+    const T* cov = p.cov2d.data();
+    T* col_reach = p.col_reach.data();
+#pragma omp simd
+    for (std::size_t i = i0; i < i1; ++i) {
+      const T h = rowReach(cov[3 * i], ln_o[i - i0], ln_amin);
+      col_reach[i] = rc[4 * i] < rc[4 * i + 2] ? h : T(-1);
+    }
   }
 }
 
@@ -132,6 +140,7 @@ void projectAnisotropic(const ProjectionInput<T>& in, Projection<T>& p) {
     if (!tileRect(mx, my, r, in.tiles_x, in.tiles_y, rect)) continue;
     std::copy(rect, rect + 4, &p.tile_rect[4 * i]);
     p.row_reach[i] = rowReach(C, ln_o, in.ln_amin);
+    p.col_reach[i] = rowReach(A, ln_o, in.ln_amin);
     p.tile_mask[i] = tileMaskLanes<T>(rect, mx, my, p.conic[3 * i], p.conic[3 * i + 1], p.conic[3 * i + 2],
                                       T(2.004) * (ln_o - in.ln_amin) + T(0.01));
   }
@@ -140,10 +149,9 @@ void projectAnisotropic(const ProjectionInput<T>& in, Projection<T>& p) {
 }  // namespace
 
 template <typename T>
-Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x,
-                                     int tiles_y) const {
+void Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x, int tiles_y,
+                            Projection<T>& p) const {
   const CamT K = camOf(camera);
-  Projection<T> p;
   const std::size_t n = g.n;
   p.p_C.resize(3 * n);
   p.mean2d.resize(2 * n);
@@ -151,9 +159,17 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
   p.conic.resize(3 * n);
   p.opacity.resize(n);
   p.log2_opacity.resize(n);
-  p.tile_rect.assign(4 * n, 0);
-  p.row_reach.assign(n, T(-1));
-  p.tile_mask.assign(n, 0);
+  if (g.scale_dims == 1) {  // the isotropic projection writes every field of every Gaussian
+    p.tile_rect.resize(4 * n);
+    p.row_reach.resize(n);
+    p.col_reach.resize(n);
+    p.tile_mask.resize(n);
+  } else {  // the anisotropic one leaves a culled Gaussian's rectangle, reaches and mask
+    p.tile_rect.assign(4 * n, 0);
+    p.row_reach.assign(n, T(-1));
+    p.col_reach.assign(n, T(-1));
+    p.tile_mask.assign(n, 0);
+  }
   const T ln_amin = config_.alpha_min > 0 ? static_cast<T>(std::log(config_.alpha_min)) : -std::numeric_limits<T>::infinity();
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();  // W = R_C_W
   const ProjectionInput<T> in{g,       K,       config_, Rd.cast<T>(), (-(Rd * T_W_C.translation().cast<double>())).cast<T>(),
@@ -162,7 +178,6 @@ Projection<T> Rasterizer<T>::project(const GaussianParams<T>& g, const PinholeCa
     projectIsotropic(in, p);
   else
     projectAnisotropic(in, p);
-  return p;
 }
 
 template class Rasterizer<float>;

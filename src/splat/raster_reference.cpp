@@ -16,7 +16,7 @@ RenderOutput<T> Rasterizer<T>::forwardReference(const GaussianParams<T>& g, cons
   const CamT K = camOf(camera);
   RenderOutput<T> out;
   initRender(out, K.W, K.H);
-  out.proj = project(g, camera, T_W_C, K.tiles_x, K.tiles_y);
+  project(g, camera, T_W_C, K.tiles_x, K.tiles_y, out.proj);
   std::vector<std::uint32_t> order(g.n);
   std::iota(order.begin(), order.end(), 0u);
   std::sort(order.begin(), order.end(), depthOrder(out.proj));

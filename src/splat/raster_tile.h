@@ -22,16 +22,29 @@ void initRender(RenderOutput<T>& out, int width, int height) {
   out.n_contrib.assign(np, 0);
 }
 
+// A render of the camera's size whose images are about to be overwritten: sized, not cleared.
+template <typename T>
+void sizeRender(RenderOutput<T>& out, int width, int height) {
+  out.width = width;
+  out.height = height;
+  const std::size_t np = static_cast<std::size_t>(width) * height;
+  out.color.resize(3 * np);
+  out.depth.resize(np);
+  out.silhouette.resize(np);
+  out.final_T.resize(np);
+  out.n_contrib.resize(np);
+}
+
 // One tile's list, read in place from the projection and the parameters: the kernels take each
 // entry's terms once, as scalars, so a copy into per-tile arrays (what this was) only added a pass.
 // The entries' lines are scattered (ids in depth order), so the kernels prefetch a few ahead.
 template <typename T>
 struct TileList {
   struct Entry {
-    T mx, my, ca, cb, cc, log2_o, r, g, b, z, reach;
+    T mx, my, ca, cb, cc, log2_o, r, g, b, z, reach, reach_x;
   };
   const std::uint32_t* ids;
-  const T *mean2d, *conic, *log2_opacity, *rgb, *p_C, *row_reach;
+  const T *mean2d, *conic, *log2_opacity, *rgb, *p_C, *row_reach, *col_reach;
   TileList(const Projection<T>& p, const GaussianParams<T>& g, const std::uint32_t* list)
       : ids(list),
         mean2d(p.mean2d.data()),
@@ -39,11 +52,12 @@ struct TileList {
         log2_opacity(p.log2_opacity.data()),
         rgb(g.rgb),
         p_C(p.p_C.data()),
-        row_reach(p.row_reach.data()) {}
+        row_reach(p.row_reach.data()),
+        col_reach(p.col_reach.data()) {}
   [[gnu::always_inline]] Entry operator[](std::size_t j) const {
     const std::size_t i = ids[j];
     return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i],   conic[3 * i + 1], conic[3 * i + 2], log2_opacity[i],
-            rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],   row_reach[i]};
+            rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],   row_reach[i],     col_reach[i]};
   }
   [[gnu::always_inline]] void prefetch(std::size_t j) const {
     const std::size_t i = ids[j];
@@ -53,6 +67,7 @@ struct TileList {
     __builtin_prefetch(rgb + 3 * i);
     __builtin_prefetch(p_C + 3 * i + 2);
     __builtin_prefetch(row_reach + i);
+    __builtin_prefetch(col_reach + i);
   }
 };
 // How many entries ahead the kernels prefetch.
@@ -69,6 +84,20 @@ template <typename T>
   k0 = r0 * kTileSize;
   k1 = (r1 + 1) * kTileSize;
   return r0 <= r1;
+}
+
+// The vectors [h0, h1] of W lanes of a tile row (from column x0; nx columns in the image) that
+// hold a column within |x − mx| ≤ reach; false when there is none. Outside them α < alpha_min on
+// every row, so skipping them is exact, as for the rows.
+template <int W, typename T>
+[[gnu::always_inline]] inline bool reachVecs(T mx, T reach, int x0, int nx, int& h0, int& h1) {
+  if (!(reach >= T(0))) return false;
+  const T lo = std::ceil(mx - reach) - static_cast<T>(x0), hi = std::floor(mx + reach) - static_cast<T>(x0);
+  const int c0 = lo > T(0) ? static_cast<int>(lo) : 0;
+  const int c1 = hi < static_cast<T>(nx - 1) ? static_cast<int>(hi) : nx - 1;
+  h0 = c0 / W;
+  h1 = c1 / W;
+  return c0 <= c1;
 }
 
 // The per-entry column terms of one tile row's vectors.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <random>
 
@@ -157,18 +158,25 @@ TEST(Rasterizer, PairCountsAreExact) {
     const Rasterizer<float> r(cfg);
     const auto out = r.forward(g, cam, Pose::Identity());
     // Counted from the render's own lists, per pixel.
+    // The backward pass also skips the vectors of kBackwardLanes pixels of a tile row that hold
+    // no column within the entry's col_reach (the columns of the last tile past the image count
+    // as outside).
     std::uint64_t before_last = 0, reaching = 0, skipped = 0;
     const int tiles_x = (cam.width + kTileSize - 1) / kTileSize;
     for (int y = 0; y < cam.height; ++y) {
       for (int x = 0; x < cam.width; ++x) {
         const int tile = (y / kTileSize) * tiles_x + x / kTileSize;
         const std::uint32_t nc = out.n_contrib[static_cast<std::size_t>(y) * cam.width + x];
+        const int v0 = (x / kTileSize) * kTileSize + (x % kTileSize) / kBackwardLanes * kBackwardLanes;
+        const int v1 = std::min(v0 + kBackwardLanes, cam.width) - 1;  // the pixel's vector [v0, v1]
         for (std::uint32_t e = out.tile_offsets[tile]; e < out.tile_offsets[tile + 1]; ++e) {
           const std::uint32_t i = out.tile_ids[e];
           const float my = out.proj.mean2d[2 * i + 1], h = out.proj.row_reach[i];
+          const float mx = out.proj.mean2d[2 * i], hx = out.proj.col_reach[i];
           const bool reaches = h >= 0 && std::ceil(my - h) <= y && y <= std::floor(my + h);
+          const bool vector_reached = hx >= 0 && std::ceil(mx - hx) <= v1 && v0 <= std::floor(mx + hx);
           reaching += reaches;
-          before_last += reaches && e - out.tile_offsets[tile] < nc;
+          before_last += reaches && vector_reached && e - out.tile_offsets[tile] < nc;
           skipped += !reaches;
         }
       }
@@ -240,9 +248,10 @@ TEST(Rasterizer, ExactTileTestNeverDropsAContributingPair) {
   EXPECT_GT(dropped, kept / 50) << "the test leaves out tiles the rectangle covers";
 }
 
-// The row bound is safe: no pixel outside an entry's row_reach gets alpha >= alpha_min from it
-// (checked in double on the exact power, over random maps), and it is tight to within its margin.
-TEST(Rasterizer, RowReachBoundsTheContributingRows) {
+// The row and column bounds are safe: no pixel outside an entry's row_reach (col_reach) gets
+// alpha >= alpha_min from it (checked in double on the exact power, over random maps, isotropic
+// and anisotropic), and each is tight to within its margin.
+TEST(Rasterizer, RowAndColumnReachBoundTheContributingPixels) {
   for (unsigned seed : {3u, 8u}) {
     const RandomMap m(150, seed == 8u, seed, 1.6);
     std::vector<std::vector<float>> s;
@@ -251,30 +260,34 @@ TEST(Rasterizer, RowReachBoundsTheContributingRows) {
     const RasterConfig cfg;
     const auto out = Rasterizer<float>(cfg).forward(g, cam, Pose::Identity());
     int inside = 0;
-    double tightest = 1e9;
+    double tightest = 1e9, tightest_x = 1e9;
     for (std::size_t i = 0; i < m.n; ++i) {
       const auto* rc = &out.proj.tile_rect[4 * i];
       if (rc[0] >= rc[2]) continue;
       const double mx = out.proj.mean2d[2 * i], my = out.proj.mean2d[2 * i + 1];
       const double a = out.proj.conic[3 * i], b = out.proj.conic[3 * i + 1], c = out.proj.conic[3 * i + 2];
-      const double o = out.proj.opacity[i], h = out.proj.row_reach[i];
-      double highest = -1;  // largest |dy| of a contributing pixel
+      const double o = out.proj.opacity[i], h = out.proj.row_reach[i], hx = out.proj.col_reach[i];
+      double highest = -1, widest = -1;  // largest |dy| and |dx| of a contributing pixel
       for (int y = 0; y < cam.height; ++y) {
         for (int x = 0; x < cam.width; ++x) {
           const double dx = x - mx, dy = y - my;
           const double power = -0.5 * (a * dx * dx + c * dy * dy) - b * dx * dy;
           if (power <= 0 && std::min(cfg.alpha_max, o * std::exp(power)) >= cfg.alpha_min) {
             highest = std::max(highest, std::abs(dy));
+            widest = std::max(widest, std::abs(dx));
           }
         }
       }
       if (highest < 0) continue;
       ++inside;
       EXPECT_LE(highest, h) << i;
+      EXPECT_LE(widest, hx) << i;
       tightest = std::min(tightest, h - highest);
+      tightest_x = std::min(tightest_x, hx - widest);
     }
     EXPECT_GT(inside, 20);
     EXPECT_LT(tightest, 1.0);  // some entry's bound is within a pixel of its last contributing row
+    EXPECT_LT(tightest_x, 1.0);
   }
 }
 
@@ -296,6 +309,55 @@ TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
   EXPECT_EQ(ga.means, gb.means);
   EXPECT_EQ(ga.log_scales, gb.log_scales);
   EXPECT_EQ(ga.opacity_logits, gb.opacity_logits);
+}
+
+// The tile lists of a large map (enough Gaussians that the depth sort runs in several parts, and
+// depths rounded to a few values so that ties are everywhere) hold exactly the Gaussians of each
+// tile in depth order, ties by index, at any thread count; and entry_offsets / entry_pos are their
+// inverse, each Gaussian's entries in tile order. A reused output gives the same render as a fresh one.
+TEST(Rasterizer, ListsAndTheirInverseAreExactAtAnyThreadCount) {
+  RandomMap m(90000, false, 6, 1.4);
+  for (std::size_t i = 0; i < m.n; ++i) m.means[3 * i + 2] = 1.5 + 0.25 * std::round(4 * (m.means[3 * i + 2] - 1.5));
+  std::vector<std::vector<float>> s;
+  const auto g = m.params<float>(s);
+  const PinholeCamera cam = PinholeCamera::fromHfov(96, 64, 1.3);
+  RasterConfig c1;
+  c1.num_threads = 1;
+  const auto a = Rasterizer<float>(c1).forward(g, cam, Pose::Identity());
+  ASSERT_GT(a.tile_ids.size(), 70000u);
+  // Lists in depth order, ties by index, and the inverse.
+  std::vector<std::uint32_t> seen(m.n, 0);
+  for (std::size_t t = 0; t + 1 < a.tile_offsets.size(); ++t) {
+    for (std::uint32_t e = a.tile_offsets[t]; e + 1 < a.tile_offsets[t + 1]; ++e) {
+      const std::uint32_t i = a.tile_ids[e], j = a.tile_ids[e + 1];
+      const float zi = a.proj.p_C[3 * i + 2], zj = a.proj.p_C[3 * j + 2];
+      ASSERT_TRUE(zi < zj || (zi == zj && i < j)) << t << " " << e;
+    }
+  }
+  ASSERT_EQ(a.entry_offsets.size(), m.n + 1);
+  ASSERT_EQ(a.entry_pos.size(), a.tile_ids.size());
+  for (std::size_t i = 0; i < m.n; ++i) {
+    for (std::uint32_t k = a.entry_offsets[i]; k < a.entry_offsets[i + 1]; ++k) {
+      ASSERT_EQ(a.tile_ids[a.entry_pos[k]], i);
+      if (k > a.entry_offsets[i]) ASSERT_LT(a.entry_pos[k - 1], a.entry_pos[k]);
+      ++seen[i];
+    }
+  }
+  for (const std::uint32_t id : a.tile_ids) --seen[id];
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 0u), static_cast<long>(m.n));  // every entry once
+  for (const int threads : {2, 3}) {
+    RasterConfig c;
+    c.num_threads = threads;
+    RenderOutput<float> b = Rasterizer<float>(c).forward(g, PinholeCamera::fromHfov(40, 30, 1.0), Pose::Identity());
+    Rasterizer<float>(c).forward(g, cam, Pose::Identity(), b);  // reused at another size
+    EXPECT_EQ(a.tile_ids, b.tile_ids) << threads;
+    EXPECT_EQ(a.tile_offsets, b.tile_offsets) << threads;
+    EXPECT_EQ(a.entry_offsets, b.entry_offsets) << threads;
+    EXPECT_EQ(a.entry_pos, b.entry_pos) << threads;
+    EXPECT_EQ(a.color, b.color) << threads;
+    EXPECT_EQ(a.final_T, b.final_T) << threads;
+    EXPECT_EQ(a.n_contrib, b.n_contrib) << threads;
+  }
 }
 
 // Finite differences in double (see smoothConfig).
@@ -444,6 +506,91 @@ TEST(Loss, SsimGradientMatchesFiniteDifferencesAndIdentityIsOne) {
     const double mm = ssim(x, y, W, H);
     x[k] = keep;
     EXPECT_NEAR((p - mm) / 2e-6, g[k], 1e-6 + 1e-4 * std::abs(g[k]));
+  }
+}
+
+// The SSIM as first written: one channel at a time, each moment blurred by its own two passes
+// (rows into a zero-initialised buffer, one tap at a time), the sum in pixel order. The fast
+// path (all channels and moments in row bands on several threads) must equal it bit for bit.
+template <typename T>
+void referenceBlur(const T* in, T* out, int W, int H, int stride) {
+  double wd[11], sum = 0;
+  for (int i = 0; i < 11; ++i) sum += wd[i] = std::exp(-((i - 5) * (i - 5)) / (2.0 * 1.5 * 1.5));
+  T w[11];
+  for (int i = 0; i < 11; ++i) w[i] = static_cast<T>(wd[i] / sum);
+  std::vector<T> tmp(static_cast<std::size_t>(W) * H, T(0)), pad(static_cast<std::size_t>(W) + 10, T(0));
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) pad[x + 5] = in[(static_cast<std::size_t>(y) * W + x) * stride];
+    for (int k = 0; k < 11; ++k)
+      for (int x = 0; x < W; ++x) tmp[static_cast<std::size_t>(y) * W + x] += w[k] * pad[x + k];
+  }
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) out[static_cast<std::size_t>(y) * W + x] = T(0);
+    for (int k = -5; k <= 5; ++k) {
+      if (y + k < 0 || y + k >= H) continue;
+      for (int x = 0; x < W; ++x)
+        out[static_cast<std::size_t>(y) * W + x] += w[k + 5] * tmp[static_cast<std::size_t>(y + k) * W + x];
+    }
+  }
+}
+
+template <typename T>
+T referenceSsim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vector<T>& grad) {
+  const std::size_t n = static_cast<std::size_t>(W) * H;
+  const T C1 = T(0.01 * 0.01), C2 = T(0.03 * 0.03), inv = T(1) / static_cast<T>(3 * n);
+  grad.assign(3 * n, T(0));
+  T totals[3] = {0, 0, 0};
+  for (int ch = 0; ch < 3; ++ch) {
+    std::vector<T> mx(n), my(n), mxx(n), myy(n), mxy(n), xx(n), yy(n), xy(n), ga(n), gb(n), gc(n), ba(n), bb(n), bc(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      xx[i] = x[3 * i + ch] * x[3 * i + ch];
+      yy[i] = y[3 * i + ch] * y[3 * i + ch];
+      xy[i] = x[3 * i + ch] * y[3 * i + ch];
+    }
+    referenceBlur(x.data() + ch, mx.data(), W, H, 3);
+    referenceBlur(y.data() + ch, my.data(), W, H, 3);
+    referenceBlur(xx.data(), mxx.data(), W, H, 1);
+    referenceBlur(yy.data(), myy.data(), W, H, 1);
+    referenceBlur(xy.data(), mxy.data(), W, H, 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const T ux = mx[i], uy = my[i];
+      const T sx = mxx[i] - ux * ux, sy = myy[i] - uy * uy, sxy = mxy[i] - ux * uy;
+      const T N1 = 2 * ux * uy + C1, N2 = 2 * sxy + C2, D1 = ux * ux + uy * uy + C1, D2 = sx + sy + C2;
+      const T s = (N1 * N2) / (D1 * D2);
+      totals[ch] += s;
+      ga[i] = inv * ((2 * uy * (N2 - N1)) / (D1 * D2) - 2 * ux * s * (T(1) / D1 - T(1) / D2));
+      gb[i] = inv * (-s / D2);
+      gc[i] = inv * (2 * N1 / (D1 * D2));
+    }
+    referenceBlur(ga.data(), ba.data(), W, H, 1);
+    referenceBlur(gb.data(), bb.data(), W, H, 1);
+    referenceBlur(gc.data(), bc.data(), W, H, 1);
+    for (std::size_t i = 0; i < n; ++i) grad[3 * i + ch] = ba[i] + 2 * x[3 * i + ch] * bb[i] + y[3 * i + ch] * bc[i];
+  }
+  return (totals[0] + totals[1] + totals[2]) * inv;
+}
+
+TEST(Loss, SsimEqualsTheChannelByChannelReferenceBitForBitAtAnyThreadCount) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<float> U(0, 1);
+  for (const auto& [W, H] : {std::pair{37, 23}, std::pair{4, 3}, std::pair{16, 40}, std::pair{300, 170}}) {
+    const std::size_t n = static_cast<std::size_t>(W) * H;
+    std::vector<float> x(3 * n), y(3 * n);
+    for (auto& v : x) v = U(rng);
+    for (auto& v : y) v = U(rng);
+    std::vector<float> want_g;
+    const float want = referenceSsim(x, y, W, H, want_g);
+    for (const int threads : {1, 2, 3}) {
+      std::vector<float> g;
+      const float got = ssim(x, y, W, H, &g, threads);
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(got), std::bit_cast<std::uint32_t>(want)) << W << "x" << H << " " << threads;
+      ASSERT_EQ(g.size(), want_g.size());
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < g.size(); ++i)
+        differ += std::bit_cast<std::uint32_t>(g[i]) != std::bit_cast<std::uint32_t>(want_g[i]);
+      EXPECT_EQ(differ, 0u) << W << "x" << H << " " << threads;
+      EXPECT_EQ(std::bit_cast<std::uint32_t>(ssim<float>(x, y, W, H, nullptr, threads)), std::bit_cast<std::uint32_t>(want));
+    }
   }
 }
 

@@ -124,6 +124,30 @@ struct Lanes {
     for (int l = 0; l < W; ++l) s += v[l];
     return s;
   }
+  /// out[i] = sum(v[i]) for i < W: the same additions in the same order (lane 0 first, from 0), so
+  /// the same values. On 8 float lanes the vectors are transposed (24 shuffles) and the sums run
+  /// as 8 vector adds, instead of 8 chains of extracts and scalar adds.
+  [[gnu::always_inline]] static void sums(const V* v, T* out) {
+    if constexpr (kAvx2) {
+      auto lo = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 0, 8, 1, 9, 4, 12, 5, 13); };
+      auto hi = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 2, 10, 3, 11, 6, 14, 7, 15); };
+      auto lo2 = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 0, 1, 8, 9, 4, 5, 12, 13); };
+      auto hi2 = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 2, 3, 10, 11, 6, 7, 14, 15); };
+      auto lo4 = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 0, 1, 2, 3, 8, 9, 10, 11); };
+      auto hi4 = [](const V& a, const V& b) { return __builtin_shufflevector(a, b, 4, 5, 6, 7, 12, 13, 14, 15); };
+      // Pairs of vectors interleaved, then pairs of pairs, then halves: r[l] holds lane l of each.
+      const V t0 = lo(v[0], v[1]), t1 = hi(v[0], v[1]), t2 = lo(v[2], v[3]), t3 = hi(v[2], v[3]);
+      const V t4 = lo(v[4], v[5]), t5 = hi(v[4], v[5]), t6 = lo(v[6], v[7]), t7 = hi(v[6], v[7]);
+      const V u0 = lo2(t0, t2), u1 = hi2(t0, t2), u2 = lo2(t1, t3), u3 = hi2(t1, t3);
+      const V u4 = lo2(t4, t6), u5 = hi2(t4, t6), u6 = lo2(t5, t7), u7 = hi2(t5, t7);
+      const V r[8] = {lo4(u0, u4), lo4(u1, u5), lo4(u2, u6), lo4(u3, u7), hi4(u0, u4), hi4(u1, u5), hi4(u2, u6), hi4(u3, u7)};
+      V s{};
+      for (int l = 0; l < 8; ++l) s += r[l];
+      store(out, s);
+    } else {
+      for (int i = 0; i < W; ++i) out[i] = sum(v[i]);
+    }
+  }
   /// 2^t for t in [−64, 0]: exp2Reduced for float, std::exp2 for double.
   [[gnu::always_inline]] static V exp2(const V& t) {
     if constexpr (sizeof(T) == 4) {

@@ -16,7 +16,9 @@ class Adam {
  public:
   explicit Adam(std::vector<AdamGroup> groups, double beta1 = 0.9, double beta2 = 0.999, double eps = 1e-15);
   /// grads[k] has the size of group k's parameters. Throws ConfigError on a size mismatch.
-  void step(const std::vector<const std::vector<float>*>& grads);
+  /// `threads` OpenMP threads (0 = the OpenMP default); every element is updated by the same
+  /// operations, so the result does not depend on it.
+  void step(const std::vector<const std::vector<float>*>& grads, int threads = 1);
   int steps() const { return t_; }
 
  private:

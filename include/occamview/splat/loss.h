@@ -23,22 +23,28 @@ struct LossResult {
 };
 
 /// Mean SSIM over H x W x 3 of two colour images in [0, 1] (row-major, channels last), and, when
-/// grad is given, d(mean SSIM)/d(x) (same layout).
+/// grad is given, d(mean SSIM)/d(x) (same layout). `threads` OpenMP threads (0 = the OpenMP
+/// default); the result does not depend on it.
 template <typename T>
-T ssim(const std::vector<T>& x, const std::vector<T>& y, int width, int height, std::vector<T>* grad = nullptr);
+T ssim(const std::vector<T>& x, const std::vector<T>& y, int width, int height, std::vector<T>* grad = nullptr, int threads = 0);
 
 /// The loss of one rendered frame against the ground truth. gt_depth 0 = invalid (masked).
 template <typename T>
 LossResult<T> mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
-                          const std::vector<T>& gt_depth, int width, int height, const LossWeights& w = {});
+                          const std::vector<T>& gt_depth, int width, int height, const LossWeights& w = {}, int threads = 0);
+/// The same into `out`, whose image buffers are reused (the mapper's iterations allocate nothing).
+template <typename T>
+void mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
+                 const std::vector<T>& gt_depth, int width, int height, const LossWeights& w, int threads, LossResult<T>& out);
 
-extern template float ssim<float>(const std::vector<float>&, const std::vector<float>&, int, int, std::vector<float>*);
-extern template double ssim<double>(const std::vector<double>&, const std::vector<double>&, int, int, std::vector<double>*);
-extern template LossResult<float> mappingLoss<float>(const std::vector<float>&, const std::vector<float>&,
-                                                     const std::vector<float>&, const std::vector<float>&, int, int,
-                                                     const LossWeights&);
-extern template LossResult<double> mappingLoss<double>(const std::vector<double>&, const std::vector<double>&,
-                                                       const std::vector<double>&, const std::vector<double>&, int, int,
-                                                       const LossWeights&);
+#define OCCAMVIEW_LOSS_EXTERN(T)                                                                                    \
+  extern template T ssim<T>(const std::vector<T>&, const std::vector<T>&, int, int, std::vector<T>*, int);          \
+  extern template void mappingLoss<T>(const std::vector<T>&, const std::vector<T>&, const std::vector<T>&,          \
+                                      const std::vector<T>&, int, int, const LossWeights&, int, LossResult<T>&);    \
+  extern template LossResult<T> mappingLoss<T>(const std::vector<T>&, const std::vector<T>&, const std::vector<T>&, \
+                                               const std::vector<T>&, int, int, const LossWeights&, int);
+OCCAMVIEW_LOSS_EXTERN(float)
+OCCAMVIEW_LOSS_EXTERN(double)
+#undef OCCAMVIEW_LOSS_EXTERN
 
 }  // namespace occamview

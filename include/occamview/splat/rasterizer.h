@@ -34,6 +34,9 @@ struct RasterConfig {
 };
 
 constexpr int kTileSize = 16;
+/// Pixels of a tile row one vector of the float backward pass holds: it skips a vector whose
+/// columns an entry cannot reach (Projection::col_reach).
+constexpr int kBackwardLanes = 8;
 
 // The float pixel kernels run at simdLevel() (core/simd.h); the double kernels are plain code.
 
@@ -64,6 +67,9 @@ struct Projection {
   /// [N] pixel rows the Gaussian can contribute to (α ≥ alpha_min): |y − mean_y| ≤ this, with a
   /// margin for rounding (+inf when alpha_min = 0, < 0 when never). The pixel loops skip the rest.
   std::vector<T> row_reach;
+  /// [N] the same for pixel columns: |x − mean_x| ≤ this (from the covariance's xx term as
+  /// row_reach from its yy term). The pixel loops skip the vectors of a tile row outside it.
+  std::vector<T> col_reach;
   /// [N] the exact tile test: which tiles of a rectangle of at most 2 × 2 tiles the α_min region
   /// reaches (bit dy·2 + dx for tile (x0 + dx, y0 + dy)); the binning lists a Gaussian only there.
   std::vector<std::int32_t> tile_mask;
@@ -80,6 +86,10 @@ struct RenderOutput {
   Projection<T> proj;
   std::vector<std::uint32_t> tile_offsets;  ///< [tiles + 1]
   std::vector<std::uint32_t> tile_ids;      ///< Gaussian ids by tile, front to back
+  /// The inverse of the lists: Gaussian i's entries are tile_ids[entry_pos[k]] for k in
+  /// [entry_offsets[i], entry_offsets[i + 1]), in tile order. The backward pass sums each
+  /// Gaussian's records through it, one Gaussian per thread, in the order of a serial pass.
+  std::vector<std::uint32_t> entry_offsets, entry_pos;
   /// Gaussian-pixel pairs whose power was computed: the pixel still compositing and its row
   /// within the entry's row_reach.
   std::uint64_t pairs_evaluated = 0;
@@ -108,6 +118,9 @@ class Rasterizer {
 
   /// Renders at T_W_C (camera-to-world, OpenCV axes) with `camera`.
   RenderOutput<T> forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C) const;
+  /// The same into `out`, reusing its buffers (an optimisation loop allocates and clears nothing
+  /// per iteration); every field is overwritten.
+  void forward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, RenderOutput<T>& out) const;
 
   /// Gradients of a loss with respect to every parameter, given dL/dcolor [H,W,3], dL/ddepth and
   /// dL/dsilhouette [H,W] (either of the last two may be empty = zero). `fwd` must come from
@@ -117,6 +130,10 @@ class Rasterizer {
                             const RenderOutput<T>& fwd, const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth,
                             const std::vector<T>& dL_dsil, std::uint64_t* pairs_evaluated = nullptr,
                             std::uint64_t* pairs_listed = nullptr) const;
+  /// The same into `out`, reusing its buffers; every gradient is overwritten.
+  void backward(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, const RenderOutput<T>& fwd,
+                const std::vector<T>& dL_dcolor, const std::vector<T>& dL_ddepth, const std::vector<T>& dL_dsil,
+                GaussianGrads<T>& out, std::uint64_t* pairs_evaluated = nullptr, std::uint64_t* pairs_listed = nullptr) const;
 
   /// Coverage only: covered[pixel] = 1 when any Gaussian contributes (α ≥ alpha_min) there; a
   /// pixel stops at its first contributor. Equals forward()'s n_contrib > 0.
@@ -137,8 +154,8 @@ class Rasterizer {
   const RasterConfig& config() const { return config_; }
 
  private:
-  Projection<T> project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x,
-                        int tiles_y) const;
+  void project(const GaussianParams<T>& g, const PinholeCamera& camera, const Pose& T_W_C, int tiles_x, int tiles_y,
+               Projection<T>& p) const;
   RasterConfig config_;
 };
 
