@@ -2,6 +2,7 @@
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -38,13 +39,23 @@ void Adam::step(const std::vector<const std::vector<float>*>& grads, int threads
     float* pp = p.data();
     const float* gg = g.data();
     const std::size_t n = p.size();
+    auto update = [=](std::size_t i0, std::size_t i1) {
+#pragma omp simd
+      for (std::size_t i = i0; i < i1; ++i) {
+        m[i] = b1 * m[i] + (1 - b1) * gg[i];
+        v[i] = b2 * v[i] + (1 - b2) * gg[i] * gg[i];
+        pp[i] -= step * m[i] / (std::sqrt(v[i]) * ibc2 + eps);
+      }
+    };
     const int nth = threads > 0 ? threads : omp_get_max_threads();
-#pragma omp parallel for simd schedule(static) num_threads(nth) if (nth > 1 && n >= 65536)
-    for (std::size_t i = 0; i < n; ++i) {
-      m[i] = b1 * m[i] + (1 - b1) * gg[i];
-      v[i] = b2 * v[i] + (1 - b2) * gg[i] * gg[i];
-      pp[i] -= step * m[i] / (std::sqrt(v[i]) * ibc2 + eps);
+    constexpr std::size_t kChunk = 16384;
+    if (nth == 1 || n < 4 * kChunk) {
+      update(0, n);
+      continue;
     }
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+#pragma omp parallel for schedule(static) num_threads(nth)
+    for (std::size_t c = 0; c < chunks; ++c) update(c * kChunk, std::min(n, (c + 1) * kChunk));
   }
 }
 

@@ -354,10 +354,12 @@ void Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& ca
     *pairs_listed = 0;
     for (const std::uint32_t c : fwd.n_contrib) *pairs_listed += c;
   }
+  // Reduce per Gaussian in tile order.
   const std::size_t n = g.n;
-  if (fwd.entry_offsets.size() != n + 1 || fwd.entry_pos.size() != fwd.tile_ids.size()) {
-    throw ConfigError("rasterizer backward: the render's entry positions do not match its lists");
-  }
+  thread_local std::vector<PairGrad<T>> acc_buffer;
+  acc_buffer.assign(n, PairGrad<T>{});
+  PairGrad<T>* const acc = acc_buffer.data();
+  for (std::size_t k = 0; k < fwd.tile_ids.size(); ++k) acc[fwd.tile_ids[k]] += rec[k];
   gr.means.resize(3 * n);  // gaussianBackward writes every entry
   gr.log_scales.resize(static_cast<std::size_t>(g.scale_dims) * n);
   gr.rotations.resize(g.rotations ? 4 * n : 0);
@@ -366,15 +368,8 @@ void Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& ca
   const Eigen::Matrix3d Rd = T_W_C.linear().cast<double>().transpose();
   const M3<T> W = Rd.cast<T>();
   const T fx = static_cast<T>(K.fx), fy = static_cast<T>(K.fy);
-  const std::uint32_t *off = fwd.entry_offsets.data(), *pos = fwd.entry_pos.data();
-  // Each Gaussian's records summed in tile order (the order of one pass over the lists), then
-  // through the projection.
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::size_t i = 0; i < n; ++i) {
-    PairGrad<T> acc{};
-    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) acc += rec[pos[k]];
-    gaussianBackward(g, fwd.proj, W, fx, fy, i, acc, gr);
-  }
+  for (std::size_t i = 0; i < n; ++i) gaussianBackward(g, fwd.proj, W, fx, fy, i, acc[i], gr);
 }
 
 template class Rasterizer<float>;

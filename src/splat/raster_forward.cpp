@@ -145,8 +145,7 @@ void Rasterizer<T>::forward(const GaussianParams<T>& g, const PinholeCamera& cam
   project(g, camera, T_W_C, K.tiles_x, K.tiles_y, out.proj);
   const int tiles = K.tiles_x * K.tiles_y;
   const int threads = threadsFor(config_);
-  EntryPositions where{out.entry_offsets, out.entry_pos};
-  binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids, &where, threads);
+  binTiles(out.proj, g.n, tiles, K.tiles_x, out.tile_offsets, out.tile_ids);
   std::uint64_t pairs = 0, listed = 0;
   const ImageOut<T> img{out.color.data(), out.depth.data(), out.silhouette.data(), out.final_T.data(), out.n_contrib.data(), K.W};
 #pragma omp parallel num_threads(threads) reduction(+ : pairs, listed)

@@ -311,11 +311,11 @@ TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
   EXPECT_EQ(ga.opacity_logits, gb.opacity_logits);
 }
 
-// The tile lists of a large map (enough Gaussians that the depth sort runs in several parts, and
-// depths rounded to a few values so that ties are everywhere) hold exactly the Gaussians of each
-// tile in depth order, ties by index, at any thread count; and entry_offsets / entry_pos are their
-// inverse, each Gaussian's entries in tile order. A reused output gives the same render as a fresh one.
-TEST(Rasterizer, ListsAndTheirInverseAreExactAtAnyThreadCount) {
+// The tile lists of a large map (depths rounded to a few values so that ties are everywhere) are
+// in depth order, ties by index,
+// and hold every Gaussian as often as its tiles, the same at any thread count. A reused output
+// gives the same render as a fresh one.
+TEST(Rasterizer, TileListsAreTheSameAtAnyThreadCount) {
   RandomMap m(90000, false, 6, 1.4);
   for (std::size_t i = 0; i < m.n; ++i) m.means[3 * i + 2] = 1.5 + 0.25 * std::round(4 * (m.means[3 * i + 2] - 1.5));
   std::vector<std::vector<float>> s;
@@ -325,8 +325,7 @@ TEST(Rasterizer, ListsAndTheirInverseAreExactAtAnyThreadCount) {
   c1.num_threads = 1;
   const auto a = Rasterizer<float>(c1).forward(g, cam, Pose::Identity());
   ASSERT_GT(a.tile_ids.size(), 70000u);
-  // Lists in depth order, ties by index, and the inverse.
-  std::vector<std::uint32_t> seen(m.n, 0);
+  // Lists in depth order, ties by index; each Gaussian in as many lists as its tile mask says.
   for (std::size_t t = 0; t + 1 < a.tile_offsets.size(); ++t) {
     for (std::uint32_t e = a.tile_offsets[t]; e + 1 < a.tile_offsets[t + 1]; ++e) {
       const std::uint32_t i = a.tile_ids[e], j = a.tile_ids[e + 1];
@@ -334,17 +333,21 @@ TEST(Rasterizer, ListsAndTheirInverseAreExactAtAnyThreadCount) {
       ASSERT_TRUE(zi < zj || (zi == zj && i < j)) << t << " " << e;
     }
   }
-  ASSERT_EQ(a.entry_offsets.size(), m.n + 1);
-  ASSERT_EQ(a.entry_pos.size(), a.tile_ids.size());
+  std::vector<int> seen(m.n, 0);
+  for (const std::uint32_t id : a.tile_ids) ++seen[id];
   for (std::size_t i = 0; i < m.n; ++i) {
-    for (std::uint32_t k = a.entry_offsets[i]; k < a.entry_offsets[i + 1]; ++k) {
-      ASSERT_EQ(a.tile_ids[a.entry_pos[k]], i);
-      if (k > a.entry_offsets[i]) ASSERT_LT(a.entry_pos[k - 1], a.entry_pos[k]);
-      ++seen[i];
+    const auto* r = &a.proj.tile_rect[4 * i];
+    const int w = r[2] - r[0], h = r[3] - r[1];
+    if (w <= 0 || h <= 0) {
+      ASSERT_EQ(seen[i], 0) << i;
+      continue;
     }
+    // A rectangle of at most 2 × 2 tiles: the tiles its mask keeps (bit dy·2 + dx); else all.
+    const unsigned inside = 1u | (w == 2 ? 2u : 0u) | (h == 2 ? 4u : 0u) | (w == 2 && h == 2 ? 8u : 0u);
+    const int cells =
+        w <= 2 && h <= 2 ? std::popcount(static_cast<unsigned>(a.proj.tile_mask[i]) & inside) : w * h;
+    ASSERT_EQ(seen[i], cells) << i;
   }
-  for (const std::uint32_t id : a.tile_ids) --seen[id];
-  EXPECT_EQ(std::count(seen.begin(), seen.end(), 0u), static_cast<long>(m.n));  // every entry once
   for (const int threads : {2, 3}) {
     RasterConfig c;
     c.num_threads = threads;
@@ -352,8 +355,6 @@ TEST(Rasterizer, ListsAndTheirInverseAreExactAtAnyThreadCount) {
     Rasterizer<float>(c).forward(g, cam, Pose::Identity(), b);  // reused at another size
     EXPECT_EQ(a.tile_ids, b.tile_ids) << threads;
     EXPECT_EQ(a.tile_offsets, b.tile_offsets) << threads;
-    EXPECT_EQ(a.entry_offsets, b.entry_offsets) << threads;
-    EXPECT_EQ(a.entry_pos, b.entry_pos) << threads;
     EXPECT_EQ(a.color, b.color) << threads;
     EXPECT_EQ(a.final_T, b.final_T) << threads;
     EXPECT_EQ(a.n_contrib, b.n_contrib) << threads;

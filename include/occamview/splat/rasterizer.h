@@ -86,10 +86,6 @@ struct RenderOutput {
   Projection<T> proj;
   std::vector<std::uint32_t> tile_offsets;  ///< [tiles + 1]
   std::vector<std::uint32_t> tile_ids;      ///< Gaussian ids by tile, front to back
-  /// The inverse of the lists: Gaussian i's entries are tile_ids[entry_pos[k]] for k in
-  /// [entry_offsets[i], entry_offsets[i + 1]), in tile order. The backward pass sums each
-  /// Gaussian's records through it, one Gaussian per thread, in the order of a serial pass.
-  std::vector<std::uint32_t> entry_offsets, entry_pos;
   /// Gaussian-pixel pairs whose power was computed: the pixel still compositing and its row
   /// within the entry's row_reach.
   std::uint64_t pairs_evaluated = 0;
