@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "occamview/core/error.h"
+#include "occamview/core/lanes.h"
 
 namespace occamview {
 
@@ -28,31 +29,45 @@ std::array<double, kWin> gaussianWindow() {
 // Same-size separable convolution with the symmetric window and zero padding, as two passes; each
 // output is the window's taps summed in order from 0 (k = 0 … 10), a product and an add per tap
 // (the order every version of this loss has used, so the values do not depend on the layout).
+// The sums run in registers, a vector of kLanes outputs at a time (the remainder one by one).
+template <typename T>
+constexpr int kLanes = 32 / static_cast<int>(sizeof(T));
+
 // The horizontal pass of one row: `in` read with `stride` (3 for a channel of an RGB image),
 // copied into the zero-padded `pad` (kWin − 1 more than the row), written densely to `out`.
 template <typename T>
 [[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const T* w, T* pad, T* out) {
+  using Ln = simd::Lanes<T, kLanes<T>>;
   for (int x = 0; x < W; ++x) pad[x + kHalf] = in[static_cast<std::size_t>(x) * stride];
-  for (int x = 0; x < W; ++x) out[x] = T(0);
-  for (int k = 0; k < kWin; ++k) {
-    const T wk = w[k];
-    const T* src = pad + k;
-#pragma omp simd
-    for (int x = 0; x < W; ++x) out[x] += wk * src[x];
+  int x = 0;
+  for (; x + kLanes<T> <= W; x += kLanes<T>) {
+    typename Ln::V acc{};
+    for (int k = 0; k < kWin; ++k) acc += w[k] * Ln::load(pad + x + k);
+    Ln::store(out + x, acc);
+  }
+  for (; x < W; ++x) {
+    T acc = 0;
+    for (int k = 0; k < kWin; ++k) acc += w[k] * pad[x + k];
+    out[x] = acc;
   }
 }
 
 // The vertical pass for output row y of a plane of H rows (W a row) into `out` (row y).
 template <typename T>
 [[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const T* w, T* out) {
+  using Ln = simd::Lanes<T, kLanes<T>>;
   const int k0 = std::max(-kHalf, -y), k1 = std::min(kHalf, H - 1 - y);
   const T* src = plane + static_cast<std::size_t>(y) * W;
-  for (int x = 0; x < W; ++x) out[x] = T(0);
-  for (int k = k0; k <= k1; ++k) {
-    const T wk = w[k + kHalf];
-    const T* r = src + static_cast<std::ptrdiff_t>(k) * W;
-#pragma omp simd
-    for (int x = 0; x < W; ++x) out[x] += wk * r[x];
+  int x = 0;
+  for (; x + kLanes<T> <= W; x += kLanes<T>) {
+    typename Ln::V acc{};
+    for (int k = k0; k <= k1; ++k) acc += w[k + kHalf] * Ln::load(src + static_cast<std::ptrdiff_t>(k) * W + x);
+    Ln::store(out + x, acc);
+  }
+  for (; x < W; ++x) {
+    T acc = 0;
+    for (int k = k0; k <= k1; ++k) acc += w[k + kHalf] * src[static_cast<std::ptrdiff_t>(k) * W + x];
+    out[x] = acc;
   }
 }
 

@@ -344,8 +344,7 @@ TEST(Rasterizer, TileListsAreTheSameAtAnyThreadCount) {
     }
     // A rectangle of at most 2 × 2 tiles: the tiles its mask keeps (bit dy·2 + dx); else all.
     const unsigned inside = 1u | (w == 2 ? 2u : 0u) | (h == 2 ? 4u : 0u) | (w == 2 && h == 2 ? 8u : 0u);
-    const int cells =
-        w <= 2 && h <= 2 ? std::popcount(static_cast<unsigned>(a.proj.tile_mask[i]) & inside) : w * h;
+    const int cells = w <= 2 && h <= 2 ? std::popcount(static_cast<unsigned>(a.proj.tile_mask[i]) & inside) : w * h;
     ASSERT_EQ(seen[i], cells) << i;
   }
   for (const int threads : {2, 3}) {
