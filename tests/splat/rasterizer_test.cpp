@@ -309,6 +309,17 @@ TEST(Rasterizer, SameImageAndGradientsAtAnyThreadCount) {
   EXPECT_EQ(ga.means, gb.means);
   EXPECT_EQ(ga.log_scales, gb.log_scales);
   EXPECT_EQ(ga.opacity_logits, gb.opacity_logits);
+  // Into buffers that held another map's gradients (more Gaussians, other values): overwritten.
+  const RandomMap big(800, false, 4);
+  std::vector<std::vector<float>> sb;
+  const auto gbig = big.params<float>(sb);
+  const auto obig = Rasterizer<float>(c2).forward(gbig, cam, Pose::Identity());
+  GaussianGrads<float> reused = Rasterizer<float>(c2).backward(gbig, cam, Pose::Identity(), obig, gc, gd, {});
+  Rasterizer<float>(c2).backward(g, cam, Pose::Identity(), b, gc, gd, {}, reused);
+  EXPECT_EQ(ga.means, reused.means);
+  EXPECT_EQ(ga.log_scales, reused.log_scales);
+  EXPECT_EQ(ga.opacity_logits, reused.opacity_logits);
+  EXPECT_EQ(ga.rgb, reused.rgb);
 }
 
 // The tile lists of a large map (depths rounded to a few values so that ties are everywhere) are
@@ -568,6 +579,28 @@ T referenceSsim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, 
     for (std::size_t i = 0; i < n; ++i) grad[3 * i + ch] = ba[i] + 2 * x[3 * i + ch] * bb[i] + y[3 * i + ch] * bc[i];
   }
   return (totals[0] + totals[1] + totals[2]) * inv;
+}
+
+// The loss into a result that held another frame's (another size) equals a fresh one.
+TEST(Loss, ReusedResultEqualsAFreshOne) {
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> U(0, 1);
+  auto frame = [&](int W, int H) {
+    std::vector<std::vector<float>> f{std::vector<float>(3 * W * H), std::vector<float>(W * H), std::vector<float>(3 * W * H),
+                                      std::vector<float>(W * H)};
+    for (auto& v : f)
+      for (auto& x : v) x = U(rng);
+    for (std::size_t i = 0; i < f[3].size(); i += 5) f[3][i] = 0;  // invalid depth
+    return f;
+  };
+  const auto a = frame(31, 17), b = frame(20, 12);
+  const LossResult<float> fresh = mappingLoss(a[0], a[1], a[2], a[3], 31, 17, {}, 2);
+  LossResult<float> reused = mappingLoss(b[0], b[1], b[2], b[3], 20, 12, {}, 1);
+  mappingLoss(a[0], a[1], a[2], a[3], 31, 17, {}, 2, reused);
+  EXPECT_EQ(fresh.d_color, reused.d_color);
+  EXPECT_EQ(fresh.d_depth, reused.d_depth);
+  EXPECT_EQ(fresh.total, reused.total);
+  EXPECT_EQ(fresh.ssim, reused.ssim);
 }
 
 TEST(Loss, SsimEqualsTheChannelByChannelReferenceBitForBitAtAnyThreadCount) {
