@@ -89,8 +89,9 @@ template <typename T, int W>
   I evaluated{};  // evaluated pairs, per lane
   for (std::int64_t j = static_cast<std::int64_t>(maxn) - 1; j >= 0; --j) {
     PairGrad<T>& out = rec[j];  // each (tile, entry) record is written exactly once
-    // The rows the forward pass evaluated: elsewhere α < alpha_min, so the entry changes nothing
-    // there and its gradient is 0 (skipping them is exact).
+    // The rows the forward pass evaluated, and on them the vectors holding a column the entry
+    // reaches: elsewhere α < alpha_min, so the entry changes nothing there and its gradient is 0
+    // (skipping them is exact).
     if (j >= static_cast<std::int64_t>(kPrefetchAhead)) L.prefetch(static_cast<std::size_t>(j) - kPrefetchAhead);
     const typename TileList<T>::Entry e = L[static_cast<std::size_t>(j)];
     int k0, k1, h0, h1;
