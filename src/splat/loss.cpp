@@ -88,10 +88,10 @@ std::array<T, kWin> windowOf() {
 // Working planes of one SSIM evaluation, kept between calls by the calling thread.
 template <typename T>
 struct SsimPlanes {
-  std::vector<T> h;  // [3 channels][5 moments: x, y, x², y², xy][H][W], horizontally blurred
-  std::vector<T> g;  // [3][3 partials][H][W]: the partials, then (horizontally blurred) gh
-  std::vector<T> gh;
-  std::vector<T> s;  // [3][H][W] per-pixel SSIM
+  std::vector<T> h;   // [3 channels][5 moments: x, y, x², y², xy][H][W], horizontally blurred
+  std::vector<T> g;   // [3][3 partials][H][W]: each pixel's partials by the blurred moments of x
+  std::vector<T> gh;  // g horizontally blurred (a plane of its own: writing it into h measured slower)
+  std::vector<T> s;   // [3][H][W] per-pixel SSIM
 };
 
 }  // namespace

@@ -92,7 +92,7 @@ template <typename T, int W>
     // The rows the forward pass evaluated, and on them the vectors holding a column the entry
     // reaches: elsewhere α < alpha_min, so the entry changes nothing there and its gradient is 0
     // (skipping them is exact).
-    if (j >= static_cast<std::int64_t>(kPrefetchAhead)) L.prefetch(static_cast<std::size_t>(j) - kPrefetchAhead);
+    if (j >= static_cast<std::int64_t>(kPrefetchAhead)) L.prefetch(static_cast<std::size_t>(j) - kPrefetchAhead, true);
     const typename TileList<T>::Entry e = L[static_cast<std::size_t>(j)];
     int k0, k1, h0, h1;
     if (!reachRows(e.my, e.reach, py, ny, k0, k1) || !reachVecs<W>(e.mx, e.reach_x, px0, nx, h0, h1)) {

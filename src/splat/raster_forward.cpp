@@ -51,7 +51,7 @@ template <typename T, int W>
   std::int64_t active = nx * ny;
   for (std::size_t j = 0; j < count && active > 0; ++j) {
     pairs.listed += static_cast<std::uint64_t>(active);
-    if (j + kPrefetchAhead < count) L.prefetch(j + kPrefetchAhead);
+    if (j + kPrefetchAhead < count) L.prefetch(j + kPrefetchAhead, false);
     const typename TileList<T>::Entry e = L[j];
     // Only the tile rows the Gaussian can contribute to: elsewhere α < alpha_min, nothing changes.
     int k0, k1;

@@ -59,7 +59,8 @@ struct TileList {
     return {mean2d[2 * i], mean2d[2 * i + 1], conic[3 * i],   conic[3 * i + 1], conic[3 * i + 2], log2_opacity[i],
             rgb[3 * i],    rgb[3 * i + 1],    rgb[3 * i + 2], p_C[3 * i + 2],   row_reach[i],     col_reach[i]};
   }
-  [[gnu::always_inline]] void prefetch(std::size_t j) const {
+  /// `columns`: also col_reach (the backward pass reads it, the forward pass does not).
+  [[gnu::always_inline]] void prefetch(std::size_t j, bool columns) const {
     const std::size_t i = ids[j];
     __builtin_prefetch(mean2d + 2 * i);
     __builtin_prefetch(conic + 3 * i);
@@ -67,23 +68,32 @@ struct TileList {
     __builtin_prefetch(rgb + 3 * i);
     __builtin_prefetch(p_C + 3 * i + 2);
     __builtin_prefetch(row_reach + i);
-    __builtin_prefetch(col_reach + i);
+    if (columns) __builtin_prefetch(col_reach + i);
   }
 };
 // How many entries ahead the kernels prefetch.
 constexpr std::size_t kPrefetchAhead = 4;
 
+// The pixel indices [i0, i1] among `count` from `origin` (a tile's rows from y0, or its columns
+// from x0) within |p − m| ≤ reach of a mean m; false when there is none.
+template <typename T>
+[[gnu::always_inline]] inline bool reachSpan(T m, T reach, int origin, int count, int& i0, int& i1) {
+  if (!(reach >= T(0))) return false;
+  const T lo = std::ceil(m - reach) - static_cast<T>(origin), hi = std::floor(m + reach) - static_cast<T>(origin);
+  i0 = lo > T(0) ? static_cast<int>(lo) : 0;
+  i1 = hi < static_cast<T>(count - 1) ? static_cast<int>(hi) : count - 1;
+  return i0 <= i1;
+}
+
 // The lanes [k0, k1) of a tile (k = row · kTileSize + column) on the rows y0 + row, row < ny,
 // within |y − my| ≤ reach; false when there are none.
 template <typename T>
 [[gnu::always_inline]] inline bool reachRows(T my, T reach, int y0, int ny, int& k0, int& k1) {
-  if (!(reach >= T(0))) return false;
-  const T lo = std::ceil(my - reach) - static_cast<T>(y0), hi = std::floor(my + reach) - static_cast<T>(y0);
-  const int r0 = lo > T(0) ? static_cast<int>(lo) : 0;
-  const int r1 = hi < static_cast<T>(ny - 1) ? static_cast<int>(hi) : ny - 1;
+  int r0, r1;
+  if (!reachSpan(my, reach, y0, ny, r0, r1)) return false;
   k0 = r0 * kTileSize;
   k1 = (r1 + 1) * kTileSize;
-  return r0 <= r1;
+  return true;
 }
 
 // The vectors [h0, h1] of W lanes of a tile row (from column x0; nx columns in the image) that
@@ -91,13 +101,11 @@ template <typename T>
 // every row, so skipping them is exact, as for the rows.
 template <int W, typename T>
 [[gnu::always_inline]] inline bool reachVecs(T mx, T reach, int x0, int nx, int& h0, int& h1) {
-  if (!(reach >= T(0))) return false;
-  const T lo = std::ceil(mx - reach) - static_cast<T>(x0), hi = std::floor(mx + reach) - static_cast<T>(x0);
-  const int c0 = lo > T(0) ? static_cast<int>(lo) : 0;
-  const int c1 = hi < static_cast<T>(nx - 1) ? static_cast<int>(hi) : nx - 1;
+  int c0, c1;
+  if (!reachSpan(mx, reach, x0, nx, c0, c1)) return false;
   h0 = c0 / W;
   h1 = c1 / W;
-  return c0 <= c1;
+  return true;
 }
 
 // The per-entry column terms of one tile row's vectors.

@@ -68,7 +68,7 @@ struct Projection {
   /// margin for rounding (+inf when alpha_min = 0, < 0 when never). The pixel loops skip the rest.
   std::vector<T> row_reach;
   /// [N] the same for pixel columns: |x − mean_x| ≤ this (from the covariance's xx term as
-  /// row_reach from its yy term). The pixel loops skip the vectors of a tile row outside it.
+  /// row_reach from its yy term). The backward pass skips the vectors of a tile row outside it.
   std::vector<T> col_reach;
   /// [N] the exact tile test: which tiles of a rectangle of at most 2 × 2 tiles the α_min region
   /// reaches (bit dy·2 + dx for tile (x0 + dx, y0 + dy)); the binning lists a Gaussian only there.
