@@ -32,3 +32,7 @@ occamview_warnings(episode_bench)
 add_executable(selection_bench selection_bench.cpp)
 target_link_libraries(selection_bench PRIVATE occamview_episode)
 occamview_warnings(selection_bench)
+
+add_executable(eval_bench eval_bench.cpp $<TARGET_OBJECTS:occamview_bench_main>)
+target_link_libraries(eval_bench PRIVATE occamview_eval occamview_sim occamview_splat benchmark::benchmark)
+occamview_warnings(eval_bench)

@@ -132,7 +132,8 @@ find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
 add_library(occamview_eval
   eval/eval_cache.cpp
   eval/evaluator.cpp
-  eval/metrics_json.cpp)
+  eval/metrics_json.cpp
+  eval/nearest_grid.cpp)
 target_include_directories(occamview_eval SYSTEM PRIVATE ${NANOFLANN_INCLUDE_DIR})
 target_link_libraries(occamview_eval PUBLIC occamview_scene occamview_splat PRIVATE occamview_sim OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_eval)

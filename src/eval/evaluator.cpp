@@ -6,12 +6,12 @@
 #include <cmath>
 #include <deque>
 #include <limits>
-#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
 #include <random>
 
+#include "nearest_grid.h"
 #include "occamview/core/error.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/rng.h"
@@ -30,43 +30,9 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 double uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
 
-struct CloudAdaptor {
-  const std::vector<Vec3f>* pts;
-  std::size_t kdtree_get_point_count() const { return pts->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const { return (*pts)[i][static_cast<int>(d)]; }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3, std::uint32_t>;
-
-struct Index {
-  explicit Index(const std::vector<Vec3f>& p) : adaptor{&p}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
-  CloudAdaptor adaptor;
-  KdTree tree;
-};
-
-// NN distance from every query point to the points of `index` (NaN each when it has none), in
-// parallel, each written to its own slot: the result does not depend on the thread count.
-std::vector<float> nnDistances(const std::vector<Vec3f>& query, const Index& index, int threads) {
-  std::vector<float> d(query.size(), std::numeric_limits<float>::quiet_NaN());
-  if (index.adaptor.pts->empty() || query.empty()) return d;
-  const long n = static_cast<long>(query.size());
-#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
-  for (long i = 0; i < n; ++i) {
-    std::uint32_t idx = 0;
-    float d2 = 0;
-    index.tree.knnSearch(query[static_cast<std::size_t>(i)].data(), 1, &idx, &d2);
-    d[static_cast<std::size_t>(i)] = std::sqrt(d2);
-  }
-  return d;
-}
-
 std::vector<float> nnDistances(const std::vector<Vec3f>& query, const std::vector<Vec3f>& target, int threads) {
   if (target.empty() || query.empty()) return std::vector<float>(query.size(), std::numeric_limits<float>::quiet_NaN());
-  return nnDistances(query, Index(target), threads);
+  return NearestGrid(target).distances(query, threads);
 }
 
 double meanOf(const std::vector<float>& v, const std::vector<std::uint8_t>* mask = nullptr) {
@@ -237,7 +203,7 @@ std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableS
   }
   std::vector<std::uint8_t> obs(gt.points.size(), 0);
   if (viewpoints.empty()) return obs;
-  const Index index(viewpoints);
+  const PointTree index(viewpoints);
   const std::size_t kn = std::min<std::size_t>(static_cast<std::size_t>(config.viewpoint_tests), viewpoints.size());
   const float range = static_cast<float>(config.observable_range_m);
   auto sees = [&](const Vec3f& from, const Vec3f& p) {
@@ -274,7 +240,7 @@ std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableS
         }
       }
       if (!seen && kn > 0) {
-        const std::size_t found = index.tree.knnSearch(p.data(), kn, idx.data(), d2.data());
+        const std::size_t found = index.knn(p, kn, idx.data(), d2.data());
         for (std::size_t j = 0; j < found && !seen; ++j) {
           if (std::sqrt(d2[j]) > range) break;
           seen = sees(viewpoints[idx[j]], p);
@@ -371,14 +337,31 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   EvalMetrics m;
   m.recon_points = recon.size();
   const std::vector<float> g2r = nnDistances(gt_.points, recon, config_.num_threads);
-  // The GT's and the observable GT's trees are built once, at the first evaluation (the same
-  // trees as a fresh build: nanoflann's build is deterministic).
+  // The GT's and the observable GT's grids are built once, at the first evaluation.
   std::call_once(trees_once_, [this] {
-    gt_tree_ = std::make_shared<const Index>(gt_.points);
-    obs_tree_ = std::make_shared<const Index>(obs_points_);
+    gt_tree_ = std::make_shared<const NearestGrid>(gt_.points);
+    obs_tree_ = std::make_shared<const NearestGrid>(obs_points_);
   });
-  const std::vector<float> r2g = nnDistances(recon, *std::static_pointer_cast<const Index>(gt_tree_), config_.num_threads);
-  const std::vector<float> r2obs = nnDistances(recon, *std::static_pointer_cast<const Index>(obs_tree_), config_.num_threads);
+  std::vector<std::uint32_t> nearest_gt;
+  const std::vector<float> r2g =
+      std::static_pointer_cast<const NearestGrid>(gt_tree_)->distances(recon, config_.num_threads, &nearest_gt);
+  // To the observable GT: the same distance wherever the nearest GT sample is observable (it is
+  // then the nearest observable one too); the others are searched among the observable samples.
+  std::vector<float> r2obs(recon.size(), std::numeric_limits<float>::quiet_NaN());
+  if (!obs_points_.empty()) {
+    std::vector<Vec3f> rest;
+    std::vector<std::size_t> rest_at;
+    for (std::size_t i = 0; i < recon.size(); ++i) {
+      if (observable_[nearest_gt[i]]) {
+        r2obs[i] = r2g[i];
+      } else {
+        rest.push_back(recon[i]);
+        rest_at.push_back(i);
+      }
+    }
+    const std::vector<float> d = std::static_pointer_cast<const NearestGrid>(obs_tree_)->distances(rest, config_.num_threads);
+    for (std::size_t k = 0; k < rest.size(); ++k) r2obs[rest_at[k]] = d[k];
+  }
   const double thr = config_.completion_threshold_m;
   const double acc_samples = 100.0 * meanOf(r2g), acc_obs_samples = 100.0 * meanOf(r2obs);
   // Accuracy to the surface: every reconstruction point's exact distance to the GT mesh (one
@@ -388,7 +371,14 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
     std::vector<float> r2s(recon.size());
     const int threads = config_.num_threads > 0 ? config_.num_threads : omp_get_max_threads();
 #pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::size_t i = 0; i < recon.size(); ++i) r2s[i] = rays_.surfaceDistance(recon[i]);
+    for (std::size_t i = 0; i < recon.size(); ++i) {
+      // The nearest GT sample lies on the mesh (within float rounding, far below the 0.1 mm
+      // margin), so the mesh is no farther than it: the search starts with that radius and
+      // visits only what may be nearer. The answer is the nearest triangle's distance either way.
+      const float bound = std::isfinite(r2g[i]) ? r2g[i] * (1 + 1e-5f) + 1e-4f : std::numeric_limits<float>::infinity();
+      r2s[i] = rays_.surfaceDistance(recon[i], bound);
+      if (std::isinf(r2s[i]) && std::isfinite(bound)) r2s[i] = rays_.surfaceDistance(recon[i]);
+    }
     acc_surface = 100.0 * meanOf(r2s);
   }
   const bool surface = config_.accuracy == "surface";
@@ -441,9 +431,12 @@ EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) 
   const Rasterizer<float> raster(rc);
   const GaussianParams<float> g = gaussianParams(map);
   double psnr = 0, ssim_sum = 0, dl1 = 0;
+  RenderOutput<float> r;  // one set of buffers for every view
+  std::vector<float> gt, pred;
   for (const Frame& f : views_) {
-    const auto r = raster.forward(g, f.camera, f.T_W_C);
-    std::vector<float> gt(f.rgb.size()), pred(r.color.size());
+    raster.forward(g, f.camera, f.T_W_C, r);
+    gt.resize(f.rgb.size());
+    pred.resize(r.color.size());
     double se = 0;
     for (std::size_t i = 0; i < gt.size(); ++i) {
       gt[i] = f.rgb.data()[i] / 255.f;
@@ -452,7 +445,7 @@ EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) 
     }
     const double mse = std::max(se / static_cast<double>(gt.size()), 1e-12);
     psnr += -10.0 * std::log10(mse);
-    ssim_sum += ssim<float>(pred, gt, f.camera.width, f.camera.height);
+    ssim_sum += ssim<float>(pred, gt, f.camera.width, f.camera.height, nullptr, config_.num_threads);
     double s = 0;
     std::size_t nv = 0;
     const auto& depth = f.depth.values();

@@ -171,7 +171,7 @@ class Evaluator {
   std::vector<Vec3f> obs_points_;
   CacheOutcome cache_outcome_ = CacheOutcome::kOff;
   std::string cache_error_;
-  // The k-d trees of gt_.points and obs_points_ (evaluator.cpp's Index), made by the first
+  // The nearest-neighbour grids of gt_.points and obs_points_ (nearest_grid.h), made by the first
   // evaluation; evaluate() may run on several threads at once.
   mutable std::once_flag trees_once_;
   mutable std::shared_ptr<const void> gt_tree_, obs_tree_;
