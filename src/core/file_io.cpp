@@ -48,11 +48,21 @@ std::string readTextFile(const std::string& path, const std::string& what) {
 }
 
 void writeFileAtomically(const std::string& path, std::string_view bytes) {
+  writeFileAtomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+}
+
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   const std::string tmp = uniqueTempPath(path);
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw IoError("cannot open " + tmp + " for writing");
-    f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    try {
+      write(f);
+    } catch (...) {
+      f.close();
+      std::filesystem::remove(tmp);
+      throw;
+    }
     f.flush();
     if (!f) {
       f.close();

@@ -83,37 +83,36 @@ double decode(PlyType t, const char* p, bool be) {
 }
 
 template <typename T>
-void storeLe(std::string& out, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  out.append(b, sizeof(T));
+void storeLe(char* dst, T v) {
+  std::memcpy(dst, &v, sizeof(T));
 }
 
-void encode(std::string& out, PlyType t, double v) {
+// One value at dst, in the type's little-endian bytes (integers rounded to nearest).
+void encodeAt(char* dst, PlyType t, double v) {
   switch (t) {
     case PlyType::kInt8:
-      storeLe(out, static_cast<std::int8_t>(std::lround(v)));
+      storeLe(dst, static_cast<std::int8_t>(std::lround(v)));
       break;
     case PlyType::kUint8:
-      storeLe(out, static_cast<std::uint8_t>(std::lround(v)));
+      storeLe(dst, static_cast<std::uint8_t>(std::lround(v)));
       break;
     case PlyType::kInt16:
-      storeLe(out, static_cast<std::int16_t>(std::lround(v)));
+      storeLe(dst, static_cast<std::int16_t>(std::lround(v)));
       break;
     case PlyType::kUint16:
-      storeLe(out, static_cast<std::uint16_t>(std::lround(v)));
+      storeLe(dst, static_cast<std::uint16_t>(std::lround(v)));
       break;
     case PlyType::kInt32:
-      storeLe(out, static_cast<std::int32_t>(std::llround(v)));
+      storeLe(dst, static_cast<std::int32_t>(std::llround(v)));
       break;
     case PlyType::kUint32:
-      storeLe(out, static_cast<std::uint32_t>(std::llround(v)));
+      storeLe(dst, static_cast<std::uint32_t>(std::llround(v)));
       break;
     case PlyType::kFloat32:
-      storeLe(out, static_cast<float>(v));
+      storeLe(dst, static_cast<float>(v));
       break;
     case PlyType::kFloat64:
-      storeLe(out, v);
+      storeLe(dst, v);
       break;
   }
 }
@@ -377,37 +376,71 @@ PlyData parsePly(const std::string& content, const std::string& path) {
   return std::move(h.data);
 }
 
-void writePly(const std::string& path, const PlyData& data) {
+std::string plyHeader(const PlyData& data) {
   std::string out = "ply\nformat binary_little_endian 1.0\n";
   for (const auto& c : data.comments) out += "comment " + c + "\n";
   for (const auto& e : data.elements) {
     out += "element " + e.name + " " + std::to_string(e.count) + "\n";
     for (const auto& p : e.properties) {
-      if (p.is_list) {
+      if (p.is_list)
         out += std::string("property list ") + typeName(p.count_type) + " " + typeName(p.type) + " " + p.name + "\n";
+      else
+        out += std::string("property ") + typeName(p.type) + " " + p.name + "\n";
+    }
+  }
+  out += "end_header\n";
+  return out;
+}
+
+void writePly(const std::string& path, const PlyData& data) {
+  for (const auto& e : data.elements) {
+    for (const auto& p : e.properties) {
+      if (p.is_list) {
         if (p.list_offsets.size() != e.count + 1) {
           throw ConfigError("writePly " + path + ": list '" + p.name + "' has " + std::to_string(p.list_offsets.size()) +
                             " offsets for " + std::to_string(e.count) + " rows");
         }
-      } else {
-        out += std::string("property ") + typeName(p.type) + " " + p.name + "\n";
-        if (p.values.size() != e.count) {
-          throw ConfigError("writePly " + path + ": property '" + p.name + "' has " + std::to_string(p.values.size()) +
-                            " values for " + std::to_string(e.count) + " rows");
-        }
+      } else if (p.values.size() != e.count) {
+        throw ConfigError("writePly " + path + ": property '" + p.name + "' has " + std::to_string(p.values.size()) +
+                          " values for " + std::to_string(e.count) + " rows");
       }
     }
   }
-  out += "end_header\n";
+  std::string out = plyHeader(data);
   for (const auto& e : data.elements) {
+    const bool lists = std::any_of(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) { return p.is_list; });
+    if (!lists) {
+      // Fixed-size rows: the payload sized once, each property written down its column.
+      std::size_t row = 0;
+      for (const auto& p : e.properties) row += plyTypeSize(p.type);
+      const std::size_t at = out.size();
+      out.resize(at + row * e.count);
+      std::size_t offset = 0;
+      for (const auto& p : e.properties) {
+        char* dst = out.data() + at + offset;
+        if (p.type == PlyType::kFloat32) {
+          for (std::size_t r = 0; r < e.count; ++r, dst += row) storeLe(dst, static_cast<float>(p.values[r]));
+        } else {
+          for (std::size_t r = 0; r < e.count; ++r, dst += row) encodeAt(dst, p.type, p.values[r]);
+        }
+        offset += plyTypeSize(p.type);
+      }
+      continue;
+    }
+    char b[8];
     for (std::size_t r = 0; r < e.count; ++r) {
       for (const auto& p : e.properties) {
         if (p.is_list) {
-          const auto b = p.list_offsets[r], en = p.list_offsets[r + 1];
-          encode(out, p.count_type, en - b);
-          for (auto k = b; k < en; ++k) encode(out, p.type, p.values[k]);
+          const auto lb = p.list_offsets[r], le = p.list_offsets[r + 1];
+          encodeAt(b, p.count_type, le - lb);
+          out.append(b, plyTypeSize(p.count_type));
+          for (auto k = lb; k < le; ++k) {
+            encodeAt(b, p.type, p.values[k]);
+            out.append(b, plyTypeSize(p.type));
+          }
         } else {
-          encode(out, p.type, p.values[r]);
+          encodeAt(b, p.type, p.values[r]);
+          out.append(b, plyTypeSize(p.type));
         }
       }
     }

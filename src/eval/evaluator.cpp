@@ -4,15 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
+#include <ostream>
 #include <random>
 
 #include "nearest_grid.h"
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/rng.h"
 #include "occamview/eval/eval_cache.h"
@@ -472,27 +475,36 @@ void writeCoverageLabels(const std::string& path, const Evaluator& ev, const Cov
   PlyElement v;
   v.name = "vertex";
   v.count = gt.points.size();
-  auto prop = [&](const char* name, PlyType t) -> PlyProperty& {
-    v.properties.push_back(PlyProperty{name, t, false, PlyType::kUint8, {}, {}});
-    v.properties.back().values.reserve(v.count);
-    return v.properties.back();
-  };
-  for (const char* axis : {"x", "y", "z"}) prop(axis, PlyType::kFloat32);
-  prop("instance", PlyType::kInt32);
-  prop("observable", PlyType::kUint8);
-  prop("covered", PlyType::kUint8);
-  prop("distance_m", PlyType::kFloat32);
-  for (std::size_t i = 0; i < v.count; ++i) {
-    for (int a = 0; a < 3; ++a) v.properties[static_cast<std::size_t>(a)].values.push_back(gt.points[i][a]);
-    v.properties[3].values.push_back(gt.instance[i]);
-    v.properties[4].values.push_back(ev.observable()[i]);
-    v.properties[5].values.push_back(labels.covered[i]);
-    const float d = labels.distance_m[i];
-    v.properties[6].values.push_back(std::isfinite(d) ? d : -1.0);
-  }
+  for (const char* axis : {"x", "y", "z"}) v.properties.push_back(PlyProperty{axis, PlyType::kFloat32});
+  v.properties.push_back(PlyProperty{"instance", PlyType::kInt32});
+  v.properties.push_back(PlyProperty{"observable", PlyType::kUint8});
+  v.properties.push_back(PlyProperty{"covered", PlyType::kUint8});
+  v.properties.push_back(PlyProperty{"distance_m", PlyType::kFloat32});
   ply.elements.push_back(std::move(v));
   ply.comments.push_back("OccamView coverage labels: covered = GT point within the completion threshold");
-  writePly(path, ply);
+  const std::string header = plyHeader(ply);
+  // Rows of 22 bytes (x y z float32, instance int32, observable and covered uint8, distance
+  // float32; -1 where there is none), in blocks.
+  constexpr std::size_t kRow = 22, kBlock = 8192;
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    std::vector<char> buf(kRow * kBlock);
+    for (std::size_t i0 = 0; i0 < gt.points.size(); i0 += kBlock) {
+      const std::size_t m = std::min(kBlock, gt.points.size() - i0);
+      for (std::size_t j = 0; j < m; ++j) {
+        const std::size_t i = i0 + j;
+        char* r = buf.data() + j * kRow;
+        std::memcpy(r, gt.points[i].data(), 12);
+        const std::int32_t inst = gt.instance[i];
+        std::memcpy(r + 12, &inst, 4);
+        r[16] = static_cast<char>(ev.observable()[i] ? 1 : 0);
+        r[17] = static_cast<char>(labels.covered[i] ? 1 : 0);
+        const float d = std::isfinite(labels.distance_m[i]) ? labels.distance_m[i] : -1.f;
+        std::memcpy(r + 18, &d, 4);
+      }
+      out.write(buf.data(), static_cast<std::streamsize>(m * kRow));
+    }
+  });
 }
 
 std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m) {

@@ -100,9 +100,10 @@ NearestGrid::NearestGrid(const std::vector<Vec3f>& points, float cell_m) {
     const Vec3f g = (points[i] - origin_) * inv_cell_;
     const int x = std::clamp(static_cast<int>(g.x()), 0, nx_ - 1), y = std::clamp(static_cast<int>(g.y()), 0, ny_ - 1),
               z = std::clamp(static_cast<int>(g.z()), 0, nz_ - 1);
-    cell_of[i] = static_cast<std::uint32_t>((static_cast<std::size_t>(z) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(y)) *
-                                                static_cast<std::size_t>(nx_) +
-                                            static_cast<std::size_t>(x));
+    cell_of[i] =
+        static_cast<std::uint32_t>((static_cast<std::size_t>(z) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(y)) *
+                                       static_cast<std::size_t>(nx_) +
+                                   static_cast<std::size_t>(x));
     ++start_[cell_of[i] + 1];
   }
   for (std::size_t c = 0; c < n_cells; ++c) start_[c + 1] += start_[c];
@@ -151,7 +152,8 @@ bool NearestGrid::ringSearch(const Vec3f& q, float* best_d2, std::uint32_t* best
   std::uint32_t bi = 0;
   *best_d2 = bd2;
   // No point in the block around the cell: the rings would rarely settle it; the tree answers.
-  if (!near_[(static_cast<std::size_t>(cz) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(cy)) * static_cast<std::size_t>(nx_) +
+  if (!near_[(static_cast<std::size_t>(cz) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(cy)) *
+                 static_cast<std::size_t>(nx_) +
              static_cast<std::size_t>(cx)])
     return false;
   bool settled = false;
@@ -210,7 +212,7 @@ bool NearestGrid::ringSearch(const Vec3f& q, float* best_d2, std::uint32_t* best
 }
 
 std::vector<float> NearestGrid::distances(const std::vector<Vec3f>& queries, int threads, std::vector<std::uint32_t>* nearest,
-                                         std::size_t* fallbacks) const {
+                                          std::size_t* fallbacks) const {
   std::vector<float> d(queries.size(), std::numeric_limits<float>::quiet_NaN());
   if (nearest) nearest->assign(queries.size(), 0);
   if (fallbacks) *fallbacks = 0;
@@ -238,8 +240,9 @@ std::vector<float> NearestGrid::distances(const std::vector<Vec3f>& queries, int
     const auto cl = [](float v, int m) {
       return static_cast<std::size_t>(v < 0 ? 0 : (v >= static_cast<float>(m) ? m - 1 : static_cast<int>(v)));
     };
-    rest.emplace_back((cl(g.z(), nz_) * static_cast<std::size_t>(ny_) + cl(g.y(), ny_)) * static_cast<std::size_t>(nx_) + cl(g.x(), nx_),
-                      static_cast<std::uint32_t>(k));
+    rest.emplace_back(
+        (cl(g.z(), nz_) * static_cast<std::size_t>(ny_) + cl(g.y(), ny_)) * static_cast<std::size_t>(nx_) + cl(g.x(), nx_),
+        static_cast<std::uint32_t>(k));
   }
   if (fallbacks) *fallbacks = rest.size();
   if (rest.empty()) return d;

@@ -65,11 +65,11 @@ class NearestGrid {
   float cell_ = kDefaultCell, inv_cell_ = 1 / kDefaultCell;
   Vec3f origin_ = Vec3f::Zero();
   int nx_ = 0, ny_ = 0, nz_ = 0;
-  std::vector<std::uint32_t> start_;    // CSR: cell c holds sorted points [start_[c], start_[c + 1])
-  std::vector<Vec3f> sorted_;           // the points in cell order
-  std::vector<std::uint8_t> near_;      // per cell: a point in it or one of its 26 neighbours
-  std::vector<std::uint32_t> index_;    // sorted position → constructor index
-  mutable std::once_flag tree_once_;     // the tree is built by the first query the rings leave
+  std::vector<std::uint32_t> start_;  // CSR: cell c holds sorted points [start_[c], start_[c + 1])
+  std::vector<Vec3f> sorted_;         // the points in cell order
+  std::vector<std::uint8_t> near_;    // per cell: a point in it or one of its 26 neighbours
+  std::vector<std::uint32_t> index_;  // sorted position → constructor index
+  mutable std::once_flag tree_once_;  // the tree is built by the first query the rings leave
   mutable std::unique_ptr<PointTree> tree_;
 };
 

@@ -1,9 +1,12 @@
 #include "occamview/splat/gaussian_map.h"
 
+#include <algorithm>
 #include <cmath>
+#include <ostream>
 #include <unordered_set>
 
 #include "occamview/core/error.h"
+#include "occamview/core/file_io.h"
 #include "occamview/core/ply_io.h"
 
 namespace occamview {
@@ -82,32 +85,63 @@ std::vector<std::string> inriaPlyPropertyNames() {
 void saveGaussianPly(const GaussianMap& map, const std::string& path) {
   map.validate(path);
   const std::size_t n = map.size();
+  const std::vector<std::string> names = inriaPlyPropertyNames();
   PlyData d;
   PlyElement v{"vertex", n, {}};
-  const int sd = map.scaleDims();
-  for (const auto& name : inriaPlyPropertyNames()) {
-    PlyProperty p{name, PlyType::kFloat32};
-    p.values.resize(n, 0.0);
-    for (std::size_t i = 0; i < n; ++i) {
-      double x = 0.0;
-      if (name == "x" || name == "y" || name == "z")
-        x = map.means[3 * i + (name[0] - 'x')];
-      else if (name.starts_with("f_dc_"))
-        x = (map.rgb[3 * i + (name[5] - '0')] - 0.5) / kShC0;
-      else if (name == "opacity")
-        x = map.opacity_logits[i];
-      else if (name.starts_with("scale_"))
-        x = map.log_scales[sd * i + (sd == 3 ? name[6] - '0' : 0)];
-      else if (name.starts_with("rot_")) {
-        const int k = name[4] - '0';
-        x = map.anisotropic() ? map.rotations[4 * i + k] : (k == 0 ? 1.0 : 0.0);
-      }
-      p.values[i] = x;
-    }
-    v.properties.push_back(std::move(p));
-  }
+  for (const auto& name : names) v.properties.push_back(PlyProperty{name, PlyType::kFloat32});
   d.elements.push_back(std::move(v));
-  writePly(path, d);
+  const std::string header = plyHeader(d);
+  // Each property's source: (array, stride, component), or a constant (the unused normals, the
+  // higher SH bands, an isotropic map's identity rotation).
+  struct Source {
+    const std::vector<float>* src = nullptr;
+    std::size_t stride = 0, k = 0;
+    bool dc = false;  // f_dc: (rgb − 0.5) / C0
+    float constant = 0;
+  };
+  const auto sd = static_cast<std::size_t>(map.scaleDims());
+  std::vector<Source> sources;
+  for (const auto& name : names) {
+    Source s;
+    if (name == "x" || name == "y" || name == "z") {
+      s = {&map.means, 3, static_cast<std::size_t>(name[0] - 'x')};
+    } else if (name.starts_with("f_dc_")) {
+      s = {&map.rgb, 3, static_cast<std::size_t>(name[5] - '0'), true};
+    } else if (name == "opacity") {
+      s = {&map.opacity_logits, 1, 0};
+    } else if (name.starts_with("scale_")) {
+      s = {&map.log_scales, sd, sd == 3 ? static_cast<std::size_t>(name[6] - '0') : 0};
+    } else if (name.starts_with("rot_")) {
+      const auto k = static_cast<std::size_t>(name[4] - '0');
+      if (map.anisotropic())
+        s = {&map.rotations, 4, k};
+      else
+        s.constant = k == 0 ? 1.f : 0.f;
+    }
+    sources.push_back(s);
+  }
+  // Rows of float32 in blocks of 4096 Gaussians (no buffer of the whole file).
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    const std::size_t row = names.size(), block = 4096;
+    std::vector<float> buf(row * block);
+    for (std::size_t i0 = 0; i0 < n; i0 += block) {
+      const std::size_t m = std::min(block, n - i0);
+      for (std::size_t p = 0; p < row; ++p) {
+        const Source& s = sources[p];
+        float* dst = buf.data() + p;
+        if (!s.src) {
+          for (std::size_t i = 0; i < m; ++i) dst[i * row] = s.constant;
+        } else if (s.dc) {  // in double, then rounded once, as a PLY property value is
+          for (std::size_t i = 0; i < m; ++i)
+            dst[i * row] = static_cast<float>(((*s.src)[s.stride * (i0 + i) + s.k] - 0.5) / kShC0);
+        } else {
+          for (std::size_t i = 0; i < m; ++i) dst[i * row] = (*s.src)[s.stride * (i0 + i) + s.k];
+        }
+      }
+      out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(m * row * sizeof(float)));
+    }
+  });
 }
 
 GaussianMap loadGaussianPly(const std::string& path) {

@@ -29,9 +29,15 @@ std::vector<Vec3f> surfacePoints(std::mt19937& rng, int n) {
   std::vector<Vec3f> p;
   for (int i = 0; i < n; ++i) {
     switch (i % 4) {
-      case 0: p.emplace_back(4 * U(rng), 3 * U(rng), 0.f); break;
-      case 1: p.emplace_back(0.f, 3 * U(rng), 2.5f * U(rng)); break;
-      case 2: p.emplace_back(4 * U(rng), 3.f, 2.5f * U(rng)); break;
+      case 0:
+        p.emplace_back(4 * U(rng), 3 * U(rng), 0.f);
+        break;
+      case 1:
+        p.emplace_back(0.f, 3 * U(rng), 2.5f * U(rng));
+        break;
+      case 2:
+        p.emplace_back(4 * U(rng), 3.f, 2.5f * U(rng));
+        break;
       default: {
         const Vec3f d = Vec3f(U(rng) - 0.5f, U(rng) - 0.5f, U(rng) - 0.5f).normalized();
         p.push_back(Vec3f(2, 1.5f, 0.8f) + 0.4f * d);

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <string_view>
 
@@ -8,6 +10,9 @@ namespace occamview {
 /// Writes `bytes` to `path` through a temporary file (path + ".tmp") renamed into place, so a
 /// failed or interrupted write never leaves a half-written file. Throws IoError naming the path.
 void writeFileAtomically(const std::string& path, std::string_view bytes);
+/// The same for content produced piece by piece: `write` streams it into the temporary file (a
+/// large file needs no buffer of its whole size).
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
 /// A temporary name next to `path` that no other writer uses (path + ".tmp.<pid>.<n>"), so
 /// concurrent writers of one file (shards, MPI ranks) each rename their own complete copy.

@@ -49,6 +49,8 @@ PlyData parsePly(const std::string& content, const std::string& path);
 /// Writes binary little-endian PLY, atomically (temporary file, then rename). Scalar properties
 /// are written in their declared type (values are rounded for integer types).
 void writePly(const std::string& path, const PlyData& data);
+/// The header writePly writes for `data` (binary little-endian; property values are not read).
+std::string plyHeader(const PlyData& data);
 
 /// Size of one value of the type in bytes.
 std::size_t plyTypeSize(PlyType t);
