@@ -8,13 +8,14 @@ add_library(occamview_core
   core/pose.cpp
   core/sha256.cpp
   core/simd.cpp
+  core/threads.cpp
   core/trajectory_io.cpp
   core/ply_io.cpp
   core/png_io.cpp
   core/version.cpp)
 target_include_directories(occamview_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 set_source_files_properties(core/version.cpp PROPERTIES COMPILE_DEFINITIONS "OCCAMVIEW_VERSION=\"${PROJECT_VERSION}\"")
-target_link_libraries(occamview_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG)
+target_link_libraries(occamview_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE PNG::PNG OpenMP::OpenMP_CXX)
 occamview_warnings(occamview_core)
 
 add_library(occamview_scene

@@ -1,7 +1,5 @@
 #include "occamview/episode/episode.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -16,6 +14,7 @@
 #include "occamview/core/error.h"
 #include "occamview/core/file_io.h"
 #include "occamview/core/scope_timer.h"
+#include "occamview/core/threads.h"
 #include "occamview/core/trajectory_io.h"
 #include "occamview/episode/output_dir.h"
 #include "occamview/objects/detector_registry.h"
@@ -555,7 +554,7 @@ void Episode::State::writeTrajectory() const {
 
 void Episode::State::writeMetrics(bool complete) const {
   writeFileAtomically(path("metrics.json"), metricsJson(scene.name, method, cfg.seed, result.budgets, complete));
-  const int threads = cfg.num_threads > 0 ? cfg.num_threads : omp_get_max_threads();
+  const int threads = resolveThreads(cfg.num_threads);
   writeFileAtomically(path("timings.json"), timingsJson(times, select_profile, threads, result.eval_cache));
 }
 

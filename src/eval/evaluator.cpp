@@ -1,7 +1,5 @@
 #include "occamview/eval/evaluator.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -18,6 +16,7 @@
 #include "occamview/core/file_io.h"
 #include "occamview/core/ply_io.h"
 #include "occamview/core/rng.h"
+#include "occamview/core/threads.h"
 #include "occamview/eval/eval_cache.h"
 #include "occamview/eval/metrics_json.h"
 #include "occamview/sim/raycaster.h"
@@ -138,7 +137,7 @@ ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const
   // open[i] bit a: the face towards +axis a is passable (the segment between centres hits nothing).
   std::vector<std::uint8_t> open(n, 0);
   const long ln = static_cast<long>(n);
-#pragma omp parallel for schedule(static) num_threads(num_threads > 0 ? num_threads : omp_get_max_threads())
+#pragma omp parallel for schedule(static) num_threads(resolveThreads(num_threads))
   for (long li = 0; li < ln; ++li) {
     const std::size_t i = static_cast<std::size_t>(li);
     const int x = static_cast<int>(i % nx), y = static_cast<int>((i / nx) % ny), z = static_cast<int>(i / (nx * ny));
@@ -217,7 +216,7 @@ std::vector<std::uint8_t> observableMask(const Raycaster& rays, const ReachableS
     return !rays.occluded(from, d, 0.f, 1.f - 0.002f / len);  // stop 2 mm short of the surface itself
   };
   const long n = static_cast<long>(gt.points.size());
-  const int threads = config.num_threads > 0 ? config.num_threads : omp_get_max_threads();
+  const int threads = resolveThreads(config.num_threads);
 #pragma omp parallel num_threads(threads)
   {
     std::vector<std::uint32_t> idx(kn);
@@ -372,7 +371,7 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   double acc_surface = acc_samples;
   if (config_.accuracy == "surface") {
     std::vector<float> r2s(recon.size());
-    const int threads = config_.num_threads > 0 ? config_.num_threads : omp_get_max_threads();
+    const int threads = resolveThreads(config_.num_threads);
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (std::size_t i = 0; i < recon.size(); ++i) {
       // The nearest GT sample lies on the mesh (within float rounding, far below the 0.1 mm

@@ -1,11 +1,11 @@
 #include "nearest_grid.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
+
+#include "occamview/core/threads.h"
 
 namespace occamview {
 
@@ -218,7 +218,7 @@ std::vector<float> NearestGrid::distances(const std::vector<Vec3f>& queries, int
   if (fallbacks) *fallbacks = 0;
   if (sorted_.empty() || queries.empty()) return d;
   const long n = static_cast<long>(queries.size());
-  const int nth = threads > 0 ? threads : omp_get_max_threads();
+  const int nth = resolveThreads(threads);
   // The rings first; what they leave unsettled keeps their best candidate (or none).
   std::vector<float> cand_d2(queries.size());
   std::vector<std::uint32_t> cand(queries.size());

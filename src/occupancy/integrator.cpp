@@ -1,11 +1,10 @@
 #include "occamview/occupancy/integrator.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "occamview/core/error.h"
+#include "occamview/core/threads.h"
 #include "occamview/occupancy/ray_query.h"
 
 namespace occamview {
@@ -86,7 +85,7 @@ void apply(OccupancyGrid& grid, const std::vector<LabelLists>& chunks, Integrati
   }
 }
 
-int threadsFor(const OccupancyGridConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
+int threadsFor(const OccupancyGridConfig& c) { return resolveThreads(c.num_threads); }
 
 }  // namespace
 

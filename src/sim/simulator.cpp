@@ -1,12 +1,11 @@
 #include "occamview/sim/simulator.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "occamview/core/error.h"
+#include "occamview/core/threads.h"
 
 namespace occamview {
 
@@ -118,7 +117,7 @@ Frame Simulator::render(const Pose& T_W_C, const PinholeCamera& cam) const {
   const int n = config_.supersample;
   const int tiles_x = (cam.width + 3) / 4, tiles_y = (cam.height + 1) / 2;
   const int n_tiles = tiles_x * tiles_y;
-  const int threads = config_.num_threads > 0 ? config_.num_threads : omp_get_max_threads();
+  const int threads = resolveThreads(config_.num_threads);
 #pragma omp parallel for schedule(dynamic, 16) num_threads(threads)
   for (int tile = 0; tile < n_tiles; ++tile) {
     const RayPacket p(cam, R, o, (tile % tiles_x) * 4, (tile / tiles_x) * 2);

@@ -1,12 +1,11 @@
 #include "occamview/splat/adam.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
 
 #include "occamview/core/error.h"
+#include "occamview/core/threads.h"
 
 namespace occamview {
 
@@ -47,7 +46,7 @@ void Adam::step(const std::vector<const std::vector<float>*>& grads, int threads
         pp[i] -= step * m[i] / (std::sqrt(v[i]) * ibc2 + eps);
       }
     };
-    const int nth = threads > 0 ? threads : omp_get_max_threads();
+    const int nth = resolveThreads(threads);
     constexpr std::size_t kChunk = 16384;
     if (nth == 1 || n < 4 * kChunk) {
       update(0, n);

@@ -1,13 +1,12 @@
 #include "occamview/splat/loss.h"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 
 #include "occamview/core/error.h"
 #include "occamview/core/lanes.h"
+#include "occamview/core/threads.h"
 
 namespace occamview {
 
@@ -113,7 +112,7 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
     planes.gh.resize(9 * n);
   }
   T *hp = planes.h.data(), *sp = planes.s.data(), *gp = planes.g.data(), *ghp = planes.gh.data();
-  const int nth = threads > 0 ? threads : omp_get_max_threads();
+  const int nth = resolveThreads(threads);
   // Every output element is computed by the same operations whichever thread does it, so the
   // result does not depend on the thread count.
 #pragma omp parallel num_threads(nth)

@@ -3,8 +3,6 @@
 // and log of the float kernels, the covariance and its projection, the screen terms of isotropic
 // Gaussians, the tile rectangle and the rows a footprint reaches. Not an API.
 
-#include <omp.h>
-
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <type_traits>
 
 #include "occamview/core/lanes.h"
+#include "occamview/core/threads.h"
 #include "occamview/splat/rasterizer.h"
 
 namespace occamview::raster {
@@ -22,7 +21,7 @@ using simd::Lanes;
 using simd::mulAdd;
 using simd::negMulAdd;
 
-inline int threadsFor(const RasterConfig& c) { return c.num_threads > 0 ? c.num_threads : omp_get_max_threads(); }
+inline int threadsFor(const RasterConfig& c) { return resolveThreads(c.num_threads); }
 
 template <typename T>
 using M3 = Eigen::Matrix<T, 3, 3>;
