@@ -188,9 +188,11 @@ void visitFields(EpisodeConfig& c, V&& v) {
   v("detector.segments.connect_distance_m", c.segments.connect_distance_m,
     "segments: neighbours join when their depths differ by ≤ this + rel · depth");
   v("detector.segments.connect_distance_rel", c.segments.connect_distance_rel, "segments: … the depth-proportional part");
+  v("detector.segments.connect_color", c.segments.connect_color, "segments: … and colours within this per channel (0: off)");
   v("detector.segments.min_pixels", c.segments.min_pixels, "segments: a segment needs this many pixels");
   v("detector.segments.merge_gap_m", c.segments.merge_gap_m,
     "segments: neighbouring segments whose world boxes come this close join (one object's parts)");
+  v("detector.segments.merge_color", c.segments.merge_color, "segments: … and mean colours within this (0: off)");
   v("detector.segments.hole_bridge_px", c.segments.hole_bridge_px, "segments: neighbours across this many pixels without depth");
   v("detector.segments.min_size_m", c.segments.min_size_m, "segments: its largest world side is at least this");
   v("detector.segments.max_size_m", c.segments.max_size_m, "segments: … and at most this (else left-over structure)");

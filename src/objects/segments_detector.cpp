@@ -27,6 +27,8 @@ void SegmentsConfig::validate() const {
   if (!(beyond_margin_m >= 0)) fail("beyond_margin_m", beyond_margin_m, ">= 0");
   if (!(connect_distance_m >= 0)) fail("connect_distance_m", connect_distance_m, ">= 0");
   if (!(connect_distance_rel >= 0)) fail("connect_distance_rel", connect_distance_rel, ">= 0");
+  if (!(connect_color >= 0 && connect_color <= 255)) fail("connect_color", connect_color, "in [0, 255]");
+  if (!(merge_color >= 0 && merge_color <= 255)) fail("merge_color", merge_color, "in [0, 255]");
   if (min_pixels < 1) fail("min_pixels", min_pixels, ">= 1");
   if (!(merge_gap_m >= 0)) fail("merge_gap_m", merge_gap_m, ">= 0");
   if (hole_bridge_px < 0 || hole_bridge_px > 64) fail("hole_bridge_px", hole_bridge_px, "in [0, 64]");
@@ -277,12 +279,20 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
   struct Part {
     std::size_t pixels = 0;
     Vec3f lo = Vec3f::Constant(std::numeric_limits<float>::infinity()), hi = -lo;
+    Vec3d rgb_sum = Vec3d::Zero();
   };
   std::vector<Part> parts;
+  const bool colour = f.rgb.width() == c.w && f.rgb.height() == c.h && f.rgb.channels() == 3;
+  const auto rgbAt = [&](std::size_t i) {
+    const int x = static_cast<int>(i % W), y = static_cast<int>(i / W);
+    return Vec3d(f.rgb.at(x, y, 0), f.rgb.at(x, y, 1), f.rgb.at(x, y, 2));
+  };
   const auto joins = [&](std::size_t a, std::size_t b) {
     const float d = std::min(c.depth[a], c.depth[b]);
-    return std::abs(c.depth[a] - c.depth[b]) <=
-           static_cast<float>(cfg.connect_distance_m + cfg.connect_distance_rel * static_cast<double>(d));
+    if (std::abs(c.depth[a] - c.depth[b]) >
+        static_cast<float>(cfg.connect_distance_m + cfg.connect_distance_rel * static_cast<double>(d)))
+      return false;
+    return !(colour && cfg.connect_color > 0) || (rgbAt(a) - rgbAt(b)).cwiseAbs().maxCoeff() <= cfg.connect_color;
   };
   std::vector<std::size_t> stack;
   for (std::size_t seed = 0; seed < n; ++seed) {
@@ -297,6 +307,7 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
       ++part.pixels;
       part.lo = part.lo.cwiseMin(c.p_W[i]);
       part.hi = part.hi.cwiseMax(c.p_W[i]);
+      if (colour) part.rgb_sum += rgbAt(i);
       const std::size_t x = i % W, y = i / W;
       const std::size_t nb[4] = {x > 0 ? i - 1 : n, x + 1 < W ? i + 1 : n, y > 0 ? i - W : n, y + 1 < H ? i + W : n};
       for (std::size_t j : nb)
@@ -355,10 +366,15 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
     const bool touch = (pa.lo.array() - gap <= pb.hi.array()).all() && (pb.lo.array() - gap <= pa.hi.array()).all();
     const double size = (pa.hi.cwiseMax(pb.hi) - pa.lo.cwiseMin(pb.lo)).maxCoeff();
     if (!touch || size > cfg.max_size_m) continue;
+    if (colour && cfg.merge_color > 0 &&
+        (pa.rgb_sum / static_cast<double>(pa.pixels) - pb.rgb_sum / static_cast<double>(pb.pixels)).cwiseAbs().maxCoeff() >
+            cfg.merge_color)
+      continue;
     if (rb < ra) std::swap(ra, rb);  // the root is the part seeded first
     Part& into = parts[static_cast<std::size_t>(ra)];
     const Part& from = parts[static_cast<std::size_t>(rb)];
     into.pixels += from.pixels;
+    into.rgb_sum += from.rgb_sum;
     into.lo = into.lo.cwiseMin(from.lo);
     into.hi = into.hi.cwiseMax(from.hi);
     root[static_cast<std::size_t>(rb)] = ra;

@@ -157,6 +157,37 @@ TEST(SegmentsDetector, TruncationAndMissingDepthLowerTheScore) {
   EXPECT_LT(rh.detections[0].score, full);
 }
 
+// Colour is read only when asked: at the loosest setting it changes nothing; where the cube's
+// faces meet, their shading differs (the head light), so a strict colour rule on both the pixel
+// connections and the merge keeps its faces apart, while the merge alone joins them again.
+TEST(SegmentsDetector, ColourSplitsWhatDepthJoinsOnlyWhenAsked) {
+  const Scene s = makeBoxRoom();
+  const Simulator sim(s);
+  const Frame f = sim.render(lookAt(Vec3f(1.2f, 2.6f, 1.4f), Vec3f(1.2f, -1, -0.8f).normalized()));
+  const auto boxesOf = [&](const SegmentsConfig& c) { return SegmentsDetector(c).segment(f).detections; };
+  const std::vector<Detection> plain = boxesOf({});
+  ASSERT_EQ(plain.size(), 1u);
+  SegmentsConfig loose;
+  loose.connect_color = 255;
+  loose.merge_color = 255;
+  const std::vector<Detection> same = boxesOf(loose);
+  ASSERT_EQ(same.size(), 1u);
+  EXPECT_EQ(same[0].x0, plain[0].x0);
+  EXPECT_EQ(same[0].y1, plain[0].y1);
+  EXPECT_EQ(same[0].score, plain[0].score);
+  SegmentsConfig split;
+  split.connect_color = 1;
+  split.min_pixels = 20;
+  const std::vector<Detection> rejoined = boxesOf(split);
+  ASSERT_EQ(rejoined.size(), 1u) << "the faces touch in 3D: the merge joins them";
+  EXPECT_EQ(rejoined[0].x0, plain[0].x0);
+  EXPECT_EQ(rejoined[0].x1, plain[0].x1);
+  split.merge_color = 1;
+  EXPECT_GE(boxesOf(split).size(), 2u) << "faces of different shading stay apart";
+  split.connect_color = 300;
+  EXPECT_THROW(SegmentsDetector{split}, ConfigError);
+}
+
 TEST(SegmentsDetector, SettingsAreCheckedByName) {
   SegmentsConfig c;
   c.max_size_m = 0.05;  // below min_size_m

@@ -44,11 +44,16 @@ struct SegmentsConfig {
   /// 4-neighbours join when their depths differ by ≤ connect_distance_m + connect_distance_rel · depth.
   double connect_distance_m = 0.03;
   double connect_distance_rel = 0.03;
+  /// … and, when > 0, their colours differ by ≤ this in every channel (0–255): a chair against
+  /// the table it stands at, a box on a shelf. 0: colour is not read.
+  double connect_color = 0;
   /// A segment needs this many pixels (0.1 % of a 300×170 frame is 51).
   int min_pixels = 80;
   /// Neighbouring segments (in the image) whose world boxes come within this distance join: the
   /// parts of one object that a depth step separates (a chair's back legs below its seat).
   double merge_gap_m = 0.05;
+  /// … and, when > 0, whose mean colours differ by ≤ this in every channel (0: not read).
+  double merge_color = 0;
   /// Segments are neighbours across up to this many pixels without depth (a real sensor's holes).
   int hole_bridge_px = 4;
   /// Its world-frame extent (largest side) must lie in [min_size_m, max_size_m]: smaller is noise
