@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <nanoflann.hpp>
+#include <string>
 
+#include "occamview/core/error.h"
 #include "occamview/core/threads.h"
 
 namespace occamview {
@@ -76,6 +78,8 @@ void PointTree::nearestFrom(const Vec3f& q, float* best_d2, std::uint32_t* best)
 
 NearestGrid::NearestGrid(const std::vector<Vec3f>& points, float cell_m) {
   if (points.empty()) return;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!points[i].allFinite()) throw ConfigError("nearest-neighbour search: point " + std::to_string(i) + " is not finite");
   Vec3f lo = points.front(), hi = points.front();
   for (const Vec3f& p : points) {
     lo = lo.cwiseMin(p);
@@ -144,13 +148,14 @@ const PointTree& NearestGrid::tree() const {
 }
 
 bool NearestGrid::ringSearch(const Vec3f& q, float* best_d2, std::uint32_t* best) const {
+  *best_d2 = std::numeric_limits<float>::infinity();
+  if (!q.allFinite()) return false;  // (distances() answers NaN)
   const Vec3f g = (q - origin_) * inv_cell_;
   // The query's cell, clamped into the grid: a query outside searches from the nearest cells.
   const auto clampCell = [](float v, int n) { return v < 0 ? 0 : (v >= static_cast<float>(n) ? n - 1 : static_cast<int>(v)); };
   const int cx = clampCell(g.x(), nx_), cy = clampCell(g.y(), ny_), cz = clampCell(g.z(), nz_);
   float bd2 = std::numeric_limits<float>::infinity();
   std::uint32_t bi = 0;
-  *best_d2 = bd2;
   // No point in the block around the cell: the rings would rarely settle it; the tree answers.
   if (!near_[(static_cast<std::size_t>(cz) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(cy)) *
                  static_cast<std::size_t>(nx_) +
@@ -235,7 +240,7 @@ std::vector<float> NearestGrid::distances(const std::vector<Vec3f>& queries, int
   // paths), each from the rings' best candidate where they found one.
   std::vector<std::pair<std::size_t, std::uint32_t>> rest;  // (cell, query)
   for (std::size_t k = 0; k < queries.size(); ++k) {
-    if (settled[k]) continue;
+    if (settled[k] || !queries[k].allFinite()) continue;  // a non-finite query stays NaN
     const Vec3f g = (queries[k] - origin_) * inv_cell_;
     const auto cl = [](float v, int m) {
       return static_cast<std::size_t>(v < 0 ? 0 : (v >= static_cast<float>(m) ? m - 1 : static_cast<int>(v)));

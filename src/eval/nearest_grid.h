@@ -36,7 +36,8 @@ class PointTree {
 class NearestGrid {
  public:
   /// A grid over `points` (copied; reordered by cell inside). `cell_m` ≤ 0 picks the side from
-  /// the points' spread (kDefaultCell unless the grid would have over kMaxCells cells).
+  /// the points' spread (kDefaultCell unless the grid would have over kMaxCells cells). A point
+  /// that is not finite is a ConfigError naming it.
   explicit NearestGrid(const std::vector<Vec3f>& points, float cell_m = 0);
   ~NearestGrid();
   NearestGrid(const NearestGrid&) = delete;
@@ -47,9 +48,9 @@ class NearestGrid {
 
   /// For every query: the distance to its nearest point (NaN for all when there are no points)
   /// and, when `nearest` is given, that point's index in the constructor's order (one of them
-  /// where several are equally near). Each query is written to its own slot, so nothing depends
-  /// on `threads` (0: OpenMP's default). `fallbacks`: how many queries the tree answered. Safe to
-  /// call from several threads at once.
+  /// where several are equally near). A query that is not finite gets NaN. Each query is written to its own slot, so nothing
+  /// depends on `threads` (0: OpenMP's default). `fallbacks`: how many queries the tree answered. Safe to call from several
+  /// threads at once.
   std::vector<float> distances(const std::vector<Vec3f>& queries, int threads, std::vector<std::uint32_t>* nearest = nullptr,
                                std::size_t* fallbacks = nullptr) const;
 

@@ -307,7 +307,7 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
       ++part.pixels;
       part.lo = part.lo.cwiseMin(c.p_W[i]);
       part.hi = part.hi.cwiseMax(c.p_W[i]);
-      if (colour) part.rgb_sum += rgbAt(i);
+      if (colour && cfg.merge_color > 0) part.rgb_sum += rgbAt(i);
       const std::size_t x = i % W, y = i / W;
       const std::size_t nb[4] = {x > 0 ? i - 1 : n, x + 1 < W ? i + 1 : n, y > 0 ? i - W : n, y + 1 < H ? i + W : n};
       for (std::size_t j : nb)

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+
+#include "occamview/core/error.h"
 
 namespace occamview {
 namespace {
@@ -91,6 +94,17 @@ TEST(NearestGrid, TiedAndDuplicatePointsAndEmptySets) {
   ASSERT_EQ(none.size(), q.size());
   for (float v : none) EXPECT_TRUE(std::isnan(v));
   EXPECT_TRUE(grid.distances({}, 1).empty());
+}
+
+TEST(NearestGrid, NonFinitePointsAreRefusedAndNonFiniteQueriesGetNaN) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(NearestGrid({Vec3f(0, 0, 0), Vec3f(nan, 0, 0)}), ConfigError);
+  EXPECT_THROW(NearestGrid({Vec3f(0, inf, 0)}), ConfigError);
+  const NearestGrid grid({Vec3f(0, 0, 0), Vec3f(1, 0, 0)});
+  const std::vector<float> d = grid.distances({Vec3f(nan, 0, 0), Vec3f(0.9f, 0, 0), Vec3f(0, 0, -inf)}, 2);
+  EXPECT_TRUE(std::isnan(d[0]));
+  EXPECT_EQ(d[1], bruteNearest({Vec3f(0, 0, 0), Vec3f(1, 0, 0)}, Vec3f(0.9f, 0, 0)));
+  EXPECT_TRUE(std::isnan(d[2]));
 }
 
 TEST(NearestGrid, HugeExtentStaysWithinTheCellCap) {
