@@ -28,20 +28,55 @@ std::array<double, kWin> gaussianWindow() {
 // Same-size separable convolution with the symmetric window and zero padding, as two passes; each
 // output is the window's taps summed in order from 0 (k = 0 … 10), a product and an add per tap
 // (the order every version of this loss has used, so the values do not depend on the layout).
-// The sums run in registers, a vector of kLanes outputs at a time (the remainder one by one).
+// The sums run in registers, two vectors of kLanes outputs at a time (two independent chains of
+// adds, the weights broadcast once), then one vector, then the remainder one by one.
 template <typename T>
 constexpr int kLanes = 32 / static_cast<int>(sizeof(T));
+
+template <typename T>
+using BlurLanes = simd::Lanes<T, kLanes<T>>;
+
+// The window's weights, each broadcast to a vector.
+template <typename T>
+struct WindowLanes {
+  typename BlurLanes<T>::V w[kWin];
+  [[gnu::always_inline]] explicit WindowLanes(const T* weights) {
+    for (int k = 0; k < kWin; ++k) w[k] = typename BlurLanes<T>::V{} + weights[k];
+  }
+};
+
+// Σ_k w[k] · load(k, v) over the taps k in [k0, k1] of the window (the order of the sums above),
+// for the two output vectors v = 0, 1 at once; load(k, v) is tap k's input vector for output v.
+template <typename T, typename Load>
+[[gnu::always_inline]] inline void tapPair(const WindowLanes<T>& wl, int k0, int k1, Load load, typename BlurLanes<T>::V& a0,
+                                           typename BlurLanes<T>::V& a1) {
+  a0 = typename BlurLanes<T>::V{};
+  a1 = a0;
+#pragma GCC unroll 11
+  for (int k = k0; k <= k1; ++k) {
+    a0 += wl.w[k] * load(k, 0);
+    a1 += wl.w[k] * load(k, 1);
+  }
+}
 
 // The horizontal pass of one row: `in` read with `stride` (3 for a channel of an RGB image),
 // copied into the zero-padded `pad` (kWin − 1 more than the row), written densely to `out`.
 template <typename T>
-[[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const T* w, T* pad, T* out) {
-  using Ln = simd::Lanes<T, kLanes<T>>;
+[[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const T* w, const WindowLanes<T>& wl, T* pad, T* out) {
+  using Ln = BlurLanes<T>;
+  constexpr int L = kLanes<T>;
   for (int x = 0; x < W; ++x) pad[x + kHalf] = in[static_cast<std::size_t>(x) * stride];
   int x = 0;
-  for (; x + kLanes<T> <= W; x += kLanes<T>) {
+  for (; x + 2 * L <= W; x += 2 * L) {
+    typename Ln::V a0, a1;
+    tapPair<T>(
+        wl, 0, kWin - 1, [&](int k, int v) { return Ln::load(pad + x + v * L + k); }, a0, a1);
+    Ln::store(out + x, a0);
+    Ln::store(out + x + L, a1);
+  }
+  for (; x + L <= W; x += L) {
     typename Ln::V acc{};
-    for (int k = 0; k < kWin; ++k) acc += w[k] * Ln::load(pad + x + k);
+    for (int k = 0; k < kWin; ++k) acc += wl.w[k] * Ln::load(pad + x + k);
     Ln::store(out + x, acc);
   }
   for (; x < W; ++x) {
@@ -51,16 +86,29 @@ template <typename T>
   }
 }
 
-// The vertical pass for output row y of a plane of H rows (W a row) into `out` (row y).
+// The vertical pass for output row y of a plane of H rows (W a row) into `out` (row y). Rows with
+// all eleven taps inside the plane (all but five at each end) take a loop of fixed length, which
+// the compiler unrolls; the sums are the same either way.
 template <typename T>
-[[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const T* w, T* out) {
-  using Ln = simd::Lanes<T, kLanes<T>>;
+[[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const T* w, const WindowLanes<T>& wl, T* out) {
+  using Ln = BlurLanes<T>;
+  constexpr int L = kLanes<T>;
   const int k0 = std::max(-kHalf, -y), k1 = std::min(kHalf, H - 1 - y);
   const T* src = plane + static_cast<std::size_t>(y) * W;
   int x = 0;
-  for (; x + kLanes<T> <= W; x += kLanes<T>) {
+  for (; x + 2 * L <= W; x += 2 * L) {
+    typename Ln::V a0, a1;
+    const auto load = [&](int k, int v) { return Ln::load(src + static_cast<std::ptrdiff_t>(k - kHalf) * W + x + v * L); };
+    if (k0 == -kHalf && k1 == kHalf)
+      tapPair<T>(wl, 0, kWin - 1, load, a0, a1);
+    else
+      tapPair<T>(wl, k0 + kHalf, k1 + kHalf, load, a0, a1);
+    Ln::store(out + x, a0);
+    Ln::store(out + x + L, a1);
+  }
+  for (; x + L <= W; x += L) {
     typename Ln::V acc{};
-    for (int k = k0; k <= k1; ++k) acc += w[k + kHalf] * Ln::load(src + static_cast<std::ptrdiff_t>(k) * W + x);
+    for (int k = k0; k <= k1; ++k) acc += wl.w[k + kHalf] * Ln::load(src + static_cast<std::ptrdiff_t>(k) * W + x);
     Ln::store(out + x, acc);
   }
   for (; x < W; ++x) {
@@ -73,7 +121,8 @@ template <typename T>
 // Row `row` of `count` planes (n values apart) through the vertical pass, into consecutive rows of `out`.
 template <typename T>
 void blurColumns(const T* planes, int count, std::size_t n, int W, int H, int row, const T* w, T* out) {
-  for (int q = 0; q < count; ++q) blurColumn(planes + q * n, W, H, row, w, out + static_cast<std::size_t>(q) * W);
+  const WindowLanes<T> wl(w);
+  for (int q = 0; q < count; ++q) blurColumn(planes + q * n, W, H, row, w, wl, out + static_cast<std::size_t>(q) * W);
 }
 
 template <typename T>
@@ -118,6 +167,7 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
 #pragma omp parallel num_threads(nth)
   {
     std::vector<T> pad(static_cast<std::size_t>(W) + 2 * kHalf, T(0)), sq(static_cast<std::size_t>(W) * 3);
+    const WindowLanes<T> wl(w);
     // Horizontal pass of the five moments of each channel.
 #pragma omp for schedule(static)
     for (int r = 0; r < 3 * H; ++r) {
@@ -135,11 +185,11 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
         xy[c] = a * b;
       }
       T* h = hp + 5 * n * ch + o;
-      blurRow(xr, 3, W, w, pad.data(), h);
-      blurRow(yr, 3, W, w, pad.data(), h + n);
-      blurRow(xx, 1, W, w, pad.data(), h + 2 * n);
-      blurRow(yy, 1, W, w, pad.data(), h + 3 * n);
-      blurRow(xy, 1, W, w, pad.data(), h + 4 * n);
+      blurRow(xr, 3, W, w, wl, pad.data(), h);
+      blurRow(yr, 3, W, w, wl, pad.data(), h + n);
+      blurRow(xx, 1, W, w, wl, pad.data(), h + 2 * n);
+      blurRow(yy, 1, W, w, wl, pad.data(), h + 3 * n);
+      blurRow(xy, 1, W, w, wl, pad.data(), h + 4 * n);
     }
     // Vertical pass, then each pixel's SSIM and its partials by the blurred moments of x.
     std::vector<T> m(5 * static_cast<std::size_t>(W));
@@ -170,7 +220,7 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
 #pragma omp for schedule(static)
       for (int r = 0; r < 9 * H; ++r) {
         const std::size_t plane = static_cast<std::size_t>(r / H), o = static_cast<std::size_t>(r % H) * W;
-        blurRow(gp + plane * n + o, 1, W, w, pad.data(), ghp + plane * n + o);
+        blurRow(gp + plane * n + o, 1, W, w, wl, pad.data(), ghp + plane * n + o);
       }
 #pragma omp for schedule(static)
       for (int r = 0; r < 3 * H; ++r) {
