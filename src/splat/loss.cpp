@@ -245,6 +245,35 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
   return (totals[0] + totals[1] + totals[2]) * inv;
 }
 
+namespace {
+
+// The depth term: its L1 over the pixels with a measured depth (gt_depth > 0) into r.l1_depth, and
+// its gradient (weight wd) into r.d_depth.
+template <typename T>
+void depthL1(const std::vector<T>& depth, const std::vector<T>& gt_depth, T wd, LossResult<T>& r) {
+  const std::size_t n = depth.size();
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < n; ++i) valid += gt_depth[i] > 0;
+  r.l1_depth = 0;
+  if (valid == 0) {
+    std::fill(r.d_depth.begin(), r.d_depth.end(), T(0));
+    return;
+  }
+  T l1d = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (gt_depth[i] > 0) l1d += std::abs(depth[i] - gt_depth[i]);
+  }
+  const T nv = static_cast<T>(valid);
+#pragma omp simd
+  for (std::size_t i = 0; i < n; ++i) {
+    const T d = depth[i] - gt_depth[i];
+    r.d_depth[i] = gt_depth[i] > 0 ? wd * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / nv : T(0);
+  }
+  r.l1_depth = l1d / nv;
+}
+
+}  // namespace
+
 template <typename T>
 void mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const std::vector<T>& gt_color,
                  const std::vector<T>& gt_depth, int W, int H, const LossWeights& w, int threads, LossResult<T>& r) {
@@ -256,33 +285,26 @@ void mappingLoss(const std::vector<T>& color, const std::vector<T>& depth, const
   r.d_depth.resize(n);
   const T wl1 = static_cast<T>(w.color * (1 - w.ssim_lambda)), wss = static_cast<T>(w.color * w.ssim_lambda);
   const T n3 = static_cast<T>(3 * n);
-  T l1 = 0;
-  for (std::size_t i = 0; i < 3 * n; ++i) l1 += std::abs(color[i] - gt_color[i]);
-  r.l1_color = l1 / n3;
   thread_local std::vector<T> gs;
   r.ssim = ssim(color, gt_color, W, H, &gs, threads);
-#pragma omp simd
-  for (std::size_t i = 0; i < 3 * n; ++i) {
-    const T d = color[i] - gt_color[i];
-    r.d_color[i] = wl1 * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / n3 - wss * gs[i];
-  }
-  std::size_t valid = 0;
-  for (std::size_t i = 0; i < n; ++i) valid += gt_depth[i] > 0;
-  T l1d = 0;
-  r.l1_depth = 0;
-  if (valid > 0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (gt_depth[i] > 0) l1d += std::abs(depth[i] - gt_depth[i]);
+  const T* const d_ssim = gs.data();  // (the caller's thread_local; the workers use the pointer)
+  // The two L1 sums are chains of adds in pixel order (their values must not depend on the thread
+  // count): one thread sums the colour while another does the depth, then all write d_color.
+#pragma omp parallel num_threads(resolveThreads(threads))
+  {
+#pragma omp single nowait
+    {
+      T l1 = 0;
+      for (std::size_t i = 0; i < 3 * n; ++i) l1 += std::abs(color[i] - gt_color[i]);
+      r.l1_color = l1 / n3;
     }
-    const T wd = static_cast<T>(w.depth), nv = static_cast<T>(valid);
-#pragma omp simd
-    for (std::size_t i = 0; i < n; ++i) {
-      const T d = depth[i] - gt_depth[i];
-      r.d_depth[i] = gt_depth[i] > 0 ? wd * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / nv : T(0);
+#pragma omp single nowait
+    depthL1(depth, gt_depth, static_cast<T>(w.depth), r);
+#pragma omp for simd schedule(static)
+    for (std::size_t i = 0; i < 3 * n; ++i) {
+      const T d = color[i] - gt_color[i];
+      r.d_color[i] = wl1 * (d > 0 ? T(1) : d < 0 ? T(-1) : T(0)) / n3 - wss * d_ssim[i];
     }
-    r.l1_depth = l1d / nv;
-  } else {
-    std::fill(r.d_depth.begin(), r.d_depth.end(), T(0));
   }
   r.total = wl1 * r.l1_color + wss * (T(1) - r.ssim) + static_cast<T>(w.depth) * r.l1_depth;
 }

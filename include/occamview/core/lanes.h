@@ -142,6 +142,7 @@ struct Lanes {
       const V u4 = lo2(t4, t6), u5 = hi2(t4, t6), u6 = lo2(t5, t7), u7 = hi2(t5, t7);
       const V r[8] = {lo4(u0, u4), lo4(u1, u5), lo4(u2, u6), lo4(u3, u7), hi4(u0, u4), hi4(u1, u5), hi4(u2, u6), hi4(u3, u7)};
       V s{};
+#pragma GCC unroll 8
       for (int l = 0; l < 8; ++l) s += r[l];
       store(out, s);
     } else {
