@@ -392,6 +392,59 @@ std::string plyHeader(const PlyData& data) {
   return out;
 }
 
+namespace {
+
+// The fixed-size rows of one element's columns, in blocks of rows.
+void writeColumnRows(std::ostream& out, std::size_t rows, const std::vector<PlyColumn>& columns) {
+  std::size_t row = 0;
+  for (const auto& c : columns) row += plyTypeSize(c.type);
+  if (row == 0 || rows == 0) return;
+  const std::size_t block = std::max<std::size_t>(1, (std::size_t{1} << 17) / row);
+  std::vector<char> buf(row * std::min(block, rows));
+  for (std::size_t first = 0; first < rows; first += block) {
+    const std::size_t m = std::min(block, rows - first);
+    std::size_t offset = 0;
+    for (const auto& c : columns) {
+      c.fill(first, m, buf.data() + offset, row);
+      offset += plyTypeSize(c.type);
+    }
+    out.write(buf.data(), static_cast<std::streamsize>(m * row));
+  }
+}
+
+// The element's properties as columns (scalar properties only).
+std::vector<PlyColumn> columnsOf(const PlyElement& e) {
+  std::vector<PlyColumn> cols;
+  for (const auto& p : e.properties) {
+    const std::vector<double>& v = p.values;
+    const PlyType t = p.type;
+    cols.push_back({p.name, t, [&v, t](std::size_t first, std::size_t count, char* dst, std::size_t stride) {
+                      if (t == PlyType::kFloat32) {
+                        for (std::size_t r = 0; r < count; ++r) storeLe(dst + r * stride, static_cast<float>(v[first + r]));
+                      } else {
+                        for (std::size_t r = 0; r < count; ++r) encodeAt(dst + r * stride, t, v[first + r]);
+                      }
+                    }});
+  }
+  return cols;
+}
+
+}  // namespace
+
+void writePlyColumns(const std::string& path, const std::string& element, std::size_t rows, const std::vector<PlyColumn>& columns,
+                     const std::vector<std::string>& comments) {
+  PlyData d;
+  d.comments = comments;
+  PlyElement e{element, rows, {}};
+  for (const auto& c : columns) e.properties.push_back(PlyProperty{c.name, c.type});
+  d.elements.push_back(std::move(e));
+  const std::string header = plyHeader(d);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    writeColumnRows(out, rows, columns);
+  });
+}
+
 void writePly(const std::string& path, const PlyData& data) {
   for (const auto& e : data.elements) {
     for (const auto& p : e.properties) {
@@ -406,46 +459,36 @@ void writePly(const std::string& path, const PlyData& data) {
       }
     }
   }
-  std::string out = plyHeader(data);
-  for (const auto& e : data.elements) {
-    const bool lists = std::any_of(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) { return p.is_list; });
-    if (!lists) {
-      // Fixed-size rows: the payload sized once, each property written down its column.
-      std::size_t row = 0;
-      for (const auto& p : e.properties) row += plyTypeSize(p.type);
-      const std::size_t at = out.size();
-      out.resize(at + row * e.count);
-      std::size_t offset = 0;
-      for (const auto& p : e.properties) {
-        char* dst = out.data() + at + offset;
-        if (p.type == PlyType::kFloat32) {
-          for (std::size_t r = 0; r < e.count; ++r, dst += row) storeLe(dst, static_cast<float>(p.values[r]));
-        } else {
-          for (std::size_t r = 0; r < e.count; ++r, dst += row) encodeAt(dst, p.type, p.values[r]);
-        }
-        offset += plyTypeSize(p.type);
+  const std::string header = plyHeader(data);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    for (const auto& e : data.elements) {
+      const bool lists = std::any_of(e.properties.begin(), e.properties.end(), [](const PlyProperty& p) { return p.is_list; });
+      if (!lists) {  // fixed-size rows: down the columns, a block of rows at a time
+        writeColumnRows(out, e.count, columnsOf(e));
+        continue;
       }
-      continue;
-    }
-    char b[8];
-    for (std::size_t r = 0; r < e.count; ++r) {
-      for (const auto& p : e.properties) {
-        if (p.is_list) {
-          const auto lb = p.list_offsets[r], le = p.list_offsets[r + 1];
-          encodeAt(b, p.count_type, le - lb);
-          out.append(b, plyTypeSize(p.count_type));
-          for (auto k = lb; k < le; ++k) {
-            encodeAt(b, p.type, p.values[k]);
-            out.append(b, plyTypeSize(p.type));
+      std::string rows;  // rows with lists: value by value
+      char b[8];
+      for (std::size_t r = 0; r < e.count; ++r) {
+        for (const auto& p : e.properties) {
+          if (p.is_list) {
+            const auto lb = p.list_offsets[r], le = p.list_offsets[r + 1];
+            encodeAt(b, p.count_type, le - lb);
+            rows.append(b, plyTypeSize(p.count_type));
+            for (auto k = lb; k < le; ++k) {
+              encodeAt(b, p.type, p.values[k]);
+              rows.append(b, plyTypeSize(p.type));
+            }
+          } else {
+            encodeAt(b, p.type, p.values[r]);
+            rows.append(b, plyTypeSize(p.type));
           }
-        } else {
-          encodeAt(b, p.type, p.values[r]);
-          out.append(b, plyTypeSize(p.type));
         }
       }
+      out.write(rows.data(), static_cast<std::streamsize>(rows.size()));
     }
-  }
-  writeFileAtomically(path, out);
+  });
 }
 
 }  // namespace occamview

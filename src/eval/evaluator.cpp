@@ -340,13 +340,12 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
   m.recon_points = recon.size();
   const std::vector<float> g2r = nnDistances(gt_.points, recon, config_.num_threads);
   // The GT's and the observable GT's grids are built once, at the first evaluation.
-  std::call_once(trees_once_, [this] {
-    gt_tree_ = std::make_shared<const NearestGrid>(gt_.points);
-    obs_tree_ = std::make_shared<const NearestGrid>(obs_points_);
+  std::call_once(grids_once_, [this] {
+    gt_grid_ = std::make_shared<const NearestGrid>(gt_.points);
+    obs_grid_ = std::make_shared<const NearestGrid>(obs_points_);
   });
   std::vector<std::uint32_t> nearest_gt;
-  const std::vector<float> r2g =
-      std::static_pointer_cast<const NearestGrid>(gt_tree_)->distances(recon, config_.num_threads, &nearest_gt);
+  const std::vector<float> r2g = gt_grid_->distances(recon, config_.num_threads, &nearest_gt);
   // To the observable GT: the same distance wherever the nearest GT sample is observable (it is
   // then the nearest observable one too); the others are searched among the observable samples.
   std::vector<float> r2obs(recon.size(), std::numeric_limits<float>::quiet_NaN());
@@ -361,7 +360,7 @@ EvalMetrics Evaluator::evaluatePoints(const std::vector<Vec3f>& recon, CoverageL
         rest_at.push_back(i);
       }
     }
-    const std::vector<float> d = std::static_pointer_cast<const NearestGrid>(obs_tree_)->distances(rest, config_.num_threads);
+    const std::vector<float> d = obs_grid_->distances(rest, config_.num_threads);
     for (std::size_t k = 0; k < rest.size(); ++k) r2obs[rest_at[k]] = d[k];
   }
   const double thr = config_.completion_threshold_m;
@@ -470,40 +469,22 @@ EvalMetrics Evaluator::evaluate(const GaussianMap& map, CoverageLabels* labels) 
 void writeCoverageLabels(const std::string& path, const Evaluator& ev, const CoverageLabels& labels) {
   const auto& gt = ev.gt();
   if (labels.covered.size() != gt.points.size()) throw ConfigError("writeCoverageLabels: labels are for another GT");
-  PlyData ply;
-  PlyElement v;
-  v.name = "vertex";
-  v.count = gt.points.size();
-  for (const char* axis : {"x", "y", "z"}) v.properties.push_back(PlyProperty{axis, PlyType::kFloat32});
-  v.properties.push_back(PlyProperty{"instance", PlyType::kInt32});
-  v.properties.push_back(PlyProperty{"observable", PlyType::kUint8});
-  v.properties.push_back(PlyProperty{"covered", PlyType::kUint8});
-  v.properties.push_back(PlyProperty{"distance_m", PlyType::kFloat32});
-  ply.elements.push_back(std::move(v));
-  ply.comments.push_back("OccamView coverage labels: covered = GT point within the completion threshold");
-  const std::string header = plyHeader(ply);
-  // Rows of 22 bytes (x y z float32, instance int32, observable and covered uint8, distance
-  // float32; -1 where there is none), in blocks.
-  constexpr std::size_t kRow = 22, kBlock = 8192;
-  writeFileAtomically(path, [&](std::ostream& out) {
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    std::vector<char> buf(kRow * kBlock);
-    for (std::size_t i0 = 0; i0 < gt.points.size(); i0 += kBlock) {
-      const std::size_t m = std::min(kBlock, gt.points.size() - i0);
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::size_t i = i0 + j;
-        char* r = buf.data() + j * kRow;
-        std::memcpy(r, gt.points[i].data(), 12);
-        const std::int32_t inst = gt.instance[i];
-        std::memcpy(r + 12, &inst, 4);
-        r[16] = static_cast<char>(ev.observable()[i] ? 1 : 0);
-        r[17] = static_cast<char>(labels.covered[i] ? 1 : 0);
-        const float d = std::isfinite(labels.distance_m[i]) ? labels.distance_m[i] : -1.f;
-        std::memcpy(r + 18, &d, 4);
-      }
-      out.write(buf.data(), static_cast<std::streamsize>(m * kRow));
-    }
-  });
+  const auto& obs = ev.observable();
+  std::vector<PlyColumn> columns;
+  for (int k = 0; k < 3; ++k) {
+    columns.push_back(
+        plyColumn<float>(std::string(1, static_cast<char>('x' + k)), [&gt, k](std::size_t i) { return gt.points[i][k]; }));
+  }
+  columns.push_back(plyColumn<std::int32_t>("instance", [&gt](std::size_t i) { return gt.instance[i]; }));
+  columns.push_back(
+      plyColumn<std::uint8_t>("observable", [&obs](std::size_t i) { return static_cast<std::uint8_t>(obs[i] ? 1 : 0); }));
+  columns.push_back(plyColumn<std::uint8_t>(
+      "covered", [&labels](std::size_t i) { return static_cast<std::uint8_t>(labels.covered[i] ? 1 : 0); }));
+  columns.push_back(plyColumn<float>("distance_m", [&labels](std::size_t i) {  // -1 where there is none
+    return std::isfinite(labels.distance_m[i]) ? labels.distance_m[i] : -1.f;
+  }));
+  writePlyColumns(path, "vertex", gt.points.size(), columns,
+                  {"OccamView coverage labels: covered = GT point within the completion threshold"});
 }
 
 std::string evaluationJson(const std::string& scene_name, const std::string& map_name, const EvalMetrics& m) {

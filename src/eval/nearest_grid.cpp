@@ -52,6 +52,10 @@ inline float squaredDistance(const Vec3f& q, const Vec3f& p) {
   return r;
 }
 
+// A grid coordinate (in cells from the origin) → the index of its cell on an axis of n cells,
+// clamped into the grid: a coordinate outside is in the nearest cell.
+inline int cellIndex(float v, int n) { return v < 0 ? 0 : (v >= static_cast<float>(n) ? n - 1 : static_cast<int>(v)); }
+
 }  // namespace
 
 struct PointTree::Impl {
@@ -102,8 +106,7 @@ NearestGrid::NearestGrid(const std::vector<Vec3f>& points, float cell_m) {
   start_.assign(n_cells + 1, 0);
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3f g = (points[i] - origin_) * inv_cell_;
-    const int x = std::clamp(static_cast<int>(g.x()), 0, nx_ - 1), y = std::clamp(static_cast<int>(g.y()), 0, ny_ - 1),
-              z = std::clamp(static_cast<int>(g.z()), 0, nz_ - 1);
+    const int x = cellIndex(g.x(), nx_), y = cellIndex(g.y(), ny_), z = cellIndex(g.z(), nz_);
     cell_of[i] =
         static_cast<std::uint32_t>((static_cast<std::size_t>(z) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(y)) *
                                        static_cast<std::size_t>(nx_) +
@@ -151,9 +154,8 @@ bool NearestGrid::ringSearch(const Vec3f& q, float* best_d2, std::uint32_t* best
   *best_d2 = std::numeric_limits<float>::infinity();
   if (!q.allFinite()) return false;  // (distances() answers NaN)
   const Vec3f g = (q - origin_) * inv_cell_;
-  // The query's cell, clamped into the grid: a query outside searches from the nearest cells.
-  const auto clampCell = [](float v, int n) { return v < 0 ? 0 : (v >= static_cast<float>(n) ? n - 1 : static_cast<int>(v)); };
-  const int cx = clampCell(g.x(), nx_), cy = clampCell(g.y(), ny_), cz = clampCell(g.z(), nz_);
+  // The query's cell (a query outside searches from the nearest cells).
+  const int cx = cellIndex(g.x(), nx_), cy = cellIndex(g.y(), ny_), cz = cellIndex(g.z(), nz_);
   float bd2 = std::numeric_limits<float>::infinity();
   std::uint32_t bi = 0;
   // No point in the block around the cell: the rings would rarely settle it; the tree answers.
@@ -242,11 +244,9 @@ std::vector<float> NearestGrid::distances(const std::vector<Vec3f>& queries, int
   for (std::size_t k = 0; k < queries.size(); ++k) {
     if (settled[k] || !queries[k].allFinite()) continue;  // a non-finite query stays NaN
     const Vec3f g = (queries[k] - origin_) * inv_cell_;
-    const auto cl = [](float v, int m) {
-      return static_cast<std::size_t>(v < 0 ? 0 : (v >= static_cast<float>(m) ? m - 1 : static_cast<int>(v)));
-    };
+    const auto cell = [](float v, int m) { return static_cast<std::size_t>(cellIndex(v, m)); };
     rest.emplace_back(
-        (cl(g.z(), nz_) * static_cast<std::size_t>(ny_) + cl(g.y(), ny_)) * static_cast<std::size_t>(nx_) + cl(g.x(), nx_),
+        (cell(g.z(), nz_) * static_cast<std::size_t>(ny_) + cell(g.y(), ny_)) * static_cast<std::size_t>(nx_) + cell(g.x(), nx_),
         static_cast<std::uint32_t>(k));
   }
   if (fallbacks) *fallbacks = rest.size();

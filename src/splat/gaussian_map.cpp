@@ -84,64 +84,37 @@ std::vector<std::string> inriaPlyPropertyNames() {
 
 void saveGaussianPly(const GaussianMap& map, const std::string& path) {
   map.validate(path);
-  const std::size_t n = map.size();
-  const std::vector<std::string> names = inriaPlyPropertyNames();
-  PlyData d;
-  PlyElement v{"vertex", n, {}};
-  for (const auto& name : names) v.properties.push_back(PlyProperty{name, PlyType::kFloat32});
-  d.elements.push_back(std::move(v));
-  const std::string header = plyHeader(d);
-  // Each property's source: (array, stride, component), or a constant (the unused normals, the
-  // higher SH bands, an isotropic map's identity rotation).
-  struct Source {
-    const std::vector<float>* src = nullptr;
-    std::size_t stride = 0, k = 0;
-    bool dc = false;  // f_dc: (rgb − 0.5) / C0
-    float constant = 0;
-  };
+  // Each property's source: a parameter array's component, or a constant (the unused normals,
+  // the higher SH bands, an isotropic map's identity rotation); float32 throughout.
   const auto sd = static_cast<std::size_t>(map.scaleDims());
-  std::vector<Source> sources;
-  for (const auto& name : names) {
-    Source s;
+  const auto component = [](const std::vector<float>& a, std::size_t stride, std::size_t k) {
+    return [&a, stride, k](std::size_t i) { return a[stride * i + k]; };
+  };
+  const auto constant = [](float c) { return [c](std::size_t) { return c; }; };
+  std::vector<PlyColumn> columns;
+  for (const auto& name : inriaPlyPropertyNames()) {
     if (name == "x" || name == "y" || name == "z") {
-      s = {&map.means, 3, static_cast<std::size_t>(name[0] - 'x')};
+      columns.push_back(plyColumn<float>(name, component(map.means, 3, static_cast<std::size_t>(name[0] - 'x'))));
     } else if (name.starts_with("f_dc_")) {
-      s = {&map.rgb, 3, static_cast<std::size_t>(name[5] - '0'), true};
+      const std::vector<float>& rgb = map.rgb;
+      const auto k = static_cast<std::size_t>(name[5] - '0');
+      // In double, then rounded once, as a PLY property value is.
+      columns.push_back(
+          plyColumn<float>(name, [&rgb, k](std::size_t i) { return static_cast<float>((rgb[3 * i + k] - 0.5) / kShC0); }));
     } else if (name == "opacity") {
-      s = {&map.opacity_logits, 1, 0};
+      columns.push_back(plyColumn<float>(name, component(map.opacity_logits, 1, 0)));
     } else if (name.starts_with("scale_")) {
-      s = {&map.log_scales, sd, sd == 3 ? static_cast<std::size_t>(name[6] - '0') : 0};
+      columns.push_back(
+          plyColumn<float>(name, component(map.log_scales, sd, sd == 3 ? static_cast<std::size_t>(name[6] - '0') : 0)));
     } else if (name.starts_with("rot_")) {
       const auto k = static_cast<std::size_t>(name[4] - '0');
-      if (map.anisotropic())
-        s = {&map.rotations, 4, k};
-      else
-        s.constant = k == 0 ? 1.f : 0.f;
+      columns.push_back(map.anisotropic() ? plyColumn<float>(name, component(map.rotations, 4, k))
+                                          : plyColumn<float>(name, constant(k == 0 ? 1.f : 0.f)));
+    } else {
+      columns.push_back(plyColumn<float>(name, constant(0.f)));
     }
-    sources.push_back(s);
   }
-  // Rows of float32 in blocks of 4096 Gaussians (no buffer of the whole file).
-  writeFileAtomically(path, [&](std::ostream& out) {
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    const std::size_t row = names.size(), block = 4096;
-    std::vector<float> buf(row * block);
-    for (std::size_t i0 = 0; i0 < n; i0 += block) {
-      const std::size_t m = std::min(block, n - i0);
-      for (std::size_t p = 0; p < row; ++p) {
-        const Source& s = sources[p];
-        float* dst = buf.data() + p;
-        if (!s.src) {
-          for (std::size_t i = 0; i < m; ++i) dst[i * row] = s.constant;
-        } else if (s.dc) {  // in double, then rounded once, as a PLY property value is
-          for (std::size_t i = 0; i < m; ++i)
-            dst[i * row] = static_cast<float>(((*s.src)[s.stride * (i0 + i) + s.k] - 0.5) / kShC0);
-        } else {
-          for (std::size_t i = 0; i < m; ++i) dst[i * row] = (*s.src)[s.stride * (i0 + i) + s.k];
-        }
-      }
-      out.write(reinterpret_cast<const char*>(buf.data()), static_cast<std::streamsize>(m * row * sizeof(float)));
-    }
-  });
+  writePlyColumns(path, "vertex", map.size(), columns);
 }
 
 GaussianMap loadGaussianPly(const std::string& path) {

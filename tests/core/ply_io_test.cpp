@@ -46,6 +46,53 @@ TEST(PlyIo, BinaryRoundTripKeepsEveryTypeAndList) {
   EXPECT_EQ(r.elements[1].properties[0].list_offsets, l.list_offsets);
 }
 
+// A streamed element of every scalar type, over several blocks of rows: the same bytes as
+// writePly of the same values, and read back as written.
+TEST(PlyIo, StreamedColumnsEqualWritePlyAcrossBlocks) {
+  test::TempDir tmp;
+  const std::size_t rows = 20011;  // several of the writer's blocks, the last one partial
+  std::vector<std::int8_t> i8(rows);
+  std::vector<std::uint16_t> u16(rows);
+  std::vector<std::int32_t> i32(rows);
+  std::vector<float> f32(rows);
+  std::vector<double> f64(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    i8[i] = static_cast<std::int8_t>(static_cast<int>(i % 256) - 128);
+    u16[i] = static_cast<std::uint16_t>(i * 7);
+    i32[i] = static_cast<std::int32_t>(i * 2654435761u);
+    f32[i] = static_cast<float>(i) * 0.37f - 1e3f;
+    f64[i] = 1.0 / (1.0 + static_cast<double>(i));
+  }
+  const std::vector<PlyColumn> cols{plyColumn<std::int8_t>("a", [&](std::size_t i) { return i8[i]; }),
+                                    plyColumn<float>("b", [&](std::size_t i) { return f32[i]; }),
+                                    plyColumn<std::uint16_t>("c", [&](std::size_t i) { return u16[i]; }),
+                                    plyColumn<double>("d", [&](std::size_t i) { return f64[i]; }),
+                                    plyColumn<std::int32_t>("e", [&](std::size_t i) { return i32[i]; })};
+  writePlyColumns(tmp.str("s.ply"), "vertex", rows, cols, {"streamed"});
+  PlyData d;
+  d.comments = {"streamed"};
+  PlyElement v{"vertex", rows, {}};
+  const auto property = [&](const char* name, PlyType t, auto& src) {
+    PlyProperty p{name, t};
+    p.values.assign(src.begin(), src.end());
+    v.properties.push_back(p);
+  };
+  property("a", PlyType::kInt8, i8);
+  property("b", PlyType::kFloat32, f32);
+  property("c", PlyType::kUint16, u16);
+  property("d", PlyType::kFloat64, f64);
+  property("e", PlyType::kInt32, i32);
+  d.elements = {v};
+  writePly(tmp.str("w.ply"), d);
+  EXPECT_EQ(slurp(tmp.str("s.ply")), slurp(tmp.str("w.ply")));
+  const PlyData r = readPly(tmp.str("s.ply"));
+  ASSERT_EQ(r.elements.size(), 1u);
+  for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(r.elements[0].properties[k].values, v.properties[k].values) << k;
+  // No rows: the header alone.
+  writePlyColumns(tmp.str("e.ply"), "vertex", 0, cols);
+  EXPECT_EQ(readPly(tmp.str("e.ply")).elements[0].count, 0u);
+}
+
 TEST(PlyIo, ReadsAscii) {
   test::TempDir tmp;
   std::ofstream(tmp.str("a.ply")) << "ply\nformat ascii 1.0\ncomment hi\nelement vertex 2\n"

@@ -3,7 +3,10 @@
 // Used for native scene meshes, Replica and MP3D meshes; the 3DGS map has its own writer on top.
 
 #include <cstdint>
+#include <cstring>
+#include <functional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace occamview {
@@ -54,5 +57,47 @@ std::string plyHeader(const PlyData& data);
 
 /// Size of one value of the type in bytes.
 std::size_t plyTypeSize(PlyType t);
+
+/// The PLY type of a C++ arithmetic type V (float → kFloat32, std::int32_t → kInt32, …).
+template <typename V>
+constexpr PlyType plyTypeOf() {
+  if constexpr (std::is_same_v<V, std::int8_t>) return PlyType::kInt8;
+  if constexpr (std::is_same_v<V, std::uint8_t>) return PlyType::kUint8;
+  if constexpr (std::is_same_v<V, std::int16_t>) return PlyType::kInt16;
+  if constexpr (std::is_same_v<V, std::uint16_t>) return PlyType::kUint16;
+  if constexpr (std::is_same_v<V, std::int32_t>) return PlyType::kInt32;
+  if constexpr (std::is_same_v<V, std::uint32_t>) return PlyType::kUint32;
+  if constexpr (std::is_same_v<V, float>) return PlyType::kFloat32;
+  if constexpr (std::is_same_v<V, double>) return PlyType::kFloat64;
+  static_assert(std::is_arithmetic_v<V>, "a PLY value is an arithmetic type");
+  return PlyType::kFloat64;
+}
+
+/// One scalar property of a streamed element (writePlyColumns): its name and type and the source
+/// of its values. fill(first, count, dst, stride) writes the values of rows [first, first + count)
+/// (little-endian, plyTypeSize(type) bytes each) at dst, dst + stride, … — a block of rows at a
+/// time, so that no column of the whole element needs to exist.
+struct PlyColumn {
+  std::string name;
+  PlyType type = PlyType::kFloat32;
+  std::function<void(std::size_t first, std::size_t count, char* dst, std::size_t stride)> fill;
+};
+
+/// The column `name` whose row i holds value(i), a V (the property's type is V's).
+template <typename V, typename F>
+PlyColumn plyColumn(std::string name, F value) {
+  return {std::move(name), plyTypeOf<V>(), [value](std::size_t first, std::size_t count, char* dst, std::size_t stride) {
+            for (std::size_t r = 0; r < count; ++r) {
+              const V v = value(first + r);
+              std::memcpy(dst + r * stride, &v, sizeof v);  // (a little-endian host: ply_io.cpp asserts it)
+            }
+          }};
+}
+
+/// Writes a binary little-endian PLY of one element `element` of `rows` fixed-size rows, the
+/// columns in order, atomically (temporary file, then rename): the header is plyHeader's for
+/// that element, the rows go out in blocks. Throws IoError naming the file.
+void writePlyColumns(const std::string& path, const std::string& element, std::size_t rows, const std::vector<PlyColumn>& columns,
+                     const std::vector<std::string>& comments = {});
 
 }  // namespace occamview

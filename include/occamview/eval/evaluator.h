@@ -64,6 +64,7 @@ struct ReachableSpace {
   bool at(const Vec3d& p_W) const;  ///< reachable voxel containing p (false outside)
 };
 class Raycaster;
+class NearestGrid;  // (the evaluation's nearest-neighbour search)
 ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const Vec3d& start_W, double voxel_m,
                               int num_threads = 0);
 
@@ -129,6 +130,7 @@ constexpr double kMaxMeanM = 1e5;
 int gtSampleCount(const Mesh& mesh, const EvalConfig& config);
 
 class Raycaster;
+class NearestGrid;  // (the evaluation's nearest-neighbour search)
 class EvalCache;
 
 /// How an evaluator's cache lookup went (eval_cache.h), for timings.json and the sweep summary.
@@ -173,8 +175,8 @@ class Evaluator {
   std::string cache_error_;
   // The nearest-neighbour grids of gt_.points and obs_points_ (nearest_grid.h), made by the first
   // evaluation; evaluate() may run on several threads at once.
-  mutable std::once_flag trees_once_;
-  mutable std::shared_ptr<const void> gt_tree_, obs_tree_;
+  mutable std::once_flag grids_once_;
+  mutable std::shared_ptr<const NearestGrid> gt_grid_, obs_grid_;
 };
 
 /// Writes per-point coverage labels as a binary PLY (x, y, z, instance, observable, covered,
