@@ -84,6 +84,16 @@ void projectIsotropic(const ProjectionInput<T>& in, Projection<T>& p) {
     const T* cn = p.conic.data();
     const std::int32_t* rc = p.tile_rect.data();
     std::int32_t* mask = p.tile_mask.data();
+    T* col_reach = p.col_reach.data();
+    // A chunk of culled Gaussians only (most of a room map in one view: a chunk holds Gaussians
+    // added together, from one view) gets what the two loops below give an empty rectangle.
+    bool any = false;
+    for (std::size_t i = i0; i < i1; ++i) any |= rc[4 * i] < rc[4 * i + 2];
+    if (!any) {
+      std::fill(mask + i0, mask + i1, 0);
+      std::fill(col_reach + i0, col_reach + i1, T(-1));
+      continue;
+    }
 #pragma omp simd
     for (std::size_t i = i0; i < i1; ++i) {
       mask[i] = tileMaskLanes<T>(rc + 4 * i, m2[2 * i], m2[2 * i + 1], cn[3 * i], cn[3 * i + 1], cn[3 * i + 2],
@@ -91,7 +101,6 @@ void projectIsotropic(const ProjectionInput<T>& in, Projection<T>& p) {
     }
     // The column reach (as row_reach, from the covariance's xx term).
     const T* cov = p.cov2d.data();
-    T* col_reach = p.col_reach.data();
 #pragma omp simd
     for (std::size_t i = i0; i < i1; ++i) {
       const T h = rowReach(cov[3 * i], ln_o[i - i0], ln_amin);
