@@ -2,8 +2,9 @@
 // Exact nearest-neighbour distances for the evaluation's point sets: a uniform grid of cells,
 // searched ring by ring around the query's cell where a point lies in its 3×3×3 block, and a k-d
 // tree (nanoflann) for the queries the rings do not settle (those far from every point: a GT
-// sample of a surface the map has not reached). The squared distance of a pair is computed as nanoflann computes it
-// (float, (dx² + dy²) + dz²), so a distance is bit for bit the one a k-d tree search returns.
+// sample of a surface the map has not reached). The squared distance of a pair is computed as
+// nanoflann computes it (float, (dx² + dy²) + dz²), so a distance is bit for bit the one a k-d
+// tree search returns.
 
 #include <cstdint>
 #include <memory>
@@ -48,9 +49,9 @@ class NearestGrid {
 
   /// For every query: the distance to its nearest point (NaN for all when there are no points)
   /// and, when `nearest` is given, that point's index in the constructor's order (one of them
-  /// where several are equally near). A query that is not finite gets NaN. Each query is written to its own slot, so nothing
-  /// depends on `threads` (0: OpenMP's default). `fallbacks`: how many queries the tree answered. Safe to call from several
-  /// threads at once.
+  /// where several are equally near). A query that is not finite gets NaN. Each query is written
+  /// to its own slot, so nothing depends on `threads` (0: OpenMP's default). `fallbacks`: how many
+  /// queries the tree answered. Safe to call from several threads at once.
   std::vector<float> distances(const std::vector<Vec3f>& queries, int threads, std::vector<std::uint32_t>* nearest = nullptr,
                                std::size_t* fallbacks = nullptr) const;
 

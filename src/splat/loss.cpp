@@ -36,13 +36,15 @@ constexpr int kLanes = 32 / static_cast<int>(sizeof(T));
 template <typename T>
 using BlurLanes = simd::Lanes<T, kLanes<T>>;
 
-// The window's weights, each broadcast to a vector.
+// The window's weights, each broadcast to a vector (lane 0: the weight itself, for the scalar
+// remainder).
 template <typename T>
 struct WindowLanes {
   typename BlurLanes<T>::V w[kWin];
   [[gnu::always_inline]] explicit WindowLanes(const T* weights) {
     for (int k = 0; k < kWin; ++k) w[k] = typename BlurLanes<T>::V{} + weights[k];
   }
+  [[gnu::always_inline]] T scalar(int k) const { return w[k][0]; }
 };
 
 // Σ_k w[k] · load(k, v) over the taps k in [k0, k1] of the window (the order of the sums above),
@@ -62,7 +64,7 @@ template <typename T, typename Load>
 // The horizontal pass of one row: `in` read with `stride` (3 for a channel of an RGB image),
 // copied into the zero-padded `pad` (kWin − 1 more than the row), written densely to `out`.
 template <typename T>
-[[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const T* w, const WindowLanes<T>& wl, T* pad, T* out) {
+[[gnu::always_inline]] inline void blurRow(const T* in, int stride, int W, const WindowLanes<T>& wl, T* pad, T* out) {
   using Ln = BlurLanes<T>;
   constexpr int L = kLanes<T>;
   for (int x = 0; x < W; ++x) pad[x + kHalf] = in[static_cast<std::size_t>(x) * stride];
@@ -81,7 +83,7 @@ template <typename T>
   }
   for (; x < W; ++x) {
     T acc = 0;
-    for (int k = 0; k < kWin; ++k) acc += w[k] * pad[x + k];
+    for (int k = 0; k < kWin; ++k) acc += wl.scalar(k) * pad[x + k];
     out[x] = acc;
   }
 }
@@ -90,7 +92,7 @@ template <typename T>
 // all eleven taps inside the plane (all but five at each end) take a loop of fixed length, which
 // the compiler unrolls; the sums are the same either way.
 template <typename T>
-[[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const T* w, const WindowLanes<T>& wl, T* out) {
+[[gnu::always_inline]] inline void blurColumn(const T* plane, int W, int H, int y, const WindowLanes<T>& wl, T* out) {
   using Ln = BlurLanes<T>;
   constexpr int L = kLanes<T>;
   const int k0 = std::max(-kHalf, -y), k1 = std::min(kHalf, H - 1 - y);
@@ -113,16 +115,15 @@ template <typename T>
   }
   for (; x < W; ++x) {
     T acc = 0;
-    for (int k = k0; k <= k1; ++k) acc += w[k + kHalf] * src[static_cast<std::ptrdiff_t>(k) * W + x];
+    for (int k = k0; k <= k1; ++k) acc += wl.scalar(k + kHalf) * src[static_cast<std::ptrdiff_t>(k) * W + x];
     out[x] = acc;
   }
 }
 
 // Row `row` of `count` planes (n values apart) through the vertical pass, into consecutive rows of `out`.
 template <typename T>
-void blurColumns(const T* planes, int count, std::size_t n, int W, int H, int row, const T* w, T* out) {
-  const WindowLanes<T> wl(w);
-  for (int q = 0; q < count; ++q) blurColumn(planes + q * n, W, H, row, w, wl, out + static_cast<std::size_t>(q) * W);
+void blurColumns(const T* planes, int count, std::size_t n, int W, int H, int row, const WindowLanes<T>& wl, T* out) {
+  for (int q = 0; q < count; ++q) blurColumn(planes + q * n, W, H, row, wl, out + static_cast<std::size_t>(q) * W);
 }
 
 template <typename T>
@@ -185,11 +186,11 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
         xy[c] = a * b;
       }
       T* h = hp + 5 * n * ch + o;
-      blurRow(xr, 3, W, w, wl, pad.data(), h);
-      blurRow(yr, 3, W, w, wl, pad.data(), h + n);
-      blurRow(xx, 1, W, w, wl, pad.data(), h + 2 * n);
-      blurRow(yy, 1, W, w, wl, pad.data(), h + 3 * n);
-      blurRow(xy, 1, W, w, wl, pad.data(), h + 4 * n);
+      blurRow(xr, 3, W, wl, pad.data(), h);
+      blurRow(yr, 3, W, wl, pad.data(), h + n);
+      blurRow(xx, 1, W, wl, pad.data(), h + 2 * n);
+      blurRow(yy, 1, W, wl, pad.data(), h + 3 * n);
+      blurRow(xy, 1, W, wl, pad.data(), h + 4 * n);
     }
     // Vertical pass, then each pixel's SSIM and its partials by the blurred moments of x.
     std::vector<T> m(5 * static_cast<std::size_t>(W));
@@ -197,7 +198,7 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
     for (int r = 0; r < 3 * H; ++r) {
       const int ch = r / H, row = r % H;
       const std::size_t o = static_cast<std::size_t>(row) * W;
-      blurColumns(hp + 5 * n * ch, 5, n, W, H, row, w, m.data());
+      blurColumns(hp + 5 * n * ch, 5, n, W, H, row, wl, m.data());
       const T *mx = m.data(), *my = mx + W, *mxx = my + W, *myy = mxx + W, *mxy = myy + W;
       T* s_out = sp + n * ch + o;
       T *ga = gp + 3 * n * ch + o, *gb = ga + n, *gc = gb + n;
@@ -220,13 +221,13 @@ T ssim(const std::vector<T>& x, const std::vector<T>& y, int W, int H, std::vect
 #pragma omp for schedule(static)
       for (int r = 0; r < 9 * H; ++r) {
         const std::size_t plane = static_cast<std::size_t>(r / H), o = static_cast<std::size_t>(r % H) * W;
-        blurRow(gp + plane * n + o, 1, W, w, wl, pad.data(), ghp + plane * n + o);
+        blurRow(gp + plane * n + o, 1, W, wl, pad.data(), ghp + plane * n + o);
       }
 #pragma omp for schedule(static)
       for (int r = 0; r < 3 * H; ++r) {
         const int ch = r / H;
         const std::size_t o = static_cast<std::size_t>(r % H) * W;
-        blurColumns(ghp + 3 * n * ch, 3, n, W, H, r % H, w, m.data());
+        blurColumns(ghp + 3 * n * ch, 3, n, W, H, r % H, wl, m.data());
         const T *ba = m.data(), *bb = ba + W, *bc = bb + W;
         const T* xr = x.data() + 3 * o + ch;
         const T* yr = y.data() + 3 * o + ch;

@@ -275,30 +275,29 @@ void covarianceBackward(const GaussianParams<T>& g, std::size_t i, const M3<T>& 
   for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = gq[k];
 }
 
-// Gaussians [i0, i1)'s gradients that need no chain rule: opacity logit and colour directly, and
-// no geometry gradient where culled (most of a room map in a view). Branch-free, in lanes.
+// Gaussians [i0, i1)'s gradients that need no chain rule, opacity logit and colour, from their
+// summed records: one loop for all of them, in lanes.
 template <typename T>
-void directGrads(const GaussianParams<T>& g, const Projection<T>& p, std::size_t i0, std::size_t i1, const PairGrad<T>* acc,
-                 GaussianGrads<T>& gr) {
-  const std::int32_t* rect = p.tile_rect.data();
+void directGrads(const Projection<T>& p, std::size_t i0, std::size_t i1, const PairGrad<T>* acc, GaussianGrads<T>& gr) {
   for (std::size_t i = i0; i < i1; ++i) {
     const T o = p.opacity[i];
     gr.opacity_logits[i] = acc[i].opacity * o * (T(1) - o);
     for (int c = 0; c < 3; ++c) gr.rgb[3 * i + c] = acc[i].rgb[c];
   }
-  const auto sd = static_cast<std::size_t>(g.scale_dims);
-  for (std::size_t i = i0; i < i1; ++i) {
-    if (rect[4 * i] < rect[4 * i + 2]) continue;  // listed: gaussianBackward below
-    for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = 0;
-    for (std::size_t k = 0; k < sd; ++k) gr.log_scales[sd * i + k] = 0;
-    if (g.rotations)
-      for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = 0;
-  }
+}
+
+// A culled Gaussian's geometry gradients: zero.
+template <typename T>
+void zeroGeometryGrads(const GaussianParams<T>& g, std::size_t i, GaussianGrads<T>& gr) {
+  for (int c = 0; c < 3; ++c) gr.means[3 * i + c] = 0;
+  for (int k = 0; k < g.scale_dims; ++k) gr.log_scales[static_cast<std::size_t>(g.scale_dims) * i + k] = 0;
+  if (g.rotations)
+    for (int k = 0; k < 4; ++k) gr.rotations[4 * i + k] = 0;
 }
 
 // Gaussian i's summed screen-space record `a` → its mean and covariance gradients, through the
-// projection (EWA Jacobian J at the camera-frame centre, W the world → camera rotation); for a
-// Gaussian that is not culled (directGrads writes the rest).
+// projection (EWA Jacobian J at the camera-frame centre, W the world → camera rotation), for a
+// Gaussian that is not culled.
 template <typename T>
 void gaussianBackward(const GaussianParams<T>& g, const Projection<T>& p, const M3<T>& W, T fx, T fy, std::size_t i,
                       const PairGrad<T>& a, GaussianGrads<T>& gr) {
@@ -386,9 +385,13 @@ void Rasterizer<T>::backward(const GaussianParams<T>& g, const PinholeCamera& ca
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::size_t c = 0; c < chunks; ++c) {
     const std::size_t i0 = c * kChunk, i1 = std::min(n, i0 + kChunk);
-    directGrads(g, fwd.proj, i0, i1, acc, gr);
-    for (std::size_t i = i0; i < i1; ++i)
-      if (rect[4 * i] < rect[4 * i + 2]) gaussianBackward(g, fwd.proj, W, fx, fy, i, acc[i], gr);
+    directGrads(fwd.proj, i0, i1, acc, gr);
+    for (std::size_t i = i0; i < i1; ++i) {
+      if (rect[4 * i] < rect[4 * i + 2])
+        gaussianBackward(g, fwd.proj, W, fx, fy, i, acc[i], gr);
+      else
+        zeroGeometryGrads(g, i, gr);  // culled (most of a room map in a view): no chain rule
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
-// A general PLY reader (ascii, binary_little_endian, binary_big_endian) and a binary writer.
-// Used for native scene meshes, Replica and MP3D meshes; the 3DGS map has its own writer on top.
+// A general PLY reader (ascii, binary_little_endian, binary_big_endian) and a binary writer, of a
+// whole PlyData or of one element streamed by columns (the 3DGS map, the coverage labels). Used
+// for native scene meshes, Replica and MP3D meshes.
 
 #include <cstdint>
 #include <cstring>

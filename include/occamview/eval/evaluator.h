@@ -64,7 +64,6 @@ struct ReachableSpace {
   bool at(const Vec3d& p_W) const;  ///< reachable voxel containing p (false outside)
 };
 class Raycaster;
-class NearestGrid;  // (the evaluation's nearest-neighbour search)
 ReachableSpace reachableSpace(const Raycaster& rays, const Aabb& bounds_W, const Vec3d& start_W, double voxel_m,
                               int num_threads = 0);
 
