@@ -157,16 +157,25 @@ TEST(SegmentsDetector, TruncationAndMissingDepthLowerTheScore) {
   EXPECT_LT(rh.detections[0].score, full);
 }
 
-// Colour is read only when asked: at the loosest setting it changes nothing; where the cube's
-// faces meet, their shading differs (the head light), so a strict colour rule on both the pixel
-// connections and the merge keeps its faces apart, while the merge alone joins them again.
+// Colour takes part only as far as asked: at the loosest setting it changes nothing against depth
+// alone, and the default (15 a channel) keeps the cube whole; where the cube's faces meet, their
+// shading differs (the head light), so a strict colour rule on both the pixel connections and the
+// merge keeps its faces apart, while the merge alone joins them again.
 TEST(SegmentsDetector, ColourSplitsWhatDepthJoinsOnlyWhenAsked) {
   const Scene s = makeBoxRoom();
   const Simulator sim(s);
   const Frame f = sim.render(lookAt(Vec3f(1.2f, 2.6f, 1.4f), Vec3f(1.2f, -1, -0.8f).normalized()));
   const auto boxesOf = [&](const SegmentsConfig& c) { return SegmentsDetector(c).segment(f).detections; };
-  const std::vector<Detection> plain = boxesOf({});
+  SegmentsConfig depth_only;
+  depth_only.connect_color = 0;
+  const std::vector<Detection> plain = boxesOf(depth_only);
   ASSERT_EQ(plain.size(), 1u);
+  const std::vector<Detection> by_default = boxesOf({});
+  ASSERT_EQ(by_default.size(), 1u);
+  EXPECT_EQ(by_default[0].x0, plain[0].x0);
+  EXPECT_EQ(by_default[0].x1, plain[0].x1);
+  EXPECT_EQ(by_default[0].y0, plain[0].y0);
+  EXPECT_EQ(by_default[0].y1, plain[0].y1);
   SegmentsConfig loose;
   loose.connect_color = 255;
   loose.merge_color = 255;

@@ -46,7 +46,7 @@ struct SegmentsConfig {
   double connect_distance_rel = 0.03;
   /// … and, when > 0, their colours differ by ≤ this in every channel (0–255): a chair against
   /// the table it stands at, a box on a shelf. 0: colour is not read.
-  double connect_color = 0;
+  double connect_color = 15;
   /// A segment needs this many pixels (0.1 % of a 300×170 frame is 51).
   int min_pixels = 80;
   /// Neighbouring segments (in the image) whose world boxes come within this distance join: the
