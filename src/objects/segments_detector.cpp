@@ -274,7 +274,8 @@ SegmentsResult SegmentsDetector::segment(const Frame& f) const {
     }
     r.planes.push_back(plane);
   }
-  // Segments: depth-continuous 4-connected components of what is left, seeded in row-major order.
+  // Segments: 4-connected components of what is left, continuous in depth (and colour), seeded in
+  // row-major order.
   std::vector<std::int32_t> comp(n, -1);
   struct Part {
     std::size_t pixels = 0;

@@ -3,8 +3,8 @@
 // model or ground truth (docs/detectors.md, "Objects without a model"). The room's structure
 // (floor, ceiling, walls: large horizontal or vertical planes with nothing measured beyond them) is
 // found by plane fitting on the back-projected depth and taken out; what remains is split into
-// segments of depth-continuous 4-connected pixels, and each segment of plausible size becomes a
-// box labelled `object` whose score says how completely the frame shows it.
+// segments of 4-connected pixels continuous in depth and colour, and each segment of plausible
+// size becomes a box labelled `object` whose score says how completely the frame shows it.
 
 #include <cstdint>
 #include <vector>
